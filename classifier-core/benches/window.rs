@@ -1,0 +1,2 @@
+//! Placeholder: the classifier-core work replaces this with the per-window criterion bench.
+fn main() {}

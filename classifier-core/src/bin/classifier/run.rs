@@ -1,0 +1,8 @@
+//! `classifier run` (stub: filled in by its issue).
+
+#[derive(clap::Args)]
+pub struct Args {}
+
+pub fn run(_args: Args) -> anyhow::Result<()> {
+    anyhow::bail!("`classifier run` is not implemented yet")
+}

@@ -1,0 +1,2 @@
+//! Placeholder: the simulator work replaces this with the dataset benchmark.
+fn main() {}

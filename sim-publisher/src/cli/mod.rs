@@ -1,0 +1,10 @@
+//! One module per subcommand. Each exposes `Args` (clap) and `run(Args) -> anyhow::Result<()>`.
+
+pub mod body;
+pub mod build_library;
+pub mod dataset;
+pub mod evaluate;
+pub mod regime;
+pub mod report;
+pub mod signal;
+pub mod stream;

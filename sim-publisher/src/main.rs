@@ -1,0 +1,55 @@
+//! `sim-publisher`: simulates point-vortex wakes passing a NACA 0020 body and the sensor signal
+//! U'(t); builds and evaluates wake libraries, draws the paper's figures, and streams samples over
+//! iceoryx2. Each subcommand lives in its own module under `cli/`.
+
+use clap::{Parser, Subcommand};
+
+mod cli;
+
+#[derive(Parser)]
+#[command(name = "sim-publisher", version, about = "Lateral-line wake simulator and publisher")]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Print the sensor signal U'(t) of one wake as CSV `t,u`.
+    Signal(cli::signal::Args),
+    /// Print the 2P regime (E1, O1, O2, other) of an initial separation.
+    Regime(cli::regime::Args),
+    /// Print the body's collocation points and freestream surface speed as CSV.
+    Body(cli::body::Args),
+    /// Write a labelled set of benchmark-protocol realizations.
+    Dataset(cli::dataset::Args),
+    /// Simulate the benchmark protocol and write a classifier library.
+    BuildLibrary(cli::build_library::Args),
+    /// Accuracy study over k and library size.
+    Evaluate(cli::evaluate::Args),
+    /// Write the paper's figures as PNG with a README.
+    Report(cli::report::Args),
+    /// Stream random protocol wakes over iceoryx2.
+    Stream(cli::stream::Args),
+}
+
+fn main() -> std::process::ExitCode {
+    let cli = Cli::parse();
+    let outcome = match cli.command {
+        Command::Signal(args) => cli::signal::run(args),
+        Command::Regime(args) => cli::regime::run(args),
+        Command::Body(args) => cli::body::run(args),
+        Command::Dataset(args) => cli::dataset::run(args),
+        Command::BuildLibrary(args) => cli::build_library::run(args),
+        Command::Evaluate(args) => cli::evaluate::run(args),
+        Command::Report(args) => cli::report::run(args),
+        Command::Stream(args) => cli::stream::run(args),
+    };
+    match outcome {
+        Ok(()) => std::process::ExitCode::SUCCESS,
+        Err(err) => {
+            eprintln!("sim-publisher: {err:#}");
+            std::process::ExitCode::FAILURE
+        }
+    }
+}
