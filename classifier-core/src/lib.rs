@@ -12,3 +12,7 @@ pub mod config;
 pub mod label;
 
 pub use label::{VoteClass, WakeLabel};
+
+/// iceoryx2 message types shared by all three processes (pipeline issue).
+#[cfg(feature = "node")]
+pub mod ipc;

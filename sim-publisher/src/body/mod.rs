@@ -1,0 +1,1 @@
+//! NACA 00xx lumped-vortex panel body (stub).

@@ -1,0 +1,1 @@
+//! Accuracy study over k and library size (stub).

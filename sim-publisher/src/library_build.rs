@@ -1,0 +1,1 @@
+//! Library construction from simulated wakes (stub).

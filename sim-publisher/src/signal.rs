@@ -1,0 +1,1 @@
+//! The sensor signal U(t) (stub).

@@ -1,0 +1,1 @@
+//! Periodic point-vortex wakes (stub).
