@@ -24,6 +24,7 @@ pub type C64 = nalgebra::Complex<f64>;
 
 pub use regime::{
     Classification, CriticalKind, CriticalPoint, Regime, RegimeClassifier, RegimeError,
+    cached_classifier,
 };
 pub use spec::{SpecError, WakeSpec};
 pub use street::StreetKind;

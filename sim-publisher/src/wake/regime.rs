@@ -23,6 +23,7 @@ use super::pair;
 use classifier_core::WakeLabel;
 use serde::{Deserialize, Serialize};
 use std::f64::consts::{FRAC_PI_2, PI};
+use std::sync::{Arc, Mutex, OnceLock};
 
 /// Regime of a 2P wake.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
@@ -504,14 +505,41 @@ impl RegimeClassifier {
     }
 }
 
-/// Labels `(x0, y0)` for `(gamma, P)` (builds a [`RegimeClassifier`]; reuse one for many points).
+/// Labels `(x0, y0)` for `(gamma, P)` using the shared [`cached_classifier`].
 pub fn classify(
     x0: f64,
     y0: f64,
     gamma: f64,
     impulse_p: f64,
 ) -> Result<Classification, RegimeError> {
-    Ok(RegimeClassifier::new(gamma, impulse_p)?.classify(x0, y0))
+    Ok(cached_classifier(gamma, impulse_p)?.classify(x0, y0))
+}
+
+/// Most classifiers kept by [`cached_classifier`] (the protocol uses 8 values of P).
+const CACHE_CAPACITY: usize = 64;
+
+/// A process-wide classifier for `(gamma, P)`, built once (the critical-point scan costs ~2 ms;
+/// one label ~0.3 ms). Thread-safe; the oldest entry is dropped when the cache is full.
+pub fn cached_classifier(gamma: f64, impulse_p: f64) -> Result<Arc<RegimeClassifier>, RegimeError> {
+    static CACHE: OnceLock<Mutex<Vec<((u64, u64), Arc<RegimeClassifier>)>>> = OnceLock::new();
+    let key = (gamma.to_bits(), impulse_p.to_bits());
+    let cache = CACHE.get_or_init(|| Mutex::new(Vec::new()));
+    // A poisoned lock only means another thread panicked mid-insert; the list is still valid.
+    if let Some(hit) = cache
+        .lock()
+        .unwrap_or_else(|e| e.into_inner())
+        .iter()
+        .find(|(k, _)| *k == key)
+    {
+        return Ok(hit.1.clone());
+    }
+    let built = Arc::new(RegimeClassifier::new(gamma, impulse_p)?);
+    let mut list = cache.lock().unwrap_or_else(|e| e.into_inner());
+    if list.len() >= CACHE_CAPACITY {
+        list.remove(0);
+    }
+    list.push((key, built.clone()));
+    Ok(built)
 }
 
 #[cfg(test)]

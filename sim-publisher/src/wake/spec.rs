@@ -1,7 +1,7 @@
 //! [`WakeSpec`]: the parameters of one wake, and its truth label.
 
 use super::pair::GAMMA_RATIO;
-use super::regime::{Classification, Regime, RegimeClassifier, RegimeError};
+use super::regime::{Classification, Regime, RegimeError, cached_classifier};
 use super::street::StreetKind;
 use classifier_core::WakeLabel;
 use serde::{Deserialize, Serialize};
@@ -143,7 +143,7 @@ impl WakeSpec {
                 x0,
                 y0,
                 ..
-            } => Some(RegimeClassifier::new(gamma, impulse_p).map(|c| c.classify(x0, y0))),
+            } => Some(cached_classifier(gamma, impulse_p).map(|c| c.classify(x0, y0))),
         }
     }
 

@@ -26,8 +26,11 @@ pub fn cot(w: C64) -> C64 {
         let e = (-b2.abs()).exp();
         return C64::new(2.0 * s2a * e, -b2.signum());
     }
-    let d = b2.cosh() - c2a;
-    C64::new(s2a / d, -b2.sinh() / d)
+    // cosh and sinh from one exponential.
+    let e = b2.exp();
+    let ei = 1.0 / e;
+    let d = 0.5 * (e + ei) - c2a;
+    C64::new(s2a / d, -0.5 * (e - ei) / d)
 }
 
 /// `ln |sin(w)|` for complex `w`, from `|sin(a+ib)|^2 = (cosh 2b - cos 2a)/2`.
