@@ -44,10 +44,13 @@ use iceoryx2::prelude::*;
 
 use crate::config::{MAX_FEATURES, WINDOW_LEN};
 
+/// The iceoryx2 service flavour of every pipeline port (inter-process, shared memory).
+pub type IoxService = iceoryx2::service::ipc::Service;
+
 /// Samples in one [`SampleBatch`].
 pub const BATCH_CAPACITY: usize = 64;
 const _: () = assert!(
-    WINDOW_LEN % BATCH_CAPACITY == 0,
+    WINDOW_LEN.is_multiple_of(BATCH_CAPACITY),
     "a batch must never straddle windows"
 );
 
@@ -187,6 +190,9 @@ pub struct ClassificationResult {
     pub dt: f32,
     /// Feature vector; the first `feature_count` are meaningful. Paper mode: `(mu, a, sigma)`.
     pub features: [f32; MAX_FEATURES],
+    /// The Gaussian fitted to the spectrum, `(mu, a, sigma)` (zero when invalid), whatever the
+    /// feature set (for display).
+    pub fit: [f32; 3],
     /// Single-sided amplitude spectrum, bins `k = 1..=SPECTRUM_BINS` (zero when invalid).
     pub spectrum: [f32; SPECTRUM_BINS],
     /// `status::*` bits.
@@ -220,6 +226,7 @@ impl ClassificationResult {
             nearest_distance: f32::NAN,
             dt: 0.0,
             features: [0.0; MAX_FEATURES],
+            fit: [0.0; 3],
             spectrum: [0.0; SPECTRUM_BINS],
             status: 0,
             votes: [0; 4],
@@ -343,6 +350,9 @@ pub fn create_node(name: &str) -> Result<Node<ipc::Service>, IpcError> {
         .create::<ipc::Service>()
         .map_err(|e| IpcError::Node(e.to_string()))?;
     let _ = node.try_cleanup_dead_nodes();
+    // iceoryx2 installs its SIGINT/SIGTERM handler on first use: do it now, so a Ctrl-C that
+    // arrives before the first wait is reported instead of killing the process uncleanly.
+    let _ = node.wait(Duration::ZERO);
     Ok(node)
 }
 

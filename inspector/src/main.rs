@@ -1,5 +1,88 @@
-//! `inspector`: live view of the lateral-line pipeline (stub: filled in by the pipeline issue).
-fn main() {
-    eprintln!("inspector: not implemented yet");
-    std::process::exit(1);
+//! `inspector`: live view of the lateral-line pipeline, the one-command demo and the latency
+//! benchmark.
+//!
+//! - `inspector [--plain | --json]`: subscribe to the results (and, for the terminal UI, to the
+//!   samples) of a running pipeline and show them.
+//! - `inspector demo [--plain] [--duration SECS]`: start `classifier run` and
+//!   `sim-publisher stream` (embedded default library), show the results, stop both on exit.
+//! - `inspector latency [--windows N] [--hop H] [--json]`: the three processes pinned to two
+//!   cores; per-window latency percentiles against the raw iceoryx2 one-way latency.
+//!
+//! Module map: [`monitor`] receives and keeps statistics, [`output`] prints `--plain`/`--json`
+//! lines, [`tui`] draws the terminal UI, [`procs`] finds/builds and supervises the other two
+//! binaries, [`demo`] and [`latency`] are the two subcommands.
+
+use clap::{Parser, Subcommand};
+
+mod demo;
+mod latency;
+mod monitor;
+mod output;
+mod procs;
+mod tui;
+
+/// How results are shown.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Mode {
+    /// Terminal UI.
+    Tui,
+    /// One `seq=.. truth=.. label=.. latency_us=..` line per result.
+    Plain,
+    /// One JSON object per result.
+    Json,
+}
+
+#[derive(Parser)]
+#[command(
+    name = "inspector",
+    version,
+    about = "Live view of the lateral-line pipeline"
+)]
+struct Cli {
+    /// One text line per result instead of the terminal UI.
+    #[arg(long, global = true, conflicts_with = "json")]
+    plain: bool,
+    /// One JSON object per result instead of the terminal UI.
+    #[arg(long, global = true)]
+    json: bool,
+    /// Service namespace (`NS/samples`, `NS/results`).
+    #[arg(long, global = true, default_value = classifier_core::ipc::DEFAULT_NAMESPACE)]
+    services: String,
+    /// Stop after this many results (default: until Ctrl-C).
+    #[arg(long)]
+    results: Option<u64>,
+    #[command(subcommand)]
+    command: Option<Command>,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Start the simulator stream and the classifier node, show their results, stop them on exit.
+    Demo(demo::Args),
+    /// Latency benchmark: three processes on two cores.
+    Latency(latency::Args),
+}
+
+fn main() -> std::process::ExitCode {
+    let cli = Cli::parse();
+    let mode = if cli.json {
+        Mode::Json
+    } else if cli.plain {
+        Mode::Plain
+    } else {
+        Mode::Tui
+    };
+    let names = classifier_core::ipc::ServiceNames::new(&cli.services);
+    let outcome = match cli.command {
+        None => monitor::watch(&names, mode, cli.results).map(|_| ()),
+        Some(Command::Demo(args)) => demo::run(args, &names, mode),
+        Some(Command::Latency(args)) => latency::run(args, &names, cli.json),
+    };
+    match outcome {
+        Ok(()) => std::process::ExitCode::SUCCESS,
+        Err(err) => {
+            eprintln!("inspector: {err:#}");
+            std::process::ExitCode::FAILURE
+        }
+    }
 }

@@ -1,1 +1,169 @@
-//! iceoryx2 sample publisher (stub).
+//! Publishing sensor samples over iceoryx2: the sending end of `lateral-line/samples`.
+//!
+//! [`SamplePublisher`] cuts each wake's signal into [`SampleBatch`]es of
+//! [`BATCH_CAPACITY`] samples, numbers them with a running sample sequence number, stamps the
+//! monotonic send time and paces them at a chosen real-time rate (or as fast as the subscribers'
+//! backpressure allows). Message layout, buffer sizes and the loss policy live in
+//! [`classifier_core::ipc`], shared with the receivers.
+//!
+//! Pacing sleeps through the iceoryx2 node (`Node::wait`), which also reports SIGINT/SIGTERM:
+//! a termination request ends the current wake early with [`WakeOutcome::Interrupted`] and the
+//! caller drops the publisher, which removes its iceoryx2 resources.
+
+use std::time::Duration;
+
+use classifier_core::WakeLabel;
+use classifier_core::ipc::{
+    self, BATCH_CAPACITY, IpcError, NO_LABEL, SampleBatch, Sender, ServiceNames,
+};
+use iceoryx2::prelude::{Node, ipc as iox};
+
+/// Samples per time unit at rate 1 (`1 / dt` with dt = 0.01; SPEC section 1).
+pub const SAMPLES_PER_TIME_UNIT: f64 = 100.0;
+
+/// How fast to send.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Pacing {
+    /// Samples per wall-clock second.
+    SamplesPerSecond(f64),
+    /// No pacing: only the subscribers' backpressure limits the rate.
+    Max,
+}
+
+impl Pacing {
+    /// `rate` times real time: one convective time unit per second at rate 1.
+    pub fn real_time(rate: f64) -> Self {
+        Pacing::SamplesPerSecond(rate * SAMPLES_PER_TIME_UNIT)
+    }
+}
+
+/// Why [`SamplePublisher::publish_wake`] returned.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum WakeOutcome {
+    /// Every sample of the wake was sent.
+    Complete,
+    /// SIGINT or SIGTERM arrived; the wake was cut short.
+    Interrupted,
+}
+
+/// Running totals of one publisher.
+#[derive(Debug, Default, Clone, Copy)]
+pub struct PublishStats {
+    /// Samples handed to iceoryx2.
+    pub samples: u64,
+    /// Batches handed to iceoryx2.
+    pub batches: u64,
+    /// Batches no subscriber was connected for (nobody listening: not an error).
+    pub unheard_batches: u64,
+    /// Wakes started.
+    pub wakes: u64,
+}
+
+/// The sending end of the sample stream.
+pub struct SamplePublisher {
+    node: Node<iox::Service>,
+    sender: Sender<SampleBatch>,
+    pacing: Pacing,
+    stream_id: u64,
+    next_seq: u64,
+    next_wake: u64,
+    started: Option<std::time::Instant>,
+    stats: PublishStats,
+}
+
+impl SamplePublisher {
+    /// Creates the node `ll-stream` and a publisher on `names.samples()`.
+    pub fn new(names: &ServiceNames, pacing: Pacing) -> Result<Self, IpcError> {
+        let node = ipc::create_node("ll-stream")?;
+        let sender = Sender::open(&node, names)?;
+        Ok(Self {
+            node,
+            sender,
+            pacing,
+            stream_id: ipc::run_id(),
+            next_seq: 0,
+            next_wake: 0,
+            started: None,
+            stats: PublishStats::default(),
+        })
+    }
+
+    /// Random id of this publisher run (changes on restart).
+    pub fn stream_id(&self) -> u64 {
+        self.stream_id
+    }
+
+    /// Sequence number the next sample will get.
+    pub fn next_seq(&self) -> u64 {
+        self.next_seq
+    }
+
+    /// Totals so far.
+    pub fn stats(&self) -> PublishStats {
+        self.stats
+    }
+
+    /// True once SIGINT or SIGTERM was received.
+    pub fn termination_requested(&self) -> bool {
+        self.node.wait(Duration::ZERO).is_err()
+    }
+
+    /// Sleeps until `deadline` through the node, so signals interrupt the sleep.
+    fn sleep_until(&self, deadline: std::time::Instant) -> bool {
+        loop {
+            let now = std::time::Instant::now();
+            if now >= deadline {
+                return self.node.wait(Duration::ZERO).is_ok();
+            }
+            if self.node.wait(deadline - now).is_err() {
+                return false;
+            }
+        }
+    }
+
+    /// Sends one wake: `samples` at interval `dt`, true label `truth`. Returns the wake id it
+    /// was given and whether it went out completely.
+    pub fn publish_wake(
+        &mut self,
+        samples: &[f32],
+        dt: f64,
+        truth: Option<WakeLabel>,
+    ) -> Result<(u64, WakeOutcome), IpcError> {
+        let wake_id = self.next_wake;
+        self.next_wake += 1;
+        self.stats.wakes += 1;
+        let started = *self.started.get_or_insert_with(std::time::Instant::now);
+        let wake_first_seq = self.next_seq;
+        for chunk in samples.chunks(BATCH_CAPACITY) {
+            if let Pacing::SamplesPerSecond(rate) = self.pacing {
+                // The batch is due when its last sample "happens" in wall-clock time.
+                let due = (self.next_seq + chunk.len() as u64) as f64 / rate;
+                if !self.sleep_until(started + Duration::from_secs_f64(due)) {
+                    return Ok((wake_id, WakeOutcome::Interrupted));
+                }
+            } else if self.termination_requested() {
+                return Ok((wake_id, WakeOutcome::Interrupted));
+            }
+            let first_seq = self.next_seq;
+            let receivers = self.sender.send_with(|batch: &mut SampleBatch| {
+                batch.first_seq = first_seq;
+                batch.stream_id = self.stream_id;
+                batch.wake_id = wake_id;
+                batch.t0 = (first_seq - wake_first_seq) as f64 * dt;
+                batch.dt = dt as f32;
+                batch.count = chunk.len() as u32;
+                batch.truth = truth.map_or(NO_LABEL, WakeLabel::to_u8);
+                batch.samples[..chunk.len()].copy_from_slice(chunk);
+                // Stamped last, as close to the hand-over as possible.
+                batch.sent_ns = ipc::monotonic_ns();
+            })?;
+            self.next_seq += chunk.len() as u64;
+            self.stats.samples += chunk.len() as u64;
+            self.stats.batches += 1;
+            if receivers == 0 {
+                self.stats.unheard_batches += 1;
+            }
+        }
+        Ok((wake_id, WakeOutcome::Complete))
+    }
+}

@@ -1,8 +1,233 @@
-//! `sim-publisher stream` (stub: filled in by its issue).
+//! `sim-publisher stream [--rate R | --max-rate] [--wakes N] [--seed S] [--noise-free]`
+//!
+//! Streams random benchmark-protocol wakes (SPEC section 7) over iceoryx2, one window
+//! (`WINDOW_LEN` samples) per wake, so windows aligned to sequence numbers hold exactly one wake.
+//! A background thread simulates the next wakes while the main thread paces the current one, so
+//! simulation time does not disturb the send rate. The wake sequence depends only on `--seed`:
+//! `--dump-dir` writes every wake as `sim-publisher signal`-style CSV (`t,u`, the exact f32
+//! values sent) for offline checks with `classifier file`.
+
+use std::io::Write;
+use std::path::PathBuf;
+use std::sync::mpsc;
+
+use anyhow::Context;
+use classifier_core::WakeLabel;
+use classifier_core::config::{DT, WINDOW_LEN};
+use classifier_core::ipc::{DEFAULT_NAMESPACE, ServiceNames};
+use rand::SeedableRng;
+use rand_chacha::ChaCha8Rng;
+use rand_distr::{Distribution, Normal};
+use sim_publisher::publish::{Pacing, SamplePublisher, WakeOutcome};
+
+/// Default rate: 20 x real time = 2000 samples/s, one window every ~2 s (watchable).
+const DEFAULT_RATE: f64 = 20.0;
+
+/// Sensor noise of the default stream: Gaussian, this fraction of the wake's U' rms.
+const NOISE_FRACTION: f64 = 0.02;
 
 #[derive(clap::Args)]
-pub struct Args {}
+pub struct Args {
+    /// Speed in multiples of real time (1 = 100 samples per second).
+    #[arg(long, default_value_t = DEFAULT_RATE, conflicts_with = "max_rate")]
+    rate: f64,
+    /// Send as fast as the subscribers accept (backpressure-limited).
+    #[arg(long)]
+    max_rate: bool,
+    /// Number of wakes to send, then exit (default: until SIGINT/SIGTERM).
+    #[arg(long)]
+    wakes: Option<u64>,
+    /// Seed of the wake sequence (default: from the clock).
+    #[arg(long)]
+    seed: Option<u64>,
+    /// Send the simulated U' without sensor noise.
+    #[arg(long)]
+    noise_free: bool,
+    /// Service namespace (`NS/samples`).
+    #[arg(long, default_value = DEFAULT_NAMESPACE)]
+    services: String,
+    /// Also write each wake's samples as CSV `t,u` to DIR/wake-NNNNNN.csv.
+    #[arg(long)]
+    dump_dir: Option<PathBuf>,
+    /// Print only the final summary.
+    #[arg(long)]
+    quiet: bool,
+}
 
-pub fn run(_args: Args) -> anyhow::Result<()> {
-    anyhow::bail!("this subcommand is not implemented yet")
+/// One simulated wake, ready to send.
+struct Wake {
+    truth: Option<WakeLabel>,
+    samples: Vec<f32>,
+    description: String,
+}
+
+/// Draws and simulates wakes in a fixed order for one seed.
+struct WakeSource {
+    rng: ChaCha8Rng,
+    noise_free: bool,
+}
+
+impl WakeSource {
+    fn new(seed: u64, noise_free: bool) -> Self {
+        Self {
+            rng: ChaCha8Rng::seed_from_u64(seed),
+            noise_free,
+        }
+    }
+
+    fn next_wake(&mut self) -> anyhow::Result<Wake> {
+        let (truth, mut samples, description) = simulate_next(&mut self.rng)?;
+        if !self.noise_free {
+            let rms = (samples.iter().map(|&u| f64::from(u).powi(2)).sum::<f64>()
+                / samples.len().max(1) as f64)
+                .sqrt();
+            if rms > 0.0 {
+                let noise = Normal::new(0.0, NOISE_FRACTION * rms).context("noise level")?;
+                for u in &mut samples {
+                    *u = (f64::from(*u) + noise.sample(&mut self.rng)) as f32;
+                }
+            }
+        }
+        Ok(Wake {
+            truth,
+            samples,
+            description,
+        })
+    }
+}
+
+/// Stand-in until the simulator lands: a label-dependent Gaussian-shaped spectrum line.
+fn simulate_next(rng: &mut ChaCha8Rng) -> anyhow::Result<(Option<WakeLabel>, Vec<f32>, String)> {
+    use rand::Rng;
+    let label = WakeLabel::ALL[rng.random_range(0..WakeLabel::ALL.len())];
+    let f = 0.5 + f64::from(label.to_u8()) * 0.7;
+    let phase: f64 = rng.random_range(0.0..std::f64::consts::TAU);
+    let samples = (0..WINDOW_LEN)
+        .map(|i| (std::f64::consts::TAU * f * i as f64 * f64::from(DT) + phase).sin() as f32)
+        .collect();
+    Ok((Some(label), samples, format!("stand-in f={f:.2}")))
+}
+
+fn write_csv(dir: &std::path::Path, wake_id: u64, samples: &[f32]) -> anyhow::Result<()> {
+    let path = dir.join(format!("wake-{wake_id:06}.csv"));
+    let mut out = std::io::BufWriter::new(
+        std::fs::File::create(&path).with_context(|| format!("creating {}", path.display()))?,
+    );
+    writeln!(out, "t,u")?;
+    for (i, u) in samples.iter().enumerate() {
+        // `{}` on f32 prints the shortest text that parses back to the same f32.
+        writeln!(out, "{:.2},{}", i as f64 * f64::from(DT), u)?;
+    }
+    out.flush()?;
+    Ok(())
+}
+
+pub fn run(args: Args) -> anyhow::Result<()> {
+    anyhow::ensure!(
+        args.max_rate || (args.rate.is_finite() && args.rate > 0.0),
+        "--rate must be a positive number, got {}",
+        args.rate
+    );
+    let seed = args.seed.unwrap_or_else(classifier_core::ipc::run_id);
+    let pacing = if args.max_rate {
+        Pacing::Max
+    } else {
+        Pacing::real_time(args.rate)
+    };
+    if let Some(dir) = &args.dump_dir {
+        std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
+    }
+    let names = ServiceNames::new(&args.services);
+    let mut publisher = SamplePublisher::new(&names, pacing)?;
+    let rate_text = if args.max_rate {
+        "max rate".to_string()
+    } else {
+        format!("{} x real time", args.rate)
+    };
+    println!(
+        "streaming on {} (stream {:016x}, seed {seed}, {rate_text}, {})",
+        names.samples(),
+        publisher.stream_id(),
+        if args.noise_free {
+            "noise-free"
+        } else {
+            "with sensor noise"
+        }
+    );
+
+    // Simulation runs ahead in its own thread; the channel bound keeps memory small and the
+    // order (hence reproducibility) fixed.
+    let (tx, rx) = mpsc::sync_channel::<anyhow::Result<Wake>>(2);
+    let wakes = args.wakes;
+    let noise_free = args.noise_free;
+    let generator = std::thread::spawn(move || {
+        let mut source = WakeSource::new(seed, noise_free);
+        let mut made = 0u64;
+        while wakes.is_none_or(|n| made < n) {
+            let wake = source.next_wake();
+            let failed = wake.is_err();
+            if tx.send(wake).is_err() || failed {
+                break;
+            }
+            made += 1;
+        }
+    });
+
+    let mut interrupted = false;
+    loop {
+        // Wait for the next wake without missing a termination request.
+        let wake = loop {
+            match rx.recv_timeout(std::time::Duration::from_millis(100)) {
+                Ok(wake) => break Some(wake?),
+                Err(mpsc::RecvTimeoutError::Timeout) => {
+                    if publisher.termination_requested() {
+                        interrupted = true;
+                        break None;
+                    }
+                }
+                Err(mpsc::RecvTimeoutError::Disconnected) => break None,
+            }
+        };
+        let Some(wake) = wake else { break };
+        let first_seq = publisher.next_seq();
+        let (wake_id, outcome) =
+            publisher.publish_wake(&wake.samples, f64::from(DT), wake.truth)?;
+        if let Some(dir) = &args.dump_dir {
+            write_csv(dir, wake_id, &wake.samples)?;
+        }
+        if !args.quiet {
+            println!(
+                "wake {wake_id} truth={} seq={}..{} {}{}",
+                wake.truth.map_or("none", WakeLabel::name),
+                first_seq,
+                publisher.next_seq(),
+                wake.description,
+                if outcome == WakeOutcome::Interrupted {
+                    " (cut short)"
+                } else {
+                    ""
+                }
+            );
+        }
+        if outcome == WakeOutcome::Interrupted {
+            interrupted = true;
+            break;
+        }
+    }
+    drop(rx);
+    let _ = generator.join();
+    let stats = publisher.stats();
+    println!(
+        "sent {} wakes, {} samples in {} batches ({} with no subscriber){}",
+        stats.wakes,
+        stats.samples,
+        stats.batches,
+        stats.unheard_batches,
+        if interrupted {
+            "; stopped by signal"
+        } else {
+            ""
+        }
+    );
+    Ok(())
 }

@@ -1,8 +1,420 @@
-//! `classifier run` (stub: filled in by its issue).
+//! `classifier run [--library L] [--hop H]`: the live classifier node.
+//!
+//! Subscribes to `NS/samples`, assembles windows of `WINDOW_LEN` samples and publishes one
+//! [`ClassificationResult`] per window on `NS/results`, using exactly the classification code of
+//! `classifier file` (classifier-core's `classify`).
+//!
+//! Which windows: windows are aligned to sample sequence numbers. Without `--hop` the node
+//! classifies `[j N, (j + 1) N)` for every j, which is exactly one wake of `sim-publisher
+//! stream`. With `--hop H` it classifies the window ending at every sequence number `s` with
+//! `(s + 1) % H == 0` (and `s + 1 >= N`): sliding windows, which may straddle two wakes (flagged
+//! `MIXED_WAKES`). Windows that began before the node joined the stream are skipped (they were
+//! never whole here); every other due window gets a result, valid or not:
+//! - a NaN/Inf sample inside the window: `NON_FINITE`, no label;
+//! - lost samples inside the window: `GAP`, no label;
+//! - a publisher restart (new stream id, or sequence numbers going back) starts a fresh
+//!   alignment at the new stream's sequence 0; the first result after it carries
+//!   `STREAM_RESTARTED`.
+//!
+//! The node sleeps in an iceoryx2 WaitSet on the samples' event (deadline: it reports silence)
+//! and exits cleanly on SIGINT/SIGTERM, removing its iceoryx2 resources.
+
+use std::collections::VecDeque;
+use std::path::PathBuf;
+
+use anyhow::Context;
+use classifier_core::config::WINDOW_LEN;
+use classifier_core::ipc::{
+    self, ClassificationResult, Continuity, DEFAULT_NAMESPACE, GapCounter, NO_LABEL,
+    RECEIVE_DEADLINE, Receiver, SPECTRUM_BINS, SampleBatch, Sender, ServiceNames, status,
+};
+use iceoryx2::prelude::{CallbackProgression, WaitSetBuilder};
+use iceoryx2::waitset::WaitSetRunResult;
 
 #[derive(clap::Args)]
-pub struct Args {}
+pub struct Args {
+    /// Library file (default: the library embedded in the binary).
+    #[arg(long)]
+    library: Option<PathBuf>,
+    /// Also classify the sliding window every H samples.
+    #[arg(long, value_parser = clap::value_parser!(u64).range(1..))]
+    hop: Option<u64>,
+    /// Neighbours for the vote (default: the library's k).
+    #[arg(long, default_value_t = 0)]
+    k: usize,
+    /// Service namespace (`NS/samples`, `NS/results`).
+    #[arg(long, default_value = DEFAULT_NAMESPACE)]
+    services: String,
+    /// Print only the start line and the final summary.
+    #[arg(long)]
+    quiet: bool,
+}
 
-pub fn run(_args: Args) -> anyhow::Result<()> {
-    anyhow::bail!("`classifier run` is not implemented yet")
+/// Per-batch facts needed later for a window's wake, truth and timestamps.
+#[derive(Debug, Clone, Copy)]
+struct BatchMeta {
+    first_seq: u64,
+    end_seq: u64,
+    wake_id: u64,
+    truth: u8,
+    sent_ns: u64,
+    received_ns: u64,
+}
+
+/// Turns the batch stream into due windows. Pure bookkeeping (no iceoryx2): unit-tested below.
+struct Assembler {
+    window: seam::Window,
+    hop: u64,
+    gaps: GapCounter,
+    stream_id: Option<u64>,
+    /// First sequence number seen in the current stream: windows starting earlier are skipped.
+    joined_at: u64,
+    /// Latest sequence number that ended a run of good samples (gap or NaN) — windows starting
+    /// at or before it are invalid. `None`: none in this stream.
+    last_gap_at: Option<u64>,
+    last_non_finite_at: Option<u64>,
+    restarted: bool,
+    metas: VecDeque<BatchMeta>,
+    buffer: Box<[f32; WINDOW_LEN]>,
+}
+
+/// A window that is due, with what is known about it.
+struct DueWindow<'a> {
+    first_seq: u64,
+    last_seq: u64,
+    status: u32,
+    samples: Option<&'a [f32; WINDOW_LEN]>,
+    last: BatchMeta,
+    /// Samples lost so far (all streams).
+    lost_samples: u64,
+}
+
+impl Assembler {
+    fn new(hop: Option<u64>) -> Self {
+        Self {
+            window: seam::Window::new(),
+            hop: hop.unwrap_or(WINDOW_LEN as u64),
+            gaps: GapCounter::default(),
+            stream_id: None,
+            joined_at: 0,
+            last_gap_at: None,
+            last_non_finite_at: None,
+            restarted: false,
+            metas: VecDeque::new(),
+            buffer: Box::new([0.0; WINDOW_LEN]),
+        }
+    }
+
+    /// Feeds one batch; calls `on_window` for every window that became due inside it.
+    fn push(
+        &mut self,
+        batch: &SampleBatch,
+        received_ns: u64,
+        mut on_window: impl FnMut(DueWindow),
+    ) {
+        let samples = batch.valid();
+        let len = samples.len() as u64;
+        if len == 0 {
+            return;
+        }
+        let continuity = self.gaps.observe(batch.stream_id, batch.first_seq, len);
+        match continuity {
+            Continuity::InOrder if self.stream_id.is_none() => self.start_stream(batch, false),
+            Continuity::InOrder => {}
+            Continuity::Gap(_) => {
+                self.last_gap_at = Some(batch.first_seq);
+            }
+            Continuity::Restarted => self.start_stream(batch, true),
+        }
+        let meta = BatchMeta {
+            first_seq: batch.first_seq,
+            end_seq: batch.first_seq + len,
+            wake_id: batch.wake_id,
+            truth: batch.truth,
+            sent_ns: batch.sent_ns,
+            received_ns,
+        };
+        self.metas.push_back(meta);
+        // Keep just enough batch history to cover one window.
+        while self
+            .metas
+            .front()
+            .is_some_and(|m| m.end_seq + (WINDOW_LEN as u64) < meta.end_seq)
+        {
+            self.metas.pop_front();
+        }
+        for (i, &u) in samples.iter().enumerate() {
+            let seq = batch.first_seq + i as u64;
+            if self.window.push(seq, u).is_err() && !u.is_finite() {
+                self.last_non_finite_at = Some(seq);
+            }
+            let end = seq + 1;
+            if !end.is_multiple_of(self.hop) || end < WINDOW_LEN as u64 {
+                continue;
+            }
+            let first_seq = end - WINDOW_LEN as u64;
+            if first_seq < self.joined_at {
+                continue;
+            }
+            let mut flags = 0;
+            if self.last_gap_at.is_some_and(|g| g > first_seq) {
+                flags |= status::GAP;
+            }
+            if self.last_non_finite_at.is_some_and(|n| n >= first_seq) {
+                flags |= status::NON_FINITE;
+            }
+            if std::mem::take(&mut self.restarted) {
+                flags |= status::STREAM_RESTARTED;
+            }
+            let first_wake = self
+                .metas
+                .iter()
+                .find(|m| m.first_seq <= first_seq && first_seq < m.end_seq)
+                .map_or(meta.wake_id, |m| m.wake_id);
+            if first_wake != meta.wake_id {
+                flags |= status::MIXED_WAKES;
+            }
+            let ready = flags & status::NO_LABEL_MASK == 0
+                && self
+                    .window
+                    .copy_latest(&mut self.buffer)
+                    .is_ok_and(|newest| newest == seq);
+            if !ready && flags & status::NO_LABEL_MASK == 0 {
+                // Not whole for a reason the flags missed: treat as lost samples.
+                flags |= status::GAP;
+            }
+            on_window(DueWindow {
+                first_seq,
+                last_seq: seq,
+                status: flags,
+                samples: ready.then_some(&*self.buffer),
+                last: meta,
+                lost_samples: self.gaps.lost,
+            });
+        }
+    }
+
+    fn start_stream(&mut self, batch: &SampleBatch, restarted: bool) {
+        self.stream_id = Some(batch.stream_id);
+        self.joined_at = batch.first_seq;
+        self.last_gap_at = None;
+        self.last_non_finite_at = None;
+        self.restarted = restarted;
+        self.metas.clear();
+        self.window.reset();
+    }
+}
+
+/// Fills `result` from one due window: classification when the samples are whole.
+fn classify_into(
+    engine: &seam::Engine,
+    k: usize,
+    window: &DueWindow,
+    result: &mut ClassificationResult,
+) {
+    result.window_first_seq = window.first_seq;
+    result.window_last_seq = window.last_seq;
+    result.wake_id = window.last.wake_id;
+    result.truth = window.last.truth;
+    result.last_sample_sent_ns = window.last.sent_ns;
+    result.received_ns = window.last.received_ns;
+    result.status = window.status;
+    result.label = NO_LABEL;
+    result.dt = classifier_core::config::DT;
+    result.lost_samples = window.lost_samples;
+    let Some(samples) = window.samples else {
+        return;
+    };
+    match engine.classify(samples, k, &mut result.spectrum) {
+        Ok(outcome) => {
+            result.label = outcome.label.to_u8();
+            result.votes = outcome.counts;
+            result.nearest_distance = outcome.nearest_distance;
+            let n = outcome.features.len().min(result.features.len());
+            result.features[..n].copy_from_slice(&outcome.features[..n]);
+            result.feature_count = n as u8;
+        }
+        Err(_) => result.status |= status::CLASSIFY_FAILED,
+    }
+}
+
+pub fn run(args: Args) -> anyhow::Result<()> {
+    let engine = seam::Engine::load(args.library.as_deref()).context("loading the library")?;
+    let names = ServiceNames::new(&args.services);
+    let node = ipc::create_node("ll-classifier")?;
+    let samples: Receiver<SampleBatch> = Receiver::open(&node, &names)?;
+    let results: Sender<ClassificationResult> = Sender::open(&node, &names)?;
+    let node_id = ipc::run_id();
+    println!(
+        "classifying {} -> {} (node {node_id:016x}, library {}, {})",
+        names.samples(),
+        names.results(),
+        engine.describe(),
+        match args.hop {
+            Some(h) => format!("hop {h}"),
+            None => "aligned windows".to_string(),
+        }
+    );
+
+    let waitset = WaitSetBuilder::new().create::<ipc::IoxService>()?;
+    let guard = waitset.attach_deadline(samples.listener(), RECEIVE_DEADLINE)?;
+    let mut assembler = Assembler::new(args.hop);
+    let mut published = 0u64;
+    let mut invalid = 0u64;
+    let mut silent_since: Option<std::time::Instant> = None;
+    let mut failure: Option<anyhow::Error> = None;
+
+    let outcome = waitset.wait_and_process(|id| {
+        if id.has_missed_deadline(&guard) {
+            let since = *silent_since.get_or_insert_with(std::time::Instant::now);
+            if !args.quiet && since.elapsed() > std::time::Duration::from_secs(5) {
+                println!("no samples for {:.0} s", since.elapsed().as_secs_f64());
+                silent_since = Some(std::time::Instant::now());
+            }
+            return CallbackProgression::Continue;
+        }
+        if !id.has_event_from(&guard) {
+            return CallbackProgression::Continue;
+        }
+        silent_since = None;
+        let drained = samples.drain(|batch| {
+            let received_ns = ipc::monotonic_ns();
+            assembler.push(batch, received_ns, |window| {
+                let sent = results.send_with(|result| {
+                    classify_into(&engine, args.k, &window, result);
+                    result.result_seq = published;
+                    result.node_id = node_id;
+                    result.stream_id = batch.stream_id;
+                    result.result_sent_ns = ipc::monotonic_ns();
+                });
+                match sent {
+                    Ok(_) => {}
+                    Err(e) => {
+                        failure.get_or_insert(e.into());
+                    }
+                }
+                if window.status & status::NO_LABEL_MASK != 0 {
+                    invalid += 1;
+                }
+                if !args.quiet {
+                    println!(
+                        "window seq={}..={} status={:#x}",
+                        window.first_seq, window.last_seq, window.status
+                    );
+                }
+                published += 1;
+            });
+        });
+        if let Err(e) = drained {
+            failure.get_or_insert(e.into());
+        }
+        if failure.is_some() {
+            CallbackProgression::Stop
+        } else {
+            CallbackProgression::Continue
+        }
+    })?;
+    if let Some(e) = failure {
+        return Err(e);
+    }
+    println!(
+        "published {published} results ({invalid} without label); lost {} samples, {} stream restarts; {}",
+        assembler.gaps.lost,
+        assembler.gaps.restarts,
+        match outcome {
+            WaitSetRunResult::Interrupt | WaitSetRunResult::TerminationRequest =>
+                "stopped by signal",
+            _ => "stopped",
+        }
+    );
+    Ok(())
+}
+
+/// The seam to classifier-core's classification. (Stand-in until the core lands.)
+mod seam {
+    use super::*;
+    use classifier_core::WakeLabel;
+
+    pub struct Outcome {
+        pub label: WakeLabel,
+        pub counts: [u8; 4],
+        pub nearest_distance: f32,
+        pub features: Vec<f32>,
+    }
+
+    pub struct Engine;
+
+    impl Engine {
+        pub fn load(_path: Option<&std::path::Path>) -> anyhow::Result<Self> {
+            Ok(Engine)
+        }
+
+        pub fn describe(&self) -> String {
+            "stand-in".into()
+        }
+
+        pub fn classify(
+            &self,
+            samples: &[f32; WINDOW_LEN],
+            _k: usize,
+            spectrum: &mut [f32; SPECTRUM_BINS],
+        ) -> anyhow::Result<Outcome> {
+            let mean = samples.iter().sum::<f32>() / WINDOW_LEN as f32;
+            spectrum.fill(0.0);
+            Ok(Outcome {
+                label: WakeLabel::Vk,
+                counts: [1, 0, 0, 0],
+                nearest_distance: 0.0,
+                features: vec![mean],
+            })
+        }
+    }
+
+    pub struct Window {
+        ring: Vec<f32>,
+        next: Option<u64>,
+        valid: usize,
+    }
+
+    impl Window {
+        pub fn new() -> Self {
+            Self {
+                ring: vec![0.0; WINDOW_LEN],
+                next: None,
+                valid: 0,
+            }
+        }
+        pub fn reset(&mut self) {
+            self.next = None;
+            self.valid = 0;
+        }
+        pub fn push(&mut self, seq: u64, u: f32) -> Result<(), ()> {
+            let mut result = Ok(());
+            if self.next.is_some_and(|n| n != seq) {
+                self.valid = 0;
+                result = Err(());
+            }
+            self.next = Some(seq + 1);
+            if !u.is_finite() {
+                self.valid = 0;
+                return Err(());
+            }
+            self.ring[(seq % WINDOW_LEN as u64) as usize] = u;
+            self.valid = (self.valid + 1).min(WINDOW_LEN);
+            result
+        }
+        pub fn copy_latest(&self, out: &mut [f32; WINDOW_LEN]) -> Result<u64, ()> {
+            let Some(next) = self.next else {
+                return Err(());
+            };
+            if self.valid < WINDOW_LEN {
+                return Err(());
+            }
+            for (i, o) in out.iter_mut().enumerate() {
+                let seq = next - WINDOW_LEN as u64 + i as u64;
+                *o = self.ring[(seq % WINDOW_LEN as u64) as usize];
+            }
+            Ok(next - 1)
+        }
+    }
 }

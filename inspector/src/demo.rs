@@ -1,0 +1,114 @@
+//! `inspector demo [--plain] [--duration SECS]`: the whole pipeline from one command.
+//!
+//! Order matters for "nothing lost": the inspector subscribes to the results first, then starts
+//! the classifier and waits for its ready line (its subscriber exists), then starts the stream.
+//! On exit — duration over, Ctrl-C, `q` in the UI, or a child dying — the stream is stopped
+//! first, then the classifier, both with SIGTERM so they remove their iceoryx2 resources; the
+//! inspector's own resources go when it returns.
+
+use std::time::{Duration, Instant};
+
+use classifier_core::ipc::ServiceNames;
+
+use crate::Mode;
+use crate::monitor::{Monitor, watch_with};
+use crate::procs::{Supervised, ensure_binaries};
+
+#[derive(clap::Args)]
+pub struct Args {
+    /// Stop after this many seconds (default: until Ctrl-C / `q`).
+    #[arg(long)]
+    duration: Option<f64>,
+    /// Stream speed in multiples of real time (default: the stream's demo rate).
+    #[arg(long)]
+    rate: Option<f64>,
+    /// Seed of the wake sequence (default: random).
+    #[arg(long)]
+    seed: Option<u64>,
+    /// Number of wakes to stream (default: unlimited).
+    #[arg(long)]
+    wakes: Option<u64>,
+    /// Also classify sliding windows every H samples.
+    #[arg(long)]
+    hop: Option<u64>,
+    /// Library file for the classifier (default: its embedded library).
+    #[arg(long)]
+    library: Option<std::path::PathBuf>,
+}
+
+pub fn run(args: Args, names: &ServiceNames, mode: Mode) -> anyhow::Result<()> {
+    if let Some(d) = args.duration {
+        anyhow::ensure!(
+            d.is_finite() && d > 0.0,
+            "--duration must be positive, got {d}"
+        );
+    }
+    let binaries = ensure_binaries()?;
+    let monitor = Monitor::new(names, mode == Mode::Tui, false)?;
+
+    let mut classifier_args = vec!["run".to_string(), "--quiet".into()];
+    classifier_args.extend(["--services".to_string(), names.namespace.clone()]);
+    if let Some(hop) = args.hop {
+        classifier_args.extend(["--hop".to_string(), hop.to_string()]);
+    }
+    if let Some(library) = &args.library {
+        classifier_args.extend(["--library".to_string(), library.display().to_string()]);
+    }
+    let (mut classifier, ready) =
+        Supervised::start("classifier", &binaries.classifier, &classifier_args, None)?;
+    if mode != Mode::Tui {
+        eprintln!("inspector: {ready}");
+    }
+
+    let mut stream_args = vec!["stream".to_string(), "--quiet".into()];
+    stream_args.extend(["--services".to_string(), names.namespace.clone()]);
+    if let Some(rate) = args.rate {
+        stream_args.extend(["--rate".to_string(), rate.to_string()]);
+    }
+    if let Some(seed) = args.seed {
+        stream_args.extend(["--seed".to_string(), seed.to_string()]);
+    }
+    if let Some(wakes) = args.wakes {
+        stream_args.extend(["--wakes".to_string(), wakes.to_string()]);
+    }
+    let (mut stream, ready) =
+        Supervised::start("sim-publisher", &binaries.sim_publisher, &stream_args, None)?;
+    if mode != Mode::Tui {
+        eprintln!("inspector: {ready}");
+    }
+
+    let started = Instant::now();
+    let duration = args.duration.map(Duration::from_secs_f64);
+    let mut stream_done = false;
+    let mut stop_reason = || {
+        if duration.is_some_and(|d| started.elapsed() >= d) {
+            return Some("duration reached".to_string());
+        }
+        if let Some(status) = classifier.exited() {
+            return Some(format!(
+                "classifier exited ({status}){}",
+                classifier.tail_text()
+            ));
+        }
+        if !stream_done && let Some(status) = stream.exited() {
+            if !status.success() {
+                return Some(format!(
+                    "sim-publisher exited ({status}){}",
+                    stream.tail_text()
+                ));
+            }
+            // A finite stream (--wakes) ended: let the last results arrive, then stop.
+            stream_done = true;
+        }
+        None
+    };
+    let stats = watch_with(monitor, names, mode, None, &mut stop_reason);
+    let stream_end = stream.stop();
+    let classifier_end = classifier.stop();
+    if mode != Mode::Tui {
+        eprintln!(
+            "inspector: stopped sim-publisher ({stream_end}) and classifier ({classifier_end})"
+        );
+    }
+    stats.map(|_| ())
+}

@@ -1,0 +1,369 @@
+//! Receiving results (and samples) and keeping the statistics every view shows.
+//!
+//! The monitor sleeps in one iceoryx2 WaitSet on the results' event, optionally the samples'
+//! event, and an interval tick (for redraws and stop conditions); it never polls in a loop.
+
+use std::collections::VecDeque;
+use std::time::Duration;
+
+use anyhow::Context;
+use classifier_core::WakeLabel;
+use classifier_core::ipc::{
+    self, ClassificationResult, GapCounter, IoxService, Receiver, SampleBatch, ServiceNames, status,
+};
+use iceoryx2::prelude::{CallbackProgression, Node, WaitSetBuilder};
+use iceoryx2::waitset::WaitSetRunResult;
+
+use crate::Mode;
+
+/// Samples of U' kept for the live trace (about two windows).
+pub const TRACE_LEN: usize = 8192;
+/// Latencies kept for the running percentiles of the live views.
+const RECENT_LATENCIES: usize = 2000;
+
+/// Everything the views show.
+#[derive(Debug)]
+pub struct Stats {
+    /// Results received.
+    pub results: u64,
+    /// Results without a label (NaN, gap, classifier failure).
+    pub invalid: u64,
+    /// Labelled results with a known truth from a single wake: the ones accuracy counts.
+    pub scored: u64,
+    /// Of `scored`, how many were right.
+    pub correct: u64,
+    /// `confusion[truth][label]` over the scored results, in `WakeLabel` byte order.
+    pub confusion: [[u64; 5]; 5],
+    /// Lost results (result sequence gaps) and classifier restarts.
+    pub result_gaps: GapCounter,
+    /// Samples the classifier reported lost (latest value from the current classifier).
+    pub classifier_lost: u64,
+    /// Gaps in the samples this process receives for display.
+    pub sample_gaps: GapCounter,
+    /// Publisher's send of a window's last sample to this process's receipt of its result, ns.
+    pub latencies_ns: Vec<u64>,
+    /// Raw one-way latency of sample batches (publisher send to receipt here), ns.
+    pub baseline_ns: Vec<u64>,
+    /// Keep every latency (benchmark) instead of only the recent ones.
+    pub keep_all_latencies: bool,
+    /// The latest result.
+    pub last: Option<ClassificationResult>,
+    /// Latest U' samples (display).
+    pub trace: VecDeque<f32>,
+    /// Sample batches received (display/baseline subscriber).
+    pub batches: u64,
+}
+
+impl Stats {
+    fn new(keep_all_latencies: bool) -> Self {
+        Self {
+            results: 0,
+            invalid: 0,
+            scored: 0,
+            correct: 0,
+            confusion: [[0; 5]; 5],
+            result_gaps: GapCounter::default(),
+            classifier_lost: 0,
+            sample_gaps: GapCounter::default(),
+            latencies_ns: Vec::new(),
+            baseline_ns: Vec::new(),
+            keep_all_latencies,
+            last: None,
+            trace: VecDeque::with_capacity(TRACE_LEN),
+            batches: 0,
+        }
+    }
+
+    /// Accounts one result received at `now_ns`; returns its latency in ns.
+    pub fn record_result(&mut self, result: &ClassificationResult, now_ns: u64) -> u64 {
+        self.results += 1;
+        self.result_gaps
+            .observe(result.node_id, result.result_seq, 1);
+        self.classifier_lost = result.lost_samples;
+        let latency = now_ns.saturating_sub(result.last_sample_sent_ns);
+        if !self.keep_all_latencies && self.latencies_ns.len() >= RECENT_LATENCIES {
+            self.latencies_ns.remove(0);
+        }
+        self.latencies_ns.push(latency);
+        if result.status & status::NO_LABEL_MASK != 0 {
+            self.invalid += 1;
+        } else if let (Some(label), Some(truth)) = (result.label(), result.truth())
+            && result.status & status::MIXED_WAKES == 0
+        {
+            self.scored += 1;
+            self.correct += u64::from(label == truth);
+            self.confusion[truth.to_u8() as usize][label.to_u8() as usize] += 1;
+        }
+        self.last = Some(*result);
+        latency
+    }
+
+    fn record_batch(&mut self, batch: &SampleBatch, now_ns: u64) {
+        self.batches += 1;
+        self.sample_gaps
+            .observe(batch.stream_id, batch.first_seq, u64::from(batch.count));
+        if self.keep_all_latencies {
+            self.baseline_ns.push(now_ns.saturating_sub(batch.sent_ns));
+        }
+        for &u in batch.valid() {
+            if self.trace.len() == TRACE_LEN {
+                self.trace.pop_front();
+            }
+            self.trace.push_back(u);
+        }
+    }
+
+    /// Accuracy over the scored results, if any.
+    pub fn accuracy(&self) -> Option<f64> {
+        (self.scored > 0).then(|| self.correct as f64 / self.scored as f64)
+    }
+}
+
+/// Nearest-rank percentiles of a set of values.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct Percentiles {
+    /// Number of values.
+    pub count: usize,
+    /// Median.
+    pub p50: u64,
+    /// 99th percentile.
+    pub p99: u64,
+    /// 99.9th percentile.
+    pub p999: u64,
+    /// Largest value.
+    pub max: u64,
+}
+
+impl Percentiles {
+    /// Percentiles of `values` (all zero when empty).
+    pub fn of(values: &[u64]) -> Self {
+        if values.is_empty() {
+            return Self::default();
+        }
+        let mut sorted = values.to_vec();
+        sorted.sort_unstable();
+        let rank = |q: f64| {
+            let index = ((q * sorted.len() as f64).ceil() as usize).clamp(1, sorted.len()) - 1;
+            sorted[index]
+        };
+        Self {
+            count: sorted.len(),
+            p50: rank(0.50),
+            p99: rank(0.99),
+            p999: rank(0.999),
+            max: *sorted.last().unwrap_or(&0),
+        }
+    }
+}
+
+/// What the monitor hands to its user.
+pub enum Event<'a> {
+    /// A result arrived; its latency in ns.
+    Result(&'a ClassificationResult, u64),
+    /// The interval tick.
+    Tick,
+}
+
+/// Whether to keep going.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Flow {
+    /// Keep receiving.
+    Continue,
+    /// Return from [`Monitor::run`].
+    Stop,
+}
+
+/// Why [`Monitor::run`] returned.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Exit {
+    /// SIGINT or SIGTERM.
+    Signal,
+    /// The callback asked to stop.
+    Stopped,
+}
+
+/// Subscriptions of the inspector process.
+pub struct Monitor {
+    _node: Node<IoxService>,
+    results: Receiver<ClassificationResult>,
+    samples: Option<Receiver<SampleBatch>>,
+    /// Statistics so far.
+    pub stats: Stats,
+}
+
+impl Monitor {
+    /// Subscribes to the results, and to the samples when `with_samples` (display, baseline).
+    pub fn new(
+        names: &ServiceNames,
+        with_samples: bool,
+        keep_all_latencies: bool,
+    ) -> anyhow::Result<Self> {
+        let node = ipc::create_node("ll-inspector")?;
+        let results = Receiver::open(&node, names)?;
+        let samples = if with_samples {
+            Some(Receiver::open(&node, names)?)
+        } else {
+            None
+        };
+        Ok(Self {
+            _node: node,
+            results,
+            samples,
+            stats: Stats::new(keep_all_latencies),
+        })
+    }
+
+    /// Receives until `on` says stop or a signal arrives; `on` also runs every `tick`.
+    pub fn run(
+        &mut self,
+        tick: Duration,
+        mut on: impl FnMut(&Stats, Event) -> Flow,
+    ) -> anyhow::Result<Exit> {
+        let Monitor {
+            results,
+            samples,
+            stats,
+            ..
+        } = self;
+        let waitset = WaitSetBuilder::new()
+            .create::<IoxService>()
+            .context("creating waitset")?;
+        let result_guard = waitset.attach_notification(results.listener())?;
+        let samples = samples.as_ref();
+        let sample_guard = match samples {
+            Some(s) => Some(waitset.attach_notification(s.listener())?),
+            None => None,
+        };
+        let tick_guard = waitset.attach_interval(tick)?;
+        let mut failure = None;
+        let mut stop = false;
+        let outcome = waitset.wait_and_process(|id| {
+            if id.has_event_from(&result_guard) {
+                let drained = results.drain(|result| {
+                    let now = ipc::monotonic_ns();
+                    let latency = stats.record_result(result, now);
+                    if !stop && on(stats, Event::Result(result, latency)) == Flow::Stop {
+                        stop = true;
+                    }
+                });
+                if let Err(e) = drained {
+                    failure = Some(e);
+                }
+            } else if let (Some(guard), Some(samples)) = (&sample_guard, samples)
+                && id.has_event_from(guard)
+            {
+                if let Err(e) =
+                    samples.drain(|batch| stats.record_batch(batch, ipc::monotonic_ns()))
+                {
+                    failure = Some(e);
+                }
+            } else if id.has_event_from(&tick_guard) && on(stats, Event::Tick) == Flow::Stop {
+                stop = true;
+            }
+            if stop || failure.is_some() {
+                CallbackProgression::Stop
+            } else {
+                CallbackProgression::Continue
+            }
+        })?;
+        if let Some(e) = failure {
+            return Err(e.into());
+        }
+        Ok(match outcome {
+            WaitSetRunResult::Interrupt | WaitSetRunResult::TerminationRequest => Exit::Signal,
+            _ => Exit::Stopped,
+        })
+    }
+}
+
+/// The label name or `-`.
+pub fn label_name(byte: u8) -> &'static str {
+    WakeLabel::from_u8(byte).map_or("-", WakeLabel::name)
+}
+
+/// `inspector [--plain|--json]`: watch a running pipeline.
+pub fn watch(names: &ServiceNames, mode: Mode, max_results: Option<u64>) -> anyhow::Result<Stats> {
+    let monitor = Monitor::new(names, mode == Mode::Tui, false)?;
+    watch_with(monitor, names, mode, max_results, &mut || None)
+}
+
+/// Shows results from `monitor` in `mode`. Stops after `max_results` results, on a signal (or
+/// `q` in the UI), or when `stop_reason` returns a reason (checked every tick; printed).
+pub fn watch_with(
+    mut monitor: Monitor,
+    names: &ServiceNames,
+    mode: Mode,
+    max_results: Option<u64>,
+    stop_reason: &mut dyn FnMut() -> Option<String>,
+) -> anyhow::Result<Stats> {
+    if mode == Mode::Tui {
+        crate::tui::run(&mut monitor, names, max_results, stop_reason)?;
+        crate::output::print_summary(mode, &monitor.stats);
+        return Ok(monitor.stats);
+    }
+    let mut reason = None;
+    monitor.run(Duration::from_millis(100), |stats, event| match event {
+        Event::Result(result, latency) => {
+            crate::output::print_result(mode, result, latency);
+            if max_results.is_some_and(|n| stats.results >= n) {
+                Flow::Stop
+            } else {
+                Flow::Continue
+            }
+        }
+        Event::Tick => match stop_reason() {
+            Some(why) => {
+                reason = Some(why);
+                Flow::Stop
+            }
+            None => Flow::Continue,
+        },
+    })?;
+    if let Some(why) = reason {
+        eprintln!("inspector: {why}");
+    }
+    crate::output::print_summary(mode, &monitor.stats);
+    Ok(monitor.stats)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn percentiles_use_nearest_rank() {
+        let values: Vec<u64> = (1..=1000).collect();
+        let p = Percentiles::of(&values);
+        assert_eq!(
+            (p.count, p.p50, p.p99, p.p999, p.max),
+            (1000, 500, 990, 999, 1000)
+        );
+        assert_eq!(Percentiles::of(&[]), Percentiles::default());
+        assert_eq!(Percentiles::of(&[7]).p999, 7);
+    }
+
+    #[test]
+    fn accuracy_skips_invalid_and_mixed_windows() {
+        let mut stats = Stats::new(false);
+        let mut r = ClassificationResult::empty();
+        r.truth = WakeLabel::E1.to_u8();
+        r.label = WakeLabel::E1.to_u8();
+        stats.record_result(&r, 0);
+        r.result_seq = 1;
+        r.label = WakeLabel::O1.to_u8();
+        stats.record_result(&r, 0);
+        r.result_seq = 2;
+        r.status = status::MIXED_WAKES;
+        stats.record_result(&r, 0);
+        r.result_seq = 4;
+        r.status = status::NON_FINITE;
+        stats.record_result(&r, 0);
+        assert_eq!(
+            (stats.results, stats.scored, stats.correct, stats.invalid),
+            (4, 2, 1, 1)
+        );
+        assert_eq!(stats.confusion[2][3], 1);
+        assert_eq!(stats.result_gaps.lost, 1);
+        assert_eq!(stats.accuracy(), Some(0.5));
+    }
+}

@@ -1,0 +1,98 @@
+//! `--plain` and `--json` output: one line per result, a summary at the end (on stderr for
+//! `--json`, so stdout stays one JSON object per line).
+
+use std::io::Write;
+
+use classifier_core::VoteClass;
+use classifier_core::ipc::{ClassificationResult, status};
+use serde_json::json;
+
+use crate::Mode;
+use crate::monitor::{Percentiles, Stats, label_name};
+
+/// The JSON object of one result.
+pub fn result_json(result: &ClassificationResult, latency_ns: u64) -> serde_json::Value {
+    let features = &result.features[..(result.feature_count as usize).min(result.features.len())];
+    json!({
+        "result_seq": result.result_seq,
+        "window_first_seq": result.window_first_seq,
+        "window_last_seq": result.window_last_seq,
+        "seq": result.window_last_seq,
+        "wake_id": result.wake_id,
+        "truth": result.truth().map(|l| l.name()),
+        "label": result.label().map(|l| l.name()),
+        "votes": {
+            "2S": result.votes[VoteClass::TwoS as usize],
+            "E1": result.votes[VoteClass::E1 as usize],
+            "O1": result.votes[VoteClass::O1 as usize],
+            "O2": result.votes[VoteClass::O2 as usize],
+        },
+        "nearest_distance": result.nearest_distance.is_finite().then_some(result.nearest_distance),
+        "features": features,
+        "status": status::names(result.status).collect::<Vec<_>>(),
+        "latency_us": latency_ns as f64 / 1e3,
+        "classify_us": result.result_sent_ns.saturating_sub(result.received_ns) as f64 / 1e3,
+        "lost_samples": result.lost_samples,
+        "node_id": format!("{:016x}", result.node_id),
+        "stream_id": format!("{:016x}", result.stream_id),
+    })
+}
+
+/// The `--plain` line of one result.
+pub fn result_line(result: &ClassificationResult, latency_ns: u64) -> String {
+    let flags: Vec<_> = status::names(result.status).collect();
+    format!(
+        "seq={} truth={} label={} latency_us={:.1} wake={} window={}..={} status={}",
+        result.window_last_seq,
+        label_name(result.truth),
+        label_name(result.label),
+        latency_ns as f64 / 1e3,
+        result.wake_id,
+        result.window_first_seq,
+        result.window_last_seq,
+        if flags.is_empty() {
+            "ok".to_string()
+        } else {
+            flags.join(",")
+        }
+    )
+}
+
+/// Prints one result in `mode` (nothing for the TUI).
+pub fn print_result(mode: Mode, result: &ClassificationResult, latency_ns: u64) {
+    let mut out = std::io::stdout().lock();
+    let _ = match mode {
+        Mode::Plain => writeln!(out, "{}", result_line(result, latency_ns)),
+        Mode::Json => writeln!(out, "{}", result_json(result, latency_ns)),
+        Mode::Tui => Ok(()),
+    };
+    let _ = out.flush();
+}
+
+/// One-line summary of a run.
+pub fn summary_line(stats: &Stats) -> String {
+    let latency = Percentiles::of(&stats.latencies_ns);
+    format!(
+        "results={} scored={} accuracy={} invalid={} lost_results={} classifier_lost_samples={} \
+         latency_us p50={:.1} p99={:.1} max={:.1}",
+        stats.results,
+        stats.scored,
+        stats
+            .accuracy()
+            .map_or("-".to_string(), |a| format!("{:.3}", a)),
+        stats.invalid,
+        stats.result_gaps.lost,
+        stats.classifier_lost,
+        latency.p50 as f64 / 1e3,
+        latency.p99 as f64 / 1e3,
+        latency.max as f64 / 1e3,
+    )
+}
+
+/// Prints the summary: stdout for `--plain`, stderr for `--json`.
+pub fn print_summary(mode: Mode, stats: &Stats) {
+    match mode {
+        Mode::Plain => println!("summary {}", summary_line(stats)),
+        Mode::Json | Mode::Tui => eprintln!("summary {}", summary_line(stats)),
+    }
+}
