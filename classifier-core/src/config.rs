@@ -1,7 +1,8 @@
 //! Compile-time capacities and paper-mode constants (SPEC sections 1 and 8).
 //!
 //! Everything that sizes a buffer lives here so that the RAM footprint of a firmware build can be
-//! read off one file.
+//! read off one file: a [`crate::window::Window`] is `4 * WINDOW_LEN` bytes, a
+//! [`crate::spectrum::Spectrum`] another `4 * WINDOW_LEN` (the FFT runs in place in it).
 
 /// Samples in one observation window (SPEC section 1): 40.96 time units at `DT`.
 pub const WINDOW_LEN: usize = 4096;
@@ -13,3 +14,21 @@ pub const F_MAX: f32 = 5.0;
 pub const K_MAX: usize = 15;
 /// Largest feature-vector length of any feature set.
 pub const MAX_FEATURES: usize = 16;
+/// The `k` used when neither the caller nor the library header chooses one.
+pub const DEFAULT_K: usize = 5;
+/// Amplitude bins of a real spectrum of `WINDOW_LEN` samples: `k = 0..=WINDOW_LEN / 2`.
+pub const SPECTRUM_LEN: usize = WINDOW_LEN / 2 + 1;
+/// Bins inside the paper's fit band: `k = 1..=FIT_BINS` have `f_k = k / (WINDOW_LEN * DT) <= F_MAX`.
+pub const FIT_BINS: usize = 204;
+/// Feature-vector length of the paper's `V = (mu, a, sigma)`.
+pub const PAPER_DIM: usize = 3;
+/// Levenberg–Marquardt iteration limit of the Gaussian fit.
+pub const FIT_MAX_ITER: usize = 100;
+/// Relative tolerance of a frequency or sample interval read from a file against `DT`.
+pub const DT_TOLERANCE: f32 = 1e-4;
+
+const _: () = assert!(WINDOW_LEN.is_power_of_two());
+const _: () = assert!(K_MAX > 0 && K_MAX <= u8::MAX as usize);
+const _: () = assert!(PAPER_DIM <= MAX_FEATURES);
+// FIT_BINS is written out for readability; this keeps it equal to floor(F_MAX * N * DT).
+const _: () = assert!(FIT_BINS == (F_MAX as usize) * WINDOW_LEN / 100);

@@ -21,8 +21,13 @@ pub enum WakeLabel {
 
 impl WakeLabel {
     /// All labels, in discriminant order.
-    pub const ALL: [WakeLabel; 5] =
-        [WakeLabel::Vk, WakeLabel::Rvk, WakeLabel::E1, WakeLabel::O1, WakeLabel::O2];
+    pub const ALL: [WakeLabel; 5] = [
+        WakeLabel::Vk,
+        WakeLabel::Rvk,
+        WakeLabel::E1,
+        WakeLabel::O1,
+        WakeLabel::O2,
+    ];
 
     /// The byte stored in libraries and messages.
     pub const fn to_u8(self) -> u8 {
@@ -54,7 +59,9 @@ impl WakeLabel {
 
     /// Parses the paper's name, case-insensitively.
     pub fn parse(name: &str) -> Option<Self> {
-        Self::ALL.into_iter().find(|l| l.name().eq_ignore_ascii_case(name))
+        Self::ALL
+            .into_iter()
+            .find(|l| l.name().eq_ignore_ascii_case(name))
     }
 
     /// The class the kNN vote pools this label into (vK and rvK are both 2S).

@@ -2,16 +2,73 @@
 //!
 //! The part of the artificial lateral line that would run on the sensor's microcontroller
 //! (a Cortex-M4F, `thumbv7em-none-eabihf`): it turns one window of sensor samples `U'(t)` into a
-//! wake label. `no_std`, no allocation, no panics; the same code runs on the host.
+//! wake label. `no_std`, no allocation, no panics; the same code runs on the host and gives the
+//! same bits (f32 throughout, libm for every transcendental function, fixed summation order).
 //!
-//! (Architecture overview and table of contents: filled in by the classifier-core work.)
+//! ## Architecture
+//!
+//! A window flows through five stages, one module each:
+//!
+//! 1. **Sampling** ([`window`]): a ring of the last `N` samples with sequence numbers. Gaps and
+//!    NaN/Inf samples restart the window; only `N` consecutive finite samples are handed out.
+//! 2. **Spectrum** ([`spectrum`]): mean removal, microfft's in-place real FFT, single-sided
+//!    amplitudes `2|X_k|/N` with the packed Nyquist bin unpacked.
+//! 3. **Fit** ([`fit`]): `a exp(-(f - mu)^2 / (2 sigma^2))` over `0 < f <= 5` by a log-parabola
+//!    start and a bounded Levenberg–Marquardt (nalgebra 3x3), with reasons for failure.
+//! 4. **Features** ([`features`]): the paper's `V = (mu, a, sigma)` or the enhanced set
+//!    ([`features::enhanced`]), plus the skewness of U' for the vK/rvK sign rule.
+//! 5. **Decision** ([`knn`], [`classify`]): kNN over a [`library::Table`] (a flat `f32` array
+//!    and a label array, postcard-encoded with a header and CRC, read in place from flash),
+//!    majority vote over {2S, E1, O1, O2} with ties toward the nearest neighbour, then the sign
+//!    rule for 2S.
+//!
+//! Capacities are compile-time constants in [`config`]. Every fallible step has its own small
+//! error enum ([`window::WindowError`], [`spectrum::SpectrumError`], [`fit::FitError`],
+//! [`features::FeatureError`], [`library::LibraryError`], [`knn::KnnError`],
+//! [`classify::ClassifyError`]). The default libraries are embedded ([`default_library`]).
+//!
+//! With the `std` feature (default) the crate adds file loading and a `Vec` encoder
+//! ([`library::OwnedLibrary`], [`library::encode`]); with `node` the `classifier` binary and the
+//! iceoryx2 message types.
+//!
+//! ## Example
+//! ```
+//! use classifier_core::{classify::classify_window, config::WINDOW_LEN, default_library, window::Window};
+//!
+//! let table = default_library::paper()?;
+//! let mut window: Window = Window::new();
+//! for seq in 0..WINDOW_LEN as u64 {
+//!     let t = seq as f32 * 0.01;
+//!     // A stand-in signal: a Gaussian wave packet around f = 1.
+//!     let u = libm::expf(-0.5 * ((t - 20.0) / 3.0).powi(2)) * libm::cosf(2.0 * core::f32::consts::PI * t);
+//!     window.push(seq, u)?;
+//! }
+//! let mut samples = [0.0f32; WINDOW_LEN];
+//! window.copy_latest(&mut samples)?;
+//! let result = classify_window(&table, &samples, 0)?;
+//! println!("{} (mu = {:.3})", result.label, result.extraction.fit.mu);
+//! # Ok::<(), Box<dyn std::error::Error>>(())
+//! ```
 #![cfg_attr(not(any(test, feature = "std")), no_std)]
 #![deny(unsafe_code)]
+#![warn(missing_docs)]
 
+pub mod classify;
 pub mod config;
+pub mod default_library;
+pub mod features;
+pub mod fit;
+pub mod knn;
 pub mod label;
+pub mod library;
+pub mod spectrum;
+pub mod window;
 
+pub use classify::{Classification, ClassifyError, classify, classify_window};
+pub use features::{Extraction, FeatureSet, FeatureVector, extract};
 pub use label::{VoteClass, WakeLabel};
+pub use library::{LibraryHeader, Scaling, Table};
+pub use window::Window;
 
 /// iceoryx2 message types shared by all three processes (pipeline issue).
 #[cfg(feature = "node")]

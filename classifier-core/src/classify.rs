@@ -1,0 +1,245 @@
+//! The classification protocol: features, kNN vote over {2S, E1, O1, O2}, then the sign rule
+//! that splits 2S into vK and rvK (SPEC section 8).
+//!
+//! # The sign rule
+//! The statistic is the skewness of U' over the window ([`crate::features::sign_statistic`]).
+//! The wake passes below the body, and the sensor measures the tangential velocity from leading
+//! to trailing edge (+x) on the lower surface. In a vK (drag) street the near row turns clockwise;
+//! a clockwise vortex induces +x velocity at points above it, so each near-row vortex passing
+//! under the sensor is a sharp positive peak of U', while the far (counter-clockwise) row, further
+//! away, adds broad shallow negative troughs: U' is positively skewed. The rvK street is the
+//! mirror image (near row counter-clockwise): sharp negative peaks, negative skewness. The mean
+//! of U' does not work: over a period the two rows' contributions cancel to ~0 for both streets.
+//! Skewness is also independent of the signal's amplitude and offset.
+//!
+//! If the statistic is exactly 0 or not finite, the label of the nearest 2S neighbour decides.
+
+use crate::config::WINDOW_LEN;
+use crate::features::{Extraction, FeatureError, FeatureSet, extract};
+use crate::knn::{KnnError, nearest, vote};
+use crate::label::{VoteClass, WakeLabel};
+use crate::library::Table;
+
+/// The result of classifying one window.
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct Classification {
+    /// Final label (after the sign rule for 2S).
+    pub label: WakeLabel,
+    /// The class that won the vote.
+    pub class: VoteClass,
+    /// Neighbours voting for `class`.
+    pub votes: u8,
+    /// Neighbours consulted (min of k and the table size).
+    pub k: u8,
+    /// Votes per class, indexed by `VoteClass as usize`.
+    pub counts: [u8; VoteClass::COUNT],
+    /// Distance to the nearest library entry (scaled features).
+    pub nearest_distance: f32,
+    /// Index of the nearest library entry.
+    pub nearest_index: u32,
+    /// Features, fit and sign statistic of the window.
+    pub extraction: Extraction,
+}
+
+/// Why a window could not be classified.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum ClassifyError {
+    /// Feature extraction failed.
+    Features(FeatureError),
+    /// The kNN query failed.
+    Knn(KnnError),
+    /// The features are of another set than the library.
+    FeatureSetMismatch {
+        /// The library's set.
+        table: FeatureSet,
+        /// The query's set.
+        features: FeatureSet,
+    },
+}
+
+impl core::fmt::Display for ClassifyError {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        match self {
+            ClassifyError::Features(e) => write!(f, "no features: {e}"),
+            ClassifyError::Knn(e) => write!(f, "kNN: {e}"),
+            ClassifyError::FeatureSetMismatch { table, features } => {
+                write!(f, "library uses {table} features, the query {features}")
+            }
+        }
+    }
+}
+
+impl core::error::Error for ClassifyError {
+    fn source(&self) -> Option<&(dyn core::error::Error + 'static)> {
+        match self {
+            ClassifyError::Features(e) => Some(e),
+            ClassifyError::Knn(e) => Some(e),
+            ClassifyError::FeatureSetMismatch { .. } => None,
+        }
+    }
+}
+
+impl From<FeatureError> for ClassifyError {
+    fn from(e: FeatureError) -> Self {
+        ClassifyError::Features(e)
+    }
+}
+
+impl From<KnnError> for ClassifyError {
+    fn from(e: KnnError) -> Self {
+        ClassifyError::Knn(e)
+    }
+}
+
+/// vK for positive skewness, rvK for negative, `None` when it cannot tell (see module docs).
+pub fn sign_rule(sign_statistic: f32) -> Option<WakeLabel> {
+    if sign_statistic > 0.0 {
+        Some(WakeLabel::Vk)
+    } else if sign_statistic < 0.0 {
+        Some(WakeLabel::Rvk)
+    } else {
+        None
+    }
+}
+
+/// Classifies already extracted features against `table` with `k` neighbours (`k = 0`: the
+/// table's default).
+pub fn classify(
+    table: &Table<'_>,
+    extraction: &Extraction,
+    k: usize,
+) -> Result<Classification, ClassifyError> {
+    if extraction.features.set != table.feature_set() {
+        return Err(ClassifyError::FeatureSetMismatch {
+            table: table.feature_set(),
+            features: extraction.features.set,
+        });
+    }
+    let k = if k == 0 { table.default_k() } else { k };
+    let neighbours = nearest(table, extraction.features.as_slice(), k)?;
+    // `nearest` never returns an empty list for a non-empty table.
+    let (Some(v), Some(first)) = (vote(&neighbours), neighbours.first()) else {
+        return Err(ClassifyError::Knn(KnnError::EmptyTable));
+    };
+    let label = match v.class {
+        VoteClass::TwoS => sign_rule(extraction.sign_statistic).unwrap_or_else(|| {
+            neighbours
+                .iter()
+                .map(|n| n.label)
+                .find(|l| l.vote_class() == VoteClass::TwoS)
+                .unwrap_or(WakeLabel::Vk)
+        }),
+        VoteClass::E1 => WakeLabel::E1,
+        VoteClass::O1 => WakeLabel::O1,
+        VoteClass::O2 => WakeLabel::O2,
+    };
+    Ok(Classification {
+        label,
+        class: v.class,
+        votes: v.count,
+        k: neighbours.len() as u8,
+        counts: v.counts,
+        nearest_distance: first.distance,
+        nearest_index: first.index,
+        extraction: *extraction,
+    })
+}
+
+/// Extracts the table's feature set from `window` and classifies it. Uses about 17 KiB of stack
+/// (one [`crate::spectrum::Spectrum`]).
+pub fn classify_window(
+    table: &Table<'_>,
+    window: &[f32; WINDOW_LEN],
+    k: usize,
+) -> Result<Classification, ClassifyError> {
+    let extraction = extract(window, table.feature_set())?;
+    classify(table, &extraction, k)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::features::FeatureVector;
+    use crate::fit::GaussianFit;
+    use crate::library::{LibraryHeader, Scaling};
+
+    fn extraction(v: [f32; 3], sign: f32) -> Extraction {
+        Extraction {
+            features: FeatureVector::from_slice(FeatureSet::Paper, &v).unwrap(),
+            fit: GaussianFit {
+                mu: v[0],
+                a: v[1],
+                sigma: v[2],
+                rms_residual: 0.0,
+                iterations: 1,
+            },
+            sign_statistic: sign,
+        }
+    }
+
+    #[test]
+    fn sign_rule_splits_2s_and_falls_back_to_the_nearest_2s() {
+        use WakeLabel::*;
+        let f = [0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 5.0, 0.0, 0.0];
+        let l = [Rvk, Vk, E1];
+        let header = LibraryHeader::new(FeatureSet::Paper, Scaling::identity(3));
+        let t = Table::from_slices(&header, &f, &l).unwrap();
+        let c = classify(&t, &extraction([0.1, 0.0, 0.0], 0.8), 3).unwrap();
+        assert_eq!(
+            (c.label, c.class, c.votes, c.k),
+            (Vk, VoteClass::TwoS, 2, 3)
+        );
+        assert_eq!((c.nearest_index, c.nearest_distance), (0, 0.1));
+        assert_eq!(
+            classify(&t, &extraction([0.1, 0.0, 0.0], -0.8), 3)
+                .unwrap()
+                .label,
+            Rvk
+        );
+        assert_eq!(
+            classify(&t, &extraction([0.9, 0.0, 0.0], 0.0), 3)
+                .unwrap()
+                .label,
+            Vk
+        );
+        assert_eq!(
+            classify(&t, &extraction([0.1, 0.0, 0.0], f32::NAN), 3)
+                .unwrap()
+                .label,
+            Rvk
+        );
+        assert_eq!(
+            classify(&t, &extraction([4.0, 0.0, 0.0], 1.0), 1)
+                .unwrap()
+                .label,
+            E1
+        );
+        // k = 0: the default (5), clamped by the table size.
+        assert_eq!(
+            classify(&t, &extraction([4.0, 0.0, 0.0], 1.0), 0)
+                .unwrap()
+                .k,
+            3
+        );
+    }
+
+    #[test]
+    fn feature_set_must_match_the_table() {
+        let dim = FeatureSet::Enhanced.dim();
+        let header = LibraryHeader::new(FeatureSet::Enhanced, Scaling::identity(dim));
+        let f = vec![0.0; dim];
+        let t = Table::from_slices(&header, &f, &[WakeLabel::E1]).unwrap();
+        assert_eq!(
+            classify(&t, &extraction([0.0; 3], 1.0), 1),
+            Err(ClassifyError::FeatureSetMismatch {
+                table: FeatureSet::Enhanced,
+                features: FeatureSet::Paper
+            })
+        );
+        let w = [0.0f32; WINDOW_LEN];
+        assert!(matches!(
+            classify_window(&t, &w, 1),
+            Err(ClassifyError::Features(_))
+        ));
+    }
+}

@@ -1,0 +1,427 @@
+//! Least-squares Gaussian fit of the amplitude spectrum (SPEC section 8).
+//!
+//! Model `F(f) = a exp(-(f - mu)^2 / (2 sigma^2))` over the bins `0 < f_k <= f_max`.
+//!
+//! - **Start**: the log of a Gaussian is a parabola, so a parabola through the log-amplitudes of
+//!   the peak bin and its two neighbours gives (mu, a, sigma) exactly for a clean Gaussian and a
+//!   good guess otherwise. If the three points are not concave (a plateau) the start falls back
+//!   to the peak bin and its half-maximum width.
+//! - **Refinement**: Levenberg–Marquardt on the 3x3 normal equations (nalgebra `Matrix3`,
+//!   Cholesky), with Marquardt's diagonal scaling and projection onto the bounds
+//!   `df/4 <= mu <= f_max`, `a > 0`, `df/4 <= sigma <= f_max`. Bins more than
+//!   `sqrt(2 * TAIL)` sigmas from mu contribute their squared amplitude to the cost without an
+//!   `exp` call: there the model is below 1e-26 a, far under f32 resolution, and skipping them
+//!   makes a narrow peak cost a few dozen `exp`s per iteration instead of 204.
+//! - **Termination**: relative parameter step below 1e-6, relative cost decrease below 1e-9, or
+//!   no damping up to 1e8 finds a decrease (a minimum at f32 resolution).
+//!
+//! All arithmetic is f32 in a fixed order with libm functions, so host and Cortex-M4F agree bit
+//! for bit.
+
+use nalgebra::{Matrix3, Vector3};
+
+use crate::config::FIT_MAX_ITER;
+
+/// `exp(-TAIL)` is treated as zero.
+const TAIL: f32 = 60.0;
+/// Fewest bins a fit is attempted on (three parameters).
+const MIN_BINS: usize = 4;
+/// The band is "flat" when its amplitudes vary by less than this fraction of the peak.
+const FLAT_VARIATION: f32 = 1e-3;
+
+/// Fitted Gaussian `a exp(-(f - mu)^2 / (2 sigma^2))`.
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct GaussianFit {
+    /// Centre frequency.
+    pub mu: f32,
+    /// Peak amplitude.
+    pub a: f32,
+    /// Width (standard deviation), in frequency units.
+    pub sigma: f32,
+    /// Root-mean-square residual over the fitted bins.
+    pub rms_residual: f32,
+    /// Levenberg–Marquardt iterations used.
+    pub iterations: u8,
+}
+
+impl GaussianFit {
+    /// The fitted curve at frequency `f` (for plots and residuals).
+    pub fn eval(&self, f: f32) -> f32 {
+        let z = (f - self.mu) / self.sigma;
+        self.a * libm::expf(-0.5 * z * z)
+    }
+}
+
+/// Why no Gaussian could be fitted. The fit never returns NaN and never panics.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum FitError {
+    /// An amplitude in the band (or `df`, `f_max`) is NaN or infinite.
+    NonFinite,
+    /// Every amplitude in the band is zero: the window carries no signal.
+    Silent,
+    /// The band has no shape (amplitudes within 0.1 % of each other, e.g. a single-sample spike
+    /// in the window, whose spectrum is white).
+    Flat,
+    /// The data do not determine a Gaussian; `reason` says how.
+    Degenerate {
+        /// Short human-readable reason.
+        reason: &'static str,
+    },
+    /// The iteration limit was reached while the cost was still decreasing.
+    NotConverged,
+}
+
+impl core::fmt::Display for FitError {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        match self {
+            FitError::NonFinite => f.write_str("spectrum contains NaN or infinity"),
+            FitError::Silent => f.write_str("spectrum is zero in the fit band (no signal)"),
+            FitError::Flat => f.write_str("spectrum is flat in the fit band (no peak to fit)"),
+            FitError::Degenerate { reason } => write!(f, "Gaussian fit is degenerate: {reason}"),
+            FitError::NotConverged => f.write_str("Gaussian fit did not converge"),
+        }
+    }
+}
+
+impl core::error::Error for FitError {}
+
+#[derive(Clone, Copy)]
+struct Bounds {
+    lo: [f32; 3],
+    hi: [f32; 3],
+}
+
+impl Bounds {
+    fn clamp(&self, p: [f32; 3]) -> [f32; 3] {
+        let mut out = p;
+        for i in 0..3 {
+            out[i] = p[i].clamp(self.lo[i], self.hi[i]);
+        }
+        out
+    }
+}
+
+/// Fits bins `1..=floor(f_max / df)` of `amplitudes`, where `amplitudes[k]` is the amplitude at
+/// `f_k = k df` (index 0, DC, is never used). The band is clamped to the slice.
+pub fn fit_gaussian(amplitudes: &[f32], df: f32, f_max: f32) -> Result<GaussianFit, FitError> {
+    if !(df.is_finite() && df > 0.0 && f_max.is_finite()) {
+        return Err(FitError::NonFinite);
+    }
+    let ratio = f_max / df;
+    let last = if ratio >= 1.0 {
+        (libm::floorf(ratio * (1.0 + f32::EPSILON)) as usize)
+            .min(amplitudes.len().saturating_sub(1))
+    } else {
+        0
+    };
+    if last < MIN_BINS {
+        return Err(FitError::Degenerate {
+            reason: "fewer than 4 bins in the fit band",
+        });
+    }
+    let band = &amplitudes[1..=last];
+    if band.iter().any(|a| !a.is_finite()) {
+        return Err(FitError::NonFinite);
+    }
+    if band.iter().any(|&a| a < 0.0) {
+        return Err(FitError::Degenerate {
+            reason: "negative amplitude",
+        });
+    }
+    // First maximum: deterministic when two bins tie.
+    let (mut peak, mut max, mut min) = (0usize, band[0], band[0]);
+    for (i, &a) in band.iter().enumerate() {
+        if a > max {
+            max = a;
+            peak = i;
+        }
+        min = min.min(a);
+    }
+    if max == 0.0 {
+        return Err(FitError::Silent);
+    }
+    if max - min <= FLAT_VARIATION * max {
+        return Err(FitError::Flat);
+    }
+    let bounds = Bounds {
+        lo: [0.25 * df, max * 1e-6, 0.25 * df],
+        hi: [f_max, max * 1e3, f_max],
+    };
+    let start = bounds.clamp(start_guess(band, peak, df));
+    let (params, cost, iterations) = levenberg_marquardt(band, df, start, bounds)?;
+    let [mu, a, sigma] = params;
+    if sigma <= bounds.lo[2] * (1.0 + 1e-3) {
+        return Err(FitError::Degenerate {
+            reason: "peak narrower than a quarter bin (a single spectral line)",
+        });
+    }
+    if sigma >= bounds.hi[2] * (1.0 - 1e-3) {
+        return Err(FitError::Degenerate {
+            reason: "peak wider than the fit band",
+        });
+    }
+    if mu <= bounds.lo[0] * (1.0 + 1e-3) || mu >= bounds.hi[0] * (1.0 - 1e-6) {
+        return Err(FitError::Degenerate {
+            reason: "peak centre at the edge of the fit band",
+        });
+    }
+    if a <= bounds.lo[1] * (1.0 + 1e-3) || a >= bounds.hi[1] * (1.0 - 1e-3) {
+        return Err(FitError::Degenerate {
+            reason: "peak amplitude at its bound",
+        });
+    }
+    let rms_residual = libm::sqrtf(cost / band.len() as f32);
+    Ok(GaussianFit {
+        mu,
+        a,
+        sigma,
+        rms_residual,
+        iterations,
+    })
+}
+
+/// Log-parabola through the peak (band index `peak`) and its neighbours; half-maximum width if
+/// that parabola is not a concave peak.
+fn start_guess(band: &[f32], peak: usize, df: f32) -> [f32; 3] {
+    let centre = peak.clamp(1, band.len() - 2);
+    let floor = band[peak] * 1e-12;
+    let ln = |i: usize| libm::logf(band[i].max(floor));
+    let (ym, y0, yp) = (ln(centre - 1), ln(centre), ln(centre + 1));
+    let c = 0.5 * (yp + ym) - y0;
+    let b = 0.5 * (yp - ym);
+    // Band index i is bin i + 1.
+    let bin = |i: f32| (i + 1.0) * df;
+    if c < 0.0 {
+        let offset = -b / (2.0 * c);
+        if offset.abs() <= 1.0 {
+            let sigma_bins = libm::sqrtf(-0.5 / c);
+            let ln_a = y0 - 0.25 * b * b / c;
+            return [
+                bin(centre as f32 + offset),
+                libm::expf(ln_a),
+                sigma_bins * df,
+            ];
+        }
+    }
+    // Half-maximum walk: HWHM = sigma sqrt(2 ln 2).
+    let half = 0.5 * band[peak];
+    let right = band[peak..]
+        .iter()
+        .position(|&a| a < half)
+        .unwrap_or(band.len() - peak);
+    let left = band[..=peak]
+        .iter()
+        .rev()
+        .position(|&a| a < half)
+        .unwrap_or(peak + 1);
+    let hwhm_bins = (0.5 * (left + right) as f32).max(0.5);
+    [bin(peak as f32), band[peak], hwhm_bins / 1.177_41 * df]
+}
+
+/// Cost at `p`, and `J^T J`, `J^T r` of the residuals `r = y - F` written to `jtj`, `jtr`.
+fn evaluate(
+    band: &[f32],
+    df: f32,
+    p: [f32; 3],
+    jtj: &mut Matrix3<f32>,
+    jtr: &mut Vector3<f32>,
+) -> f32 {
+    let [mu, a, sigma] = p;
+    let inv_s = 1.0 / sigma;
+    let mut cost = 0.0f32;
+    *jtj = Matrix3::zeros();
+    *jtr = Vector3::zeros();
+    for (i, &y) in band.iter().enumerate() {
+        let f = (i + 1) as f32 * df;
+        let d = (f - mu) * inv_s;
+        let h = 0.5 * d * d;
+        if h > TAIL {
+            cost += y * y;
+            continue;
+        }
+        let e = libm::expf(-h);
+        let g = a * e;
+        let r = y - g;
+        cost += r * r;
+        // dg/dmu = g d / sigma, dg/da = e, dg/dsigma = g d^2 / sigma
+        let j = Vector3::new(g * d * inv_s, e, g * d * d * inv_s);
+        *jtj += j * j.transpose();
+        *jtr += j * r;
+    }
+    cost
+}
+
+fn cost_only(band: &[f32], df: f32, p: [f32; 3]) -> f32 {
+    let [mu, a, sigma] = p;
+    let inv_s = 1.0 / sigma;
+    let mut cost = 0.0f32;
+    for (i, &y) in band.iter().enumerate() {
+        let d = ((i + 1) as f32 * df - mu) * inv_s;
+        let h = 0.5 * d * d;
+        let r = if h > TAIL { y } else { y - a * libm::expf(-h) };
+        cost += r * r;
+    }
+    cost
+}
+
+fn levenberg_marquardt(
+    band: &[f32],
+    df: f32,
+    start: [f32; 3],
+    bounds: Bounds,
+) -> Result<([f32; 3], f32, u8), FitError> {
+    let mut p = start;
+    let mut jtj = Matrix3::zeros();
+    let mut jtr = Vector3::zeros();
+    let mut cost = evaluate(band, df, p, &mut jtj, &mut jtr);
+    let mut lambda = 1e-3f32;
+    for iter in 1..=FIT_MAX_ITER {
+        let mut improved = false;
+        while lambda <= 1e8 {
+            let mut a = jtj;
+            for i in 0..3 {
+                // Marquardt scaling, with a floor so a parameter with no gradient stays put.
+                a[(i, i)] += lambda * jtj[(i, i)].max(1e-30);
+            }
+            let Some(chol) = a.cholesky() else {
+                lambda *= 4.0;
+                continue;
+            };
+            let step = chol.solve(&jtr);
+            let trial = bounds.clamp([p[0] + step[0], p[1] + step[1], p[2] + step[2]]);
+            let trial_cost = cost_only(band, df, trial);
+            if trial_cost.is_finite() && trial_cost < cost {
+                let small_step = (0..3).all(|i| (trial[i] - p[i]).abs() <= 1e-6 * p[i].abs());
+                let small_gain = cost - trial_cost <= 1e-9 * cost;
+                p = trial;
+                cost = evaluate(band, df, p, &mut jtj, &mut jtr);
+                lambda = (lambda / 3.0).max(1e-7);
+                if small_step || small_gain {
+                    return Ok((p, cost, iter as u8));
+                }
+                improved = true;
+                break;
+            }
+            lambda *= 4.0;
+        }
+        if !improved {
+            // No damping gives a decrease: p is a minimum at f32 resolution.
+            return Ok((p, cost, iter as u8));
+        }
+    }
+    Err(FitError::NotConverged)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::config::{F_MAX, SPECTRUM_LEN};
+    use crate::spectrum::bin_width;
+    use rand::{Rng, SeedableRng};
+    use rand_chacha::ChaCha8Rng;
+
+    fn gaussian_spectrum(mu: f32, a: f32, sigma: f32) -> [f32; SPECTRUM_LEN] {
+        let df = bin_width() as f64;
+        let mut amp = [0.0f32; SPECTRUM_LEN];
+        for (k, x) in amp.iter_mut().enumerate().skip(1) {
+            let z = (k as f64 * df - mu as f64) / sigma as f64;
+            *x = (a as f64 * (-0.5 * z * z).exp()) as f32;
+        }
+        amp
+    }
+
+    fn rel(got: f32, want: f32) -> f32 {
+        (got - want).abs() / want.abs()
+    }
+
+    #[test]
+    fn recovers_clean_gaussians_to_1e4() {
+        let mut rng = ChaCha8Rng::seed_from_u64(11);
+        for _ in 0..200 {
+            let mu = rng.random_range(0.3f32..4.0);
+            let a = 10f32.powf(rng.random_range(-3.0f32..0.5));
+            let sigma = rng.random_range(0.02f32..0.8);
+            let fit = fit_gaussian(&gaussian_spectrum(mu, a, sigma), bin_width(), F_MAX).unwrap();
+            assert!(
+                rel(fit.mu, mu) < 1e-4,
+                "mu {mu} a {a} sigma {sigma}: {fit:?}"
+            );
+            assert!(rel(fit.a, a) < 1e-4, "mu {mu} a {a} sigma {sigma}: {fit:?}");
+            assert!(
+                rel(fit.sigma, sigma) < 1e-4,
+                "mu {mu} a {a} sigma {sigma}: {fit:?}"
+            );
+        }
+    }
+
+    #[test]
+    fn noisy_gaussians_stay_within_stated_bounds() {
+        // Multiplicative noise of +-10 % on every bin plus an additive floor of up to 1 % of the
+        // peak (amplitude spectra are never negative): mu within 5 % of sigma, a and sigma
+        // within 5 %, rms residual below 5 % of a.
+        let mut rng = ChaCha8Rng::seed_from_u64(12);
+        for _ in 0..100 {
+            let mu = rng.random_range(0.5f32..4.0);
+            let a = rng.random_range(0.05f32..1.0);
+            let sigma = rng.random_range(0.1f32..0.5);
+            let mut amp = gaussian_spectrum(mu, a, sigma);
+            for x in amp.iter_mut().skip(1) {
+                *x = *x * (1.0 + rng.random_range(-0.1f32..0.1))
+                    + rng.random_range(0.0f32..0.01) * a;
+            }
+            let fit = fit_gaussian(&amp, bin_width(), F_MAX).unwrap();
+            assert!(
+                (fit.mu - mu).abs() < 0.05 * sigma,
+                "{mu} {a} {sigma}: {fit:?}"
+            );
+            assert!(rel(fit.a, a) < 0.05, "{mu} {a} {sigma}: {fit:?}");
+            assert!(rel(fit.sigma, sigma) < 0.05, "{mu} {a} {sigma}: {fit:?}");
+            assert!(fit.rms_residual < 0.05 * a);
+        }
+    }
+
+    #[test]
+    fn bad_spectra_are_errors_not_nan() {
+        let df = bin_width();
+        let zero = [0.0f32; SPECTRUM_LEN];
+        assert_eq!(fit_gaussian(&zero, df, F_MAX), Err(FitError::Silent));
+        let flat = [0.3f32; SPECTRUM_LEN];
+        assert_eq!(fit_gaussian(&flat, df, F_MAX), Err(FitError::Flat));
+        let mut line = [0.0f32; SPECTRUM_LEN];
+        line[40] = 1.0;
+        assert!(matches!(
+            fit_gaussian(&line, df, F_MAX),
+            Err(FitError::Degenerate { .. })
+        ));
+        let mut nan = gaussian_spectrum(1.0, 1.0, 0.1);
+        nan[100] = f32::NAN;
+        assert_eq!(fit_gaussian(&nan, df, F_MAX), Err(FitError::NonFinite));
+        assert_eq!(
+            fit_gaussian(&flat, f32::NAN, F_MAX),
+            Err(FitError::NonFinite)
+        );
+        assert!(matches!(
+            fit_gaussian(&flat[..3], df, F_MAX),
+            Err(FitError::Degenerate { .. })
+        ));
+        // A ramp has its maximum at the band edge: no interior peak.
+        let mut ramp = [0.0f32; SPECTRUM_LEN];
+        for (k, x) in ramp.iter_mut().enumerate() {
+            *x = k as f32;
+        }
+        assert!(fit_gaussian(&ramp, df, F_MAX).is_err());
+    }
+
+    #[test]
+    fn eval_reproduces_the_model() {
+        let fit = GaussianFit {
+            mu: 1.0,
+            a: 2.0,
+            sigma: 0.5,
+            rms_residual: 0.0,
+            iterations: 0,
+        };
+        assert_eq!(fit.eval(1.0), 2.0);
+        assert!((fit.eval(1.5) - 2.0 * (-0.5f32).exp()).abs() < 1e-6);
+    }
+}

@@ -1,0 +1,284 @@
+//! k-nearest-neighbour search over a [`Table`] and the majority vote (SPEC section 8).
+//!
+//! The search is one linear scan keeping the k best in a sorted `heapless::Vec` (insertion: k is
+//! at most `K_MAX` = 15, the library a few hundred entries, so a heap buys nothing). Order is by
+//! (squared distance, index): equal distances keep library order, exactly like a stable sort of
+//! all entries by distance. Distances use the library's scaling:
+//! `d^2 = sum_j (scale_j (q_j - x_j))^2`.
+
+use crate::config::K_MAX;
+use crate::label::{VoteClass, WakeLabel};
+use crate::library::{Rows, Table};
+
+/// One neighbour of a query.
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct Neighbour {
+    /// Entry index in the table.
+    pub index: u32,
+    /// Scaled Euclidean distance to the query.
+    pub distance: f32,
+    /// The entry's label.
+    pub label: WakeLabel,
+}
+
+/// The k nearest, nearest first.
+pub type Neighbours = heapless::Vec<Neighbour, K_MAX>;
+
+/// Outcome of the majority vote.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+pub struct Vote {
+    /// The winning class.
+    pub class: VoteClass,
+    /// Neighbours in the winning class.
+    pub count: u8,
+    /// Neighbours per class, indexed by `VoteClass as usize`.
+    pub counts: [u8; VoteClass::COUNT],
+}
+
+/// A kNN query is not possible.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum KnnError {
+    /// `k` is 0 or above `K_MAX`.
+    InvalidK {
+        /// The k asked for.
+        k: usize,
+        /// `K_MAX`.
+        max: usize,
+    },
+    /// The table has no entries.
+    EmptyTable,
+    /// The query's length is not the table's dimension.
+    DimensionMismatch {
+        /// Table dimension.
+        table: usize,
+        /// Query length.
+        query: usize,
+    },
+}
+
+impl core::fmt::Display for KnnError {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        match self {
+            KnnError::InvalidK { k, max } => write!(f, "k = {k} is outside 1..={max}"),
+            KnnError::EmptyTable => f.write_str("the library table is empty"),
+            KnnError::DimensionMismatch { table, query } => {
+                write!(f, "query has {query} features, the library {table}")
+            }
+        }
+    }
+}
+
+impl core::error::Error for KnnError {}
+
+/// The `k` nearest entries to `query` (all entries if the table has fewer than `k`).
+pub fn nearest(table: &Table<'_>, query: &[f32], k: usize) -> Result<Neighbours, KnnError> {
+    if k == 0 || k > K_MAX {
+        return Err(KnnError::InvalidK { k, max: K_MAX });
+    }
+    if table.is_empty() {
+        return Err(KnnError::EmptyTable);
+    }
+    let dim = table.dim();
+    if query.len() != dim {
+        return Err(KnnError::DimensionMismatch {
+            table: dim,
+            query: query.len(),
+        });
+    }
+    let scale = table.header().scaling.scale.as_slice();
+    // (squared distance, index), sorted ascending.
+    let mut best: heapless::Vec<(f32, u32), K_MAX> = heapless::Vec::new();
+    let mut consider = |d2: f32, i: usize| {
+        let i = i as u32;
+        if best.len() == k {
+            match best.last() {
+                Some(&(worst, _)) if d2 < worst => {
+                    best.pop();
+                }
+                _ => return,
+            }
+        }
+        // First position whose distance exceeds d2: equal distances stay in index order.
+        let pos = best.iter().position(|&(d, _)| d > d2).unwrap_or(best.len());
+        let _ = best.insert(pos, (d2, i));
+    };
+    match table.rows() {
+        Rows::F32(f) => {
+            for (i, row) in f.chunks_exact(dim).enumerate() {
+                let mut d2 = 0.0f32;
+                for j in 0..dim {
+                    let d = scale[j] * (query[j] - row[j]);
+                    d2 += d * d;
+                }
+                consider(d2, i);
+            }
+        }
+        Rows::Le(b) => {
+            for (i, row) in b.chunks_exact(4 * dim).enumerate() {
+                let mut d2 = 0.0f32;
+                for (j, c) in row.chunks_exact(4).enumerate() {
+                    let x = f32::from_le_bytes([c[0], c[1], c[2], c[3]]);
+                    let d = scale[j] * (query[j] - x);
+                    d2 += d * d;
+                }
+                consider(d2, i);
+            }
+        }
+    }
+    let mut out = Neighbours::new();
+    for (d2, index) in best {
+        // Labels were validated with the table; Vk is unreachable.
+        let label = table.label(index as usize).unwrap_or(WakeLabel::Vk);
+        let _ = out.push(Neighbour {
+            index,
+            distance: libm::sqrtf(d2),
+            label,
+        });
+    }
+    Ok(out)
+}
+
+/// Majority vote over {2S, E1, O1, O2} of `neighbours` (nearest first). A tie goes to the tied
+/// class that owns the nearest neighbour. `None` for an empty slice.
+pub fn vote(neighbours: &[Neighbour]) -> Option<Vote> {
+    let mut counts = [0u8; VoteClass::COUNT];
+    for n in neighbours {
+        let c = &mut counts[n.label.vote_class() as usize];
+        *c = c.saturating_add(1);
+    }
+    let max = *counts.iter().max()?;
+    let class = neighbours
+        .iter()
+        .map(|n| n.label.vote_class())
+        .find(|c| counts[*c as usize] == max)?;
+    Some(Vote {
+        class,
+        count: max,
+        counts,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::features::FeatureSet;
+    use crate::library::{LibraryHeader, Scaling, encode};
+    use rand::{Rng, SeedableRng};
+    use rand_chacha::ChaCha8Rng;
+
+    fn brute(table: &Table<'_>, q: &[f32], k: usize) -> Vec<(u32, f32)> {
+        let scale = &table.header().scaling.scale;
+        let mut all: Vec<(f32, u32)> = (0..table.len())
+            .map(|i| {
+                let mut d2 = 0.0f32;
+                for j in 0..table.dim() {
+                    let d = scale[j] * (q[j] - table.feature(i, j).unwrap());
+                    d2 += d * d;
+                }
+                (d2, i as u32)
+            })
+            .collect();
+        all.sort_by(|a, b| a.0.total_cmp(&b.0)); // stable: ties keep index order
+        all.truncate(k);
+        all.into_iter().map(|(d2, i)| (i, d2.sqrt())).collect()
+    }
+
+    #[test]
+    fn equals_brute_force_for_every_k() {
+        let mut rng = ChaCha8Rng::seed_from_u64(5);
+        for round in 0..20 {
+            let n = rng.random_range(1..200);
+            // Quantized features make exact distance ties common.
+            let features: Vec<f32> = (0..n * 3)
+                .map(|_| rng.random_range(0..6) as f32 * 0.5)
+                .collect();
+            let labels: Vec<WakeLabel> = (0..n)
+                .map(|_| WakeLabel::ALL[rng.random_range(0..5)])
+                .collect();
+            let scaling = if round % 2 == 0 {
+                Scaling::identity(3)
+            } else {
+                Scaling::standardize(3, &features)
+            };
+            let header = LibraryHeader::new(FeatureSet::Paper, scaling);
+            let mem = Table::from_slices(&header, &features, &labels).unwrap();
+            let bytes = encode(&header, &features, &labels).unwrap();
+            let file = Table::decode(&bytes).unwrap();
+            for _ in 0..10 {
+                let q: Vec<f32> = (0..3)
+                    .map(|_| rng.random_range(0..6) as f32 * 0.5)
+                    .collect();
+                for k in 1..=K_MAX {
+                    let want = brute(&mem, &q, k);
+                    for t in [&mem, &file] {
+                        let got = nearest(t, &q, k).unwrap();
+                        let got: Vec<(u32, f32)> =
+                            got.iter().map(|n| (n.index, n.distance)).collect();
+                        assert_eq!(got, want, "n {n} k {k}");
+                    }
+                }
+            }
+        }
+    }
+
+    fn nb(label: WakeLabel, distance: f32) -> Neighbour {
+        Neighbour {
+            index: 0,
+            distance,
+            label,
+        }
+    }
+
+    #[test]
+    fn vote_pools_2s_and_breaks_ties_toward_the_nearest() {
+        use WakeLabel::*;
+        // vK + rvK pool into 2S: 2S wins 2:1.
+        let v = vote(&[nb(E1, 0.1), nb(Vk, 0.2), nb(Rvk, 0.3)]).unwrap();
+        assert_eq!(
+            (v.class, v.count, v.counts),
+            (VoteClass::TwoS, 2, [2, 1, 0, 0])
+        );
+        // 1:1:1 tie: the nearest's class.
+        assert_eq!(
+            vote(&[nb(O2, 0.1), nb(E1, 0.2), nb(O1, 0.3)])
+                .unwrap()
+                .class,
+            VoteClass::O2
+        );
+        // 2:2 tie between O1 and E1, nearest is an O2 (not tied): nearest among the tied wins.
+        let v = vote(&[
+            nb(O2, 0.1),
+            nb(E1, 0.2),
+            nb(O1, 0.3),
+            nb(O1, 0.4),
+            nb(E1, 0.5),
+        ])
+        .unwrap();
+        assert_eq!(v.class, VoteClass::E1);
+        assert!(vote(&[]).is_none());
+    }
+
+    #[test]
+    fn query_errors() {
+        let header = LibraryHeader::new(FeatureSet::Paper, Scaling::identity(3));
+        let f = [0.0f32; 3];
+        let t = Table::from_slices(&header, &f, &[WakeLabel::O1]).unwrap();
+        assert_eq!(
+            nearest(&t, &[0.0; 3], 0),
+            Err(KnnError::InvalidK { k: 0, max: K_MAX })
+        );
+        assert_eq!(
+            nearest(&t, &[0.0; 3], K_MAX + 1),
+            Err(KnnError::InvalidK { k: 16, max: 15 })
+        );
+        assert_eq!(
+            nearest(&t, &[0.0; 2], 1),
+            Err(KnnError::DimensionMismatch { table: 3, query: 2 })
+        );
+        assert_eq!(
+            nearest(&t.prefix(0), &[0.0; 3], 1),
+            Err(KnnError::EmptyTable)
+        );
+        assert_eq!(nearest(&t, &[0.0; 3], 5).unwrap().len(), 1);
+    }
+}

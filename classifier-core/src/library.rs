@@ -1,0 +1,1030 @@
+//! The library table: labelled feature vectors, stored flat, encoded with postcard.
+//!
+//! # File layout (all little endian)
+//! ```text
+//! 0..4      magic b"LLWK"
+//! 4         format version (FORMAT_VERSION)
+//! 5..9      payload length P (u32)
+//! 9..9+P    postcard(Payload { header: LibraryHeader, entries: u32,
+//!                              features: bytes (f32 LE, entry-major: entry i, feature j at i*dim + j),
+//!                              labels: bytes (WakeLabel discriminants) })
+//! 9+P..+4   CRC-32/ISO-HDLC of bytes 0..9+P
+//! ```
+//! The fixed preamble lets a reader tell a truncated file ([`LibraryError::Truncated`]) from a
+//! corrupted one ([`LibraryError::CrcMismatch`]) and a newer format
+//! ([`LibraryError::UnsupportedVersion`]) before it parses anything. CRC-32 detects every
+//! single-bit flip, so no flipped file reaches the parser.
+//!
+//! # Validate once, then infallible
+//! [`Table::decode`] and [`Table::from_slices`] check everything (lengths, labels, finiteness,
+//! scaling, and that the library was built for this crate's `N`, `dt` and `f_max`); afterwards the
+//! accessors and the kNN search cannot fail. Decoding borrows the bytes: the feature array is
+//! read in place (from flash on a microcontroller), nothing is copied or allocated.
+
+use serde::ser::SerializeSeq;
+use serde::{Deserialize, Serialize};
+
+use crate::config::{DEFAULT_K, DT, DT_TOLERANCE, F_MAX, K_MAX, MAX_FEATURES, WINDOW_LEN};
+use crate::features::{FeatureSet, FeatureVector};
+use crate::label::WakeLabel;
+
+/// First four bytes of every library file.
+pub const MAGIC: [u8; 4] = *b"LLWK";
+/// The format version this crate reads and writes.
+pub const FORMAT_VERSION: u8 = 1;
+/// Bytes before the postcard payload: magic, version, payload length.
+pub const PREAMBLE_LEN: usize = 9;
+const CRC: crc::Crc<u32> = crc::Crc::<u32>::new(&crc::CRC_32_ISO_HDLC);
+
+/// Per-feature standardization: the kNN distance is `sqrt(sum_j (scale_j (q_j - x_j))^2)`.
+/// `center` (the library mean) cancels in distances; it is kept so a standardized vector
+/// `(x - center) * scale` can be shown or used for rejection of unknown wakes.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Scaling {
+    /// Per-feature centre (mean over the library for `standardize`, 0 for `identity`).
+    pub center: heapless::Vec<f32, MAX_FEATURES>,
+    /// Per-feature factor (1/std for `standardize`, 1 for `identity`).
+    pub scale: heapless::Vec<f32, MAX_FEATURES>,
+}
+
+impl Scaling {
+    /// No scaling: raw features (paper mode, SPEC section 8). `dim` is capped at `MAX_FEATURES`.
+    pub fn identity(dim: usize) -> Self {
+        let dim = dim.min(MAX_FEATURES);
+        let mut center = heapless::Vec::new();
+        let mut scale = heapless::Vec::new();
+        for _ in 0..dim {
+            let _ = center.push(0.0);
+            let _ = scale.push(1.0);
+        }
+        Scaling { center, scale }
+    }
+
+    /// Z-score standardization from the entries of a flat, entry-major feature array: centre =
+    /// mean, scale = 1/std (population). A feature with zero or non-finite spread gets scale 1.
+    /// Returns identity when `dim` is 0, above `MAX_FEATURES`, or `features` is empty.
+    pub fn standardize(dim: usize, features: &[f32]) -> Self {
+        if dim == 0 || dim > MAX_FEATURES || features.len() < dim {
+            return Self::identity(dim);
+        }
+        let n = features.len() / dim;
+        let mut out = Scaling {
+            center: heapless::Vec::new(),
+            scale: heapless::Vec::new(),
+        };
+        for j in 0..dim {
+            let col = features.chunks_exact(dim).map(|row| row[j] as f64);
+            let mean = col.clone().sum::<f64>() / n as f64;
+            let var = col.map(|x| (x - mean) * (x - mean)).sum::<f64>() / n as f64;
+            let std = libm::sqrt(var) as f32;
+            let scale = if std.is_finite() && std > 0.0 {
+                1.0 / std
+            } else {
+                1.0
+            };
+            let center = if mean.is_finite() { mean as f32 } else { 0.0 };
+            let _ = out.center.push(center);
+            let _ = out.scale.push(if scale.is_finite() { scale } else { 1.0 });
+        }
+        out
+    }
+
+    /// Number of features this scaling covers.
+    pub fn dim(&self) -> usize {
+        self.scale.len()
+    }
+
+    fn is_valid_for(&self, dim: usize) -> bool {
+        self.center.len() == dim
+            && self.scale.len() == dim
+            && self.center.iter().all(|c| c.is_finite())
+            && self.scale.iter().all(|s| s.is_finite() && *s > 0.0)
+    }
+}
+
+/// What a library was built from and for.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct LibraryHeader {
+    /// Feature set of every entry.
+    pub feature_set: FeatureSet,
+    /// Window length `N` the features were computed with.
+    pub window_len: u32,
+    /// Sample interval the features were computed with.
+    pub dt: f32,
+    /// Upper end of the fit band.
+    pub f_max: f32,
+    /// Recommended k (0: use [`DEFAULT_K`]).
+    pub default_k: u8,
+    /// Distance scaling.
+    pub scaling: Scaling,
+}
+
+impl LibraryHeader {
+    /// A header for this crate's `WINDOW_LEN`, `DT`, `F_MAX`, with `default_k = 0`.
+    pub fn new(feature_set: FeatureSet, scaling: Scaling) -> Self {
+        LibraryHeader {
+            feature_set,
+            window_len: WINDOW_LEN as u32,
+            dt: DT,
+            f_max: F_MAX,
+            default_k: 0,
+            scaling,
+        }
+    }
+}
+
+/// A library file could not be decoded. Every variant is specific enough to act on.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum LibraryError {
+    /// The input ends before the length its preamble announces (or before the preamble ends).
+    Truncated {
+        /// Bytes a complete file needs.
+        needed: usize,
+        /// Bytes present.
+        got: usize,
+    },
+    /// The input does not start with [`MAGIC`]: not a library file.
+    BadMagic,
+    /// The file has a format version this crate does not read.
+    UnsupportedVersion {
+        /// Version in the file.
+        found: u8,
+        /// Version this crate reads.
+        supported: u8,
+    },
+    /// Bytes follow the CRC.
+    TrailingBytes {
+        /// How many.
+        extra: usize,
+    },
+    /// The content does not match its checksum (bit flip, partial overwrite).
+    CrcMismatch {
+        /// CRC stored in the file.
+        stored: u32,
+        /// CRC of the content.
+        computed: u32,
+    },
+    /// The checksum matches but the postcard payload does not parse (a writer bug).
+    Malformed,
+    /// The payload parses but its parts disagree (lengths, scaling vs feature set).
+    Inconsistent(&'static str),
+    /// Label byte `byte` of entry `index` is not a [`WakeLabel`].
+    InvalidLabel {
+        /// Entry index.
+        index: usize,
+        /// The byte found.
+        byte: u8,
+    },
+    /// Feature value `index` (flat index) is NaN or infinite.
+    NonFiniteFeature {
+        /// Flat index into the feature array.
+        index: usize,
+    },
+    /// The library was built for another window length.
+    WindowLenMismatch {
+        /// This crate's `WINDOW_LEN`.
+        expected: u32,
+        /// The library's.
+        found: u32,
+    },
+    /// The library was built for another sample interval.
+    DtMismatch {
+        /// This crate's `DT`.
+        expected: f32,
+        /// The library's.
+        found: f32,
+    },
+    /// The library was built with another fit band.
+    FMaxMismatch {
+        /// This crate's `F_MAX`.
+        expected: f32,
+        /// The library's.
+        found: f32,
+    },
+}
+
+impl core::fmt::Display for LibraryError {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        use LibraryError::*;
+        match self {
+            Truncated { needed, got } => {
+                write!(
+                    f,
+                    "library truncated: {got} bytes, a complete file has {needed}"
+                )
+            }
+            BadMagic => f.write_str("not a library file (bad magic)"),
+            UnsupportedVersion { found, supported } => {
+                write!(
+                    f,
+                    "library format version {found}, this build reads {supported}"
+                )
+            }
+            TrailingBytes { extra } => write!(f, "{extra} unexpected bytes after the library"),
+            CrcMismatch { stored, computed } => write!(
+                f,
+                "library corrupt: CRC {computed:#010x} does not match stored {stored:#010x}"
+            ),
+            Malformed => f.write_str("library payload does not parse"),
+            Inconsistent(what) => write!(f, "library inconsistent: {what}"),
+            InvalidLabel { index, byte } => write!(f, "entry {index} has invalid label {byte}"),
+            NonFiniteFeature { index } => write!(f, "feature value {index} is not finite"),
+            WindowLenMismatch { expected, found } => {
+                write!(
+                    f,
+                    "library built for N = {found}, this build uses N = {expected}"
+                )
+            }
+            DtMismatch { expected, found } => {
+                write!(
+                    f,
+                    "library built for dt = {found}, this build uses dt = {expected}"
+                )
+            }
+            FMaxMismatch { expected, found } => {
+                write!(
+                    f,
+                    "library built for f_max = {found}, this build uses f_max = {expected}"
+                )
+            }
+        }
+    }
+}
+
+impl core::error::Error for LibraryError {}
+
+/// An in-memory table is not usable.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum TableError {
+    /// The scaling does not have `dim` finite entries with positive scale.
+    BadScaling {
+        /// The feature set's dimension.
+        dim: usize,
+    },
+    /// `features.len()` is not `labels.len() * dim`.
+    LengthMismatch {
+        /// Feature values given.
+        features: usize,
+        /// Labels given.
+        labels: usize,
+        /// The feature set's dimension.
+        dim: usize,
+    },
+    /// Feature value `index` is NaN or infinite.
+    NonFinite {
+        /// Flat index.
+        index: usize,
+    },
+    /// More than `u32::MAX` entries.
+    TooManyEntries,
+}
+
+impl core::fmt::Display for TableError {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        match self {
+            TableError::BadScaling { dim } => {
+                write!(
+                    f,
+                    "scaling must have {dim} finite entries with positive scale"
+                )
+            }
+            TableError::LengthMismatch {
+                features,
+                labels,
+                dim,
+            } => write!(
+                f,
+                "{features} feature values do not fit {labels} entries of dimension {dim}"
+            ),
+            TableError::NonFinite { index } => write!(f, "feature value {index} is not finite"),
+            TableError::TooManyEntries => f.write_str("more than 2^32 - 1 entries"),
+        }
+    }
+}
+
+impl core::error::Error for TableError {}
+
+/// A library could not be encoded.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum EncodeError {
+    /// The table itself is invalid.
+    Table(TableError),
+    /// The output buffer is too small.
+    BufferTooSmall,
+}
+
+impl core::fmt::Display for EncodeError {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        match self {
+            EncodeError::Table(e) => write!(f, "cannot encode library: {e}"),
+            EncodeError::BufferTooSmall => f.write_str("output buffer too small for the library"),
+        }
+    }
+}
+
+impl core::error::Error for EncodeError {}
+
+impl From<TableError> for EncodeError {
+    fn from(e: TableError) -> Self {
+        EncodeError::Table(e)
+    }
+}
+
+#[derive(Clone, Copy, Debug)]
+pub(crate) enum Rows<'a> {
+    /// Native floats (in-memory tables).
+    F32(&'a [f32]),
+    /// Little-endian f32 bytes, possibly unaligned (decoded files).
+    Le(&'a [u8]),
+}
+
+#[derive(Clone, Copy, Debug)]
+enum Labels<'a> {
+    Typed(&'a [WakeLabel]),
+    /// Validated label bytes.
+    Bytes(&'a [u8]),
+}
+
+/// A validated, borrowed library table. Cheap to clone (the header is ~150 bytes).
+#[derive(Clone, Debug)]
+pub struct Table<'a> {
+    header: LibraryHeader,
+    len: usize,
+    rows: Rows<'a>,
+    labels: Labels<'a>,
+}
+
+#[derive(Deserialize)]
+struct PayloadRef<'a> {
+    header: LibraryHeader,
+    entries: u32,
+    #[serde(borrow)]
+    features: &'a [u8],
+    #[serde(borrow)]
+    labels: &'a [u8],
+}
+
+/// Field order and encoding must match `PayloadRef`: byte sequences as postcard `bytes`
+/// (varint length, raw bytes).
+#[derive(Serialize)]
+struct PayloadOut<'a> {
+    header: &'a LibraryHeader,
+    entries: u32,
+    features: F32Bytes<'a>,
+    labels: LabelBytes<'a>,
+}
+
+struct F32Bytes<'a>(&'a [f32]);
+struct LabelBytes<'a>(&'a [WakeLabel]);
+
+impl Serialize for F32Bytes<'_> {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        let mut seq = s.serialize_seq(Some(self.0.len() * 4))?;
+        for x in self.0 {
+            for b in x.to_le_bytes() {
+                seq.serialize_element(&b)?;
+            }
+        }
+        seq.end()
+    }
+}
+
+impl Serialize for LabelBytes<'_> {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        let mut seq = s.serialize_seq(Some(self.0.len()))?;
+        for l in self.0 {
+            seq.serialize_element(&l.to_u8())?;
+        }
+        seq.end()
+    }
+}
+
+fn check_window(header: &LibraryHeader) -> Result<(), LibraryError> {
+    if header.window_len != WINDOW_LEN as u32 {
+        return Err(LibraryError::WindowLenMismatch {
+            expected: WINDOW_LEN as u32,
+            found: header.window_len,
+        });
+    }
+    if header.dt.is_nan() || (header.dt - DT).abs() > DT_TOLERANCE * DT {
+        return Err(LibraryError::DtMismatch {
+            expected: DT,
+            found: header.dt,
+        });
+    }
+    if header.f_max.is_nan() || (header.f_max - F_MAX).abs() > 1e-6 * F_MAX {
+        return Err(LibraryError::FMaxMismatch {
+            expected: F_MAX,
+            found: header.f_max,
+        });
+    }
+    Ok(())
+}
+
+impl<'a> Table<'a> {
+    /// Decodes and validates a library file (see the module docs for the checks). Borrows
+    /// `bytes`; allocates nothing.
+    pub fn decode(bytes: &'a [u8]) -> Result<Table<'a>, LibraryError> {
+        let got = bytes.len();
+        let magic_len = got.min(MAGIC.len());
+        if bytes[..magic_len] != MAGIC[..magic_len] {
+            return Err(LibraryError::BadMagic);
+        }
+        if got < PREAMBLE_LEN {
+            return Err(LibraryError::Truncated {
+                needed: PREAMBLE_LEN,
+                got,
+            });
+        }
+        if bytes[4] != FORMAT_VERSION {
+            return Err(LibraryError::UnsupportedVersion {
+                found: bytes[4],
+                supported: FORMAT_VERSION,
+            });
+        }
+        let payload_len = u32::from_le_bytes([bytes[5], bytes[6], bytes[7], bytes[8]]) as usize;
+        let needed = PREAMBLE_LEN.saturating_add(payload_len).saturating_add(4);
+        if got < needed {
+            return Err(LibraryError::Truncated { needed, got });
+        }
+        if got > needed {
+            return Err(LibraryError::TrailingBytes {
+                extra: got - needed,
+            });
+        }
+        let (content, crc_bytes) = bytes.split_at(needed - 4);
+        let stored = u32::from_le_bytes([crc_bytes[0], crc_bytes[1], crc_bytes[2], crc_bytes[3]]);
+        let computed = CRC.checksum(content);
+        if stored != computed {
+            return Err(LibraryError::CrcMismatch { stored, computed });
+        }
+        let (p, rest): (PayloadRef<'a>, _) = postcard::take_from_bytes(&content[PREAMBLE_LEN..])
+            .map_err(|_| LibraryError::Malformed)?;
+        if !rest.is_empty() {
+            return Err(LibraryError::Inconsistent("bytes after the payload"));
+        }
+        check_window(&p.header)?;
+        let dim = p.header.feature_set.dim();
+        if !p.header.scaling.is_valid_for(dim) {
+            return Err(LibraryError::Inconsistent(
+                "scaling does not match the feature set",
+            ));
+        }
+        let entries = p.entries as usize;
+        if p.labels.len() != entries {
+            return Err(LibraryError::Inconsistent(
+                "label count differs from entry count",
+            ));
+        }
+        if entries.checked_mul(dim).and_then(|n| n.checked_mul(4)) != Some(p.features.len()) {
+            return Err(LibraryError::Inconsistent(
+                "feature array length differs from entries x dim",
+            ));
+        }
+        if let Some((index, &byte)) = p
+            .labels
+            .iter()
+            .enumerate()
+            .find(|(_, b)| WakeLabel::from_u8(**b).is_none())
+        {
+            return Err(LibraryError::InvalidLabel { index, byte });
+        }
+        if let Some(index) = p
+            .features
+            .chunks_exact(4)
+            .position(|c| !f32::from_le_bytes([c[0], c[1], c[2], c[3]]).is_finite())
+        {
+            return Err(LibraryError::NonFiniteFeature { index });
+        }
+        Ok(Table {
+            header: p.header,
+            len: entries,
+            rows: Rows::Le(p.features),
+            labels: Labels::Bytes(p.labels),
+        })
+    }
+
+    /// An in-memory table over entry-major `features` (`labels.len() * dim` values) for
+    /// evaluation: any subset of a larger set is just other slices, no encoding. The header's
+    /// N/dt/f_max are not checked here (they are when a file is decoded).
+    pub fn from_slices(
+        header: &LibraryHeader,
+        features: &'a [f32],
+        labels: &'a [WakeLabel],
+    ) -> Result<Table<'a>, TableError> {
+        let dim = header.feature_set.dim();
+        if !header.scaling.is_valid_for(dim) {
+            return Err(TableError::BadScaling { dim });
+        }
+        if labels.len().checked_mul(dim) != Some(features.len()) {
+            return Err(TableError::LengthMismatch {
+                features: features.len(),
+                labels: labels.len(),
+                dim,
+            });
+        }
+        if u32::try_from(labels.len()).is_err() {
+            return Err(TableError::TooManyEntries);
+        }
+        if let Some(index) = features.iter().position(|x| !x.is_finite()) {
+            return Err(TableError::NonFinite { index });
+        }
+        Ok(Table {
+            header: header.clone(),
+            len: labels.len(),
+            rows: Rows::F32(features),
+            labels: Labels::Typed(labels),
+        })
+    }
+
+    /// The header.
+    pub fn header(&self) -> &LibraryHeader {
+        &self.header
+    }
+
+    /// Number of entries.
+    pub fn len(&self) -> usize {
+        self.len
+    }
+
+    /// True when there are no entries.
+    pub fn is_empty(&self) -> bool {
+        self.len == 0
+    }
+
+    /// Features per entry.
+    pub fn dim(&self) -> usize {
+        self.header.feature_set.dim()
+    }
+
+    /// The entries' feature set.
+    pub fn feature_set(&self) -> FeatureSet {
+        self.header.feature_set
+    }
+
+    /// The k to use when the caller passes 0: the header's, else [`DEFAULT_K`], at most `K_MAX`.
+    pub fn default_k(&self) -> usize {
+        let k = if self.header.default_k == 0 {
+            DEFAULT_K
+        } else {
+            self.header.default_k as usize
+        };
+        k.min(K_MAX)
+    }
+
+    /// Label of entry `i`.
+    pub fn label(&self, i: usize) -> Option<WakeLabel> {
+        match self.labels {
+            Labels::Typed(l) => l.get(i).copied(),
+            Labels::Bytes(b) => b.get(i).and_then(|&b| WakeLabel::from_u8(b)),
+        }
+    }
+
+    /// Feature `j` of entry `i`.
+    pub fn feature(&self, i: usize, j: usize) -> Option<f32> {
+        let dim = self.dim();
+        if i >= self.len || j >= dim {
+            return None;
+        }
+        let flat = i * dim + j;
+        match self.rows {
+            Rows::F32(f) => f.get(flat).copied(),
+            Rows::Le(b) => b
+                .get(4 * flat..4 * flat + 4)
+                .map(|c| f32::from_le_bytes([c[0], c[1], c[2], c[3]])),
+        }
+    }
+
+    /// Entry `i`'s features and label.
+    pub fn entry(&self, i: usize) -> Option<(FeatureVector, WakeLabel)> {
+        let label = self.label(i)?;
+        let dim = self.dim();
+        let mut v = [0.0f32; MAX_FEATURES];
+        for (j, x) in v.iter_mut().enumerate().take(dim) {
+            *x = self.feature(i, j)?;
+        }
+        Some((
+            FeatureVector::from_slice(self.feature_set(), &v[..dim])?,
+            label,
+        ))
+    }
+
+    /// The first `n` entries (all of them if `n >= len`).
+    pub fn prefix(&self, n: usize) -> Table<'a> {
+        let n = n.min(self.len);
+        let dim = self.dim();
+        let rows = match self.rows {
+            Rows::F32(f) => Rows::F32(&f[..n * dim]),
+            Rows::Le(b) => Rows::Le(&b[..4 * n * dim]),
+        };
+        let labels = match self.labels {
+            Labels::Typed(l) => Labels::Typed(&l[..n]),
+            Labels::Bytes(b) => Labels::Bytes(&b[..n]),
+        };
+        Table {
+            header: self.header.clone(),
+            len: n,
+            rows,
+            labels,
+        }
+    }
+
+    /// Raw rows for the kNN scan.
+    pub(crate) fn rows(&self) -> Rows<'a> {
+        self.rows
+    }
+}
+
+/// Writes a library file for `header`, entry-major `features` and `labels` into `out`; returns
+/// the number of bytes written. The result decodes with [`Table::decode`] bit for bit.
+pub fn encode_into(
+    header: &LibraryHeader,
+    features: &[f32],
+    labels: &[WakeLabel],
+    out: &mut [u8],
+) -> Result<usize, EncodeError> {
+    // Same validation as an in-memory table.
+    Table::from_slices(header, features, labels)?;
+    if out.len() < PREAMBLE_LEN + 4 {
+        return Err(EncodeError::BufferTooSmall);
+    }
+    let payload = PayloadOut {
+        header,
+        entries: labels.len() as u32,
+        features: F32Bytes(features),
+        labels: LabelBytes(labels),
+    };
+    let body_end = out.len() - 4;
+    let written = postcard::to_slice(&payload, &mut out[PREAMBLE_LEN..body_end])
+        .map_err(|_| EncodeError::BufferTooSmall)?
+        .len();
+    let payload_len = u32::try_from(written).map_err(|_| EncodeError::BufferTooSmall)?;
+    out[..4].copy_from_slice(&MAGIC);
+    out[4] = FORMAT_VERSION;
+    out[5..9].copy_from_slice(&payload_len.to_le_bytes());
+    let end = PREAMBLE_LEN + written;
+    let crc = CRC.checksum(&out[..end]);
+    out[end..end + 4].copy_from_slice(&crc.to_le_bytes());
+    Ok(end + 4)
+}
+
+/// An upper bound of the encoded size of a library with `values` feature values and `entries`
+/// labels.
+pub const fn encoded_len_bound(values: usize, entries: usize) -> usize {
+    // preamble + CRC + header (<= 2 * (varint + 16 * 4) + small fields) + 3 varints + data
+    PREAMBLE_LEN + 4 + 2 * (5 + 4 * MAX_FEATURES) + 16 + 15 + 4 * values + entries
+}
+
+#[cfg(feature = "std")]
+pub use owned::{LoadError, OwnedLibrary, encode};
+
+#[cfg(feature = "std")]
+mod owned {
+    use super::*;
+    use std::path::{Path, PathBuf};
+
+    /// Encodes a library file into a new vector (see [`encode_into`]).
+    pub fn encode(
+        header: &LibraryHeader,
+        features: &[f32],
+        labels: &[WakeLabel],
+    ) -> Result<Vec<u8>, EncodeError> {
+        let mut out = vec![0u8; encoded_len_bound(features.len(), labels.len())];
+        let n = encode_into(header, features, labels, &mut out)?;
+        out.truncate(n);
+        Ok(out)
+    }
+
+    /// A library file could not be loaded.
+    #[derive(Debug)]
+    pub enum LoadError {
+        /// Reading the file failed.
+        Io {
+            /// The file.
+            path: PathBuf,
+            /// The cause.
+            source: std::io::Error,
+        },
+        /// The bytes are not a valid library.
+        Library {
+            /// The file.
+            path: PathBuf,
+            /// The cause.
+            source: LibraryError,
+        },
+    }
+
+    impl core::fmt::Display for LoadError {
+        fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+            match self {
+                LoadError::Io { path, source } => write!(f, "{}: {source}", path.display()),
+                LoadError::Library { path, source } => write!(f, "{}: {source}", path.display()),
+            }
+        }
+    }
+
+    impl std::error::Error for LoadError {
+        fn source(&self) -> Option<&(dyn std::error::Error + 'static)> {
+            match self {
+                LoadError::Io { source, .. } => Some(source),
+                LoadError::Library { source, .. } => Some(source),
+            }
+        }
+    }
+
+    /// A decoded library that owns its data (host side: loaded from a file).
+    #[derive(Clone, Debug)]
+    pub struct OwnedLibrary {
+        header: LibraryHeader,
+        features: Vec<f32>,
+        labels: Vec<WakeLabel>,
+    }
+
+    impl OwnedLibrary {
+        /// Reads and validates a library file.
+        pub fn load(path: impl AsRef<Path>) -> Result<Self, LoadError> {
+            let path = path.as_ref();
+            let bytes = std::fs::read(path).map_err(|source| LoadError::Io {
+                path: path.to_owned(),
+                source,
+            })?;
+            Self::from_bytes(&bytes).map_err(|source| LoadError::Library {
+                path: path.to_owned(),
+                source,
+            })
+        }
+
+        /// Validates and copies a library from bytes.
+        pub fn from_bytes(bytes: &[u8]) -> Result<Self, LibraryError> {
+            Ok(Self::from_table(&Table::decode(bytes)?))
+        }
+
+        /// Copies any table.
+        pub fn from_table(table: &Table<'_>) -> Self {
+            let dim = table.dim();
+            let mut features = Vec::with_capacity(table.len() * dim);
+            let mut labels = Vec::with_capacity(table.len());
+            for i in 0..table.len() {
+                for j in 0..dim {
+                    features.push(table.feature(i, j).unwrap_or(0.0));
+                }
+                labels.push(table.label(i).unwrap_or(WakeLabel::Vk));
+            }
+            OwnedLibrary {
+                header: table.header().clone(),
+                features,
+                labels,
+            }
+        }
+
+        /// The header.
+        pub fn header(&self) -> &LibraryHeader {
+            &self.header
+        }
+
+        /// A table view (validated when this library was made).
+        pub fn table(&self) -> Table<'_> {
+            Table {
+                header: self.header.clone(),
+                len: self.labels.len(),
+                rows: Rows::F32(&self.features),
+                labels: Labels::Typed(&self.labels),
+            }
+        }
+
+        /// Entry-major feature values.
+        pub fn features(&self) -> &[f32] {
+            &self.features
+        }
+
+        /// Labels.
+        pub fn labels(&self) -> &[WakeLabel] {
+            &self.labels
+        }
+
+        /// Encodes this library again (bit-identical to the file it was read from).
+        pub fn encode(&self) -> Vec<u8> {
+            encode(&self.header, &self.features, &self.labels).unwrap_or_default()
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn small() -> (LibraryHeader, Vec<f32>, Vec<WakeLabel>) {
+        let labels: Vec<WakeLabel> = (0..5).map(|i| WakeLabel::ALL[i % 5]).collect();
+        let features: Vec<f32> = (0..15).map(|i| 0.1 * i as f32 + 0.05).collect();
+        let header = LibraryHeader::new(FeatureSet::Paper, Scaling::identity(3));
+        (header, features, labels)
+    }
+
+    #[test]
+    fn round_trip_is_bit_exact() {
+        let (h, f, l) = small();
+        let bytes = encode(&h, &f, &l).unwrap();
+        let t = Table::decode(&bytes).unwrap();
+        assert_eq!(t.header(), &h);
+        assert_eq!(t.len(), 5);
+        for i in 0..5 {
+            assert_eq!(t.label(i), Some(l[i]));
+            for j in 0..3 {
+                assert_eq!(t.feature(i, j).unwrap().to_bits(), f[i * 3 + j].to_bits());
+            }
+        }
+        assert_eq!(t.label(5), None);
+        assert_eq!(t.feature(0, 3), None);
+        let owned = OwnedLibrary::from_bytes(&bytes).unwrap();
+        assert_eq!(owned.encode(), bytes);
+        assert_eq!(t.prefix(2).len(), 2);
+        assert_eq!(t.prefix(2).entry(1).unwrap().1, l[1]);
+        // Standardized enhanced header with odd values round-trips too.
+        let dim = FeatureSet::Enhanced.dim();
+        let fe: Vec<f32> = (0..dim * 3).map(|i| (i as f32).sin() * 1e3).collect();
+        let le = [WakeLabel::O2, WakeLabel::E1, WakeLabel::Rvk];
+        let he = LibraryHeader {
+            default_k: 7,
+            ..LibraryHeader::new(FeatureSet::Enhanced, Scaling::standardize(dim, &fe))
+        };
+        let b = encode(&he, &fe, &le).unwrap();
+        let te = Table::decode(&b).unwrap();
+        assert_eq!(te.header(), &he);
+        assert_eq!(te.default_k(), 7);
+        assert_eq!(OwnedLibrary::from_bytes(&b).unwrap().features(), &fe[..]);
+    }
+
+    #[test]
+    fn every_truncation_is_an_error() {
+        let (h, f, l) = small();
+        let bytes = encode(&h, &f, &l).unwrap();
+        for n in 0..bytes.len() {
+            let err = Table::decode(&bytes[..n]).unwrap_err();
+            assert!(
+                matches!(err, LibraryError::Truncated { .. }),
+                "len {n}: {err:?}"
+            );
+        }
+        let mut longer = bytes.clone();
+        longer.push(0);
+        assert_eq!(
+            Table::decode(&longer).unwrap_err(),
+            LibraryError::TrailingBytes { extra: 1 }
+        );
+    }
+
+    #[test]
+    fn every_single_bit_flip_is_an_error() {
+        let (h, f, l) = small();
+        let bytes = encode(&h, &f, &l).unwrap();
+        let mut flipped = bytes.clone();
+        for i in 0..bytes.len() * 8 {
+            flipped[i / 8] ^= 1 << (i % 8);
+            assert!(Table::decode(&flipped).is_err(), "bit {i}");
+            flipped[i / 8] ^= 1 << (i % 8);
+        }
+        assert!(Table::decode(&flipped).is_ok());
+    }
+
+    /// Re-seals modified content with a valid CRC, to reach the checks behind the CRC.
+    fn reseal(mut content: Vec<u8>) -> Vec<u8> {
+        let len = (content.len() - PREAMBLE_LEN) as u32;
+        content[5..9].copy_from_slice(&len.to_le_bytes());
+        let crc = CRC.checksum(&content);
+        content.extend_from_slice(&crc.to_le_bytes());
+        content
+    }
+
+    #[test]
+    fn specific_errors() {
+        let (h, f, l) = small();
+        let bytes = encode(&h, &f, &l).unwrap();
+        let mut v = bytes.clone();
+        v[4] = 2;
+        assert_eq!(
+            Table::decode(&v).unwrap_err(),
+            LibraryError::UnsupportedVersion {
+                found: 2,
+                supported: 1
+            }
+        );
+        v = bytes.clone();
+        v[0] = b'X';
+        assert_eq!(Table::decode(&v).unwrap_err(), LibraryError::BadMagic);
+        v = bytes.clone();
+        v[20] ^= 0x10;
+        assert!(matches!(
+            Table::decode(&v).unwrap_err(),
+            LibraryError::CrcMismatch { .. }
+        ));
+
+        let other = |h: LibraryHeader| encode(&h, &f, &l).unwrap();
+        let e = Table::decode(&other(LibraryHeader {
+            window_len: 2048,
+            ..h.clone()
+        }))
+        .unwrap_err();
+        assert_eq!(
+            e,
+            LibraryError::WindowLenMismatch {
+                expected: 4096,
+                found: 2048
+            }
+        );
+        let e = Table::decode(&other(LibraryHeader {
+            dt: 0.02,
+            ..h.clone()
+        }))
+        .unwrap_err();
+        assert_eq!(
+            e,
+            LibraryError::DtMismatch {
+                expected: DT,
+                found: 0.02
+            }
+        );
+        let e = Table::decode(&other(LibraryHeader {
+            f_max: 4.0,
+            ..h.clone()
+        }))
+        .unwrap_err();
+        assert_eq!(
+            e,
+            LibraryError::FMaxMismatch {
+                expected: F_MAX,
+                found: 4.0
+            }
+        );
+
+        // Behind the CRC: a bad label byte and a NaN feature.
+        let content = bytes[..bytes.len() - 4].to_vec();
+        let mut bad_label = content.clone();
+        let last = bad_label.len() - 1;
+        bad_label[last] = 9;
+        assert_eq!(
+            Table::decode(&reseal(bad_label)).unwrap_err(),
+            LibraryError::InvalidLabel { index: 4, byte: 9 }
+        );
+        let mut bad_float = content.clone();
+        let start = bad_float.len() - 5 - 1 - 60;
+        bad_float[start..start + 4].copy_from_slice(&f32::NAN.to_le_bytes());
+        assert_eq!(
+            Table::decode(&reseal(bad_float)).unwrap_err(),
+            LibraryError::NonFiniteFeature { index: 0 }
+        );
+        let mut junk = content.clone();
+        junk.push(0);
+        assert!(matches!(
+            Table::decode(&reseal(junk)).unwrap_err(),
+            LibraryError::Inconsistent(_)
+        ));
+        let mut garbage = content[..PREAMBLE_LEN].to_vec();
+        garbage.extend_from_slice(&[0xff; 8]);
+        assert_eq!(
+            Table::decode(&reseal(garbage)).unwrap_err(),
+            LibraryError::Malformed
+        );
+    }
+
+    #[test]
+    fn invalid_tables_are_rejected() {
+        let (h, f, l) = small();
+        assert_eq!(
+            Table::from_slices(&h, &f[..14], &l).unwrap_err(),
+            TableError::LengthMismatch {
+                features: 14,
+                labels: 5,
+                dim: 3
+            }
+        );
+        let mut nan = f.clone();
+        nan[7] = f32::INFINITY;
+        assert_eq!(
+            Table::from_slices(&h, &nan, &l).unwrap_err(),
+            TableError::NonFinite { index: 7 }
+        );
+        let bad = LibraryHeader::new(FeatureSet::Enhanced, Scaling::identity(3));
+        assert_eq!(
+            Table::from_slices(&bad, &f, &l).unwrap_err(),
+            TableError::BadScaling {
+                dim: FeatureSet::Enhanced.dim()
+            }
+        );
+        let mut small_buf = [0u8; 20];
+        assert_eq!(
+            encode_into(&h, &f, &l, &mut small_buf),
+            Err(EncodeError::BufferTooSmall)
+        );
+        let empty = encode(&h, &[], &[]).unwrap();
+        assert!(Table::decode(&empty).unwrap().is_empty());
+    }
+
+    #[test]
+    fn standardize_gives_zero_mean_unit_spread() {
+        let f = [1.0f32, 10.0, 3.0, 10.0, 5.0, 10.0];
+        let s = Scaling::standardize(2, &f);
+        assert_eq!(s.center.as_slice(), &[3.0, 10.0]);
+        assert!((s.scale[0] - 1.0 / (8.0f32 / 3.0).sqrt()).abs() < 1e-6);
+        assert_eq!(s.scale[1], 1.0, "zero spread keeps scale 1");
+    }
+}

@@ -1,0 +1,264 @@
+//! Single-sided amplitude spectrum of one window (SPEC section 8).
+//!
+//! Mean removal, an optional taper, microfft's in-place `rfft_4096`, then `A_k = 2|X_k|/N`. The
+//! FFT packs the real Nyquist coefficient into the imaginary part of bin 0; it is unpacked here so
+//! that `amplitudes()[N/2]` is the Nyquist amplitude. DC and Nyquist have no negative-frequency
+//! twin, so they are scaled by `1/N`, not `2/N`: a cosine of amplitude 1 reads 1 in every bin.
+//!
+//! The amplitudes are written over the FFT output in the same buffer (bin `k` only reads
+//! coefficients at index `2k`, `2k + 1`), so a spectrum costs one window of RAM, not two.
+
+use crate::config::{DT, SPECTRUM_LEN, WINDOW_LEN};
+
+/// Weighting applied to the mean-removed window before the FFT.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, serde::Serialize, serde::Deserialize)]
+#[repr(u8)]
+pub enum Taper {
+    /// No taper: the paper's plain FFT.
+    Rectangular = 0,
+    /// Hann taper (less leakage; options beyond paper mode). Amplitudes are divided by the
+    /// taper's mean (1/2) so a bin-centred cosine keeps amplitude 1.
+    Hann = 1,
+}
+
+/// The spectrum could not be computed.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum SpectrumError {
+    /// Sample `index` of the window is NaN or infinite.
+    NonFinite {
+        /// Position in the window.
+        index: usize,
+    },
+}
+
+impl core::fmt::Display for SpectrumError {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        match self {
+            SpectrumError::NonFinite { index } => write!(f, "window sample {index} is not finite"),
+        }
+    }
+}
+
+impl core::error::Error for SpectrumError {}
+
+/// Amplitude spectrum of a `WINDOW_LEN` window.
+#[derive(Clone, Debug)]
+pub struct Spectrum {
+    /// `buf[..SPECTRUM_LEN]` holds the amplitudes; the rest is FFT scratch.
+    buf: [f32; WINDOW_LEN],
+    mean: f32,
+}
+
+impl Spectrum {
+    /// Computes the spectrum of `window` (which it does not modify).
+    pub fn compute(window: &[f32; WINDOW_LEN], taper: Taper) -> Result<Self, SpectrumError> {
+        let mut s = Spectrum {
+            buf: [0.0; WINDOW_LEN],
+            mean: 0.0,
+        };
+        s.recompute(window, taper)?;
+        Ok(s)
+    }
+
+    /// Like [`Spectrum::compute`], reusing this buffer (for firmware that keeps one spectrum in
+    /// a static). On error the previous contents are lost.
+    pub fn recompute(
+        &mut self,
+        window: &[f32; WINDOW_LEN],
+        taper: Taper,
+    ) -> Result<(), SpectrumError> {
+        if let Some(index) = window.iter().position(|x| !x.is_finite()) {
+            return Err(SpectrumError::NonFinite { index });
+        }
+        self.mean = mean(window);
+        let buf = &mut self.buf;
+        match taper {
+            Taper::Rectangular => {
+                for (b, &x) in buf.iter_mut().zip(window) {
+                    *b = x - self.mean;
+                }
+            }
+            Taper::Hann => {
+                // Periodic Hann: w_n = sin^2(pi n / N), mean exactly 1/2.
+                let step = core::f32::consts::PI / WINDOW_LEN as f32;
+                for (n, (b, &x)) in buf.iter_mut().zip(window).enumerate() {
+                    let s = libm::sinf(step * n as f32);
+                    *b = (x - self.mean) * 2.0 * s * s;
+                }
+            }
+        }
+        let _ = microfft::real::rfft_4096(buf);
+        // In place: buf = [Re X_0, Re X_{N/2}, Re X_1, Im X_1, Re X_2, ...].
+        let nyquist = buf[1];
+        let scale = 2.0 / WINDOW_LEN as f32;
+        buf[0] = libm::fabsf(buf[0]) / WINDOW_LEN as f32;
+        for k in 1..WINDOW_LEN / 2 {
+            let (re, im) = (buf[2 * k], buf[2 * k + 1]);
+            buf[k] = scale * libm::hypotf(re, im);
+        }
+        buf[WINDOW_LEN / 2] = libm::fabsf(nyquist) / WINDOW_LEN as f32;
+        for b in &mut buf[SPECTRUM_LEN..] {
+            *b = 0.0;
+        }
+        Ok(())
+    }
+
+    /// Amplitude of bin `k` at index `k`, `k = 0..=N/2`.
+    pub fn amplitudes(&self) -> &[f32] {
+        &self.buf[..SPECTRUM_LEN]
+    }
+
+    /// Bin spacing `1 / (N dt)`.
+    pub fn df(&self) -> f32 {
+        bin_width()
+    }
+
+    /// Frequency of bin `k`.
+    pub fn frequency(&self, k: usize) -> f32 {
+        k as f32 * bin_width()
+    }
+
+    /// The mean that was removed before the FFT.
+    pub fn mean(&self) -> f32 {
+        self.mean
+    }
+
+    /// Bins `1..=floor(f_max / df)` (clamped to Nyquist): the fit band without DC.
+    pub fn band(&self, f_max: f32) -> &[f32] {
+        let last = band_end(f_max);
+        &self.buf[1.min(last + 1)..=last]
+    }
+}
+
+/// `1 / (N dt)` for the configured window.
+pub fn bin_width() -> f32 {
+    1.0 / (WINDOW_LEN as f32 * DT)
+}
+
+/// Index of the last bin with `f_k <= f_max`, clamped to `N/2` (0 when `f_max < df`).
+pub fn band_end(f_max: f32) -> usize {
+    let k = f_max * WINDOW_LEN as f32 * DT;
+    // Guard the float-to-int cast against f_max that is NaN, negative or huge.
+    if k.is_nan() || k < 1.0 {
+        0
+    } else {
+        // `k` is a product of exact-ish decimals; nudge up so 204.8 floors to 204, and 205.0 (if
+        // f_max were 5.004...) is not lost to rounding.
+        (libm::floorf(k * (1.0 + f32::EPSILON)) as usize).min(WINDOW_LEN / 2)
+    }
+}
+
+/// Arithmetic mean, accumulated pairwise-free but in a fixed order (bit-identical everywhere).
+pub(crate) fn mean(window: &[f32]) -> f32 {
+    let mut sum = 0.0f32;
+    // Blocked summation: the error of a plain f32 running sum over 4096 samples is ~N eps.
+    for chunk in window.chunks(64) {
+        let mut s = 0.0f32;
+        for &x in chunk {
+            s += x;
+        }
+        sum += s;
+    }
+    if window.is_empty() {
+        0.0
+    } else {
+        sum / window.len() as f32
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rand::{Rng, SeedableRng};
+    use rand_chacha::ChaCha8Rng;
+    use realfft::RealFftPlanner;
+
+    fn oracle_amplitudes(window: &[f32; WINDOW_LEN]) -> [f64; SPECTRUM_LEN] {
+        let n = WINDOW_LEN;
+        let mean = window.iter().map(|&x| x as f64).sum::<f64>() / n as f64;
+        let mut input: Vec<f64> = window.iter().map(|&x| x as f64 - mean).collect();
+        let fft = RealFftPlanner::<f64>::new().plan_fft_forward(n);
+        let mut out = fft.make_output_vec();
+        fft.process(&mut input, &mut out).unwrap();
+        let mut amp = [0.0; SPECTRUM_LEN];
+        for (k, c) in out.iter().enumerate() {
+            let s = if k == 0 || k == n / 2 { 1.0 } else { 2.0 };
+            amp[k] = s * c.norm() / n as f64;
+        }
+        amp
+    }
+
+    #[test]
+    fn matches_realfft_on_seeded_random_signals() {
+        let mut rng = ChaCha8Rng::seed_from_u64(3);
+        for _ in 0..4 {
+            let mut w = [0.0f32; WINDOW_LEN];
+            let offset: f32 = rng.random_range(-2.0..2.0);
+            for x in &mut w {
+                *x = offset + rng.random_range(-1.0..1.0);
+            }
+            let s = Spectrum::compute(&w, Taper::Rectangular).unwrap();
+            let want = oracle_amplitudes(&w);
+            // Bins of a white signal have amplitudes ~ 2/sqrt(N); the error is relative to the
+            // spectrum's scale (the rms amplitude), since a bin that happens to be ~0 has no
+            // meaningful relative error of its own.
+            let rms = (want[1..].iter().map(|a| a * a).sum::<f64>() / want.len() as f64).sqrt();
+            for (k, &got) in s.amplitudes().iter().enumerate().skip(1) {
+                let got = got as f64;
+                let err = (got - want[k]).abs() / want[k].max(rms);
+                assert!(err <= 1e-5, "bin {k}: {got} vs {} (rel {err:e})", want[k]);
+            }
+            assert!(s.amplitudes()[0] < 1e-6);
+        }
+    }
+
+    #[test]
+    fn cosine_of_k_cycles_lands_in_bin_k_with_amplitude_one() {
+        for k in [1usize, 37, 204, 1000, 2047, 2048] {
+            let mut w = [0.0f32; WINDOW_LEN];
+            for (n, x) in w.iter_mut().enumerate() {
+                let phase =
+                    2.0 * core::f64::consts::PI * (k * n % WINDOW_LEN) as f64 / WINDOW_LEN as f64;
+                *x = 0.5 + phase.cos() as f32;
+            }
+            for taper in [Taper::Rectangular, Taper::Hann] {
+                let s = Spectrum::compute(&w, taper).unwrap();
+                let a = s.amplitudes();
+                assert!((a[k] - 1.0).abs() < 1e-4, "k={k} {taper:?}: {}", a[k]);
+                let leak = a.iter().enumerate().filter(|&(j, _)| j.abs_diff(k) > 1);
+                for (j, &v) in leak {
+                    assert!(v < 1e-4, "k={k} {taper:?}: bin {j} has {v}");
+                }
+                assert!((s.mean() - 0.5).abs() < 1e-5);
+            }
+        }
+    }
+
+    #[test]
+    fn band_and_frequencies() {
+        let s = Spectrum::compute(&[1.0; WINDOW_LEN], Taper::Rectangular).unwrap();
+        assert_eq!(band_end(5.0), 204);
+        assert_eq!(s.band(5.0).len(), 204);
+        assert_eq!(s.band(0.0).len(), 0);
+        assert_eq!(band_end(f32::NAN), 0);
+        assert_eq!(band_end(1e9), WINDOW_LEN / 2);
+        assert!((s.frequency(41) - 41.0 / 40.96).abs() < 1e-6);
+        assert!(s.amplitudes().iter().all(|&a| a == 0.0));
+    }
+
+    #[test]
+    fn non_finite_sample_is_an_error() {
+        let mut w = [0.0f32; WINDOW_LEN];
+        w[17] = f32::NAN;
+        assert_eq!(
+            Spectrum::compute(&w, Taper::Rectangular).unwrap_err(),
+            SpectrumError::NonFinite { index: 17 }
+        );
+        w[17] = 0.0;
+        w[3] = f32::NEG_INFINITY;
+        assert_eq!(
+            Spectrum::compute(&w, Taper::Hann).unwrap_err(),
+            SpectrumError::NonFinite { index: 3 }
+        );
+    }
+}

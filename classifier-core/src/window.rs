@@ -1,0 +1,292 @@
+//! A fixed-capacity sliding window of sensor samples with sequence numbers.
+//!
+//! The window keeps the last `N` samples in a ring (like `heapless::HistoryBuf`) and only hands
+//! them out when they are `N` *consecutive, finite* samples. A sequence gap (lost samples, a
+//! publisher restart) or a NaN/Inf sample discards the history: a window that straddles a gap
+//! would mix two unrelated signals, and one NaN would poison the whole spectrum. The event is
+//! returned to the caller and counted in [`WindowStats`]; nothing is silently used.
+
+use crate::config::WINDOW_LEN;
+
+/// Why a sample was not simply appended.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum WindowError {
+    /// `got` was not the expected next sequence number (forward gap or restart). The history was
+    /// discarded; the sample at `got` was accepted as the first of a new run.
+    Gap {
+        /// The sequence number that would have continued the run.
+        expected: u64,
+        /// The sequence number that arrived.
+        got: u64,
+    },
+    /// The sample at `seq` was NaN or infinite: it was rejected and the history discarded.
+    NonFinite {
+        /// Sequence number of the bad sample.
+        seq: u64,
+    },
+}
+
+impl core::fmt::Display for WindowError {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        match self {
+            WindowError::Gap { expected, got } => {
+                write!(
+                    f,
+                    "sequence gap: expected sample {expected}, got {got}; window restarted"
+                )
+            }
+            WindowError::NonFinite { seq } => {
+                write!(f, "sample {seq} is not finite; window restarted")
+            }
+        }
+    }
+}
+
+impl core::error::Error for WindowError {}
+
+/// The window does not yet hold `needed` consecutive good samples.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct NotReady {
+    /// Consecutive good samples held now.
+    pub valid: usize,
+    /// Samples a full window needs.
+    pub needed: usize,
+}
+
+impl core::fmt::Display for NotReady {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        write!(
+            f,
+            "window not ready: {} of {} consecutive good samples",
+            self.valid, self.needed
+        )
+    }
+}
+
+impl core::error::Error for NotReady {}
+
+/// Counters over the window's lifetime (not cleared by gaps; cleared by [`Window::reset`]).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct WindowStats {
+    /// Samples appended.
+    pub accepted: u64,
+    /// Gap events (forward gaps and restarts).
+    pub gaps: u64,
+    /// Sequence numbers skipped by forward gaps.
+    pub lost: u64,
+    /// Non-finite samples rejected.
+    pub non_finite: u64,
+}
+
+/// The last `N` samples, with gap and NaN detection. `N` must be a power of two (checked at
+/// compile time), matching the FFT sizes.
+#[derive(Clone, Debug)]
+pub struct Window<const N: usize = WINDOW_LEN> {
+    ring: [f32; N],
+    /// Index where the next sample goes.
+    head: usize,
+    /// Consecutive good samples held, capped at `N`.
+    valid: usize,
+    next_seq: Option<u64>,
+    stats: WindowStats,
+}
+
+impl<const N: usize> Default for Window<N> {
+    fn default() -> Self {
+        Self::new()
+    }
+}
+
+impl<const N: usize> Window<N> {
+    const CHECK: () = assert!(N.is_power_of_two(), "Window length must be a power of two");
+
+    /// An empty window.
+    pub const fn new() -> Self {
+        #[allow(clippy::let_unit_value)]
+        let () = Self::CHECK;
+        Self {
+            ring: [0.0; N],
+            head: 0,
+            valid: 0,
+            next_seq: None,
+            stats: WindowStats {
+                accepted: 0,
+                gaps: 0,
+                lost: 0,
+                non_finite: 0,
+            },
+        }
+    }
+
+    /// Appends the sample with sequence number `seq`. See [`WindowError`] for what a gap or a
+    /// non-finite sample does; the window stays usable either way.
+    pub fn push(&mut self, seq: u64, sample: f32) -> Result<(), WindowError> {
+        let mut event = None;
+        if let Some(expected) = self.next_seq
+            && seq != expected
+        {
+            self.stats.gaps += 1;
+            if seq > expected {
+                self.stats.lost += seq - expected;
+            }
+            self.valid = 0;
+            event = Some(WindowError::Gap { expected, got: seq });
+        }
+        self.next_seq = Some(seq.wrapping_add(1));
+        if !sample.is_finite() {
+            self.stats.non_finite += 1;
+            self.valid = 0;
+            // A gap followed by a NaN reports the gap first; the NaN is still counted.
+            return Err(event.unwrap_or(WindowError::NonFinite { seq }));
+        }
+        self.ring[self.head] = sample;
+        self.head = (self.head + 1) & (N - 1);
+        self.valid = (self.valid + 1).min(N);
+        self.stats.accepted += 1;
+        match event {
+            Some(e) => Err(e),
+            None => Ok(()),
+        }
+    }
+
+    /// Pushes `samples` with sequence numbers `first_seq, first_seq + 1, ...`; every sample is
+    /// processed and the first event (if any) is returned.
+    pub fn extend(&mut self, first_seq: u64, samples: &[f32]) -> Result<(), WindowError> {
+        let mut first = None;
+        for (i, &s) in samples.iter().enumerate() {
+            if let Err(e) = self.push(first_seq.wrapping_add(i as u64), s) {
+                first.get_or_insert(e);
+            }
+        }
+        match first {
+            Some(e) => Err(e),
+            None => Ok(()),
+        }
+    }
+
+    /// True when the last `N` samples are consecutive and finite.
+    pub fn is_ready(&self) -> bool {
+        self.valid == N
+    }
+
+    /// Consecutive good samples held, at most `N`.
+    pub fn valid_len(&self) -> usize {
+        self.valid
+    }
+
+    /// Sequence number of the newest sample seen (accepted or not).
+    pub fn last_seq(&self) -> Option<u64> {
+        self.next_seq.map(|s| s.wrapping_sub(1))
+    }
+
+    /// Lifetime counters.
+    pub fn stats(&self) -> WindowStats {
+        self.stats
+    }
+
+    /// Forgets all samples, the expected sequence number and the counters.
+    pub fn reset(&mut self) {
+        *self = Self::new();
+    }
+
+    /// Copies the last `N` samples, oldest first, and returns the newest one's sequence number.
+    pub fn copy_latest(&self, out: &mut [f32; N]) -> Result<u64, NotReady> {
+        match self.next_seq {
+            Some(next) if self.valid == N => {
+                // The ring is full, so the oldest sample sits at `head`.
+                let (newer, older) = self.ring.split_at(self.head);
+                out[..older.len()].copy_from_slice(older);
+                out[older.len()..].copy_from_slice(newer);
+                Ok(next.wrapping_sub(1))
+            }
+            _ => Err(NotReady {
+                valid: self.valid,
+                needed: N,
+            }),
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn fills_then_slides_in_time_order() {
+        let mut w: Window<8> = Window::new();
+        let mut out = [0.0; 8];
+        for i in 0..7u64 {
+            w.push(100 + i, i as f32).unwrap();
+            assert_eq!(
+                w.copy_latest(&mut out),
+                Err(NotReady {
+                    valid: i as usize + 1,
+                    needed: 8
+                })
+            );
+        }
+        w.push(107, 7.0).unwrap();
+        assert_eq!(w.copy_latest(&mut out), Ok(107));
+        assert_eq!(out, [0.0, 1.0, 2.0, 3.0, 4.0, 5.0, 6.0, 7.0]);
+        w.extend(108, &[8.0, 9.0, 10.0]).unwrap();
+        assert_eq!(w.copy_latest(&mut out), Ok(110));
+        assert_eq!(out, [3.0, 4.0, 5.0, 6.0, 7.0, 8.0, 9.0, 10.0]);
+    }
+
+    #[test]
+    fn gap_discards_history_and_counts_lost_samples() {
+        let mut w: Window<4> = Window::new();
+        w.extend(0, &[1.0; 4]).unwrap();
+        assert!(w.is_ready());
+        assert_eq!(
+            w.push(7, 2.0),
+            Err(WindowError::Gap {
+                expected: 4,
+                got: 7
+            })
+        );
+        assert_eq!(w.valid_len(), 1);
+        assert!(!w.is_ready());
+        // A restart (lower sequence number) is a gap too, with nothing counted as lost.
+        assert_eq!(
+            w.push(0, 2.0),
+            Err(WindowError::Gap {
+                expected: 8,
+                got: 0
+            })
+        );
+        w.extend(1, &[3.0, 4.0, 5.0]).unwrap();
+        let mut out = [0.0; 4];
+        assert_eq!(w.copy_latest(&mut out), Ok(3));
+        assert_eq!(out, [2.0, 3.0, 4.0, 5.0]);
+        assert_eq!(
+            w.stats(),
+            WindowStats {
+                accepted: 9,
+                gaps: 2,
+                lost: 3,
+                non_finite: 0
+            }
+        );
+    }
+
+    #[test]
+    fn non_finite_samples_are_rejected_and_invalidate() {
+        let mut w: Window<4> = Window::new();
+        w.extend(0, &[1.0; 4]).unwrap();
+        for (seq, bad) in [(4, f32::NAN), (5, f32::INFINITY), (6, f32::NEG_INFINITY)] {
+            assert_eq!(w.push(seq, bad), Err(WindowError::NonFinite { seq }));
+            assert!(!w.is_ready());
+        }
+        assert_eq!(
+            w.extend(7, &[1.0, f32::NAN, 2.0]),
+            Err(WindowError::NonFinite { seq: 8 })
+        );
+        assert_eq!(w.valid_len(), 1);
+        assert_eq!(w.stats().non_finite, 4);
+        assert_eq!(w.stats().gaps, 0);
+        w.reset();
+        assert_eq!(w.stats(), WindowStats::default());
+        assert_eq!(w.last_seq(), None);
+    }
+}
