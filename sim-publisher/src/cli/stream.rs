@@ -18,7 +18,10 @@ use classifier_core::ipc::{DEFAULT_NAMESPACE, ServiceNames};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use rand_distr::{Distribution, Normal};
+use sim_publisher::dataset::draw_random_wake;
 use sim_publisher::publish::{Pacing, SamplePublisher, WakeOutcome};
+use sim_publisher::signal::{SensorConfig, SensorModel};
+use sim_publisher::wake::WakeSpec;
 
 /// Default rate: 20 x real time = 2000 samples/s, one window every ~2 s (watchable).
 const DEFAULT_RATE: f64 = 20.0;
@@ -63,20 +66,24 @@ struct Wake {
 
 /// Draws and simulates wakes in a fixed order for one seed.
 struct WakeSource {
+    model: SensorModel,
     rng: ChaCha8Rng,
     noise_free: bool,
 }
 
 impl WakeSource {
-    fn new(seed: u64, noise_free: bool) -> Self {
-        Self {
+    fn new(seed: u64, noise_free: bool) -> anyhow::Result<Self> {
+        let model =
+            SensorModel::new(&SensorConfig::default()).context("building the sensor model")?;
+        Ok(Self {
+            model,
             rng: ChaCha8Rng::seed_from_u64(seed),
             noise_free,
-        }
+        })
     }
 
     fn next_wake(&mut self) -> anyhow::Result<Wake> {
-        let (truth, mut samples, description) = simulate_next(&mut self.rng)?;
+        let (truth, mut samples, description) = simulate_next(&self.model, &mut self.rng)?;
         if !self.noise_free {
             let rms = (samples.iter().map(|&u| f64::from(u).powi(2)).sum::<f64>()
                 / samples.len().max(1) as f64)
@@ -96,16 +103,33 @@ impl WakeSource {
     }
 }
 
-/// Stand-in until the simulator lands: a label-dependent Gaussian-shaped spectrum line.
-fn simulate_next(rng: &mut ChaCha8Rng) -> anyhow::Result<(Option<WakeLabel>, Vec<f32>, String)> {
-    use rand::Rng;
-    let label = WakeLabel::ALL[rng.random_range(0..WakeLabel::ALL.len())];
-    let f = 0.5 + f64::from(label.to_u8()) * 0.7;
-    let phase: f64 = rng.random_range(0.0..std::f64::consts::TAU);
-    let samples = (0..WINDOW_LEN)
-        .map(|i| (std::f64::consts::TAU * f * i as f64 * f64::from(DT) + phase).sin() as f32)
-        .collect();
-    Ok((Some(label), samples, format!("stand-in f={f:.2}")))
+/// Draws the next protocol wake (SPEC section 7) and simulates one window of its U'.
+fn simulate_next(
+    model: &SensorModel,
+    rng: &mut ChaCha8Rng,
+) -> anyhow::Result<(Option<WakeLabel>, Vec<f32>, String)> {
+    let (label, spec, warmup) = draw_random_wake(rng);
+    let signal = model
+        .simulate(&spec, warmup)
+        .with_context(|| format!("simulating {spec:?}"))?;
+    anyhow::ensure!(
+        signal.samples.len() == WINDOW_LEN,
+        "the simulator returned {} samples, a window is {WINDOW_LEN}",
+        signal.samples.len()
+    );
+    let description = match spec {
+        WakeSpec::TwoS { gamma_abs, .. } => format!("2S |Gamma|={gamma_abs:.3}"),
+        WakeSpec::TwoP {
+            impulse_p,
+            x0,
+            y0,
+            strength_s,
+            ..
+        } => {
+            format!("2P P={impulse_p} X0={x0:.3} Y0={y0:.3} S={strength_s:.3} warm-up={warmup:.2}")
+        }
+    };
+    Ok((signal.label.or(Some(label)), signal.to_f32(), description))
 }
 
 fn write_csv(dir: &std::path::Path, wake_id: u64, samples: &[f32]) -> anyhow::Result<()> {
@@ -161,7 +185,13 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     let wakes = args.wakes;
     let noise_free = args.noise_free;
     let generator = std::thread::spawn(move || {
-        let mut source = WakeSource::new(seed, noise_free);
+        let mut source = match WakeSource::new(seed, noise_free) {
+            Ok(source) => source,
+            Err(e) => {
+                let _ = tx.send(Err(e));
+                return;
+            }
+        };
         let mut made = 0u64;
         while wakes.is_none_or(|n| made < n) {
             let wake = source.next_wake();

@@ -39,6 +39,9 @@ pub struct Args {
     /// Also classify the sliding window every H samples.
     #[arg(long, value_parser = clap::value_parser!(u64).range(1..))]
     hop: Option<u64>,
+    /// Feature set of the embedded library used when --library is not given.
+    #[arg(long, default_value = "paper", value_parser = parse_set)]
+    feature_set: classifier_core::features::FeatureSet,
     /// Neighbours for the vote (default: the library's k).
     #[arg(long, default_value_t = 0)]
     k: usize,
@@ -48,6 +51,11 @@ pub struct Args {
     /// Print only the start line and the final summary.
     #[arg(long)]
     quiet: bool,
+}
+
+fn parse_set(s: &str) -> Result<classifier_core::features::FeatureSet, String> {
+    classifier_core::features::FeatureSet::parse(s)
+        .ok_or_else(|| format!("unknown feature set {s:?} (paper or enhanced)"))
 }
 
 /// Per-batch facts needed later for a window's wake, truth and timestamps.
@@ -230,16 +238,17 @@ fn classify_into(
             result.label = outcome.label.to_u8();
             result.votes = outcome.counts;
             result.nearest_distance = outcome.nearest_distance;
-            let n = outcome.features.len().min(result.features.len());
-            result.features[..n].copy_from_slice(&outcome.features[..n]);
-            result.feature_count = n as u8;
+            result.features = outcome.features;
+            result.feature_count = outcome.feature_count as u8;
+            result.fit = outcome.fit;
         }
         Err(_) => result.status |= status::CLASSIFY_FAILED,
     }
 }
 
 pub fn run(args: Args) -> anyhow::Result<()> {
-    let engine = seam::Engine::load(args.library.as_deref()).context("loading the library")?;
+    let engine = seam::Engine::load(args.library.as_deref(), args.feature_set)
+        .context("loading the library")?;
     let names = ServiceNames::new(&args.services);
     let node = ipc::create_node("ll-classifier")?;
     let samples: Receiver<SampleBatch> = Receiver::open(&node, &names)?;
@@ -330,91 +339,100 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     Ok(())
 }
 
-/// The seam to classifier-core's classification. (Stand-in until the core lands.)
+/// The one place the node touches classifier-core's classification: the same table loading and
+/// the same `Spectrum::compute` + `extract_from_spectrum` + `classify` chain that
+/// `classify_window` (and so `classifier file`) runs, with the spectrum kept for the result.
 mod seam {
     use super::*;
     use classifier_core::WakeLabel;
+    use classifier_core::classify::classify;
+    use classifier_core::config::F_MAX;
+    use classifier_core::features::{FeatureSet, extract_from_spectrum};
+    use classifier_core::library::OwnedLibrary;
+    use classifier_core::spectrum::Spectrum;
+    use classifier_core::{Table, default_library};
 
+    pub use classifier_core::window::Window as CoreWindow;
+
+    /// The window ring: classifier-core's, at the default length.
+    pub type Window = CoreWindow<WINDOW_LEN>;
+
+    /// What a classified window contributes to its result.
     pub struct Outcome {
         pub label: WakeLabel,
         pub counts: [u8; 4],
         pub nearest_distance: f32,
-        pub features: Vec<f32>,
+        pub features: [f32; classifier_core::config::MAX_FEATURES],
+        pub feature_count: usize,
+        pub fit: [f32; 3],
     }
 
-    pub struct Engine;
+    /// The loaded library.
+    pub enum Engine {
+        Embedded(FeatureSet, Table<'static>),
+        File(PathBuf, OwnedLibrary),
+    }
 
     impl Engine {
-        pub fn load(_path: Option<&std::path::Path>) -> anyhow::Result<Self> {
-            Ok(Engine)
+        /// `--library L`, else the embedded library of `set` (as `classifier file` does).
+        pub fn load(path: Option<&std::path::Path>, set: FeatureSet) -> anyhow::Result<Self> {
+            Ok(match path {
+                Some(path) => Engine::File(path.to_path_buf(), OwnedLibrary::load(path)?),
+                None => Engine::Embedded(
+                    set,
+                    default_library::for_set(set)
+                        .with_context(|| format!("embedded {set} library"))?,
+                ),
+            })
+        }
+
+        fn table(&self) -> Table<'_> {
+            match self {
+                Engine::Embedded(_, table) => table.clone(),
+                Engine::File(_, owned) => owned.table(),
+            }
         }
 
         pub fn describe(&self) -> String {
-            "stand-in".into()
+            let table = self.table();
+            let origin = match self {
+                Engine::Embedded(set, _) => format!("embedded {set}"),
+                Engine::File(path, _) => path.display().to_string(),
+            };
+            format!(
+                "{origin}, {} entries, {} features",
+                table.len(),
+                table.dim()
+            )
         }
 
         pub fn classify(
             &self,
             samples: &[f32; WINDOW_LEN],
-            _k: usize,
-            spectrum: &mut [f32; SPECTRUM_BINS],
+            k: usize,
+            spectrum_out: &mut [f32; SPECTRUM_BINS],
         ) -> anyhow::Result<Outcome> {
-            let mean = samples.iter().sum::<f32>() / WINDOW_LEN as f32;
-            spectrum.fill(0.0);
+            let table = self.table();
+            let set = table.feature_set();
+            let spectrum = Spectrum::compute(samples, set.taper())?;
+            let band = spectrum.band(F_MAX);
+            let n = band.len().min(SPECTRUM_BINS);
+            spectrum_out[..n].copy_from_slice(&band[..n]);
+            spectrum_out[n..].fill(0.0);
+            let extraction = extract_from_spectrum(samples, &spectrum, set)?;
+            let c = classify(&table, &extraction, k)?;
+            let values = c.extraction.features.as_slice();
+            let mut features = [0.0; classifier_core::config::MAX_FEATURES];
+            features[..values.len()].copy_from_slice(values);
+            let fit = &c.extraction.fit;
             Ok(Outcome {
-                label: WakeLabel::Vk,
-                counts: [1, 0, 0, 0],
-                nearest_distance: 0.0,
-                features: vec![mean],
+                label: c.label,
+                counts: c.counts,
+                nearest_distance: c.nearest_distance,
+                features,
+                feature_count: values.len(),
+                fit: [fit.mu, fit.a, fit.sigma],
             })
-        }
-    }
-
-    pub struct Window {
-        ring: Vec<f32>,
-        next: Option<u64>,
-        valid: usize,
-    }
-
-    impl Window {
-        pub fn new() -> Self {
-            Self {
-                ring: vec![0.0; WINDOW_LEN],
-                next: None,
-                valid: 0,
-            }
-        }
-        pub fn reset(&mut self) {
-            self.next = None;
-            self.valid = 0;
-        }
-        pub fn push(&mut self, seq: u64, u: f32) -> Result<(), ()> {
-            let mut result = Ok(());
-            if self.next.is_some_and(|n| n != seq) {
-                self.valid = 0;
-                result = Err(());
-            }
-            self.next = Some(seq + 1);
-            if !u.is_finite() {
-                self.valid = 0;
-                return Err(());
-            }
-            self.ring[(seq % WINDOW_LEN as u64) as usize] = u;
-            self.valid = (self.valid + 1).min(WINDOW_LEN);
-            result
-        }
-        pub fn copy_latest(&self, out: &mut [f32; WINDOW_LEN]) -> Result<u64, ()> {
-            let Some(next) = self.next else {
-                return Err(());
-            };
-            if self.valid < WINDOW_LEN {
-                return Err(());
-            }
-            for (i, o) in out.iter_mut().enumerate() {
-                let seq = next - WINDOW_LEN as u64 + i as u64;
-                *o = self.ring[(seq % WINDOW_LEN as u64) as usize];
-            }
-            Ok(next - 1)
         }
     }
 }
