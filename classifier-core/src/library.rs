@@ -675,10 +675,11 @@ pub const fn encoded_len_bound(values: usize, entries: usize) -> usize {
     PREAMBLE_LEN + 4 + 2 * (5 + 4 * MAX_FEATURES) + 16 + 15 + 4 * values + entries
 }
 
-#[cfg(feature = "std")]
+#[cfg(any(test, feature = "std"))]
 pub use owned::{LoadError, OwnedLibrary, encode};
 
-#[cfg(feature = "std")]
+// `test` links std too, so the unit tests can use the encoder in a `--no-default-features` run.
+#[cfg(any(test, feature = "std"))]
 mod owned {
     use super::*;
     use std::path::{Path, PathBuf};
