@@ -1,8 +1,59 @@
-//! `sim-publisher build_library` (stub: filled in by its issue).
+//! `sim-publisher build-library`: simulate protocol wakes and write a classifier library.
+//!
+//! ```text
+//! sim-publisher build-library --per-regime N --seed S --mode paper|enhanced --out FILE [--csv FILE]
+//! ```
+//! The committed default libraries in `classifier-core/data/` are each made by one such command
+//! (see `library_build::DEFAULT_LIBRARIES` and docs/results.md).
+
+use std::path::PathBuf;
+
+use anyhow::Context as _;
+use sim_publisher::library_build;
+use sim_publisher::signal::{SensorConfig, SensorModel};
+
+use super::evaluate::Mode;
+use sim_publisher::library_build::DEFAULT_SEED;
 
 #[derive(clap::Args)]
-pub struct Args {}
+pub struct Args {
+    /// Library entries per regime (vK, rvK, E1, O1, O2).
+    #[arg(long)]
+    per_regime: usize,
+    /// Protocol seed.
+    #[arg(long, default_value_t = DEFAULT_SEED)]
+    seed: u64,
+    /// Feature set.
+    #[arg(long, value_enum, default_value = "paper")]
+    mode: Mode,
+    /// Library file to write.
+    #[arg(long)]
+    out: PathBuf,
+    /// Also write a CSV of wake parameters, fits, features and labels.
+    #[arg(long)]
+    csv: Option<PathBuf>,
+    /// No progress bars.
+    #[arg(long)]
+    quiet: bool,
+}
 
-pub fn run(_args: Args) -> anyhow::Result<()> {
-    anyhow::bail!("this subcommand is not implemented yet")
+pub fn run(args: Args) -> anyhow::Result<()> {
+    anyhow::ensure!(args.per_regime > 0, "--per-regime must be at least 1");
+    let model = SensorModel::new(&SensorConfig::default()).context("building the sensor model")?;
+    let set = args.mode.feature_set();
+    let built = library_build::build(&model, args.per_regime, args.seed, set, !args.quiet)?;
+    let bytes = built.library.encode()?;
+    std::fs::write(&args.out, &bytes).with_context(|| format!("writing {}", args.out.display()))?;
+    if let Some(csv) = &args.csv {
+        library_build::write_csv(csv, &built.samples, set)
+            .with_context(|| format!("writing {}", csv.display()))?;
+    }
+    eprintln!(
+        "wrote {} ({} entries, {} features each, {} bytes)",
+        args.out.display(),
+        built.library.len(),
+        set.dim(),
+        bytes.len()
+    );
+    Ok(())
 }

@@ -1,8 +1,116 @@
-//! `sim-publisher evaluate` (stub: filled in by its issue).
+//! `sim-publisher evaluate`: the accuracy study over k and library size (issue 4, SPEC 7).
+//!
+//! ```text
+//! sim-publisher evaluate --mode paper|enhanced --tests M --k 1,3,5,7,9,11 \
+//!     --sizes 25,50,75,100,130 --seed S [--json]
+//! ```
+//! Progress bars go to stderr; the table (or the one JSON document with `--json`) to stdout.
+
+use anyhow::Context as _;
+use classifier_core::features::FeatureSet;
+use sim_publisher::evaluation::{self, EvaluationConfig};
+use sim_publisher::signal::{SensorConfig, SensorModel};
+
+pub use sim_publisher::library_build::DEFAULT_SEED;
+
+/// Feature set and classifier variant.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub enum Mode {
+    /// The paper's method exactly (SPEC 8): raw (mu, a, sigma), Euclidean kNN.
+    Paper,
+    /// classifier-core's enhanced feature set, standardized over the library.
+    Enhanced,
+}
+
+impl Mode {
+    /// The classifier-core feature set.
+    pub fn feature_set(self) -> FeatureSet {
+        match self {
+            Mode::Paper => FeatureSet::Paper,
+            Mode::Enhanced => FeatureSet::Enhanced,
+        }
+    }
+
+    /// Default library sizes: the paper's figure 12 for paper mode; larger libraries for enhanced.
+    pub fn default_sizes(self) -> Vec<usize> {
+        match self {
+            Mode::Paper => vec![25, 50, 75, 100, 130],
+            Mode::Enhanced => vec![25, 50, 130, 250, 500],
+        }
+    }
+}
 
 #[derive(clap::Args)]
-pub struct Args {}
+pub struct Args {
+    /// Feature set and classifier.
+    #[arg(long, value_enum, default_value = "paper")]
+    mode: Mode,
+    /// Test wakes (multiple of 5; equal split over vK, rvK, E1, O1, O2).
+    #[arg(long, default_value_t = 1000)]
+    tests: usize,
+    /// Values of k (table rows).
+    #[arg(long, value_delimiter = ',', default_value = "1,3,5,7,9,11")]
+    k: Vec<usize>,
+    /// Library sizes, all regimes together (multiples of 5; table columns).
+    /// Default: 25,50,75,100,130 (paper) or 25,50,130,250,500 (enhanced).
+    #[arg(long, value_delimiter = ',')]
+    sizes: Option<Vec<usize>>,
+    /// Library seed.
+    #[arg(long, default_value_t = DEFAULT_SEED)]
+    seed: u64,
+    /// Test-wake seed (default: derived from --seed, never equal to it).
+    #[arg(long)]
+    test_seed: Option<u64>,
+    /// k of the default setting (confusion matrix, sign rule, separatrix study).
+    #[arg(long, default_value_t = classifier_core::config::DEFAULT_K)]
+    default_k: usize,
+    /// Library size of the default setting (default: the largest size).
+    #[arg(long)]
+    default_size: Option<usize>,
+    /// Print one JSON document instead of the text tables.
+    #[arg(long)]
+    json: bool,
+    /// No progress bars.
+    #[arg(long)]
+    quiet: bool,
+}
 
-pub fn run(_args: Args) -> anyhow::Result<()> {
-    anyhow::bail!("this subcommand is not implemented yet")
+/// The study for `mode` with every table setting at its default.
+pub fn default_config(mode: Mode, tests: usize, seed: u64) -> EvaluationConfig {
+    let sizes = mode.default_sizes();
+    EvaluationConfig {
+        set: mode.feature_set(),
+        tests,
+        ks: vec![1, 3, 5, 7, 9, 11],
+        default_size: sizes.iter().copied().max().unwrap_or(0),
+        sizes,
+        seed,
+        test_seed: evaluation::default_test_seed(seed),
+        default_k: classifier_core::config::DEFAULT_K,
+    }
+}
+
+pub fn run(args: Args) -> anyhow::Result<()> {
+    let mut config = default_config(args.mode, args.tests, args.seed);
+    config.ks = args.k;
+    if let Some(sizes) = args.sizes {
+        config.default_size = sizes.iter().copied().max().unwrap_or(0);
+        config.sizes = sizes;
+    }
+    if let Some(size) = args.default_size {
+        config.default_size = size;
+    }
+    if let Some(seed) = args.test_seed {
+        config.test_seed = seed;
+    }
+    config.default_k = args.default_k;
+    config.validate()?;
+    let model = SensorModel::new(&SensorConfig::default()).context("building the sensor model")?;
+    let result = evaluation::run(&model, &config, !args.quiet)?;
+    if args.json {
+        println!("{}", serde_json::to_string_pretty(&result)?);
+    } else {
+        print!("{}", result.render_text());
+    }
+    Ok(())
 }

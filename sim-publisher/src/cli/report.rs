@@ -1,8 +1,38 @@
-//! `sim-publisher report` (stub: filled in by its issue).
+//! `sim-publisher report --out DIR`: the paper's figures as PNG with a README that embeds them.
+
+use std::path::PathBuf;
+
+use sim_publisher::report::{self, ReportOptions};
+
+use super::evaluate::{DEFAULT_SEED, Mode, default_config};
 
 #[derive(clap::Args)]
-pub struct Args {}
+pub struct Args {
+    /// Directory to write the PNGs, the evaluation JSON and README.md into.
+    #[arg(long)]
+    out: PathBuf,
+    /// Test wakes of the two accuracy studies (multiple of 5).
+    #[arg(long, default_value_t = 1000)]
+    tests: usize,
+    /// Library seed.
+    #[arg(long, default_value_t = DEFAULT_SEED)]
+    seed: u64,
+    /// No progress bars.
+    #[arg(long)]
+    quiet: bool,
+}
 
-pub fn run(_args: Args) -> anyhow::Result<()> {
-    anyhow::bail!("this subcommand is not implemented yet")
+pub fn run(args: Args) -> anyhow::Result<()> {
+    let options = ReportOptions {
+        paper: default_config(Mode::Paper, args.tests, args.seed),
+        enhanced: default_config(Mode::Enhanced, args.tests, args.seed),
+        progress: !args.quiet,
+    };
+    let figures = report::write_report(&args.out, &options)?;
+    eprintln!(
+        "wrote {} figures and README.md to {}",
+        figures.len(),
+        args.out.display()
+    );
+    Ok(())
 }
