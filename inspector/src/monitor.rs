@@ -301,6 +301,8 @@ pub fn watch_with(
         crate::output::print_summary(mode, &monitor.stats);
         return Ok(monitor.stats);
     }
+    // Ready line (stderr, so stdout stays one line per result): the subscriber exists now.
+    eprintln!("inspector: watching {}", names.results());
     let mut reason = None;
     monitor.run(Duration::from_millis(100), |stats, event| match event {
         Event::Result(result, latency) => {

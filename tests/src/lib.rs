@@ -1,1 +1,307 @@
-//! End-to-end tests live in `tests/tests/`; this crate has no library code.
+//! Helpers for the end-to-end tests in `tests/tests/`: they run the real `sim-publisher`,
+//! `classifier` and `inspector` binaries as separate processes over iceoryx2.
+//!
+//! Isolation: every test gets its own service namespace (`lateral-line/test-<pid>-<n>`) and its
+//! own iceoryx2 file prefix (`LATERAL_LINE_IOX2_PREFIX`), so tests can run in parallel and each
+//! can check that *its* shared-memory and node files are gone at the end.
+//!
+//! Robustness on a loaded 2-core machine: every wait has a generous timeout that only turns a
+//! hang into a failure; nothing asserts on how long anything took.
+//!
+//! Binaries: `cargo test` builds only this crate, so the first test runs
+//! `$CARGO build -p sim-publisher -p classifier-core -p inspector --features classifier-core/node
+//! --bins` in the test's own profile (a no-op when up to date; cargo has released its build lock
+//! by the time test binaries run) and uses the binaries of the test's target directory
+//! (`target/<profile>/deps/..`).
+
+use std::io::{BufRead, BufReader};
+use std::path::{Path, PathBuf};
+use std::process::{Child, Command, ExitStatus, Stdio};
+use std::sync::atomic::{AtomicU32, Ordering};
+use std::sync::mpsc::{Receiver, RecvTimeoutError, channel};
+use std::sync::{Arc, Mutex, OnceLock};
+use std::time::Duration;
+
+/// Upper bound for anything a test waits for (only hit when something hangs).
+pub const PATIENCE: Duration = Duration::from_secs(240);
+
+/// Directory holding the three binaries (built on first use if missing).
+pub fn bin_dir() -> &'static Path {
+    static DIR: OnceLock<PathBuf> = OnceLock::new();
+    DIR.get_or_init(|| {
+        let exe = std::env::current_exe().expect("test executable path");
+        let deps = exe.parent().expect("deps dir");
+        let dir = if deps.file_name().is_some_and(|n| n == "deps") {
+            deps.parent().expect("profile dir").to_path_buf()
+        } else {
+            deps.to_path_buf()
+        };
+        // Always (re)build: a no-op when up to date, and stale binaries would test old code.
+        build_binaries(&dir);
+        dir
+    })
+}
+
+fn build_binaries(dir: &Path) {
+    let cargo = std::env::var_os("CARGO").unwrap_or_else(|| "cargo".into());
+    let profile = match dir.file_name().and_then(|n| n.to_str()) {
+        Some("debug") => "dev".to_string(),
+        Some(other) => other.to_string(),
+        None => "dev".to_string(),
+    };
+    let manifest = Path::new(env!("CARGO_MANIFEST_DIR")).join("../Cargo.toml");
+    let status = Command::new(cargo)
+        .args(["build", "--manifest-path"])
+        .arg(&manifest)
+        .args(["--profile", &profile])
+        .args([
+            "-p",
+            "sim-publisher",
+            "-p",
+            "classifier-core",
+            "-p",
+            "inspector",
+        ])
+        .args(["--features", "classifier-core/node", "--bins"])
+        .status()
+        .expect("running cargo build");
+    assert!(
+        status.success(),
+        "building the pipeline binaries failed: {status}"
+    );
+}
+
+/// Path of one of the binaries.
+pub fn bin(name: &str) -> PathBuf {
+    bin_dir().join(name)
+}
+
+/// One test's private pipeline namespace.
+pub struct Namespace {
+    /// Service namespace passed as `--services`.
+    pub services: String,
+    /// iceoryx2 file prefix passed via `LATERAL_LINE_IOX2_PREFIX`.
+    pub prefix: String,
+}
+
+impl Namespace {
+    /// A fresh namespace; `tag` names the test in the service name.
+    pub fn new(tag: &str) -> Self {
+        static COUNTER: AtomicU32 = AtomicU32::new(0);
+        let n = COUNTER.fetch_add(1, Ordering::Relaxed);
+        let pid = std::process::id();
+        Self {
+            services: format!("lateral-line/test-{tag}-{pid}-{n}"),
+            prefix: format!("iox2_llt{pid}x{n}_"),
+        }
+    }
+
+    /// A command for binary `name` with this namespace's environment and `--services`.
+    pub fn command(&self, name: &str, args: &[&str]) -> Command {
+        let mut cmd = Command::new(bin(name));
+        cmd.args(args)
+            .args(["--services", &self.services])
+            .env("LATERAL_LINE_IOX2_PREFIX", &self.prefix)
+            .env_remove("CARGO")
+            .env("LATERAL_LINE_BIN_DIR", bin_dir())
+            .stdin(Stdio::null());
+        cmd
+    }
+
+    /// Files of this namespace's iceoryx2 prefix that still exist, except the per-domain
+    /// `*.global_mgmt` node counter, which iceoryx2 0.10 keeps by design (see docs/pipeline.md).
+    pub fn leftover_files(&self) -> Vec<PathBuf> {
+        let mut found = Vec::new();
+        for root in ["/dev/shm", "/tmp/iceoryx2", "/tmp"] {
+            collect(Path::new(root), &self.prefix, root != "/tmp", &mut found);
+        }
+        found.retain(|p| !p.to_string_lossy().ends_with(".global_mgmt"));
+        found.sort();
+        found.dedup();
+        found
+    }
+
+    /// Removes the per-domain node counter of this test's private prefix.
+    pub fn remove_domain_counter(&self) {
+        if let Ok(entries) = std::fs::read_dir("/dev/shm") {
+            for entry in entries.flatten() {
+                let name = entry.file_name().to_string_lossy().to_string();
+                if name.starts_with(&self.prefix) && name.ends_with(".global_mgmt") {
+                    let _ = std::fs::remove_file(entry.path());
+                }
+            }
+        }
+    }
+}
+
+fn collect(dir: &Path, prefix: &str, recurse: bool, out: &mut Vec<PathBuf>) {
+    let Ok(entries) = std::fs::read_dir(dir) else {
+        return;
+    };
+    for entry in entries.flatten() {
+        let path = entry.path();
+        if entry.file_name().to_string_lossy().contains(prefix) {
+            out.push(path.clone());
+        }
+        if recurse && path.is_dir() {
+            collect(&path, prefix, true, out);
+        }
+    }
+}
+
+/// A spawned binary whose stdout and stderr lines are collected by reader threads.
+pub struct Proc {
+    name: String,
+    child: Option<Child>,
+    stdout: Receiver<String>,
+    stderr: Receiver<String>,
+    /// Every stdout line read so far.
+    pub out_lines: Vec<String>,
+    /// Every stderr line read so far.
+    pub err_lines: Arc<Mutex<Vec<String>>>,
+}
+
+fn pump(stream: impl std::io::Read + Send + 'static) -> Receiver<String> {
+    let (tx, rx) = channel();
+    std::thread::spawn(move || {
+        for line in BufReader::new(stream).lines().map_while(Result::ok) {
+            if tx.send(line).is_err() {
+                break;
+            }
+        }
+    });
+    rx
+}
+
+impl Proc {
+    /// Starts `cmd` with piped output.
+    pub fn spawn(name: &str, mut cmd: Command) -> Self {
+        let mut child = cmd
+            .stdout(Stdio::piped())
+            .stderr(Stdio::piped())
+            .spawn()
+            .unwrap_or_else(|e| panic!("starting {name}: {e}"));
+        let stdout = pump(child.stdout.take().expect("stdout"));
+        let stderr = pump(child.stderr.take().expect("stderr"));
+        Self {
+            name: name.to_string(),
+            child: Some(child),
+            stdout,
+            stderr,
+            out_lines: Vec::new(),
+            err_lines: Arc::new(Mutex::new(Vec::new())),
+        }
+    }
+
+    fn drain_stderr(&self) {
+        let mut lines = self.err_lines.lock().expect("stderr lines");
+        while let Ok(line) = self.stderr.try_recv() {
+            lines.push(line);
+        }
+    }
+
+    /// All stderr so far, joined.
+    pub fn stderr_text(&self) -> String {
+        self.drain_stderr();
+        self.err_lines.lock().expect("stderr lines").join("\n")
+    }
+
+    /// Waits for the next stdout line (panics after [`PATIENCE`] or if stdout closed).
+    pub fn next_line(&mut self) -> String {
+        match self.stdout.recv_timeout(PATIENCE) {
+            Ok(line) => {
+                self.out_lines.push(line.clone());
+                line
+            }
+            Err(RecvTimeoutError::Timeout) => {
+                panic!(
+                    "{}: no output within {PATIENCE:?}; stderr:\n{}",
+                    self.name,
+                    self.stderr_text()
+                )
+            }
+            Err(RecvTimeoutError::Disconnected) => {
+                panic!(
+                    "{}: stdout closed; stderr:\n{}",
+                    self.name,
+                    self.stderr_text()
+                )
+            }
+        }
+    }
+
+    /// Reads stdout lines until one satisfies `pred`; returns it.
+    pub fn wait_line(&mut self, pred: impl Fn(&str) -> bool) -> String {
+        loop {
+            let line = self.next_line();
+            if pred(&line) {
+                return line;
+            }
+        }
+    }
+
+    /// Waits for a stderr line satisfying `pred`.
+    pub fn wait_err_line(&mut self, pred: impl Fn(&str) -> bool) -> String {
+        loop {
+            match self.stderr.recv_timeout(PATIENCE) {
+                Ok(line) => {
+                    self.err_lines
+                        .lock()
+                        .expect("stderr lines")
+                        .push(line.clone());
+                    if pred(&line) {
+                        return line;
+                    }
+                }
+                Err(e) => panic!("{}: waiting for stderr line: {e:?}", self.name),
+            }
+        }
+    }
+
+    /// Waits for the process to exit by itself, collecting the rest of its stdout.
+    pub fn wait(&mut self) -> ExitStatus {
+        let mut child = self.child.take().expect("process already waited for");
+        // stdout closes when the process exits: read it all (bounded by PATIENCE per line).
+        loop {
+            match self.stdout.recv_timeout(PATIENCE) {
+                Ok(line) => self.out_lines.push(line),
+                Err(RecvTimeoutError::Disconnected) => break,
+                Err(RecvTimeoutError::Timeout) => {
+                    let _ = child.kill();
+                    panic!(
+                        "{}: did not exit within {PATIENCE:?}; stderr:\n{}",
+                        self.name,
+                        self.stderr_text()
+                    );
+                }
+            }
+        }
+        let status = child.wait().expect("waiting for child");
+        self.drain_stderr();
+        status
+    }
+
+    /// Sends SIGTERM, then waits for the exit.
+    pub fn terminate(&mut self) -> ExitStatus {
+        if let Some(child) = &self.child
+            && let Some(pid) = rustix::process::Pid::from_raw(child.id() as i32)
+        {
+            let _ = rustix::process::kill_process(pid, rustix::process::Signal::TERM);
+        }
+        self.wait()
+    }
+}
+
+impl Drop for Proc {
+    fn drop(&mut self) {
+        if let Some(mut child) = self.child.take() {
+            let _ = child.kill();
+            let _ = child.wait();
+        }
+    }
+}
+
+/// Parses a JSON line.
+pub fn json(line: &str) -> serde_json::Value {
+    serde_json::from_str(line).unwrap_or_else(|e| panic!("not JSON ({e}): {line}"))
+}

@@ -1,0 +1,302 @@
+//! End-to-end tests of the three-process pipeline with the real binaries.
+//!
+//! - `stream_results_match_offline_classification`: a fixed seed of wakes goes through
+//!   `sim-publisher stream -> classifier run -> inspector --json`; every window's result
+//!   arrives, without gaps, and equals `classifier file` on the same samples (the stream dumps
+//!   them as `t,u` CSV); all processes exit cleanly and leave no iceoryx2 files.
+//! - `publisher_restart_starts_a_fresh_alignment`: a publisher that exits and a new one that
+//!   starts (new stream id, sequence numbers from 0) are followed without loss; the first window
+//!   of the new stream is flagged `stream-restarted`.
+//! - `late_and_restarted_inspector_loses_nothing_on_classifier_side`: an inspector that joins
+//!   a running stream gets results; stopping it and starting another one does not disturb the
+//!   classifier, which classifies every window without losing a sample.
+//!
+//! Every test has its own service namespace and iceoryx2 file prefix (see the crate docs), so
+//! they run in parallel. Waits have generous timeouts; nothing asserts on durations.
+
+use lateral_line_tests::{Namespace, Proc, bin, json};
+
+const WINDOW: u64 = 4096;
+
+fn start_classifier(ns: &Namespace, extra: &[&str]) -> Proc {
+    let mut args = vec!["run"];
+    args.extend_from_slice(extra);
+    let mut classifier = Proc::spawn("classifier", ns.command("classifier", &args));
+    classifier.wait_line(|l| l.starts_with("classifying"));
+    classifier
+}
+
+fn start_inspector(ns: &Namespace, args: &[&str]) -> Proc {
+    let mut inspector = Proc::spawn("inspector", ns.command("inspector", args));
+    inspector.wait_err_line(|l| l.contains("watching"));
+    inspector
+}
+
+fn assert_clean(ns: &Namespace) {
+    let left = ns.leftover_files();
+    ns.remove_domain_counter();
+    assert!(left.is_empty(), "iceoryx2 files left behind: {left:#?}");
+}
+
+fn summary_line(proc: &Proc, prefix: &str) -> String {
+    proc.out_lines
+        .iter()
+        .find(|l| l.starts_with(prefix))
+        .unwrap_or_else(|| panic!("no {prefix:?} line in {:#?}", proc.out_lines))
+        .clone()
+}
+
+#[test]
+fn stream_results_match_offline_classification() {
+    const WAKES: u64 = 6;
+    let ns = Namespace::new("offline");
+    let dump = tempfile::tempdir().expect("tempdir");
+    let mut classifier = start_classifier(&ns, &["--quiet"]);
+    let mut inspector = start_inspector(&ns, &["--json", "--results", &WAKES.to_string()]);
+
+    let dump_dir = dump.path().to_str().expect("utf-8 temp path");
+    let wakes = WAKES.to_string();
+    let stream_args = [
+        "stream",
+        "--max-rate",
+        "--wakes",
+        &wakes,
+        "--seed",
+        "11",
+        "--dump-dir",
+        dump_dir,
+    ];
+    let mut stream = Proc::spawn("sim-publisher", ns.command("sim-publisher", &stream_args));
+    assert!(
+        stream.wait().success(),
+        "stream failed: {}",
+        stream.stderr_text()
+    );
+    assert!(
+        inspector.wait().success(),
+        "inspector failed: {}",
+        inspector.stderr_text()
+    );
+    assert!(
+        classifier.terminate().success(),
+        "classifier failed: {}",
+        classifier.stderr_text()
+    );
+
+    let results: Vec<_> = inspector
+        .out_lines
+        .iter()
+        .filter(|l| l.starts_with('{'))
+        .map(|l| json(l))
+        .collect();
+    assert_eq!(results.len() as u64, WAKES, "one result per wake");
+    assert!(
+        summary_line(&classifier, "published").contains("lost 0 samples"),
+        "{:?}",
+        classifier.out_lines
+    );
+
+    let files: Vec<String> = (0..WAKES)
+        .map(|i| {
+            dump.path()
+                .join(format!("wake-{i:06}.csv"))
+                .display()
+                .to_string()
+        })
+        .collect();
+    let offline = std::process::Command::new(bin("classifier"))
+        .arg("file")
+        .arg("--json")
+        .args(&files)
+        .output()
+        .expect("classifier file");
+    assert!(
+        offline.status.success(),
+        "{}",
+        String::from_utf8_lossy(&offline.stderr)
+    );
+    let offline: Vec<_> = String::from_utf8_lossy(&offline.stdout)
+        .lines()
+        .map(json)
+        .collect();
+    assert_eq!(offline.len() as u64, WAKES);
+
+    for (i, (live, file)) in results.iter().zip(&offline).enumerate() {
+        let i = i as u64;
+        assert_eq!(live["window_first_seq"], i * WINDOW, "{live}");
+        assert_eq!(live["window_last_seq"], (i + 1) * WINDOW - 1, "{live}");
+        assert_eq!(live["wake_id"], i, "{live}");
+        assert_eq!(
+            live["status"],
+            serde_json::json!([]),
+            "clean window expected: {live}"
+        );
+        assert_eq!(live["lost_samples"], 0, "{live}");
+        assert!(live["label"].is_string(), "{live}");
+        assert_eq!(live["label"], file["label"], "live {live}\noffline {file}");
+        // Same f32 samples, same code: the features must agree to the bit.
+        assert_eq!(
+            live["features"], file["features"],
+            "live {live}\noffline {file}"
+        );
+    }
+    assert_clean(&ns);
+}
+
+#[test]
+fn publisher_restart_starts_a_fresh_alignment() {
+    let ns = Namespace::new("restart");
+    let mut classifier = start_classifier(&ns, &["--quiet"]);
+    let mut inspector = start_inspector(&ns, &["--json", "--results", "4"]);
+    for seed in ["1", "2"] {
+        let args = [
+            "stream",
+            "--max-rate",
+            "--wakes",
+            "2",
+            "--seed",
+            seed,
+            "--quiet",
+        ];
+        let mut stream = Proc::spawn("sim-publisher", ns.command("sim-publisher", &args));
+        assert!(
+            stream.wait().success(),
+            "stream failed: {}",
+            stream.stderr_text()
+        );
+    }
+    assert!(
+        inspector.wait().success(),
+        "inspector failed: {}",
+        inspector.stderr_text()
+    );
+    assert!(
+        classifier.terminate().success(),
+        "classifier failed: {}",
+        classifier.stderr_text()
+    );
+
+    let results: Vec<_> = inspector
+        .out_lines
+        .iter()
+        .filter(|l| l.starts_with('{'))
+        .map(|l| json(l))
+        .collect();
+    assert_eq!(results.len(), 4);
+    let first_seqs: Vec<_> = results
+        .iter()
+        .map(|r| r["window_first_seq"].clone())
+        .collect();
+    assert_eq!(
+        first_seqs,
+        [0, WINDOW, 0, WINDOW],
+        "each stream aligns from its own sequence 0"
+    );
+    assert_eq!(
+        results[2]["status"],
+        serde_json::json!(["stream-restarted"])
+    );
+    for r in [&results[0], &results[1], &results[3]] {
+        assert_eq!(r["status"], serde_json::json!([]), "{r}");
+    }
+    assert!(
+        results
+            .iter()
+            .all(|r| r["label"].is_string() && r["lost_samples"] == 0)
+    );
+    let summary = summary_line(&classifier, "published");
+    assert!(
+        summary.contains("lost 0 samples, 1 stream restarts"),
+        "{summary}"
+    );
+    assert_clean(&ns);
+}
+
+/// `seq=N` of a `--plain` line.
+fn plain_seq(line: &str) -> u64 {
+    line.split_whitespace()
+        .find_map(|w| w.strip_prefix("seq="))
+        .and_then(|s| s.parse().ok())
+        .unwrap_or_else(|| panic!("no seq in {line:?}"))
+}
+
+#[test]
+fn late_and_restarted_inspector_loses_nothing_on_classifier_side() {
+    let ns = Namespace::new("late");
+    let mut classifier = start_classifier(&ns, &[]);
+    // 50 x real time: a window every ~0.8 s, so the stream is well under way when the
+    // inspectors come and go; it runs until stopped.
+    let args = ["stream", "--rate", "50", "--seed", "3", "--quiet"];
+    let mut stream = Proc::spawn("sim-publisher", ns.command("sim-publisher", &args));
+    // The stream began before any inspector existed: wait for a classified window.
+    classifier.wait_line(|l| l.starts_with("window"));
+
+    let mut sessions = Vec::new();
+    for _ in 0..2 {
+        let mut inspector = start_inspector(&ns, &["--plain", "--results", "2"]);
+        assert!(
+            inspector.wait().success(),
+            "inspector failed: {}",
+            inspector.stderr_text()
+        );
+        let lines: Vec<String> = inspector
+            .out_lines
+            .iter()
+            .filter(|l| l.starts_with("seq="))
+            .cloned()
+            .collect();
+        assert_eq!(lines.len(), 2, "{:?}", inspector.out_lines);
+        for line in &lines {
+            assert!(line.contains(" status=ok"), "{line}");
+            assert!(
+                line.contains(" truth=")
+                    && line.contains(" label=")
+                    && line.contains(" latency_us=")
+            );
+        }
+        sessions.push(lines);
+    }
+    let last_of_first = plain_seq(&sessions[0][1]);
+    let first_of_second = plain_seq(&sessions[1][0]);
+    assert!(
+        first_of_second > last_of_first,
+        "second inspector saw later windows"
+    );
+
+    assert!(
+        stream.terminate().success(),
+        "stream failed: {}",
+        stream.stderr_text()
+    );
+    assert!(
+        classifier.terminate().success(),
+        "classifier failed: {}",
+        classifier.stderr_text()
+    );
+    // The classifier's own log: every window from the first one on, consecutive and clean.
+    let windows: Vec<&String> = classifier
+        .out_lines
+        .iter()
+        .filter(|l| l.starts_with("window"))
+        .collect();
+    assert!(windows.len() >= 4, "{windows:?}");
+    for (i, line) in windows.iter().enumerate() {
+        let i = i as u64;
+        let expected = format!(
+            "window seq={}..={} status=0x0",
+            i * WINDOW,
+            (i + 1) * WINDOW - 1
+        );
+        assert_eq!(line.as_str(), expected);
+    }
+    let summary = summary_line(&classifier, "published");
+    assert!(
+        summary.contains("lost 0 samples, 0 stream restarts"),
+        "{summary}"
+    );
+    assert!(summary.starts_with(&format!(
+        "published {} results (0 without label)",
+        windows.len()
+    )));
+    assert_clean(&ns);
+}
