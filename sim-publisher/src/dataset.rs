@@ -244,3 +244,113 @@ impl Dataset {
         Self::from_bytes(&std::fs::read(path).map_err(DatasetError::Io)?)
     }
 }
+
+/// Timing of the paper-size set (see [`benchmark`]).
+#[derive(Clone, Debug, Serialize)]
+pub struct BenchReport {
+    /// Realizations simulated (5 x per_regime).
+    pub realizations: usize,
+    /// Samples per realization.
+    pub samples: usize,
+    /// Worker threads of the parallel run.
+    pub threads: usize,
+    /// Protocol draws including the rejection-sampled 2P labels (serial), seconds.
+    pub draw_seconds: f64,
+    /// Simulation of all realizations in parallel, seconds.
+    pub simulate_seconds: f64,
+    /// Draws + parallel simulation: the time to make the labelled set, seconds.
+    pub total_seconds: f64,
+    /// The same simulation on one thread (peer measurement), seconds.
+    pub simulate_serial_seconds: f64,
+    /// Parallel speed-up, serial / parallel.
+    pub parallel_speedup: f64,
+    /// U' samples produced per second (parallel, labels included).
+    pub samples_per_second: f64,
+    /// Serial time of the 2S share of the set, seconds.
+    pub serial_2s_seconds: f64,
+    /// Serial time of the 2P share of the set, seconds.
+    pub serial_2p_seconds: f64,
+    /// Time of one U' evaluation through the precomputed functional (4 vortices), nanoseconds.
+    pub functional_ns_per_sample: f64,
+    /// Time of one U' evaluation by a direct panel solve (4 vortices), nanoseconds.
+    pub direct_ns_per_sample: f64,
+    /// direct / functional.
+    pub functional_speedup: f64,
+    /// Largest relative energy drift over the 2P windows.
+    pub max_energy_drift: f64,
+}
+
+/// Times the making of `5 per_regime` labelled realizations (the paper's set is
+/// `per_regime = 36`: 180 x 4096 samples), with peer measurements in the same run: one thread
+/// versus the rayon pool, and the precomputed sensor functional versus a direct panel solve.
+pub fn benchmark(
+    config: &SensorConfig,
+    per_regime: usize,
+    seed: u64,
+) -> Result<BenchReport, SignalError> {
+    use std::time::Instant;
+    let model = SensorModel::new(config)?;
+    let t0 = Instant::now();
+    let draws = protocol_draws(per_regime, seed);
+    let draw_seconds = t0.elapsed().as_secs_f64();
+    let t1 = Instant::now();
+    let set = generate(&model, &draws, false)?;
+    let simulate_seconds = t1.elapsed().as_secs_f64();
+    let total_seconds = draw_seconds + simulate_seconds;
+    // Serial peer run, split by wake type; also collects the energy drift.
+    let mut serial_2s = 0.0;
+    let mut serial_2p = 0.0;
+    let mut max_energy_drift = 0.0f64;
+    for d in &draws {
+        let t = Instant::now();
+        let s = model.simulate(&d.spec, d.warmup)?;
+        let e = t.elapsed().as_secs_f64();
+        match d.spec {
+            WakeSpec::TwoS { .. } => serial_2s += e,
+            WakeSpec::TwoP { .. } => serial_2p += e,
+        }
+        max_energy_drift = max_energy_drift.max(s.energy_drift);
+    }
+    let simulate_serial_seconds = serial_2s + serial_2p;
+    // Functional versus direct solve on the same instants.
+    let vortices =
+        crate::wake::pair::base_vortices(GAMMA_RATIO, -0.803, 0.3, 0.5, 0.8, config.strip_period);
+    let placed = |i: usize| {
+        let mut v = vortices;
+        v.iter_mut()
+            .for_each(|v| v.z += crate::wake::C64::new(0.001 * i as f64, -1.0));
+        v
+    };
+    let reps = 20_000;
+    let t2 = Instant::now();
+    let mut sink = 0.0;
+    for i in 0..reps {
+        sink += model.u_prime(&placed(i));
+    }
+    let functional_ns_per_sample = t2.elapsed().as_secs_f64() / reps as f64 * 1e9;
+    let reps_direct = 2_000;
+    let t3 = Instant::now();
+    for i in 0..reps_direct {
+        sink -= model.u_prime_direct(&placed(i));
+    }
+    let direct_ns_per_sample = t3.elapsed().as_secs_f64() / reps_direct as f64 * 1e9;
+    std::hint::black_box(sink);
+    let samples = config.samples;
+    Ok(BenchReport {
+        realizations: set.len(),
+        samples,
+        threads: rayon::current_num_threads(),
+        draw_seconds,
+        simulate_seconds,
+        total_seconds,
+        simulate_serial_seconds,
+        parallel_speedup: simulate_serial_seconds / simulate_seconds,
+        samples_per_second: (set.len() * samples) as f64 / total_seconds,
+        serial_2s_seconds: serial_2s,
+        serial_2p_seconds: serial_2p,
+        functional_ns_per_sample,
+        direct_ns_per_sample,
+        functional_speedup: direct_ns_per_sample / functional_ns_per_sample,
+        max_energy_drift,
+    })
+}

@@ -1,8 +1,40 @@
-//! `sim-publisher body` (stub: filled in by its issue).
+//! `sim-publisher body [--panels P] [--alpha DEG]`: CSV `x,y,side,u_surface` of every collocation
+//! point, with the fluid-side tangential speed in the freestream alone.
+
+use anyhow::bail;
+use sim_publisher::body::PanelBody;
+use std::io::Write;
 
 #[derive(clap::Args)]
-pub struct Args {}
+pub struct Args {
+    /// Panel count (even, >= 4).
+    #[arg(long, default_value_t = 40)]
+    panels: usize,
+    /// Angle of attack in degrees.
+    #[arg(long, default_value_t = 0.0)]
+    alpha: f64,
+    /// Thickness ratio (0.20 for NACA 0020).
+    #[arg(long, default_value_t = 0.20)]
+    thickness: f64,
+}
 
-pub fn run(_args: Args) -> anyhow::Result<()> {
-    anyhow::bail!("this subcommand is not implemented yet")
+pub fn run(args: Args) -> anyhow::Result<()> {
+    if !args.alpha.is_finite() {
+        bail!("--alpha must be finite");
+    }
+    let body = PanelBody::naca(args.thickness, args.panels)?;
+    let speed = body.freestream_surface_speed(args.alpha.to_radians());
+    let mut out = std::io::BufWriter::new(std::io::stdout().lock());
+    writeln!(out, "x,y,side,u_surface")?;
+    for (p, u) in body.geometry().panels.iter().zip(&speed) {
+        writeln!(
+            out,
+            "{},{},{},{u}",
+            p.collocation.re,
+            p.collocation.im,
+            p.side.name()
+        )?;
+    }
+    out.flush()?;
+    Ok(())
 }

@@ -1,8 +1,113 @@
-//! `sim-publisher dataset` (stub: filled in by its issue).
+//! `sim-publisher dataset --per-regime N --seed S --out FILE [--csv FILE]`: labelled
+//! realizations of the benchmark protocol (format: `sim_publisher::dataset`, magic `LLDSET01` +
+//! postcard). `--bench` instead times the paper-size set and prints JSON.
+
+use anyhow::{Context, bail};
+use sim_publisher::dataset::{Dataset, benchmark};
+use sim_publisher::signal::SensorConfig;
+use std::io::Write;
+use std::path::PathBuf;
 
 #[derive(clap::Args)]
-pub struct Args {}
+pub struct Args {
+    /// Realizations per label (vK, rvK, E1, O1, O2).
+    #[arg(long = "per-regime", default_value_t = 36)]
+    per_regime: usize,
+    /// RNG seed of the draws.
+    #[arg(long, default_value_t = 0)]
+    seed: u64,
+    /// Output file (postcard).
+    #[arg(long)]
+    out: Option<PathBuf>,
+    /// Also write a CSV `id,label,wake,gamma_abs,phase,gamma,impulse_p,x0,y0,s,warmup,u0..`.
+    #[arg(long)]
+    csv: Option<PathBuf>,
+    /// Samples per window.
+    #[arg(long, default_value_t = 4096)]
+    samples: usize,
+    /// Sensor position x/c.
+    #[arg(long = "sensor-x", default_value_t = 0.5)]
+    sensor_x: f64,
+    /// Panel count.
+    #[arg(long, default_value_t = 40)]
+    panels: usize,
+    /// Time the paper-size set (180 x 4096) and print JSON instead of writing a file.
+    #[arg(long)]
+    bench: bool,
+    /// Hide the progress bar.
+    #[arg(long)]
+    quiet: bool,
+}
 
-pub fn run(_args: Args) -> anyhow::Result<()> {
-    anyhow::bail!("this subcommand is not implemented yet")
+pub fn run(args: Args) -> anyhow::Result<()> {
+    let config = SensorConfig {
+        samples: args.samples,
+        sensor_x: args.sensor_x,
+        panels: args.panels,
+        ..SensorConfig::default()
+    };
+    if args.bench {
+        let report = benchmark(&config, args.per_regime, args.seed)?;
+        println!("{}", serde_json::to_string_pretty(&report)?);
+        return Ok(());
+    }
+    if args.per_regime == 0 {
+        bail!("--per-regime must be at least 1");
+    }
+    let Some(out) = args.out else {
+        bail!("--out FILE is required (or use --bench)")
+    };
+    let set = Dataset::build(&config, args.per_regime, args.seed, !args.quiet)?;
+    set.write(&out)
+        .with_context(|| format!("writing {}", out.display()))?;
+    if let Some(csv) = args.csv {
+        write_csv(&set, &csv).with_context(|| format!("writing {}", csv.display()))?;
+    }
+    eprintln!(
+        "wrote {} realizations to {}",
+        set.realizations.len(),
+        out.display()
+    );
+    Ok(())
+}
+
+fn write_csv(set: &Dataset, path: &PathBuf) -> anyhow::Result<()> {
+    use sim_publisher::wake::{StreetKind, WakeSpec};
+    let mut f = std::io::BufWriter::new(std::fs::File::create(path)?);
+    write!(
+        f,
+        "id,label,wake,gamma_abs,phase,gamma,impulse_p,x0,y0,s,warmup"
+    )?;
+    for i in 0..set.config.samples {
+        write!(f, ",u{i}")?;
+    }
+    writeln!(f)?;
+    for r in &set.realizations {
+        let params = match r.spec {
+            WakeSpec::TwoS {
+                kind,
+                gamma_abs,
+                phase,
+            } => {
+                let k = if kind == StreetKind::Vk { "vk" } else { "rvk" };
+                format!("{k},{gamma_abs},{phase},,,,,")
+            }
+            WakeSpec::TwoP {
+                gamma,
+                impulse_p,
+                x0,
+                y0,
+                strength_s,
+            } => {
+                format!("2p,,,{gamma},{impulse_p},{x0},{y0},{strength_s}")
+            }
+        };
+        write!(f, "{},{},{params},{}", r.id, r.label, r.warmup)?;
+        for u in &r.samples {
+            write!(f, ",{u}")?;
+        }
+        writeln!(f)?;
+    }
+    f.flush()?;
+    Ok(())
 }

@@ -1,8 +1,60 @@
-//! `sim-publisher regime` (stub: filled in by its issue).
+//! `sim-publisher regime --p P --x0 X --y0 Y [--gamma G] [--json]`: the 2P regime of an initial
+//! separation, one of `E1`, `O1`, `O2`, `other`.
+
+use anyhow::bail;
+use sim_publisher::wake::pair::GAMMA_RATIO;
+use sim_publisher::wake::regime::RegimeClassifier;
 
 #[derive(clap::Args)]
-pub struct Args {}
+#[command(allow_negative_numbers = true)]
+pub struct Args {
+    /// Vertical impulse P.
+    #[arg(long = "p")]
+    impulse_p: f64,
+    /// Initial X.
+    #[arg(long)]
+    x0: f64,
+    /// Initial Y.
+    #[arg(long)]
+    y0: f64,
+    /// Strength ratio gamma in (0, 1/2).
+    #[arg(long, default_value_t = GAMMA_RATIO)]
+    gamma: f64,
+    /// Print a JSON object with H, windings and the relative period instead.
+    #[arg(long)]
+    json: bool,
+}
 
-pub fn run(_args: Args) -> anyhow::Result<()> {
-    anyhow::bail!("this subcommand is not implemented yet")
+pub fn run(args: Args) -> anyhow::Result<()> {
+    if !(args.gamma > 0.0 && args.gamma <= 0.5) {
+        bail!(
+            "--gamma {}: the strength ratio must be in (0, 1/2]",
+            args.gamma
+        );
+    }
+    if args.gamma == 0.5 {
+        bail!("--gamma 0.5: the (1,4) singular point is at infinity; the regimes need gamma < 1/2");
+    }
+    if !(args.impulse_p.is_finite() && args.x0.is_finite() && args.y0.is_finite()) {
+        bail!("--p, --x0 and --y0 must be finite");
+    }
+    let classifier = RegimeClassifier::new(args.gamma, args.impulse_p)?;
+    let c = classifier.classify(args.x0, args.y0);
+    if args.json {
+        let value = serde_json::json!({
+            "regime": c.regime.name(),
+            "h": c.h,
+            "winding_axis": c.winding_axis,
+            "winding_o2": c.winding_o2,
+            "winding_o1": c.winding_o1,
+            "centres_enclosed": c.centres_enclosed,
+            "saddles_enclosed": c.saddles_enclosed,
+            "period": c.period,
+            "period_units": "L^2/S",
+        });
+        println!("{value}");
+    } else {
+        println!("{}", c.regime.name());
+    }
+    Ok(())
 }

@@ -1,8 +1,126 @@
-//! `sim-publisher signal` (stub: filled in by its issue).
+//! `sim-publisher signal`: U'(t) of one wake as CSV `t,u` on stdout.
+//!
+//! ```text
+//! sim-publisher signal --wake vk|rvk --gamma G --phase PH [--samples N] [--dt DT] [--sensor-x XC] [--panels P]
+//! sim-publisher signal --wake 2p --p P --x0 X --y0 Y --s S [--warmup T] [--gamma RATIO] [...]
+//! ```
+//! For 2S, `--gamma` is the strength `|Gamma|` (the sign follows from vk/rvk) and `--phase` the
+//! near-row vortex's x/L at t = 0. For 2p, `--gamma` is the ratio `Gamma_1/S` (default 3/7) and
+//! vortex 2 is at x = 0 at the start of the warm-up.
+
+use anyhow::{Context, bail};
+use sim_publisher::body::Side;
+use sim_publisher::signal::{SensorConfig, SensorModel};
+use sim_publisher::wake::pair::GAMMA_RATIO;
+use sim_publisher::wake::{StreetKind, WakeSpec};
+use std::io::Write;
 
 #[derive(clap::Args)]
-pub struct Args {}
+#[command(allow_negative_numbers = true)]
+pub struct Args {
+    /// Wake type: vk, rvk or 2p.
+    #[arg(long)]
+    wake: String,
+    /// 2S: strength |Gamma|; 2p: strength ratio gamma in (0, 1/2) (default 3/7).
+    #[arg(long)]
+    gamma: Option<f64>,
+    /// 2S: near-row vortex x/L at t = 0.
+    #[arg(long, default_value_t = 0.0)]
+    phase: f64,
+    /// 2p: vertical impulse P.
+    #[arg(long = "p")]
+    impulse_p: Option<f64>,
+    /// 2p: initial X.
+    #[arg(long)]
+    x0: Option<f64>,
+    /// 2p: initial Y.
+    #[arg(long)]
+    y0: Option<f64>,
+    /// 2p: total strength S.
+    #[arg(long = "s")]
+    strength_s: Option<f64>,
+    /// 2p: warm-up before the window (time units).
+    #[arg(long, default_value_t = 0.0)]
+    warmup: f64,
+    /// Samples in the window.
+    #[arg(long, default_value_t = 4096)]
+    samples: usize,
+    /// Sampling interval.
+    #[arg(long, default_value_t = 0.01)]
+    dt: f64,
+    /// Sensor position x/c.
+    #[arg(long = "sensor-x", default_value_t = 0.5)]
+    sensor_x: f64,
+    /// Sensor side: lower (wake side) or upper.
+    #[arg(long, default_value = "lower")]
+    side: String,
+    /// Panel count (even).
+    #[arg(long, default_value_t = 40)]
+    panels: usize,
+}
 
-pub fn run(_args: Args) -> anyhow::Result<()> {
-    anyhow::bail!("this subcommand is not implemented yet")
+/// Parses `lower`/`upper`.
+pub fn parse_side(side: &str) -> anyhow::Result<Side> {
+    match side.to_ascii_lowercase().as_str() {
+        "lower" => Ok(Side::Lower),
+        "upper" => Ok(Side::Upper),
+        other => bail!("unknown side '{other}' (expected lower or upper)"),
+    }
+}
+
+fn spec_of(args: &Args) -> anyhow::Result<WakeSpec> {
+    let need = |v: Option<f64>, name: &str| v.with_context(|| format!("--wake 2p needs --{name}"));
+    let spec = match args.wake.to_ascii_lowercase().as_str() {
+        "vk" | "rvk" => {
+            let kind = if args.wake.eq_ignore_ascii_case("vk") {
+                StreetKind::Vk
+            } else {
+                StreetKind::Rvk
+            };
+            let gamma = args
+                .gamma
+                .context("--wake vk|rvk needs --gamma (the strength |Gamma|)")?;
+            if !(gamma.is_finite() && gamma > 0.0) {
+                bail!("--gamma {gamma}: the street strength |Gamma| must be finite and > 0");
+            }
+            WakeSpec::two_s(kind, gamma, args.phase)
+        }
+        "2p" => {
+            let gamma = args.gamma.unwrap_or(GAMMA_RATIO);
+            if !(gamma > 0.0 && gamma <= 0.5) {
+                bail!("--gamma {gamma}: the strength ratio must be in (0, 1/2]");
+            }
+            WakeSpec::TwoP {
+                gamma,
+                impulse_p: need(args.impulse_p, "p")?,
+                x0: need(args.x0, "x0")?,
+                y0: need(args.y0, "y0")?,
+                strength_s: need(args.strength_s, "s")?,
+            }
+        }
+        other => bail!("unknown wake '{other}' (expected vk, rvk or 2p)"),
+    };
+    spec.validate()?;
+    Ok(spec)
+}
+
+pub fn run(args: Args) -> anyhow::Result<()> {
+    let spec = spec_of(&args)?;
+    let config = SensorConfig {
+        samples: args.samples,
+        dt: args.dt,
+        sensor_x: args.sensor_x,
+        side: parse_side(&args.side)?,
+        panels: args.panels,
+        ..SensorConfig::default()
+    };
+    let model = SensorModel::new(&config)?;
+    let signal = model.simulate(&spec, args.warmup)?;
+    let mut out = std::io::BufWriter::new(std::io::stdout().lock());
+    writeln!(out, "t,u")?;
+    for (i, u) in signal.samples.iter().enumerate() {
+        writeln!(out, "{},{u}", i as f64 * config.dt)?;
+    }
+    out.flush()?;
+    Ok(())
 }

@@ -20,7 +20,7 @@ pub enum WakeSpec {
     },
     /// A glide-reflective 2P wake.
     TwoP {
-        /// Strength ratio `Gamma_1 / S`, in (0, 1/2).
+        /// Strength ratio `Gamma_1 / S`, in (0, 1/2] (regimes need < 1/2).
         gamma: f64,
         /// Vertical impulse P.
         impulse_p: f64,
@@ -40,7 +40,7 @@ pub enum SpecError {
     StreetStrength(f64),
     /// The street phase must be finite.
     Phase(f64),
-    /// `gamma` must be in (0, 1/2).
+    /// `gamma` must be in (0, 1/2].
     GammaRatio(f64),
     /// P must be finite.
     Impulse(f64),
@@ -57,7 +57,7 @@ impl std::fmt::Display for SpecError {
                 write!(f, "street strength |Gamma| = {g} must be finite and > 0")
             }
             SpecError::Phase(p) => write!(f, "phase {p} must be finite"),
-            SpecError::GammaRatio(g) => write!(f, "gamma {g} must be in (0, 1/2)"),
+            SpecError::GammaRatio(g) => write!(f, "gamma {g} must be in (0, 1/2]"),
             SpecError::Impulse(p) => write!(f, "impulse P = {p} must be finite"),
             SpecError::Separation(x, y) => write!(f, "separation ({x}, {y}) must be finite"),
             SpecError::Strength(s) => write!(f, "strength S = {s} must be finite and > 0"),
@@ -108,7 +108,7 @@ impl WakeSpec {
                 y0,
                 strength_s,
             } => {
-                if !(gamma > 0.0 && gamma < 0.5) {
+                if !(gamma > 0.0 && gamma <= 0.5) {
                     return Err(SpecError::GammaRatio(gamma));
                 }
                 if !impulse_p.is_finite() {
