@@ -40,7 +40,7 @@ pub const DEFAULT_SEED: u64 = 2017;
 /// and `tests/evaluation_default_library.rs` regenerates them and checks the bytes.
 pub const DEFAULT_LIBRARIES: [(&str, FeatureSet, usize); 2] = [
     ("paper.lib", FeatureSet::Paper, 26),
-    ("enhanced.lib", FeatureSet::Enhanced, 100),
+    ("enhanced.lib", FeatureSet::Enhanced, 200),
 ];
 
 /// Why a library could not be built.

@@ -153,11 +153,11 @@ fn study_is_deterministic_and_reuses_the_library() {
     }
 }
 
-/// The CI accuracy gate: a reduced enhanced-mode study (100 test wakes, 250-entry library).
+/// The CI accuracy gate: a reduced enhanced-mode study (200 test wakes, 1000-entry library).
 #[test]
 fn enhanced_accuracy_stays_above_95_percent() {
     let model = SensorModel::new(&SensorConfig::default()).expect("sensor model");
-    let config = small(FeatureSet::Enhanced, 100, vec![250], 4242);
+    let config = small(FeatureSet::Enhanced, 200, vec![1000], 4242);
     let e = evaluation::run(&model, &config, false).expect("study");
     let cell = e.default_cell().expect("default cell");
     eprintln!("{}", e.render_text());

@@ -8,16 +8,20 @@
 //! The features are raw descriptors; the library header's `Scaling` standardizes them (z-scores
 //! from the library entries) before the Euclidean kNN distance, so their units do not matter.
 //!
-//! First design, index: meaning
-//! 0. `ln a` — log peak amplitude (the wake strength spans decades, its log is ~ uniform)
+//! Tuned by the accuracy study (issue 4; `sim-publisher evaluate --mode enhanced`, method and
+//! numbers in docs/results.md). Greedy forward selection over the first design showed that the
+//! time-domain shape of U' separates the 2P regimes best, and that the harmonic ratios and the
+//! peak count only added noise to the distance; they were replaced by more shape statistics.
+//! Index: meaning
+//! 0. `ln a` — log peak amplitude of the fit (the wake strength spans decades)
 //! 1. `mu` — fitted centre frequency
 //! 2. `ln sigma` — log fitted width
 //! 3. spectral centroid of the power `A_k^2` over the fit band
 //! 4. spectral bandwidth (power-weighted standard deviation around the centroid)
 //! 5. normalised spectral entropy of the power in the band (0 = one line, 1 = white)
-//! 6. `A(2 f_p) / A(f_p)` — second-harmonic ratio (max over +-1 bin), `f_p` the peak bin
-//! 7. `A(3 f_p) / A(f_p)` — third-harmonic ratio
-//! 8. number of local maxima in the band above 10 % of the peak
+//! 6. `max(U' - mean) / std` — crest of the positive excursions
+//! 7. `max(mean - U') / std` — crest of the negative excursions
+//! 8. mean-crossings per unit time (a frequency that does not depend on the fit)
 //! 9. `|skewness|` of U' — the sign is the vK/rvK rule's business; both 2S streets share a vote
 //!    class, so a signed value would split that class in two
 //! 10. kurtosis of U'
@@ -48,15 +52,11 @@ pub fn enhanced_features(
     let last = band_end(F_MAX).min(amp.len() - 1).max(1);
     let band = &amp[1..=last];
 
-    let (mut power, mut first, mut peak, mut peak_amp) = (0.0f32, 0.0f32, 0usize, 0.0f32);
+    let (mut power, mut first) = (0.0f32, 0.0f32);
     for (i, &a) in band.iter().enumerate() {
         let p = a * a;
         power += p;
         first += p * (i + 1) as f32 * df;
-        if a > peak_amp {
-            peak_amp = a;
-            peak = i + 1;
-        }
     }
     let power_safe = power.max(TINY);
     let centroid = first / power_safe;
@@ -71,22 +71,22 @@ pub fn enhanced_features(
     }
     let entropy = entropy / libm::logf(band.len().max(2) as f32);
 
-    let harmonic = |h: usize| -> f32 {
-        let k = peak * h;
-        if peak == 0 || k + 1 >= amp.len() {
-            return 0.0;
-        }
-        amp[k - 1].max(amp[k]).max(amp[k + 1]) / peak_amp.max(TINY)
-    };
-
-    let mut peaks = 0u32;
-    for i in 1..band.len().saturating_sub(1) {
-        if band[i] > band[i - 1] && band[i] >= band[i + 1] && band[i] >= 0.1 * peak_amp {
-            peaks += 1;
-        }
-    }
-
     let m = super::moments(window);
+    // Crest factors and mean crossings: one pass, fixed order, no allocation.
+    let (mut hi, mut lo, mut crossings) = (0.0f32, 0.0f32, 0u32);
+    let mut above_prev = window[0] >= m.mean;
+    for &x in window {
+        let d = x - m.mean;
+        hi = hi.max(d);
+        lo = lo.min(d);
+        let above = x >= m.mean;
+        if above != above_prev {
+            crossings += 1;
+        }
+        above_prev = above;
+    }
+    let std_safe = m.std.max(TINY);
+    let duration = WINDOW_LEN as f32 * crate::config::DT;
     // Parseval: the single-sided amplitudes carry power A^2/2 per bin (DC and Nyquist: A^2).
     let total_power = (m.std * m.std).max(TINY);
     let band_fraction = (0.5 * power / total_power).min(1.0);
@@ -98,9 +98,9 @@ pub fn enhanced_features(
         centroid,
         libm::sqrtf(second),
         entropy,
-        harmonic(2),
-        harmonic(3),
-        peaks as f32,
+        hi / std_safe,
+        -lo / std_safe,
+        crossings as f32 / duration,
         libm::fabsf(m.skewness),
         m.kurtosis,
         libm::logf(m.std.max(TINY)),

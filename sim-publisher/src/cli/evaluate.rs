@@ -35,7 +35,7 @@ impl Mode {
     pub fn default_sizes(self) -> Vec<usize> {
         match self {
             Mode::Paper => vec![25, 50, 75, 100, 130],
-            Mode::Enhanced => vec![25, 50, 130, 250, 500],
+            Mode::Enhanced => vec![50, 130, 250, 500, 1000],
         }
     }
 }
@@ -52,7 +52,7 @@ pub struct Args {
     #[arg(long, value_delimiter = ',', default_value = "1,3,5,7,9,11")]
     k: Vec<usize>,
     /// Library sizes, all regimes together (multiples of 5; table columns).
-    /// Default: 25,50,75,100,130 (paper) or 25,50,130,250,500 (enhanced).
+    /// Default: 25,50,75,100,130 (paper) or 50,130,250,500,1000 (enhanced).
     #[arg(long, value_delimiter = ',')]
     sizes: Option<Vec<usize>>,
     /// Library seed.
