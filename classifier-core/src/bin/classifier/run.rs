@@ -436,3 +436,137 @@ mod seam {
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use classifier_core::ipc::BATCH_CAPACITY;
+
+    const N: u64 = WINDOW_LEN as u64;
+
+    /// A batch of a smooth signal (the assembler only cares about sequence numbers and NaNs).
+    fn batch(stream_id: u64, first_seq: u64, wake_id: u64) -> SampleBatch {
+        let mut b = SampleBatch::empty();
+        b.stream_id = stream_id;
+        b.first_seq = first_seq;
+        b.wake_id = wake_id;
+        b.truth = 2;
+        b.count = BATCH_CAPACITY as u32;
+        for (i, u) in b.samples.iter_mut().enumerate() {
+            *u = ((first_seq + i as u64) as f32 * 0.01).sin();
+        }
+        b
+    }
+
+    /// Feeds batches covering `[from, to)` (wake = seq / N) and returns (first, last, status,
+    /// whole) of every due window.
+    fn feed(a: &mut Assembler, stream: u64, from: u64, to: u64) -> Vec<(u64, u64, u32, bool)> {
+        feed_with(a, stream, from, to, |_| {})
+    }
+
+    fn feed_with(
+        a: &mut Assembler,
+        stream: u64,
+        from: u64,
+        to: u64,
+        mut edit: impl FnMut(&mut SampleBatch),
+    ) -> Vec<(u64, u64, u32, bool)> {
+        let mut out = Vec::new();
+        let mut seq = from;
+        while seq < to {
+            let mut b = batch(stream, seq, seq / N);
+            edit(&mut b);
+            a.push(&b, 0, |w| {
+                out.push((w.first_seq, w.last_seq, w.status, w.samples.is_some()))
+            });
+            seq += BATCH_CAPACITY as u64;
+        }
+        out
+    }
+
+    #[test]
+    fn aligned_windows_are_one_per_wake() {
+        let mut a = Assembler::new(None);
+        let due = feed(&mut a, 1, 0, 3 * N);
+        assert_eq!(
+            due,
+            [
+                (0, N - 1, 0, true),
+                (N, 2 * N - 1, 0, true),
+                (2 * N, 3 * N - 1, 0, true)
+            ]
+        );
+    }
+
+    #[test]
+    fn hop_windows_slide_and_flag_mixed_wakes() {
+        let mut a = Assembler::new(Some(1024));
+        let due = feed(&mut a, 1, 0, 2 * N);
+        let ends: Vec<u64> = due.iter().map(|d| d.1 + 1).collect();
+        assert_eq!(ends, [4096, 5120, 6144, 7168, 8192]);
+        assert_eq!(due[0].2, 0);
+        assert!(due[1..4].iter().all(|d| d.2 == status::MIXED_WAKES && d.3));
+        assert_eq!(due[4].2, 0, "window 4096..8192 is one wake again");
+    }
+
+    #[test]
+    fn a_late_join_skips_the_partial_window() {
+        let mut a = Assembler::new(None);
+        let due = feed(&mut a, 1, N / 2, 3 * N);
+        assert_eq!(due, [(N, 2 * N - 1, 0, true), (2 * N, 3 * N - 1, 0, true)]);
+    }
+
+    #[test]
+    fn a_gap_invalidates_only_the_windows_it_touches() {
+        let mut a = Assembler::new(None);
+        let mut due = feed(&mut a, 1, 0, N + 640);
+        // Lose 128 samples in the second window, then carry on.
+        due.extend(feed(&mut a, 1, N + 768, 3 * N));
+        assert_eq!(due.len(), 3);
+        assert_eq!(due[0], (0, N - 1, 0, true));
+        assert_eq!(due[1], (N, 2 * N - 1, status::GAP, false));
+        assert_eq!(due[2], (2 * N, 3 * N - 1, 0, true));
+        assert_eq!(a.gaps.lost, 128);
+    }
+
+    #[test]
+    fn a_nan_invalidates_its_window_and_the_stream_recovers() {
+        let mut a = Assembler::new(None);
+        let due = feed_with(&mut a, 1, 0, 3 * N, |b| {
+            if b.first_seq == N + 64 {
+                b.samples[5] = f32::NAN;
+            }
+        });
+        assert_eq!(due[0].2, 0);
+        assert_eq!(due[1], (N, 2 * N - 1, status::NON_FINITE, false));
+        assert_eq!(due[2], (2 * N, 3 * N - 1, 0, true));
+    }
+
+    #[test]
+    fn a_restarted_publisher_realigns_at_its_sequence_zero() {
+        let mut a = Assembler::new(None);
+        let mut due = feed(&mut a, 1, 0, N + 10 * 64);
+        due.extend(feed(&mut a, 2, 0, 2 * N));
+        let firsts: Vec<(u64, u32)> = due.iter().map(|d| (d.0, d.2)).collect();
+        assert_eq!(firsts, [(0, 0), (0, status::STREAM_RESTARTED), (N, 0)]);
+        assert_eq!((a.gaps.lost, a.gaps.restarts), (0, 1));
+    }
+
+    #[test]
+    fn the_window_handed_out_is_the_last_n_samples() {
+        let mut a = Assembler::new(None);
+        let mut seen = None;
+        let mut seq = 0;
+        while seq < 2 * N {
+            let b = batch(1, seq, 0);
+            a.push(&b, 0, |w| {
+                if w.first_seq == N {
+                    seen = w.samples.map(|s| (s[0], s[WINDOW_LEN - 1]));
+                }
+            });
+            seq += 64;
+        }
+        let expect = |s: u64| (s as f32 * 0.01).sin();
+        assert_eq!(seen, Some((expect(N), expect(2 * N - 1))));
+    }
+}
