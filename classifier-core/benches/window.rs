@@ -1,2 +1,103 @@
-//! Placeholder: the classifier-core work replaces this with the per-window criterion bench.
-fn main() {}
+//! One N = 4096 window through the classifier: FFT, fit, kNN and total.
+//!
+//! `fft/microfft` and `fft/realfft` transform the same mean-removed window in the same run, so
+//! their ratio is meaningful on any machine. The window is a vK-like pulse train (sharp positive
+//! peaks at f = 0.87 with harmonics, plus noise), which is what the fit sees in practice; the
+//! library has 130 entries (the paper's largest) and 1000 (a larger study).
+//!
+//! Run: `cargo bench -p classifier-core --bench window`.
+
+use std::hint::black_box;
+
+use classifier_core::config::{DT, F_MAX, WINDOW_LEN};
+use classifier_core::features::{FeatureSet, extract};
+use classifier_core::fit::fit_gaussian;
+use classifier_core::knn::nearest;
+use classifier_core::library::{LibraryHeader, Scaling, Table, encode};
+use classifier_core::spectrum::{Spectrum, Taper};
+use classifier_core::{WakeLabel, classify_window};
+use criterion::{Criterion, criterion_group, criterion_main};
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+
+fn window() -> [f32; WINDOW_LEN] {
+    let mut rng = ChaCha8Rng::seed_from_u64(1);
+    core::array::from_fn(|n| {
+        let ph = 2.0 * std::f32::consts::PI * 0.87 * n as f32 * DT;
+        0.2 * (0.5 + 0.5 * ph.cos()).powi(6) - 0.05 * ph.cos()
+            + 0.002 * rng.random_range(-1.0f32..1.0)
+    })
+}
+
+fn library(n: usize) -> Vec<u8> {
+    let mut rng = ChaCha8Rng::seed_from_u64(2);
+    let features: Vec<f32> = (0..n)
+        .flat_map(|_| {
+            [
+                rng.random_range(0.3..2.0),
+                rng.random_range(0.01..0.5),
+                rng.random_range(0.005..0.3),
+            ]
+        })
+        .collect();
+    let labels: Vec<WakeLabel> = (0..n).map(|i| WakeLabel::ALL[i % 5]).collect();
+    encode(
+        &LibraryHeader::new(FeatureSet::Paper, Scaling::identity(3)),
+        &features,
+        &labels,
+    )
+    .unwrap()
+}
+
+fn bench(c: &mut Criterion) {
+    let w = window();
+    let mean = w.iter().sum::<f32>() / WINDOW_LEN as f32;
+
+    let mut g = c.benchmark_group("fft");
+    g.bench_function("microfft", |b| {
+        b.iter(|| {
+            let mut buf: [f32; WINDOW_LEN] = core::array::from_fn(|i| w[i] - mean);
+            let x = microfft::real::rfft_4096(black_box(&mut buf));
+            black_box(x[1]);
+        })
+    });
+    let plan = realfft::RealFftPlanner::<f32>::new().plan_fft_forward(WINDOW_LEN);
+    let mut out = plan.make_output_vec();
+    let mut scratch = plan.make_scratch_vec();
+    g.bench_function("realfft", |b| {
+        b.iter(|| {
+            let mut buf: [f32; WINDOW_LEN] = core::array::from_fn(|i| w[i] - mean);
+            plan.process_with_scratch(black_box(&mut buf), &mut out, &mut scratch)
+                .unwrap();
+            black_box(out[1]);
+        })
+    });
+    g.finish();
+
+    c.bench_function("spectrum (mean, FFT, amplitudes)", |b| {
+        b.iter(|| Spectrum::compute(black_box(&w), Taper::Rectangular).unwrap())
+    });
+    let spectrum = Spectrum::compute(&w, Taper::Rectangular).unwrap();
+    c.bench_function("fit", |b| {
+        b.iter(|| fit_gaussian(black_box(spectrum.amplitudes()), spectrum.df(), F_MAX).unwrap())
+    });
+    let e = extract(&w, FeatureSet::Paper).unwrap();
+    for n in [130usize, 1000] {
+        let bytes = library(n);
+        let table = Table::decode(&bytes).unwrap();
+        c.bench_function(&format!("knn k=5, {n} entries"), |b| {
+            b.iter(|| nearest(&table, black_box(e.features.as_slice()), 5).unwrap())
+        });
+    }
+    let bytes = library(130);
+    let table = Table::decode(&bytes).unwrap();
+    c.bench_function("total classify_window (paper, 130 entries, k=5)", |b| {
+        b.iter(|| classify_window(&table, black_box(&w), 5).unwrap())
+    });
+    c.bench_function("extract enhanced", |b| {
+        b.iter(|| extract(black_box(&w), FeatureSet::Enhanced).unwrap())
+    });
+}
+
+criterion_group!(benches, bench);
+criterion_main!(benches);

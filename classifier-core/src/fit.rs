@@ -13,7 +13,8 @@
 //!   `exp` call: there the model is below 1e-26 a, far under f32 resolution, and skipping them
 //!   makes a narrow peak cost a few dozen `exp`s per iteration instead of 204.
 //! - **Termination**: relative parameter step below 1e-6, relative cost decrease below 1e-9, or
-//!   no damping up to 1e8 finds a decrease (a minimum at f32 resolution).
+//!   no damping up to 1e8 finds a decrease (a minimum at f32 resolution). A failed trial raises
+//!   the damping 4x; a success lowers it 3x.
 //!
 //! All arithmetic is f32 in a fixed order with libm functions, so host and Cortex-M4F agree bit
 //! for bit.
@@ -252,6 +253,8 @@ fn evaluate(
 }
 
 fn cost_only(band: &[f32], df: f32, p: [f32; 3]) -> f32 {
+    #[cfg(test)]
+    PASSES.with(|c| c.set(c.get() + 1));
     let [mu, a, sigma] = p;
     let inv_s = 1.0 / sigma;
     let mut cost = 0.0f32;
@@ -289,18 +292,31 @@ fn levenberg_marquardt(
             };
             let step = chol.solve(&jtr);
             let trial = bounds.clamp([p[0] + step[0], p[1] + step[1], p[2] + step[2]]);
+            let small_step = (0..3).all(|i| (trial[i] - p[i]).abs() <= 1e-6 * p[i].abs());
+            if small_step {
+                // The (possibly damped) step is below the parameters' f32 resolution: p is the
+                // minimum. Without this, a converged fit spends ~20 rejected trials raising
+                // lambda to 1e8.
+                return Ok((p, cost, iter as u8));
+            }
             let trial_cost = cost_only(band, df, trial);
+            // The linearised model's predicted decrease for this step (<= the Gauss–Newton
+            // decrease). Once it is below the f32 rounding of the cost itself (~1e-6 relative
+            // for a 204-term sum), a rejected trial says nothing: p is the minimum.
+            let predicted = step.dot(&jtr);
             if trial_cost.is_finite() && trial_cost < cost {
-                let small_step = (0..3).all(|i| (trial[i] - p[i]).abs() <= 1e-6 * p[i].abs());
                 let small_gain = cost - trial_cost <= 1e-9 * cost;
                 p = trial;
                 cost = evaluate(band, df, p, &mut jtj, &mut jtr);
                 lambda = (lambda / 3.0).max(1e-7);
-                if small_step || small_gain {
+                if small_gain {
                     return Ok((p, cost, iter as u8));
                 }
                 improved = true;
                 break;
+            }
+            if predicted <= 1e-5 * cost {
+                return Ok((p, cost, iter as u8));
             }
             lambda *= 4.0;
         }
@@ -311,6 +327,9 @@ fn levenberg_marquardt(
     }
     Err(FitError::NotConverged)
 }
+
+#[cfg(test)]
+thread_local!(static PASSES: core::cell::Cell<usize> = const { core::cell::Cell::new(0) });
 
 #[cfg(test)]
 mod tests {
@@ -410,6 +429,25 @@ mod tests {
             *x = k as f32;
         }
         assert!(fit_gaussian(&ramp, df, F_MAX).is_err());
+    }
+
+    /// Work, not time: a converged fit of a realistic line spectrum must not spend its budget on
+    /// rejected trials (it once took ~25 cost passes to notice convergence).
+    #[test]
+    fn converged_fit_stops_early() {
+        let w: [f32; crate::config::WINDOW_LEN] = core::array::from_fn(|n| {
+            let ph = 2.0 * core::f32::consts::PI * 0.87 * n as f32 * crate::config::DT;
+            0.2 * libm::powf(0.5 + 0.5 * libm::cosf(ph), 6.0) - 0.05 * libm::cosf(ph)
+        });
+        let s =
+            crate::spectrum::Spectrum::compute(&w, crate::spectrum::Taper::Rectangular).unwrap();
+        super::PASSES.with(|c| c.set(0));
+        let fit = fit_gaussian(s.amplitudes(), s.df(), F_MAX).unwrap();
+        let passes = super::PASSES.with(|c| c.get());
+        assert!(
+            passes <= 2 * fit.iterations as usize + 2,
+            "{passes} trial passes: {fit:?}"
+        );
     }
 
     #[test]

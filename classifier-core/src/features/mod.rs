@@ -202,20 +202,27 @@ pub struct Moments {
 /// the mean): identical on every target.
 pub fn moments(window: &[f32]) -> Moments {
     let mean = crate::spectrum::mean(window);
-    let (mut m2, mut m3, mut m4) = (0.0f32, 0.0f32, 0.0f32);
-    for chunk in window.chunks(64) {
-        let (mut s2, mut s3, mut s4) = (0.0f32, 0.0f32, 0.0f32);
-        for &x in chunk {
-            let d = x - mean;
-            let d2 = d * d;
-            s2 += d2;
-            s3 += d2 * d;
-            s4 += d2 * d2;
+    const L: usize = crate::spectrum::LANES;
+    let (mut a2, mut a3, mut a4) = ([0.0f32; L], [0.0f32; L], [0.0f32; L]);
+    let mut add = |l: usize, x: f32| {
+        let d = x - mean;
+        let d2 = d * d;
+        a2[l] += d2;
+        a3[l] += d2 * d;
+        a4[l] += d2 * d2;
+    };
+    let chunks = window.chunks_exact(L);
+    let tail = chunks.remainder();
+    for c in chunks {
+        for (l, &x) in c.iter().enumerate() {
+            add(l, x);
         }
-        m2 += s2;
-        m3 += s3;
-        m4 += s4;
     }
+    for (l, &x) in tail.iter().enumerate() {
+        add(l, x);
+    }
+    let sum = |a: [f32; L]| a.iter().fold(0.0f32, |s, &x| s + x);
+    let (m2, m3, m4) = (sum(a2), sum(a3), sum(a4));
     let n = window.len().max(1) as f32;
     let (m2, m3, m4) = (m2 / n, m3 / n, m4 / n);
     if m2.is_nan() || m2 <= 0.0 || m2.is_infinite() {
