@@ -409,10 +409,7 @@ impl RegimeClassifier {
                 return out;
             }
             let seg = (xn - x).hypot(yn - y);
-            // Relative period by Simpson's rule on the chord.
-            let inv_mid = self.inverse_speed(0.5 * (x + xn), 0.5 * (y + yn));
             let inv_new = self.inverse_speed(xn, yn);
-            period += seg * (inv_speed_prev + 4.0 * inv_mid + inv_new) / 6.0;
             // Closure: the chord passes the start (on the cylinder) after a real excursion.
             let shift = PI * ((x - x0) / PI).round();
             let (sx, sy) = (x0 + shift, y0);
@@ -428,9 +425,16 @@ impl RegimeClassifier {
             for (a, zs) in angle.iter_mut().zip(&zeta_special) {
                 *a += ((zeta_new - zs) / (zeta_prev - zs)).arg();
             }
+            // Relative period: Simpson's rule in arc length over this step (or, on closure,
+            // over the part of it up to the start).
+            let end = if closes { (sx, sy) } else { (xn, yn) };
+            let inv_end = if closes {
+                self.inverse_speed(sx, sy)
+            } else {
+                inv_new
+            };
+            period += self.segment_time(h0, (x, y), end, inv_speed_prev, inv_end);
             if closes {
-                // The part of the chord beyond the start belongs to the next traverse.
-                period -= (1.0 - tau) * seg * inv_new;
                 out.winding_axis = (shift / PI).round() as i32;
                 let w: Vec<i32> = angle
                     .iter()
@@ -480,14 +484,21 @@ impl RegimeClassifier {
         2.0 * self.gamma * (1.0 - self.gamma) / (PI * PI * gx.hypot(gy))
     }
 
-    /// RK4 in arc length along the unit tangent, then Newton back onto `H = h0`.
-    fn step(&self, x: f64, y: f64, ds: f64, h0: f64) -> Option<(f64, f64)> {
-        let k1 = self.tangent(x, y)?;
-        let k2 = self.tangent(x + 0.5 * ds * k1.0, y + 0.5 * ds * k1.1)?;
-        let k3 = self.tangent(x + 0.5 * ds * k2.0, y + 0.5 * ds * k2.1)?;
-        let k4 = self.tangent(x + ds * k3.0, y + ds * k3.1)?;
-        let mut xn = x + ds * (k1.0 + 2.0 * k2.0 + 2.0 * k3.0 + k4.0) / 6.0;
-        let mut yn = y + ds * (k1.1 + 2.0 * k2.1 + 2.0 * k3.1 + k4.1) / 6.0;
+    /// Time to run along the level curve from `a` to `b` (a short piece): Simpson's rule in arc
+    /// length with the midpoint projected onto the curve, and the arc length from the two
+    /// half-chords Richardson-extrapolated against the chord (error O(ds^5)).
+    fn segment_time(&self, h0: f64, a: (f64, f64), b: (f64, f64), inv_a: f64, inv_b: f64) -> f64 {
+        let m = self
+            .project(0.5 * (a.0 + b.0), 0.5 * (a.1 + b.1), h0)
+            .unwrap_or((0.5 * (a.0 + b.0), 0.5 * (a.1 + b.1)));
+        let chord = (b.0 - a.0).hypot(b.1 - a.1);
+        let halves = (m.0 - a.0).hypot(m.1 - a.1) + (b.0 - m.0).hypot(b.1 - m.1);
+        let arc = (4.0 * halves - chord) / 3.0;
+        arc * (inv_a + 4.0 * self.inverse_speed(m.0, m.1) + inv_b) / 6.0
+    }
+
+    /// Newton steps along the gradient back onto `H = h0`.
+    fn project(&self, mut xn: f64, mut yn: f64, h0: f64) -> Option<(f64, f64)> {
         for _ in 0..4 {
             let dh = self.h(xn, yn) - h0;
             if !dh.is_finite() {
@@ -502,6 +513,17 @@ impl RegimeClassifier {
             yn -= dh * gy / g2;
         }
         Some((xn, yn))
+    }
+
+    /// RK4 in arc length along the unit tangent, then Newton back onto `H = h0`.
+    fn step(&self, x: f64, y: f64, ds: f64, h0: f64) -> Option<(f64, f64)> {
+        let k1 = self.tangent(x, y)?;
+        let k2 = self.tangent(x + 0.5 * ds * k1.0, y + 0.5 * ds * k1.1)?;
+        let k3 = self.tangent(x + 0.5 * ds * k2.0, y + 0.5 * ds * k2.1)?;
+        let k4 = self.tangent(x + ds * k3.0, y + ds * k3.1)?;
+        let xn = x + ds * (k1.0 + 2.0 * k2.0 + 2.0 * k3.0 + k4.0) / 6.0;
+        let yn = y + ds * (k1.1 + 2.0 * k2.1 + 2.0 * k3.1 + k4.1) / 6.0;
+        self.project(xn, yn, h0)
     }
 }
 
