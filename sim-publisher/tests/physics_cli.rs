@@ -1,0 +1,186 @@
+//! The command-line contract of issue 2: exact output forms of `signal`, `regime`, `body` and
+//! `dataset`, and bad arguments failing with a one-line message (never a panic).
+
+use std::process::{Command, Output};
+
+fn run(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_sim-publisher"))
+        .args(args)
+        .output()
+        .expect("binary runs")
+}
+
+fn stdout(args: &[&str]) -> String {
+    let out = run(args);
+    assert!(
+        out.status.success(),
+        "{args:?}: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    String::from_utf8(out.stdout).unwrap()
+}
+
+#[test]
+fn regime_prints_one_label() {
+    assert_eq!(
+        stdout(&["regime", "--p", "-0.803", "--x0", "0.2", "--y0", "0.3"]),
+        "O2\n"
+    );
+    assert_eq!(
+        stdout(&[
+            "regime",
+            "--p",
+            "-0.803",
+            "--x0",
+            "1.5707963267948966",
+            "--y0",
+            "3.0"
+        ]),
+        "O1\n"
+    );
+    assert_eq!(
+        stdout(&["regime", "--p", "-0.803", "--x0", "0", "--y0", "-4"]),
+        "E1\n"
+    );
+    assert_eq!(
+        stdout(&[
+            "regime",
+            "--p",
+            "-0.803",
+            "--x0",
+            "1.5707963267948966",
+            "--y0",
+            "-1.5"
+        ]),
+        "other\n"
+    );
+    let json: serde_json::Value = serde_json::from_str(&stdout(&[
+        "regime", "--p", "-0.803", "--x0", "0.2", "--y0", "0.3", "--json",
+    ]))
+    .unwrap();
+    assert_eq!(json["regime"], "O2");
+    assert!(json["h"].as_f64().unwrap() > 0.0 && json["period"].as_f64().unwrap() > 0.0);
+}
+
+#[test]
+fn signal_prints_t_u_csv() {
+    let text = stdout(&[
+        "signal",
+        "--wake",
+        "vk",
+        "--gamma",
+        "0.4",
+        "--phase",
+        "0.25",
+        "--samples",
+        "50",
+    ]);
+    let lines: Vec<&str> = text.lines().collect();
+    assert_eq!(lines[0], "t,u");
+    assert_eq!(lines.len(), 51);
+    assert!(lines[1].starts_with("0,"));
+    let t3: f64 = lines[4].split(',').next().unwrap().parse().unwrap();
+    assert!((t3 - 0.03).abs() < 1e-12);
+    let text = stdout(&[
+        "signal",
+        "--wake",
+        "2p",
+        "--p",
+        "-0.803",
+        "--x0",
+        "0.2",
+        "--y0",
+        "0.3",
+        "--s",
+        "0.8",
+        "--warmup",
+        "2",
+        "--samples",
+        "20",
+        "--sensor-x",
+        "0.2",
+        "--panels",
+        "60",
+    ]);
+    assert_eq!(text.lines().count(), 21);
+    for line in text.lines().skip(1) {
+        let u: f64 = line.split(',').nth(1).unwrap().parse().unwrap();
+        assert!(u.is_finite());
+    }
+}
+
+#[test]
+fn body_prints_every_collocation_point() {
+    let text = stdout(&["body", "--panels", "40"]);
+    let lines: Vec<&str> = text.lines().collect();
+    assert_eq!(lines[0], "x,y,side,u_surface");
+    assert_eq!(lines.len(), 41);
+    assert_eq!(lines.iter().filter(|l| l.contains(",lower,")).count(), 20);
+    assert_eq!(
+        stdout(&["body", "--panels", "8", "--alpha", "4"])
+            .lines()
+            .count(),
+        9
+    );
+}
+
+#[test]
+fn dataset_writes_a_readable_file() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("d.bin");
+    let p = path.to_str().unwrap();
+    let out = run(&[
+        "dataset",
+        "--per-regime",
+        "1",
+        "--seed",
+        "4",
+        "--out",
+        p,
+        "--samples",
+        "64",
+        "--quiet",
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let set = sim_publisher::dataset::Dataset::read(&path).unwrap();
+    assert_eq!(set.realizations.len(), 5);
+    assert_eq!(set.realizations[0].samples.len(), 64);
+}
+
+#[test]
+fn bad_arguments_fail_with_one_line() {
+    for args in [
+        &["signal", "--wake", "3s", "--gamma", "0.4"][..],
+        &["signal", "--wake", "vk", "--gamma", "NaN"],
+        &["signal", "--wake", "vk", "--gamma", "0.4", "--samples", "0"],
+        &[
+            "signal", "--wake", "2p", "--p", "inf", "--x0", "0", "--y0", "1", "--s", "0.8",
+        ],
+        &[
+            "signal", "--wake", "2p", "--p", "-0.5", "--x0", "0", "--y0", "1", "--s", "NaN",
+        ],
+        &[
+            "signal", "--wake", "2p", "--p", "-0.5", "--x0", "0", "--y0", "1", "--s", "0.8",
+            "--gamma", "0.7",
+        ],
+        &[
+            "signal", "--wake", "2p", "--p", "-0.5", "--x0", "0", "--y0", "1",
+        ],
+        &[
+            "regime", "--p", "-0.5", "--x0", "0", "--y0", "1", "--gamma", "0",
+        ],
+        &["regime", "--p", "NaN", "--x0", "0", "--y0", "1"],
+        &["body", "--panels", "7"],
+        &["dataset", "--per-regime", "0", "--out", "/nonexistent/x"],
+    ] {
+        let out = run(args);
+        assert!(!out.status.success(), "{args:?} should fail");
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(err.trim_end().lines().count(), 1, "{args:?}: {err}");
+        assert!(!err.contains("panicked"), "{args:?}: {err}");
+    }
+}
