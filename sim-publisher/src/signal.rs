@@ -348,6 +348,8 @@ impl SensorModel {
             // float accumulator is a serial dependency it may not reorder).
             let mut acc = [0.0f64; LANES];
             for ch in &self.chunks {
+                // Six per-point arrays indexed in lock-step: an index loop reads clearest.
+                #[allow(clippy::needless_range_loop)]
                 for j in 0..LANES {
                     let sin_dx = ch.sin_x[j] * ca - ch.cos_x[j] * sa;
                     let cos_dx = ch.cos_x[j] * ca + ch.sin_x[j] * sa;
@@ -543,7 +545,7 @@ pub fn integrate_two_p(
             }
             let d = pair::min_separation(*z, l);
             let h_max = c_h * d * d / s;
-            let n_sub = ((span / h_max).ceil().max(1.0)).min(1e9) as u64;
+            let n_sub = (span / h_max).ceil().clamp(1.0, 1e9) as u64;
             let h = span / n_sub as f64;
             for _ in 0..n_sub {
                 pair::glide_rk4_step(z, gamma, s, l, h);

@@ -73,7 +73,7 @@ pub struct BodyGeometry {
 impl BodyGeometry {
     /// Cosine-spaced NACA 00xx with `panels` panels (even, >= 4).
     pub fn naca(thickness: f64, panels: usize) -> Result<Self, BodyError> {
-        if panels < 4 || panels % 2 != 0 {
+        if panels < 4 || !panels.is_multiple_of(2) {
             return Err(BodyError::PanelCount(panels));
         }
         if !(thickness.is_finite() && thickness > 0.0 && thickness < 1.0) {

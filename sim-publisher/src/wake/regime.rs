@@ -332,7 +332,7 @@ impl RegimeClassifier {
     fn tangent(&self, x: f64, y: f64) -> Option<(f64, f64)> {
         let (gx, gy) = self.grad(x, y);
         let n = gx.hypot(gy);
-        if !(n > 1e-300) || !n.is_finite() {
+        if n.is_nan() || n <= 1e-300 || n.is_infinite() {
             return None;
         }
         Some((gy / n, -gx / n))
@@ -387,7 +387,7 @@ impl RegimeClassifier {
         for _ in 0..MAX_STEPS {
             let ds_limit = (0.2 * self.nearest_special(x, y)).min(DS_MAX);
             ds = (ds * 2.0).min(ds_limit);
-            if !(ds > 1e-12) {
+            if ds.is_nan() || ds <= 1e-12 {
                 return out;
             }
             // One accepted arc-length step (halve until the tangent turns by < ~0.3 rad).
@@ -537,13 +537,16 @@ pub fn classify(
     Ok(cached_classifier(gamma, impulse_p)?.classify(x0, y0))
 }
 
+/// Cached classifiers keyed by the bits of (gamma, P).
+type CacheList = Vec<((u64, u64), Arc<RegimeClassifier>)>;
+
 /// Most classifiers kept by [`cached_classifier`] (the protocol uses 8 values of P).
 const CACHE_CAPACITY: usize = 64;
 
 /// A process-wide classifier for `(gamma, P)`, built once (the critical-point scan costs ~2 ms;
 /// one label ~0.3 ms). Thread-safe; the oldest entry is dropped when the cache is full.
 pub fn cached_classifier(gamma: f64, impulse_p: f64) -> Result<Arc<RegimeClassifier>, RegimeError> {
-    static CACHE: OnceLock<Mutex<Vec<((u64, u64), Arc<RegimeClassifier>)>>> = OnceLock::new();
+    static CACHE: OnceLock<Mutex<CacheList>> = OnceLock::new();
     let key = (gamma.to_bits(), impulse_p.to_bits());
     let cache = CACHE.get_or_init(|| Mutex::new(Vec::new()));
     // A poisoned lock only means another thread panicked mid-insert; the list is still valid.
