@@ -28,8 +28,8 @@ pub fn regime_of(label: WakeLabel) -> Option<Regime> {
 ///
 /// With `target_h` (the paper's H of figure 5) the point lies on that level curve if the level
 /// has a curve of the wanted regime on the lines X = pi/2, 0 or +-pi/4; otherwise (or without a
-/// target) it is the candidate of that regime on those lines whose H lies farthest from every
-/// saddle level: a typical member of the regime, well away from a separatrix.
+/// target) it is the candidate of that regime on those lines whose H lies about 0.05 from the
+/// nearest saddle level: a typical member of the regime, clear of the separatrices.
 pub fn initial_separation(p: f64, regime: Regime, target_h: Option<f64>) -> Option<(f64, f64)> {
     let gamma = crate::wake::pair::GAMMA_RATIO;
     let classifier = RegimeClassifier::new(gamma, p).ok()?;
@@ -81,8 +81,9 @@ pub fn initial_separation(p: f64, regime: Regime, target_h: Option<f64>) -> Opti
                 .iter()
                 .map(|s| (c.h - s).abs())
                 .fold(f64::INFINITY, f64::min);
-            // Prefer a well-separated but not extreme member: cap the distance that counts.
-            let score = d.min(0.3) - 0.001 * y.abs();
+            // A typical member: H a moderate distance (0.05) from the nearest separatrix level,
+            // neither grazing a separatrix nor collapsed onto a singular point.
+            let score = -(d.max(1e-12) / 0.05).ln().abs();
             if best.is_none_or(|(b, _)| score > b) {
                 best = Some((score, (x, y)));
             }

@@ -150,15 +150,15 @@ pub fn phase_panel(
     }
     series.push(Series {
         name: "singular points".into(),
-        colour: HIGHLIGHT,
-        mark: Mark::Cross(6),
+        colour: SEPARATRIX,
+        mark: Mark::Cross(4),
         points: singular,
     });
     for &(x, y, c) in highlight {
         series.push(Series {
             name: String::new(),
             colour: c,
-            mark: Mark::Cross(7),
+            mark: Mark::Cross(9),
             points: vec![(x, y)],
         });
     }
@@ -221,7 +221,7 @@ pub fn phase_portraits(path: &Path, impulses: &[f64]) -> Result<String, ReportEr
     )?;
     Ok("Phase portraits of the reduced Hamiltonian H(X, Y) (SPEC 6, gamma = 3/7) at P = -0.55 and -0.803 \
         (paper figure 3a): grey level curves, black separatrices (level sets through the saddles, rings), \
-        red crosses at the singular points where vortices 1-2 (X = 0) and 1-4 (X = +-pi/2) meet; \
+        small black crosses at the singular points where vortices 1-2 (X = 0) and 1-4 (X = +-pi/2) meet; \
         400 random initial separations coloured by their regime (grey: other)."
         .into())
 }
@@ -230,10 +230,10 @@ pub fn phase_portraits(path: &Path, impulses: &[f64]) -> Result<String, ReportEr
 /// moving with the free stream (x - U t), so orbits and exchanges show as in the paper.
 pub fn trajectories(
     path: &Path,
-    runs: &[(WakeLabel, Vec<Vec<(f64, f64)>>, Vec<f64>)],
+    runs: &[(WakeLabel, String, Vec<Vec<(f64, f64)>>, Vec<f64>)],
 ) -> Result<String, ReportError> {
     let mut panels = Vec::new();
-    for (label, paths, strengths) in runs {
+    for (label, desc, paths, strengths) in runs {
         let colour = regime_colour(*label);
         let mut series = Vec::new();
         for (v, pts) in paths.iter().enumerate() {
@@ -248,8 +248,12 @@ pub fn trajectories(
             }
         }
         panels.push(XyPlot {
-            title: format!("{label}: vortex paths over one window"),
-            x_label: "x - U t (chords, frame moving with the stream)".into(),
+            title: format!("{label}: {desc}"),
+            x_label: if matches!(label, WakeLabel::Vk | WakeLabel::Rvk) {
+                "x - U t (chords; frame of the free stream)".into()
+            } else {
+                "x - x_centroid (chords; frame of the strip's centroid)".into()
+            },
             y_label: "y (chords)".into(),
             series,
             ..Default::default()
@@ -265,9 +269,10 @@ pub fn trajectories(
         (620, 460),
         &panels,
     )?;
-    Ok("Physical-space trajectories of the strip's vortices over one observation window (paper figure 3b-d), \
-        in the frame moving with the free stream: 2S streets translate rigidly (drifting up- or downstream), \
-        E1 pairs exchange partners, O1 and O2 pairs orbit."
+    Ok("Physical-space paths of the strip's vortices over one observation window (paper figure 3b-d; 2P at P = -0.55). \
+        2S streets, in the frame of the free stream, translate rigidly: vK drifts upstream, rvK downstream. \
+        2P wakes, in the frame of the strip's centroid: in E1 the two rows slide past each other and partners change; \
+        in O1 each vortex orbits an opposite-signed partner of the other row; in O2 the like-signed pair (1, 2) orbits itself."
         .into())
 }
 
@@ -298,6 +303,7 @@ pub fn signals(
                 sig.samples
                     .iter()
                     .enumerate()
+                    .take(1500)
                     .map(|(i, &u)| (i as f64 * sig.dt, u))
                     .collect(),
             )],
@@ -306,14 +312,17 @@ pub fn signals(
         .collect();
     write_grid(
         path,
-        "Sensor signal U'(t) at x/c = 0.5, wake side (one 40.96-unit window)",
+        "Sensor signal U'(t) at x/c = 0.5, wake side (first 15 of the 40.96 time units of a window)",
         2,
         3,
         (620, 420),
         &panels,
     )?;
     Ok("Sensor signals U'(t) (paper figure 5): vK and rvK with |Gamma| = 0.4; E1, O1, O2 at gamma = 3/7, \
-        P = -0.803. U' is the wake-induced tangential velocity on the skin at mid-chord, in units of the free stream."
+        P = -0.803, on the paper's level H = 0.13 for O2; the paper's E1 (H = -0.2) and O1 (H = 0.4) levels carry no curve \
+        of that regime in SPEC 6's normalisation of H, so typical members are shown (their H in the titles). \
+        U' is the wake-induced tangential velocity on the skin at mid-chord, in units of the free stream. \
+        vK has sharp positive peaks, rvK sharp negative ones: the skewness sign rule."
         .into())
 }
 
@@ -346,8 +355,10 @@ pub fn spectra(
         (620, 420),
         &panels,
     )?;
-    Ok("Single-sided amplitude spectra (paper figure 6) of the signals above, over the fit band 0 < f <= 5: \
-        2S streets show one sharp line at U/L, 2P wakes are broadband."
+    Ok("Single-sided amplitude spectra (paper figure 6) of the signals above, over the fit band 0 < f <= 5. \
+        Every wake shows a dominant line near the passing frequency with harmonics; 2S lines are clean, 2P lines \
+        carry sidebands from the relative motion of the pairs. vK and rvK differ in frequency here \
+        (the street drifts up- or downstream, so it passes the body at U -+ drift)."
         .into())
 }
 
@@ -468,8 +479,9 @@ pub fn library(path: &Path, library: &[Sample]) -> Result<String, ReportError> {
     )?;
     Ok(format!(
         "The paper-mode library ({} entries, paper figure 9) in projections of V = (mu, a, sigma); a on a log scale as in the paper. \
-         2S and 2P separate by decades in a; vK and rvK overlap completely (the sign rule separates them); \
-         the 2P regimes form clusters that touch where wakes lie near a separatrix.",
+         2S entries are narrow lines (small sigma) at mu = U -+ drift: vK and rvK form two tight clusters. \
+         O1 has small amplitudes and a wide spread of mu; E1 and O2 overlap each other (and the vK cluster) \
+         in (mu, a, sigma): that overlap is most of paper mode's error.",
         library.len()
     ))
 }
@@ -532,7 +544,7 @@ fn table_map(eval: &Evaluation, title: &str) -> HeatMap {
         cols: t.sizes.iter().map(|s| s.to_string()).collect(),
         values,
         text,
-        range: (0.5, 1.0),
+        range: (0.6, 1.0),
     }
 }
 

@@ -140,12 +140,24 @@ pub fn write_report(out: &Path, options: &ReportOptions) -> Result<Vec<Figure>, 
         let dt = rec.signal.dt;
         let samples = rec.signal.samples.len();
         let mut paths = vec![Vec::with_capacity(samples); n];
-        for i in (0..samples).step_by(4) {
-            for (v, z) in rec.trajectory.at(i).iter().enumerate() {
-                paths[v].push((z.re - i as f64 * dt, z.im));
+        for i in (0..samples).step_by(2) {
+            let at = rec.trajectory.at(i);
+            // 2S: the frame of the free stream (the street's drift shows); 2P: the frame of the
+            // strip's centroid, so that orbits close and exchanges show as rows sliding past.
+            let frame = match spec {
+                WakeSpec::TwoS { .. } => i as f64 * dt,
+                WakeSpec::TwoP { .. } => at.iter().map(|z| z.re).sum::<f64>() / n.max(1) as f64,
+            };
+            for (v, z) in at.iter().enumerate() {
+                paths[v].push((z.re - frame, z.im));
             }
         }
-        runs.push((label, paths, rec.trajectory.strengths.clone()));
+        runs.push((
+            label,
+            describe(&spec),
+            paths,
+            rec.trajectory.strengths.clone(),
+        ));
     }
     let caption = figures::trajectories(&out.join("trajectories.png"), &runs)?;
     add(
