@@ -365,8 +365,8 @@ fn body_satisfies_no_penetration_symmetry_and_zero_circulation() {
             })
             .collect();
         let g = body.strengths(&onset);
-        for c in 0..n {
-            let mut u = onset[c];
+        for (c, &onset_c) in onset.iter().enumerate() {
+            let mut u = onset_c;
             for (p, gp) in g.iter().enumerate() {
                 u += body.influence(c, p) * *gp;
             }
