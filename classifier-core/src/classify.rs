@@ -15,10 +15,11 @@
 //! If the statistic is exactly 0 or not finite, the label of the nearest 2S neighbour decides.
 
 use crate::config::WINDOW_LEN;
-use crate::features::{Extraction, FeatureError, FeatureSet, extract};
+use crate::features::{Extraction, FeatureError, FeatureSet, extract, extract_with};
 use crate::knn::{KnnError, nearest, vote};
 use crate::label::{VoteClass, WakeLabel};
 use crate::library::Table;
+use crate::spectrum::Spectrum;
 
 /// The result of classifying one window.
 #[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
@@ -153,6 +154,19 @@ pub fn classify_window(
     k: usize,
 ) -> Result<Classification, ClassifyError> {
     let extraction = extract(window, table.feature_set())?;
+    classify(table, &extraction, k)
+}
+
+/// Like [`classify_window`] with the spectrum computed in `scratch` (no 16 KiB stack
+/// temporary): the firmware path, with [`crate::window::Window::make_contiguous`] giving
+/// `window` without a copy. Same result as [`classify_window`].
+pub fn classify_window_with(
+    table: &Table<'_>,
+    window: &[f32; WINDOW_LEN],
+    scratch: &mut Spectrum,
+    k: usize,
+) -> Result<Classification, ClassifyError> {
+    let extraction = extract_with(window, scratch, table.feature_set())?;
     classify(table, &extraction, k)
 }
 

@@ -67,26 +67,32 @@ impl Spectrum {
         window: &[f32; WINDOW_LEN],
         taper: Taper,
     ) -> Result<(), SpectrumError> {
+        self.buf.copy_from_slice(window);
+        self.transform_loaded(taper)
+    }
+
+    /// `buf` holds the samples in time order; turn them into amplitudes in place.
+    fn transform_loaded(&mut self, taper: Taper) -> Result<(), SpectrumError> {
         // NaN and Inf propagate into the sum, so one pass both averages and screens; only a bad
         // window pays for the search. (A finite window whose sum overflows is reported at 0.)
-        self.mean = mean(window);
+        let buf = &mut self.buf;
+        self.mean = mean(buf.iter().copied());
         if !self.mean.is_finite() {
-            let index = window.iter().position(|x| !x.is_finite()).unwrap_or(0);
+            let index = buf.iter().position(|x| !x.is_finite()).unwrap_or(0);
             return Err(SpectrumError::NonFinite { index });
         }
-        let buf = &mut self.buf;
         match taper {
             Taper::Rectangular => {
-                for (b, &x) in buf.iter_mut().zip(window) {
-                    *b = x - self.mean;
+                for b in buf.iter_mut() {
+                    *b -= self.mean;
                 }
             }
             Taper::Hann => {
                 // Periodic Hann: w_n = sin^2(pi n / N), mean exactly 1/2.
                 let step = core::f32::consts::PI / WINDOW_LEN as f32;
-                for (n, (b, &x)) in buf.iter_mut().zip(window).enumerate() {
+                for (n, b) in buf.iter_mut().enumerate() {
                     let s = libm::sinf(step * n as f32);
-                    *b = (x - self.mean) * 2.0 * s * s;
+                    *b = (*b - self.mean) * 2.0 * s * s;
                 }
             }
         }
@@ -158,25 +164,18 @@ pub fn band_end(f_max: f32) -> usize {
 /// bits. It also cuts the rounding error of a 4096-term sum by about `LANES`.
 pub(crate) const LANES: usize = 8;
 
-/// Arithmetic mean in a fixed summation order (bit-identical everywhere).
-pub(crate) fn mean(window: &[f32]) -> f32 {
+/// Arithmetic mean of samples in time order, in a fixed summation order (sample `i` goes to
+/// partial sum `i % LANES`): bit-identical on every target and for every way of iterating the
+/// same sequence (a slice, or the two halves of a ring).
+pub(crate) fn mean(samples: impl Iterator<Item = f32>) -> f32 {
     let mut acc = [0.0f32; LANES];
-    let chunks = window.chunks_exact(LANES);
-    let tail = chunks.remainder();
-    for c in chunks {
-        for l in 0..LANES {
-            acc[l] += c[l];
-        }
-    }
-    for (l, &x) in tail.iter().enumerate() {
-        acc[l] += x;
+    let mut n = 0usize;
+    for x in samples {
+        acc[n % LANES] += x;
+        n += 1;
     }
     let sum = acc.iter().fold(0.0f32, |s, &a| s + a);
-    if window.is_empty() {
-        0.0
-    } else {
-        sum / window.len() as f32
-    }
+    if n == 0 { 0.0 } else { sum / n as f32 }
 }
 
 #[cfg(test)]

@@ -189,6 +189,30 @@ impl<const N: usize> Window<N> {
         *self = Self::new();
     }
 
+    /// The last `N` samples, oldest first, without copying; `None` unless [`Window::is_ready`].
+    pub fn iter_latest(&self) -> Option<impl Iterator<Item = f32> + '_> {
+        if self.valid != N {
+            return None;
+        }
+        let (newer, older) = self.ring.split_at(self.head);
+        Some(older.iter().chain(newer).copied())
+    }
+
+    /// Rotates the ring in place so the last `N` samples are stored oldest first, and returns
+    /// them: a time-ordered window without a second 16 KiB buffer (the firmware path). O(N);
+    /// the window keeps working as before. `NotReady` unless [`Window::is_ready`].
+    pub fn make_contiguous(&mut self) -> Result<&[f32; N], NotReady> {
+        if self.valid != N {
+            return Err(NotReady {
+                valid: self.valid,
+                needed: N,
+            });
+        }
+        self.ring.rotate_left(self.head);
+        self.head = 0;
+        Ok(&self.ring)
+    }
+
     /// Copies the last `N` samples, oldest first, and returns the newest one's sequence number.
     pub fn copy_latest(&self, out: &mut [f32; N]) -> Result<u64, NotReady> {
         match self.next_seq {
@@ -231,6 +255,21 @@ mod tests {
         w.extend(108, &[8.0, 9.0, 10.0]).unwrap();
         assert_eq!(w.copy_latest(&mut out), Ok(110));
         assert_eq!(out, [3.0, 4.0, 5.0, 6.0, 7.0, 8.0, 9.0, 10.0]);
+        assert!(w.iter_latest().unwrap().eq(out.iter().copied()));
+        let mut c = w.clone();
+        assert_eq!(c.make_contiguous().unwrap(), &out);
+        c.push(111, 11.0).unwrap();
+        assert_eq!(c.copy_latest(&mut out), Ok(111));
+        assert_eq!(out, [4.0, 5.0, 6.0, 7.0, 8.0, 9.0, 10.0, 11.0]);
+        w.push(200, 1.0).unwrap_err();
+        assert!(w.iter_latest().is_none());
+        assert_eq!(
+            w.make_contiguous(),
+            Err(NotReady {
+                valid: 1,
+                needed: 8
+            })
+        );
     }
 
     #[test]

@@ -7,7 +7,12 @@
 //! `cargo test -p classifier-core --test parity` (std) and
 //! `cargo test -p classifier-core --no-default-features --test parity` (the library built as
 //! `no_std`, the configuration the firmware uses). Both must reproduce the same golden bits.
-//! `UPDATE_GOLDEN=1` rewrites the file (only after a deliberate numerical change).
+//! `UPDATE_GOLDEN=1` rewrites the files (only after a deliberate numerical change).
+//!
+//! Paper mode and the enhanced set have separate golden files (`parity-paper.txt`,
+//! `parity-enhanced.txt`): whoever tunes `features/enhanced.rs` regenerates the enhanced one with
+//! `UPDATE_GOLDEN=1 cargo test -p classifier-core --test parity` and then checks it with
+//! `cargo test -p classifier-core --no-default-features --test parity`.
 
 use classifier_core::config::{DT, WINDOW_LEN};
 use classifier_core::features::{FeatureSet, extract};
@@ -53,10 +58,10 @@ fn bits(xs: &[f32]) -> String {
         .join(" ")
 }
 
-fn report() -> String {
+fn report(set: FeatureSet) -> String {
     let ws = windows();
     let mut s = String::new();
-    for set in FeatureSet::ALL {
+    {
         // Library: the features of the first 16 windows, labelled round-robin.
         let mut feats = Vec::new();
         let mut labels = Vec::new();
@@ -106,18 +111,27 @@ fn report() -> String {
     s
 }
 
-#[test]
-fn classification_matches_the_golden_bits() {
-    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/golden/parity.txt");
-    let got = report();
+fn check(set: FeatureSet) {
+    let path = format!("{}/tests/golden/parity-{set}.txt", env!("CARGO_MANIFEST_DIR"));
+    let got = report(set);
     if std::env::var_os("UPDATE_GOLDEN").is_some() {
-        std::fs::write(path, &got).unwrap();
+        std::fs::write(&path, &got).unwrap();
         return;
     }
-    let want =
-        std::fs::read_to_string(path).expect("golden file missing: run with UPDATE_GOLDEN=1");
+    let want = std::fs::read_to_string(&path)
+        .unwrap_or_else(|_| panic!("{path} missing: run with UPDATE_GOLDEN=1"));
     for (g, w) in got.lines().zip(want.lines()) {
-        assert_eq!(g, w);
+        assert_eq!(g, w, "{path} differs; if {set} features changed on purpose, regenerate it");
     }
     assert_eq!(got.lines().count(), want.lines().count());
+}
+
+#[test]
+fn paper_classification_matches_the_golden_bits() {
+    check(FeatureSet::Paper);
+}
+
+#[test]
+fn enhanced_classification_matches_the_golden_bits() {
+    check(FeatureSet::Enhanced);
 }

@@ -160,6 +160,18 @@ pub fn extract(window: &[f32; WINDOW_LEN], set: FeatureSet) -> Result<Extraction
     extract_from_spectrum(window, &spectrum, set)
 }
 
+/// Like [`extract`], computing the spectrum in `scratch` instead of on the stack: the firmware
+/// path, where the only large buffers are the sample window and one spectrum (see
+/// [`crate::window::Window::make_contiguous`]). Same bits as [`extract`].
+pub fn extract_with(
+    window: &[f32; WINDOW_LEN],
+    scratch: &mut Spectrum,
+    set: FeatureSet,
+) -> Result<Extraction, FeatureError> {
+    scratch.recompute(window, set.taper())?;
+    extract_from_spectrum(window, scratch, set)
+}
+
 /// Like [`extract`], for a caller that already holds the spectrum of `window` (computed with
 /// `set.taper()`; it is not recomputed or checked).
 pub fn extract_from_spectrum(
@@ -168,10 +180,11 @@ pub fn extract_from_spectrum(
     set: FeatureSet,
 ) -> Result<Extraction, FeatureError> {
     let fit = fit_gaussian(spectrum.amplitudes(), spectrum.df(), F_MAX)?;
+    let stats = moments(window);
     let features = match set {
         FeatureSet::Paper => FeatureVector::from_slice(set, &[fit.mu, fit.a, fit.sigma]),
         FeatureSet::Enhanced => {
-            FeatureVector::from_slice(set, &enhanced::enhanced_features(window, spectrum, &fit))
+            FeatureVector::from_slice(set, &enhanced::enhanced_features(&stats, spectrum, &fit))
         }
     };
     // from_slice only fails on a length mismatch, which the const dims rule out.
@@ -181,12 +194,12 @@ pub fn extract_from_spectrum(
     Ok(Extraction {
         features,
         fit,
-        sign_statistic: moments(window).skewness,
+        sign_statistic: sign_statistic(window),
     })
 }
 
-/// Standardized moments of a window.
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
+/// Order-independent statistics of a window's samples.
+#[derive(Clone, Copy, Debug, Default, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Moments {
     /// Mean.
     pub mean: f32,
@@ -196,47 +209,59 @@ pub struct Moments {
     pub skewness: f32,
     /// Fourth standardized moment (3 for a Gaussian signal); 0 for a constant window.
     pub kurtosis: f32,
+    /// Smallest sample.
+    pub min: f32,
+    /// Largest sample.
+    pub max: f32,
 }
 
-/// Mean, standard deviation, skewness and kurtosis of `window` in one fixed-order f32 pass (after
-/// the mean): identical on every target.
+/// [`moments_of`] a slice.
 pub fn moments(window: &[f32]) -> Moments {
-    let mean = crate::spectrum::mean(window);
+    moments_of(|| window.iter().copied())
+}
+
+/// Mean, standard deviation, skewness, kurtosis, min and max of the samples `samples()` yields
+/// (called twice: once for the mean, once for the central moments). Sample `i` always goes to
+/// partial sum `i % LANES`, so a slice and the two halves of a ring give the same bits, on every
+/// target.
+pub fn moments_of<I: Iterator<Item = f32>>(samples: impl Fn() -> I) -> Moments {
     const L: usize = crate::spectrum::LANES;
+    let mean = crate::spectrum::mean(samples());
     let (mut a2, mut a3, mut a4) = ([0.0f32; L], [0.0f32; L], [0.0f32; L]);
-    let mut add = |l: usize, x: f32| {
+    let (mut min, mut max) = (f32::INFINITY, f32::NEG_INFINITY);
+    let mut n = 0usize;
+    for x in samples() {
+        let l = n % L;
         let d = x - mean;
         let d2 = d * d;
         a2[l] += d2;
         a3[l] += d2 * d;
         a4[l] += d2 * d2;
-    };
-    let chunks = window.chunks_exact(L);
-    let tail = chunks.remainder();
-    for c in chunks {
-        for (l, &x) in c.iter().enumerate() {
-            add(l, x);
-        }
+        min = min.min(x);
+        max = max.max(x);
+        n += 1;
     }
-    for (l, &x) in tail.iter().enumerate() {
-        add(l, x);
+    if n == 0 {
+        return Moments::default();
     }
     let sum = |a: [f32; L]| a.iter().fold(0.0f32, |s, &x| s + x);
-    let (m2, m3, m4) = (sum(a2), sum(a3), sum(a4));
-    let n = window.len().max(1) as f32;
-    let (m2, m3, m4) = (m2 / n, m3 / n, m4 / n);
+    let nf = n as f32;
+    let (m2, m3, m4) = (sum(a2) / nf, sum(a3) / nf, sum(a4) / nf);
+    let base = Moments {
+        mean,
+        min,
+        max,
+        ..Moments::default()
+    };
     if m2.is_nan() || m2 <= 0.0 || m2.is_infinite() {
-        return Moments {
-            mean,
-            ..Moments::default()
-        };
+        return base;
     }
     let std = libm::sqrtf(m2);
     Moments {
-        mean,
         std,
         skewness: m3 / (m2 * std),
         kurtosis: m4 / (m2 * m2),
+        ..base
     }
 }
 
@@ -268,6 +293,8 @@ mod tests {
             moments(&[2.0; 64]),
             Moments {
                 mean: 2.0,
+                min: 2.0,
+                max: 2.0,
                 ..Moments::default()
             }
         );
@@ -293,6 +320,20 @@ mod tests {
             "{e:?}"
         );
         assert!(a > 0.0 && e.fit.a == a);
+        // The firmware path gives the same bits, also from a ring that has wrapped.
+        let mut ring: crate::window::Window = crate::window::Window::new();
+        ring.extend(0, &w[..1000]).unwrap();
+        ring.extend(1000, &w).unwrap();
+        let mut scratch = Spectrum::compute(&[0.0; WINDOW_LEN], Taper::Rectangular).unwrap();
+        for set in FeatureSet::ALL {
+            let direct = extract(&w, set).unwrap();
+            assert_eq!(extract_with(&w, &mut scratch, set).unwrap(), direct);
+            let mut r = ring.clone();
+            assert_eq!(
+                extract_with(r.make_contiguous().unwrap(), &mut scratch, set).unwrap(),
+                direct
+            );
+        }
         let en = extract(&w, FeatureSet::Enhanced).unwrap();
         assert_eq!(en.features.as_slice().len(), enhanced::ENHANCED_DIM);
         assert!(
