@@ -49,13 +49,22 @@ pub struct Spectrum {
     mean: f32,
 }
 
+impl Default for Spectrum {
+    fn default() -> Self {
+        Self::new()
+    }
+}
+
 impl Spectrum {
+    /// An all-zero spectrum, to be filled by [`Spectrum::recompute`] (e.g. in a firmware
+    /// `static`).
+    pub const fn new() -> Self {
+        Spectrum { buf: [0.0; WINDOW_LEN], mean: 0.0 }
+    }
+
     /// Computes the spectrum of `window` (which it does not modify).
     pub fn compute(window: &[f32; WINDOW_LEN], taper: Taper) -> Result<Self, SpectrumError> {
-        let mut s = Spectrum {
-            buf: [0.0; WINDOW_LEN],
-            mean: 0.0,
-        };
+        let mut s = Spectrum::new();
         s.recompute(window, taper)?;
         Ok(s)
     }
