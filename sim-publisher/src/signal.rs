@@ -364,6 +364,27 @@ impl SensorModel {
         total / (2.0 * l)
     }
 
+    /// U' at every sample of a recorded trajectory (for instance one simulated with another
+    /// sensor position: the trajectory and its placement do not depend on the sensor).
+    pub fn u_prime_series(&self, trajectory: &Trajectory) -> Vec<f64> {
+        let mut v: Vec<Vortex> = trajectory
+            .strengths
+            .iter()
+            .map(|&gamma| Vortex {
+                z: C64::new(0.0, 0.0),
+                gamma,
+            })
+            .collect();
+        (0..trajectory.len())
+            .map(|i| {
+                for (vortex, z) in v.iter_mut().zip(trajectory.at(i)) {
+                    vortex.z = *z;
+                }
+                self.u_prime(&v)
+            })
+            .collect()
+    }
+
     /// U' by a direct panel solve at this instant (the reference the functional is tested
     /// against; O(P^2) per call).
     pub fn u_prime_direct(&self, vortices: &[Vortex]) -> f64 {

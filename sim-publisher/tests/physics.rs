@@ -559,6 +559,20 @@ fn placement_puts_the_highest_vortex_at_minus_h() {
         assert_eq!(rec.trajectory.len(), 2000);
         assert_eq!(rec.signal.to_f32().len(), 2000);
     }
+    // One trajectory serves every sensor position.
+    let other = SensorModel::new(&SensorConfig {
+        samples: 2000,
+        sensor_x: 0.2,
+        ..SensorConfig::default()
+    })
+    .unwrap();
+    let spec = WakeSpec::two_p(-0.71, 0.9, -2.0, 0.8);
+    let rec = model.simulate_recorded(&spec, 3.0).unwrap();
+    assert_eq!(
+        other.u_prime_series(&rec.trajectory),
+        other.simulate(&spec, 3.0).unwrap().samples
+    );
+    assert_eq!(model.u_prime_series(&rec.trajectory), rec.signal.samples);
     // 2P: vortex 2 starts at x = 0 at the start of the warm-up; body-frame x grows with U_inf.
     let rec = model
         .simulate_recorded(&WakeSpec::two_p(-0.803, FRAC_PI_2, 3.0, 0.8), 0.0)
