@@ -323,11 +323,22 @@ impl core::fmt::Display for IpcError {
 
 impl core::error::Error for IpcError {}
 
+static PREFIX_OVERRIDE: std::sync::Mutex<Option<String>> = std::sync::Mutex::new(None);
+
+/// Makes this process use `prefix` as its iceoryx2 file prefix (before any node is created),
+/// overriding [`IOX2_PREFIX_ENV`]. The demo uses it for a private domain it can remove entirely.
+pub fn set_iox2_prefix(prefix: &str) {
+    if let Ok(mut slot) = PREFIX_OVERRIDE.lock() {
+        *slot = Some(prefix.to_string());
+    }
+}
+
 /// iceoryx2 configuration of every pipeline process: defaults, with the file prefix taken from
-/// [`IOX2_PREFIX_ENV`] when set.
+/// [`set_iox2_prefix`] or else [`IOX2_PREFIX_ENV`] when set.
 pub fn iox2_config() -> Config {
     let mut config = Config::default();
-    if let Ok(prefix) = std::env::var(IOX2_PREFIX_ENV)
+    let chosen = PREFIX_OVERRIDE.lock().ok().and_then(|p| p.clone());
+    if let Some(prefix) = chosen.or_else(|| std::env::var(IOX2_PREFIX_ENV).ok())
         && let Ok(name) = FileName::new(prefix.as_bytes())
     {
         config.global.prefix = name;

@@ -12,7 +12,7 @@ use classifier_core::ipc::ServiceNames;
 
 use crate::Mode;
 use crate::monitor::{Monitor, watch_with};
-use crate::procs::{Supervised, ensure_binaries};
+use crate::procs::{Domain, Supervised, ensure_binaries};
 
 #[derive(clap::Args)]
 pub struct Args {
@@ -44,6 +44,11 @@ pub fn run(args: Args, names: &ServiceNames, mode: Mode) -> anyhow::Result<()> {
         );
     }
     let binaries = ensure_binaries()?;
+    // Declared first so it is dropped last, after every process using it has stopped.
+    let domain = Domain::new();
+    if mode != Mode::Tui {
+        eprintln!("inspector: {}", domain.describe());
+    }
     let monitor = Monitor::new(names, mode == Mode::Tui, false)?;
 
     let mut classifier_args = vec!["run".to_string(), "--quiet".into()];
@@ -54,8 +59,13 @@ pub fn run(args: Args, names: &ServiceNames, mode: Mode) -> anyhow::Result<()> {
     if let Some(library) = &args.library {
         classifier_args.extend(["--library".to_string(), library.display().to_string()]);
     }
-    let (mut classifier, ready) =
-        Supervised::start("classifier", &binaries.classifier, &classifier_args, None)?;
+    let (mut classifier, ready) = Supervised::start(
+        "classifier",
+        &binaries.classifier,
+        &classifier_args,
+        &domain,
+        None,
+    )?;
     if mode != Mode::Tui {
         eprintln!("inspector: {ready}");
     }
@@ -71,8 +81,13 @@ pub fn run(args: Args, names: &ServiceNames, mode: Mode) -> anyhow::Result<()> {
     if let Some(wakes) = args.wakes {
         stream_args.extend(["--wakes".to_string(), wakes.to_string()]);
     }
-    let (mut stream, ready) =
-        Supervised::start("sim-publisher", &binaries.sim_publisher, &stream_args, None)?;
+    let (mut stream, ready) = Supervised::start(
+        "sim-publisher",
+        &binaries.sim_publisher,
+        &stream_args,
+        &domain,
+        None,
+    )?;
     if mode != Mode::Tui {
         eprintln!("inspector: {ready}");
     }
@@ -110,5 +125,8 @@ pub fn run(args: Args, names: &ServiceNames, mode: Mode) -> anyhow::Result<()> {
             "inspector: stopped sim-publisher ({stream_end}) and classifier ({classifier_end})"
         );
     }
+    drop(stream);
+    drop(classifier);
+    drop(domain);
     stats.map(|_| ())
 }

@@ -19,7 +19,7 @@ use classifier_core::ipc::ServiceNames;
 use serde_json::json;
 
 use crate::monitor::{Event, Flow, Monitor, Percentiles};
-use crate::procs::{Supervised, ensure_binaries};
+use crate::procs::{Domain, Supervised, ensure_binaries};
 
 #[derive(clap::Args)]
 pub struct Args {
@@ -60,6 +60,7 @@ pub fn run(args: Args, names: &ServiceNames, as_json: bool) -> anyhow::Result<()
         eprintln!("inspector: fewer than two cores visible: running unpinned");
     }
 
+    let domain = Domain::new();
     let mut monitor = Monitor::new(names, true, true)?;
     if pinned {
         pin(&cores, 1);
@@ -72,8 +73,13 @@ pub fn run(args: Args, names: &ServiceNames, as_json: bool) -> anyhow::Result<()
         "--hop".into(),
         args.hop.to_string(),
     ];
-    let (mut classifier, _) =
-        Supervised::start("classifier", &binaries.classifier, &classifier_args, None)?;
+    let (mut classifier, _) = Supervised::start(
+        "classifier",
+        &binaries.classifier,
+        &classifier_args,
+        &domain,
+        None,
+    )?;
     if pinned {
         pin(&cores, 0);
     }
@@ -87,8 +93,13 @@ pub fn run(args: Args, names: &ServiceNames, as_json: bool) -> anyhow::Result<()
         "--seed".into(),
         "1".into(),
     ];
-    let (mut stream, _) =
-        Supervised::start("sim-publisher", &binaries.sim_publisher, &stream_args, None)?;
+    let (mut stream, _) = Supervised::start(
+        "sim-publisher",
+        &binaries.sim_publisher,
+        &stream_args,
+        &domain,
+        None,
+    )?;
     if !as_json {
         eprintln!(
             "inspector: measuring {} windows (hop {}, rate {} x real time){}",
@@ -147,6 +158,8 @@ pub fn run(args: Args, names: &ServiceNames, as_json: bool) -> anyhow::Result<()
     let stats = &monitor.stats;
     let baseline = &stats.baseline_ns[baseline_from.unwrap_or(0).min(stats.baseline_ns.len())..];
     let window = Percentiles::of(&measured);
+    let compute_from = stats.compute_ns.len().saturating_sub(measured.len());
+    let compute = Percentiles::of(&stats.compute_ns[compute_from..]);
     let raw = Percentiles::of(baseline);
     let lost_samples = stats.classifier_lost + stats.sample_gaps.lost;
     let lost_results = stats.result_gaps.lost;
@@ -163,6 +176,7 @@ pub fn run(args: Args, names: &ServiceNames, as_json: bool) -> anyhow::Result<()
             "pinned": pinned,
             "window_latency": p(&window),
             "iceoryx2_one_way": p(&raw),
+            "classifier_compute": p(&compute),
             "lost_samples": lost_samples,
             "lost_results": lost_results,
             "goal_p99_us": 100.0,
@@ -177,6 +191,7 @@ pub fn run(args: Args, names: &ServiceNames, as_json: bool) -> anyhow::Result<()
         for (name, p) in [
             ("window (send -> result)", &window),
             ("iceoryx2 one-way (batch)", &raw),
+            ("classifier compute", &compute),
         ] {
             println!(
                 "{name:<28} {:>8} {:>10.1} {:>10.1} {:>10.1} {:>10.1}",

@@ -42,6 +42,9 @@ pub struct Stats {
     pub sample_gaps: GapCounter,
     /// Publisher's send of a window's last sample to this process's receipt of its result, ns.
     pub latencies_ns: Vec<u64>,
+    /// Classifier's time from receiving a window's last batch to publishing its result, ns
+    /// (benchmark only).
+    pub compute_ns: Vec<u64>,
     /// Raw one-way latency of sample batches (publisher send to receipt here), ns.
     pub baseline_ns: Vec<u64>,
     /// Keep every latency (benchmark) instead of only the recent ones.
@@ -67,6 +70,7 @@ impl Stats {
             sample_gaps: GapCounter::default(),
             latencies_ns: Vec::new(),
             baseline_ns: Vec::new(),
+            compute_ns: Vec::new(),
             keep_all_latencies,
             last: None,
             trace: VecDeque::with_capacity(TRACE_LEN),
@@ -85,6 +89,10 @@ impl Stats {
             self.latencies_ns.remove(0);
         }
         self.latencies_ns.push(latency);
+        if self.keep_all_latencies {
+            self.compute_ns
+                .push(result.result_sent_ns.saturating_sub(result.received_ns));
+        }
         if result.status & status::NO_LABEL_MASK != 0 {
             self.invalid += 1;
         } else if let (Some(label), Some(truth)) = (result.label(), result.truth())

@@ -101,6 +101,83 @@ fn build_siblings(cargo: &Path, dir: &Path) -> anyhow::Result<()> {
     Ok(())
 }
 
+/// An iceoryx2 domain (file prefix) private to this inspector run and its children, removed
+/// completely when dropped — including the per-domain node counter that iceoryx2 keeps
+/// persistently by design, which is why a shared domain can never be left empty.
+///
+/// When the user has set [`classifier_core::ipc::IOX2_PREFIX_ENV`], that shared domain is used
+/// instead (so other inspectors can join) and nothing is removed.
+pub struct Domain {
+    private_prefix: Option<String>,
+}
+
+impl Domain {
+    /// Chooses the domain for this process; children get it through [`Domain::env`].
+    pub fn new() -> Self {
+        if std::env::var_os(classifier_core::ipc::IOX2_PREFIX_ENV).is_some() {
+            return Self {
+                private_prefix: None,
+            };
+        }
+        let prefix = format!("iox2_lldemo{}_", std::process::id());
+        classifier_core::ipc::set_iox2_prefix(&prefix);
+        Self {
+            private_prefix: Some(prefix),
+        }
+    }
+
+    /// Environment for the children: the same domain.
+    pub fn env(&self) -> Option<(&'static str, String)> {
+        self.private_prefix
+            .as_ref()
+            .map(|p| (classifier_core::ipc::IOX2_PREFIX_ENV, p.clone()))
+    }
+
+    /// Human-readable description (how to join it from another terminal).
+    pub fn describe(&self) -> String {
+        match &self.private_prefix {
+            Some(p) => format!(
+                "private iceoryx2 domain {p} (join with {}={p})",
+                classifier_core::ipc::IOX2_PREFIX_ENV
+            ),
+            None => format!("iceoryx2 domain {}", classifier_core::ipc::iox2_prefix()),
+        }
+    }
+}
+
+impl Drop for Domain {
+    fn drop(&mut self) {
+        let Some(prefix) = &self.private_prefix else {
+            return;
+        };
+        // Everything under the private prefix is ours and every user of it has stopped.
+        for root in [
+            "/dev/shm",
+            "/tmp/iceoryx2/nodes",
+            "/tmp/iceoryx2/services",
+            "/tmp",
+        ] {
+            let Ok(entries) = std::fs::read_dir(root) else {
+                continue;
+            };
+            for entry in entries.flatten() {
+                if entry
+                    .file_name()
+                    .to_string_lossy()
+                    .starts_with(prefix.as_str())
+                {
+                    let path = entry.path();
+                    let _ = if path.is_dir() {
+                        std::fs::remove_dir_all(&path)
+                    } else {
+                        std::fs::remove_file(&path)
+                    };
+                }
+            }
+        }
+    }
+}
+
 /// A running child process that is stopped (SIGTERM, then kill) when dropped.
 pub struct Supervised {
     name: &'static str,
@@ -117,9 +194,14 @@ impl Supervised {
         name: &'static str,
         program: &Path,
         args: &[String],
+        domain: &Domain,
         on_line: Option<Box<dyn FnMut(String) + Send>>,
     ) -> anyhow::Result<(Self, String)> {
-        let mut child = Command::new(program)
+        let mut command = Command::new(program);
+        if let Some((key, value)) = domain.env() {
+            command.env(key, value);
+        }
+        let mut child = command
             .args(args)
             .stdin(Stdio::null())
             .stdout(Stdio::piped())
