@@ -337,8 +337,12 @@ pub fn watch_with(
 }
 
 #[cfg(test)]
-mod tests {
+pub(crate) mod tests {
     use super::*;
+
+    pub(crate) fn stats_for_tests() -> Stats {
+        Stats::new(false)
+    }
 
     #[test]
     fn percentiles_use_nearest_rank() {

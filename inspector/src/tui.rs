@@ -133,14 +133,14 @@ fn render_header(
             stats.results, stats.scored
         )),
         Span::raw(format!(
-            "latency p50 {:.0} us p99 {:.0} us max {:.0} us  ",
+            "latency p50/p99/max {:.0}/{:.0}/{:.0} us  ",
             latency.p50 as f64 / 1e3,
             latency.p99 as f64 / 1e3,
             latency.max as f64 / 1e3
         )),
         Span::styled(
             format!(
-                "lost: samples {} results {}  restarts {}",
+                "lost samples {} results {}, restarts {}",
                 stats.classifier_lost, stats.result_gaps.lost, stats.result_gaps.restarts
             ),
             if stats.classifier_lost + stats.result_gaps.lost > 0 {
@@ -250,7 +250,7 @@ fn render_spectrum(frame: &mut Frame, area: ratatui::layout::Rect, stats: &Stats
             .data(&fit),
     ])
     .block(Block::bordered().title(format!(
-        " spectrum of window {}..={} ",
+        " spectrum of window {}..={}, fit mu={mu:.2} a={a:.3} sigma={sigma:.2} ",
         result.window_first_seq, result.window_last_seq
     )))
     .x_axis(
@@ -346,4 +346,51 @@ fn render_confusion(frame: &mut Frame, area: ratatui::layout::Rect, stats: &Stat
             .block(Block::bordered().title(" confusion (scored windows) ")),
         area,
     );
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use classifier_core::ipc::ClassificationResult;
+    use ratatui::Terminal;
+    use ratatui::backend::TestBackend;
+
+    #[test]
+    fn screen_shows_prediction_truth_accuracy_and_confusion() {
+        let mut stats = crate::monitor::tests::stats_for_tests();
+        let mut r = ClassificationResult::empty();
+        r.truth = WakeLabel::O2.to_u8();
+        r.label = WakeLabel::O2.to_u8();
+        r.dt = DT;
+        r.fit = [1.0, 0.5, 0.2];
+        r.votes = [0, 1, 0, 4];
+        for (k, a) in r.spectrum.iter_mut().enumerate() {
+            let f = (k + 1) as f32 / 40.96;
+            *a = 0.5 * (-(f - 1.0).powi(2) / 0.08).exp();
+        }
+        stats.record_result(&r, 1_000);
+        for i in 0..WINDOW_LEN {
+            stats.trace.push_back((i as f32 * 0.05).sin());
+        }
+        let mut terminal = Terminal::new(TestBackend::new(140, 40)).expect("terminal");
+        let names = ServiceNames::new("lateral-line");
+        terminal.draw(|f| render(f, &stats, &names)).expect("draw");
+        let screen: String = terminal
+            .backend()
+            .buffer()
+            .content()
+            .chunks(140)
+            .map(|row| row.iter().map(|c| c.symbol()).collect::<String>() + "\n")
+            .collect();
+        for needle in [
+            "accuracy 100.0%",
+            "predicted O2",
+            "true O2",
+            "correct",
+            "confusion",
+            "fit mu=1.00",
+        ] {
+            assert!(screen.contains(needle), "{needle:?} missing from\n{screen}");
+        }
+    }
 }
