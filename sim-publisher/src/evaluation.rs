@@ -366,7 +366,7 @@ impl EvaluationConfig {
     /// Checks the table shape; errors say what to change.
     pub fn validate(&self) -> Result<(), EvalError> {
         let bad = |m: String| Err(EvalError::Config(m));
-        if self.tests == 0 || self.tests % 5 != 0 {
+        if self.tests == 0 || !self.tests.is_multiple_of(5) {
             return bad(format!(
                 "--tests {} must be a positive multiple of 5 (equal split over five regimes)",
                 self.tests
@@ -385,7 +385,7 @@ impl EvaluationConfig {
                 classifier_core::config::K_MAX
             ));
         }
-        if let Some(&s) = self.sizes.iter().find(|&&s| s == 0 || s % 5 != 0) {
+        if let Some(&s) = self.sizes.iter().find(|&&s| s == 0 || !s.is_multiple_of(5)) {
             return bad(format!(
                 "library size {s} must be a positive multiple of 5 (equal split over five regimes)"
             ));

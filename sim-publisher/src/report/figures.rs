@@ -226,11 +226,15 @@ pub fn phase_portraits(path: &Path, impulses: &[f64]) -> Result<String, ReportEr
         .into())
 }
 
+/// One regime's example for [`trajectories`]: label, description, one path per vortex, and the
+/// vortices' circulations.
+pub type TrajectoryRun = (WakeLabel, String, Vec<Vec<(f64, f64)>>, Vec<f64>);
+
 /// Figure 3(b-d): physical-space paths of the vortices, one panel per regime, in the frame
 /// moving with the free stream (x - U t), so orbits and exchanges show as in the paper.
 pub fn trajectories(
     path: &Path,
-    runs: &[(WakeLabel, String, Vec<Vec<(f64, f64)>>, Vec<f64>)],
+    runs: &[TrajectoryRun],
 ) -> Result<String, ReportError> {
     let mut panels = Vec::new();
     for (label, desc, paths, strengths) in runs {
