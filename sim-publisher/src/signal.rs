@@ -13,6 +13,19 @@
 //! adaptive sub-steps until the strip energy drifts by < 1e-8), applies the placement rule
 //! (2S: near row at `y = -h`; 2P: the highest vortex over the sample instants at `y = -h`) and
 //! evaluates U' at every sample instant.
+//!
+//! ```
+//! use sim_publisher::signal::{SensorConfig, SensorModel};
+//! use sim_publisher::wake::{StreetKind, WakeSpec};
+//!
+//! let model = SensorModel::new(&SensorConfig { samples: 256, ..SensorConfig::default() })?;
+//! let vk = model.simulate(&WakeSpec::two_s(StreetKind::Vk, 0.4, 0.0), 0.0)?;
+//! let o2 = model.simulate(&WakeSpec::two_p(-0.803, 0.2, 0.3, 0.8), 5.0)?;
+//! assert_eq!(vk.samples.len(), 256);
+//! assert_eq!(o2.label, Some(classifier_core::WakeLabel::O2));
+//! assert!(o2.energy_drift < 1e-8);
+//! # Ok::<(), sim_publisher::signal::SignalError>(())
+//! ```
 
 use crate::body::{BodyError, PanelBody, Side, panels::dot};
 use crate::wake::pair;

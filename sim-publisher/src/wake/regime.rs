@@ -17,6 +17,18 @@
 //! critical points. Because `1/A + 1/B > 0` in `dH/dX = -(gamma(1-gamma)/pi) sin 2X (1/A + 1/B)`,
 //! every critical point lies on `X = 0` or `X = pi/2`; they are found by bracketing the roots of
 //! `dH/dY` on those two lines.
+//!
+//! ```
+//! use sim_publisher::wake::regime::{Regime, RegimeClassifier};
+//! use std::f64::consts::FRAC_PI_2;
+//!
+//! let classifier = RegimeClassifier::new(3.0 / 7.0, -0.803)?;
+//! assert_eq!(classifier.classify(0.2, 0.3).regime, Regime::O2);
+//! assert_eq!(classifier.classify(FRAC_PI_2, 3.0).regime, Regime::O1);
+//! assert_eq!(classifier.classify(0.0, -4.0).regime, Regime::E1);
+//! assert_eq!(classifier.critical_points().len(), 4); // three saddles and a centre
+//! # Ok::<(), sim_publisher::wake::RegimeError>(())
+//! ```
 
 use super::C64;
 use super::pair;
