@@ -5,7 +5,8 @@
 use classifier_core::WakeLabel;
 use classifier_core::features::FeatureSet;
 use sim_publisher::evaluation::{
-    self, AccuracyTable, Cell, ConfusionMatrix, EvaluationConfig, wilson_interval, wilson_interval_z,
+    self, AccuracyTable, Cell, ConfusionMatrix, EvaluationConfig, wilson_interval,
+    wilson_interval_z,
 };
 use sim_publisher::library_build::{self, assemble, take_per_regime};
 use sim_publisher::signal::{SensorConfig, SensorModel};
@@ -29,7 +30,10 @@ fn wilson_interval_matches_known_values() {
     ];
     for (x, n, lo, hi) in cases {
         let ci = wilson_interval(x, n);
-        assert!(close(ci.lo, lo, 1e-6) && close(ci.hi, hi, 1e-6), "{x}/{n}: got {ci:?}, want [{lo}, {hi}]");
+        assert!(
+            close(ci.lo, lo, 1e-6) && close(ci.hi, hi, 1e-6),
+            "{x}/{n}: got {ci:?}, want [{lo}, {hi}]"
+        );
         assert!(ci.lo <= x as f64 / n as f64 && x as f64 / n as f64 <= ci.hi);
     }
     // z = 0 collapses to the point estimate; no trials: nothing is known.
@@ -60,10 +64,17 @@ fn confusion_matrix_counts_rows_as_truth() {
     assert_eq!(m.total(), 6);
     assert_eq!(m.correct(), 3);
     assert_eq!(m.get(WakeLabel::E1, WakeLabel::O1), 2);
-    assert_eq!(m.get(WakeLabel::O1, WakeLabel::E1), 0, "rows are the truth, not the prediction");
+    assert_eq!(
+        m.get(WakeLabel::O1, WakeLabel::E1),
+        0,
+        "rows are the truth, not the prediction"
+    );
     assert_eq!(m.row_total(WakeLabel::E1), 3);
     assert!(close(m.recall(WakeLabel::E1), 1.0 / 3.0, 1e-12));
-    assert!(close(m.recall(WakeLabel::Rvk), 0.0, 0.0), "no rvK tests: recall 0, not NaN");
+    assert!(
+        close(m.recall(WakeLabel::Rvk), 0.0, 0.0),
+        "no rvK tests: recall 0, not NaN"
+    );
     assert!(close(m.accuracy(), 0.5, 1e-12));
     assert_eq!(m.confusions()[0], (WakeLabel::E1, WakeLabel::O1, 2));
     assert_eq!(m.confusions().len(), 2);
@@ -79,7 +90,9 @@ fn confusion_matrix_counts_rows_as_truth() {
 fn accuracy_table_indexes_row_major() {
     let ks = vec![1, 3];
     let sizes = vec![25, 50, 75];
-    let cells = (0..6).map(|i| Cell::new(ks[i / 3], sizes[i % 3], 10 + i, 20)).collect();
+    let cells = (0..6)
+        .map(|i| Cell::new(ks[i / 3], sizes[i % 3], 10 + i, 20))
+        .collect();
     let t = AccuracyTable { ks, sizes, cells };
     assert_eq!(t.cell(3, 50).map(|c| c.correct), Some(14));
     assert_eq!(t.cell(1, 75).map(|c| c.correct), Some(12));
@@ -103,11 +116,26 @@ fn config_rejects_unequal_splits_and_shared_seeds() {
     };
     assert!(good.validate().is_ok());
     for bad in [
-        EvaluationConfig { tests: 51, ..good.clone() },
-        EvaluationConfig { sizes: vec![24, 50], ..good.clone() },
-        EvaluationConfig { test_seed: 1, ..good.clone() },
-        EvaluationConfig { ks: vec![0, 3], ..good.clone() },
-        EvaluationConfig { default_size: 75, ..good.clone() },
+        EvaluationConfig {
+            tests: 51,
+            ..good.clone()
+        },
+        EvaluationConfig {
+            sizes: vec![24, 50],
+            ..good.clone()
+        },
+        EvaluationConfig {
+            test_seed: 1,
+            ..good.clone()
+        },
+        EvaluationConfig {
+            ks: vec![0, 3],
+            ..good.clone()
+        },
+        EvaluationConfig {
+            default_size: 75,
+            ..good.clone()
+        },
     ] {
         assert!(bad.validate().is_err(), "{bad:?} must be rejected");
     }
@@ -146,10 +174,17 @@ fn study_is_deterministic_and_reuses_the_library() {
     let built = library_build::build(&model, 5, 99, FeatureSet::Paper, false).expect("library");
     let sim = evaluation::simulate(&model, &config, false).expect("simulate");
     let cut = assemble(&take_per_regime(&sim.library, 5), FeatureSet::Paper);
-    assert_eq!(built.library.encode().expect("encode"), cut.encode().expect("encode"));
+    assert_eq!(
+        built.library.encode().expect("encode"),
+        cut.encode().expect("encode")
+    );
     // Test wakes never appear in the library.
     for t in &sim.tests {
-        assert!(!sim.library.iter().any(|l| l.spec == t.spec), "test wake {} is in the library", t.id);
+        assert!(
+            !sim.library.iter().any(|l| l.spec == t.spec),
+            "test wake {} is in the library",
+            t.id
+        );
     }
 }
 
@@ -161,5 +196,10 @@ fn enhanced_accuracy_stays_above_95_percent() {
     let e = evaluation::run(&model, &config, false).expect("study");
     let cell = e.default_cell().expect("default cell");
     eprintln!("{}", e.render_text());
-    assert!(cell.accuracy >= 0.95, "enhanced accuracy {:.1}% < 95%\n{}", 100.0 * cell.accuracy, e.render_text());
+    assert!(
+        cell.accuracy >= 0.95,
+        "enhanced accuracy {:.1}% < 95%\n{}",
+        100.0 * cell.accuracy,
+        e.render_text()
+    );
 }

@@ -232,10 +232,7 @@ pub type TrajectoryRun = (WakeLabel, String, Vec<Vec<(f64, f64)>>, Vec<f64>);
 
 /// Figure 3(b-d): physical-space paths of the vortices, one panel per regime, in the frame
 /// moving with the free stream (x - U t), so orbits and exchanges show as in the paper.
-pub fn trajectories(
-    path: &Path,
-    runs: &[TrajectoryRun],
-) -> Result<String, ReportError> {
+pub fn trajectories(path: &Path, runs: &[TrajectoryRun]) -> Result<String, ReportError> {
     let mut panels = Vec::new();
     for (label, desc, paths, strengths) in runs {
         let colour = regime_colour(*label);
