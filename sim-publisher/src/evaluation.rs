@@ -19,9 +19,21 @@
 //!   document, and [`Evaluation::render_text`] for people.
 
 use std::fmt::Write as _;
+use std::time::Instant;
 
 use classifier_core::WakeLabel;
+use classifier_core::classify::{ClassifyError, classify, sign_rule};
+use classifier_core::features::FeatureSet;
+use classifier_core::library::{Table, TableError};
 use serde::Serialize;
+
+use crate::dataset::protocol_draws;
+use crate::library_build::{
+    BuildError, Sample, assemble, extract_protocol, simulate_and_extract, take_per_regime,
+};
+use crate::signal::SensorModel;
+use crate::wake::WakeSpec;
+use crate::wake::regime::{CriticalKind, RegimeClassifier, reduced_hamiltonian};
 
 /// Two-sided 95% normal quantile, `Phi^-1(0.975)`.
 pub const Z_95: f64 = 1.959_963_984_540_054;
@@ -289,20 +301,6 @@ impl Default for Interval {
 
 // ---------------------------------------------------------------------------------------------
 // The study itself.
-
-use std::time::Instant;
-
-use classifier_core::classify::{ClassifyError, classify, sign_rule};
-use classifier_core::features::FeatureSet;
-use classifier_core::library::{Table, TableError};
-
-use crate::dataset::protocol_draws;
-use crate::library_build::{
-    BuildError, Sample, assemble, extract_protocol, simulate_and_extract, take_per_regime,
-};
-use crate::signal::SensorModel;
-use crate::wake::WakeSpec;
-use crate::wake::regime::{CriticalKind, RegimeClassifier, reduced_hamiltonian};
 
 /// Why an evaluation could not run.
 #[derive(Debug)]
