@@ -347,7 +347,10 @@ pub fn build(
 pub fn feature_names(set: FeatureSet) -> Vec<String> {
     match set {
         FeatureSet::Paper => vec!["mu".into(), "a".into(), "sigma".into()],
-        FeatureSet::Enhanced => (0..set.dim()).map(|j| format!("f{j}")).collect(),
+        FeatureSet::Enhanced => classifier_core::features::enhanced::NAMES
+            .iter()
+            .map(|n| n.to_string())
+            .collect(),
     }
 }
 

@@ -37,6 +37,18 @@ use crate::spectrum::{Spectrum, Taper, band_end};
 /// Number of enhanced features.
 pub const ENHANCED_DIM: usize = 8;
 
+/// Short names of the features, in order (CSV headers, plots).
+pub const NAMES: [&str; ENHANCED_DIM] = [
+    "ln_a",
+    "mu",
+    "bandwidth",
+    "entropy",
+    "crest_neg",
+    "abs_skewness",
+    "kurtosis",
+    "ln_std",
+];
+
 /// Taper of the spectrum the enhanced set (and its Gaussian fit) is computed from.
 pub const TAPER: Taper = Taper::Rectangular;
 
