@@ -247,15 +247,32 @@ pub fn write_report(out: &Path, options: &ReportOptions) -> Result<Vec<Figure>, 
         caption,
     );
 
-    // kNN example: the first O1 test wake with features, against the default paper library.
+    // kNN example: a typical O1 test wake (mu nearest the O1 library median), against the
+    // default paper library.
     let lib = assemble(&lib_samples, FeatureSet::Paper);
     let table = Table::from_slices(&lib.header, &lib.features, &lib.labels)
         .map_err(|e| ReportError::Pipeline(format!("{e:?}")))?;
-    if let Some(test) = paper_sim
+    let mu_of = |s: &crate::library_build::Sample| {
+        s.extraction
+            .as_ref()
+            .ok()
+            .map(|e| e.features.as_slice()[0] as f64)
+    };
+    let mut o1_mu: Vec<f64> = lib_samples
+        .iter()
+        .filter(|s| s.label == WakeLabel::O1)
+        .filter_map(mu_of)
+        .collect();
+    o1_mu.sort_by(f64::total_cmp);
+    let median = o1_mu.get(o1_mu.len() / 2).copied().unwrap_or(1.0);
+    let typical = paper_sim
         .tests
         .iter()
-        .find(|t| t.label == WakeLabel::O1 && t.extraction.is_ok())
-    {
+        .filter(|t| t.label == WakeLabel::O1)
+        .filter_map(|t| mu_of(t).map(|mu| (t, (mu - median).abs())))
+        .min_by(|a, b| a.1.total_cmp(&b.1))
+        .map(|(t, _)| t);
+    if let Some(test) = typical {
         let ex = test
             .extraction
             .as_ref()
