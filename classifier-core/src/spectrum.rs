@@ -59,7 +59,10 @@ impl Spectrum {
     /// An all-zero spectrum, to be filled by [`Spectrum::recompute`] (e.g. in a firmware
     /// `static`).
     pub const fn new() -> Self {
-        Spectrum { buf: [0.0; WINDOW_LEN], mean: 0.0 }
+        Spectrum {
+            buf: [0.0; WINDOW_LEN],
+            mean: 0.0,
+        }
     }
 
     /// Computes the spectrum of `window` (which it does not modify).
@@ -85,7 +88,7 @@ impl Spectrum {
         // NaN and Inf propagate into the sum, so one pass both averages and screens; only a bad
         // window pays for the search. (A finite window whose sum overflows is reported at 0.)
         let buf = &mut self.buf;
-        self.mean = mean(buf.iter().copied());
+        self.mean = mean(&buf[..]);
         if !self.mean.is_finite() {
             let index = buf.iter().position(|x| !x.is_finite()).unwrap_or(0);
             return Err(SpectrumError::NonFinite { index });
@@ -173,18 +176,25 @@ pub fn band_end(f_max: f32) -> usize {
 /// bits. It also cuts the rounding error of a 4096-term sum by about `LANES`.
 pub(crate) const LANES: usize = 8;
 
-/// Arithmetic mean of samples in time order, in a fixed summation order (sample `i` goes to
-/// partial sum `i % LANES`): bit-identical on every target and for every way of iterating the
-/// same sequence (a slice, or the two halves of a ring).
-pub(crate) fn mean(samples: impl Iterator<Item = f32>) -> f32 {
+/// Arithmetic mean in a fixed summation order (sample `i` goes to partial sum `i % LANES`):
+/// bit-identical on every target.
+pub(crate) fn mean(samples: &[f32]) -> f32 {
     let mut acc = [0.0f32; LANES];
-    let mut n = 0usize;
-    for x in samples {
-        acc[n % LANES] += x;
-        n += 1;
+    let (chunks, tail) = samples.as_chunks::<LANES>();
+    for c in chunks {
+        for l in 0..LANES {
+            acc[l] += c[l];
+        }
+    }
+    for (l, &x) in tail.iter().enumerate() {
+        acc[l] += x;
     }
     let sum = acc.iter().fold(0.0f32, |s, &a| s + a);
-    if n == 0 { 0.0 } else { sum / n as f32 }
+    if samples.is_empty() {
+        0.0
+    } else {
+        sum / samples.len() as f32
+    }
 }
 
 #[cfg(test)]

@@ -156,8 +156,10 @@ impl From<FitError> for FeatureError {
 
 /// Features of `window` in `set`, with the fit and the sign statistic.
 pub fn extract(window: &[f32; WINDOW_LEN], set: FeatureSet) -> Result<Extraction, FeatureError> {
-    let spectrum = Spectrum::compute(window, set.taper())?;
-    extract_from_spectrum(window, &spectrum, set)
+    // In place, not `Spectrum::compute`: returning 16 KiB by value costs more copying than the
+    // whole fit.
+    let mut spectrum = Spectrum::new();
+    extract_with(window, &mut spectrum, set)
 }
 
 /// Like [`extract`], computing the spectrum in `scratch` instead of on the stack: the firmware
@@ -215,38 +217,54 @@ pub struct Moments {
     pub max: f32,
 }
 
-/// [`moments_of`] a slice.
+/// Mean, standard deviation, skewness, kurtosis, min and max of `window`. Sample `i` always goes
+/// to partial sum `i % LANES` (a fixed order, so every target gets the same bits; independent
+/// partial sums also vectorize on the host and cut rounding error).
 pub fn moments(window: &[f32]) -> Moments {
-    moments_of(|| window.iter().copied())
-}
-
-/// Mean, standard deviation, skewness, kurtosis, min and max of the samples `samples()` yields
-/// (called twice: once for the mean, once for the central moments). Sample `i` always goes to
-/// partial sum `i % LANES`, so a slice and the two halves of a ring give the same bits, on every
-/// target.
-pub fn moments_of<I: Iterator<Item = f32>>(samples: impl Fn() -> I) -> Moments {
     const L: usize = crate::spectrum::LANES;
-    let mean = crate::spectrum::mean(samples());
+    let mean = crate::spectrum::mean(window);
     let (mut a2, mut a3, mut a4) = ([0.0f32; L], [0.0f32; L], [0.0f32; L]);
-    let (mut min, mut max) = (f32::INFINITY, f32::NEG_INFINITY);
-    let mut n = 0usize;
-    for x in samples() {
-        let l = n % L;
+    let (chunks, tail) = window.as_chunks::<L>();
+    for c in chunks {
+        for l in 0..L {
+            let d = c[l] - mean;
+            let d2 = d * d;
+            a2[l] += d2;
+            a3[l] += d2 * d;
+            a4[l] += d2 * d2;
+        }
+    }
+    for (l, &x) in tail.iter().enumerate() {
         let d = x - mean;
         let d2 = d * d;
         a2[l] += d2;
         a3[l] += d2 * d;
         a4[l] += d2 * d2;
-        min = min.min(x);
-        max = max.max(x);
-        n += 1;
     }
-    if n == 0 {
+    // A separate pass: folded into the loop above, the extra accumulators spill registers.
+    let (mut lo, mut hi) = ([f32::INFINITY; L], [f32::NEG_INFINITY; L]);
+    for c in chunks {
+        for l in 0..L {
+            lo[l] = lo[l].min(c[l]);
+            hi[l] = hi[l].max(c[l]);
+        }
+    }
+    for (l, &x) in tail.iter().enumerate() {
+        lo[l] = if x < lo[l] { x } else { lo[l] };
+        hi[l] = if x > hi[l] { x } else { hi[l] };
+    }
+    let min = lo
+        .iter()
+        .fold(f32::INFINITY, |m, &x| if x < m { x } else { m });
+    let max = hi
+        .iter()
+        .fold(f32::NEG_INFINITY, |m, &x| if x > m { x } else { m });
+    if window.is_empty() {
         return Moments::default();
     }
     let sum = |a: [f32; L]| a.iter().fold(0.0f32, |s, &x| s + x);
-    let nf = n as f32;
-    let (m2, m3, m4) = (sum(a2) / nf, sum(a3) / nf, sum(a4) / nf);
+    let n = window.len() as f32;
+    let (m2, m3, m4) = (sum(a2) / n, sum(a3) / n, sum(a4) / n);
     let base = Moments {
         mean,
         min,
