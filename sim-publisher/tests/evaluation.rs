@@ -203,3 +203,30 @@ fn enhanced_accuracy_stays_above_95_percent() {
         e.render_text()
     );
 }
+
+/// The separatrix distance is zero on a saddle's level and grows away from it.
+#[test]
+fn separatrix_distance_vanishes_on_the_saddle_level() {
+    use sim_publisher::wake::WakeSpec;
+    use sim_publisher::wake::regime::{CriticalKind, RegimeClassifier};
+    let p = -0.55;
+    let classifier =
+        RegimeClassifier::new(sim_publisher::wake::pair::GAMMA_RATIO, p).expect("critical points");
+    let saddle = classifier
+        .critical_points()
+        .iter()
+        .find(|c| matches!(c.kind, CriticalKind::Saddle))
+        .copied()
+        .expect("a saddle at P = -0.55");
+    let on = WakeSpec::two_p(p, saddle.x, saddle.y, 0.8);
+    let (h, d) = evaluation::separatrix_distance(&on).expect("2P wake");
+    assert!(
+        (h - saddle.h).abs() < 1e-9 && d < 1e-9,
+        "on the saddle: h {h}, d {d}"
+    );
+    let off = WakeSpec::two_p(p, saddle.x, saddle.y + 0.5, 0.8);
+    let (_, d_off) = evaluation::separatrix_distance(&off).expect("2P wake");
+    assert!(d_off > 1e-3, "half a unit away from the saddle: d {d_off}");
+    let street = WakeSpec::two_s(sim_publisher::wake::StreetKind::Vk, 0.4, 0.0);
+    assert!(evaluation::separatrix_distance(&street).is_none());
+}
