@@ -418,7 +418,18 @@ impl SensorModel {
     /// U' of one wake over the window. `warmup` (time units before the window) applies to 2P;
     /// a 2S street's state at window time 0 is fixed by its phase.
     pub fn simulate(&self, spec: &WakeSpec, warmup: f64) -> Result<Signal, SignalError> {
-        self.run(spec, warmup, false).map(|r| r.signal)
+        self.run(spec, warmup, false, None).map(|r| r.signal)
+    }
+
+    /// [`Self::simulate`] with the truth label supplied by the caller (a protocol draw already
+    /// knows it), which skips the level-curve trace. Samples are identical.
+    pub fn simulate_labelled(
+        &self,
+        spec: &WakeSpec,
+        warmup: f64,
+        label: Option<WakeLabel>,
+    ) -> Result<Signal, SignalError> {
+        self.run(spec, warmup, false, Some(label)).map(|r| r.signal)
     }
 
     /// [`Self::simulate`] plus the placed vortex positions at the sample instants.
@@ -427,7 +438,7 @@ impl SensorModel {
         spec: &WakeSpec,
         warmup: f64,
     ) -> Result<RecordedSignal, SignalError> {
-        self.run(spec, warmup, true)
+        self.run(spec, warmup, true, None)
     }
 
     fn run(
@@ -435,8 +446,10 @@ impl SensorModel {
         spec: &WakeSpec,
         warmup: f64,
         record: bool,
+        known_label: Option<Option<WakeLabel>>,
     ) -> Result<RecordedSignal, SignalError> {
         spec.validate()?;
+        let label = || known_label.unwrap_or_else(|| spec.truth_label());
         if !(warmup.is_finite() && warmup >= 0.0) {
             return Err(SignalError::Warmup(warmup));
         }
@@ -471,7 +484,7 @@ impl SensorModel {
                     signal: Signal {
                         samples,
                         dt: c.dt,
-                        label: spec.truth_label(),
+                        label: label(),
                         energy_drift: 0.0,
                         substeps: 0,
                     },
@@ -516,7 +529,7 @@ impl SensorModel {
                     signal: Signal {
                         samples,
                         dt: c.dt,
-                        label: spec.truth_label(),
+                        label: label(),
                         energy_drift: run.drift,
                         substeps: run.substeps,
                     },
