@@ -487,6 +487,78 @@ pub fn library(path: &Path, library: &[Sample]) -> Result<String, ReportError> {
     ))
 }
 
+/// The enhanced library in two projections of its most informative features.
+pub fn enhanced_library(path: &Path, library: &[Sample]) -> Result<String, ReportError> {
+    use classifier_core::features::enhanced::NAMES;
+    let index = |name: &str| NAMES.iter().position(|n| *n == name);
+    let (Some(skew), Some(crest), Some(ln_std), Some(bw)) = (
+        index("abs_skewness"),
+        index("crest_neg"),
+        index("ln_std"),
+        index("bandwidth"),
+    ) else {
+        return Err(ReportError::Pipeline(
+            "the enhanced set no longer has the plotted features".into(),
+        ));
+    };
+    let panel = |x: usize, y: usize, x_label: &str, y_label: &str| XyPlot {
+        title: format!("{} vs {}", NAMES[x], NAMES[y]),
+        x_label: x_label.into(),
+        y_label: y_label.into(),
+        series: WakeLabel::ALL
+            .iter()
+            .map(|&l| {
+                Series::dots(
+                    l.name(),
+                    regime_colour(l),
+                    3,
+                    library
+                        .iter()
+                        .filter(|s| s.label == l)
+                        .filter_map(|s| s.extraction.as_ref().ok())
+                        .map(|e| {
+                            let v = e.features.as_slice();
+                            (v[x] as f64, v[y] as f64)
+                        })
+                        .collect(),
+                )
+            })
+            .collect(),
+        legend: Some(SeriesLabelPosition::UpperRight),
+        ..Default::default()
+    };
+    let panels = vec![
+        panel(
+            skew,
+            crest,
+            "|skewness of U'| (-)",
+            "(mean - min U') / std (-)",
+        ),
+        panel(
+            bw,
+            ln_std,
+            "spectral bandwidth (U / c)",
+            "ln std U' (U' in U)",
+        ),
+    ];
+    write_grid(
+        path,
+        &format!(
+            "Enhanced library, {} entries: raw features before standardization",
+            library.len()
+        ),
+        1,
+        2,
+        (760, 600),
+        &panels,
+    )?;
+    Ok(format!(
+        "The enhanced-mode library ({} entries) in two projections of its features. The shape of U' \
+         (skewness and the depth of its troughs) separates the 2P regimes that overlap in (mu, a, sigma).",
+        library.len()
+    ))
+}
+
 /// Figure 10: one kNN query with its k nearest neighbours.
 pub fn knn_example(
     path: &Path,

@@ -238,6 +238,10 @@ pub fn write_report(out: &Path, options: &ReportOptions) -> Result<Vec<Figure>, 
         std::fs::write(out.join(format!("evaluation_{name}.json")), json)?;
     }
 
+    let enhanced_lib = take_per_regime(&enhanced_sim.library, options.enhanced.default_size / 5);
+    let caption = figures::enhanced_library(&out.join("enhanced_library.png"), &enhanced_lib)?;
+    add("enhanced_library.png", "The enhanced-mode library", caption);
+
     let per_regime = options.paper.default_size / 5;
     let lib_samples = take_per_regime(&paper_sim.library, per_regime);
     let caption = figures::library(&out.join("library.png"), &lib_samples)?;
