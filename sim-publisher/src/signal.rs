@@ -91,6 +91,9 @@ pub enum SignalError {
     SensorX(f64),
     /// L, epsilon and h must be finite and positive (epsilon may be 0).
     Config,
+    /// The 2P integration would need more than 2e8 RK4 steps (a window far longer than dt
+    /// allows, or a pair so close that its rotation cannot be resolved in that budget).
+    StepBudget,
     /// RK4 sub-stepping could not keep the energy drift below 1e-8 within the step budget
     /// (a pair passing extremely close).
     EnergyDrift {
@@ -110,6 +113,9 @@ impl std::fmt::Display for SignalError {
             SignalError::SensorX(x) => write!(f, "sensor x/c = {x} must be in [0, 1]"),
             SignalError::Config => {
                 write!(f, "L and h must be finite and > 0, epsilon finite and >= 0")
+            }
+            SignalError::StepBudget => {
+                write!(f, "the 2P integration would exceed {STEP_BUDGET} RK4 steps")
             }
             SignalError::EnergyDrift { drift } => {
                 write!(
@@ -576,6 +582,10 @@ pub fn integrate_two_p(
     dt: f64,
     samples: usize,
 ) -> Result<TwoPRun, SignalError> {
+    // Fail fast when even one step per interval is over budget.
+    if (warmup / dt).ceil() + samples as f64 > STEP_BUDGET as f64 {
+        return Err(SignalError::StepBudget);
+    }
     let start = pair::base_positions(gamma, impulse_p, x0, y0, l);
     let h0 = pair::glide_hamiltonian(start, gamma, s, l);
     let scale = h0.abs().max(s * s / (2.0 * PI));
@@ -586,57 +596,48 @@ pub fn integrate_two_p(
         let mut steps: u64 = 0;
         let mut max_sub = 0u32;
         let mut drift = 0.0f64;
-        let advance = |z: &mut [C64; 2], span: f64, steps: &mut u64| -> u32 {
+        let advance = |z: &mut [C64; 2], span: f64, steps: &mut u64| -> Result<u32, SignalError> {
             if span <= 0.0 {
-                return 0;
+                return Ok(0);
             }
             let d = pair::min_separation(*z, l);
             let h_max = c_h * d * d / s;
-            let n_sub = (span / h_max).ceil().clamp(1.0, 1e9) as u64;
+            let n_sub = (span / h_max).ceil().clamp(1.0, STEP_BUDGET as f64) as u64;
+            // Refining the sub-step only adds steps, so running out of budget is final.
+            if *steps + n_sub > STEP_BUDGET {
+                return Err(SignalError::StepBudget);
+            }
             let h = span / n_sub as f64;
             for _ in 0..n_sub {
                 pair::glide_rk4_step(z, gamma, s, l, h);
             }
             *steps += n_sub;
-            n_sub as u32
+            Ok(n_sub as u32)
         };
         // Warm-up in intervals of at most dt.
         let n_warm = (warmup / dt).ceil() as usize;
-        let mut ok = true;
         for _ in 0..n_warm {
-            max_sub = max_sub.max(advance(&mut z, warmup / n_warm as f64, &mut steps));
-            if steps > STEP_BUDGET {
-                ok = false;
-                break;
-            }
+            max_sub = max_sub.max(advance(&mut z, warmup / n_warm as f64, &mut steps)?);
         }
         let mut states = Vec::with_capacity(samples);
-        if ok {
-            for i in 0..samples {
-                if i > 0 {
-                    max_sub = max_sub.max(advance(&mut z, dt, &mut steps));
-                }
-                states.push(z);
-                if i % 8 == 0 || i + 1 == samples {
-                    let e = (pair::glide_hamiltonian(z, gamma, s, l) - h0).abs() / scale;
-                    drift = drift.max(e);
-                }
-                if steps > STEP_BUDGET {
-                    ok = false;
-                    break;
-                }
+        for i in 0..samples {
+            if i > 0 {
+                max_sub = max_sub.max(advance(&mut z, dt, &mut steps)?);
+            }
+            states.push(z);
+            if i % 8 == 0 || i + 1 == samples {
+                let e = (pair::glide_hamiltonian(z, gamma, s, l) - h0).abs() / scale;
+                drift = drift.max(e);
             }
         }
-        if ok && drift < ENERGY_TOLERANCE {
+        if drift < ENERGY_TOLERANCE {
             return Ok(TwoPRun {
                 states,
                 drift,
                 substeps: max_sub,
             });
         }
-        if ok {
-            best = best.min(drift);
-        }
+        best = best.min(drift);
         c_h /= 2.0;
     }
     Err(SignalError::EnergyDrift { drift: best })

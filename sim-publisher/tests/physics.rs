@@ -605,6 +605,11 @@ fn simulation_is_deterministic_and_rejects_bad_input() {
             .is_err()
     );
     assert!(model.simulate(&spec, -1.0).is_err());
+    // An absurd warm-up fails fast with a clear error instead of running for hours.
+    assert_eq!(
+        model.simulate(&spec, 1e300),
+        Err(sim_publisher::signal::SignalError::StepBudget)
+    );
     assert!(
         model
             .simulate(&WakeSpec::two_s(StreetKind::Vk, 0.0, 0.0), 0.0)
