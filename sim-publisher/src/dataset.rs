@@ -42,6 +42,11 @@ pub struct Draw {
 const MAX_ATTEMPTS: usize = 100_000;
 
 /// Draws one protocol wake of `label` from `rng`: `(spec, warm-up)`.
+///
+/// # Panics
+/// Only if 100 000 rejection-sampling attempts in a row miss the label, which cannot happen
+/// for the protocol's parameters (each 2P label covers >= 4% of the sampling box at every P
+/// where it occurs, and each occurs at several P).
 pub fn draw_wake<R: Rng + ?Sized>(label: WakeLabel, rng: &mut R) -> (WakeSpec, f64) {
     match label {
         WakeLabel::Vk | WakeLabel::Rvk => {
