@@ -45,8 +45,8 @@ const MAX_ATTEMPTS: usize = 100_000;
 ///
 /// # Panics
 /// Only if 100 000 rejection-sampling attempts in a row miss the label, which cannot happen
-/// for the protocol's parameters (each 2P label covers >= 4% of the sampling box at every P
-/// where it occurs, and each occurs at several P).
+/// for the protocol's parameters (measured: E1, O1 and O2 each cover at least 10% of the
+/// sampling box at every P of the set).
 pub fn draw_wake<R: Rng + ?Sized>(label: WakeLabel, rng: &mut R) -> (WakeSpec, f64) {
     match label {
         WakeLabel::Vk | WakeLabel::Rvk => {
