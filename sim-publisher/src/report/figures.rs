@@ -584,7 +584,8 @@ pub fn knn_example(
     write_single(path, &plot)?;
     Ok(format!(
         "{title} (paper figure 10), shown in the (mu, sigma) projection of the 2P part of the library; \
-        the distance is Euclidean in raw (mu, a, sigma), and a is small for 2P wakes, so mu and sigma dominate it."
+        the distance is Euclidean in raw (mu, a, sigma) and the plot shows two of the three coordinates, \
+        so a circled neighbour can look farther than an uncircled entry."
     ))
 }
 
@@ -757,7 +758,7 @@ pub fn sensor_locations(
         &panels,
     )?;
     Ok("E1 and O1 signals and spectra at x/c = 0, 0.2 and 0.5 on the wake side (paper figure 7), same wakes as figure 5. \
-        The shapes agree; amplitudes differ because the surface speed-up differs along the chord."
+        The shapes, mu and sigma agree; the amplitude a differs by up to ~40% between locations."
         .into())
 }
 
@@ -873,7 +874,7 @@ pub fn separatrix_study(
             .into(),
         format!(
             "Where the {name} classifier fails: every 2P test wake on the phase portrait of its impulse P (dots coloured by the true regime), \
-             misclassified ones as crosses in the colour of the predicted regime. They sit on or next to the separatrices (black)."
+             misclassified ones as crosses in the colour of the predicted regime. Most sit on or next to the separatrices (black)."
         ),
     ))
 }
