@@ -7,7 +7,11 @@ use clap::{Parser, Subcommand};
 mod cli;
 
 #[derive(Parser)]
-#[command(name = "sim-publisher", version, about = "Lateral-line wake simulator and publisher")]
+#[command(
+    name = "sim-publisher",
+    version,
+    about = "Lateral-line wake simulator and publisher"
+)]
 struct Cli {
     #[command(subcommand)]
     command: Command,
@@ -34,7 +38,21 @@ enum Command {
 }
 
 fn main() -> std::process::ExitCode {
-    let cli = Cli::parse();
+    let cli = match Cli::try_parse() {
+        Ok(cli) => cli,
+        // Help and version are not errors; everything else is one line, as the CLI contract says.
+        Err(err) if !err.use_stderr() => {
+            let _ = err.print();
+            return std::process::ExitCode::SUCCESS;
+        }
+        Err(err) => {
+            let rendered = err.to_string();
+            let first = rendered.lines().next().unwrap_or("invalid arguments");
+            let first = first.trim_start_matches("error: ");
+            eprintln!("sim-publisher: {first} (see --help)");
+            return std::process::ExitCode::from(2);
+        }
+    };
     let outcome = match cli.command {
         Command::Signal(args) => cli::signal::run(args),
         Command::Regime(args) => cli::regime::run(args),

@@ -9,7 +9,11 @@ mod file;
 mod run;
 
 #[derive(Parser)]
-#[command(name = "classifier", version, about = "Classify lateral-line wake signals")]
+#[command(
+    name = "classifier",
+    version,
+    about = "Classify lateral-line wake signals"
+)]
 struct Cli {
     #[command(subcommand)]
     command: Command,
@@ -24,7 +28,21 @@ enum Command {
 }
 
 fn main() -> std::process::ExitCode {
-    let cli = Cli::parse();
+    let cli = match Cli::try_parse() {
+        Ok(cli) => cli,
+        // Help and version are not errors; everything else is one line, as the CLI contract says.
+        Err(err) if !err.use_stderr() => {
+            let _ = err.print();
+            return std::process::ExitCode::SUCCESS;
+        }
+        Err(err) => {
+            let rendered = err.to_string();
+            let first = rendered.lines().next().unwrap_or("invalid arguments");
+            let first = first.trim_start_matches("error: ");
+            eprintln!("classifier: {first} (see --help)");
+            return std::process::ExitCode::from(2);
+        }
+    };
     let outcome = match cli.command {
         Command::File(args) => file::run(args),
         Command::Run(args) => run::run(args),
