@@ -742,7 +742,7 @@ impl Evaluation {
         if unclassified > 0 {
             let _ = writeln!(
                 s,
-                "unclassified (no spectrum fit, counted wrong): {unclassified}"
+                "unclassified (no simulation or spectrum fit; counted wrong): {unclassified}"
             );
         }
         let top: Vec<String> = self

@@ -26,7 +26,7 @@ use classifier_core::library::{EncodeError, LibraryHeader, Scaling, TableError, 
 use indicatif::{ProgressBar, ProgressStyle};
 use rayon::prelude::*;
 
-use crate::dataset::{Draw, generate, protocol_draws};
+use crate::dataset::{Draw, protocol_draws};
 use crate::signal::{SensorModel, SignalError};
 use crate::wake::WakeSpec;
 
@@ -55,7 +55,7 @@ pub enum BuildError {
         /// Samples found.
         found: usize,
     },
-    /// Too many draws of one label failed feature extraction to fill the library.
+    /// Too many draws of one label failed simulation or feature extraction to fill the library.
     TooManyFailures {
         /// The label.
         label: WakeLabel,
@@ -119,6 +119,25 @@ impl From<std::io::Error> for BuildError {
     }
 }
 
+/// Why one wake has no feature vector.
+#[derive(Clone, Debug)]
+pub enum Failure {
+    /// The simulator could not produce the window (for example its step budget ran out on a
+    /// near-collision); the message is the simulator's.
+    Simulation(String),
+    /// classifier-core could not extract features (for example no Gaussian fit).
+    Features(FeatureError),
+}
+
+impl std::fmt::Display for Failure {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Failure::Simulation(m) => write!(f, "simulation failed: {m}"),
+            Failure::Features(e) => write!(f, "feature extraction failed: {e:?}"),
+        }
+    }
+}
+
 /// One simulated, feature-extracted wake.
 #[derive(Clone, Debug)]
 pub struct Sample {
@@ -133,8 +152,8 @@ pub struct Sample {
     /// Warm-up before the window, time units.
     pub warmup: f64,
     /// Features, spectrum fit and sign statistic, exactly as the classifier computes them; or
-    /// why extraction failed.
-    pub extraction: Result<Extraction, FeatureError>,
+    /// why this wake has none.
+    pub extraction: Result<Extraction, Failure>,
 }
 
 /// Converts a simulated window to the classifier's input type.
@@ -184,21 +203,28 @@ pub fn simulate_and_extract(
             first_rank + *slot - 1
         })
         .collect();
-    let realizations = generate(model, draws, progress)?;
-    let pb = bar(realizations.len(), "features", progress);
-    let samples = realizations
+    // One wake at a time (not `dataset::generate`, which stops at the first failure): a draw
+    // the simulator cannot integrate is kept as a failed sample, skipped by libraries and
+    // counted wrong in tests, instead of aborting a whole study.
+    let pb = bar(draws.len(), "wakes", progress);
+    let samples = draws
         .par_iter()
         .zip(ranks.par_iter())
-        .map(|(r, &rank)| {
-            let window = to_window(&r.samples)?;
-            let extraction = extract(&window, set);
+        .map(|(d, &rank)| {
+            let extraction = match model.simulate_labelled(&d.spec, d.warmup, Some(d.label)) {
+                Ok(signal) => {
+                    let window = to_window(&signal.samples)?;
+                    extract(&window, set).map_err(Failure::Features)
+                }
+                Err(e) => Err(Failure::Simulation(e.to_string())),
+            };
             pb.inc(1);
             Ok(Sample {
-                id: r.id,
+                id: d.id,
                 rank,
-                label: r.label,
-                spec: r.spec,
-                warmup: r.warmup,
+                label: d.label,
+                spec: d.spec,
+                warmup: d.warmup,
                 extraction,
             })
         })
@@ -209,7 +235,7 @@ pub fn simulate_and_extract(
 
 /// The first `per_regime` usable wakes of each label for `seed`, ordered by label then draw.
 ///
-/// Draws whose features cannot be extracted are skipped; the next draws of the same label are
+/// Draws that cannot be simulated or whose features cannot be extracted are skipped; the next draws of the same label are
 /// simulated in place of them (up to twice `per_regime + 8` draws per label before giving up).
 pub fn extract_protocol(
     model: &SensorModel,
