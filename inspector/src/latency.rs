@@ -15,6 +15,7 @@
 use std::time::{Duration, Instant};
 
 use anyhow::Context;
+use classifier_core::config::WINDOW_LEN;
 use classifier_core::ipc::ServiceNames;
 use serde_json::json;
 
@@ -32,6 +33,9 @@ pub struct Args {
     /// Stream speed in multiples of real time.
     #[arg(long, default_value_t = 100.0)]
     rate: f64,
+    /// Core of the inspector (0: with the publisher, 1: with the classifier).
+    #[arg(long, default_value_t = 0, value_parser = clap::value_parser!(u8).range(0..=1))]
+    inspector_core: u8,
     /// Results to discard before measuring (start-up).
     #[arg(long, default_value_t = 20)]
     warmup: u64,
@@ -92,6 +96,11 @@ pub fn run(args: Args, names: &ServiceNames, as_json: bool) -> anyhow::Result<()
         args.rate.to_string(),
         "--seed".into(),
         "1".into(),
+        // Enough wakes for every window (plus slack), simulated before sending starts so the
+        // publisher's core sees no simulation bursts during the measurement.
+        "--wakes".into(),
+        ((args.warmup + args.windows) * args.hop / WINDOW_LEN as u64 + 3).to_string(),
+        "--precompute".into(),
     ];
     let (mut stream, _) = Supervised::start(
         "sim-publisher",
@@ -100,6 +109,9 @@ pub fn run(args: Args, names: &ServiceNames, as_json: bool) -> anyhow::Result<()
         &domain,
         None,
     )?;
+    if pinned {
+        pin(&cores, usize::from(args.inspector_core));
+    }
     if !as_json {
         eprintln!(
             "inspector: measuring {} windows (hop {}, rate {} x real time){}",
@@ -134,7 +146,8 @@ pub fn run(args: Args, names: &ServiceNames, as_json: bool) -> anyhow::Result<()
             }
         }
         Event::Tick => {
-            if let Some(status) = classifier.exited().or_else(|| stream.exited()) {
+            let stream_failed = stream.exited().filter(|s| !s.success());
+            if let Some(status) = classifier.exited().or(stream_failed) {
                 failure = Some(format!("a pipeline process exited early ({status})"));
                 Flow::Stop
             } else if last_result.elapsed() > Duration::from_secs(120) {

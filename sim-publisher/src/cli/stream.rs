@@ -52,6 +52,9 @@ pub struct Args {
     /// Also write each wake's samples as CSV `t,u` to DIR/wake-NNNNNN.csv.
     #[arg(long)]
     dump_dir: Option<PathBuf>,
+    /// Simulate all `--wakes` before sending the first sample (steady sending for benchmarks).
+    #[arg(long, requires = "wakes")]
+    precompute: bool,
     /// Print only the final summary.
     #[arg(long)]
     quiet: bool,
@@ -203,19 +206,39 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         }
     });
 
-    let mut interrupted = false;
-    loop {
-        // Wait for the next wake without missing a termination request.
-        let wake = loop {
+    let signalled = std::cell::Cell::new(false);
+    // Waits for the next simulated wake without missing a termination request.
+    let receive = |publisher: &SamplePublisher| -> anyhow::Result<Option<Wake>> {
+        loop {
             match rx.recv_timeout(std::time::Duration::from_millis(100)) {
-                Ok(wake) => break Some(wake?),
+                Ok(wake) => return wake.map(Some),
                 Err(mpsc::RecvTimeoutError::Timeout) => {
                     if publisher.termination_requested() {
-                        interrupted = true;
-                        break None;
+                        signalled.set(true);
+                        return Ok(None);
                     }
                 }
-                Err(mpsc::RecvTimeoutError::Disconnected) => break None,
+                Err(mpsc::RecvTimeoutError::Disconnected) => return Ok(None),
+            }
+        }
+    };
+    let mut ready = std::collections::VecDeque::new();
+    if args.precompute {
+        // Simulate everything first, so sending is not interleaved with simulation bursts
+        // (the latency benchmark shares the publisher's core with another process).
+        while let Some(wake) = receive(&publisher)? {
+            ready.push_back(wake);
+        }
+    }
+    let mut interrupted = signalled.get();
+    loop {
+        let wake = match ready.pop_front() {
+            Some(wake) => Some(wake),
+            None if args.precompute || interrupted => None,
+            None => {
+                let wake = receive(&publisher)?;
+                interrupted = signalled.get();
+                wake
             }
         };
         let Some(wake) = wake else { break };
