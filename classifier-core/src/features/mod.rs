@@ -171,7 +171,8 @@ pub fn extract_with(
     set: FeatureSet,
 ) -> Result<Extraction, FeatureError> {
     scratch.recompute(window, set.taper())?;
-    extract_from_spectrum(window, scratch, set)
+    let stats = moments_about(window, scratch.mean());
+    from_parts(scratch, &stats, set)
 }
 
 /// Like [`extract`], for a caller that already holds the spectrum of `window` (computed with
@@ -181,12 +182,19 @@ pub fn extract_from_spectrum(
     spectrum: &Spectrum,
     set: FeatureSet,
 ) -> Result<Extraction, FeatureError> {
+    from_parts(spectrum, &moments(window), set)
+}
+
+fn from_parts(
+    spectrum: &Spectrum,
+    stats: &Moments,
+    set: FeatureSet,
+) -> Result<Extraction, FeatureError> {
     let fit = fit_gaussian(spectrum.amplitudes(), spectrum.df(), F_MAX)?;
-    let stats = moments(window);
     let features = match set {
         FeatureSet::Paper => FeatureVector::from_slice(set, &[fit.mu, fit.a, fit.sigma]),
         FeatureSet::Enhanced => {
-            FeatureVector::from_slice(set, &enhanced::enhanced_features(&stats, spectrum, &fit))
+            FeatureVector::from_slice(set, &enhanced::enhanced_features(stats, spectrum, &fit))
         }
     };
     // from_slice only fails on a length mismatch, which the const dims rule out.
@@ -196,7 +204,7 @@ pub fn extract_from_spectrum(
     Ok(Extraction {
         features,
         fit,
-        sign_statistic: sign_statistic(window),
+        sign_statistic: stats.skewness,
     })
 }
 
@@ -221,8 +229,12 @@ pub struct Moments {
 /// to partial sum `i % LANES` (a fixed order, so every target gets the same bits; independent
 /// partial sums also vectorize on the host and cut rounding error).
 pub fn moments(window: &[f32]) -> Moments {
+    moments_about(window, crate::spectrum::mean(window))
+}
+
+/// [`moments`] with the mean already known (the spectrum computes it first; same bits).
+pub(crate) fn moments_about(window: &[f32], mean: f32) -> Moments {
     const L: usize = crate::spectrum::LANES;
-    let mean = crate::spectrum::mean(window);
     let (mut a2, mut a3, mut a4) = ([0.0f32; L], [0.0f32; L], [0.0f32; L]);
     let (chunks, tail) = window.as_chunks::<L>();
     for c in chunks {
