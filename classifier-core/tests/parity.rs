@@ -112,7 +112,10 @@ fn report(set: FeatureSet) -> String {
 }
 
 fn check(set: FeatureSet) {
-    let path = format!("{}/tests/golden/parity-{set}.txt", env!("CARGO_MANIFEST_DIR"));
+    let path = format!(
+        "{}/tests/golden/parity-{set}.txt",
+        env!("CARGO_MANIFEST_DIR")
+    );
     let got = report(set);
     if std::env::var_os("UPDATE_GOLDEN").is_some() {
         std::fs::write(&path, &got).unwrap();
@@ -121,7 +124,10 @@ fn check(set: FeatureSet) {
     let want = std::fs::read_to_string(&path)
         .unwrap_or_else(|_| panic!("{path} missing: run with UPDATE_GOLDEN=1"));
     for (g, w) in got.lines().zip(want.lines()) {
-        assert_eq!(g, w, "{path} differs; if {set} features changed on purpose, regenerate it");
+        assert_eq!(
+            g, w,
+            "{path} differs; if {set} features changed on purpose, regenerate it"
+        );
     }
     assert_eq!(got.lines().count(), want.lines().count());
 }

@@ -8,8 +8,8 @@
 
 use core::ptr::{addr_of_mut, read_volatile, write_volatile};
 
-use classifier_core::config::WINDOW_LEN;
 use classifier_core::classify::classify_window_with;
+use classifier_core::config::WINDOW_LEN;
 use classifier_core::spectrum::Spectrum;
 use classifier_core::{Window, default_library};
 
