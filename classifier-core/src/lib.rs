@@ -17,7 +17,7 @@
 //!    start and a bounded Levenberg–Marquardt (nalgebra 3x3), with reasons for failure.
 //! 4. **Features** ([`features`]): the paper's `V = (mu, a, sigma)` or the enhanced set
 //!    ([`features::enhanced`]), plus the skewness of U' for the vK/rvK sign rule.
-//! 5. **Decision** ([`knn`], [`classify`]): kNN over a [`library::Table`] (a flat `f32` array
+//! 5. **Decision** ([`knn`], [`classify`](mod@classify)): kNN over a [`library::Table`] (a flat `f32` array
 //!    and a label array, postcard-encoded with a header and CRC, read in place from flash),
 //!    majority vote over {2S, E1, O1, O2} with ties toward the nearest neighbour, then the sign
 //!    rule for 2S.
