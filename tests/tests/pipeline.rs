@@ -10,6 +10,8 @@
 //! - `late_and_restarted_inspector_loses_nothing_on_classifier_side`: an inspector that joins
 //!   a running stream gets results; stopping it and starting another one does not disturb the
 //!   classifier, which classifies every window without losing a sample.
+//! - `nan_samples_invalidate_their_window_only`: a NaN sample marks its window `non-finite`
+//!   (no label); the windows around it are classified normally.
 //!
 //! Every test has its own service namespace and iceoryx2 file prefix (see the crate docs), so
 //! they run in parallel. Waits have generous timeouts; nothing asserts on durations.
@@ -298,5 +300,69 @@ fn late_and_restarted_inspector_loses_nothing_on_classifier_side() {
         "published {} results (0 without label)",
         windows.len()
     )));
+    assert_clean(&ns);
+}
+
+#[test]
+fn nan_samples_invalidate_their_window_only() {
+    let ns = Namespace::new("nan");
+    let mut classifier = start_classifier(&ns, &["--quiet"]);
+    let mut inspector = start_inspector(&ns, &["--json", "--results", "4"]);
+    // NaN at sequence 9999: inside the third window (8192..=12287) only.
+    let args = [
+        "stream",
+        "--max-rate",
+        "--wakes",
+        "4",
+        "--seed",
+        "5",
+        "--nan-every",
+        "10000",
+    ];
+    let mut stream = Proc::spawn("sim-publisher", ns.command("sim-publisher", &args));
+    assert!(
+        stream.wait().success(),
+        "stream failed: {}",
+        stream.stderr_text()
+    );
+    assert!(
+        inspector.wait().success(),
+        "inspector failed: {}",
+        inspector.stderr_text()
+    );
+    assert!(
+        classifier.terminate().success(),
+        "classifier failed: {}",
+        classifier.stderr_text()
+    );
+
+    let results: Vec<_> = inspector
+        .out_lines
+        .iter()
+        .filter(|l| l.starts_with('{'))
+        .map(|l| json(l))
+        .collect();
+    let statuses: Vec<_> = results.iter().map(|r| r["status"].clone()).collect();
+    let clean = serde_json::json!([]);
+    assert_eq!(
+        statuses,
+        [
+            clean.clone(),
+            clean.clone(),
+            serde_json::json!(["non-finite"]),
+            clean
+        ]
+    );
+    assert!(results[2]["label"].is_null(), "{}", results[2]);
+    assert!(
+        results[3]["label"].is_string(),
+        "the stream recovers: {}",
+        results[3]
+    );
+    let summary = summary_line(&classifier, "published");
+    assert!(
+        summary.starts_with("published 4 results (1 without label); lost 0 samples"),
+        "{summary}"
+    );
     assert_clean(&ns);
 }

@@ -52,6 +52,10 @@ pub struct Args {
     /// Also write each wake's samples as CSV `t,u` to DIR/wake-NNNNNN.csv.
     #[arg(long)]
     dump_dir: Option<PathBuf>,
+    /// Replace the sample at every sequence number s with (s + 1) % N == 0 by NaN (fault
+    /// injection: the classifier must flag those windows and carry on).
+    #[arg(long, value_parser = clap::value_parser!(u64).range(1..))]
+    nan_every: Option<u64>,
     /// Simulate all `--wakes` before sending the first sample (steady sending for benchmarks).
     #[arg(long, requires = "wakes")]
     precompute: bool,
@@ -241,8 +245,15 @@ pub fn run(args: Args) -> anyhow::Result<()> {
                 wake
             }
         };
-        let Some(wake) = wake else { break };
+        let Some(mut wake) = wake else { break };
         let first_seq = publisher.next_seq();
+        if let Some(every) = args.nan_every {
+            for (i, u) in wake.samples.iter_mut().enumerate() {
+                if (first_seq + i as u64 + 1).is_multiple_of(every) {
+                    *u = f32::NAN;
+                }
+            }
+        }
         let (wake_id, outcome) =
             publisher.publish_wake(&wake.samples, f64::from(DT), wake.truth)?;
         if let Some(dir) = &args.dump_dir {
