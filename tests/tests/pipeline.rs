@@ -10,6 +10,9 @@
 //! - `late_and_restarted_inspector_loses_nothing_on_classifier_side`: an inspector that joins
 //!   a running stream gets results; stopping it and starting another one does not disturb the
 //!   classifier, which classifies every window without losing a sample.
+//! - `a_killed_publisher_is_replaced_without_disturbing_the_classifier`: SIGKILL the stream,
+//!   start another; the classifier realigns, loses nothing, and the dead process's iceoryx2
+//!   files are cleaned up.
 //! - `nan_samples_invalidate_their_window_only`: a NaN sample marks its window `non-finite`
 //!   (no label); the windows around it are classified normally.
 //!
@@ -364,5 +367,66 @@ fn nan_samples_invalidate_their_window_only() {
         summary.starts_with("published 4 results (1 without label); lost 0 samples"),
         "{summary}"
     );
+    assert_clean(&ns);
+}
+
+#[test]
+fn a_killed_publisher_is_replaced_without_disturbing_the_classifier() {
+    let ns = Namespace::new("killed");
+    let mut classifier = start_classifier(&ns, &[]);
+    let args = ["stream", "--rate", "100", "--seed", "1", "--quiet"];
+    let killed = Proc::spawn("sim-publisher", ns.command("sim-publisher", &args));
+    classifier.wait_line(|l| l.starts_with("window"));
+    drop(killed); // SIGKILL: no chance to clean up its iceoryx2 resources.
+
+    let args = [
+        "stream",
+        "--max-rate",
+        "--wakes",
+        "2",
+        "--seed",
+        "2",
+        "--quiet",
+    ];
+    let mut stream = Proc::spawn("sim-publisher", ns.command("sim-publisher", &args));
+    assert!(
+        stream.wait().success(),
+        "replacement stream failed: {}",
+        stream.stderr_text()
+    );
+    // The replacement's two windows: the restarted one, then the one after it.
+    classifier.wait_line(|l| l.starts_with("window") && l.ends_with("status=0x10"));
+    classifier.wait_line(|l| l.starts_with("window"));
+    assert!(
+        classifier.terminate().success(),
+        "classifier failed: {}",
+        classifier.stderr_text()
+    );
+
+    let windows: Vec<&String> = classifier
+        .out_lines
+        .iter()
+        .filter(|l| l.starts_with("window"))
+        .collect();
+    let n = windows.len();
+    assert!(n >= 3, "{windows:?}");
+    assert_eq!(
+        windows[n - 2].as_str(),
+        format!("window seq=0..={} status=0x10", WINDOW - 1)
+    );
+    assert_eq!(
+        windows[n - 1].as_str(),
+        format!("window seq={WINDOW}..={} status=0x0", 2 * WINDOW - 1)
+    );
+    assert!(
+        windows[..n - 2].iter().all(|l| l.ends_with("status=0x0")),
+        "{windows:?}"
+    );
+    let summary = summary_line(&classifier, "published");
+    assert!(
+        summary.contains("lost 0 samples, 1 stream restarts"),
+        "{summary}"
+    );
+    // The killed publisher's files were removed by the dead-node cleanup of the next nodes.
     assert_clean(&ns);
 }
