@@ -35,11 +35,16 @@ fn windows() -> Vec<[f32; WINDOW_LEN]> {
         let sign = if i % 2 == 0 { 1.0 } else { -1.0 };
         let w = core::array::from_fn(|n| {
             let t = n as f32 * DT - 20.48;
-            let env = (-0.5 * (t / width).powi(2)).exp();
+            // libm, not std's exp/cos/powi: the inputs must be the same bits on every CI
+            // machine (std's float functions come from the platform's C library).
+            let tw = t / width;
+            let env = libm::expf(-0.5 * tw * tw);
             let ph = 2.0 * core::f32::consts::PI * f0 * t;
+            let c = libm::cosf(ph).max(0.0);
+            let c4 = c * c * c * c;
             offset
-                + amp * env * (ph.cos() + h2 * (2.0 * ph).cos())
-                + sign * amp * 0.3 * (ph.cos().max(0.0)).powi(8)
+                + amp * env * (libm::cosf(ph) + h2 * libm::cosf(2.0 * ph))
+                + sign * amp * 0.3 * c4 * c4
                 + noise * rng.random_range(-1.0f32..1.0)
         });
         out.push(w);
