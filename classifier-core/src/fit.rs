@@ -96,7 +96,13 @@ impl Bounds {
     fn clamp(&self, p: [f32; 3]) -> [f32; 3] {
         let mut out = p;
         for i in 0..3 {
-            out[i] = p[i].clamp(self.lo[i], self.hi[i]);
+            // Not f32::clamp, which panics on an inverted range; NaN stays NaN (and the trial is
+            // then rejected as non-finite).
+            out[i] = if p[i].is_nan() {
+                p[i]
+            } else {
+                p[i].max(self.lo[i]).min(self.hi[i])
+            };
         }
         out
     }

@@ -106,8 +106,10 @@ pub fn nearest(table: &Table<'_>, query: &[f32], k: usize) -> Result<Neighbours,
         Rows::F32(f) => {
             for (i, row) in f.chunks_exact(dim).enumerate() {
                 let mut d2 = 0.0f32;
-                for j in 0..dim {
-                    let d = scale[j] * (query[j] - row[j]);
+                // Zipped, not indexed: the lengths were validated, this keeps bounds checks
+                // (and their panic paths) out of the hot loop.
+                for ((&x, &s), &q) in row.iter().zip(scale).zip(query) {
+                    let d = s * (q - x);
                     d2 += d * d;
                 }
                 consider(d2, i);
@@ -116,9 +118,8 @@ pub fn nearest(table: &Table<'_>, query: &[f32], k: usize) -> Result<Neighbours,
         Rows::Le(b) => {
             for (i, row) in b.chunks_exact(4 * dim).enumerate() {
                 let mut d2 = 0.0f32;
-                for (j, c) in row.chunks_exact(4).enumerate() {
-                    let x = f32::from_le_bytes([c[0], c[1], c[2], c[3]]);
-                    let d = scale[j] * (query[j] - x);
+                for ((c, &s), &q) in row.as_chunks::<4>().0.iter().zip(scale).zip(query) {
+                    let d = s * (q - f32::from_le_bytes(*c));
                     d2 += d * d;
                 }
                 consider(d2, i);

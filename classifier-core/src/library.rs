@@ -491,8 +491,10 @@ impl<'a> Table<'a> {
         }
         if let Some(index) = p
             .features
-            .chunks_exact(4)
-            .position(|c| !f32::from_le_bytes([c[0], c[1], c[2], c[3]]).is_finite())
+            .as_chunks::<4>()
+            .0
+            .iter()
+            .position(|c| !f32::from_le_bytes(*c).is_finite())
         {
             return Err(LibraryError::NonFiniteFeature { index });
         }
@@ -591,7 +593,8 @@ impl<'a> Table<'a> {
             Rows::F32(f) => f.get(flat).copied(),
             Rows::Le(b) => b
                 .get(4 * flat..4 * flat + 4)
-                .map(|c| f32::from_le_bytes([c[0], c[1], c[2], c[3]])),
+                .and_then(|c| <[u8; 4]>::try_from(c).ok())
+                .map(f32::from_le_bytes),
         }
     }
 
