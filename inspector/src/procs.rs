@@ -83,10 +83,12 @@ fn build_siblings(cargo: &Path, dir: &Path) -> anyhow::Result<()> {
     };
     // The workspace root this inspector was compiled in.
     let manifest = Path::new(env!("CARGO_MANIFEST_DIR")).join("../Cargo.toml");
-    eprintln!("inspector: making sure sim-publisher and classifier are built ({profile}) ...");
+    eprintln!(
+        "inspector: making sure sim-publisher and classifier are built ({profile}; the first \
+         time this compiles them) ..."
+    );
     let status = Command::new(cargo)
         .arg("build")
-        .arg("--quiet")
         .arg("--manifest-path")
         .arg(&manifest)
         .args(["--profile", &profile])
