@@ -126,7 +126,11 @@ pub fn fit_gaussian(amplitudes: &[f32], df: f32, f_max: f32) -> Result<GaussianF
             reason: "fewer than 4 bins in the fit band",
         });
     }
-    let band = &amplitudes[1..=last];
+    let Some(band) = amplitudes.get(1..=last) else {
+        return Err(FitError::Degenerate {
+            reason: "fewer than 4 bins in the fit band",
+        });
+    };
     if band.iter().any(|a| !a.is_finite()) {
         return Err(FitError::NonFinite);
     }
@@ -190,9 +194,13 @@ pub fn fit_gaussian(amplitudes: &[f32], df: f32, f_max: f32) -> Result<GaussianF
 /// Log-parabola through the peak (band index `peak`) and its neighbours; half-maximum width if
 /// that parabola is not a concave peak.
 fn start_guess(band: &[f32], peak: usize, df: f32) -> [f32; 3] {
-    let centre = peak.clamp(1, band.len() - 2);
-    let floor = band[peak] * 1e-12;
-    let ln = |i: usize| libm::logf(band[i].max(floor));
+    // `get` with a zero fallback instead of indexing: the caller guarantees
+    // `peak < band.len()` and `band.len() >= 4`, this keeps panic paths out of firmware anyway.
+    let at = |i: usize| band.get(i).copied().unwrap_or(0.0);
+    let centre = peak.max(1).min(band.len().saturating_sub(2));
+    let peak_amp = at(peak);
+    let floor = peak_amp * 1e-12;
+    let ln = |i: usize| libm::logf(at(i).max(floor));
     let (ym, y0, yp) = (ln(centre - 1), ln(centre), ln(centre + 1));
     let c = 0.5 * (yp + ym) - y0;
     let b = 0.5 * (yp - ym);
@@ -211,18 +219,17 @@ fn start_guess(band: &[f32], peak: usize, df: f32) -> [f32; 3] {
         }
     }
     // Half-maximum walk: HWHM = sigma sqrt(2 ln 2).
-    let half = 0.5 * band[peak];
-    let right = band[peak..]
-        .iter()
-        .position(|&a| a < half)
-        .unwrap_or(band.len() - peak);
-    let left = band[..=peak]
+    let half = 0.5 * peak_amp;
+    let (before, after) = band.split_at(peak.min(band.len()));
+    let right = after.iter().position(|&a| a < half).unwrap_or(after.len());
+    // `before` excludes the peak itself, which is never below half of itself.
+    let left = before
         .iter()
         .rev()
         .position(|&a| a < half)
-        .unwrap_or(peak + 1);
+        .map_or(peak + 1, |i| i + 1);
     let hwhm_bins = (0.5 * (left + right) as f32).max(0.5);
-    [bin(peak as f32), band[peak], hwhm_bins / 1.177_41 * df]
+    [bin(peak as f32), peak_amp, hwhm_bins / 1.177_41 * df]
 }
 
 /// Cost at `p`, and `J^T J`, `J^T r` of the residuals `r = y - F` written to `jtj`, `jtr`.

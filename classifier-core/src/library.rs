@@ -616,13 +616,15 @@ impl<'a> Table<'a> {
     pub fn prefix(&self, n: usize) -> Table<'a> {
         let n = n.min(self.len);
         let dim = self.dim();
+        // `get` instead of slicing: the lengths were validated, the fallbacks are unreachable
+        // and keep panic paths out of firmware.
         let rows = match self.rows {
-            Rows::F32(f) => Rows::F32(&f[..n * dim]),
-            Rows::Le(b) => Rows::Le(&b[..4 * n * dim]),
+            Rows::F32(f) => Rows::F32(f.get(..n * dim).unwrap_or(f)),
+            Rows::Le(b) => Rows::Le(b.get(..4 * n * dim).unwrap_or(b)),
         };
         let labels = match self.labels {
-            Labels::Typed(l) => Labels::Typed(&l[..n]),
-            Labels::Bytes(b) => Labels::Bytes(&b[..n]),
+            Labels::Typed(l) => Labels::Typed(l.get(..n).unwrap_or(l)),
+            Labels::Bytes(b) => Labels::Bytes(b.get(..n).unwrap_or(b)),
         };
         Table {
             header: self.header.clone(),
@@ -658,16 +660,27 @@ pub fn encode_into(
         labels: LabelBytes(labels),
     };
     let body_end = out.len() - 4;
-    let written = postcard::to_slice(&payload, &mut out[PREAMBLE_LEN..body_end])
+    let body = out
+        .get_mut(PREAMBLE_LEN..body_end)
+        .ok_or(EncodeError::BufferTooSmall)?;
+    let written = postcard::to_slice(&payload, body)
         .map_err(|_| EncodeError::BufferTooSmall)?
         .len();
     let payload_len = u32::try_from(written).map_err(|_| EncodeError::BufferTooSmall)?;
-    out[..4].copy_from_slice(&MAGIC);
-    out[4] = FORMAT_VERSION;
-    out[5..9].copy_from_slice(&payload_len.to_le_bytes());
     let end = PREAMBLE_LEN + written;
-    let crc = CRC.checksum(&out[..end]);
-    out[end..end + 4].copy_from_slice(&crc.to_le_bytes());
+    let (content, rest) = out.split_at_mut(end.min(body_end));
+    let mut preamble = [0u8; PREAMBLE_LEN];
+    preamble[..4].copy_from_slice(&MAGIC);
+    preamble[4] = FORMAT_VERSION;
+    preamble[5..].copy_from_slice(&payload_len.to_le_bytes());
+    content
+        .get_mut(..PREAMBLE_LEN)
+        .ok_or(EncodeError::BufferTooSmall)?
+        .copy_from_slice(&preamble);
+    let crc = CRC.checksum(content);
+    rest.get_mut(..4)
+        .ok_or(EncodeError::BufferTooSmall)?
+        .copy_from_slice(&crc.to_le_bytes());
     Ok(end + 4)
 }
 

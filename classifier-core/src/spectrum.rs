@@ -114,7 +114,11 @@ impl Spectrum {
         let scale = 2.0 / WINDOW_LEN as f32;
         buf[0] = libm::fabsf(buf[0]) / WINDOW_LEN as f32;
         for k in 1..WINDOW_LEN / 2 {
-            let (re, im) = (buf[2 * k], buf[2 * k + 1]);
+            // The masks are no-ops (2k + 1 < N) that let the compiler drop the bounds checks.
+            let (re, im) = (
+                buf[(2 * k) & (WINDOW_LEN - 1)],
+                buf[(2 * k + 1) & (WINDOW_LEN - 1)],
+            );
             // sqrt(re^2 + im^2), not hypot: |X_k| <= N max|x| cannot overflow f32 for any
             // physical signal, and hypot's rescaling costs a third of the spectrum's time.
             buf[k] = scale * libm::sqrtf(re * re + im * im);
@@ -187,7 +191,8 @@ pub(crate) fn mean(samples: &[f32]) -> f32 {
         }
     }
     for (l, &x) in tail.iter().enumerate() {
-        acc[l] += x;
+        // `% LANES` is a no-op (a remainder is shorter than a chunk) that drops the bounds check.
+        acc[l % LANES] += x;
     }
     let sum = acc.iter().fold(0.0f32, |s, &a| s + a);
     if samples.is_empty() {

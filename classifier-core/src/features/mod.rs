@@ -247,6 +247,7 @@ pub(crate) fn moments_about(window: &[f32], mean: f32) -> Moments {
         }
     }
     for (l, &x) in tail.iter().enumerate() {
+        let l = l % L; // a no-op (the remainder is shorter than a chunk) that drops bounds checks
         let d = x - mean;
         let d2 = d * d;
         a2[l] += d2;
@@ -262,6 +263,7 @@ pub(crate) fn moments_about(window: &[f32], mean: f32) -> Moments {
         }
     }
     for (l, &x) in tail.iter().enumerate() {
+        let l = l % L;
         lo[l] = if x < lo[l] { x } else { lo[l] };
         hi[l] = if x > hi[l] { x } else { hi[l] };
     }
