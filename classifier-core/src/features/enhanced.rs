@@ -63,8 +63,9 @@ pub fn enhanced_features(
 ) -> [f32; ENHANCED_DIM] {
     let amp = spectrum.amplitudes();
     let df = spectrum.df();
-    let last = band_end(F_MAX).min(amp.len() - 1).max(1);
-    let band = &amp[1..=last];
+    // The spectrum always has SPECTRUM_LEN bins; `get` keeps this free of a panic path anyway.
+    let last = band_end(F_MAX).min(amp.len().saturating_sub(1)).max(1);
+    let band = amp.get(1..=last).unwrap_or(&[]);
 
     let (mut power, mut first) = (0.0f32, 0.0f32);
     for (i, &a) in band.iter().enumerate() {
