@@ -121,7 +121,8 @@ impl Domain {
                 private_prefix: None,
             };
         }
-        let prefix = format!("iox2_lldemo{}_", std::process::id());
+        remove_orphaned_domains();
+        let prefix = format!("{DOMAIN_PREFIX}{}_", std::process::id());
         classifier_core::ipc::set_iox2_prefix(&prefix);
         Self {
             private_prefix: Some(prefix),
@@ -147,36 +148,56 @@ impl Domain {
     }
 }
 
+/// File-name start of the private domains: `iox2_lldemo<inspector pid>_`.
+const DOMAIN_PREFIX: &str = "iox2_lldemo";
+const DOMAIN_ROOTS: [&str; 4] = [
+    "/dev/shm",
+    "/tmp/iceoryx2/nodes",
+    "/tmp/iceoryx2/services",
+    "/tmp",
+];
+
+/// Removes every entry of the iceoryx2 locations whose file name `belongs`.
+fn remove_domain_files(mut belongs: impl FnMut(&str) -> bool) {
+    for root in DOMAIN_ROOTS {
+        let Ok(entries) = std::fs::read_dir(root) else {
+            continue;
+        };
+        for entry in entries.flatten() {
+            if belongs(&entry.file_name().to_string_lossy()) {
+                let path = entry.path();
+                let _ = if path.is_dir() {
+                    std::fs::remove_dir_all(&path)
+                } else {
+                    std::fs::remove_file(&path)
+                };
+            }
+        }
+    }
+}
+
+/// Removes the private domains of inspectors that no longer run (killed before they could
+/// clean up; their children got SIGTERM from the kernel and exited), so nothing accumulates.
+fn remove_orphaned_domains() {
+    remove_domain_files(|name| {
+        let Some(rest) = name.strip_prefix(DOMAIN_PREFIX) else {
+            return false;
+        };
+        let Some((pid, _)) = rest.split_once('_') else {
+            return false;
+        };
+        pid.parse::<u32>()
+            .is_ok_and(|pid| !Path::new(&format!("/proc/{pid}")).exists())
+    });
+}
+
 impl Drop for Domain {
     fn drop(&mut self) {
         let Some(prefix) = &self.private_prefix else {
             return;
         };
         // Everything under the private prefix is ours and every user of it has stopped.
-        for root in [
-            "/dev/shm",
-            "/tmp/iceoryx2/nodes",
-            "/tmp/iceoryx2/services",
-            "/tmp",
-        ] {
-            let Ok(entries) = std::fs::read_dir(root) else {
-                continue;
-            };
-            for entry in entries.flatten() {
-                if entry
-                    .file_name()
-                    .to_string_lossy()
-                    .starts_with(prefix.as_str())
-                {
-                    let path = entry.path();
-                    let _ = if path.is_dir() {
-                        std::fs::remove_dir_all(&path)
-                    } else {
-                        std::fs::remove_file(&path)
-                    };
-                }
-            }
-        }
+        remove_domain_files(|name| name.starts_with(prefix.as_str()));
     }
 }
 
@@ -202,6 +223,22 @@ impl Supervised {
         let mut command = Command::new(program);
         if let Some((key, value)) = domain.env() {
             command.env(key, value);
+        }
+        // If the inspector dies without stopping its children (SIGKILL, crash), the kernel sends
+        // them SIGTERM, so they exit cleanly instead of running on as orphans.
+        #[cfg(target_os = "linux")]
+        {
+            use std::os::unix::process::CommandExt;
+            // SAFETY: runs in the forked child before exec; it only makes one prctl system
+            // call (async-signal-safe): no allocation, no locks, no shared state.
+            unsafe {
+                command.pre_exec(|| {
+                    rustix::process::set_parent_process_death_signal(Some(
+                        rustix::process::Signal::TERM,
+                    ))
+                    .map_err(std::io::Error::from)
+                });
+            }
         }
         let mut child = command
             .args(args)
