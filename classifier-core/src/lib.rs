@@ -73,3 +73,7 @@ pub use window::Window;
 /// iceoryx2 message types shared by all three processes (pipeline issue).
 #[cfg(feature = "node")]
 pub mod ipc;
+
+/// Command-line conventions shared by the three host binaries.
+#[cfg(feature = "node")]
+pub mod cli;

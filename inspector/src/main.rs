@@ -64,7 +64,10 @@ enum Command {
 }
 
 fn main() -> std::process::ExitCode {
-    let cli = Cli::parse();
+    let cli: Cli = match classifier_core::cli::parse_or_exit("inspector") {
+        Ok(cli) => cli,
+        Err(code) => return code,
+    };
     let mode = if cli.json {
         Mode::Json
     } else if cli.plain {
@@ -78,11 +81,5 @@ fn main() -> std::process::ExitCode {
         Some(Command::Demo(args)) => demo::run(args, &names, mode),
         Some(Command::Latency(args)) => latency::run(args, &names, cli.json),
     };
-    match outcome {
-        Ok(()) => std::process::ExitCode::SUCCESS,
-        Err(err) => {
-            eprintln!("inspector: {err:#}");
-            std::process::ExitCode::FAILURE
-        }
-    }
+    classifier_core::cli::finish("inspector", outcome)
 }

@@ -28,30 +28,13 @@ enum Command {
 }
 
 fn main() -> std::process::ExitCode {
-    let cli = match Cli::try_parse() {
+    let cli: Cli = match classifier_core::cli::parse_or_exit("classifier") {
         Ok(cli) => cli,
-        // Help and version are not errors; everything else is one line, as the CLI contract says.
-        Err(err) if !err.use_stderr() => {
-            let _ = err.print();
-            return std::process::ExitCode::SUCCESS;
-        }
-        Err(err) => {
-            let rendered = err.to_string();
-            let first = rendered.lines().next().unwrap_or("invalid arguments");
-            let first = first.trim_start_matches("error: ");
-            eprintln!("classifier: {first} (see --help)");
-            return std::process::ExitCode::from(2);
-        }
+        Err(code) => return code,
     };
     let outcome = match cli.command {
         Command::File(args) => file::run(args),
         Command::Run(args) => run::run(args),
     };
-    match outcome {
-        Ok(()) => std::process::ExitCode::SUCCESS,
-        Err(err) => {
-            eprintln!("classifier: {err:#}");
-            std::process::ExitCode::FAILURE
-        }
-    }
+    classifier_core::cli::finish("classifier", outcome)
 }
