@@ -31,9 +31,13 @@ pub struct Args {
     /// Also classify sliding windows every H samples.
     #[arg(long)]
     hop: Option<u64>,
-    /// Library file for the classifier (default: its embedded library).
+    /// Library file for the classifier (default: the embedded library of `--feature-set`).
     #[arg(long)]
     library: Option<std::path::PathBuf>,
+    /// Embedded library when `--library` is not given. The demo shows the enhanced set (98% on
+    /// the benchmark); `paper` is the paper's (mu, a, sigma) method exactly.
+    #[arg(long, default_value = "enhanced", value_parser = ["paper", "enhanced"])]
+    feature_set: String,
 }
 
 pub fn run(args: Args, names: &ServiceNames, mode: Mode) -> anyhow::Result<()> {
@@ -56,8 +60,11 @@ pub fn run(args: Args, names: &ServiceNames, mode: Mode) -> anyhow::Result<()> {
     if let Some(hop) = args.hop {
         classifier_args.extend(["--hop".to_string(), hop.to_string()]);
     }
-    if let Some(library) = &args.library {
-        classifier_args.extend(["--library".to_string(), library.display().to_string()]);
+    match &args.library {
+        Some(library) => {
+            classifier_args.extend(["--library".to_string(), library.display().to_string()])
+        }
+        None => classifier_args.extend(["--feature-set".to_string(), args.feature_set.clone()]),
     }
     let (mut classifier, ready) = Supervised::start(
         "classifier",
