@@ -6,7 +6,8 @@
 # Needs a nightly toolchain (`rustup toolchain install nightly`) and cargo-fuzz
 # (`cargo install cargo-fuzz`). Without them it prints why it skips and exits 0, so CI on a
 # machine with only the pinned stable toolchain stays green; with them, a crash fails the run
-# (exit 1) and libFuzzer's reproducer is left in fuzz/artifacts/TARGET/.
+# (exit 1) and libFuzzer's reproducer is left in fuzz/artifacts/TARGET/. The corpus grows in
+# fuzz/corpus/TARGET/ (ignored by git) from the committed seeds in fuzz/seeds/TARGET/.
 set -u
 cd "$(dirname "$0")"
 
@@ -35,13 +36,18 @@ max_len() {
     esac
 }
 
+# FUZZ_FEATURES=skip-known-bugs fuzz/run.sh: steer around bugs already reported in
+# artifacts-found/README.md to look for new ones (CI should not set it).
+features=()
+[ -n "${FUZZ_FEATURES:-}" ] && features=(--features "$FUZZ_FEATURES")
+
 failed=()
 for t in "${targets[@]}"; do
     echo "fuzz/run.sh: $t for ${secs}s"
     mkdir -p "corpus/$t"
     seeds=()
     [ -d "seeds/$t" ] && seeds=("seeds/$t")
-    if ! cargo +nightly fuzz run "$t" "corpus/$t" "${seeds[@]}" -- \
+    if ! cargo +nightly fuzz run "${features[@]}" "$t" "corpus/$t" "${seeds[@]}" -- \
         -max_total_time="$secs" -max_len="$(max_len "$t")" -print_final_stats=1; then
         failed+=("$t")
     fi

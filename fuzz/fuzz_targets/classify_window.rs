@@ -56,6 +56,12 @@ fuzz_target!(|data: &[u8]| {
                 match classify_window(table, window, k) {
                     Ok(c) => {
                         assert!(finite, "a window with non-finite samples classified");
+                        // With `skip-known-bugs`: a NaN/inf enhanced kurtosis (finding 1 in
+                        // artifacts-found/README.md) reaches the kNN; look past it.
+                        let f = c.extraction.features.as_slice();
+                        if cfg!(feature = "skip-known-bugs") && !f.iter().all(|x| x.is_finite()) {
+                            continue;
+                        }
                         assert!(
                             c.nearest_distance.is_finite() && c.nearest_distance >= 0.0,
                             "nearest distance {} ({c:?})",
@@ -66,7 +72,6 @@ fuzz_target!(|data: &[u8]| {
                         assert_eq!(c.votes, c.counts[c.class as usize]);
                         let k_used = if k == 0 { table.default_k() } else { k };
                         assert_eq!(c.k as usize, k_used.min(table.len()));
-                        let f = c.extraction.features.as_slice();
                         assert_eq!(f.len(), table.dim());
                         assert!(f.iter().all(|x| x.is_finite()), "features {f:?}");
                         assert_eq!(c.extraction.features.set, table.feature_set());
