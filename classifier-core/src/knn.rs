@@ -54,6 +54,12 @@ pub enum KnnError {
         /// Query length.
         query: usize,
     },
+    /// A query feature is NaN or infinite: every distance would be NaN and the "nearest"
+    /// entries would be whichever come first, a label without meaning.
+    NonFiniteQuery {
+        /// Index of the first non-finite feature.
+        feature: usize,
+    },
 }
 
 impl core::fmt::Display for KnnError {
@@ -63,6 +69,9 @@ impl core::fmt::Display for KnnError {
             KnnError::EmptyTable => f.write_str("the library table is empty"),
             KnnError::DimensionMismatch { table, query } => {
                 write!(f, "query has {query} features, the library {table}")
+            }
+            KnnError::NonFiniteQuery { feature } => {
+                write!(f, "query feature {feature} is not finite")
             }
         }
     }
@@ -84,6 +93,9 @@ pub fn nearest(table: &Table<'_>, query: &[f32], k: usize) -> Result<Neighbours,
             table: dim,
             query: query.len(),
         });
+    }
+    if let Some(feature) = query.iter().position(|q| !q.is_finite()) {
+        return Err(KnnError::NonFiniteQuery { feature });
     }
     let scale = table.header().scaling.scale.as_slice();
     // (squared distance, index), sorted ascending.
@@ -281,5 +293,14 @@ mod tests {
             Err(KnnError::EmptyTable)
         );
         assert_eq!(nearest(&t, &[0.0; 3], 5).unwrap().len(), 1);
+        // A NaN query would make every distance NaN and return entries 0..k as "nearest".
+        assert_eq!(
+            nearest(&t, &[0.0, f32::NAN, 0.0], 1),
+            Err(KnnError::NonFiniteQuery { feature: 1 })
+        );
+        assert_eq!(
+            nearest(&t, &[f32::INFINITY, 0.0, 0.0], 1),
+            Err(KnnError::NonFiniteQuery { feature: 0 })
+        );
     }
 }

@@ -125,16 +125,16 @@ impl<const N: usize> Window<N> {
         if let Some(expected) = self.next_seq
             && seq != expected
         {
-            self.stats.gaps += 1;
+            self.stats.gaps = self.stats.gaps.saturating_add(1);
             if seq > expected {
-                self.stats.lost += seq - expected;
+                self.stats.lost = self.stats.lost.saturating_add(seq - expected);
             }
             self.valid = 0;
             event = Some(WindowError::Gap { expected, got: seq });
         }
         self.next_seq = Some(seq.wrapping_add(1));
         if !sample.is_finite() {
-            self.stats.non_finite += 1;
+            self.stats.non_finite = self.stats.non_finite.saturating_add(1);
             self.valid = 0;
             // A gap followed by a NaN reports the gap first; the NaN is still counted.
             return Err(event.unwrap_or(WindowError::NonFinite { seq }));
@@ -142,7 +142,7 @@ impl<const N: usize> Window<N> {
         self.ring[self.head] = sample;
         self.head = (self.head + 1) & (N - 1);
         self.valid = (self.valid + 1).min(N);
-        self.stats.accepted += 1;
+        self.stats.accepted = self.stats.accepted.saturating_add(1);
         match event {
             Some(e) => Err(e),
             None => Ok(()),
@@ -270,6 +270,19 @@ mod tests {
                 needed: 8
             })
         );
+    }
+
+    #[test]
+    fn hostile_sequence_numbers_saturate_instead_of_overflowing() {
+        // Found by fuzzing: a jump to near u64::MAX followed by another forward gap overflowed
+        // `lost` (a panic with overflow checks, a wrong count without).
+        let mut w = Window::<16>::new();
+        assert!(w.push(0, 0.0).is_ok());
+        assert!(w.push(u64::MAX, 0.0).is_err());
+        assert!(w.push(2, 0.0).is_err());
+        assert_eq!(w.stats().lost, u64::MAX);
+        assert_eq!(w.stats().gaps, 2);
+        assert_eq!(w.valid_len(), 1);
     }
 
     #[test]

@@ -289,12 +289,49 @@ pub(crate) fn moments_about(window: &[f32], mean: f32) -> Moments {
         return base;
     }
     let std = libm::sqrtf(m2);
+    let (skewness, kurtosis) = (m3 / (m2 * std), m4 / (m2 * m2));
+    if skewness.is_finite() && kurtosis.is_finite() {
+        return Moments {
+            std,
+            skewness,
+            kurtosis,
+            ..base
+        };
+    }
+    // The raw third and fourth moments under- or overflowed in f32 (|U'| below ~1e-10 or above
+    // ~1e9): redo the shape statistics on deviations scaled by the largest one, which cannot.
+    // Only this rare path pays the second pass, so ordinary windows keep their exact bits (the
+    // committed libraries and golden files depend on them).
+    let (skewness, kurtosis) = scaled_shape(window, mean, (max - mean).max(mean - min));
     Moments {
         std,
-        skewness: m3 / (m2 * std),
-        kurtosis: m4 / (m2 * m2),
+        skewness,
+        kurtosis,
         ..base
     }
+}
+
+/// Skewness and kurtosis from deviations divided by `spread` (the largest |x - mean|), so the
+/// moments lie in [0, 1] whatever the signal's magnitude. `(0, 0)` if `spread` is not usable.
+fn scaled_shape(window: &[f32], mean: f32, spread: f32) -> (f32, f32) {
+    if !(spread.is_finite() && spread > 0.0) {
+        return (0.0, 0.0);
+    }
+    let inv = 1.0 / spread;
+    let (mut s2, mut s3, mut s4) = (0.0f32, 0.0f32, 0.0f32);
+    for &x in window {
+        let e = (x - mean) * inv;
+        let e2 = e * e;
+        s2 += e2;
+        s3 += e2 * e;
+        s4 += e2 * e2;
+    }
+    let n = window.len() as f32;
+    let (m2, m3, m4) = (s2 / n, s3 / n, s4 / n);
+    if !(m2 > 0.0) {
+        return (0.0, 0.0);
+    }
+    (m3 / (m2 * libm::sqrtf(m2)), m4 / (m2 * m2))
 }
 
 /// The statistic of the vK/rvK sign rule: the skewness of U' over the window.
@@ -330,6 +367,31 @@ mod tests {
                 ..Moments::default()
             }
         );
+    }
+
+    #[test]
+    fn shape_statistics_do_not_depend_on_magnitude() {
+        // Found by fuzzing: at 1e-12 the raw m2^2 and m4 underflow to 0 in f32, at 1e12 they
+        // overflow; both gave NaN kurtosis, which the kNN then turned into a label.
+        let mut w = [0.0f32; 4096];
+        for (i, x) in w.iter_mut().enumerate() {
+            *x = if i % 4 == 0 { 1.0 } else { 0.0 };
+        }
+        let unit = moments(&w);
+        for scale in [1e-12f32, 1e-9, 1e9, 1e12] {
+            let scaled: [f32; 4096] = core::array::from_fn(|i| w[i] * scale);
+            let m = moments(&scaled);
+            assert!(
+                (m.skewness - unit.skewness).abs() < 1e-3,
+                "skewness {} at scale {scale}",
+                m.skewness
+            );
+            assert!(
+                (m.kurtosis - unit.kurtosis).abs() < 1e-2,
+                "kurtosis {} at scale {scale}",
+                m.kurtosis
+            );
+        }
     }
 
     #[test]
