@@ -93,7 +93,7 @@ pub fn enhanced_features(
         0.0
     };
 
-    [
+    let mut out = [
         libm::logf(fit.a.max(TINY)),
         fit.mu,
         libm::sqrtf(second),
@@ -102,5 +102,66 @@ pub fn enhanced_features(
         libm::fabsf(m.skewness),
         m.kurtosis,
         libm::logf(m.std.max(TINY)),
-    ]
+    ];
+    // The contract is finite features. For windows far outside any wake's scale (std ~1e-12 or
+    // ~1e12, found by fuzzing) the f32 higher moments under- or overflow to NaN; a NaN query
+    // would make every kNN distance NaN and the first library entries win silently. Such a
+    // feature is set to 0 instead (a finite, visibly atypical value); normal windows are
+    // untouched (the default libraries and the golden bits do not change).
+    for v in &mut out {
+        if !v.is_finite() {
+            *v = 0.0;
+        }
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use crate::config::{DT, WINDOW_LEN};
+    use crate::features::{FeatureSet, extract};
+
+    /// A wave packet (a Gaussian spectral bell at 1.3 U/c) scaled by `scale`.
+    fn packet(scale: f32) -> [f32; WINDOW_LEN] {
+        core::array::from_fn(|n| {
+            let t = n as f32 * DT - 20.48;
+            let env = libm::expf(-0.5 * (t / 4.0) * (t / 4.0));
+            scale * env * libm::cosf(2.0 * core::f32::consts::PI * 1.3 * t)
+        })
+    }
+
+    /// Fuzzing found NaN kurtosis for signals at 1e-12 and 1e12: the features must stay finite.
+    #[test]
+    fn features_are_finite_far_outside_the_wake_scale() {
+        for scale in [1e-12f32, 1e-6, 1.0, 1e6, 1e12] {
+            let ex =
+                extract(&packet(scale), FeatureSet::Enhanced).expect("a bell-shaped spectrum fits");
+            assert!(
+                ex.features.as_slice().iter().all(|v| v.is_finite()),
+                "scale {scale}: {:?}",
+                ex.features.as_slice()
+            );
+        }
+    }
+
+    /// Whatever the moments do, a non-finite statistic never reaches the kNN as a NaN feature.
+    #[test]
+    fn non_finite_moments_give_finite_features() {
+        let window = packet(0.3);
+        let ex = extract(&window, FeatureSet::Enhanced).expect("fit");
+        let spectrum = crate::spectrum::Spectrum::compute(&window, super::TAPER).expect("spectrum");
+        let good = crate::features::moments(&window);
+        let bad = crate::features::Moments {
+            kurtosis: f32::NAN,
+            skewness: f32::INFINITY,
+            ..good
+        };
+        let out = super::enhanced_features(&bad, &spectrum, &ex.fit);
+        assert!(out.iter().all(|v| v.is_finite()), "{out:?}");
+        assert_eq!(out[6], 0.0);
+        // The finite features are untouched.
+        let reference = super::enhanced_features(&good, &spectrum, &ex.fit);
+        assert_eq!(out[..5], reference[..5]);
+        assert_eq!(out[7], reference[7]);
+    }
 }
