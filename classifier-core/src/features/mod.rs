@@ -328,7 +328,7 @@ fn scaled_shape(window: &[f32], mean: f32, spread: f32) -> (f32, f32) {
     }
     let n = window.len() as f32;
     let (m2, m3, m4) = (s2 / n, s3 / n, s4 / n);
-    if !(m2 > 0.0) {
+    if m2.is_nan() || m2 <= 0.0 {
         return (0.0, 0.0);
     }
     (m3 / (m2 * libm::sqrtf(m2)), m4 / (m2 * m2))
