@@ -36,8 +36,8 @@ max_len() {
     esac
 }
 
-# FUZZ_FEATURES=skip-known-bugs fuzz/run.sh: steer around bugs already reported in
-# artifacts-found/README.md to look for new ones (CI should not set it).
+# FUZZ_FEATURES="a b": cargo features for the fuzz crate (none are defined today; the place to
+# add a switch that steers around a reported, not yet fixed bug so a run can look past it).
 features=()
 [ -n "${FUZZ_FEATURES:-}" ] && features=(--features "$FUZZ_FEATURES")
 

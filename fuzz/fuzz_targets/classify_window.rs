@@ -16,7 +16,7 @@ use classifier_core::config::{K_MAX, WINDOW_LEN};
 use classifier_core::default_library;
 use classifier_core::features::{FeatureError, extract};
 use classifier_core::spectrum::{Spectrum, SpectrumError, Taper};
-use classifier_core::{ClassifyError, Table, classify_window};
+use classifier_core::{ClassifyError, Table, classify, classify_window};
 use libfuzzer_sys::fuzz_target;
 use std::sync::OnceLock;
 
@@ -52,16 +52,24 @@ fuzz_target!(|data: &[u8]| {
     for (tamed, window) in [(false, &*raw), (true, &*tame)] {
         let finite = window.iter().all(|x| x.is_finite());
         for table in libraries() {
-            for k in [0, 1, K_MAX] {
-                match classify_window(table, window, k) {
+            // The extraction does not depend on k: extract once (k = 0, the library's default),
+            // then classify the same extraction with the other k. Same results as calling
+            // classify_window per k, at a third of the cost.
+            let first = classify_window(table, window, 0);
+            let mut results = vec![(0, first)];
+            if let Ok(c) = &first {
+                // Compared as Debug text, so a NaN field (finding 1) fails the clearer checks below.
+                let again = classify(table, &c.extraction, 0);
+                assert_eq!(format!("{again:?}"), format!("{first:?}"));
+                for k in [1, K_MAX] {
+                    results.push((k, classify(table, &c.extraction, k)));
+                }
+            }
+            for (k, result) in results {
+                match result {
                     Ok(c) => {
                         assert!(finite, "a window with non-finite samples classified");
-                        // With `skip-known-bugs`: a NaN/inf enhanced kurtosis (finding 1 in
-                        // artifacts-found/README.md) reaches the kNN; look past it.
                         let f = c.extraction.features.as_slice();
-                        if cfg!(feature = "skip-known-bugs") && !f.iter().all(|x| x.is_finite()) {
-                            continue;
-                        }
                         assert!(
                             c.nearest_distance.is_finite() && c.nearest_distance >= 0.0,
                             "nearest distance {} ({c:?})",

@@ -82,10 +82,11 @@ impl<const N: usize> Model<N> {
         if let Some(expected) = self.next_seq
             && seq != expected
         {
-            self.stats.gaps = self.stats.gaps.wrapping_add(1);
+            self.stats.gaps = self.stats.gaps.saturating_add(1);
             if seq > expected {
-                self.stats.lost = self.stats.lost.wrapping_add(seq - expected);
+                self.stats.lost = self.stats.lost.saturating_add(seq - expected);
             }
+            // Counters saturate (hostile sequence numbers: artifacts-found/README.md, finding 2).
             self.good.clear();
             event = Some(WindowError::Gap { expected, got: seq });
         }
@@ -125,21 +126,7 @@ impl<const N: usize> Pair<N> {
         }
     }
 
-    /// With the `skip-known-bugs` feature: true when a push at `seq` would overflow
-    /// `WindowStats::lost` (artifacts-found/window_stream-lost-overflow*.bin), so the fuzzer can
-    /// look past that bug until it is fixed.
-    fn known_bug(&self, seq: u64) -> bool {
-        cfg!(feature = "skip-known-bugs")
-            && self
-                .m
-                .next_seq
-                .is_some_and(|e| seq > e && self.m.stats.lost.checked_add(seq - e).is_none())
-    }
-
     fn push(&mut self, seq: u64, x: f32) {
-        if self.known_bug(seq) {
-            return;
-        }
         self.pushes += 1;
         let got = self.w.push(seq, x);
         let want = self.m.push(seq, x);
@@ -147,10 +134,6 @@ impl<const N: usize> Pair<N> {
     }
 
     fn extend(&mut self, first: u64, xs: &[f32]) {
-        // Only the first sample of an extend can be a gap.
-        if self.known_bug(first) {
-            return;
-        }
         self.pushes += xs.len() as u64;
         let got = self.w.extend(first, xs);
         let mut want = Ok(());
