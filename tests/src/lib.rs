@@ -292,6 +292,30 @@ impl Proc {
     }
 }
 
+impl Proc {
+    /// [`Proc::wait`], asserting a successful exit; the failure message carries its stderr.
+    pub fn wait_ok(&mut self) {
+        let status = self.wait();
+        assert!(
+            status.success(),
+            "{} failed ({status}):\n{}",
+            self.name,
+            self.stderr_text()
+        );
+    }
+
+    /// [`Proc::terminate`], asserting a clean exit on SIGTERM.
+    pub fn terminate_ok(&mut self) {
+        let status = self.terminate();
+        assert!(
+            status.success(),
+            "{} failed ({status}):\n{}",
+            self.name,
+            self.stderr_text()
+        );
+    }
+}
+
 impl Drop for Proc {
     fn drop(&mut self) {
         if let Some(mut child) = self.child.take() {

@@ -72,21 +72,9 @@ fn stream_results_match_offline_classification() {
         dump_dir,
     ];
     let mut stream = Proc::spawn("sim-publisher", ns.command("sim-publisher", &stream_args));
-    assert!(
-        stream.wait().success(),
-        "stream failed: {}",
-        stream.stderr_text()
-    );
-    assert!(
-        inspector.wait().success(),
-        "inspector failed: {}",
-        inspector.stderr_text()
-    );
-    assert!(
-        classifier.terminate().success(),
-        "classifier failed: {}",
-        classifier.stderr_text()
-    );
+    stream.wait_ok();
+    inspector.wait_ok();
+    classifier.terminate_ok();
 
     let results: Vec<_> = inspector
         .out_lines
@@ -164,22 +152,10 @@ fn publisher_restart_starts_a_fresh_alignment() {
             "--quiet",
         ];
         let mut stream = Proc::spawn("sim-publisher", ns.command("sim-publisher", &args));
-        assert!(
-            stream.wait().success(),
-            "stream failed: {}",
-            stream.stderr_text()
-        );
+        stream.wait_ok();
     }
-    assert!(
-        inspector.wait().success(),
-        "inspector failed: {}",
-        inspector.stderr_text()
-    );
-    assert!(
-        classifier.terminate().success(),
-        "classifier failed: {}",
-        classifier.stderr_text()
-    );
+    inspector.wait_ok();
+    classifier.terminate_ok();
 
     let results: Vec<_> = inspector
         .out_lines
@@ -239,11 +215,7 @@ fn late_and_restarted_inspector_loses_nothing_on_classifier_side() {
     let mut sessions = Vec::new();
     for _ in 0..2 {
         let mut inspector = start_inspector(&ns, &["--plain", "--results", "2"]);
-        assert!(
-            inspector.wait().success(),
-            "inspector failed: {}",
-            inspector.stderr_text()
-        );
+        inspector.wait_ok();
         let lines: Vec<String> = inspector
             .out_lines
             .iter()
@@ -268,16 +240,8 @@ fn late_and_restarted_inspector_loses_nothing_on_classifier_side() {
         "second inspector saw later windows"
     );
 
-    assert!(
-        stream.terminate().success(),
-        "stream failed: {}",
-        stream.stderr_text()
-    );
-    assert!(
-        classifier.terminate().success(),
-        "classifier failed: {}",
-        classifier.stderr_text()
-    );
+    stream.terminate_ok();
+    classifier.terminate_ok();
     // The classifier's own log: every window from the first one on, consecutive and clean.
     let windows: Vec<&String> = classifier
         .out_lines
@@ -323,21 +287,9 @@ fn nan_samples_invalidate_their_window_only() {
         "10000",
     ];
     let mut stream = Proc::spawn("sim-publisher", ns.command("sim-publisher", &args));
-    assert!(
-        stream.wait().success(),
-        "stream failed: {}",
-        stream.stderr_text()
-    );
-    assert!(
-        inspector.wait().success(),
-        "inspector failed: {}",
-        inspector.stderr_text()
-    );
-    assert!(
-        classifier.terminate().success(),
-        "classifier failed: {}",
-        classifier.stderr_text()
-    );
+    stream.wait_ok();
+    inspector.wait_ok();
+    classifier.terminate_ok();
 
     let results: Vec<_> = inspector
         .out_lines
@@ -389,19 +341,11 @@ fn a_killed_publisher_is_replaced_without_disturbing_the_classifier() {
         "--quiet",
     ];
     let mut stream = Proc::spawn("sim-publisher", ns.command("sim-publisher", &args));
-    assert!(
-        stream.wait().success(),
-        "replacement stream failed: {}",
-        stream.stderr_text()
-    );
+    stream.wait_ok();
     // The replacement's two windows: the restarted one, then the one after it.
     classifier.wait_line(|l| l.starts_with("window") && l.ends_with("status=0x10"));
     classifier.wait_line(|l| l.starts_with("window"));
-    assert!(
-        classifier.terminate().success(),
-        "classifier failed: {}",
-        classifier.stderr_text()
-    );
+    classifier.terminate_ok();
 
     let windows: Vec<&String> = classifier
         .out_lines
