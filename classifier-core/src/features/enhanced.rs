@@ -2,7 +2,8 @@
 //!
 //! **Ownership**: CORE wrote this first version; the evaluation work (issue 4) owns and tunes this
 //! file from now on. The contract it must keep: fixed size ([`ENHANCED_DIM`] <= `MAX_FEATURES`),
-//! no allocation, no panics, finite outputs for every window that has a successful Gaussian fit,
+//! no allocation, no panics, finite outputs for every window that has a successful Gaussian fit (the
+//! moments are computed overflow-safe; should a feature still be non-finite the kNN rejects it),
 //! libm for transcendental functions (so host and Cortex-M4F agree bit for bit).
 //!
 //! Inputs are the spectrum (with [`TAPER`]), its Gaussian fit and the window's [`Moments`]: on the
@@ -93,7 +94,7 @@ pub fn enhanced_features(
         0.0
     };
 
-    let mut out = [
+    [
         libm::logf(fit.a.max(TINY)),
         fit.mu,
         libm::sqrtf(second),
@@ -102,18 +103,7 @@ pub fn enhanced_features(
         libm::fabsf(m.skewness),
         m.kurtosis,
         libm::logf(m.std.max(TINY)),
-    ];
-    // The contract is finite features. For windows far outside any wake's scale (std ~1e-12 or
-    // ~1e12, found by fuzzing) the f32 higher moments under- or overflow to NaN; a NaN query
-    // would make every kNN distance NaN and the first library entries win silently. Such a
-    // feature is set to 0 instead (a finite, visibly atypical value); normal windows are
-    // untouched (the default libraries and the golden bits do not change).
-    for v in &mut out {
-        if !v.is_finite() {
-            *v = 0.0;
-        }
-    }
-    out
+    ]
 }
 
 #[cfg(test)]
@@ -142,26 +132,5 @@ mod tests {
                 ex.features.as_slice()
             );
         }
-    }
-
-    /// Whatever the moments do, a non-finite statistic never reaches the kNN as a NaN feature.
-    #[test]
-    fn non_finite_moments_give_finite_features() {
-        let window = packet(0.3);
-        let ex = extract(&window, FeatureSet::Enhanced).expect("fit");
-        let spectrum = crate::spectrum::Spectrum::compute(&window, super::TAPER).expect("spectrum");
-        let good = crate::features::moments(&window);
-        let bad = crate::features::Moments {
-            kurtosis: f32::NAN,
-            skewness: f32::INFINITY,
-            ..good
-        };
-        let out = super::enhanced_features(&bad, &spectrum, &ex.fit);
-        assert!(out.iter().all(|v| v.is_finite()), "{out:?}");
-        assert_eq!(out[6], 0.0);
-        // The finite features are untouched.
-        let reference = super::enhanced_features(&good, &spectrum, &ex.fit);
-        assert_eq!(out[..5], reference[..5]);
-        assert_eq!(out[7], reference[7]);
     }
 }
