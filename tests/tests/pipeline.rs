@@ -37,6 +37,21 @@ fn start_inspector(ns: &Namespace, args: &[&str]) -> Proc {
     inspector
 }
 
+/// Runs a `sim-publisher` stream to its end, asserting a clean exit.
+fn run_stream(ns: &Namespace, args: &[&str]) {
+    Proc::spawn("sim-publisher", ns.command("sim-publisher", args)).wait_ok();
+}
+
+/// The JSON result objects an `inspector --json` printed.
+fn json_results(inspector: &Proc) -> Vec<serde_json::Value> {
+    inspector
+        .out_lines
+        .iter()
+        .filter(|l| l.starts_with('{'))
+        .map(|l| json(l))
+        .collect()
+}
+
 fn assert_clean(ns: &Namespace) {
     let left = ns.leftover_files();
     ns.remove_domain_counter();
@@ -71,17 +86,11 @@ fn stream_results_match_offline_classification() {
         "--dump-dir",
         dump_dir,
     ];
-    let mut stream = Proc::spawn("sim-publisher", ns.command("sim-publisher", &stream_args));
-    stream.wait_ok();
+    run_stream(&ns, &stream_args);
     inspector.wait_ok();
     classifier.terminate_ok();
 
-    let results: Vec<_> = inspector
-        .out_lines
-        .iter()
-        .filter(|l| l.starts_with('{'))
-        .map(|l| json(l))
-        .collect();
+    let results = json_results(&inspector);
     assert_eq!(results.len() as u64, WAKES, "one result per wake");
     assert!(
         summary_line(&classifier, "published").contains("lost 0 samples"),
@@ -151,18 +160,12 @@ fn publisher_restart_starts_a_fresh_alignment() {
             seed,
             "--quiet",
         ];
-        let mut stream = Proc::spawn("sim-publisher", ns.command("sim-publisher", &args));
-        stream.wait_ok();
+        run_stream(&ns, &args);
     }
     inspector.wait_ok();
     classifier.terminate_ok();
 
-    let results: Vec<_> = inspector
-        .out_lines
-        .iter()
-        .filter(|l| l.starts_with('{'))
-        .map(|l| json(l))
-        .collect();
+    let results = json_results(&inspector);
     assert_eq!(results.len(), 4);
     let first_seqs: Vec<_> = results
         .iter()
@@ -286,17 +289,11 @@ fn nan_samples_invalidate_their_window_only() {
         "--nan-every",
         "10000",
     ];
-    let mut stream = Proc::spawn("sim-publisher", ns.command("sim-publisher", &args));
-    stream.wait_ok();
+    run_stream(&ns, &args);
     inspector.wait_ok();
     classifier.terminate_ok();
 
-    let results: Vec<_> = inspector
-        .out_lines
-        .iter()
-        .filter(|l| l.starts_with('{'))
-        .map(|l| json(l))
-        .collect();
+    let results = json_results(&inspector);
     let statuses: Vec<_> = results.iter().map(|r| r["status"].clone()).collect();
     let clean = serde_json::json!([]);
     assert_eq!(
@@ -340,8 +337,7 @@ fn a_killed_publisher_is_replaced_without_disturbing_the_classifier() {
         "2",
         "--quiet",
     ];
-    let mut stream = Proc::spawn("sim-publisher", ns.command("sim-publisher", &args));
-    stream.wait_ok();
+    run_stream(&ns, &args);
     // The replacement's two windows: the restarted one, then the one after it.
     classifier.wait_line(|l| l.starts_with("window") && l.ends_with("status=0x10"));
     classifier.wait_line(|l| l.starts_with("window"));
