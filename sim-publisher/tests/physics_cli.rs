@@ -22,38 +22,19 @@ fn stdout(args: &[&str]) -> String {
 
 #[test]
 fn regime_prints_one_label() {
-    assert_eq!(
-        stdout(&["regime", "--p", "-0.803", "--x0", "0.2", "--y0", "0.3"]),
-        "O2\n"
-    );
-    assert_eq!(
-        stdout(&[
-            "regime",
-            "--p",
-            "-0.803",
-            "--x0",
-            "1.5707963267948966",
-            "--y0",
-            "3.0"
-        ]),
-        "O1\n"
-    );
-    assert_eq!(
-        stdout(&["regime", "--p", "-0.803", "--x0", "0", "--y0", "-4"]),
-        "E1\n"
-    );
-    assert_eq!(
-        stdout(&[
-            "regime",
-            "--p",
-            "-0.803",
-            "--x0",
-            "1.5707963267948966",
-            "--y0",
-            "-1.5"
-        ]),
-        "other\n"
-    );
+    // Points deep inside each class at P = -0.803 (issue 2), and the elliptic centre's basin.
+    for (x0, y0, label) in [
+        ("0.2", "0.3", "O2\n"),
+        ("1.5707963267948966", "3.0", "O1\n"),
+        ("0", "-4", "E1\n"),
+        ("1.5707963267948966", "-1.5", "other\n"),
+    ] {
+        assert_eq!(
+            stdout(&["regime", "--p", "-0.803", "--x0", x0, "--y0", y0]),
+            label,
+            "({x0}, {y0})"
+        );
+    }
     let json: serde_json::Value = serde_json::from_str(&stdout(&[
         "regime", "--p", "-0.803", "--x0", "0.2", "--y0", "0.3", "--json",
     ]))
