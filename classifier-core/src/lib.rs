@@ -28,8 +28,7 @@
 //! [`classify::ClassifyError`]). The default libraries are embedded ([`default_library`]).
 //!
 //! With the `std` feature (default) the crate adds file loading and a `Vec` encoder
-//! ([`library::OwnedLibrary`], [`library::encode`]); with `node` the `classifier` binary and the
-//! iceoryx2 message types.
+//! ([`library::OwnedLibrary`], [`library::encode`]).
 //!
 //! ## Example
 //! ```
@@ -69,11 +68,3 @@ pub use features::{Extraction, FeatureSet, FeatureVector, extract};
 pub use label::{VoteClass, WakeLabel};
 pub use library::{LibraryHeader, Scaling, Table};
 pub use window::Window;
-
-/// iceoryx2 message types shared by all three processes (pipeline issue).
-#[cfg(feature = "node")]
-pub mod ipc;
-
-/// Command-line conventions shared by the three host binaries.
-#[cfg(feature = "node")]
-pub mod cli;

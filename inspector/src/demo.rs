@@ -8,7 +8,7 @@
 
 use std::time::{Duration, Instant};
 
-use classifier_core::ipc::ServiceNames;
+use pipeline::ServiceNames;
 
 use crate::Mode;
 use crate::monitor::{Monitor, watch_with};

@@ -16,7 +16,7 @@ use std::time::{Duration, Instant};
 
 use anyhow::Context;
 use classifier_core::config::WINDOW_LEN;
-use classifier_core::ipc::ServiceNames;
+use pipeline::ServiceNames;
 use serde_json::json;
 
 use crate::monitor::{Event, Flow, Monitor, Percentiles};

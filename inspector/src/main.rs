@@ -46,7 +46,7 @@ struct Cli {
     #[arg(long, global = true)]
     json: bool,
     /// Service namespace (`NS/samples`, `NS/results`).
-    #[arg(long, global = true, default_value = classifier_core::ipc::DEFAULT_NAMESPACE)]
+    #[arg(long, global = true, default_value = pipeline::DEFAULT_NAMESPACE)]
     services: String,
     /// Stop after this many results (default: until Ctrl-C).
     #[arg(long)]
@@ -64,7 +64,7 @@ enum Command {
 }
 
 fn main() -> std::process::ExitCode {
-    let cli: Cli = match classifier_core::cli::parse_or_exit("inspector") {
+    let cli: Cli = match pipeline::cli::parse_or_exit("inspector") {
         Ok(cli) => cli,
         Err(code) => return code,
     };
@@ -75,11 +75,11 @@ fn main() -> std::process::ExitCode {
     } else {
         Mode::Tui
     };
-    let names = classifier_core::ipc::ServiceNames::new(&cli.services);
+    let names = pipeline::ServiceNames::new(&cli.services);
     let outcome = match cli.command {
         None => monitor::watch(&names, mode, cli.results).map(|_| ()),
         Some(Command::Demo(args)) => demo::run(args, &names, mode),
         Some(Command::Latency(args)) => latency::run(args, &names, cli.json),
     };
-    classifier_core::cli::finish("inspector", outcome)
+    pipeline::cli::finish("inspector", outcome)
 }

@@ -8,11 +8,11 @@ use std::time::Duration;
 
 use anyhow::Context;
 use classifier_core::WakeLabel;
-use classifier_core::ipc::{
-    self, ClassificationResult, GapCounter, IoxService, Receiver, SampleBatch, ServiceNames, status,
-};
 use iceoryx2::prelude::{CallbackProgression, Node, WaitSetBuilder};
 use iceoryx2::waitset::WaitSetRunResult;
+use pipeline::{
+    ClassificationResult, GapCounter, IoxService, Receiver, SampleBatch, ServiceNames, status,
+};
 
 use crate::Mode;
 
@@ -206,7 +206,7 @@ impl Monitor {
         with_samples: bool,
         keep_all_latencies: bool,
     ) -> anyhow::Result<Self> {
-        let node = ipc::create_node("ll-inspector")?;
+        let node = pipeline::create_node("ll-inspector")?;
         let results = Receiver::open(&node, names)?;
         let samples = if with_samples {
             Some(Receiver::open(&node, names)?)
@@ -248,7 +248,7 @@ impl Monitor {
         let outcome = waitset.wait_and_process(|id| {
             if id.has_event_from(&result_guard) {
                 let drained = results.drain(|result| {
-                    let now = ipc::monotonic_ns();
+                    let now = pipeline::monotonic_ns();
                     let latency = stats.record_result(result, now);
                     if !stop && on(stats, Event::Result(result, latency)) == Flow::Stop {
                         stop = true;
@@ -261,7 +261,7 @@ impl Monitor {
                 && id.has_event_from(guard)
             {
                 if let Err(e) =
-                    samples.drain(|batch| stats.record_batch(batch, ipc::monotonic_ns()))
+                    samples.drain(|batch| stats.record_batch(batch, pipeline::monotonic_ns()))
                 {
                     failure = Some(e);
                 }

@@ -4,7 +4,7 @@
 use std::io::Write;
 
 use classifier_core::VoteClass;
-use classifier_core::ipc::{ClassificationResult, status};
+use pipeline::{ClassificationResult, status};
 use serde_json::json;
 
 use crate::Mode;

@@ -92,8 +92,7 @@ fn build_siblings(cargo: &Path, dir: &Path) -> anyhow::Result<()> {
         .arg("--manifest-path")
         .arg(&manifest)
         .args(["--profile", &profile])
-        .args(["-p", "sim-publisher", "-p", "classifier-core"])
-        .args(["--features", "classifier-core/node", "--bins"])
+        .args(["-p", "sim-publisher", "-p", "classifier-node", "--bins"])
         .stdin(Stdio::null())
         .status()
         .with_context(|| format!("running {} build", cargo.display()))?;
@@ -107,7 +106,7 @@ fn build_siblings(cargo: &Path, dir: &Path) -> anyhow::Result<()> {
 /// completely when dropped — including the per-domain node counter that iceoryx2 keeps
 /// persistently by design, which is why a shared domain can never be left empty.
 ///
-/// When the user has set [`classifier_core::ipc::IOX2_PREFIX_ENV`], that shared domain is used
+/// When the user has set [`pipeline::IOX2_PREFIX_ENV`], that shared domain is used
 /// instead (so other inspectors can join) and nothing is removed.
 pub struct Domain {
     private_prefix: Option<String>,
@@ -116,14 +115,14 @@ pub struct Domain {
 impl Domain {
     /// Chooses the domain for this process; children get it through [`Domain::env`].
     pub fn new() -> Self {
-        if std::env::var_os(classifier_core::ipc::IOX2_PREFIX_ENV).is_some() {
+        if std::env::var_os(pipeline::IOX2_PREFIX_ENV).is_some() {
             return Self {
                 private_prefix: None,
             };
         }
         remove_orphaned_domains();
         let prefix = format!("{DOMAIN_PREFIX}{}_", std::process::id());
-        classifier_core::ipc::set_iox2_prefix(&prefix);
+        pipeline::set_iox2_prefix(&prefix);
         Self {
             private_prefix: Some(prefix),
         }
@@ -133,7 +132,7 @@ impl Domain {
     pub fn env(&self) -> Option<(&'static str, String)> {
         self.private_prefix
             .as_ref()
-            .map(|p| (classifier_core::ipc::IOX2_PREFIX_ENV, p.clone()))
+            .map(|p| (pipeline::IOX2_PREFIX_ENV, p.clone()))
     }
 
     /// Human-readable description (how to join it from another terminal).
@@ -141,9 +140,9 @@ impl Domain {
         match &self.private_prefix {
             Some(p) => format!(
                 "private iceoryx2 domain {p} (join with {}={p})",
-                classifier_core::ipc::IOX2_PREFIX_ENV
+                pipeline::IOX2_PREFIX_ENV
             ),
-            None => format!("iceoryx2 domain {}", classifier_core::ipc::iox2_prefix()),
+            None => format!("iceoryx2 domain {}", pipeline::iox2_prefix()),
         }
     }
 }

@@ -9,7 +9,7 @@ use std::time::Duration;
 
 use classifier_core::WakeLabel;
 use classifier_core::config::{DT, WINDOW_LEN};
-use classifier_core::ipc::{ServiceNames, status};
+use pipeline::{ServiceNames, status};
 use ratatui::crossterm::event::{self, Event as TermEvent, KeyCode, KeyEventKind, KeyModifiers};
 use ratatui::layout::{Constraint, Direction, Layout};
 use ratatui::style::{Color, Modifier, Style};
@@ -351,7 +351,7 @@ fn render_confusion(frame: &mut Frame, area: ratatui::layout::Rect, stats: &Stat
 #[cfg(test)]
 mod tests {
     use super::*;
-    use classifier_core::ipc::ClassificationResult;
+    use pipeline::ClassificationResult;
     use ratatui::Terminal;
     use ratatui::backend::TestBackend;
 

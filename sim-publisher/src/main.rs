@@ -1,10 +1,12 @@
 //! `sim-publisher`: simulates point-vortex wakes passing a NACA 0020 body and the sensor signal
-//! U'(t); builds and evaluates wake libraries, draws the paper's figures, and streams samples over
-//! iceoryx2. Each subcommand lives in its own module under `cli/`.
+//! U'(t) (physics in `sim-physics`); builds and evaluates wake libraries and draws the report's
+//! figures (`sim-study`); streams samples over iceoryx2 ([`publish`]). Each subcommand lives in its
+//! own module under `cli/`.
 
 use clap::{Parser, Subcommand};
 
 mod cli;
+mod publish;
 
 #[derive(Parser)]
 #[command(
@@ -38,7 +40,7 @@ enum Command {
 }
 
 fn main() -> std::process::ExitCode {
-    let cli: Cli = match classifier_core::cli::parse_or_exit("sim-publisher") {
+    let cli: Cli = match pipeline::cli::parse_or_exit("sim-publisher") {
         Ok(cli) => cli,
         Err(code) => return code,
     };
@@ -52,5 +54,5 @@ fn main() -> std::process::ExitCode {
         Command::Report(args) => cli::report::run(args),
         Command::Stream(args) => cli::stream::run(args),
     };
-    classifier_core::cli::finish("sim-publisher", outcome)
+    pipeline::cli::finish("sim-publisher", outcome)
 }

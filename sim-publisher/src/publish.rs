@@ -4,7 +4,7 @@
 //! [`BATCH_CAPACITY`] samples, numbers them with a running sample sequence number, stamps the
 //! monotonic send time and paces them at a chosen real-time rate (or as fast as the subscribers'
 //! backpressure allows). Message layout, buffer sizes and the loss policy live in
-//! [`classifier_core::ipc`], shared with the receivers.
+//! [`pipeline`], shared with the receivers.
 //!
 //! Pacing sleeps through the iceoryx2 node (`Node::wait`), which also reports SIGINT/SIGTERM:
 //! a termination request ends the current wake early with [`WakeOutcome::Interrupted`] and the
@@ -13,10 +13,8 @@
 use std::time::Duration;
 
 use classifier_core::WakeLabel;
-use classifier_core::ipc::{
-    self, BATCH_CAPACITY, IpcError, NO_LABEL, SampleBatch, Sender, ServiceNames,
-};
 use iceoryx2::prelude::{Node, ipc as iox};
+use pipeline::{BATCH_CAPACITY, IpcError, NO_LABEL, SampleBatch, Sender, ServiceNames};
 
 /// Samples per time unit at rate 1 (`1 / dt` with dt = 0.01; SPEC section 1).
 pub const SAMPLES_PER_TIME_UNIT: f64 = 100.0;
@@ -74,13 +72,13 @@ pub struct SamplePublisher {
 impl SamplePublisher {
     /// Creates the node `ll-stream` and a publisher on `names.samples()`.
     pub fn new(names: &ServiceNames, pacing: Pacing) -> Result<Self, IpcError> {
-        let node = ipc::create_node("ll-stream")?;
+        let node = pipeline::create_node("ll-stream")?;
         let sender = Sender::open(&node, names)?;
         Ok(Self {
             node,
             sender,
             pacing,
-            stream_id: ipc::run_id(),
+            stream_id: pipeline::run_id(),
             next_seq: 0,
             next_wake: 0,
             started: None,
@@ -155,7 +153,7 @@ impl SamplePublisher {
                 batch.truth = truth.map_or(NO_LABEL, WakeLabel::to_u8);
                 batch.samples[..chunk.len()].copy_from_slice(chunk);
                 // Stamped last, as close to the hand-over as possible.
-                batch.sent_ns = ipc::monotonic_ns();
+                batch.sent_ns = pipeline::monotonic_ns();
             })?;
             self.next_seq += chunk.len() as u64;
             self.stats.samples += chunk.len() as u64;

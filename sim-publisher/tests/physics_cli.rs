@@ -127,7 +127,7 @@ fn dataset_writes_a_readable_file() {
         "{}",
         String::from_utf8_lossy(&out.stderr)
     );
-    let set = sim_publisher::dataset::Dataset::read(&path).unwrap();
+    let set = sim_physics::dataset::Dataset::read(&path).unwrap();
     assert_eq!(set.realizations.len(), 5);
     assert_eq!(set.realizations[0].samples.len(), 64);
 }

@@ -9,7 +9,7 @@
 //! hang into a failure; nothing asserts on how long anything took.
 //!
 //! Binaries: `cargo test` builds only this crate, so the first test runs
-//! `$CARGO build -p sim-publisher -p classifier-core -p inspector --features classifier-core/node
+//! `$CARGO build -p sim-publisher -p classifier-node -p inspector
 //! --bins` in the test's own profile (a no-op when up to date; cargo has released its build lock
 //! by the time test binaries run) and uses the binaries of the test's target directory
 //! (`target/<profile>/deps/..`).
@@ -58,11 +58,11 @@ fn build_binaries(dir: &Path) {
             "-p",
             "sim-publisher",
             "-p",
-            "classifier-core",
+            "classifier-node",
             "-p",
             "inspector",
+            "--bins",
         ])
-        .args(["--features", "classifier-core/node", "--bins"])
         .status()
         .expect("running cargo build");
     assert!(

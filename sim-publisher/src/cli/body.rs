@@ -2,7 +2,7 @@
 //! point, with the fluid-side tangential speed in the freestream alone.
 
 use anyhow::bail;
-use sim_publisher::body::PanelBody;
+use sim_physics::body::PanelBody;
 use std::io::Write;
 
 #[derive(clap::Args)]

@@ -9,11 +9,11 @@
 use std::path::PathBuf;
 
 use anyhow::Context as _;
-use sim_publisher::library_build;
-use sim_publisher::signal::{SensorConfig, SensorModel};
+use sim_physics::signal::{SensorConfig, SensorModel};
+use sim_study::library_build;
 
 use super::evaluate::Mode;
-use sim_publisher::library_build::DEFAULT_SEED;
+use sim_study::library_build::DEFAULT_SEED;
 
 #[derive(clap::Args)]
 pub struct Args {

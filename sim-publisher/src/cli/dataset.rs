@@ -1,10 +1,10 @@
 //! `sim-publisher dataset --per-regime N --seed S --out FILE [--csv FILE]`: labelled
-//! realizations of the benchmark protocol (format: `sim_publisher::dataset`, magic `LLDSET01` +
+//! realizations of the benchmark protocol (format: `sim_physics::dataset`, magic `LLDSET01` +
 //! postcard). `--bench` instead times the paper-size set and prints JSON.
 
 use anyhow::{Context, bail};
-use sim_publisher::dataset::{Dataset, benchmark};
-use sim_publisher::signal::SensorConfig;
+use sim_physics::dataset::{Dataset, benchmark};
+use sim_physics::signal::SensorConfig;
 use std::io::Write;
 use std::path::PathBuf;
 
@@ -72,7 +72,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
 }
 
 fn write_csv(set: &Dataset, path: &PathBuf) -> anyhow::Result<()> {
-    use sim_publisher::wake::{StreetKind, WakeSpec};
+    use sim_physics::wake::{StreetKind, WakeSpec};
     let mut f = std::io::BufWriter::new(std::fs::File::create(path)?);
     write!(
         f,

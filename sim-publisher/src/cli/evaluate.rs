@@ -8,10 +8,10 @@
 
 use anyhow::Context as _;
 use classifier_core::features::FeatureSet;
-use sim_publisher::evaluation::{self, EvaluationConfig};
-use sim_publisher::signal::{SensorConfig, SensorModel};
+use sim_physics::signal::{SensorConfig, SensorModel};
+use sim_study::evaluation::{self, EvaluationConfig};
 
-pub use sim_publisher::library_build::DEFAULT_SEED;
+pub use sim_study::library_build::DEFAULT_SEED;
 
 /// Feature set and classifier variant.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]

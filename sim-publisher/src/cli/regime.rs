@@ -2,8 +2,8 @@
 //! separation, one of `E1`, `O1`, `O2`, `other`.
 
 use anyhow::bail;
-use sim_publisher::wake::pair::GAMMA_RATIO;
-use sim_publisher::wake::regime::RegimeClassifier;
+use sim_physics::wake::pair::GAMMA_RATIO;
+use sim_physics::wake::regime::RegimeClassifier;
 
 #[derive(clap::Args)]
 #[command(allow_negative_numbers = true)]

@@ -2,7 +2,7 @@
 
 use std::path::PathBuf;
 
-use sim_publisher::report::{self, ReportOptions};
+use sim_study::report::{self, ReportOptions};
 
 use super::evaluate::{DEFAULT_SEED, Mode, default_config};
 

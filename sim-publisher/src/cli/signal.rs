@@ -9,10 +9,10 @@
 //! vortex 2 is at x = 0 at the start of the warm-up.
 
 use anyhow::{Context, bail};
-use sim_publisher::body::Side;
-use sim_publisher::signal::{SensorConfig, SensorModel};
-use sim_publisher::wake::pair::GAMMA_RATIO;
-use sim_publisher::wake::{StreetKind, WakeSpec};
+use sim_physics::body::Side;
+use sim_physics::signal::{SensorConfig, SensorModel};
+use sim_physics::wake::pair::GAMMA_RATIO;
+use sim_physics::wake::{StreetKind, WakeSpec};
 use std::io::Write;
 
 #[derive(clap::Args)]

@@ -11,17 +11,17 @@ use std::io::Write;
 use std::path::PathBuf;
 use std::sync::mpsc;
 
+use crate::publish::{Pacing, SamplePublisher, WakeOutcome};
 use anyhow::Context;
 use classifier_core::WakeLabel;
 use classifier_core::config::{DT, WINDOW_LEN};
-use classifier_core::ipc::{DEFAULT_NAMESPACE, ServiceNames};
+use pipeline::{DEFAULT_NAMESPACE, ServiceNames};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use rand_distr::{Distribution, Normal};
-use sim_publisher::dataset::draw_random_wake;
-use sim_publisher::publish::{Pacing, SamplePublisher, WakeOutcome};
-use sim_publisher::signal::{SensorConfig, SensorModel};
-use sim_publisher::wake::WakeSpec;
+use sim_physics::dataset::draw_random_wake;
+use sim_physics::signal::{SensorConfig, SensorModel};
+use sim_physics::wake::WakeSpec;
 
 /// Default rate: 20 x real time = 2000 samples/s, one window every ~2 s (watchable).
 const DEFAULT_RATE: f64 = 20.0;
@@ -159,7 +159,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         "--rate must be a positive number, got {}",
         args.rate
     );
-    let seed = args.seed.unwrap_or_else(classifier_core::ipc::run_id);
+    let seed = args.seed.unwrap_or_else(pipeline::run_id);
     let pacing = if args.max_rate {
         Pacing::Max
     } else {

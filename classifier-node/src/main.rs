@@ -1,0 +1,40 @@
+//! `classifier`: the host-side classifier node.
+//!
+//! - `classifier file [--library L] [--json] FILE...` classifies CSV windows offline.
+//! - `classifier run [--library L] [--hop H]` subscribes to the live sample stream over iceoryx2.
+
+use clap::{Parser, Subcommand};
+
+mod file;
+mod run;
+
+#[derive(Parser)]
+#[command(
+    name = "classifier",
+    version,
+    about = "Classify lateral-line wake signals"
+)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Classify CSV files (header `t,u`, as written by `sim-publisher signal`).
+    File(file::Args),
+    /// Classify the live iceoryx2 sample stream and publish results.
+    Run(run::Args),
+}
+
+fn main() -> std::process::ExitCode {
+    let cli: Cli = match pipeline::cli::parse_or_exit("classifier") {
+        Ok(cli) => cli,
+        Err(code) => return code,
+    };
+    let outcome = match cli.command {
+        Command::File(args) => file::run(args),
+        Command::Run(args) => run::run(args),
+    };
+    pipeline::cli::finish("classifier", outcome)
+}

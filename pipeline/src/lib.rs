@@ -1,0 +1,35 @@
+//! # pipeline
+//!
+//! What the three host processes of the live pipeline share: the one message type of each
+//! iceoryx2 channel, how services are named and configured, the waiting and loss policy of the
+//! ports, loss accounting on sequence-numbered streams, the clock, and the command-line
+//! conventions of the binaries.
+//!
+//! ```text
+//!  sim-publisher stream ──SampleBatch──▶ classifier run ──ClassificationResult──▶ inspector
+//!            └──────────────────SampleBatch (display, latency baseline)─────────────▲
+//! ```
+//!
+//! Timestamps are `CLOCK_MONOTONIC` nanoseconds ([`clock::monotonic_ns`]), comparable between
+//! processes on one machine: the latency of a window is "result received" minus
+//! [`messages::ClassificationResult::last_sample_sent_ns`].
+
+pub mod accounting;
+pub mod cli;
+pub mod clock;
+pub mod messages;
+pub mod ports;
+pub mod service;
+
+pub use accounting::{Continuity, GapCounter};
+pub use clock::{monotonic_ns, run_id};
+pub use messages::{
+    BATCH_CAPACITY, ClassificationResult, NO_LABEL, SPECTRUM_BINS, SampleBatch, status,
+};
+pub use ports::{
+    Channel, RECEIVE_DEADLINE, Receiver, STALL_LIMIT, SUBSCRIBER_BUFFER, SendStats, Sender,
+};
+pub use service::{
+    DEFAULT_NAMESPACE, IOX2_PREFIX_ENV, IoxService, IpcError, ServiceNames, create_node,
+    iox2_config, iox2_prefix, set_iox2_prefix,
+};

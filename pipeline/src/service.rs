@@ -1,0 +1,130 @@
+//! Service naming, the iceoryx2 configuration every process uses, and node creation.
+
+use core::time::Duration;
+
+use iceoryx2::config::Config;
+use iceoryx2::prelude::*;
+
+/// The iceoryx2 service flavour of every pipeline port (inter-process, shared memory).
+pub type IoxService = iceoryx2::service::ipc::Service;
+
+/// Default namespace of the service names.
+pub const DEFAULT_NAMESPACE: &str = "lateral-line";
+
+/// Environment variable that overrides iceoryx2's file prefix (`iox2_`). Tests set it so each
+/// test's shared-memory and node files are its own and can be checked for leftovers.
+pub const IOX2_PREFIX_ENV: &str = "LATERAL_LINE_IOX2_PREFIX";
+
+/// The service names of one pipeline instance.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct ServiceNames {
+    /// The namespace, e.g. `lateral-line` or `lateral-line/test-42`.
+    pub namespace: String,
+}
+
+impl ServiceNames {
+    /// Names under `namespace` (must be non-empty).
+    pub fn new(namespace: &str) -> Self {
+        Self {
+            namespace: namespace.trim_end_matches('/').to_string(),
+        }
+    }
+
+    /// `NS/samples`: the sensor stream.
+    pub fn samples(&self) -> String {
+        format!("{}/samples", self.namespace)
+    }
+
+    /// `NS/results`: the classification results.
+    pub fn results(&self) -> String {
+        format!("{}/results", self.namespace)
+    }
+}
+
+impl Default for ServiceNames {
+    fn default() -> Self {
+        Self::new(DEFAULT_NAMESPACE)
+    }
+}
+
+/// Errors of setting up or using a channel; each wraps iceoryx2's own error text.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub enum IpcError {
+    /// The node could not be created.
+    Node(String),
+    /// A service could not be opened or created (mismatching settings, bad name, ...).
+    Service(String),
+    /// A port (publisher, subscriber, notifier, listener) could not be created.
+    Port(String),
+    /// Sending or receiving failed.
+    Transfer(String),
+}
+
+impl core::fmt::Display for IpcError {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        match self {
+            IpcError::Node(e) => write!(f, "cannot create iceoryx2 node: {e}"),
+            IpcError::Service(e) => write!(f, "cannot open iceoryx2 service: {e}"),
+            IpcError::Port(e) => write!(f, "cannot create iceoryx2 port: {e}"),
+            IpcError::Transfer(e) => write!(f, "iceoryx2 transfer failed: {e}"),
+        }
+    }
+}
+
+impl core::error::Error for IpcError {}
+
+static PREFIX_OVERRIDE: std::sync::Mutex<Option<String>> = std::sync::Mutex::new(None);
+
+/// Makes this process use `prefix` as its iceoryx2 file prefix (before any node is created),
+/// overriding [`IOX2_PREFIX_ENV`]. The demo uses it for a private domain it can remove entirely.
+pub fn set_iox2_prefix(prefix: &str) {
+    if let Ok(mut slot) = PREFIX_OVERRIDE.lock() {
+        *slot = Some(prefix.to_string());
+    }
+}
+
+/// iceoryx2 configuration of every pipeline process: defaults, with the file prefix taken from
+/// [`set_iox2_prefix`] or else [`IOX2_PREFIX_ENV`] when set.
+pub fn iox2_config() -> Config {
+    let mut config = Config::default();
+    let chosen = PREFIX_OVERRIDE.lock().ok().and_then(|p| p.clone());
+    if let Some(prefix) = chosen.or_else(|| std::env::var(IOX2_PREFIX_ENV).ok())
+        && let Ok(name) = FileName::new(prefix.as_bytes())
+    {
+        config.global.prefix = name;
+    }
+    config
+}
+
+/// The iceoryx2 file prefix in effect (`iox2_` unless overridden).
+pub fn iox2_prefix() -> String {
+    iox2_config().global.prefix.to_string()
+}
+
+/// Creates this process's node and removes what crashed pipeline processes left behind, so a
+/// restarted publisher finds free publisher slots.
+pub fn create_node(name: &str) -> Result<Node<ipc::Service>, IpcError> {
+    let node_name = NodeName::new(name).map_err(|e| IpcError::Node(format!("{e:?}")))?;
+    let node = NodeBuilder::new()
+        .name(&node_name)
+        .config(&iox2_config())
+        .create::<ipc::Service>()
+        .map_err(|e| IpcError::Node(e.to_string()))?;
+    let _ = node.try_cleanup_dead_nodes();
+    // iceoryx2 installs its SIGINT/SIGTERM handler on first use: do it now, so a Ctrl-C that
+    // arrives before the first wait is reported instead of killing the process uncleanly.
+    let _ = node.wait(Duration::ZERO);
+    Ok(node)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn service_names_are_namespaced() {
+        let names = ServiceNames::new("lateral-line/test-1/");
+        assert_eq!(names.samples(), "lateral-line/test-1/samples");
+        assert_eq!(names.results(), "lateral-line/test-1/results");
+    }
+}

@@ -1,0 +1,644 @@
+//! The sensor signal U'(t) (SPEC section 3) and the reusable [`SensorModel`].
+//!
+//! Because the panel model is linear and the body never moves, U' is a fixed linear functional
+//! of the wake velocity at the collocation points:
+//! `U' = t_s . U_wake(s) + g^T Gamma_wake`, `Gamma_wake = -A^{-1} (n . U_wake)`, with
+//! `g_p = t_s . K(s, p) + delta_ps s_s / (2 l_s)`. One adjoint solve `A^T w = g` at construction
+//! turns this into two weights per collocation point, `U' = sum_c W_u[c] u_c + W_v[c] v_c`.
+//! The wake velocity at a collocation point is paper eq. (velo_total); its transcendental
+//! parts that depend on the point only (`sin`, `cos` of `2 pi x_c / L`, `exp(+-2 pi y_c / L)`)
+//! are precomputed, so one vortex-point pair costs a few multiplications and one division.
+//!
+//! A simulation integrates the wake over warm-up and window (2S exactly, 2P by RK4 with
+//! adaptive sub-steps until the strip energy drifts by < 1e-8), applies the placement rule
+//! (2S: near row at `y = -h`; 2P: the highest vortex over the sample instants at `y = -h`) and
+//! evaluates U' at every sample instant.
+//!
+//! ```
+//! use sim_physics::signal::{SensorConfig, SensorModel};
+//! use sim_physics::wake::{StreetKind, WakeSpec};
+//!
+//! let model = SensorModel::new(&SensorConfig { samples: 256, ..SensorConfig::default() })?;
+//! let vk = model.simulate(&WakeSpec::two_s(StreetKind::Vk, 0.4, 0.0), 0.0)?;
+//! let o2 = model.simulate(&WakeSpec::two_p(-0.803, 0.2, 0.3, 0.8), 5.0)?;
+//! assert_eq!(vk.samples.len(), 256);
+//! assert_eq!(o2.label, Some(classifier_core::WakeLabel::O2));
+//! assert!(o2.energy_drift < 1e-8);
+//! # Ok::<(), sim_physics::signal::SignalError>(())
+//! ```
+
+use crate::body::{BodyError, PanelBody, Side, panels::dot};
+use crate::wake::pair;
+use crate::wake::street::street_vortices;
+use crate::wake::{C64, SpecError, Vortex, WakeSpec};
+use classifier_core::WakeLabel;
+use serde::{Deserialize, Serialize};
+use std::f64::consts::PI;
+
+/// Parameters of the body, the sensor and the observation window.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct SensorConfig {
+    /// Samples per window, N (4096).
+    pub samples: usize,
+    /// Sampling interval (0.01 convective units).
+    pub dt: f64,
+    /// Requested sensor position x/c (0.5; also 0.2 and 0 in the paper).
+    pub sensor_x: f64,
+    /// Sensor side (the wake side, lower).
+    pub side: Side,
+    /// Panel count P (even, 40).
+    pub panels: usize,
+    /// Thickness ratio (0.20: NACA 0020).
+    pub thickness: f64,
+    /// Wake strip period L (1).
+    pub strip_period: f64,
+    /// Regularisation of the wake-on-body kernel (1e-3).
+    pub epsilon: f64,
+    /// Minimal lateral separation of the wake from the body axis, as a fraction of L (0.2).
+    pub h_over_l: f64,
+}
+
+impl Default for SensorConfig {
+    fn default() -> Self {
+        Self {
+            samples: 4096,
+            dt: 0.01,
+            sensor_x: 0.5,
+            side: Side::Lower,
+            panels: 40,
+            thickness: 0.20,
+            strip_period: 1.0,
+            epsilon: 1e-3,
+            h_over_l: 0.2,
+        }
+    }
+}
+
+/// Why a signal cannot be made.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum SignalError {
+    /// The wake parameters are unusable.
+    Spec(SpecError),
+    /// The body cannot be built.
+    Body(BodyError),
+    /// The window must hold at least one sample.
+    NoSamples,
+    /// `dt` must be finite and positive.
+    Dt(f64),
+    /// The warm-up must be finite and non-negative.
+    Warmup(f64),
+    /// The sensor x/c must be finite and in [0, 1].
+    SensorX(f64),
+    /// L, epsilon and h must be finite and positive (epsilon may be 0).
+    Config,
+    /// The 2P integration would need more than 2e8 RK4 steps (a window far longer than dt
+    /// allows, or a pair so close that its rotation cannot be resolved in that budget).
+    StepBudget,
+    /// RK4 sub-stepping could not keep the energy drift below 1e-8 within the step budget
+    /// (a pair passing extremely close).
+    EnergyDrift {
+        /// Best relative drift reached.
+        drift: f64,
+    },
+}
+
+impl std::fmt::Display for SignalError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            SignalError::Spec(e) => write!(f, "wake: {e}"),
+            SignalError::Body(e) => write!(f, "body: {e}"),
+            SignalError::NoSamples => write!(f, "the window must hold at least one sample"),
+            SignalError::Dt(dt) => write!(f, "dt = {dt} must be finite and > 0"),
+            SignalError::Warmup(w) => write!(f, "warm-up {w} must be finite and >= 0"),
+            SignalError::SensorX(x) => write!(f, "sensor x/c = {x} must be in [0, 1]"),
+            SignalError::Config => {
+                write!(f, "L and h must be finite and > 0, epsilon finite and >= 0")
+            }
+            SignalError::StepBudget => {
+                write!(f, "the 2P integration would exceed {STEP_BUDGET} RK4 steps")
+            }
+            SignalError::EnergyDrift { drift } => {
+                write!(
+                    f,
+                    "energy drift {drift:e} stays above 1e-8 within the step budget"
+                )
+            }
+        }
+    }
+}
+
+impl std::error::Error for SignalError {}
+
+impl From<SpecError> for SignalError {
+    fn from(e: SpecError) -> Self {
+        SignalError::Spec(e)
+    }
+}
+
+impl From<BodyError> for SignalError {
+    fn from(e: BodyError) -> Self {
+        SignalError::Body(e)
+    }
+}
+
+/// Width of the partial-sum vector in [`SensorModel::u_prime`].
+const LANES: usize = 8;
+
+/// Largest allowed relative energy drift of a 2P window (SPEC section 6).
+pub const ENERGY_TOLERANCE: f64 = 1e-8;
+
+/// U' over one window.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Signal {
+    /// U' at `t = i dt`, `i = 0..N`.
+    pub samples: Vec<f64>,
+    /// Sampling interval.
+    pub dt: f64,
+    /// Truth label (`None` for a 2P wake outside E1/O1/O2).
+    pub label: Option<WakeLabel>,
+    /// Max relative drift of the strip Hamiltonian over warm-up and window,
+    /// `|H(t) - H(0)| / max(|H(0)|, S^2 / 2 pi)` (checked every 8 samples and at the end; 0 for 2S).
+    pub energy_drift: f64,
+    /// Largest number of RK4 sub-steps used per sample interval (0 for 2S).
+    pub substeps: u32,
+}
+
+impl Signal {
+    /// The samples as f32 (what the classifier consumes).
+    pub fn to_f32(&self) -> Vec<f32> {
+        self.samples.iter().map(|&u| u as f32).collect()
+    }
+}
+
+/// Placed vortex positions (body frame) at every sample instant.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Trajectory {
+    /// Circulation of each vortex (2S: near row, far row; 2P: vortices 1-4).
+    pub strengths: Vec<f64>,
+    /// Positions, sample-major: `positions[i * n + a]` is vortex `a` at sample `i`. x is not
+    /// wrapped (it grows with the advection); take it modulo L for a periodic picture.
+    pub positions: Vec<C64>,
+}
+
+impl Trajectory {
+    /// Number of vortices in the strip.
+    pub fn vortex_count(&self) -> usize {
+        self.strengths.len()
+    }
+
+    /// Number of samples.
+    pub fn len(&self) -> usize {
+        self.positions.len() / self.strengths.len().max(1)
+    }
+
+    /// True when no samples are stored.
+    pub fn is_empty(&self) -> bool {
+        self.positions.is_empty()
+    }
+
+    /// Positions of all vortices at one sample.
+    pub fn at(&self, sample: usize) -> &[C64] {
+        let n = self.vortex_count();
+        &self.positions[sample * n..(sample + 1) * n]
+    }
+}
+
+/// A signal with the vortex positions that made it.
+#[derive(Clone, Debug, PartialEq)]
+pub struct RecordedSignal {
+    /// U'.
+    pub signal: Signal,
+    /// Placed positions at the sample instants.
+    pub trajectory: Trajectory,
+}
+
+/// Wake velocity at `at` from a periodic strip (paper eq. velo_total, regularised by `epsilon`).
+pub fn wake_velocity(at: C64, vortices: &[Vortex], l: f64, epsilon: f64) -> C64 {
+    let k = 2.0 * PI / l;
+    let mut w = C64::new(0.0, 0.0);
+    for v in vortices {
+        let dx = k * (at.re - v.z.re);
+        let dy = k * (at.im - v.z.im);
+        let den = 2.0 * l * (dy.cosh() - dx.cos() + epsilon);
+        w += C64::new(-dy.sinh(), dx.sin()) * (v.gamma / den);
+    }
+    w
+}
+
+/// Precomputed per-point terms of [`LANES`] collocation points.
+#[derive(Clone, Copy, Debug)]
+struct PointChunk {
+    cos_x: [f64; LANES],
+    sin_x: [f64; LANES],
+    exp_y: [f64; LANES],
+    exp_my: [f64; LANES],
+    w_u: [f64; LANES],
+    w_v: [f64; LANES],
+}
+
+impl PointChunk {
+    const PADDING: Self = Self {
+        cos_x: [0.0; LANES],
+        sin_x: [0.0; LANES],
+        exp_y: [1.0; LANES],
+        exp_my: [1.0; LANES],
+        w_u: [0.0; LANES],
+        w_v: [0.0; LANES],
+    };
+}
+
+/// Body + sensor functional, built once and shared by any number of simulations (it is `Sync`).
+#[derive(Clone, Debug)]
+pub struct SensorModel {
+    config: SensorConfig,
+    body: PanelBody,
+    sensor: usize,
+    /// Per collocation point, in SIMD-sized chunks: cos, sin of `k x_c`, `exp(+-k y_c)`, weights.
+    chunks: Vec<PointChunk>,
+    w_u: Vec<f64>,
+    w_v: Vec<f64>,
+    /// Fluid-side speed at the sensor in the freestream alone.
+    freestream_speed: f64,
+}
+
+impl SensorModel {
+    /// Builds and factors the body and the sensor functional.
+    pub fn new(config: &SensorConfig) -> Result<Self, SignalError> {
+        let c = *config;
+        if c.samples == 0 {
+            return Err(SignalError::NoSamples);
+        }
+        if !(c.dt.is_finite() && c.dt > 0.0) {
+            return Err(SignalError::Dt(c.dt));
+        }
+        if !(c.sensor_x.is_finite() && (0.0..=1.0).contains(&c.sensor_x)) {
+            return Err(SignalError::SensorX(c.sensor_x));
+        }
+        if !(c.strip_period.is_finite()
+            && c.strip_period > 0.0
+            && c.h_over_l.is_finite()
+            && c.h_over_l > 0.0
+            && c.epsilon.is_finite()
+            && c.epsilon >= 0.0)
+        {
+            return Err(SignalError::Config);
+        }
+        let body = PanelBody::naca(c.thickness, c.panels)?;
+        let sensor = body.sensor_panel(c.sensor_x, c.side);
+        let panels = &body.geometry().panels;
+        let n = panels.len();
+        let ps = &panels[sensor];
+        let g: Vec<f64> = (0..n)
+            .map(|p| {
+                let own = if p == sensor {
+                    ps.sheet_sign() / (2.0 * ps.length)
+                } else {
+                    0.0
+                };
+                dot(body.influence(sensor, p), ps.tangent) + own
+            })
+            .collect();
+        let w = body.solve_transpose(&g);
+        let mut w_u: Vec<f64> = (0..n).map(|i| -w[i] * panels[i].normal.re).collect();
+        let mut w_v: Vec<f64> = (0..n).map(|i| -w[i] * panels[i].normal.im).collect();
+        w_u[sensor] += ps.tangent.re;
+        w_v[sensor] += ps.tangent.im;
+        let k = 2.0 * PI / c.strip_period;
+        // Pad to whole SIMD chunks with weightless points (numerator 0, denominator 2 + 2 eps).
+        let mut chunks = vec![PointChunk::PADDING; n.div_ceil(LANES)];
+        for (i, p) in panels.iter().enumerate() {
+            let ch = &mut chunks[i / LANES];
+            let j = i % LANES;
+            ch.cos_x[j] = (k * p.collocation.re).cos();
+            ch.sin_x[j] = (k * p.collocation.re).sin();
+            ch.exp_y[j] = (k * p.collocation.im).exp();
+            ch.exp_my[j] = (-k * p.collocation.im).exp();
+            ch.w_u[j] = w_u[i];
+            ch.w_v[j] = w_v[i];
+        }
+        let freestream_speed = body.freestream_surface_speed(0.0)[sensor];
+        Ok(Self {
+            config: c,
+            body,
+            sensor,
+            chunks,
+            w_u,
+            w_v,
+            freestream_speed,
+        })
+    }
+
+    /// The configuration.
+    pub fn config(&self) -> &SensorConfig {
+        &self.config
+    }
+
+    /// The factored body.
+    pub fn body(&self) -> &PanelBody {
+        &self.body
+    }
+
+    /// Index of the sensor panel.
+    pub fn sensor_panel(&self) -> usize {
+        self.sensor
+    }
+
+    /// Fluid-side tangential speed at the sensor in the freestream alone.
+    pub fn freestream_speed(&self) -> f64 {
+        self.freestream_speed
+    }
+
+    /// The sensor functional's weights `(W_u, W_v)` per collocation point.
+    pub fn weights(&self) -> (&[f64], &[f64]) {
+        (&self.w_u, &self.w_v)
+    }
+
+    /// U' for vortices at the given body-frame positions (one instant).
+    pub fn u_prime(&self, vortices: &[Vortex]) -> f64 {
+        let l = self.config.strip_period;
+        let k = 2.0 * PI / l;
+        let two_eps = 2.0 * self.config.epsilon;
+        let mut total = 0.0;
+        for v in vortices {
+            let (sa, ca) = (k * v.z.re).sin_cos();
+            let ep = (-k * v.z.im).exp();
+            let em = 1.0 / ep;
+            // LANES independent partial sums so the compiler can vectorise the loop (a single
+            // float accumulator is a serial dependency it may not reorder).
+            let mut acc = [0.0f64; LANES];
+            for ch in &self.chunks {
+                // Six per-point arrays indexed in lock-step: an index loop reads clearest.
+                #[allow(clippy::needless_range_loop)]
+                for j in 0..LANES {
+                    let sin_dx = ch.sin_x[j] * ca - ch.cos_x[j] * sa;
+                    let cos_dx = ch.cos_x[j] * ca + ch.sin_x[j] * sa;
+                    let e_plus = ch.exp_y[j] * ep;
+                    let e_minus = ch.exp_my[j] * em;
+                    let num = 2.0 * ch.w_v[j] * sin_dx - ch.w_u[j] * (e_plus - e_minus);
+                    acc[j] += num / (e_plus + e_minus - 2.0 * cos_dx + two_eps);
+                }
+            }
+            total += v.gamma * acc.iter().sum::<f64>();
+        }
+        total / (2.0 * l)
+    }
+
+    /// U' at every sample of a recorded trajectory (for instance one simulated with another
+    /// sensor position: the trajectory and its placement do not depend on the sensor).
+    pub fn u_prime_series(&self, trajectory: &Trajectory) -> Vec<f64> {
+        let mut v: Vec<Vortex> = trajectory
+            .strengths
+            .iter()
+            .map(|&gamma| Vortex {
+                z: C64::new(0.0, 0.0),
+                gamma,
+            })
+            .collect();
+        (0..trajectory.len())
+            .map(|i| {
+                for (vortex, z) in v.iter_mut().zip(trajectory.at(i)) {
+                    vortex.z = *z;
+                }
+                self.u_prime(&v)
+            })
+            .collect()
+    }
+
+    /// U' by a direct panel solve at this instant (the reference the functional is tested
+    /// against; O(P^2) per call).
+    pub fn u_prime_direct(&self, vortices: &[Vortex]) -> f64 {
+        let l = self.config.strip_period;
+        let panels = &self.body.geometry().panels;
+        let onset: Vec<C64> = panels
+            .iter()
+            .map(|p| {
+                C64::new(1.0, 0.0) + wake_velocity(p.collocation, vortices, l, self.config.epsilon)
+            })
+            .collect();
+        let g = self.body.strengths(&onset);
+        self.body
+            .surface_speed_at(self.sensor, &g, onset[self.sensor])
+            - self.freestream_speed
+    }
+
+    /// U' of one wake over the window. `warmup` (time units before the window) applies to 2P;
+    /// a 2S street's state at window time 0 is fixed by its phase.
+    pub fn simulate(&self, spec: &WakeSpec, warmup: f64) -> Result<Signal, SignalError> {
+        self.run(spec, warmup, false, None).map(|r| r.signal)
+    }
+
+    /// [`Self::simulate`] with the truth label supplied by the caller (a protocol draw already
+    /// knows it), which skips the level-curve trace. Samples are identical.
+    pub fn simulate_labelled(
+        &self,
+        spec: &WakeSpec,
+        warmup: f64,
+        label: Option<WakeLabel>,
+    ) -> Result<Signal, SignalError> {
+        self.run(spec, warmup, false, Some(label)).map(|r| r.signal)
+    }
+
+    /// [`Self::simulate`] plus the placed vortex positions at the sample instants.
+    pub fn simulate_recorded(
+        &self,
+        spec: &WakeSpec,
+        warmup: f64,
+    ) -> Result<RecordedSignal, SignalError> {
+        self.run(spec, warmup, true, None)
+    }
+
+    fn run(
+        &self,
+        spec: &WakeSpec,
+        warmup: f64,
+        record: bool,
+        known_label: Option<Option<WakeLabel>>,
+    ) -> Result<RecordedSignal, SignalError> {
+        spec.validate()?;
+        let label = || known_label.unwrap_or_else(|| spec.truth_label());
+        if !(warmup.is_finite() && warmup >= 0.0) {
+            return Err(SignalError::Warmup(warmup));
+        }
+        let c = &self.config;
+        let l = c.strip_period;
+        let h = c.h_over_l * l;
+        let n = c.samples;
+        let mut samples = Vec::with_capacity(n);
+        let mut positions = Vec::new();
+        match *spec {
+            WakeSpec::TwoS {
+                kind,
+                gamma_abs,
+                phase,
+            } => {
+                let mut strengths = Vec::new();
+                for i in 0..n {
+                    let v = street_vortices(kind, gamma_abs, phase, h, l, i as f64 * c.dt);
+                    samples.push(self.u_prime(&v));
+                    if record {
+                        positions.extend(v.iter().map(|v| v.z));
+                        strengths = v.iter().map(|v| v.gamma).collect();
+                    }
+                }
+                if strengths.is_empty() {
+                    strengths = street_vortices(kind, gamma_abs, phase, h, l, 0.0)
+                        .iter()
+                        .map(|v| v.gamma)
+                        .collect();
+                }
+                Ok(RecordedSignal {
+                    signal: Signal {
+                        samples,
+                        dt: c.dt,
+                        label: label(),
+                        energy_drift: 0.0,
+                        substeps: 0,
+                    },
+                    trajectory: Trajectory {
+                        strengths,
+                        positions,
+                    },
+                })
+            }
+            WakeSpec::TwoP {
+                gamma,
+                impulse_p,
+                x0,
+                y0,
+                strength_s,
+            } => {
+                let run =
+                    integrate_two_p(gamma, impulse_p, x0, y0, strength_s, l, warmup, c.dt, n)?;
+                // Placement: glide axis at y = 0, so the highest vortex is max |y_1|, |y_2|.
+                let top = run
+                    .states
+                    .iter()
+                    .map(|z| z[0].im.abs().max(z[1].im.abs()))
+                    .fold(f64::MIN, f64::max);
+                let shift = -h - top;
+                let strengths = vec![
+                    gamma * strength_s,
+                    (1.0 - gamma) * strength_s,
+                    -gamma * strength_s,
+                    -(1.0 - gamma) * strength_s,
+                ];
+                for (i, z) in run.states.iter().enumerate() {
+                    let offset = C64::new(warmup + i as f64 * c.dt, shift);
+                    let mut v = pair::vortices_of(*z, gamma, strength_s, l);
+                    v.iter_mut().for_each(|v| v.z += offset);
+                    samples.push(self.u_prime(&v));
+                    if record {
+                        positions.extend(v.iter().map(|v| v.z));
+                    }
+                }
+                Ok(RecordedSignal {
+                    signal: Signal {
+                        samples,
+                        dt: c.dt,
+                        label: label(),
+                        energy_drift: run.drift,
+                        substeps: run.substeps,
+                    },
+                    trajectory: Trajectory {
+                        strengths,
+                        positions,
+                    },
+                })
+            }
+        }
+    }
+}
+
+/// Fluid-frame states `(z_1, z_2)` of a 2P wake at the sample instants (glide axis `y = 0`).
+#[derive(Clone, Debug, PartialEq)]
+pub struct TwoPRun {
+    /// `(z_1, z_2)` at `t = warmup + i dt` after the start, fluid frame.
+    pub states: Vec<[C64; 2]>,
+    /// Max relative energy drift (see [`Signal::energy_drift`]).
+    pub drift: f64,
+    /// Largest number of sub-steps per interval.
+    pub substeps: u32,
+}
+
+/// Total RK4 step budget of one 2P simulation (guards against pathological close passes).
+const STEP_BUDGET: u64 = 200_000_000;
+
+/// Integrates a 2P wake through warm-up and window, refining the sub-step until the relative
+/// energy drift is below [`ENERGY_TOLERANCE`].
+///
+/// The sub-step of each interval is `h <= c_h d_min^2 / S`, `d_min` the closest distance between
+/// vortices at the interval start (the fastest local time scale of a close pair is
+/// `~ 2 pi d^2 / Gamma`); `c_h` starts at 0.5 (a close pair turns by ~0.08 rad per sub-step) and is halved until the
+/// drift passes.
+#[allow(clippy::too_many_arguments)]
+pub fn integrate_two_p(
+    gamma: f64,
+    impulse_p: f64,
+    x0: f64,
+    y0: f64,
+    s: f64,
+    l: f64,
+    warmup: f64,
+    dt: f64,
+    samples: usize,
+) -> Result<TwoPRun, SignalError> {
+    // Fail fast when even one step per interval is over budget.
+    if (warmup / dt).ceil() + samples as f64 > STEP_BUDGET as f64 {
+        return Err(SignalError::StepBudget);
+    }
+    let start = pair::base_positions(gamma, impulse_p, x0, y0, l);
+    let h0 = pair::glide_hamiltonian(start, gamma, s, l);
+    let scale = h0.abs().max(s * s / (2.0 * PI));
+    let mut c_h = 0.5;
+    let mut best = f64::INFINITY;
+    for _attempt in 0..8 {
+        let mut z = start;
+        let mut steps: u64 = 0;
+        let mut max_sub = 0u32;
+        let mut drift = 0.0f64;
+        let advance = |z: &mut [C64; 2], span: f64, steps: &mut u64| -> Result<u32, SignalError> {
+            if span <= 0.0 {
+                return Ok(0);
+            }
+            let d = pair::min_separation(*z, l);
+            let h_max = c_h * d * d / s;
+            let n_sub = (span / h_max).ceil().clamp(1.0, STEP_BUDGET as f64) as u64;
+            // Refining the sub-step only adds steps, so running out of budget is final.
+            if *steps + n_sub > STEP_BUDGET {
+                return Err(SignalError::StepBudget);
+            }
+            let h = span / n_sub as f64;
+            for _ in 0..n_sub {
+                pair::glide_rk4_step(z, gamma, s, l, h);
+            }
+            *steps += n_sub;
+            Ok(n_sub as u32)
+        };
+        // Warm-up in intervals of at most dt.
+        let n_warm = (warmup / dt).ceil() as usize;
+        for _ in 0..n_warm {
+            max_sub = max_sub.max(advance(&mut z, warmup / n_warm as f64, &mut steps)?);
+        }
+        let mut states = Vec::with_capacity(samples);
+        for i in 0..samples {
+            if i > 0 {
+                max_sub = max_sub.max(advance(&mut z, dt, &mut steps)?);
+            }
+            states.push(z);
+            if i % 8 == 0 || i + 1 == samples {
+                let e = (pair::glide_hamiltonian(z, gamma, s, l) - h0).abs() / scale;
+                drift = drift.max(e);
+            }
+        }
+        if drift < ENERGY_TOLERANCE {
+            return Ok(TwoPRun {
+                states,
+                drift,
+                substeps: max_sub,
+            });
+        }
+        best = best.min(drift);
+        c_h /= 2.0;
+    }
+    Err(SignalError::EnergyDrift { drift: best })
+}

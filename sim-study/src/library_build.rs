@@ -1,0 +1,422 @@
+//! Library construction from simulated wakes (SPEC section 7, issue 4).
+//!
+//! A library is `per_regime` protocol realizations of each of the five regimes, turned into
+//! feature vectors by classifier-core's own [`classifier_core::features::extract`] (the exact code
+//! the classifier runs on a window: there is no second feature implementation), and written in
+//! classifier-core's library format.
+//!
+//! # Reproducibility and subsets
+//! The simulator's protocol draws are a per-label prefix family: the first `n` draws of a label
+//! for any larger count are the same wakes, bit for bit. [`extract_protocol`] keeps that
+//! property even when a feature extraction fails (a wake whose spectrum cannot be fitted is
+//! skipped and the next draw of that label takes its place), so a library of `n` per regime is
+//! always the first `n` usable wakes of each label. The accuracy study relies on this to cut
+//! every library size out of one simulation, and the committed default libraries are the same
+//! bytes as the study's largest cell for the same seed.
+//!
+//! Entries are ordered by label ([`WakeLabel::ALL`]) and by draw within a label.
+
+use std::io::Write as _;
+use std::path::Path;
+
+use classifier_core::WakeLabel;
+use classifier_core::config::WINDOW_LEN;
+use classifier_core::features::{Extraction, FeatureError, FeatureSet, extract};
+use classifier_core::library::{EncodeError, LibraryHeader, Scaling, TableError, encode};
+use indicatif::{ProgressBar, ProgressStyle};
+use rayon::prelude::*;
+
+use sim_physics::dataset::{Draw, protocol_draws};
+use sim_physics::signal::{SensorModel, SignalError};
+use sim_physics::wake::WakeSpec;
+
+/// Protocol seed of the committed default libraries and of `evaluate` unless `--seed` is given.
+/// Using the same seed means the study's largest library cell *is* the committed library.
+pub const DEFAULT_SEED: u64 = 2017;
+
+/// The committed default libraries: (file in `classifier-core/data/`, feature set, entries per
+/// regime), all with [`DEFAULT_SEED`]. Each is made by one command,
+/// `sim-publisher build-library --per-regime N --seed 2017 --mode MODE --out classifier-core/data/FILE`,
+/// and `tests/evaluation_default_library.rs` regenerates them and checks the bytes.
+pub const DEFAULT_LIBRARIES: [(&str, FeatureSet, usize); 2] = [
+    ("paper.lib", FeatureSet::Paper, 26),
+    ("enhanced.lib", FeatureSet::Enhanced, 200),
+];
+
+/// Why a library could not be built.
+#[derive(Debug)]
+pub enum BuildError {
+    /// The simulator rejected a wake or its configuration.
+    Signal(SignalError),
+    /// A realization does not have `WINDOW_LEN` samples (the sensor model is misconfigured).
+    WindowLength {
+        /// Samples expected.
+        expected: usize,
+        /// Samples found.
+        found: usize,
+    },
+    /// Too many draws of one label failed simulation or feature extraction to fill the library.
+    TooManyFailures {
+        /// The label.
+        label: WakeLabel,
+        /// Usable wakes found.
+        usable: usize,
+        /// Draws tried.
+        tried: usize,
+    },
+    /// classifier-core refused the assembled table.
+    Table(TableError),
+    /// classifier-core could not encode the table.
+    Encode(EncodeError),
+    /// Writing a file failed.
+    Io(std::io::Error),
+}
+
+impl std::fmt::Display for BuildError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            BuildError::Signal(e) => write!(f, "simulating a wake failed: {e}"),
+            BuildError::WindowLength { expected, found } => {
+                write!(
+                    f,
+                    "a realization has {found} samples, the classifier needs {expected}"
+                )
+            }
+            BuildError::TooManyFailures {
+                label,
+                usable,
+                tried,
+            } => write!(
+                f,
+                "only {usable} of {tried} {label} wakes gave a usable spectrum fit; cannot fill the library"
+            ),
+            BuildError::Table(e) => write!(f, "classifier-core rejected the library table: {e:?}"),
+            BuildError::Encode(e) => write!(f, "encoding the library failed: {e:?}"),
+            BuildError::Io(e) => write!(f, "writing failed: {e}"),
+        }
+    }
+}
+
+impl std::error::Error for BuildError {
+    fn source(&self) -> Option<&(dyn std::error::Error + 'static)> {
+        match self {
+            BuildError::Signal(e) => Some(e),
+            BuildError::Io(e) => Some(e),
+            _ => None,
+        }
+    }
+}
+
+impl From<SignalError> for BuildError {
+    fn from(e: SignalError) -> Self {
+        BuildError::Signal(e)
+    }
+}
+
+impl From<std::io::Error> for BuildError {
+    fn from(e: std::io::Error) -> Self {
+        BuildError::Io(e)
+    }
+}
+
+/// Why one wake has no feature vector.
+#[derive(Clone, Debug)]
+pub enum Failure {
+    /// The simulator could not produce the window (for example its step budget ran out on a
+    /// near-collision); the message is the simulator's.
+    Simulation(String),
+    /// classifier-core could not extract features (for example no Gaussian fit).
+    Features(FeatureError),
+}
+
+impl std::fmt::Display for Failure {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Failure::Simulation(m) => write!(f, "simulation failed: {m}"),
+            Failure::Features(e) => write!(f, "feature extraction failed: {e:?}"),
+        }
+    }
+}
+
+/// One simulated, feature-extracted wake.
+#[derive(Clone, Debug)]
+pub struct Sample {
+    /// Draw id within its protocol set.
+    pub id: u32,
+    /// Position among the draws of its label (0 = first draw of that label for the seed).
+    pub rank: usize,
+    /// True label.
+    pub label: WakeLabel,
+    /// Wake parameters.
+    pub spec: WakeSpec,
+    /// Warm-up before the window, time units.
+    pub warmup: f64,
+    /// Features, spectrum fit and sign statistic, exactly as the classifier computes them; or
+    /// why this wake has none.
+    pub extraction: Result<Extraction, Failure>,
+}
+
+/// Converts a simulated window to the classifier's input type.
+pub fn to_window(samples: &[f64]) -> Result<Box<[f32; WINDOW_LEN]>, BuildError> {
+    if samples.len() != WINDOW_LEN {
+        return Err(BuildError::WindowLength {
+            expected: WINDOW_LEN,
+            found: samples.len(),
+        });
+    }
+    let mut window = Box::new([0f32; WINDOW_LEN]);
+    for (w, s) in window.iter_mut().zip(samples) {
+        *w = *s as f32;
+    }
+    Ok(window)
+}
+
+fn bar(len: usize, message: &str, show: bool) -> ProgressBar {
+    if !show {
+        return ProgressBar::hidden();
+    }
+    let pb = ProgressBar::new(len as u64);
+    pb.set_style(
+        ProgressStyle::with_template("{msg:>12} [{bar:40}] {pos}/{len} ({elapsed}, eta {eta})")
+            .unwrap_or_else(|_| ProgressStyle::default_bar())
+            .progress_chars("=> "),
+    );
+    pb.set_message(message.to_string());
+    pb
+}
+
+/// Simulates `draws` and extracts `set` features from each, in parallel, order preserved.
+/// `first_rank` is the rank (position among its label's draws) of each label's first draw here.
+pub fn simulate_and_extract(
+    model: &SensorModel,
+    draws: &[Draw],
+    first_rank: usize,
+    set: FeatureSet,
+    progress: bool,
+) -> Result<Vec<Sample>, BuildError> {
+    let mut seen = [0usize; 5];
+    let ranks: Vec<usize> = draws
+        .iter()
+        .map(|d| {
+            let slot = &mut seen[d.label.to_u8() as usize];
+            *slot += 1;
+            first_rank + *slot - 1
+        })
+        .collect();
+    // One wake at a time (not `dataset::generate`, which stops at the first failure): a draw
+    // the simulator cannot integrate is kept as a failed sample, skipped by libraries and
+    // counted wrong in tests, instead of aborting a whole study.
+    let pb = bar(draws.len(), "wakes", progress);
+    let samples = draws
+        .par_iter()
+        .zip(ranks.par_iter())
+        .map(|(d, &rank)| {
+            let extraction = match model.simulate_labelled(&d.spec, d.warmup, Some(d.label)) {
+                Ok(signal) => {
+                    let window = to_window(&signal.samples)?;
+                    extract(&window, set).map_err(Failure::Features)
+                }
+                Err(e) => Err(Failure::Simulation(e.to_string())),
+            };
+            pb.inc(1);
+            Ok(Sample {
+                id: d.id,
+                rank,
+                label: d.label,
+                spec: d.spec,
+                warmup: d.warmup,
+                extraction,
+            })
+        })
+        .collect::<Result<Vec<_>, BuildError>>();
+    pb.finish_and_clear();
+    samples
+}
+
+/// The first `per_regime` usable wakes of each label for `seed`, ordered by label then draw.
+///
+/// Draws that cannot be simulated or whose features cannot be extracted are skipped; the next draws of the same label are
+/// simulated in place of them (up to twice `per_regime + 8` draws per label before giving up).
+pub fn extract_protocol(
+    model: &SensorModel,
+    per_regime: usize,
+    seed: u64,
+    set: FeatureSet,
+    progress: bool,
+) -> Result<Vec<Sample>, BuildError> {
+    let mut drawn = per_regime;
+    let limit = 2 * (per_regime + 8);
+    let mut samples = simulate_and_extract(model, &protocol_draws(drawn, seed), 0, set, progress)?;
+    loop {
+        let usable = |label: WakeLabel| {
+            samples
+                .iter()
+                .filter(|s| s.label == label && s.extraction.is_ok())
+                .count()
+        };
+        let short = WakeLabel::ALL.into_iter().find(|&l| usable(l) < per_regime);
+        let Some(label) = short else { break };
+        if drawn >= limit {
+            return Err(BuildError::TooManyFailures {
+                label,
+                usable: usable(label),
+                tried: drawn,
+            });
+        }
+        // Prefix property: per label, the larger draw set starts with the draws already
+        // simulated. Only each label's new tail (ranks drawn..) is simulated.
+        let more = (drawn / 4).max(4);
+        let mut seen = [0usize; 5];
+        let tail: Vec<Draw> = protocol_draws(drawn + more, seed)
+            .into_iter()
+            .filter(|d| {
+                let slot = &mut seen[d.label.to_u8() as usize];
+                *slot += 1;
+                *slot > drawn
+            })
+            .collect();
+        samples.extend(simulate_and_extract(model, &tail, drawn, set, progress)?);
+        drawn += more;
+    }
+    Ok(take_per_regime(&samples, per_regime))
+}
+
+/// The first `per_regime` usable samples of each label (in the order given), ordered by label.
+pub fn take_per_regime(samples: &[Sample], per_regime: usize) -> Vec<Sample> {
+    let mut out = Vec::with_capacity(5 * per_regime);
+    for label in WakeLabel::ALL {
+        let mut of_label: Vec<&Sample> = samples
+            .iter()
+            .filter(|s| s.label == label && s.extraction.is_ok())
+            .collect();
+        of_label.sort_by_key(|s| s.rank);
+        out.extend(of_label.into_iter().take(per_regime).cloned());
+    }
+    out
+}
+
+/// A library in memory: what gets encoded, plus the header's scaling.
+#[derive(Clone, Debug)]
+pub struct AssembledLibrary {
+    /// Header (feature set, scaling, window length, dt, f_max).
+    pub header: LibraryHeader,
+    /// Entry-major features, `dim` per entry.
+    pub features: Vec<f32>,
+    /// One label per entry.
+    pub labels: Vec<WakeLabel>,
+}
+
+impl AssembledLibrary {
+    /// The encoded library file.
+    pub fn encode(&self) -> Result<Vec<u8>, BuildError> {
+        encode(&self.header, &self.features, &self.labels).map_err(BuildError::Encode)
+    }
+
+    /// Entries.
+    pub fn len(&self) -> usize {
+        self.labels.len()
+    }
+
+    /// No entries.
+    pub fn is_empty(&self) -> bool {
+        self.labels.is_empty()
+    }
+}
+
+/// Assembles usable `samples` into a library of feature set `set`: raw features for paper mode
+/// (SPEC 8 asks for Euclidean distance on raw V), features standardized over these entries for
+/// the enhanced set. Samples whose extraction failed are left out.
+pub fn assemble(samples: &[Sample], set: FeatureSet) -> AssembledLibrary {
+    let dim = set.dim();
+    let mut features = Vec::with_capacity(samples.len() * dim);
+    let mut labels = Vec::with_capacity(samples.len());
+    for s in samples {
+        if let Ok(ex) = &s.extraction {
+            features.extend_from_slice(ex.features.as_slice());
+            labels.push(s.label);
+        }
+    }
+    let scaling = match set {
+        FeatureSet::Paper => Scaling::identity(dim),
+        FeatureSet::Enhanced => Scaling::standardize(dim, &features),
+    };
+    AssembledLibrary {
+        header: LibraryHeader::new(set, scaling),
+        features,
+        labels,
+    }
+}
+
+/// Everything `build-library` produces.
+#[derive(Clone, Debug)]
+pub struct BuiltLibrary {
+    /// The library.
+    pub library: AssembledLibrary,
+    /// The entries with their wake parameters, in library order.
+    pub samples: Vec<Sample>,
+}
+
+/// Simulates and assembles a library of `per_regime` entries per regime.
+pub fn build(
+    model: &SensorModel,
+    per_regime: usize,
+    seed: u64,
+    set: FeatureSet,
+    progress: bool,
+) -> Result<BuiltLibrary, BuildError> {
+    let samples = extract_protocol(model, per_regime, seed, set, progress)?;
+    let library = assemble(&samples, set);
+    Ok(BuiltLibrary { library, samples })
+}
+
+/// Column names of the feature set, in feature order.
+pub fn feature_names(set: FeatureSet) -> Vec<String> {
+    match set {
+        FeatureSet::Paper => vec!["mu".into(), "a".into(), "sigma".into()],
+        FeatureSet::Enhanced => classifier_core::features::enhanced::NAMES
+            .iter()
+            .map(|n| n.to_string())
+            .collect(),
+    }
+}
+
+/// Writes a CSV with one row per entry: parameters, Gaussian fit, sign statistic, features, label.
+pub fn write_csv(path: &Path, samples: &[Sample], set: FeatureSet) -> Result<(), BuildError> {
+    let mut out = std::io::BufWriter::new(std::fs::File::create(path)?);
+    write!(
+        out,
+        "id,label,wake,gamma_abs,phase,impulse_p,x0,y0,strength_s,warmup,fit_mu,fit_a,fit_sigma,sign_statistic"
+    )?;
+    for name in feature_names(set) {
+        write!(out, ",{name}")?;
+    }
+    writeln!(out)?;
+    for s in samples {
+        let Ok(ex) = &s.extraction else { continue };
+        let params = match s.spec {
+            WakeSpec::TwoS {
+                gamma_abs, phase, ..
+            } => format!("2S,{gamma_abs},{phase},,,,"),
+            WakeSpec::TwoP {
+                impulse_p,
+                x0,
+                y0,
+                strength_s,
+                ..
+            } => {
+                format!("2P,,,{impulse_p},{x0},{y0},{strength_s}")
+            }
+        };
+        write!(
+            out,
+            "{},{},{},{},{},{},{},{}",
+            s.id, s.label, params, s.warmup, ex.fit.mu, ex.fit.a, ex.fit.sigma, ex.sign_statistic
+        )?;
+        for v in ex.features.as_slice() {
+            write!(out, ",{v}")?;
+        }
+        writeln!(out)?;
+    }
+    out.flush()?;
+    Ok(())
+}

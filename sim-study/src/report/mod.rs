@@ -1,0 +1,375 @@
+//! The paper's figures as PNG (plotters), written by `sim-publisher report --out DIR` with a
+//! `README.md` that embeds them.
+
+pub mod contour;
+pub mod palette;
+pub mod plot;
+
+/// Why a report could not be written.
+#[derive(Debug)]
+pub enum ReportError {
+    /// Creating the directory or writing a file failed.
+    Io(std::io::Error),
+    /// plotters failed to draw or encode a figure.
+    Plot(String),
+    /// Simulation or classification of an example wake failed.
+    Pipeline(String),
+}
+
+impl std::fmt::Display for ReportError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            ReportError::Io(e) => write!(f, "writing the report failed: {e}"),
+            ReportError::Plot(e) => write!(f, "drawing a figure failed: {e}"),
+            ReportError::Pipeline(e) => write!(f, "preparing a figure's data failed: {e}"),
+        }
+    }
+}
+
+impl std::error::Error for ReportError {
+    fn source(&self) -> Option<&(dyn std::error::Error + 'static)> {
+        match self {
+            ReportError::Io(e) => Some(e),
+            _ => None,
+        }
+    }
+}
+
+impl From<std::io::Error> for ReportError {
+    fn from(e: std::io::Error) -> Self {
+        ReportError::Io(e)
+    }
+}
+
+pub mod examples;
+pub mod figures;
+
+use std::fmt::Write as _;
+use std::path::Path;
+
+use classifier_core::WakeLabel;
+use classifier_core::features::{FeatureSet, extract};
+use classifier_core::knn::nearest;
+use classifier_core::library::Table;
+
+use crate::evaluation::{self, Evaluation, EvaluationConfig};
+use crate::library_build::{assemble, take_per_regime, to_window};
+use sim_physics::signal::{SensorConfig, SensorModel, Signal};
+use sim_physics::wake::WakeSpec;
+use sim_physics::wake::regime::reduced_hamiltonian;
+
+/// What the report evaluates.
+#[derive(Clone, Debug)]
+pub struct ReportOptions {
+    /// The paper-mode study (figure 12, library figure 9 at its largest size).
+    pub paper: EvaluationConfig,
+    /// The enhanced-mode study.
+    pub enhanced: EvaluationConfig,
+    /// Show progress bars.
+    pub progress: bool,
+}
+
+/// One written figure.
+#[derive(Clone, Debug)]
+pub struct Figure {
+    /// File name inside the report directory.
+    pub file: String,
+    /// Heading.
+    pub title: String,
+    /// What it shows.
+    pub caption: String,
+}
+
+fn pipe<E: std::fmt::Display>(what: &'static str) -> impl Fn(E) -> ReportError {
+    move |e| ReportError::Pipeline(format!("{what}: {e}"))
+}
+
+fn describe(spec: &WakeSpec) -> String {
+    match *spec {
+        WakeSpec::TwoS { gamma_abs, .. } => format!("|Gamma| = {gamma_abs}"),
+        WakeSpec::TwoP {
+            gamma,
+            impulse_p,
+            x0,
+            y0,
+            ..
+        } => {
+            format!(
+                "P = {impulse_p}, H = {:.3}",
+                reduced_hamiltonian(x0, y0, gamma, impulse_p)
+            )
+        }
+    }
+}
+
+fn example(label: WakeLabel, impulse_p: f64, paper_levels: bool) -> Result<WakeSpec, ReportError> {
+    examples::example_spec(label, impulse_p, paper_levels).ok_or_else(|| {
+        ReportError::Pipeline(format!(
+            "no {label} initial separation found at P = {impulse_p}"
+        ))
+    })
+}
+
+/// Writes every figure, the evaluations as JSON and `README.md` into `out`.
+pub fn write_report(out: &Path, options: &ReportOptions) -> Result<Vec<Figure>, ReportError> {
+    std::fs::create_dir_all(out)?;
+    let model = SensorModel::new(&SensorConfig::default()).map_err(pipe("sensor model"))?;
+    let mut figures = Vec::new();
+    let mut add = |file: &str, title: &str, caption: String| {
+        figures.push(Figure {
+            file: file.into(),
+            title: title.into(),
+            caption,
+        });
+    };
+
+    let caption = figures::phase_portraits(&out.join("phase_portraits.png"), &[-0.55, -0.803])?;
+    add(
+        "phase_portraits.png",
+        "Phase portraits (paper figure 3a)",
+        caption,
+    );
+
+    let mut runs = Vec::new();
+    for label in WakeLabel::ALL {
+        let spec = example(label, -0.55, false)?;
+        let rec = model
+            .simulate_recorded(&spec, 0.0)
+            .map_err(pipe("simulating an example"))?;
+        let n = rec.trajectory.vortex_count();
+        let dt = rec.signal.dt;
+        let samples = rec.signal.samples.len();
+        let mut paths = vec![Vec::with_capacity(samples); n];
+        for i in (0..samples).step_by(2) {
+            let at = rec.trajectory.at(i);
+            // 2S: the frame of the free stream (the street's drift shows); 2P: the frame of the
+            // strip's centroid, so that orbits close and exchanges show as rows sliding past.
+            let frame = match spec {
+                WakeSpec::TwoS { .. } => i as f64 * dt,
+                WakeSpec::TwoP { .. } => at.iter().map(|z| z.re).sum::<f64>() / n.max(1) as f64,
+            };
+            for (v, z) in at.iter().enumerate() {
+                paths[v].push((z.re - frame, z.im));
+            }
+        }
+        runs.push((
+            label,
+            describe(&spec),
+            paths,
+            rec.trajectory.strengths.clone(),
+        ));
+    }
+    let caption = figures::trajectories(&out.join("trajectories.png"), &runs)?;
+    add(
+        "trajectories.png",
+        "Vortex trajectories (paper figure 3b-d)",
+        caption,
+    );
+
+    let mut signal_examples: Vec<(WakeLabel, String, Signal)> = Vec::new();
+    for label in WakeLabel::ALL {
+        let spec = example(label, examples::SIGNAL_IMPULSE, true)?;
+        let sig = model
+            .simulate(&spec, 0.0)
+            .map_err(pipe("simulating an example"))?;
+        signal_examples.push((label, describe(&spec), sig));
+    }
+    let caption = figures::signals(&out.join("signals.png"), &signal_examples)?;
+    add(
+        "signals.png",
+        "Sensor signals per regime (paper figure 5)",
+        caption,
+    );
+    let caption = figures::spectra(&out.join("spectra.png"), &signal_examples)?;
+    add(
+        "spectra.png",
+        "Spectra per regime (paper figure 6)",
+        caption,
+    );
+
+    let (_, _, e1_signal) = &signal_examples[WakeLabel::E1.to_u8() as usize];
+    let window = to_window(&e1_signal.samples).map_err(pipe("window"))?;
+    let e1_extraction = extract(&window, FeatureSet::Paper)
+        .map_err(|e| ReportError::Pipeline(format!("E1 example features: {e:?}")))?;
+    let caption = figures::gaussian_fit(
+        &out.join("gaussian_fit.png"),
+        WakeLabel::E1,
+        e1_signal,
+        &e1_extraction,
+    )?;
+    add("gaussian_fit.png", "Gaussian fit (paper figure 8)", caption);
+
+    let mut location_runs = Vec::new();
+    for x in [0.0, 0.2, 0.5] {
+        let m = SensorModel::new(&SensorConfig {
+            sensor_x: x,
+            ..SensorConfig::default()
+        })
+        .map_err(pipe("sensor model"))?;
+        for label in [WakeLabel::E1, WakeLabel::O1] {
+            let spec = example(label, examples::SIGNAL_IMPULSE, true)?;
+            let sig = m
+                .simulate(&spec, 0.0)
+                .map_err(pipe("simulating an example"))?;
+            let w = to_window(&sig.samples).map_err(pipe("window"))?;
+            let ex = extract(&w, FeatureSet::Paper)
+                .map_err(|e| ReportError::Pipeline(format!("features at x/c = {x}: {e:?}")))?;
+            location_runs.push((label, x, sig, ex));
+        }
+    }
+    let caption = figures::sensor_locations(&out.join("sensor_locations.png"), &location_runs)?;
+    add(
+        "sensor_locations.png",
+        "Sensor location (paper figure 7)",
+        caption,
+    );
+
+    // The two studies (the simulation is the expensive part; each runs once).
+    let paper_sim = evaluation::simulate(&model, &options.paper, options.progress)
+        .map_err(pipe("paper-mode study"))?;
+    let paper = evaluation::evaluate_simulated(&paper_sim, &options.paper)
+        .map_err(pipe("paper-mode study"))?;
+    let enhanced_sim = evaluation::simulate(&model, &options.enhanced, options.progress)
+        .map_err(pipe("enhanced study"))?;
+    let enhanced = evaluation::evaluate_simulated(&enhanced_sim, &options.enhanced)
+        .map_err(pipe("enhanced study"))?;
+    for (name, e) in [("paper", &paper), ("enhanced", &enhanced)] {
+        let json = serde_json::to_string_pretty(e).map_err(pipe("JSON"))?;
+        std::fs::write(out.join(format!("evaluation_{name}.json")), json)?;
+    }
+
+    let enhanced_lib = take_per_regime(&enhanced_sim.library, options.enhanced.default_size / 5);
+    let caption = figures::enhanced_library(&out.join("enhanced_library.png"), &enhanced_lib)?;
+    add("enhanced_library.png", "The enhanced-mode library", caption);
+
+    let per_regime = options.paper.default_size / 5;
+    let lib_samples = take_per_regime(&paper_sim.library, per_regime);
+    let caption = figures::library(&out.join("library.png"), &lib_samples)?;
+    add(
+        "library.png",
+        "The paper-mode library (paper figure 9)",
+        caption,
+    );
+
+    // kNN example: a typical O1 test wake (mu nearest the O1 library median), against the
+    // default paper library.
+    let lib = assemble(&lib_samples, FeatureSet::Paper);
+    let table = Table::from_slices(&lib.header, &lib.features, &lib.labels)
+        .map_err(|e| ReportError::Pipeline(format!("{e:?}")))?;
+    let mu_of = |s: &crate::library_build::Sample| {
+        s.extraction
+            .as_ref()
+            .ok()
+            .map(|e| e.features.as_slice()[0] as f64)
+    };
+    let mut o1_mu: Vec<f64> = lib_samples
+        .iter()
+        .filter(|s| s.label == WakeLabel::O1)
+        .filter_map(mu_of)
+        .collect();
+    o1_mu.sort_by(f64::total_cmp);
+    let median = o1_mu.get(o1_mu.len() / 2).copied().unwrap_or(1.0);
+    let typical = paper_sim
+        .tests
+        .iter()
+        .filter(|t| t.label == WakeLabel::O1)
+        .filter_map(|t| mu_of(t).map(|mu| (t, (mu - median).abs())))
+        .min_by(|a, b| a.1.total_cmp(&b.1))
+        .map(|(t, _)| t);
+    if let Some(test) = typical {
+        let ex = test
+            .extraction
+            .as_ref()
+            .map_err(|e| ReportError::Pipeline(format!("{e:?}")))?;
+        let k = options.paper.default_k;
+        let nn = nearest(&table, ex.features.as_slice(), k)
+            .map_err(|e| ReportError::Pipeline(format!("{e:?}")))?;
+        let point = |v: &[f32]| (v[0] as f64, v[2] as f64);
+        let neighbours: Vec<(f64, f64)> = nn
+            .iter()
+            .filter_map(|n| lib_samples.get(n.index as usize))
+            .filter_map(|s| {
+                s.extraction
+                    .as_ref()
+                    .ok()
+                    .map(|e| point(e.features.as_slice()))
+            })
+            .collect();
+        let verdict = classifier_core::classify::classify(&table, ex, k)
+            .map(|c| c.label.name())
+            .unwrap_or("unclassified");
+        let labels: Vec<&str> = nn.iter().map(|n| n.label.name()).collect();
+        let title = format!(
+            "k = {k} nearest neighbours of an O1 test wake ({}): classified {verdict}",
+            labels.join(", ")
+        );
+        let caption = figures::knn_example(
+            &out.join("knn_example.png"),
+            &lib_samples,
+            point(ex.features.as_slice()),
+            &neighbours,
+            &title,
+        )?;
+        add(
+            "knn_example.png",
+            "A kNN classification (paper figure 10)",
+            caption,
+        );
+    }
+
+    let evals = [("paper mode", &paper), ("enhanced mode", &enhanced)];
+    let caption = figures::accuracy(&out.join("accuracy.png"), &evals)?;
+    add(
+        "accuracy.png",
+        "Accuracy over k and library size (paper figure 12)",
+        caption,
+    );
+    let caption = figures::confusion(&out.join("confusion.png"), &evals)?;
+    add("confusion.png", "Confusion matrices", caption);
+    let (c1, c2) = figures::separatrix_study(
+        &out.join("separatrix_accuracy.png"),
+        &out.join("misclassified_phase.png"),
+        &evals,
+        &enhanced_sim.tests,
+    )?;
+    add(
+        "separatrix_accuracy.png",
+        "What limits the accuracy: closeness to a separatrix",
+        c1,
+    );
+    add(
+        "misclassified_phase.png",
+        "Misclassified test wakes on the phase portraits",
+        c2,
+    );
+
+    write_readme(out, &figures, &paper, &enhanced)?;
+    Ok(figures)
+}
+
+fn write_readme(
+    out: &Path,
+    figures: &[Figure],
+    paper: &Evaluation,
+    enhanced: &Evaluation,
+) -> Result<(), ReportError> {
+    let mut s = String::new();
+    let _ = writeln!(s, "# Lateral-line wake classifier: figures\n");
+    let _ = writeln!(
+        s,
+        "Generated by `sim-publisher report`. Protocol: SPEC section 7 (equal counts per regime, test wakes from a \
+         different seed than every library). Evaluations: `evaluation_paper.json`, `evaluation_enhanced.json`.\n"
+    );
+    for (name, e) in [("Paper mode", paper), ("Enhanced mode", enhanced)] {
+        let _ = writeln!(s, "## {name}\n\n```text\n{}```\n", e.render_text());
+    }
+    for f in figures {
+        let _ = writeln!(
+            s,
+            "## {}\n\n![{}]({})\n\n{}\n",
+            f.title, f.title, f.file, f.caption
+        );
+    }
+    std::fs::write(out.join("README.md"), s)?;
+    Ok(())
+}
