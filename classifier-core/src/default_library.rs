@@ -14,6 +14,8 @@ use crate::library::{LibraryError, Table};
 pub static PAPER: &[u8] = include_bytes!("../data/paper.lib");
 /// The enhanced-feature default library file.
 pub static ENHANCED: &[u8] = include_bytes!("../data/enhanced.lib");
+/// The field-envelope default library file (the default of every binary).
+pub static FIELD: &[u8] = include_bytes!("../data/field.lib");
 
 /// The embedded paper-mode library.
 pub fn paper() -> Result<Table<'static>, LibraryError> {
@@ -25,11 +27,17 @@ pub fn enhanced() -> Result<Table<'static>, LibraryError> {
     Table::decode(ENHANCED)
 }
 
+/// The embedded field-envelope library.
+pub fn field() -> Result<Table<'static>, LibraryError> {
+    Table::decode(FIELD)
+}
+
 /// The embedded library for `set`.
 pub fn for_set(set: FeatureSet) -> Result<Table<'static>, LibraryError> {
     match set {
         FeatureSet::Paper => paper(),
         FeatureSet::Enhanced => enhanced(),
+        FeatureSet::Field => field(),
     }
 }
 

@@ -78,7 +78,7 @@ fn report(set: FeatureSet) -> String {
         }
         let scaling = match set {
             FeatureSet::Paper => Scaling::identity(set.dim()),
-            FeatureSet::Enhanced => Scaling::standardize(set.dim(), &feats),
+            FeatureSet::Enhanced | FeatureSet::Field => Scaling::standardize(set.dim(), &feats),
         };
         let header = LibraryHeader::new(set, scaling);
         let mut buf = vec![0u8; encoded_len_bound(feats.len(), labels.len())];

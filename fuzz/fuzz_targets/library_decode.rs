@@ -205,7 +205,7 @@ fn check_table(table: &Table<'_>) {
             // The other feature set is rejected, not misread.
             let other = match set {
                 FeatureSet::Paper => FeatureSet::Enhanced,
-                FeatureSet::Enhanced => FeatureSet::Paper,
+                FeatureSet::Enhanced | FeatureSet::Field => FeatureSet::Paper,
             };
             if let Some(ofv) = FeatureVector::from_slice(other, &zeros[..other.dim()]) {
                 let ex = Extraction {

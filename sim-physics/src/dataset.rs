@@ -11,7 +11,12 @@
 //!   `Y0 ~ U[-6, 6)`, kept when the regime is the wanted one (rejection sampling); then
 //!   `S ~ U[0.7, 0.9)` and warm-up `~ U[0, 20)`; `gamma = 3/7`.
 //!
-//! File format: the 8 magic bytes `LLDSET01` followed by the postcard encoding of [`Dataset`].
+//! The field envelope ([`Envelope::Field`], the wakes a real sensor meets) draws the same way
+//! with wider ranges, per draw and in this order: the wake as above but `|Gamma| ~ U[0.15, 0.9]`
+//! (2S) and `S ~ U[0.5, 1.1)` (2P), then the closest-vortex distance `h ~ U[0.1, 0.5)` L, the
+//! sensor SNR `~ U[15, 30)` dB and the seed of the window's white noise.
+//!
+//! File format: the 8 magic bytes `LLDSET02` followed by the postcard encoding of [`Dataset`].
 
 use crate::signal::{SensorConfig, SensorModel, SignalError};
 use crate::wake::pair::{GAMMA_RATIO, IMPULSE_SET};
@@ -25,6 +30,57 @@ use serde::{Deserialize, Serialize};
 use std::f64::consts::{FRAC_PI_2, PI};
 use std::path::Path;
 
+/// Which population wakes are drawn from.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, Serialize, Deserialize)]
+pub enum Envelope {
+    /// The benchmark protocol: h = 0.2 L, `|Gamma| ~ U[0.3, 0.5]`, `S ~ U[0.7, 0.9]`, no noise.
+    #[default]
+    Paper,
+    /// The field envelope: `h ~ U[0.1, 0.5]` L, `|Gamma| ~ U[0.15, 0.9]`, `S ~ U[0.5, 1.1]`,
+    /// white sensor noise at `U[15, 30]` dB.
+    Field,
+}
+
+impl Envelope {
+    /// `paper` or `field`.
+    pub const fn name(self) -> &'static str {
+        match self {
+            Envelope::Paper => "paper",
+            Envelope::Field => "field",
+        }
+    }
+
+    /// Range of the 2S strength `|Gamma|`.
+    pub const fn gamma_range(self) -> (f64, f64) {
+        match self {
+            Envelope::Paper => (0.3, 0.5),
+            Envelope::Field => (0.15, 0.9),
+        }
+    }
+
+    /// Range of the 2P total strength `S`.
+    pub const fn strength_range(self) -> (f64, f64) {
+        match self {
+            Envelope::Paper => (0.7, 0.9),
+            Envelope::Field => (0.5, 1.1),
+        }
+    }
+}
+
+/// Range of the closest-vortex distance h / L in the field envelope.
+pub const FIELD_H_RANGE: (f64, f64) = (0.1, 0.5);
+/// Range of the sensor SNR (dB) in the field envelope.
+pub const FIELD_SNR_RANGE: (f64, f64) = (15.0, 30.0);
+
+/// White sensor noise of one window.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Noise {
+    /// Signal-to-noise ratio against the window's U' standard deviation, dB.
+    pub snr_db: f64,
+    /// Seed of the noise samples.
+    pub seed: u64,
+}
+
 /// One labelled wake of the protocol (parameters only).
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Draw {
@@ -36,6 +92,41 @@ pub struct Draw {
     pub spec: WakeSpec,
     /// Warm-up before the window (time units).
     pub warmup: f64,
+    /// Closest-vortex distance h / L; `None`: the sensor configuration's (0.2 L, the protocol).
+    pub h_over_l: Option<f64>,
+    /// Sensor noise; `None`: a clean window.
+    pub noise: Option<Noise>,
+}
+
+impl Draw {
+    /// U' of this draw's window: placed at its distance, with its noise.
+    pub fn simulate(&self, model: &SensorModel) -> Result<crate::signal::Signal, SignalError> {
+        let h = self.h_over_l.unwrap_or(model.config().h_over_l);
+        let mut signal = model.simulate_placed(&self.spec, self.warmup, Some(self.label), h)?;
+        if let Some(noise) = self.noise {
+            crate::signal::add_sensor_noise(&mut signal.samples, noise.snr_db, noise.seed);
+        }
+        Ok(signal)
+    }
+
+    /// The same wake at a fixed SNR (same noise seed; a fresh seed from the id if clean).
+    pub fn with_snr(&self, snr_db: f64) -> Draw {
+        let seed = self
+            .noise
+            .map_or(0x5eed_0000_0000 + u64::from(self.id), |n| n.seed);
+        Draw {
+            noise: Some(Noise { snr_db, seed }),
+            ..*self
+        }
+    }
+
+    /// The wake's strength: `|Gamma|` for 2S, `S` for 2P.
+    pub fn strength(&self) -> f64 {
+        match self.spec {
+            WakeSpec::TwoS { gamma_abs, .. } => gamma_abs,
+            WakeSpec::TwoP { strength_s, .. } => strength_s,
+        }
+    }
 }
 
 /// Most rejection-sampling attempts for one 2P draw before giving up on a label.
@@ -48,6 +139,19 @@ const MAX_ATTEMPTS: usize = 100_000;
 /// for the protocol's parameters (measured: E1, O1 and O2 each cover at least 10% of the
 /// sampling box at every P of the set).
 pub fn draw_wake<R: Rng + ?Sized>(label: WakeLabel, rng: &mut R) -> (WakeSpec, f64) {
+    draw_wake_in(Envelope::Paper, label, rng)
+}
+
+fn uniform<R: Rng + ?Sized>(rng: &mut R, (lo, hi): (f64, f64)) -> f64 {
+    lo + (hi - lo) * rng.random::<f64>()
+}
+
+/// [`draw_wake`] with the strength ranges of `envelope`.
+pub fn draw_wake_in<R: Rng + ?Sized>(
+    envelope: Envelope,
+    label: WakeLabel,
+    rng: &mut R,
+) -> (WakeSpec, f64) {
     match label {
         WakeLabel::Vk | WakeLabel::Rvk => {
             let kind = if label == WakeLabel::Vk {
@@ -55,7 +159,7 @@ pub fn draw_wake<R: Rng + ?Sized>(label: WakeLabel, rng: &mut R) -> (WakeSpec, f
             } else {
                 StreetKind::Rvk
             };
-            let gamma_abs = 0.3 + 0.2 * rng.random::<f64>();
+            let gamma_abs = uniform(rng, envelope.gamma_range());
             let phase = rng.random::<f64>();
             (WakeSpec::two_s(kind, gamma_abs, phase), 0.0)
         }
@@ -68,7 +172,7 @@ pub fn draw_wake<R: Rng + ?Sized>(label: WakeLabel, rng: &mut R) -> (WakeSpec, f
                     .map(|c| c.classify(x0, y0).regime)
                     .ok();
                 if regime.and_then(|r| r.to_label()) == Some(label) {
-                    let s = 0.7 + 0.2 * rng.random::<f64>();
+                    let s = uniform(rng, envelope.strength_range());
                     let warmup = 20.0 * rng.random::<f64>();
                     return (WakeSpec::two_p(impulse_p, x0, y0, s), warmup);
                 }
@@ -95,16 +199,32 @@ pub fn label_rng(seed: u64, label: WakeLabel) -> ChaCha8Rng {
 
 /// `per_regime` draws of each label, labels in [`WakeLabel::ALL`] order, ids `0..5 per_regime`.
 pub fn protocol_draws(per_regime: usize, seed: u64) -> Vec<Draw> {
+    envelope_draws(Envelope::Paper, per_regime, seed)
+}
+
+/// [`protocol_draws`] from `envelope` (the same prefix property per label).
+pub fn envelope_draws(envelope: Envelope, per_regime: usize, seed: u64) -> Vec<Draw> {
     let mut out = Vec::with_capacity(per_regime * WakeLabel::ALL.len());
     for label in WakeLabel::ALL {
         let mut rng = label_rng(seed, label);
         for _ in 0..per_regime {
-            let (spec, warmup) = draw_wake(label, &mut rng);
+            let (spec, warmup) = draw_wake_in(envelope, label, &mut rng);
+            let (h_over_l, noise) = match envelope {
+                Envelope::Paper => (None, None),
+                Envelope::Field => {
+                    let h = uniform(&mut rng, FIELD_H_RANGE);
+                    let snr_db = uniform(&mut rng, FIELD_SNR_RANGE);
+                    let seed = rng.random::<u64>();
+                    (Some(h), Some(Noise { snr_db, seed }))
+                }
+            };
             out.push(Draw {
                 id: out.len() as u32,
                 label,
                 spec,
                 warmup,
+                h_over_l,
+                noise,
             });
         }
     }
@@ -122,6 +242,10 @@ pub struct Realization {
     pub spec: WakeSpec,
     /// Warm-up (time units).
     pub warmup: f64,
+    /// Closest-vortex distance h / L used (`None`: the configuration's).
+    pub h_over_l: Option<f64>,
+    /// Sensor noise added (`None`: clean).
+    pub noise: Option<Noise>,
     /// U' at `t = i dt`.
     pub samples: Vec<f64>,
 }
@@ -144,13 +268,15 @@ pub fn generate(
     let out = draws
         .par_iter()
         .map(|d| {
-            let signal = model.simulate_labelled(&d.spec, d.warmup, Some(d.label))?;
+            let signal = d.simulate(model)?;
             bar.inc(1);
             Ok(Realization {
                 id: d.id,
                 label: d.label,
                 spec: d.spec,
                 warmup: d.warmup,
+                h_over_l: d.h_over_l,
+                noise: d.noise,
                 samples: signal.samples,
             })
         })
@@ -164,7 +290,9 @@ pub fn generate(
 pub struct Dataset {
     /// Body, sensor and window.
     pub config: SensorConfig,
-    /// Seed of [`protocol_draws`].
+    /// Population of the draws.
+    pub envelope: Envelope,
+    /// Seed of [`envelope_draws`].
     pub seed: u64,
     /// Draws per label.
     pub per_regime: u32,
@@ -172,8 +300,8 @@ pub struct Dataset {
     pub realizations: Vec<Realization>,
 }
 
-/// Magic bytes of a dataset file (format version 1).
-pub const DATASET_MAGIC: [u8; 8] = *b"LLDSET01";
+/// Magic bytes of a dataset file (format version 2: realizations carry distance and noise).
+pub const DATASET_MAGIC: [u8; 8] = *b"LLDSET02";
 
 /// Why a dataset cannot be written or read.
 #[derive(Debug)]
@@ -202,15 +330,17 @@ impl Dataset {
     /// Draws and simulates `per_regime` wakes of each label.
     pub fn build(
         config: &SensorConfig,
+        envelope: Envelope,
         per_regime: usize,
         seed: u64,
         progress: bool,
     ) -> Result<Self, SignalError> {
         let model = SensorModel::new(config)?;
-        let draws = protocol_draws(per_regime, seed);
+        let draws = envelope_draws(envelope, per_regime, seed);
         let realizations = generate(&model, &draws, progress)?;
         Ok(Self {
             config: *config,
+            envelope,
             seed,
             per_regime: per_regime as u32,
             realizations,
@@ -319,7 +449,7 @@ pub fn benchmark(
     let mut max_energy_drift = 0.0f64;
     for d in &draws {
         let t = Instant::now();
-        let s = model.simulate_labelled(&d.spec, d.warmup, Some(d.label))?;
+        let s = d.simulate(&model)?;
         let e = t.elapsed().as_secs_f64();
         match d.spec {
             WakeSpec::TwoS { .. } => serial_2s += e,

@@ -438,6 +438,22 @@ impl SensorModel {
         self.run(spec, warmup, false, Some(label)).map(|r| r.signal)
     }
 
+    /// [`Self::simulate_labelled`] with the closest vortex placed at `h_over_l` L below the
+    /// body instead of the configuration's distance (the field envelope varies it per wake).
+    pub fn simulate_placed(
+        &self,
+        spec: &WakeSpec,
+        warmup: f64,
+        label: Option<WakeLabel>,
+        h_over_l: f64,
+    ) -> Result<Signal, SignalError> {
+        if !(h_over_l.is_finite() && h_over_l > 0.0) {
+            return Err(SignalError::Config);
+        }
+        self.run_at(spec, warmup, false, Some(label), h_over_l)
+            .map(|r| r.signal)
+    }
+
     /// [`Self::simulate`] plus the placed vortex positions at the sample instants.
     pub fn simulate_recorded(
         &self,
@@ -454,6 +470,17 @@ impl SensorModel {
         record: bool,
         known_label: Option<Option<WakeLabel>>,
     ) -> Result<RecordedSignal, SignalError> {
+        self.run_at(spec, warmup, record, known_label, self.config.h_over_l)
+    }
+
+    fn run_at(
+        &self,
+        spec: &WakeSpec,
+        warmup: f64,
+        record: bool,
+        known_label: Option<Option<WakeLabel>>,
+        h_over_l: f64,
+    ) -> Result<RecordedSignal, SignalError> {
         spec.validate()?;
         let label = || known_label.unwrap_or_else(|| spec.truth_label());
         if !(warmup.is_finite() && warmup >= 0.0) {
@@ -461,7 +488,7 @@ impl SensorModel {
         }
         let c = &self.config;
         let l = c.strip_period;
-        let h = c.h_over_l * l;
+        let h = h_over_l * l;
         let n = c.samples;
         let mut samples = Vec::with_capacity(n);
         let mut positions = Vec::new();
@@ -546,6 +573,26 @@ impl SensorModel {
                 })
             }
         }
+    }
+}
+
+/// Adds white Gaussian sensor noise at `snr_db` relative to the window's own U' standard
+/// deviation (population): noise std = `std(U') / 10^(snr_db / 20)`. The noise is seeded, so a
+/// draw's noisy window is reproducible. A constant window gets no noise (its std is 0).
+pub fn add_sensor_noise(samples: &mut [f64], snr_db: f64, seed: u64) {
+    use rand::SeedableRng;
+    use rand_distr::{Distribution, StandardNormal};
+    if samples.is_empty() || !snr_db.is_finite() {
+        return;
+    }
+    let n = samples.len() as f64;
+    let mean = samples.iter().sum::<f64>() / n;
+    let var = samples.iter().map(|x| (x - mean) * (x - mean)).sum::<f64>() / n;
+    let sigma = var.sqrt() / 10f64.powf(snr_db / 20.0);
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
+    for x in samples.iter_mut() {
+        let z: f64 = StandardNormal.sample(&mut rng);
+        *x += sigma * z;
     }
 }
 

@@ -4,7 +4,8 @@
 
 use classifier_core::WakeLabel;
 use sim_physics::dataset::{
-    DATASET_MAGIC, Dataset, DatasetError, draw_random_wake, generate, label_rng, protocol_draws,
+    DATASET_MAGIC, Dataset, DatasetError, Envelope, FIELD_H_RANGE, FIELD_SNR_RANGE,
+    draw_random_wake, envelope_draws, generate, label_rng, protocol_draws,
 };
 use sim_physics::signal::{SensorConfig, SensorModel};
 use sim_physics::wake::pair::{GAMMA_RATIO, IMPULSE_SET};
@@ -99,6 +100,7 @@ fn parallel_generation_equals_serial_and_the_file_round_trips() {
     }
     let dataset = Dataset {
         config,
+        envelope: Envelope::Paper,
         seed: 3,
         per_regime: 2,
         realizations: set,
@@ -107,7 +109,7 @@ fn parallel_generation_equals_serial_and_the_file_round_trips() {
     assert_eq!(&bytes[..8], &DATASET_MAGIC);
     assert_eq!(Dataset::from_bytes(&bytes).unwrap(), dataset);
     // Dataset::build makes the same set from (config, per_regime, seed).
-    assert_eq!(Dataset::build(&config, 2, 3, false).unwrap(), dataset);
+    assert_eq!(Dataset::build(&config, Envelope::Paper, 2, 3, false).unwrap(), dataset);
     assert!(matches!(
         Dataset::from_bytes(&bytes[..bytes.len() - 7]),
         Err(DatasetError::Decode(_))
@@ -129,4 +131,59 @@ fn parallel_generation_equals_serial_and_the_file_round_trips() {
         Dataset::read(&dir.path().join("missing")),
         Err(DatasetError::Io(_))
     ));
+}
+
+#[test]
+fn field_draws_cover_the_envelope_and_the_noise_has_its_snr() {
+    let draws = envelope_draws(Envelope::Field, 40, 11);
+    assert_eq!(draws, envelope_draws(Envelope::Field, 40, 11));
+    // Prefix property per label, as in the protocol.
+    let fewer = envelope_draws(Envelope::Field, 10, 11);
+    for label in WakeLabel::ALL {
+        let a: Vec<_> = fewer.iter().filter(|d| d.label == label).collect();
+        let b: Vec<_> = draws.iter().filter(|d| d.label == label).take(10).collect();
+        assert!(a.iter().zip(&b).all(|(x, y)| (x.spec, x.h_over_l, x.noise) == (y.spec, y.h_over_l, y.noise)));
+    }
+    let (mut h_lo, mut h_hi) = (f64::INFINITY, 0.0f64);
+    for d in &draws {
+        assert_eq!(d.spec.truth_label(), Some(d.label), "{d:?}");
+        let h = d.h_over_l.unwrap();
+        assert!((FIELD_H_RANGE.0..FIELD_H_RANGE.1).contains(&h));
+        (h_lo, h_hi) = (h_lo.min(h), h_hi.max(h));
+        let snr = d.noise.unwrap().snr_db;
+        assert!((FIELD_SNR_RANGE.0..FIELD_SNR_RANGE.1).contains(&snr));
+        let s = d.strength();
+        match d.spec {
+            WakeSpec::TwoS { .. } => assert!((0.15..0.9).contains(&s)),
+            WakeSpec::TwoP { .. } => assert!((0.5..1.1).contains(&s)),
+        }
+    }
+    // 200 uniform draws reach both ends of [0.1, 0.5) to within 0.05.
+    assert!(h_lo < 0.15 && h_hi > 0.45, "{h_lo} {h_hi}");
+
+    // The noise: the noisy window minus the clean one is white noise of the requested std.
+    let model = SensorModel::new(&SensorConfig::default()).unwrap();
+    let d = draws[0];
+    let noisy = d.simulate(&model).unwrap().samples;
+    let clean = model
+        .simulate_placed(&d.spec, d.warmup, Some(d.label), d.h_over_l.unwrap())
+        .unwrap()
+        .samples;
+    let std = |v: &[f64]| {
+        let m = v.iter().sum::<f64>() / v.len() as f64;
+        (v.iter().map(|x| (x - m) * (x - m)).sum::<f64>() / v.len() as f64).sqrt()
+    };
+    let diff: Vec<f64> = noisy.iter().zip(&clean).map(|(a, b)| a - b).collect();
+    let measured_db = 20.0 * (std(&clean) / std(&diff)).log10();
+    // 4096 samples: the std of a Gaussian sample is within ~2.2% (2 sigma), i.e. 0.2 dB.
+    assert!((measured_db - d.noise.unwrap().snr_db).abs() < 0.2, "{measured_db} vs {:?}", d.noise);
+    // Closer wakes give stronger signals: h = 0.1 against h = 0.5 for the same wake.
+    let near = model.simulate_placed(&d.spec, d.warmup, Some(d.label), 0.1).unwrap();
+    let far = model.simulate_placed(&d.spec, d.warmup, Some(d.label), 0.5).unwrap();
+    assert!(std(&near.samples) > 3.0 * std(&far.samples));
+    // The paper draw through simulate_placed at the config's h is the old signal, bit for bit.
+    let p = protocol_draws(1, 3)[0];
+    let old = model.simulate(&p.spec, p.warmup).unwrap().samples;
+    let new = p.simulate(&model).unwrap().samples;
+    assert!(old.iter().zip(&new).all(|(a, b)| a.to_bits() == b.to_bits()));
 }

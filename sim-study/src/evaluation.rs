@@ -30,7 +30,7 @@ use serde::Serialize;
 use crate::library_build::{
     BuildError, Sample, assemble, extract_protocol, simulate_and_extract, take_per_regime,
 };
-use sim_physics::dataset::protocol_draws;
+use sim_physics::dataset::{Envelope, envelope_draws};
 use sim_physics::signal::SensorModel;
 use sim_physics::wake::WakeSpec;
 use sim_physics::wake::regime::{CriticalKind, RegimeClassifier, reduced_hamiltonian};
@@ -352,6 +352,8 @@ pub fn default_test_seed(library_seed: u64) -> u64 {
 pub struct EvaluationConfig {
     /// Feature set (paper or enhanced).
     pub set: FeatureSet,
+    /// Population of the library and test wakes.
+    pub envelope: Envelope,
     /// Test wakes (a multiple of 5: equal split over the regimes).
     pub tests: usize,
     /// Values of k (rows).
@@ -435,6 +437,7 @@ pub fn simulate(
     let start = Instant::now();
     let library = extract_protocol(
         model,
+        config.envelope,
         config.max_size() / 5,
         config.seed,
         config.set,
@@ -442,7 +445,7 @@ pub fn simulate(
     )?;
     let tests = simulate_and_extract(
         model,
-        &protocol_draws(config.tests / 5, config.test_seed),
+        &envelope_draws(config.envelope, config.tests / 5, config.test_seed),
         0,
         config.set,
         progress,

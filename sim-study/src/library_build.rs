@@ -26,7 +26,7 @@ use classifier_core::library::{EncodeError, LibraryHeader, Scaling, TableError, 
 use indicatif::{ProgressBar, ProgressStyle};
 use rayon::prelude::*;
 
-use sim_physics::dataset::{Draw, protocol_draws};
+use sim_physics::dataset::{Draw, Envelope, Noise, envelope_draws};
 use sim_physics::signal::{SensorModel, SignalError};
 use sim_physics::wake::WakeSpec;
 
@@ -36,12 +36,16 @@ pub const DEFAULT_SEED: u64 = 2017;
 
 /// The committed default libraries: (file in `classifier-core/data/`, feature set, entries per
 /// regime), all with [`DEFAULT_SEED`]. Each is made by one command,
-/// `sim-publisher build-library --per-regime N --seed 2017 --mode MODE --out classifier-core/data/FILE`,
+/// `sim-publisher build-library --per-regime N --seed 2017 --mode MODE --envelope ENV --out classifier-core/data/FILE`,
 /// and `tests/evaluation_default_library.rs` regenerates them and checks the bytes.
-pub const DEFAULT_LIBRARIES: [(&str, FeatureSet, usize); 2] = [
-    ("paper.lib", FeatureSet::Paper, 26),
-    ("enhanced.lib", FeatureSet::Enhanced, 200),
+pub const DEFAULT_LIBRARIES: [(&str, FeatureSet, Envelope, usize); 3] = [
+    ("paper.lib", FeatureSet::Paper, Envelope::Paper, 26),
+    ("enhanced.lib", FeatureSet::Enhanced, Envelope::Paper, 200),
+    ("field.lib", FeatureSet::Field, Envelope::Field, FIELD_PER_REGIME),
 ];
+
+/// Entries per regime of the committed field library.
+pub const FIELD_PER_REGIME: usize = 400;
 
 /// Why a library could not be built.
 #[derive(Debug)]
@@ -151,6 +155,10 @@ pub struct Sample {
     pub spec: WakeSpec,
     /// Warm-up before the window, time units.
     pub warmup: f64,
+    /// Closest-vortex distance h / L (`None`: the protocol's 0.2).
+    pub h_over_l: Option<f64>,
+    /// Sensor noise of the window (`None`: clean).
+    pub noise: Option<Noise>,
     /// Features, spectrum fit and sign statistic, exactly as the classifier computes them; or
     /// why this wake has none.
     pub extraction: Result<Extraction, Failure>,
@@ -211,7 +219,7 @@ pub fn simulate_and_extract(
         .par_iter()
         .zip(ranks.par_iter())
         .map(|(d, &rank)| {
-            let extraction = match model.simulate_labelled(&d.spec, d.warmup, Some(d.label)) {
+            let extraction = match d.simulate(model) {
                 Ok(signal) => {
                     let window = to_window(&signal.samples)?;
                     extract(&window, set).map_err(Failure::Features)
@@ -225,6 +233,8 @@ pub fn simulate_and_extract(
                 label: d.label,
                 spec: d.spec,
                 warmup: d.warmup,
+                h_over_l: d.h_over_l,
+                noise: d.noise,
                 extraction,
             })
         })
@@ -239,6 +249,7 @@ pub fn simulate_and_extract(
 /// simulated in place of them (up to twice `per_regime + 8` draws per label before giving up).
 pub fn extract_protocol(
     model: &SensorModel,
+    envelope: Envelope,
     per_regime: usize,
     seed: u64,
     set: FeatureSet,
@@ -246,7 +257,13 @@ pub fn extract_protocol(
 ) -> Result<Vec<Sample>, BuildError> {
     let mut drawn = per_regime;
     let limit = 2 * (per_regime + 8);
-    let mut samples = simulate_and_extract(model, &protocol_draws(drawn, seed), 0, set, progress)?;
+    let mut samples = simulate_and_extract(
+        model,
+        &envelope_draws(envelope, drawn, seed),
+        0,
+        set,
+        progress,
+    )?;
     loop {
         let usable = |label: WakeLabel| {
             samples
@@ -267,7 +284,7 @@ pub fn extract_protocol(
         // simulated. Only each label's new tail (ranks drawn..) is simulated.
         let more = (drawn / 4).max(4);
         let mut seen = [0usize; 5];
-        let tail: Vec<Draw> = protocol_draws(drawn + more, seed)
+        let tail: Vec<Draw> = envelope_draws(envelope, drawn + more, seed)
             .into_iter()
             .filter(|d| {
                 let slot = &mut seen[d.label.to_u8() as usize];
@@ -338,7 +355,7 @@ pub fn assemble(samples: &[Sample], set: FeatureSet) -> AssembledLibrary {
     }
     let scaling = match set {
         FeatureSet::Paper => Scaling::identity(dim),
-        FeatureSet::Enhanced => Scaling::standardize(dim, &features),
+        FeatureSet::Enhanced | FeatureSet::Field => Scaling::standardize(dim, &features),
     };
     AssembledLibrary {
         header: LibraryHeader::new(set, scaling),
@@ -359,12 +376,13 @@ pub struct BuiltLibrary {
 /// Simulates and assembles a library of `per_regime` entries per regime.
 pub fn build(
     model: &SensorModel,
+    envelope: Envelope,
     per_regime: usize,
     seed: u64,
     set: FeatureSet,
     progress: bool,
 ) -> Result<BuiltLibrary, BuildError> {
-    let samples = extract_protocol(model, per_regime, seed, set, progress)?;
+    let samples = extract_protocol(model, envelope, per_regime, seed, set, progress)?;
     let library = assemble(&samples, set);
     Ok(BuiltLibrary { library, samples })
 }
@@ -374,6 +392,10 @@ pub fn feature_names(set: FeatureSet) -> Vec<String> {
     match set {
         FeatureSet::Paper => vec!["mu".into(), "a".into(), "sigma".into()],
         FeatureSet::Enhanced => classifier_core::features::enhanced::NAMES
+            .iter()
+            .map(|n| n.to_string())
+            .collect(),
+        FeatureSet::Field => classifier_core::features::field::NAMES
             .iter()
             .map(|n| n.to_string())
             .collect(),

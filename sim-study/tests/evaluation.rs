@@ -4,6 +4,7 @@
 
 use classifier_core::WakeLabel;
 use classifier_core::features::FeatureSet;
+use sim_physics::dataset::Envelope;
 use sim_physics::signal::{SensorConfig, SensorModel};
 use sim_study::evaluation::{
     self, AccuracyTable, Cell, ConfusionMatrix, EvaluationConfig, wilson_interval,
@@ -106,6 +107,7 @@ fn accuracy_table_indexes_row_major() {
 fn config_rejects_unequal_splits_and_shared_seeds() {
     let good = EvaluationConfig {
         set: FeatureSet::Paper,
+        envelope: Envelope::Paper,
         tests: 50,
         ks: vec![1, 3],
         sizes: vec![25, 50],
@@ -146,6 +148,7 @@ fn small(set: FeatureSet, tests: usize, sizes: Vec<usize>, seed: u64) -> Evaluat
     let default_size = *sizes.iter().max().unwrap_or(&0);
     EvaluationConfig {
         set,
+        envelope: Envelope::Paper,
         tests,
         ks: vec![1, 5],
         sizes,
@@ -171,7 +174,7 @@ fn study_is_deterministic_and_reuses_the_library() {
     let cell = a.default_cell().expect("default cell");
     assert_eq!(cell.correct, a.confusion.correct());
 
-    let built = library_build::build(&model, 5, 99, FeatureSet::Paper, false).expect("library");
+    let built = library_build::build(&model, Envelope::Paper, 5, 99, FeatureSet::Paper, false).expect("library");
     let sim = evaluation::simulate(&model, &config, false).expect("simulate");
     let cut = assemble(&take_per_regime(&sim.library, 5), FeatureSet::Paper);
     assert_eq!(

@@ -11,15 +11,16 @@ use sim_study::library_build::{DEFAULT_LIBRARIES, DEFAULT_SEED, build};
 fn committed_default_libraries_regenerate_byte_for_byte() {
     let model = SensorModel::new(&SensorConfig::default()).expect("sensor model");
     let data = Path::new(env!("CARGO_MANIFEST_DIR")).join("../classifier-core/data");
-    for (file, set, per_regime) in DEFAULT_LIBRARIES {
+    for (file, set, envelope, per_regime) in DEFAULT_LIBRARIES {
         let committed = std::fs::read(data.join(file)).expect("committed library");
-        let built = build(&model, per_regime, DEFAULT_SEED, set, false).expect("build");
+        let built = build(&model, envelope, per_regime, DEFAULT_SEED, set, false).expect("build");
         let bytes = built.library.encode().expect("encode");
         assert!(
             committed == bytes,
             "classifier-core/data/{file} is stale: regenerate with\n  sim-publisher build-library --per-regime {per_regime} \
-             --seed {DEFAULT_SEED} --mode {} --out classifier-core/data/{file}",
-            set.name()
+             --seed {DEFAULT_SEED} --mode {} --envelope {} --out classifier-core/data/{file}",
+            set.name(),
+            envelope.name()
         );
     }
 }

@@ -2,6 +2,7 @@
 //! each, and the evaluation JSON files parse.
 
 use classifier_core::features::FeatureSet;
+use sim_physics::dataset::Envelope;
 use sim_study::evaluation::{EvaluationConfig, default_test_seed};
 use sim_study::report::{ReportOptions, write_report};
 
@@ -9,6 +10,7 @@ fn small(set: FeatureSet, sizes: Vec<usize>) -> EvaluationConfig {
     let default_size = *sizes.iter().max().unwrap_or(&0);
     EvaluationConfig {
         set,
+        envelope: Envelope::Paper,
         tests: 50,
         ks: vec![1, 5],
         sizes,

@@ -6,6 +6,7 @@
 //! the vK/rvK sign rule ([`sign_statistic`], see [`crate::classify::sign_rule`]).
 
 pub mod enhanced;
+pub mod field;
 
 use crate::config::{F_MAX, MAX_FEATURES, PAPER_DIM, WINDOW_LEN};
 use crate::fit::{FitError, GaussianFit, fit_gaussian};
@@ -19,17 +20,20 @@ pub enum FeatureSet {
     Paper = 0,
     /// [`enhanced`]: more spectral and signal descriptors, standardized by the library.
     Enhanced = 1,
+    /// [`field`]: shape descriptors that hold across distance, strength and sensor noise.
+    Field = 2,
 }
 
 impl FeatureSet {
-    /// Both sets.
-    pub const ALL: [FeatureSet; 2] = [FeatureSet::Paper, FeatureSet::Enhanced];
+    /// Every set.
+    pub const ALL: [FeatureSet; 3] = [FeatureSet::Paper, FeatureSet::Enhanced, FeatureSet::Field];
 
     /// Feature-vector length.
     pub const fn dim(self) -> usize {
         match self {
             FeatureSet::Paper => PAPER_DIM,
             FeatureSet::Enhanced => enhanced::ENHANCED_DIM,
+            FeatureSet::Field => field::FIELD_DIM,
         }
     }
 
@@ -38,14 +42,16 @@ impl FeatureSet {
         match self {
             FeatureSet::Paper => Taper::Rectangular,
             FeatureSet::Enhanced => enhanced::TAPER,
+            FeatureSet::Field => field::TAPER,
         }
     }
 
-    /// `paper` or `enhanced`.
+    /// `paper`, `enhanced` or `field`.
     pub const fn name(self) -> &'static str {
         match self {
             FeatureSet::Paper => "paper",
             FeatureSet::Enhanced => "enhanced",
+            FeatureSet::Field => "field",
         }
     }
 
@@ -61,6 +67,7 @@ impl FeatureSet {
         match byte {
             0 => Some(FeatureSet::Paper),
             1 => Some(FeatureSet::Enhanced),
+            2 => Some(FeatureSet::Field),
             _ => None,
         }
     }
@@ -73,6 +80,8 @@ impl core::fmt::Display for FeatureSet {
 }
 
 const _: () = assert!(enhanced::ENHANCED_DIM <= MAX_FEATURES && enhanced::ENHANCED_DIM > 0);
+const _: () = assert!(field::FIELD_DIM <= MAX_FEATURES && field::FIELD_DIM > 0);
+const _: () = assert!(field::CANDIDATES <= MAX_FEATURES);
 
 /// A feature vector of one set; `values[..len]` are meaningful, the rest are zero.
 #[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
@@ -195,6 +204,9 @@ fn from_parts(
         FeatureSet::Paper => FeatureVector::from_slice(set, &[fit.mu, fit.a, fit.sigma]),
         FeatureSet::Enhanced => {
             FeatureVector::from_slice(set, &enhanced::enhanced_features(stats, spectrum, &fit))
+        }
+        FeatureSet::Field => {
+            FeatureVector::from_slice(set, &field::field_features(stats, spectrum, &fit))
         }
     };
     // from_slice only fails on a length mismatch, which the const dims rule out.

@@ -26,6 +26,9 @@ pub struct Args {
     /// Feature set.
     #[arg(long, value_enum, default_value = "paper")]
     mode: Mode,
+    /// Wake population the library is drawn from.
+    #[arg(long, value_enum, default_value = "paper")]
+    envelope: super::evaluate::EnvelopeArg,
     /// Library file to write.
     #[arg(long)]
     out: PathBuf,
@@ -41,7 +44,14 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     anyhow::ensure!(args.per_regime > 0, "--per-regime must be at least 1");
     let model = SensorModel::new(&SensorConfig::default()).context("building the sensor model")?;
     let set = args.mode.feature_set();
-    let built = library_build::build(&model, args.per_regime, args.seed, set, !args.quiet)?;
+    let built = library_build::build(
+        &model,
+        args.envelope.into(),
+        args.per_regime,
+        args.seed,
+        set,
+        !args.quiet,
+    )?;
     let bytes = built.library.encode()?;
     std::fs::write(&args.out, &bytes).with_context(|| format!("writing {}", args.out.display()))?;
     if let Some(csv) = &args.csv {

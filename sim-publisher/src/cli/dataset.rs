@@ -1,4 +1,4 @@
-//! `sim-publisher dataset --per-regime N --seed S --out FILE [--csv FILE]`: labelled
+//! `sim-publisher dataset --per-regime N --seed S [--envelope paper|field] --out FILE [--csv FILE]`: labelled
 //! realizations of the benchmark protocol (format: `sim_physics::dataset`, magic `LLDSET01` +
 //! postcard). `--bench` instead times the paper-size set and prints JSON.
 
@@ -34,6 +34,9 @@ pub struct Args {
     /// Time the paper-size set (180 x 4096) and print JSON instead of writing a file.
     #[arg(long)]
     bench: bool,
+    /// Wake population: the paper's protocol or the field envelope.
+    #[arg(long, value_enum, default_value = "paper")]
+    envelope: super::evaluate::EnvelopeArg,
     /// Hide the progress bar.
     #[arg(long)]
     quiet: bool,
@@ -57,7 +60,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     let Some(out) = args.out else {
         bail!("--out FILE is required (or use --bench)")
     };
-    let set = Dataset::build(&config, args.per_regime, args.seed, !args.quiet)?;
+    let set = Dataset::build(&config, args.envelope.into(), args.per_regime, args.seed, !args.quiet)?;
     set.write(&out)
         .with_context(|| format!("writing {}", out.display()))?;
     if let Some(csv) = args.csv {

@@ -8,6 +8,7 @@
 
 use anyhow::Context as _;
 use classifier_core::features::FeatureSet;
+use sim_physics::dataset::Envelope;
 use sim_physics::signal::{SensorConfig, SensorModel};
 use sim_study::evaluation::{self, EvaluationConfig};
 
@@ -40,11 +41,32 @@ impl Mode {
     }
 }
 
+/// Wake population of `--envelope`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub enum EnvelopeArg {
+    /// The benchmark protocol (h = 0.2 L, the paper's strengths, no noise).
+    Paper,
+    /// The field envelope (h in [0.1, 0.5] L, wider strengths, 15-30 dB sensor noise).
+    Field,
+}
+
+impl From<EnvelopeArg> for Envelope {
+    fn from(e: EnvelopeArg) -> Self {
+        match e {
+            EnvelopeArg::Paper => Envelope::Paper,
+            EnvelopeArg::Field => Envelope::Field,
+        }
+    }
+}
+
 #[derive(clap::Args)]
 pub struct Args {
     /// Feature set and classifier.
     #[arg(long, value_enum, default_value = "paper")]
     mode: Mode,
+    /// Wake population of the library and the test wakes.
+    #[arg(long, value_enum, default_value = "paper")]
+    envelope: EnvelopeArg,
     /// Test wakes (multiple of 5; equal split over vK, rvK, E1, O1, O2).
     #[arg(long, default_value_t = 1000)]
     tests: usize,
@@ -76,10 +98,11 @@ pub struct Args {
 }
 
 /// The study for `mode` with every table setting at its default.
-pub fn default_config(mode: Mode, tests: usize, seed: u64) -> EvaluationConfig {
+pub fn default_config(mode: Mode, envelope: Envelope, tests: usize, seed: u64) -> EvaluationConfig {
     let sizes = mode.default_sizes();
     EvaluationConfig {
         set: mode.feature_set(),
+        envelope,
         tests,
         ks: vec![1, 3, 5, 7, 9, 11],
         default_size: sizes.iter().copied().max().unwrap_or(0),
@@ -91,7 +114,7 @@ pub fn default_config(mode: Mode, tests: usize, seed: u64) -> EvaluationConfig {
 }
 
 pub fn run(args: Args) -> anyhow::Result<()> {
-    let mut config = default_config(args.mode, args.tests, args.seed);
+    let mut config = default_config(args.mode, args.envelope.into(), args.tests, args.seed);
     config.ks = args.k;
     if let Some(sizes) = args.sizes {
         config.default_size = sizes.iter().copied().max().unwrap_or(0);

@@ -2,6 +2,7 @@
 
 use std::path::PathBuf;
 
+use sim_physics::dataset::Envelope;
 use sim_study::report::{self, ReportOptions};
 
 use super::evaluate::{DEFAULT_SEED, Mode, default_config};
@@ -24,8 +25,8 @@ pub struct Args {
 
 pub fn run(args: Args) -> anyhow::Result<()> {
     let options = ReportOptions {
-        paper: default_config(Mode::Paper, args.tests, args.seed),
-        enhanced: default_config(Mode::Enhanced, args.tests, args.seed),
+        paper: default_config(Mode::Paper, Envelope::Paper, args.tests, args.seed),
+        enhanced: default_config(Mode::Enhanced, Envelope::Paper, args.tests, args.seed),
         progress: !args.quiet,
     };
     let figures = report::write_report(&args.out, &options)?;

@@ -884,5 +884,6 @@ pub fn mode_name(set: FeatureSet) -> &'static str {
     match set {
         FeatureSet::Paper => "paper mode",
         FeatureSet::Enhanced => "enhanced mode",
+        FeatureSet::Field => "field mode",
     }
 }
