@@ -61,8 +61,8 @@ pub enum ClassifyError {
 impl core::fmt::Display for ClassifyError {
     fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
         match self {
-            ClassifyError::Features(e) => write!(f, "no features: {e}"),
-            ClassifyError::Knn(e) => write!(f, "kNN: {e}"),
+            ClassifyError::Features(_) => f.write_str("no features"),
+            ClassifyError::Knn(_) => f.write_str("kNN failed"),
             ClassifyError::FeatureSetMismatch { table, features } => {
                 write!(f, "library uses {table} features, the query {features}")
             }

@@ -316,13 +316,20 @@ pub enum EncodeError {
 impl core::fmt::Display for EncodeError {
     fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
         match self {
-            EncodeError::Table(e) => write!(f, "cannot encode library: {e}"),
+            EncodeError::Table(_) => f.write_str("cannot encode library"),
             EncodeError::BufferTooSmall => f.write_str("output buffer too small for the library"),
         }
     }
 }
 
-impl core::error::Error for EncodeError {}
+impl core::error::Error for EncodeError {
+    fn source(&self) -> Option<&(dyn core::error::Error + 'static)> {
+        match self {
+            EncodeError::Table(e) => Some(e),
+            EncodeError::BufferTooSmall => None,
+        }
+    }
+}
 
 impl From<TableError> for EncodeError {
     fn from(e: TableError) -> Self {
@@ -734,8 +741,10 @@ mod owned {
     impl core::fmt::Display for LoadError {
         fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
             match self {
-                LoadError::Io { path, source } => write!(f, "{}: {source}", path.display()),
-                LoadError::Library { path, source } => write!(f, "{}: {source}", path.display()),
+                LoadError::Io { path, .. } => write!(f, "cannot read {}", path.display()),
+                LoadError::Library { path, .. } => {
+                    write!(f, "{} is not a usable library", path.display())
+                }
             }
         }
     }

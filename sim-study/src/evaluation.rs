@@ -319,9 +319,9 @@ impl std::fmt::Display for EvalError {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         match self {
             EvalError::Config(m) => write!(f, "{m}"),
-            EvalError::Build(e) => write!(f, "{e}"),
-            EvalError::Table(e) => write!(f, "classifier-core rejected a library subset: {e:?}"),
-            EvalError::Classify(e) => write!(f, "classification failed: {e:?}"),
+            EvalError::Build(_) => f.write_str("building the study's wakes failed"),
+            EvalError::Table(_) => f.write_str("classifier-core rejected a library subset"),
+            EvalError::Classify(_) => f.write_str("classification failed"),
         }
     }
 }
@@ -330,7 +330,9 @@ impl std::error::Error for EvalError {
     fn source(&self) -> Option<&(dyn std::error::Error + 'static)> {
         match self {
             EvalError::Build(e) => Some(e),
-            _ => None,
+            EvalError::Table(e) => Some(e),
+            EvalError::Classify(e) => Some(e),
+            EvalError::Config(_) => None,
         }
     }
 }

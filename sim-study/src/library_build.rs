@@ -75,7 +75,7 @@ pub enum BuildError {
 impl std::fmt::Display for BuildError {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         match self {
-            BuildError::Signal(e) => write!(f, "simulating a wake failed: {e}"),
+            BuildError::Signal(_) => f.write_str("simulating a wake failed"),
             BuildError::WindowLength { expected, found } => {
                 write!(
                     f,
@@ -90,9 +90,9 @@ impl std::fmt::Display for BuildError {
                 f,
                 "only {usable} of {tried} {label} wakes gave a usable spectrum fit; cannot fill the library"
             ),
-            BuildError::Table(e) => write!(f, "classifier-core rejected the library table: {e:?}"),
-            BuildError::Encode(e) => write!(f, "encoding the library failed: {e:?}"),
-            BuildError::Io(e) => write!(f, "writing failed: {e}"),
+            BuildError::Table(_) => f.write_str("classifier-core rejected the library table"),
+            BuildError::Encode(_) => f.write_str("encoding the library failed"),
+            BuildError::Io(_) => f.write_str("writing failed"),
         }
     }
 }
@@ -101,6 +101,8 @@ impl std::error::Error for BuildError {
     fn source(&self) -> Option<&(dyn std::error::Error + 'static)> {
         match self {
             BuildError::Signal(e) => Some(e),
+            BuildError::Table(e) => Some(e),
+            BuildError::Encode(e) => Some(e),
             BuildError::Io(e) => Some(e),
             _ => None,
         }
@@ -133,7 +135,16 @@ impl std::fmt::Display for Failure {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         match self {
             Failure::Simulation(m) => write!(f, "simulation failed: {m}"),
-            Failure::Features(e) => write!(f, "feature extraction failed: {e:?}"),
+            Failure::Features(_) => f.write_str("feature extraction failed"),
+        }
+    }
+}
+
+impl std::error::Error for Failure {
+    fn source(&self) -> Option<&(dyn std::error::Error + 'static)> {
+        match self {
+            Failure::Simulation(_) => None,
+            Failure::Features(e) => Some(e),
         }
     }
 }

@@ -127,8 +127,8 @@ pub enum FeatureError {
 impl core::fmt::Display for FeatureError {
     fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
         match self {
-            FeatureError::Spectrum(e) => write!(f, "spectrum: {e}"),
-            FeatureError::Fit(e) => write!(f, "fit: {e}"),
+            FeatureError::Spectrum(_) => f.write_str("no spectrum"),
+            FeatureError::Fit(_) => f.write_str("no Gaussian fit"),
         }
     }
 }

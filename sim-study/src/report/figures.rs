@@ -22,10 +22,6 @@ use sim_physics::wake::regime::{
     CriticalKind, Regime, RegimeClassifier, reduced_hamiltonian, singular_points,
 };
 
-fn pipeline<E: std::fmt::Debug>(what: &str) -> impl Fn(E) -> ReportError + '_ {
-    move |e| ReportError::Pipeline(format!("{what}: {e:?}"))
-}
-
 /// Colour of a 2P regime (`Other` grey).
 pub fn regime_of_colour(regime: Regime) -> RGBColor {
     regime.to_label().map(regime_colour).unwrap_or(OTHER)
@@ -85,7 +81,7 @@ pub fn phase_panel(
         let level = sorted[(sorted.len() - 1) * q / 28];
         contour.extend(level_segments(&xs, &ys, &values, level));
     }
-    let classifier = RegimeClassifier::new(gamma, p).map_err(pipeline("critical points"))?;
+    let classifier = RegimeClassifier::new(gamma, p).map_err(super::pipe("critical points"))?;
     let mut separatrices = Vec::new();
     let mut saddles = Vec::new();
     let mut centres = Vec::new();
@@ -181,7 +177,8 @@ pub fn sample_initial_conditions(
     seed: u64,
 ) -> Result<Vec<(f64, f64, RGBColor)>, ReportError> {
     use rand::{Rng, SeedableRng};
-    let classifier = RegimeClassifier::new(GAMMA_RATIO, p).map_err(pipeline("critical points"))?;
+    let classifier =
+        RegimeClassifier::new(GAMMA_RATIO, p).map_err(super::pipe("critical points"))?;
     let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
     let points: Vec<(f64, f64)> = (0..count)
         .map(|_| {
@@ -279,7 +276,8 @@ pub fn trajectories(path: &Path, runs: &[TrajectoryRun]) -> Result<String, Repor
 
 /// Spectrum amplitudes in the fit band as `(f, A)`.
 pub fn band_points(window: &[f32; WINDOW_LEN]) -> Result<Vec<(f64, f64)>, ReportError> {
-    let spectrum = Spectrum::compute(window, Taper::Rectangular).map_err(pipeline("spectrum"))?;
+    let spectrum =
+        Spectrum::compute(window, Taper::Rectangular).map_err(super::pipe("spectrum"))?;
     let amps = spectrum.amplitudes();
     Ok((1..amps.len())
         .map(|k| (spectrum.frequency(k) as f64, amps[k] as f64))
@@ -334,7 +332,7 @@ pub fn spectra(
 ) -> Result<String, ReportError> {
     let mut panels = Vec::new();
     for (label, desc, sig) in examples {
-        let window = to_window(&sig.samples).map_err(pipeline("window"))?;
+        let window = to_window(&sig.samples).map_err(super::pipe("window"))?;
         panels.push(XyPlot {
             title: format!("{label}: {desc}"),
             x_label: "f (U / c)".into(),
@@ -370,7 +368,7 @@ pub fn gaussian_fit(
     signal: &Signal,
     extraction: &Extraction,
 ) -> Result<String, ReportError> {
-    let window = to_window(&signal.samples).map_err(pipeline("window"))?;
+    let window = to_window(&signal.samples).map_err(super::pipe("window"))?;
     let points = band_points(&window)?;
     let fit = extraction.fit;
     let curve: Vec<(f64, f64)> = (0..=500)
@@ -497,9 +495,10 @@ pub fn enhanced_library(path: &Path, library: &[Sample]) -> Result<String, Repor
         index("ln_std"),
         index("bandwidth"),
     ) else {
-        return Err(ReportError::Pipeline(
-            "the enhanced set no longer has the plotted features".into(),
-        ));
+        return Err(ReportError::Pipeline {
+            what: "the enhanced feature plot (the set no longer has its features)".into(),
+            source: None,
+        });
     };
     let panel = |x: usize, y: usize, x_label: &str, y_label: &str| XyPlot {
         title: format!("{} vs {}", NAMES[x], NAMES[y]),
@@ -728,7 +727,7 @@ pub fn sensor_locations(
         });
         let mut spec_series = Vec::new();
         for (i, (_, x, sig, ex)) in mine.iter().enumerate() {
-            let window = to_window(&sig.samples).map_err(pipeline("window"))?;
+            let window = to_window(&sig.samples).map_err(super::pipe("window"))?;
             let f = ex.fit;
             spec_series.push(Series::line(
                 format!(
@@ -823,7 +822,10 @@ pub fn separatrix_study(
 
     // Misclassified 2P tests of the last evaluation (enhanced), on their own phase portrait.
     let Some((name, e)) = evals.last() else {
-        return Err(ReportError::Pipeline("no evaluation".into()));
+        return Err(ReportError::Pipeline {
+            what: "the accuracy figure (no evaluation)".into(),
+            source: None,
+        });
     };
     let impulses = sim_physics::wake::pair::IMPULSE_SET;
     let mut panels = Vec::new();

@@ -12,8 +12,13 @@ pub enum ReportError {
     Io(std::io::Error),
     /// plotters failed to draw or encode a figure.
     Plot(String),
-    /// Simulation or classification of an example wake failed.
-    Pipeline(String),
+    /// Simulation or classification of an example wake failed: what was being prepared, and why.
+    Pipeline {
+        /// The figure data being prepared.
+        what: String,
+        /// The underlying failure, if it is an error of its own.
+        source: Option<Box<dyn std::error::Error + Send + Sync>>,
+    },
 }
 
 impl std::fmt::Display for ReportError {
@@ -21,7 +26,7 @@ impl std::fmt::Display for ReportError {
         match self {
             ReportError::Io(e) => write!(f, "writing the report failed: {e}"),
             ReportError::Plot(e) => write!(f, "drawing a figure failed: {e}"),
-            ReportError::Pipeline(e) => write!(f, "preparing a figure's data failed: {e}"),
+            ReportError::Pipeline { what, .. } => write!(f, "preparing {what} failed"),
         }
     }
 }
@@ -30,6 +35,9 @@ impl std::error::Error for ReportError {
     fn source(&self) -> Option<&(dyn std::error::Error + 'static)> {
         match self {
             ReportError::Io(e) => Some(e),
+            ReportError::Pipeline {
+                source: Some(e), ..
+            } => Some(e.as_ref()),
             _ => None,
         }
     }
@@ -80,8 +88,16 @@ pub struct Figure {
     pub caption: String,
 }
 
-fn pipe<E: std::fmt::Display>(what: &'static str) -> impl Fn(E) -> ReportError {
-    move |e| ReportError::Pipeline(format!("{what}: {e}"))
+/// Wraps a failure while preparing `what` into a [`ReportError::Pipeline`] that keeps it as source.
+pub(crate) fn pipe<E>(what: impl std::fmt::Display) -> impl Fn(E) -> ReportError
+where
+    E: std::error::Error + Send + Sync + 'static,
+{
+    let what = what.to_string();
+    move |e| ReportError::Pipeline {
+        what: what.clone(),
+        source: Some(Box::new(e)),
+    }
 }
 
 fn describe(spec: &WakeSpec) -> String {
@@ -103,10 +119,9 @@ fn describe(spec: &WakeSpec) -> String {
 }
 
 fn example(label: WakeLabel, impulse_p: f64, paper_levels: bool) -> Result<WakeSpec, ReportError> {
-    examples::example_spec(label, impulse_p, paper_levels).ok_or_else(|| {
-        ReportError::Pipeline(format!(
-            "no {label} initial separation found at P = {impulse_p}"
-        ))
+    examples::example_spec(label, impulse_p, paper_levels).ok_or_else(|| ReportError::Pipeline {
+        what: format!("the {label} example (no initial separation found at P = {impulse_p})"),
+        source: None,
     })
 }
 
@@ -189,8 +204,7 @@ pub fn write_report(out: &Path, options: &ReportOptions) -> Result<Vec<Figure>, 
 
     let (_, _, e1_signal) = &signal_examples[WakeLabel::E1.to_u8() as usize];
     let window = to_window(&e1_signal.samples).map_err(pipe("window"))?;
-    let e1_extraction = extract(&window, FeatureSet::Paper)
-        .map_err(|e| ReportError::Pipeline(format!("E1 example features: {e:?}")))?;
+    let e1_extraction = extract(&window, FeatureSet::Paper).map_err(pipe("E1 example features"))?;
     let caption = figures::gaussian_fit(
         &out.join("gaussian_fit.png"),
         WakeLabel::E1,
@@ -212,8 +226,8 @@ pub fn write_report(out: &Path, options: &ReportOptions) -> Result<Vec<Figure>, 
                 .simulate(&spec, 0.0)
                 .map_err(pipe("simulating an example"))?;
             let w = to_window(&sig.samples).map_err(pipe("window"))?;
-            let ex = extract(&w, FeatureSet::Paper)
-                .map_err(|e| ReportError::Pipeline(format!("features at x/c = {x}: {e:?}")))?;
+            let ex =
+                extract(&w, FeatureSet::Paper).map_err(pipe(format!("features at x/c = {x}")))?;
             location_runs.push((label, x, sig, ex));
         }
     }
@@ -255,7 +269,7 @@ pub fn write_report(out: &Path, options: &ReportOptions) -> Result<Vec<Figure>, 
     // default paper library.
     let lib = assemble(&lib_samples, FeatureSet::Paper);
     let table = Table::from_slices(&lib.header, &lib.features, &lib.labels)
-        .map_err(|e| ReportError::Pipeline(format!("{e:?}")))?;
+        .map_err(pipe("the kNN example's library"))?;
     let mu_of = |s: &crate::library_build::Sample| {
         s.extraction
             .as_ref()
@@ -280,10 +294,10 @@ pub fn write_report(out: &Path, options: &ReportOptions) -> Result<Vec<Figure>, 
         let ex = test
             .extraction
             .as_ref()
-            .map_err(|e| ReportError::Pipeline(format!("{e:?}")))?;
+            .map_err(|e| pipe("the kNN example's features")(e.clone()))?;
         let k = options.paper.default_k;
         let nn = nearest(&table, ex.features.as_slice(), k)
-            .map_err(|e| ReportError::Pipeline(format!("{e:?}")))?;
+            .map_err(pipe("the kNN example's neighbours"))?;
         let point = |v: &[f32]| (v[0] as f64, v[2] as f64);
         let neighbours: Vec<(f64, f64)> = nn
             .iter()

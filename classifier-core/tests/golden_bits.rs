@@ -1,18 +1,16 @@
-//! The same windows classify identically with and without the `std` feature.
+//! Bit-exact regression test of the classification numbers, with and without the `std` feature.
 //!
 //! Strategy: seeded synthetic windows (wave packets with harmonics, offsets and noise, a vK-like
 //! and an rvK-like pulse train, and invalid ones) go through `extract` and `classify`; every
-//! output is written as exact f32 bit patterns and compared with the committed golden file
-//! `tests/golden/parity.txt`. CI runs this test twice:
-//! `cargo test -p classifier-core --test parity` (std) and
-//! `cargo test -p classifier-core --no-default-features --test parity` (the library built as
-//! `no_std`, the configuration the firmware uses). Both must reproduce the same golden bits.
+//! output is written as exact f32 bit patterns (errors as their full `source()` chain) and
+//! compared with the committed golden files `tests/golden/parity-paper.txt` and
+//! `tests/golden/parity-enhanced.txt`. CI runs this test twice:
+//! `cargo test -p classifier-core --test golden_bits` (std) and
+//! `cargo test -p classifier-core --no-default-features --test golden_bits` (the crate built
+//! without `std`, as the firmware uses it, though still for the host's x86 code). A change that
+//! moves a single bit of a feature, a fit or a label fails here. This is not the host-vs-MCU
+//! parity check: that one runs the firmware under QEMU.
 //! `UPDATE_GOLDEN=1` rewrites the files (only after a deliberate numerical change).
-//!
-//! Paper mode and the enhanced set have separate golden files (`parity-paper.txt`,
-//! `parity-enhanced.txt`): whoever tunes `features/enhanced.rs` regenerates the enhanced one with
-//! `UPDATE_GOLDEN=1 cargo test -p classifier-core --test parity` and then checks it with
-//! `cargo test -p classifier-core --no-default-features --test parity`.
 
 use classifier_core::config::{DT, WINDOW_LEN};
 use classifier_core::features::{FeatureSet, extract};
@@ -109,7 +107,15 @@ fn report(set: FeatureSet) -> String {
                     )
                     .unwrap();
                 }
-                Err(err) => writeln!(s, "{set} {i} error={err}").unwrap(),
+                Err(err) => {
+                    write!(s, "{set} {i} error={err}").unwrap();
+                    let mut cause = core::error::Error::source(&err);
+                    while let Some(inner) = cause {
+                        write!(s, ": {inner}").unwrap();
+                        cause = inner.source();
+                    }
+                    writeln!(s).unwrap();
+                }
             }
         }
     }
