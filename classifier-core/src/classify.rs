@@ -1,5 +1,5 @@
 //! The classification protocol: features, kNN vote over {2S, E1, O1, O2}, then the sign rule
-//! that splits 2S into vK and rvK (SPEC section 8).
+//! that splits 2S into vK and rvK (conventions §9).
 //!
 //! # The sign rule
 //! The statistic is the skewness of U' over the window ([`crate::features::sign_statistic`]).

@@ -1,14 +1,16 @@
-//! Compile-time capacities and paper-mode constants (SPEC sections 1 and 8).
+//! Compile-time capacities and paper-mode constants (conventions §1 and §9).
 //!
 //! Everything that sizes a buffer lives here so that the RAM footprint of a firmware build can be
 //! read off one file: a [`crate::window::Window`] is `4 * WINDOW_LEN` bytes, a
 //! [`crate::spectrum::Spectrum`] another `4 * WINDOW_LEN` (the FFT runs in place in it).
 
-/// Samples in one observation window (SPEC section 1): 40.96 time units at `DT`.
+/// Samples in one observation window (conventions §1): 40.96 time units at `DT`.
 pub const WINDOW_LEN: usize = 4096;
-/// Sampling interval of the sensor, convective time units.
-pub const DT: f32 = 0.01;
-/// Upper end of the Gaussian fit band, `0 < f <= F_MAX` (SPEC section 8).
+/// Sensor samples per convective time unit.
+pub const SAMPLES_PER_TIME_UNIT: usize = 100;
+/// Sampling interval of the sensor, convective time units: `1 / SAMPLES_PER_TIME_UNIT`.
+pub const DT: f32 = 1.0 / SAMPLES_PER_TIME_UNIT as f32;
+/// Upper end of the Gaussian fit band, `0 < f <= F_MAX` (conventions §9).
 pub const F_MAX: f32 = 5.0;
 /// Largest `k` a kNN query may ask for.
 pub const K_MAX: usize = 15;
@@ -31,4 +33,4 @@ const _: () = assert!(WINDOW_LEN.is_power_of_two());
 const _: () = assert!(K_MAX > 0 && K_MAX <= u8::MAX as usize);
 const _: () = assert!(PAPER_DIM <= MAX_FEATURES);
 // FIT_BINS is written out for readability; this keeps it equal to floor(F_MAX * N * DT).
-const _: () = assert!(FIT_BINS == (F_MAX as usize) * WINDOW_LEN / 100);
+const _: () = assert!(FIT_BINS == (F_MAX as usize) * WINDOW_LEN / SAMPLES_PER_TIME_UNIT);

@@ -1,4 +1,4 @@
-//! Least-squares Gaussian fit of the amplitude spectrum (SPEC section 8).
+//! Least-squares Gaussian fit of the amplitude spectrum (conventions §9).
 //!
 //! Model `F(f) = a exp(-(f - mu)^2 / (2 sigma^2))` over the bins `0 < f_k <= f_max`.
 //!
@@ -114,13 +114,7 @@ pub fn fit_gaussian(amplitudes: &[f32], df: f32, f_max: f32) -> Result<GaussianF
     if !(df.is_finite() && df > 0.0 && f_max.is_finite()) {
         return Err(FitError::NonFinite);
     }
-    let ratio = f_max / df;
-    let last = if ratio >= 1.0 {
-        (libm::floorf(ratio * (1.0 + f32::EPSILON)) as usize)
-            .min(amplitudes.len().saturating_sub(1))
-    } else {
-        0
-    };
+    let last = crate::spectrum::last_bin_at(f_max / df).min(amplitudes.len().saturating_sub(1));
     if last < MIN_BINS {
         return Err(FitError::Degenerate {
             reason: "fewer than 4 bins in the fit band",

@@ -1,4 +1,4 @@
-//! k-nearest-neighbour search over a [`Table`] and the majority vote (SPEC section 8).
+//! k-nearest-neighbour search over a [`Table`] and the majority vote (conventions §9).
 //!
 //! The search is one linear scan keeping the k best in a sorted `heapless::Vec` (insertion: k is
 //! at most `K_MAX` = 15, the library a few hundred entries, so a heap buys nothing). Order is by

@@ -81,7 +81,7 @@ impl core::fmt::Display for WakeLabel {
     }
 }
 
-/// The four classes of the kNN majority vote (SPEC section 8): the sign rule later splits 2S.
+/// The four classes of the kNN majority vote (conventions §9): the sign rule later splits 2S.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]
 #[repr(u8)]
 pub enum VoteClass {

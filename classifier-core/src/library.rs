@@ -48,7 +48,7 @@ pub struct Scaling {
 }
 
 impl Scaling {
-    /// No scaling: raw features (paper mode, SPEC section 8). `dim` is capped at `MAX_FEATURES`.
+    /// No scaling: raw features (paper mode, conventions §9). `dim` is capped at `MAX_FEATURES`.
     pub fn identity(dim: usize) -> Self {
         let dim = dim.min(MAX_FEATURES);
         let mut center = heapless::Vec::new();

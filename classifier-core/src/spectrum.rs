@@ -1,4 +1,4 @@
-//! Single-sided amplitude spectrum of one window (SPEC section 8).
+//! Single-sided amplitude spectrum of one window (conventions §9).
 //!
 //! Mean removal, an optional taper, microfft's in-place `rfft_4096`, then `A_k = 2|X_k|/N`. The
 //! FFT packs the real Nyquist coefficient into the imaginary part of bin 0; it is unpacked here so
@@ -164,14 +164,18 @@ pub fn bin_width() -> f32 {
 
 /// Index of the last bin with `f_k <= f_max`, clamped to `N/2` (0 when `f_max < df`).
 pub fn band_end(f_max: f32) -> usize {
-    let k = f_max * WINDOW_LEN as f32 * DT;
-    // Guard the float-to-int cast against f_max that is NaN, negative or huge.
-    if k.is_nan() || k < 1.0 {
+    last_bin_at(f_max * WINDOW_LEN as f32 * DT).min(WINDOW_LEN / 2)
+}
+
+/// `floor(ratio)` for `ratio = f_max / df`: the last bin inside the band, 0 when the band holds
+/// no bin (NaN, negative or below 1); saturates for huge ratios, so callers clamp.
+pub fn last_bin_at(ratio: f32) -> usize {
+    if ratio.is_nan() || ratio < 1.0 {
         0
     } else {
-        // `k` is a product of exact-ish decimals; nudge up so 204.8 floors to 204, and 205.0 (if
-        // f_max were 5.004...) is not lost to rounding.
-        (libm::floorf(k * (1.0 + f32::EPSILON)) as usize).min(WINDOW_LEN / 2)
+        // The ratio is a product or quotient of exact-ish decimals; nudge up so 204.8 floors to
+        // 204, and 205.0 (if f_max were 5.004...) is not lost to rounding.
+        libm::floorf(ratio * (1.0 + f32::EPSILON)) as usize
     }
 }
 

@@ -1,4 +1,4 @@
-//! The `classifier file` command-line contract (issue 3): `classifier file [--library L] [--json]
+//! The `classifier file` command-line contract: `classifier file [--library L] [--json]
 //! FILE...` prints `FILE label=<vK|rvK|E1|O1|O2> mu=.. a=.. sigma=..` per file (or one JSON
 //! object per line); bad files get a line on stderr and a non-zero exit, the others still run.
 

@@ -1,4 +1,4 @@
-//! Paper-size dataset benchmark: 180 labelled realizations x 4096 samples (SPEC section 7).
+//! Paper-size dataset benchmark: 180 labelled realizations x 4096 samples (conventions §7).
 //!
 //! `cargo bench -p sim-publisher --bench dataset` prints the JSON report of
 //! `sim_physics::dataset::benchmark` (the same as `sim-publisher dataset --bench`): time to

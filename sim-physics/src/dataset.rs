@@ -1,4 +1,4 @@
-//! The benchmark protocol of SPEC section 7: seeded, labelled wake draws and their signals.
+//! The benchmark protocol of conventions §7: seeded, labelled wake draws and their signals.
 //!
 //! Draws are reproducible bit for bit: each label has its own ChaCha8 stream (seed `seed`,
 //! stream = the label's byte), consumed in a fixed order, so the first `n` draws of a label are

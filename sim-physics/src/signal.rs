@@ -1,4 +1,4 @@
-//! The sensor signal U'(t) (SPEC section 3) and the reusable [`SensorModel`].
+//! The sensor signal U'(t) (conventions §3) and the reusable [`SensorModel`].
 //!
 //! Because the panel model is linear and the body never moves, U' is a fixed linear functional
 //! of the wake velocity at the collocation points:
@@ -144,7 +144,7 @@ impl From<BodyError> for SignalError {
 /// Width of the partial-sum vector in [`SensorModel::u_prime`].
 const LANES: usize = 8;
 
-/// Largest allowed relative energy drift of a 2P window (SPEC section 6).
+/// Largest allowed relative energy drift of a 2P window (conventions §6).
 pub const ENERGY_TOLERANCE: f64 = 1e-8;
 
 /// U' over one window.

@@ -1,5 +1,5 @@
-//! Physics oracles for the simulator (issue 2): analytic 2S drift, conservation laws of the 2P
-//! strip, the reduced Hamiltonian and its critical points (SPEC section 6 values), the topological
+//! Physics oracles for the simulator: analytic 2S drift, conservation laws of the 2P
+//! strip, the reduced Hamiltonian and its critical points (conventions §6 values), the topological
 //! regime labels, the panel body against XFOIL, and the sensor functional against a direct solve.
 //!
 //! Every test compares against an independent oracle with a stated tolerance; randomness is
@@ -113,7 +113,7 @@ fn full_strip_conserves_energy_impulse_and_glide_symmetry() {
         // The glide-symmetric O2 motion is transversally unstable in the full 4-vortex strip:
         // rounding errors grow ~45-fold every 5 time units (measured), so over the whole window
         // the symmetry holds only to ~1e-2, while E1, O1 and other keep it to ~1e-13. The
-        // production integrator imposes the symmetry (SPEC section 6 defines the wake by it).
+        // production integrator imposes the symmetry (conventions §6 defines the wake by it).
         if regime == Regime::O2 {
             assert!(
                 glide_quarter < 1e-9,

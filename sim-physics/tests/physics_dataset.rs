@@ -1,5 +1,5 @@
-//! The benchmark protocol (SPEC section 7): seeded draws reproducible bit for bit, labels that
-//! match the topology, parameters inside the SPEC ranges, parallel generation equal to a serial
+//! The benchmark protocol (conventions §7): seeded draws reproducible bit for bit, labels that
+//! match the topology, parameters inside the conventions ranges, parallel generation equal to a serial
 //! run, and a dataset file format that round-trips and rejects corrupt input.
 
 use classifier_core::WakeLabel;

@@ -16,7 +16,7 @@ use classifier_core::WakeLabel;
 use iceoryx2::prelude::{Node, ipc as iox};
 use pipeline::{BATCH_CAPACITY, IpcError, NO_LABEL, SampleBatch, Sender, ServiceNames};
 
-/// Samples per time unit at rate 1 (`1 / dt` with dt = 0.01; SPEC section 1).
+/// Samples per time unit at rate 1 (`1 / dt` with dt = 0.01; conventions §1).
 pub const SAMPLES_PER_TIME_UNIT: f64 = 100.0;
 
 /// How fast to send.

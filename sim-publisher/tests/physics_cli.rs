@@ -1,4 +1,4 @@
-//! The command-line contract of issue 2: exact output forms of `signal`, `regime`, `body` and
+//! The command-line contract of the physics subcommands: exact output forms of `signal`, `regime`, `body` and
 //! `dataset`, and bad arguments failing with a one-line message (never a panic).
 
 use std::process::{Command, Output};
@@ -22,7 +22,7 @@ fn stdout(args: &[&str]) -> String {
 
 #[test]
 fn regime_prints_one_label() {
-    // Points deep inside each class at P = -0.803 (issue 2), and the elliptic centre's basin.
+    // Points deep inside each class at P = -0.803, and the elliptic centre's basin.
     for (x0, y0, label) in [
         ("0.2", "0.3", "O2\n"),
         ("1.5707963267948966", "3.0", "O1\n"),

@@ -1,4 +1,4 @@
-//! Accuracy study over `k` and library size (SPEC section 7, issue 4).
+//! Accuracy study over `k` and library size (conventions §7).
 //!
 //! # Protocol
 //! One library of the largest requested size (equal count per regime, seed `library_seed`) and

@@ -1,4 +1,4 @@
-//! Library construction from simulated wakes (SPEC section 7, issue 4).
+//! Library construction from simulated wakes (conventions §7).
 //!
 //! A library is `per_regime` protocol realizations of each of the five regimes, turned into
 //! feature vectors by classifier-core's own [`classifier_core::features::extract`] (the exact code
@@ -335,7 +335,7 @@ impl AssembledLibrary {
 }
 
 /// Assembles usable `samples` into a library of feature set `set`: raw features for paper mode
-/// (SPEC 8 asks for Euclidean distance on raw V), features standardized over these entries for
+/// (conventions §9 asks for Euclidean distance on raw V), features standardized over these entries for
 /// the enhanced set. Samples whose extraction failed are left out.
 pub fn assemble(samples: &[Sample], set: FeatureSet) -> AssembledLibrary {
     let dim = set.dim();

@@ -1,7 +1,6 @@
-//! The enhanced feature set (beyond paper mode; SPEC section 8 keeps paper mode unchanged).
+//! The enhanced feature set (beyond paper mode; conventions §9 keeps paper mode unchanged).
 //!
-//! **Ownership**: CORE wrote this first version; the evaluation work (issue 4) owns and tunes this
-//! file from now on. The contract it must keep: fixed size ([`ENHANCED_DIM`] <= `MAX_FEATURES`),
+//! The contract this file keeps: fixed size ([`ENHANCED_DIM`] <= `MAX_FEATURES`),
 //! no allocation, no panics, finite outputs for every window that has a successful Gaussian fit (the
 //! moments are computed overflow-safe; should a feature still be non-finite the kNN rejects it),
 //! libm for transcendental functions (so host and Cortex-M4F agree bit for bit).
@@ -13,7 +12,7 @@
 //! The features are raw descriptors; the library header's `Scaling` standardizes them (z-scores
 //! from the library entries) before the Euclidean kNN distance, so their units do not matter.
 //!
-//! Tuned by the accuracy study (issue 4; `sim-publisher evaluate --mode enhanced`; method and
+//! Tuned by the accuracy study (`sim-publisher evaluate --mode enhanced`; method and
 //! numbers in docs/results.md). Greedy forward selection (kNN, k = 5, 1000-entry library, a
 //! validation seed distinct from both the library and the reported test seed) over the first
 //! design plus crest factors and a fit-free frequency showed that the time-domain shape of U'

@@ -15,7 +15,7 @@ use crate::spectrum::{Spectrum, SpectrumError, Taper};
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, serde::Serialize, serde::Deserialize)]
 #[repr(u8)]
 pub enum FeatureSet {
-    /// The paper's `V = (mu, a, sigma)`, raw (SPEC section 8).
+    /// The paper's `V = (mu, a, sigma)`, raw (conventions §9).
     Paper = 0,
     /// [`enhanced`]: more spectral and signal descriptors, standardized by the library.
     Enhanced = 1,

@@ -53,7 +53,7 @@ pub struct Panel {
 }
 
 impl Panel {
-    /// `s = n_x t_y - n_y t_x`: +1 on the lower surface, -1 on the upper (SPEC section 3).
+    /// `s = n_x t_y - n_y t_x`: +1 on the lower surface, -1 on the upper (conventions §3).
     pub fn sheet_sign(&self) -> f64 {
         self.normal.re * self.tangent.im - self.normal.im * self.tangent.re
     }

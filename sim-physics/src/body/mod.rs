@@ -1,4 +1,4 @@
-//! NACA 00xx body modelled by lumped-vortex panels (SPEC section 2).
+//! NACA 00xx body modelled by lumped-vortex panels (conventions §2).
 //!
 //! - [`geometry`]: nodes, panels, bound-vortex and collocation points, normals, sides.
 //! - [`panels`]: the influence matrix (factored once: the body never moves), panel strengths and

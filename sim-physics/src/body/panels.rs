@@ -2,7 +2,7 @@
 //!
 //! `A` depends on the geometry only, so it is LU-factored once. The fluid-side tangential speed
 //! at a collocation point is the mean velocity there (onset flow plus all bound vortices) along
-//! the panel plus half the local sheet strength, `s Gamma_p / (2 l_p)` (SPEC section 3).
+//! the panel plus half the local sheet strength, `s Gamma_p / (2 l_p)` (conventions §3).
 
 use super::{BodyError, BodyGeometry, Side};
 use crate::wake::C64;

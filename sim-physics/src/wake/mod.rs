@@ -1,4 +1,4 @@
-//! Periodic point-vortex wakes (SPEC sections 4-6).
+//! Periodic point-vortex wakes (conventions §4-6).
 //!
 //! A wake is a strip of `N` point vortices repeated with period `L` along x (paper eq. 3). The
 //! simulator works in the body frame: every vortex is advected by `U_inf = 1` along +x plus the

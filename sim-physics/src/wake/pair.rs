@@ -1,4 +1,4 @@
-//! Glide-reflective 2P wakes (SPEC section 6).
+//! Glide-reflective 2P wakes (conventions §6).
 //!
 //! `Gamma_1 = gamma S`, `Gamma_2 = (1 - gamma) S`, `Gamma_3 = -Gamma_1`, `Gamma_4 = -Gamma_2`,
 //! `z_3 = conj(z_1) - L/2`, `z_4 = conj(z_2) + L/2` (glide axis `y = 0`). The glide symmetry is
@@ -12,7 +12,7 @@ use std::f64::consts::PI;
 /// The strength ratio used throughout the paper, `gamma = 3/7`.
 pub const GAMMA_RATIO: f64 = 3.0 / 7.0;
 
-/// The vertical impulses `P` of the benchmark protocol (SPEC section 6).
+/// The vertical impulses `P` of the benchmark protocol (conventions §6).
 pub const IMPULSE_SET: [f64; 8] = [0.0, -0.55, -0.605, -0.71, -0.803, -0.85, -0.9, -0.95];
 
 /// Base positions `(z_1, z_2)` from the separation `Z = X + iY = pi (z_1 - z_2)/L` and the

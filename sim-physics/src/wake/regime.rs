@@ -1,5 +1,5 @@
 //! 2P regime topology: the reduced Hamiltonian H(X, Y; gamma, P), its critical points and the
-//! regime of a level curve (SPEC section 6).
+//! regime of a level curve (conventions §6).
 //!
 //! The relative motion of a glide-reflective 2P wake is one degree of freedom: the separation
 //! `Z = X + iY = pi (z_1 - z_2)/L` moves along a level curve of `H` on the cylinder `X mod pi`.
@@ -99,7 +99,7 @@ fn ln_cosh(u: f64) -> f64 {
     a + (-2.0 * a).exp().ln_1p() - std::f64::consts::LN_2
 }
 
-/// Reduced Hamiltonian of SPEC section 6 (strip Hamiltonian with `S = 1`, `L = 1`).
+/// Reduced Hamiltonian of conventions §6 (strip Hamiltonian with `S = 1`, `L = 1`).
 pub fn reduced_hamiltonian(x: f64, y: f64, gamma: f64, impulse_p: f64) -> f64 {
     let g = gamma;
     let p = impulse_p;

@@ -6,7 +6,7 @@ use super::street::StreetKind;
 use classifier_core::WakeLabel;
 use serde::{Deserialize, Serialize};
 
-/// One wake of the benchmark (SPEC sections 5-6).
+/// One wake of the benchmark (conventions §5-6).
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub enum WakeSpec {
     /// A 2S street.

@@ -1,4 +1,4 @@
-//! 2S streets (SPEC section 5): two staggered rows, offset `L/2`, spacing `b = (L/pi) asinh 1`.
+//! 2S streets (conventions §5): two staggered rows, offset `L/2`, spacing `b = (L/pi) asinh 1`.
 //!
 //! The separation of a 2S pair is a constant of motion (paper section 3.1.1), so the street
 //! translates rigidly and is evaluated in closed form: no time stepping, no integration error.

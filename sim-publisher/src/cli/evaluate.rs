@@ -1,4 +1,4 @@
-//! `sim-publisher evaluate`: the accuracy study over k and library size (issue 4, SPEC 7).
+//! `sim-publisher evaluate`: the accuracy study over k and library size (conventions §7).
 //!
 //! ```text
 //! sim-publisher evaluate --mode paper|enhanced --tests M --k 1,3,5,7,9,11 \
@@ -16,7 +16,7 @@ pub use sim_study::library_build::DEFAULT_SEED;
 /// Feature set and classifier variant.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
 pub enum Mode {
-    /// The paper's method exactly (SPEC 8): raw (mu, a, sigma), Euclidean kNN.
+    /// The paper's method exactly (conventions §9): raw (mu, a, sigma), Euclidean kNN.
     Paper,
     /// classifier-core's enhanced feature set, standardized over the library.
     Enhanced,

@@ -1,6 +1,6 @@
 //! `sim-publisher stream [--rate R | --max-rate] [--wakes N] [--seed S] [--noise-free]`
 //!
-//! Streams random benchmark-protocol wakes (SPEC section 7) over iceoryx2, one window
+//! Streams random benchmark-protocol wakes (conventions §7) over iceoryx2, one window
 //! (`WINDOW_LEN` samples) per wake, so windows aligned to sequence numbers hold exactly one wake.
 //! A background thread simulates the next wakes while the main thread paces the current one, so
 //! simulation time does not disturb the send rate. The wake sequence depends only on `--seed`:
@@ -110,7 +110,7 @@ impl WakeSource {
     }
 }
 
-/// Draws the next protocol wake (SPEC section 7) and simulates one window of its U'.
+/// Draws the next protocol wake (conventions §7) and simulates one window of its U'.
 fn simulate_next(
     model: &SensorModel,
     rng: &mut ChaCha8Rng,

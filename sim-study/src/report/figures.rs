@@ -216,7 +216,7 @@ pub fn phase_portraits(path: &Path, impulses: &[f64]) -> Result<String, ReportEr
         (820, 760),
         &panels,
     )?;
-    Ok("Phase portraits of the reduced Hamiltonian H(X, Y) (SPEC 6, gamma = 3/7) at P = -0.55 and -0.803 \
+    Ok("Phase portraits of the reduced Hamiltonian H(X, Y) (conventions §6, gamma = 3/7) at P = -0.55 and -0.803 \
         (paper figure 3a): grey level curves, black separatrices (level sets through the saddles, rings), \
         small black crosses at the singular points where vortices 1-2 (X = 0) and 1-4 (X = +-pi/2) meet; \
         400 random initial separations coloured by their regime (grey: other)."
@@ -319,7 +319,7 @@ pub fn signals(
     )?;
     Ok("Sensor signals U'(t) (paper figure 5): vK and rvK with |Gamma| = 0.4; E1, O1, O2 at gamma = 3/7, \
         P = -0.803, on the paper's level H = 0.13 for O2; the paper's E1 (H = -0.2) and O1 (H = 0.4) levels carry no curve \
-        of that regime in SPEC 6's normalisation of H, so typical members are shown (their H in the titles). \
+        of that regime in conventions §6's normalisation of H, so typical members are shown (their H in the titles). \
         U' is the wake-induced tangential velocity on the skin at mid-chord, in units of the free stream. \
         vK has sharp positive peaks, rvK sharp negative ones: the skewness sign rule."
         .into())
@@ -811,7 +811,7 @@ pub fn separatrix_study(
     }
     let plot = XyPlot {
         title: "2P test wakes: accuracy vs distance of H from the nearest separatrix level".into(),
-        x_label: "log10 |H - H_saddle| (H of SPEC 6, S = L = 1)".into(),
+        x_label: "log10 |H - H_saddle| (H of conventions §6, S = L = 1)".into(),
         y_label: "accuracy (%), Wilson 95% bars".into(),
         y_range: Some((0.0, 102.0)),
         series,
