@@ -22,10 +22,6 @@ use sim_physics::wake::regime::{
     CriticalKind, Regime, RegimeClassifier, reduced_hamiltonian, singular_points,
 };
 
-fn pipeline<E: std::fmt::Debug>(what: &str) -> impl Fn(E) -> ReportError + '_ {
-    move |e| ReportError::Pipeline(format!("{what}: {e:?}"))
-}
-
 /// Colour of a 2P regime (`Other` grey).
 pub fn regime_of_colour(regime: Regime) -> RGBColor {
     regime.to_label().map(regime_colour).unwrap_or(OTHER)
@@ -85,7 +81,7 @@ pub fn phase_panel(
         let level = sorted[(sorted.len() - 1) * q / 28];
         contour.extend(level_segments(&xs, &ys, &values, level));
     }
-    let classifier = RegimeClassifier::new(gamma, p).map_err(pipeline("critical points"))?;
+    let classifier = RegimeClassifier::new(gamma, p).map_err(super::pipe("critical points"))?;
     let mut separatrices = Vec::new();
     let mut saddles = Vec::new();
     let mut centres = Vec::new();
@@ -181,7 +177,8 @@ pub fn sample_initial_conditions(
     seed: u64,
 ) -> Result<Vec<(f64, f64, RGBColor)>, ReportError> {
     use rand::{Rng, SeedableRng};
-    let classifier = RegimeClassifier::new(GAMMA_RATIO, p).map_err(pipeline("critical points"))?;
+    let classifier =
+        RegimeClassifier::new(GAMMA_RATIO, p).map_err(super::pipe("critical points"))?;
     let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
     let points: Vec<(f64, f64)> = (0..count)
         .map(|_| {
@@ -219,7 +216,7 @@ pub fn phase_portraits(path: &Path, impulses: &[f64]) -> Result<String, ReportEr
         (820, 760),
         &panels,
     )?;
-    Ok("Phase portraits of the reduced Hamiltonian H(X, Y) (SPEC 6, gamma = 3/7) at P = -0.55 and -0.803 \
+    Ok("Phase portraits of the reduced Hamiltonian H(X, Y) (conventions §6, gamma = 3/7) at P = -0.55 and -0.803 \
         (paper figure 3a): grey level curves, black separatrices (level sets through the saddles, rings), \
         small black crosses at the singular points where vortices 1-2 (X = 0) and 1-4 (X = +-pi/2) meet; \
         400 random initial separations coloured by their regime (grey: other)."
@@ -279,7 +276,8 @@ pub fn trajectories(path: &Path, runs: &[TrajectoryRun]) -> Result<String, Repor
 
 /// Spectrum amplitudes in the fit band as `(f, A)`.
 pub fn band_points(window: &[f32; WINDOW_LEN]) -> Result<Vec<(f64, f64)>, ReportError> {
-    let spectrum = Spectrum::compute(window, Taper::Rectangular).map_err(pipeline("spectrum"))?;
+    let spectrum =
+        Spectrum::compute(window, Taper::Rectangular).map_err(super::pipe("spectrum"))?;
     let amps = spectrum.amplitudes();
     Ok((1..amps.len())
         .map(|k| (spectrum.frequency(k) as f64, amps[k] as f64))
@@ -321,7 +319,7 @@ pub fn signals(
     )?;
     Ok("Sensor signals U'(t) (paper figure 5): vK and rvK with |Gamma| = 0.4; E1, O1, O2 at gamma = 3/7, \
         P = -0.803, on the paper's level H = 0.13 for O2; the paper's E1 (H = -0.2) and O1 (H = 0.4) levels carry no curve \
-        of that regime in SPEC 6's normalisation of H, so typical members are shown (their H in the titles). \
+        of that regime in conventions §6's normalisation of H, so typical members are shown (their H in the titles). \
         U' is the wake-induced tangential velocity on the skin at mid-chord, in units of the free stream. \
         vK has sharp positive peaks, rvK sharp negative ones: the skewness sign rule."
         .into())
@@ -334,7 +332,7 @@ pub fn spectra(
 ) -> Result<String, ReportError> {
     let mut panels = Vec::new();
     for (label, desc, sig) in examples {
-        let window = to_window(&sig.samples).map_err(pipeline("window"))?;
+        let window = to_window(&sig.samples).map_err(super::pipe("window"))?;
         panels.push(XyPlot {
             title: format!("{label}: {desc}"),
             x_label: "f (U / c)".into(),
@@ -370,7 +368,7 @@ pub fn gaussian_fit(
     signal: &Signal,
     extraction: &Extraction,
 ) -> Result<String, ReportError> {
-    let window = to_window(&signal.samples).map_err(pipeline("window"))?;
+    let window = to_window(&signal.samples).map_err(super::pipe("window"))?;
     let points = band_points(&window)?;
     let fit = extraction.fit;
     let curve: Vec<(f64, f64)> = (0..=500)
@@ -497,9 +495,10 @@ pub fn enhanced_library(path: &Path, library: &[Sample]) -> Result<String, Repor
         index("ln_std"),
         index("bandwidth"),
     ) else {
-        return Err(ReportError::Pipeline(
-            "the enhanced set no longer has the plotted features".into(),
-        ));
+        return Err(ReportError::Pipeline {
+            what: "the enhanced feature plot (the set no longer has its features)".into(),
+            source: None,
+        });
     };
     let panel = |x: usize, y: usize, x_label: &str, y_label: &str| XyPlot {
         title: format!("{} vs {}", NAMES[x], NAMES[y]),
@@ -728,7 +727,7 @@ pub fn sensor_locations(
         });
         let mut spec_series = Vec::new();
         for (i, (_, x, sig, ex)) in mine.iter().enumerate() {
-            let window = to_window(&sig.samples).map_err(pipeline("window"))?;
+            let window = to_window(&sig.samples).map_err(super::pipe("window"))?;
             let f = ex.fit;
             spec_series.push(Series::line(
                 format!(
@@ -812,7 +811,7 @@ pub fn separatrix_study(
     }
     let plot = XyPlot {
         title: "2P test wakes: accuracy vs distance of H from the nearest separatrix level".into(),
-        x_label: "log10 |H - H_saddle| (H of SPEC 6, S = L = 1)".into(),
+        x_label: "log10 |H - H_saddle| (H of conventions §6, S = L = 1)".into(),
         y_label: "accuracy (%), Wilson 95% bars".into(),
         y_range: Some((0.0, 102.0)),
         series,
@@ -823,7 +822,10 @@ pub fn separatrix_study(
 
     // Misclassified 2P tests of the last evaluation (enhanced), on their own phase portrait.
     let Some((name, e)) = evals.last() else {
-        return Err(ReportError::Pipeline("no evaluation".into()));
+        return Err(ReportError::Pipeline {
+            what: "the accuracy figure (no evaluation)".into(),
+            source: None,
+        });
     };
     let impulses = sim_physics::wake::pair::IMPULSE_SET;
     let mut panels = Vec::new();
