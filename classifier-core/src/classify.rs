@@ -13,12 +13,22 @@
 //! Skewness is also independent of the signal's amplitude and offset.
 //!
 //! If the statistic is exactly 0 or not finite, the label of the nearest 2S neighbour decides.
+//!
+//! A library header may choose another rule ([`StreetRule`]): the skewness with the sign
+//! reversed (a sensor at the nose, where the surface tangent turns round), or the passing
+//! frequency (a vK street drifts upstream and passes below `U_inf / L`, an rvK street above),
+//! which holds at every distance and sensor position.
+//!
+//! # Unknown
+//! A window whose nearest library entry is further than the header's `reject_distance` is no
+//! wake the library knows: the classification is marked [`Classification::rejected`] and its
+//! answer ([`Classification::answer`]) is `None` (`unknown`).
 
 use crate::config::WINDOW_LEN;
 use crate::features::{Extraction, FeatureError, FeatureSet, extract, extract_with};
 use crate::knn::{KnnError, nearest, vote};
 use crate::label::{VoteClass, WakeLabel};
-use crate::library::Table;
+use crate::library::{SENSOR_X_TOLERANCE, StreetRule, Table};
 use crate::spectrum::Spectrum;
 
 /// The result of classifying one window.
@@ -40,10 +50,31 @@ pub struct Classification {
     pub nearest_index: u32,
     /// Features, fit and sign statistic of the window.
     pub extraction: Extraction,
+    /// The nearest entry is further than the library's rejection distance: no wake it knows.
+    pub rejected: bool,
 }
 
+impl Classification {
+    /// The label the classifier stands behind; `None` means `unknown`.
+    pub fn answer(&self) -> Option<WakeLabel> {
+        if self.rejected {
+            None
+        } else {
+            Some(self.label)
+        }
+    }
+
+    /// The answer's name: the label's, or `unknown`.
+    pub fn answer_name(&self) -> &'static str {
+        self.answer().map_or(UNKNOWN, WakeLabel::name)
+    }
+}
+
+/// What a rejected window is answered.
+pub const UNKNOWN: &str = "unknown";
+
 /// Why a window could not be classified.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, PartialEq)]
 pub enum ClassifyError {
     /// Feature extraction failed.
     Features(FeatureError),
@@ -56,6 +87,13 @@ pub enum ClassifyError {
         /// The query's set.
         features: FeatureSet,
     },
+    /// The library was built for a sensor at another position than the caller's.
+    SensorPosition {
+        /// The library's x/c.
+        library: f32,
+        /// The caller's x/c.
+        sensor: f32,
+    },
 }
 
 impl core::fmt::Display for ClassifyError {
@@ -66,6 +104,10 @@ impl core::fmt::Display for ClassifyError {
             ClassifyError::FeatureSetMismatch { table, features } => {
                 write!(f, "library uses {table} features, the query {features}")
             }
+            ClassifyError::SensorPosition { library, sensor } => write!(
+                f,
+                "library built for a sensor at x/c = {library}, this sensor is at x/c = {sensor}"
+            ),
         }
     }
 }
@@ -75,7 +117,9 @@ impl core::error::Error for ClassifyError {
         match self {
             ClassifyError::Features(e) => Some(e),
             ClassifyError::Knn(e) => Some(e),
-            ClassifyError::FeatureSetMismatch { .. } => None,
+            ClassifyError::FeatureSetMismatch { .. } | ClassifyError::SensorPosition { .. } => {
+                None
+            }
         }
     }
 }
@@ -103,6 +147,41 @@ pub fn sign_rule(sign_statistic: f32) -> Option<WakeLabel> {
     }
 }
 
+/// Refuses a library built for another sensor position than `sensor_x` (x/c). Callers check
+/// once per library: a window from one position classified against entries simulated at
+/// another is compared with signals it cannot produce.
+pub fn check_sensor_position(table: &Table<'_>, sensor_x: f32) -> Result<(), ClassifyError> {
+    let library = table.header().sensor_x;
+    if (library - sensor_x).abs() <= SENSOR_X_TOLERANCE {
+        Ok(())
+    } else {
+        Err(ClassifyError::SensorPosition {
+            library,
+            sensor: sensor_x,
+        })
+    }
+}
+
+/// vK or rvK for a 2S vote under `rule`; `None` when the statistic cannot tell.
+pub fn street_label(rule: StreetRule, extraction: &Extraction) -> Option<WakeLabel> {
+    match rule {
+        StreetRule::Skewness { positive_is_vk } => {
+            let s = extraction.sign_statistic;
+            sign_rule(if positive_is_vk { s } else { -s })
+        }
+        StreetRule::Frequency { street_frequency } => {
+            let mu = extraction.fit.mu;
+            if mu < street_frequency {
+                Some(WakeLabel::Vk)
+            } else if mu > street_frequency {
+                Some(WakeLabel::Rvk)
+            } else {
+                None
+            }
+        }
+    }
+}
+
 /// Classifies already extracted features against `table` with `k` neighbours (`k = 0`: the
 /// table's default).
 pub fn classify(
@@ -123,7 +202,7 @@ pub fn classify(
         return Err(ClassifyError::Knn(KnnError::EmptyTable));
     };
     let label = match v.class {
-        VoteClass::TwoS => sign_rule(extraction.sign_statistic).unwrap_or_else(|| {
+        VoteClass::TwoS => street_label(table.header().street_rule, extraction).unwrap_or_else(|| {
             neighbours
                 .iter()
                 .map(|n| n.label)
@@ -143,6 +222,7 @@ pub fn classify(
         nearest_distance: first.distance,
         nearest_index: first.index,
         extraction: *extraction,
+        rejected: first.distance > table.header().reject_distance,
     })
 }
 

@@ -8,7 +8,8 @@
 
 use crate::config::K_MAX;
 use crate::label::{VoteClass, WakeLabel};
-use crate::library::{Rows, Table};
+use crate::config::MAX_FEATURES;
+use crate::library::{Rows, Storage, Table};
 
 /// One neighbour of a query.
 #[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
@@ -132,6 +133,29 @@ pub fn nearest(table: &Table<'_>, query: &[f32], k: usize) -> Result<Neighbours,
                 let mut d2 = 0.0f32;
                 for ((c, &s), &q) in row.as_chunks::<4>().0.iter().zip(scale).zip(query) {
                     let d = s * (q - f32::from_le_bytes(*c));
+                    d2 += d * d;
+                }
+                consider(d2, i);
+            }
+        }
+        Rows::I8(b) => {
+            // d_j = scale_j (q_j - center_j - e step_j) = z_j - w_j e: the query is
+            // standardized once, each entry costs one multiply-add per feature.
+            let header = table.header();
+            let Storage::I8 { step } = &header.storage else {
+                return Err(KnnError::EmptyTable);
+            };
+            let mut z = [0.0f32; MAX_FEATURES];
+            let mut w = [0.0f32; MAX_FEATURES];
+            let params = header.scaling.center.iter().zip(step).zip(scale).zip(query);
+            for ((zj, wj), (((&c, &st), &sc), &q)) in z.iter_mut().zip(w.iter_mut()).zip(params) {
+                *zj = sc * (q - c);
+                *wj = sc * st;
+            }
+            for (i, row) in b.chunks_exact(dim).enumerate() {
+                let mut d2 = 0.0f32;
+                for ((&e, &zj), &wj) in row.iter().zip(&z).zip(&w) {
+                    let d = zj - wj * f32::from(e as i8);
                     d2 += d * d;
                 }
                 consider(d2, i);

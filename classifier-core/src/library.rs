@@ -6,7 +6,8 @@
 //! 4         format version (FORMAT_VERSION)
 //! 5..9      payload length P (u32)
 //! 9..9+P    postcard(Payload { header: LibraryHeader, entries: u32,
-//!                              features: bytes (f32 LE, entry-major: entry i, feature j at i*dim + j),
+//!                              features: bytes (entry-major: entry i, feature j at i*dim + j;
+//!                                               f32 LE, or one i8 each for Storage::I8),
 //!                              labels: bytes (WakeLabel discriminants) })
 //! 9+P..+4   CRC-32/ISO-HDLC of bytes 0..9+P
 //! ```
@@ -30,8 +31,9 @@ use crate::label::WakeLabel;
 
 /// First four bytes of every library file.
 pub const MAGIC: [u8; 4] = *b"LLWK";
-/// The format version this crate reads and writes.
-pub const FORMAT_VERSION: u8 = 1;
+/// The format version this crate reads and writes (2: the header records the sensor position,
+/// the rejection distance, the 2S rule and the row storage).
+pub const FORMAT_VERSION: u8 = 2;
 /// Bytes before the postcard payload: magic, version, payload length.
 pub const PREAMBLE_LEN: usize = 9;
 const CRC: crc::Crc<u32> = crc::Crc::<u32>::new(&crc::CRC_32_ISO_HDLC);
@@ -102,6 +104,38 @@ impl Scaling {
     }
 }
 
+/// How a 2S vote is split into vK and rvK.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub enum StreetRule {
+    /// The sign of the skewness of U' (paper mode; see [`crate::classify::sign_rule`]): positive
+    /// is vK for a sensor on the wake side away from the nose, negative at the nose
+    /// (`positive_is_vk` false), where the tangential direction of the sheet turns round.
+    Skewness {
+        /// Whether positive skewness means vK at this library's sensor position.
+        positive_is_vk: bool,
+    },
+    /// The passing frequency: a vK street drifts upstream and passes slower than the fluid,
+    /// an rvK street faster, so the fitted `mu` below `street_frequency` (`U_inf / L`) is vK
+    /// at any distance and sensor position.
+    Frequency {
+        /// `U_inf / L` of the library's wakes.
+        street_frequency: f32,
+    },
+}
+
+/// How entry rows are stored in the file.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub enum Storage {
+    /// Four little-endian bytes per feature.
+    F32,
+    /// One signed byte `e` per feature: `x = center_j + e * step_j` (the scaling's centre).
+    /// A quarter of the flash for a bounded rounding error (at most `step_j / 2`).
+    I8 {
+        /// Per-feature step, raw feature units.
+        step: heapless::Vec<f32, MAX_FEATURES>,
+    },
+}
+
 /// What a library was built from and for.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct LibraryHeader {
@@ -117,6 +151,16 @@ pub struct LibraryHeader {
     pub default_k: u8,
     /// Distance scaling.
     pub scaling: Scaling,
+    /// Sensor position x/c the entries were simulated at; a window from a sensor elsewhere
+    /// sees a different signal (amplitude, and the skewness sign at the nose).
+    pub sensor_x: f32,
+    /// Nearest-neighbour distance above which a window is answered `unknown` (no wake of this
+    /// library); infinity never rejects.
+    pub reject_distance: f32,
+    /// How a 2S vote becomes vK or rvK.
+    pub street_rule: StreetRule,
+    /// Row storage in the file.
+    pub storage: Storage,
 }
 
 impl LibraryHeader {
@@ -129,9 +173,51 @@ impl LibraryHeader {
             f_max: F_MAX,
             default_k: 0,
             scaling,
+            sensor_x: DEFAULT_SENSOR_X,
+            reject_distance: f32::INFINITY,
+            street_rule: StreetRule::Skewness {
+                positive_is_vk: true,
+            },
+            storage: Storage::F32,
         }
     }
+
+    /// Bytes per stored feature value.
+    pub fn value_bytes(&self) -> usize {
+        match self.storage {
+            Storage::F32 => 4,
+            Storage::I8 { .. } => 1,
+        }
+    }
+
+    fn is_valid(&self) -> bool {
+        let dim = self.feature_set.dim();
+        let storage_ok = match &self.storage {
+            Storage::F32 => true,
+            Storage::I8 { step } => {
+                step.len() == dim && step.iter().all(|s| s.is_finite() && *s > 0.0)
+            }
+        };
+        let rule_ok = match self.street_rule {
+            StreetRule::Skewness { .. } => true,
+            StreetRule::Frequency { street_frequency } => {
+                street_frequency.is_finite() && street_frequency > 0.0
+            }
+        };
+        self.scaling.is_valid_for(dim)
+            && storage_ok
+            && rule_ok
+            && (0.0..=1.0).contains(&self.sensor_x)
+            && self.reject_distance > 0.0
+    }
 }
+
+/// The sensor position x/c of the paper's default (mid-chord).
+pub const DEFAULT_SENSOR_X: f32 = 0.5;
+
+/// Largest difference between a library's sensor position and the caller's that still counts
+/// as the same position (the panel collocation points are further apart than this).
+pub const SENSOR_X_TOLERANCE: f32 = 1e-3;
 
 /// A library file could not be decoded. Every variant is specific enough to act on.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -277,6 +363,9 @@ pub enum TableError {
     },
     /// More than `u32::MAX` entries.
     TooManyEntries,
+    /// The sensor position is outside [0, 1], the rejection distance not positive, the 2S
+    /// rule's frequency not finite and positive, or the i8 steps do not fit the feature set.
+    BadHeader,
 }
 
 impl core::fmt::Display for TableError {
@@ -298,6 +387,9 @@ impl core::fmt::Display for TableError {
             ),
             TableError::NonFinite { index } => write!(f, "feature value {index} is not finite"),
             TableError::TooManyEntries => f.write_str("more than 2^32 - 1 entries"),
+            TableError::BadHeader => f.write_str(
+                "sensor position, rejection distance, 2S rule or i8 steps out of range",
+            ),
         }
     }
 }
@@ -343,6 +435,8 @@ pub(crate) enum Rows<'a> {
     F32(&'a [f32]),
     /// Little-endian f32 bytes, possibly unaligned (decoded files).
     Le(&'a [u8]),
+    /// One i8 per feature, `x = center + e * step` (decoded [`Storage::I8`] files).
+    I8(&'a [u8]),
 }
 
 #[derive(Clone, Copy, Debug)]
@@ -377,22 +471,78 @@ struct PayloadRef<'a> {
 struct PayloadOut<'a> {
     header: &'a LibraryHeader,
     entries: u32,
-    features: F32Bytes<'a>,
+    features: FeatureBytes<'a>,
     labels: LabelBytes<'a>,
 }
 
-struct F32Bytes<'a>(&'a [f32]);
+/// The features as the header's storage writes them.
+enum FeatureBytes<'a> {
+    F32(&'a [f32]),
+    I8 {
+        features: &'a [f32],
+        center: &'a [f32],
+        step: &'a [f32],
+    },
+}
+
+/// The stored byte of `x` for a feature with `center` and `step`: `round((x - center) / step)`
+/// saturated to [-127, 127].
+pub fn quantize(x: f32, center: f32, step: f32) -> i8 {
+    let e = libm::roundf((x - center) / step);
+    if e.is_nan() {
+        0
+    } else {
+        e.clamp(-127.0, 127.0) as i8
+    }
+}
+
+/// Steps of an [`Storage::I8`] table over entry-major `features`: the largest deviation of each
+/// feature from `center`, over 127, so no entry saturates.
+pub fn i8_steps(features: &[f32], center: &[f32]) -> heapless::Vec<f32, MAX_FEATURES> {
+    let dim = center.len();
+    let mut step: heapless::Vec<f32, MAX_FEATURES> = heapless::Vec::new();
+    for (j, &c) in center.iter().enumerate().take(MAX_FEATURES) {
+        let spread = features
+            .chunks_exact(dim.max(1))
+            .map(|row| libm::fabsf(row.get(j).copied().unwrap_or(c) - c))
+            .fold(0.0f32, f32::max);
+        let s = spread / 127.0;
+        let _ = step.push(if s.is_finite() && s > 0.0 { s } else { 1.0 });
+    }
+    step
+}
 struct LabelBytes<'a>(&'a [WakeLabel]);
 
-impl Serialize for F32Bytes<'_> {
+impl Serialize for FeatureBytes<'_> {
     fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
-        let mut seq = s.serialize_seq(Some(self.0.len() * 4))?;
-        for x in self.0 {
-            for b in x.to_le_bytes() {
-                seq.serialize_element(&b)?;
+        match *self {
+            FeatureBytes::F32(values) => {
+                let mut seq = s.serialize_seq(Some(values.len() * 4))?;
+                for x in values {
+                    for b in x.to_le_bytes() {
+                        seq.serialize_element(&b)?;
+                    }
+                }
+                seq.end()
+            }
+            FeatureBytes::I8 {
+                features,
+                center,
+                step,
+            } => {
+                let mut seq = s.serialize_seq(Some(features.len()))?;
+                let dim = center.len().max(1);
+                for (i, &x) in features.iter().enumerate() {
+                    let j = i % dim;
+                    let (c, st) = (
+                        center.get(j).copied().unwrap_or(0.0),
+                        step.get(j).copied().unwrap_or(1.0),
+                    );
+                    seq.serialize_element(&(quantize(x, c, st) as u8))?;
+                }
+                seq.end()
             }
         }
-        seq.end()
     }
 }
 
@@ -477,13 +627,23 @@ impl<'a> Table<'a> {
                 "scaling does not match the feature set",
             ));
         }
+        if !p.header.is_valid() {
+            return Err(LibraryError::Inconsistent(
+                "sensor position, rejection distance, 2S rule or storage out of range",
+            ));
+        }
+        let value_bytes = p.header.value_bytes();
         let entries = p.entries as usize;
         if p.labels.len() != entries {
             return Err(LibraryError::Inconsistent(
                 "label count differs from entry count",
             ));
         }
-        if entries.checked_mul(dim).and_then(|n| n.checked_mul(4)) != Some(p.features.len()) {
+        if entries
+            .checked_mul(dim)
+            .and_then(|n| n.checked_mul(value_bytes))
+            != Some(p.features.len())
+        {
             return Err(LibraryError::Inconsistent(
                 "feature array length differs from entries x dim",
             ));
@@ -496,19 +656,26 @@ impl<'a> Table<'a> {
         {
             return Err(LibraryError::InvalidLabel { index, byte });
         }
-        if let Some(index) = p
-            .features
-            .as_chunks::<4>()
-            .0
-            .iter()
-            .position(|c| !f32::from_le_bytes(*c).is_finite())
-        {
-            return Err(LibraryError::NonFiniteFeature { index });
-        }
+        let rows = match p.header.storage {
+            Storage::F32 => {
+                if let Some(index) = p
+                    .features
+                    .as_chunks::<4>()
+                    .0
+                    .iter()
+                    .position(|c| !f32::from_le_bytes(*c).is_finite())
+                {
+                    return Err(LibraryError::NonFiniteFeature { index });
+                }
+                Rows::Le(p.features)
+            }
+            // Every byte is a valid i8 and the steps were checked finite: nothing to screen.
+            Storage::I8 { .. } => Rows::I8(p.features),
+        };
         Ok(Table {
             header: p.header,
             len: entries,
-            rows: Rows::Le(p.features),
+            rows,
             labels: Labels::Bytes(p.labels),
         })
     }
@@ -524,6 +691,9 @@ impl<'a> Table<'a> {
         let dim = header.feature_set.dim();
         if !header.scaling.is_valid_for(dim) {
             return Err(TableError::BadScaling { dim });
+        }
+        if !header.is_valid() {
+            return Err(TableError::BadHeader);
         }
         if labels.len().checked_mul(dim) != Some(features.len()) {
             return Err(TableError::LengthMismatch {
@@ -602,6 +772,13 @@ impl<'a> Table<'a> {
                 .get(4 * flat..4 * flat + 4)
                 .and_then(|c| <[u8; 4]>::try_from(c).ok())
                 .map(f32::from_le_bytes),
+            Rows::I8(b) => {
+                let Storage::I8 { step } = &self.header.storage else {
+                    return None;
+                };
+                let e = *b.get(flat)? as i8;
+                Some(self.header.scaling.center.get(j)? + f32::from(e) * step.get(j)?)
+            }
         }
     }
 
@@ -628,6 +805,7 @@ impl<'a> Table<'a> {
         let rows = match self.rows {
             Rows::F32(f) => Rows::F32(f.get(..n * dim).unwrap_or(f)),
             Rows::Le(b) => Rows::Le(b.get(..4 * n * dim).unwrap_or(b)),
+            Rows::I8(b) => Rows::I8(b.get(..n * dim).unwrap_or(b)),
         };
         let labels = match self.labels {
             Labels::Typed(l) => Labels::Typed(l.get(..n).unwrap_or(l)),
@@ -660,10 +838,18 @@ pub fn encode_into(
     if out.len() < PREAMBLE_LEN + 4 {
         return Err(EncodeError::BufferTooSmall);
     }
+    let features = match &header.storage {
+        Storage::F32 => FeatureBytes::F32(features),
+        Storage::I8 { step } => FeatureBytes::I8 {
+            features,
+            center: &header.scaling.center,
+            step,
+        },
+    };
     let payload = PayloadOut {
         header,
         entries: labels.len() as u32,
-        features: F32Bytes(features),
+        features,
         labels: LabelBytes(labels),
     };
     let body_end = out.len() - 4;
@@ -694,8 +880,8 @@ pub fn encode_into(
 /// An upper bound of the encoded size of a library with `values` feature values and `entries`
 /// labels.
 pub const fn encoded_len_bound(values: usize, entries: usize) -> usize {
-    // preamble + CRC + header (<= 2 * (varint + 16 * 4) + small fields) + 3 varints + data
-    PREAMBLE_LEN + 4 + 2 * (5 + 4 * MAX_FEATURES) + 16 + 15 + 4 * values + entries
+    // preamble + CRC + header (<= 3 * (varint + 16 * 4) + small fields) + 3 varints + data
+    PREAMBLE_LEN + 4 + 3 * (5 + 4 * MAX_FEATURES) + 32 + 15 + 4 * values + entries
 }
 
 #[cfg(any(test, feature = "std"))]

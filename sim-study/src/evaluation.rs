@@ -22,14 +22,19 @@ use std::fmt::Write as _;
 use std::time::Instant;
 
 use classifier_core::WakeLabel;
-use classifier_core::classify::{ClassifyError, classify, sign_rule};
+use classifier_core::classify::{Classification, ClassifyError, street_label};
 use classifier_core::features::FeatureSet;
 use classifier_core::library::{Table, TableError};
 use serde::Serialize;
 
+use crate::envelope_study::{
+    EnvelopeStudy, RejectionStudy, classify_all, envelope_bins, is_correct, rejection_study,
+    snr_sweep,
+};
 use crate::library_build::{
     BuildError, Sample, assemble, extract_protocol, simulate_and_extract, take_per_regime,
 };
+use crate::nonwake::{self, NonWake};
 use sim_physics::dataset::{Envelope, envelope_draws};
 use sim_physics::signal::SensorModel;
 use sim_physics::wake::WakeSpec;
@@ -356,6 +361,13 @@ pub struct EvaluationConfig {
     pub set: FeatureSet,
     /// Population of the library and test wakes.
     pub envelope: Envelope,
+    /// Sensor position x/c of library and tests.
+    pub sensor_x: f64,
+    /// Fixed SNRs (dB) at which the test wakes are re-noised and classified again (default
+    /// setting only); empty for none.
+    pub snr_sweep: Vec<f64>,
+    /// Non-wake inputs per kind for the rejection study (default setting); 0 for none.
+    pub non_wakes_per_kind: usize,
     /// Test wakes (a multiple of 5: equal split over the regimes).
     pub tests: usize,
     /// Values of k (rows).
@@ -425,8 +437,17 @@ pub struct Simulated {
     pub library: Vec<Sample>,
     /// The test wakes in draw order; a failed extraction stays in (it counts as wrong).
     pub tests: Vec<Sample>,
+    /// The test wakes again at each fixed SNR of the configuration.
+    pub snr_sweep: Vec<(f64, Vec<Sample>)>,
+    /// Inputs that are no wake, for the rejection study.
+    pub non_wakes: Vec<NonWake>,
     /// Wall time of simulation and feature extraction, seconds.
     pub seconds: f64,
+}
+
+/// The seed of the non-wake inputs: derived from the test seed, so they change with it.
+pub fn non_wake_seed(test_seed: u64) -> u64 {
+    test_seed.wrapping_add(7_000_000)
 }
 
 /// Simulates what `config` needs.
@@ -445,16 +466,31 @@ pub fn simulate(
         config.set,
         progress,
     )?;
-    let tests = simulate_and_extract(
-        model,
-        &envelope_draws(config.envelope, config.tests / 5, config.test_seed),
-        0,
-        config.set,
-        progress,
-    )?;
+    let test_draws = envelope_draws(config.envelope, config.tests / 5, config.test_seed);
+    let tests = simulate_and_extract(model, &test_draws, 0, config.set, progress)?;
+    let mut snr_sweep = Vec::with_capacity(config.snr_sweep.len());
+    for &snr in &config.snr_sweep {
+        let draws: Vec<_> = test_draws.iter().map(|d| d.with_snr(snr)).collect();
+        snr_sweep.push((
+            snr,
+            simulate_and_extract(model, &draws, 0, config.set, progress)?,
+        ));
+    }
+    let non_wakes = if config.non_wakes_per_kind > 0 {
+        nonwake::non_wakes(
+            model,
+            config.non_wakes_per_kind,
+            non_wake_seed(config.test_seed),
+            config.set,
+        )
+    } else {
+        Vec::new()
+    };
     Ok(Simulated {
         library,
         tests,
+        snr_sweep,
+        non_wakes,
         seconds: start.elapsed().as_secs_f64(),
     })
 }
@@ -474,6 +510,10 @@ pub struct TestOutcome {
     pub h: Option<f64>,
     /// 2P: distance |H - H_saddle| to the nearest separatrix level.
     pub separatrix_distance: Option<f64>,
+    /// Closest-vortex distance h / L (`None`: the protocol's).
+    pub h_over_l: Option<f64>,
+    /// SNR of the window, dB (`None`: clean).
+    pub snr_db: Option<f64>,
 }
 
 /// Accuracy of 2P test wakes grouped by distance of H from the nearest separatrix level.
@@ -511,6 +551,9 @@ pub struct Evaluation {
     pub confusion: ConfusionMatrix,
     /// Test wakes whose features could not be extracted, per true label (counted as wrong).
     pub unclassified: [usize; 5],
+    /// Test wakes answered `unknown` (nearest entry beyond the rejection distance), per true
+    /// label (counted as wrong; not in the confusion matrix).
+    pub rejected: [usize; 5],
     /// Accuracy of the four-class vote alone (vK and rvK pooled as 2S) at the default setting.
     pub vote_accuracy: SignRuleStats,
     /// The vK/rvK sign rule on all 2S test wakes, independent of the vote.
@@ -519,6 +562,10 @@ pub struct Evaluation {
     pub separatrix: Vec<SeparatrixBin>,
     /// The misclassified test wakes at the default setting.
     pub misclassified: Vec<TestOutcome>,
+    /// Field envelope: accuracy against distance, strength and SNR, and the SNR sweep.
+    pub envelope: Option<EnvelopeStudy>,
+    /// Rejection of non-wake inputs and of test wakes, with the ROC (when non-wakes were drawn).
+    pub rejection: Option<RejectionStudy>,
     /// Wall times.
     pub timings: Timings,
 }
@@ -549,86 +596,116 @@ pub fn separatrix_distance(spec: &WakeSpec) -> Option<(f64, f64)> {
 /// Bin edges of [`Evaluation::separatrix`].
 pub const SEPARATRIX_EDGES: [f64; 6] = [0.0, 1e-3, 3e-3, 1e-2, 3e-2, 1e-1];
 
-/// Classifies every test wake in every cell.
-pub fn evaluate_simulated(
-    sim: &Simulated,
+/// The library of every table column, encoded and decoded as the file a user gets (so a
+/// quantized library is evaluated with its stored rows).
+fn column_libraries(sim: &Simulated, config: &EvaluationConfig) -> Result<Vec<Vec<u8>>, EvalError> {
+    config
+        .sizes
+        .iter()
+        .map(|&size| {
+            let subset = take_per_regime(&sim.library, size / 5);
+            if subset.len() != size {
+                return Err(EvalError::Config(format!(
+                    "only {} library wakes available for size {size}",
+                    subset.len()
+                )));
+            }
+            Ok(assemble(&subset, config.set, config.sensor_x).encode()?)
+        })
+        .collect()
+}
+
+fn decode(bytes: &[u8]) -> Result<Table<'_>, EvalError> {
+    Table::decode(bytes).map_err(|e| EvalError::Config(format!("library does not decode: {e}")))
+}
+
+/// Correct answers per cell (row-major `k x size`) and the default setting's outcomes.
+struct Grid<'s> {
+    correct: Vec<usize>,
+    outcomes: Vec<(&'s Sample, Option<Classification>)>,
+}
+
+fn classify_grid<'s>(
+    libraries: &[Vec<u8>],
+    sim: &'s Simulated,
     config: &EvaluationConfig,
-) -> Result<Evaluation, EvalError> {
-    config.validate()?;
-    let start = Instant::now();
-    let nk = config.ks.len();
+) -> Result<Grid<'s>, EvalError> {
     let ns = config.sizes.len();
-    let mut correct = vec![0usize; nk * ns];
-    let mut confusion = ConfusionMatrix::new();
-    let mut unclassified = [0usize; 5];
-    let mut vote_correct = 0usize;
-    let mut outcomes = Vec::new();
-    for (j, &size) in config.sizes.iter().enumerate() {
-        let subset = take_per_regime(&sim.library, size / 5);
-        if subset.len() != size {
-            return Err(EvalError::Config(format!(
-                "only {} library wakes available for size {size}",
-                subset.len()
-            )));
+    let mut grid = Grid {
+        correct: vec![0usize; config.ks.len() * ns],
+        outcomes: Vec::new(),
+    };
+    for (j, (bytes, &size)) in libraries.iter().zip(&config.sizes).enumerate() {
+        let table = decode(bytes)?;
+        for (i, &k) in config.ks.iter().enumerate() {
+            let out = classify_all(&table, &sim.tests, k)?;
+            grid.correct[i * ns + j] = out.iter().filter(|(t, c)| is_correct(t, c.as_ref())).count();
+            if size == config.default_size && k == config.default_k {
+                grid.outcomes = out;
+            }
         }
-        let lib = assemble(&subset, config.set);
-        let table = Table::from_slices(&lib.header, &lib.features, &lib.labels)
-            .map_err(EvalError::Table)?;
-        let is_default_size = size == config.default_size;
-        for test in &sim.tests {
-            let Ok(extraction) = &test.extraction else {
-                if is_default_size {
-                    unclassified[test.label.to_u8() as usize] += 1;
-                    outcomes.push((test, None));
-                }
-                continue;
-            };
-            for (i, &k) in config.ks.iter().enumerate() {
-                let c = classify(&table, extraction, k).map_err(EvalError::Classify)?;
-                if c.label == test.label {
-                    correct[i * ns + j] += 1;
-                }
-                if is_default_size && k == config.default_k {
-                    confusion.record(test.label, c.label);
-                    if c.class == test.label.vote_class() {
-                        vote_correct += 1;
-                    }
-                    outcomes.push((test, Some(c.label)));
+    }
+    Ok(grid)
+}
+
+fn accuracy_table(config: &EvaluationConfig, correct: &[usize], total: usize) -> AccuracyTable {
+    let ns = config.sizes.len();
+    let cells = correct
+        .iter()
+        .enumerate()
+        .map(|(idx, &c)| Cell::new(config.ks[idx / ns], config.sizes[idx % ns], c, total))
+        .collect();
+    AccuracyTable {
+        ks: config.ks.clone(),
+        sizes: config.sizes.clone(),
+        cells,
+    }
+}
+
+/// Confusion of the answered wakes, and the unfitted and rejected ones per true label.
+fn default_confusion(
+    outcomes: &[(&Sample, Option<Classification>)],
+) -> (ConfusionMatrix, [usize; 5], [usize; 5], usize) {
+    let mut confusion = ConfusionMatrix::new();
+    let (mut unclassified, mut rejected, mut vote_correct) = ([0usize; 5], [0usize; 5], 0);
+    for (test, c) in outcomes {
+        let row = test.label.to_u8() as usize;
+        match c {
+            None => unclassified[row] += 1,
+            Some(c) if c.rejected => rejected[row] += 1,
+            Some(c) => {
+                confusion.record(test.label, c.label);
+                if c.class == test.label.vote_class() {
+                    vote_correct += 1;
                 }
             }
         }
     }
-    let total = sim.tests.len();
-    let cells = (0..nk * ns)
-        .map(|idx| {
-            Cell::new(
-                config.ks[idx / ns],
-                config.sizes[idx % ns],
-                correct[idx],
-                total,
-            )
-        })
-        .collect();
-    let table = AccuracyTable {
-        ks: config.ks.clone(),
-        sizes: config.sizes.clone(),
-        cells,
-    };
+    (confusion, unclassified, rejected, vote_correct)
+}
 
-    let two_s: Vec<&Sample> = sim
-        .tests
+/// The 2S rule of the default library on every 2S test wake, independent of the vote.
+fn street_rule_stats(table: &Table<'_>, tests: &[Sample]) -> SignRuleStats {
+    let two_s: Vec<&Sample> = tests
         .iter()
         .filter(|t| matches!(t.label, WakeLabel::Vk | WakeLabel::Rvk))
         .collect();
-    let sign_correct = two_s
+    let rule = table.header().street_rule;
+    let correct = two_s
         .iter()
         .filter(|t| {
             t.extraction
                 .as_ref()
-                .is_ok_and(|ex| sign_rule(ex.sign_statistic) == Some(t.label))
+                .is_ok_and(|ex| street_label(rule, ex) == Some(t.label))
         })
         .count();
+    SignRuleStats::new(correct, two_s.len())
+}
 
+/// 2P accuracy by separatrix distance, and the misclassified wakes.
+fn separatrix_study(
+    outcomes: &[(&Sample, Option<Classification>)],
+) -> (Vec<SeparatrixBin>, Vec<TestOutcome>) {
     let mut bins: Vec<SeparatrixBin> = SEPARATRIX_EDGES
         .iter()
         .enumerate()
@@ -644,39 +721,81 @@ pub fn evaluate_simulated(
         })
         .collect();
     let mut misclassified = Vec::new();
-    for (test, predicted) in outcomes {
+    for (test, c) in outcomes {
+        let right = is_correct(test, c.as_ref());
         let sep = separatrix_distance(&test.spec);
         if let Some((_, d)) = sep
             && let Some(bin) = bins.iter_mut().rev().find(|b| d >= b.from)
         {
             bin.total += 1;
-            if predicted == Some(test.label) {
-                bin.correct += 1;
-            }
+            bin.correct += usize::from(right);
         }
-        if predicted != Some(test.label) {
+        if !right {
             misclassified.push(TestOutcome {
                 id: test.id,
                 truth: test.label,
-                predicted,
+                predicted: c.as_ref().and_then(Classification::answer),
                 spec: test.spec,
                 h: sep.map(|s| s.0),
                 separatrix_distance: sep.map(|s| s.1),
+                h_over_l: test.h_over_l,
+                snr_db: test.noise.map(|n| n.snr_db),
             });
         }
     }
     for b in &mut bins {
         b.ci95 = wilson_interval(b.correct, b.total);
     }
+    (bins, misclassified)
+}
+
+/// Classifies every test wake in every cell, then the default setting's studies.
+pub fn evaluate_simulated(
+    sim: &Simulated,
+    config: &EvaluationConfig,
+) -> Result<Evaluation, EvalError> {
+    config.validate()?;
+    let start = Instant::now();
+    let libraries = column_libraries(sim, config)?;
+    let grid = classify_grid(&libraries, sim, config)?;
+    let default_index = config
+        .sizes
+        .iter()
+        .position(|&s| s == config.default_size)
+        .unwrap_or(0);
+    let default_table = decode(&libraries[default_index])?;
+    let total = sim.tests.len();
+    let (confusion, unclassified, rejected, vote_correct) = default_confusion(&grid.outcomes);
+    let (separatrix, misclassified) = separatrix_study(&grid.outcomes);
+    let envelope = match config.envelope {
+        Envelope::Field => Some(envelope_bins(
+            &grid.outcomes,
+            snr_sweep(&default_table, &sim.snr_sweep, config.default_k)?,
+        )),
+        Envelope::Paper => None,
+    };
+    let rejection = if sim.non_wakes.is_empty() {
+        None
+    } else {
+        Some(rejection_study(
+            &default_table,
+            &grid.outcomes,
+            &sim.non_wakes,
+            config.default_k,
+        )?)
+    };
     Ok(Evaluation {
         config: config.clone(),
-        table,
+        table: accuracy_table(config, &grid.correct, total),
         confusion,
         unclassified,
+        rejected,
         vote_accuracy: SignRuleStats::new(vote_correct, total),
-        sign_rule: SignRuleStats::new(sign_correct, two_s.len()),
-        separatrix: bins,
+        sign_rule: street_rule_stats(&default_table, &sim.tests),
+        separatrix,
         misclassified,
+        envelope,
+        rejection,
         timings: Timings {
             simulate: sim.seconds,
             classify: start.elapsed().as_secs_f64(),
@@ -795,11 +914,88 @@ impl Evaluation {
                 100.0 * b.ci95.hi
             );
         }
+        let rejected: usize = self.rejected.iter().sum();
+        if rejected > 0 {
+            let _ = writeln!(s, "test wakes answered unknown (counted wrong): {rejected}");
+        }
+        if let Some(e) = &self.envelope {
+            render_envelope(&mut s, e);
+        }
+        if let Some(r) = &self.rejection {
+            render_rejection(&mut s, r);
+        }
         let _ = writeln!(
             s,
             "time: simulate + features {:.1} s, classify {:.2} s",
             self.timings.simulate, self.timings.classify
         );
         s
+    }
+}
+
+fn pct(i: &Interval) -> String {
+    format!("[{:.1}, {:.1}]", 100.0 * i.lo, 100.0 * i.hi)
+}
+
+fn render_bins(s: &mut String, title: &str, bins: &[crate::envelope_study::ParamBin]) {
+    let _ = writeln!(s, "{title}:");
+    for b in bins.iter().filter(|b| b.total > 0) {
+        let _ = writeln!(
+            s,
+            "  [{:5.2}, {:5.2}): {:4}/{:4} = {:5.1}% {}",
+            b.from,
+            b.to,
+            b.correct,
+            b.total,
+            100.0 * b.accuracy,
+            pct(&b.ci95)
+        );
+    }
+}
+
+fn render_envelope(s: &mut String, e: &EnvelopeStudy) {
+    render_bins(s, "accuracy by closest-vortex distance h / L", &e.by_h);
+    render_bins(s, "2S accuracy by |Gamma|", &e.by_gamma);
+    render_bins(s, "2P accuracy by S", &e.by_strength);
+    render_bins(s, "accuracy by SNR (dB)", &e.by_snr);
+    if !e.snr_sweep.is_empty() {
+        let _ = writeln!(s, "accuracy at fixed SNR (every test wake re-noised):");
+    }
+    for p in &e.snr_sweep {
+        let _ = writeln!(
+            s,
+            "  {:5.1} dB: {:4}/{:4} = {:5.1}% {} ({} unknown)",
+            p.snr_db,
+            p.correct,
+            p.total,
+            100.0 * p.accuracy,
+            pct(&p.ci95),
+            p.rejected
+        );
+    }
+}
+
+fn render_rejection(s: &mut String, r: &RejectionStudy) {
+    let _ = writeln!(
+        s,
+        "unknown (nearest distance > {:.3}): test wakes {}/{} = {:.1}%; non-wake inputs {}/{} = {:.1}%",
+        r.reject_distance,
+        r.wakes_rejected,
+        r.wakes,
+        100.0 * ratio(r.wakes_rejected, r.wakes),
+        r.non_wakes_rejected,
+        r.non_wakes,
+        100.0 * ratio(r.non_wakes_rejected, r.non_wakes)
+    );
+    for k in &r.kinds {
+        let _ = writeln!(
+            s,
+            "  {:<12} {:4}/{:4} = {:5.1}% {}",
+            k.kind.name(),
+            k.rejected,
+            k.total,
+            100.0 * ratio(k.rejected, k.total),
+            pct(&k.ci95)
+        );
     }
 }

@@ -6,8 +6,12 @@
 //!   MCU code itself).
 //! - [`evaluation`]: accuracy of a library on test wakes it never saw, with Wilson intervals and
 //!   confusion matrices.
+//! - [`envelope_study`]: accuracy against distance, strength and SNR; the rejection study.
+//! - [`nonwake`]: inputs that are no wake of the library, for the rejection study.
 //! - [`report`]: the figures of `sim-publisher report`.
 
+pub mod envelope_study;
 pub mod evaluation;
 pub mod library_build;
+pub mod nonwake;
 pub mod report;

@@ -22,7 +22,12 @@ use std::path::Path;
 use classifier_core::WakeLabel;
 use classifier_core::config::WINDOW_LEN;
 use classifier_core::features::{Extraction, FeatureError, FeatureSet, extract};
-use classifier_core::library::{EncodeError, LibraryHeader, Scaling, TableError, encode};
+use classifier_core::features::field;
+use classifier_core::knn;
+use classifier_core::library::{
+    EncodeError, LibraryHeader, Scaling, Storage, StreetRule, Table, TableError, encode, i8_steps,
+    quantize,
+};
 use indicatif::{ProgressBar, ProgressStyle};
 use rayon::prelude::*;
 
@@ -351,27 +356,115 @@ impl AssembledLibrary {
     }
 }
 
-/// Assembles usable `samples` into a library of feature set `set`: raw features for paper mode
-/// (conventions §9 asks for Euclidean distance on raw V), features standardized over these entries for
-/// the enhanced set. Samples whose extraction failed are left out.
-pub fn assemble(samples: &[Sample], set: FeatureSet) -> AssembledLibrary {
+/// Quantile of the library's leave-one-out nearest-neighbour distances that sets the field
+/// library's rejection distance (with [`REJECT_MARGIN`]); chosen on validation seeds so that
+/// about 1% of field wakes or fewer are rejected (docs/results.md).
+pub const REJECT_QUANTILE: f64 = 0.995;
+/// Factor on the [`REJECT_QUANTILE`] distance.
+pub const REJECT_MARGIN: f32 = 1.2;
+
+/// Assembles usable `samples` into a library of feature set `set` for a sensor at `sensor_x`:
+/// raw features for paper mode (SPEC 8 asks for Euclidean distance on raw V), features
+/// standardized over these entries for the enhanced set, and for the field set standardized,
+/// weighted ([`field::WEIGHTS`]), stored as i8, with the passing-frequency 2S rule and a
+/// rejection distance calibrated on the entries. Samples whose extraction failed are left out.
+pub fn assemble(samples: &[Sample], set: FeatureSet, sensor_x: f64) -> AssembledLibrary {
     let dim = set.dim();
     let mut features = Vec::with_capacity(samples.len() * dim);
     let mut labels = Vec::with_capacity(samples.len());
+    let mut skew_of_vk = 0i64;
     for s in samples {
         if let Ok(ex) = &s.extraction {
             features.extend_from_slice(ex.features.as_slice());
             labels.push(s.label);
+            if s.label == WakeLabel::Vk {
+                skew_of_vk += if ex.sign_statistic > 0.0 { 1 } else { -1 };
+            }
         }
     }
     let scaling = match set {
         FeatureSet::Paper => Scaling::identity(dim),
-        FeatureSet::Enhanced | FeatureSet::Field => Scaling::standardize(dim, &features),
+        FeatureSet::Enhanced => Scaling::standardize(dim, &features),
+        FeatureSet::Field => {
+            let mut s = Scaling::standardize(dim, &features);
+            s.scale.iter_mut().zip(field::WEIGHTS).for_each(|(x, w)| *x *= w);
+            s
+        }
     };
+    let mut header = LibraryHeader::new(set, scaling);
+    header.sensor_x = sensor_x as f32;
+    // The skewness sign of vK at this sensor position, from the library's own vK entries.
+    header.street_rule = StreetRule::Skewness {
+        positive_is_vk: skew_of_vk >= 0,
+    };
+    if set == FeatureSet::Field {
+        header.street_rule = StreetRule::Frequency {
+            street_frequency: 1.0,
+        };
+        header.storage = Storage::I8 {
+            step: i8_steps(&features, &header.scaling.center),
+        };
+        // Rows as the file stores them, so calibration and evaluation see the shipped values.
+        features = dequantized(&header, &features);
+        header.reject_distance = calibrate_rejection(&header, &features, &labels);
+    }
     AssembledLibrary {
-        header: LibraryHeader::new(set, scaling),
+        header,
         features,
         labels,
+    }
+}
+
+/// `features` after the i8 round trip of `header`'s storage.
+fn dequantized(header: &LibraryHeader, features: &[f32]) -> Vec<f32> {
+    let Storage::I8 { step } = &header.storage else {
+        return features.to_vec();
+    };
+    let center = &header.scaling.center;
+    let dim = center.len().max(1);
+    features
+        .iter()
+        .enumerate()
+        .map(|(i, &x)| {
+            let j = i % dim;
+            center[j] + f32::from(quantize(x, center[j], step[j])) * step[j]
+        })
+        .collect()
+}
+
+/// Leave-one-out nearest-neighbour distances of a library's entries.
+pub fn leave_one_out_distances(
+    header: &LibraryHeader,
+    features: &[f32],
+    labels: &[WakeLabel],
+) -> Vec<f32> {
+    let dim = header.feature_set.dim();
+    let Ok(table) = Table::from_slices(header, features, labels) else {
+        return Vec::new();
+    };
+    features
+        .par_chunks_exact(dim)
+        .enumerate()
+        .filter_map(|(i, row)| {
+            let n = knn::nearest(&table, row, 2).ok()?;
+            n.iter().find(|n| n.index as usize != i).map(|n| n.distance)
+        })
+        .collect()
+}
+
+/// [`REJECT_MARGIN`] times the [`REJECT_QUANTILE`] of the leave-one-out distances.
+fn calibrate_rejection(header: &LibraryHeader, features: &[f32], labels: &[WakeLabel]) -> f32 {
+    let mut d = leave_one_out_distances(header, features, labels);
+    if d.is_empty() {
+        return f32::INFINITY;
+    }
+    d.sort_by(f32::total_cmp);
+    let i = ((d.len() - 1) as f64 * REJECT_QUANTILE).round() as usize;
+    let r = d[i.min(d.len() - 1)] * REJECT_MARGIN;
+    if r.is_finite() && r > 0.0 {
+        r
+    } else {
+        f32::INFINITY
     }
 }
 
@@ -394,7 +487,7 @@ pub fn build(
     progress: bool,
 ) -> Result<BuiltLibrary, BuildError> {
     let samples = extract_protocol(model, envelope, per_regime, seed, set, progress)?;
-    let library = assemble(&samples, set);
+    let library = assemble(&samples, set, model.config().sensor_x);
     Ok(BuiltLibrary { library, samples })
 }
 

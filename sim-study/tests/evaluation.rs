@@ -176,7 +176,7 @@ fn study_is_deterministic_and_reuses_the_library() {
 
     let built = library_build::build(&model, Envelope::Paper, 5, 99, FeatureSet::Paper, false).expect("library");
     let sim = evaluation::simulate(&model, &config, false).expect("simulate");
-    let cut = assemble(&take_per_regime(&sim.library, 5), FeatureSet::Paper);
+    let cut = assemble(&take_per_regime(&sim.library, 5), FeatureSet::Paper, 0.5);
     assert_eq!(
         built.library.encode().expect("encode"),
         cut.encode().expect("encode")

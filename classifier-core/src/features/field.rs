@@ -46,11 +46,16 @@ pub const CANDIDATE_NAMES: [&str; CANDIDATES] = [
     "fundamental_fraction",
 ];
 
-/// Indices into [`CANDIDATES`] of the features a field library stores, in order.
-pub const SELECTED: [usize; FIELD_DIM] = [0, 1, 4, 5, 6, 7, 8, 9, 10, 13];
+/// Indices into [`CANDIDATE_NAMES`] of the features a field library stores, in order.
+pub const SELECTED: [usize; FIELD_DIM] = [0, 2, 8, 11, 13, 15, 4, 5, 6];
+
+/// Weight of each stored feature in the kNN distance, on top of the library's standardization
+/// (tuned with the selection; `mu` and the shape moments count most, the fundamental's share of
+/// the variance least).
+pub const WEIGHTS: [f32; FIELD_DIM] = [2.8, 2.0, 1.0, 1.4, 1.0, 0.35, 2.8, 2.8, 1.0];
 
 /// Number of field features.
-pub const FIELD_DIM: usize = 10;
+pub const FIELD_DIM: usize = 9;
 
 /// Names of the stored features, in order.
 pub const NAMES: [&str; FIELD_DIM] = {

@@ -21,6 +21,8 @@ pub enum Mode {
     Paper,
     /// classifier-core's enhanced feature set, standardized over the library.
     Enhanced,
+    /// classifier-core's field feature set: weighted, quantized, with rejection.
+    Field,
 }
 
 impl Mode {
@@ -29,6 +31,7 @@ impl Mode {
         match self {
             Mode::Paper => FeatureSet::Paper,
             Mode::Enhanced => FeatureSet::Enhanced,
+            Mode::Field => FeatureSet::Field,
         }
     }
 
@@ -37,6 +40,7 @@ impl Mode {
         match self {
             Mode::Paper => vec![25, 50, 75, 100, 130],
             Mode::Enhanced => vec![50, 130, 250, 500, 1000],
+            Mode::Field => vec![250, 500, 1000, 2000],
         }
     }
 }
@@ -89,6 +93,16 @@ pub struct Args {
     /// Library size of the default setting (default: the largest size).
     #[arg(long)]
     default_size: Option<usize>,
+    /// Sensor position x/c of library and test wakes.
+    #[arg(long = "sensor-x", default_value_t = 0.5, value_parser = super::parse_unit_interval)]
+    sensor_x: f64,
+    /// Fixed SNRs (dB) at which the test wakes are classified again (default: 30,20,10,5,0 for
+    /// the field envelope, none for the paper's).
+    #[arg(long = "snr-sweep", value_delimiter = ',', value_parser = super::parse_finite)]
+    snr_sweep: Option<Vec<f64>>,
+    /// Non-wake inputs per kind for the rejection study (default: 50 in field mode, else 0).
+    #[arg(long = "non-wakes")]
+    non_wakes: Option<usize>,
     /// Print one JSON document instead of the text tables.
     #[arg(long)]
     json: bool,
@@ -103,6 +117,12 @@ pub fn default_config(mode: Mode, envelope: Envelope, tests: usize, seed: u64) -
     EvaluationConfig {
         set: mode.feature_set(),
         envelope,
+        sensor_x: 0.5,
+        snr_sweep: match envelope {
+            Envelope::Field => vec![30.0, 20.0, 10.0, 5.0, 0.0],
+            Envelope::Paper => Vec::new(),
+        },
+        non_wakes_per_kind: if mode == Mode::Field { 50 } else { 0 },
         tests,
         ks: vec![1, 3, 5, 7, 9, 11],
         default_size: sizes.iter().copied().max().unwrap_or(0),
@@ -127,8 +147,19 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         config.test_seed = seed;
     }
     config.default_k = args.default_k;
+    config.sensor_x = args.sensor_x;
+    if let Some(sweep) = args.snr_sweep {
+        config.snr_sweep = sweep;
+    }
+    if let Some(n) = args.non_wakes {
+        config.non_wakes_per_kind = n;
+    }
     config.validate()?;
-    let model = SensorModel::new(&SensorConfig::default()).context("building the sensor model")?;
+    let model = SensorModel::new(&SensorConfig {
+        sensor_x: args.sensor_x,
+        ..SensorConfig::default()
+    })
+    .context("building the sensor model")?;
     let result = evaluation::run(&model, &config, !args.quiet)?;
     if args.json {
         println!("{}", serde_json::to_string_pretty(&result)?);

@@ -8,3 +8,33 @@ pub mod regime;
 pub mod report;
 pub mod signal;
 pub mod stream;
+
+/// clap value parser: a finite number.
+pub fn parse_finite(s: &str) -> Result<f64, String> {
+    let v: f64 = s.parse().map_err(|_| format!("'{s}' is not a number"))?;
+    if v.is_finite() {
+        Ok(v)
+    } else {
+        Err(format!("{s} must be finite"))
+    }
+}
+
+/// clap value parser: a number in [0, 1] (a sensor position x/c).
+pub fn parse_unit_interval(s: &str) -> Result<f64, String> {
+    let v = parse_finite(s)?;
+    if (0.0..=1.0).contains(&v) {
+        Ok(v)
+    } else {
+        Err(format!("{s} must be in [0, 1]"))
+    }
+}
+
+/// clap value parser: a finite number > 0 (a distance h / L).
+pub fn parse_positive(s: &str) -> Result<f64, String> {
+    let v = parse_finite(s)?;
+    if v > 0.0 {
+        Ok(v)
+    } else {
+        Err(format!("{s} must be > 0"))
+    }
+}

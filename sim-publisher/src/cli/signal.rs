@@ -2,6 +2,7 @@
 //!
 //! ```text
 //! sim-publisher signal --wake vk|rvk --gamma G --phase PH [--samples N] [--dt DT] [--sensor-x XC] [--panels P]
+//!                      [--h H] [--noise-snr DB [--noise-seed S]]
 //! sim-publisher signal --wake 2p --p P --x0 X --y0 Y --s S [--warmup T] [--gamma RATIO] [...]
 //! ```
 //! For 2S, `--gamma` is the strength `|Gamma|` (the sign follows from vk/rvk) and `--phase` the
@@ -10,7 +11,7 @@
 
 use anyhow::{Context, bail};
 use sim_physics::body::Side;
-use sim_physics::signal::{SensorConfig, SensorModel};
+use sim_physics::signal::{SensorConfig, SensorModel, add_sensor_noise};
 use sim_physics::wake::pair::GAMMA_RATIO;
 use sim_physics::wake::{StreetKind, WakeSpec};
 use std::io::Write;
@@ -57,6 +58,15 @@ pub struct Args {
     /// Panel count (even).
     #[arg(long, default_value_t = 40)]
     panels: usize,
+    /// Closest-vortex distance below the body, in units of L (the protocol's 0.2).
+    #[arg(long = "h", default_value_t = 0.2, value_parser = super::parse_positive)]
+    h: f64,
+    /// White sensor noise at this SNR (dB) against the window's U' standard deviation.
+    #[arg(long = "noise-snr", value_parser = super::parse_finite)]
+    noise_snr: Option<f64>,
+    /// Seed of the sensor noise.
+    #[arg(long = "noise-seed", default_value_t = 0)]
+    noise_seed: u64,
 }
 
 /// Parses `lower`/`upper`.
@@ -115,7 +125,10 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         ..SensorConfig::default()
     };
     let model = SensorModel::new(&config)?;
-    let signal = model.simulate(&spec, args.warmup)?;
+    let mut signal = model.simulate_placed(&spec, args.warmup, spec.truth_label(), args.h)?;
+    if let Some(snr) = args.noise_snr {
+        add_sensor_noise(&mut signal.samples, snr, args.noise_seed);
+    }
     let mut out = std::io::BufWriter::new(std::io::stdout().lock());
     writeln!(out, "t,u")?;
     for (i, u) in signal.samples.iter().enumerate() {

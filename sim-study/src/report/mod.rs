@@ -267,7 +267,7 @@ pub fn write_report(out: &Path, options: &ReportOptions) -> Result<Vec<Figure>, 
 
     // kNN example: a typical O1 test wake (mu nearest the O1 library median), against the
     // default paper library.
-    let lib = assemble(&lib_samples, FeatureSet::Paper);
+    let lib = assemble(&lib_samples, FeatureSet::Paper, 0.5);
     let table = Table::from_slices(&lib.header, &lib.features, &lib.labels)
         .map_err(pipe("the kNN example's library"))?;
     let mu_of = |s: &crate::library_build::Sample| {
