@@ -170,7 +170,7 @@ pub fn street_label(rule: StreetRule, extraction: &Extraction) -> Option<WakeLab
             sign_rule(if positive_is_vk { s } else { -s })
         }
         StreetRule::Frequency { street_frequency } => {
-            let mu = extraction.fit.mu;
+            let mu = extraction.fundamental;
             if mu < street_frequency {
                 Some(WakeLabel::Vk)
             } else if mu > street_frequency {
@@ -268,6 +268,7 @@ mod tests {
                 iterations: 1,
             },
             sign_statistic: sign,
+            fundamental: v[0],
         }
     }
 
@@ -314,6 +315,49 @@ mod tests {
                 .unwrap()
                 .k,
             3
+        );
+    }
+
+    #[test]
+    fn rejection_distance_street_rules_and_sensor_position() {
+        use crate::library::StreetRule;
+        use WakeLabel::*;
+        let f = [0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 5.0, 0.0, 0.0];
+        let l = [Rvk, Vk, E1];
+        let mut header = LibraryHeader::new(FeatureSet::Paper, Scaling::identity(3));
+        header.reject_distance = 2.0;
+        let t = Table::from_slices(&header, &f, &l).unwrap();
+        let near = classify(&t, &extraction([0.5, 0.0, 0.0], 0.8), 1).unwrap();
+        assert!(!near.rejected);
+        assert_eq!((near.answer(), near.answer_name()), (Some(Vk), "vK"));
+        // (0, 2.5, 0) is 2.5 from its nearest entry (the origin): beyond 2.0.
+        let far = classify(&t, &extraction([0.0, 2.5, 0.0], 0.8), 1).unwrap();
+        assert!(far.rejected && far.nearest_distance > 2.0);
+        assert_eq!((far.answer(), far.answer_name()), (None, UNKNOWN));
+        // The skewness rule reversed (a nose sensor): positive skewness is rvK.
+        header.street_rule = StreetRule::Skewness {
+            positive_is_vk: false,
+        };
+        let t = Table::from_slices(&header, &f, &l).unwrap();
+        assert_eq!(classify(&t, &extraction([0.5, 0.0, 0.0], 0.8), 1).unwrap().label, Rvk);
+        // The frequency rule: mu below U/L is vK whatever the skewness.
+        header.street_rule = StreetRule::Frequency {
+            street_frequency: 1.0,
+        };
+        let t = Table::from_slices(&header, &f, &l).unwrap();
+        let mut slow = extraction([0.5, 0.0, 0.0], -0.8);
+        slow.fundamental = 0.8;
+        assert_eq!(classify(&t, &slow, 1).unwrap().label, Vk);
+        slow.fundamental = 1.2;
+        assert_eq!(classify(&t, &slow, 1).unwrap().label, Rvk);
+        // Sensor position: the header's 0.5 accepts 0.5, refuses the nose.
+        assert!(check_sensor_position(&t, 0.5).is_ok());
+        assert_eq!(
+            check_sensor_position(&t, 0.0),
+            Err(ClassifyError::SensorPosition {
+                library: 0.5,
+                sensor: 0.0
+            })
         );
     }
 

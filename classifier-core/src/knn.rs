@@ -221,6 +221,35 @@ mod tests {
     }
 
     #[test]
+    fn quantized_rows_equal_brute_force_on_their_stored_values() {
+        use crate::library::{Storage, i8_steps};
+        let mut rng = ChaCha8Rng::seed_from_u64(5);
+        let set = FeatureSet::Field;
+        let dim = set.dim();
+        let f: Vec<f32> = (0..300 * dim).map(|_| rng.random_range(-2.0..2.0)).collect();
+        let l: Vec<WakeLabel> = (0..300).map(|i| WakeLabel::ALL[i % 5]).collect();
+        let mut h = LibraryHeader::new(set, Scaling::standardize(dim, &f));
+        h.storage = Storage::I8 {
+            step: i8_steps(&f, &h.scaling.center),
+        };
+        let bytes = encode(&h, &f, &l).unwrap();
+        let t = Table::decode(&bytes).unwrap();
+        for _ in 0..50 {
+            let q: Vec<f32> = (0..dim).map(|_| rng.random_range(-2.0..2.0)).collect();
+            let got = nearest(&t, &q, 7).unwrap();
+            let want = brute(&t, &q, 7);
+            for (g, (wi, wd)) in got.iter().zip(&want) {
+                // Same entries; distances equal to rounding (z - w e against s (q - x)).
+                assert!((g.distance - wd).abs() <= 1e-4 * wd.max(1.0), "{g:?} vs {wd}");
+                if (g.distance - wd).abs() > 1e-6 {
+                    continue;
+                }
+                assert_eq!(g.index, *wi);
+            }
+        }
+    }
+
+    #[test]
     fn equals_brute_force_for_every_k() {
         let mut rng = ChaCha8Rng::seed_from_u64(5);
         for round in 0..20 {

@@ -1024,6 +1024,8 @@ mod owned {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use rand::{Rng, SeedableRng};
+    use rand_chacha::ChaCha8Rng;
 
     fn small() -> (LibraryHeader, Vec<f32>, Vec<WakeLabel>) {
         let labels: Vec<WakeLabel> = (0..5).map(|i| WakeLabel::ALL[i % 5]).collect();
@@ -1108,16 +1110,66 @@ mod tests {
     }
 
     #[test]
+    fn i8_storage_round_trips_within_half_a_step_and_headers_are_checked() {
+        let mut rng = ChaCha8Rng::seed_from_u64(17);
+        let dim = FeatureSet::Field.dim();
+        let f: Vec<f32> = (0..40 * dim).map(|_| rng.random_range(-3.0..5.0)).collect();
+        let l: Vec<WakeLabel> = (0..40).map(|i| WakeLabel::ALL[i % 5]).collect();
+        let mut h = LibraryHeader::new(FeatureSet::Field, Scaling::standardize(dim, &f));
+        h.storage = Storage::I8 {
+            step: i8_steps(&f, &h.scaling.center),
+        };
+        h.sensor_x = 0.2;
+        h.reject_distance = 3.5;
+        let bytes = encode(&h, &f, &l).unwrap();
+        let t = Table::decode(&bytes).unwrap();
+        assert_eq!(t.header(), &h);
+        // One byte per value: 40 x dim bytes of rows instead of 4 x that.
+        let f32_len = {
+            let mut h32 = h.clone();
+            h32.storage = Storage::F32;
+            encode(&h32, &f, &l).unwrap().len()
+        };
+        // 3 bytes saved per value, less the steps in the header.
+        assert!(f32_len - bytes.len() >= 3 * 40 * dim - 4 * dim - 4);
+        let Storage::I8 { step } = &h.storage else { unreachable!() };
+        for i in 0..40 {
+            for j in 0..dim {
+                let err = (t.feature(i, j).unwrap() - f[i * dim + j]).abs();
+                assert!(err <= 0.5 * step[j] * 1.0001, "entry {i} feature {j}: {err}");
+            }
+        }
+        // Out-of-range header fields are refused at encode time, by their own error.
+        for bad in [
+            LibraryHeader { sensor_x: 1.5, ..h.clone() },
+            LibraryHeader { reject_distance: 0.0, ..h.clone() },
+            LibraryHeader { reject_distance: f32::NAN, ..h.clone() },
+            LibraryHeader {
+                street_rule: StreetRule::Frequency { street_frequency: -1.0 },
+                ..h.clone()
+            },
+            LibraryHeader { storage: Storage::I8 { step: heapless::Vec::new() }, ..h.clone() },
+        ] {
+            assert_eq!(
+                encode(&bad, &f, &l).unwrap_err(),
+                EncodeError::Table(TableError::BadHeader),
+                "{bad:?}"
+            );
+        }
+    }
+
+    #[test]
     fn specific_errors() {
         let (h, f, l) = small();
         let bytes = encode(&h, &f, &l).unwrap();
         let mut v = bytes.clone();
-        v[4] = 2;
+        // A version-1 file (no sensor position in its header) is refused, not misread.
+        v[4] = 1;
         assert_eq!(
             Table::decode(&v).unwrap_err(),
             LibraryError::UnsupportedVersion {
-                found: 2,
-                supported: 1
+                found: 1,
+                supported: 2
             }
         );
         v = bytes.clone();

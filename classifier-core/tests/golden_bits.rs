@@ -152,3 +152,8 @@ fn paper_classification_matches_the_golden_bits() {
 fn enhanced_classification_matches_the_golden_bits() {
     check(FeatureSet::Enhanced);
 }
+
+#[test]
+fn field_classification_matches_the_golden_bits() {
+    check(FeatureSet::Field);
+}

@@ -1,15 +1,22 @@
-//! `classifier file [--library L] [--json] [--k K] FILE...`: classify CSV windows offline.
+//! `classifier file [--library L] [--feature-set S] [--sensor-x XC] [--json] [--k K] FILE...`:
+//! classify CSV windows offline.
 //!
 //! Each FILE is a CSV with header `t,u` (as written by `sim-publisher signal`) holding exactly
 //! `WINDOW_LEN` samples at `dt = DT`. One line per file on stdout:
-//! `FILE label=<vK|rvK|E1|O1|O2> mu=.. a=.. sigma=..`, or with `--json` one JSON object per line.
+//! `FILE label=<vK|rvK|E1|O1|O2|unknown> votes=V/K dist=D mu=.. a=.. sigma=..`, or with `--json`
+//! one JSON object per line. `unknown` is an answer (exit 0): the window's nearest library entry
+//! is beyond the library's rejection distance, or its spectrum has no Gaussian fit (then the
+//! numbers are `-`). A library built for another sensor position than `--sensor-x` is refused.
 //! A file that cannot be classified gets one line on stderr; the others still run and the exit
 //! code is non-zero at the end.
 
 use std::path::{Path, PathBuf};
 
 use anyhow::{Context, bail, ensure};
-use classifier_core::classify::{Classification, classify_window};
+use classifier_core::classify::{
+    Classification, ClassifyError, UNKNOWN, check_sensor_position, classify_window,
+};
+use classifier_core::features::FeatureError;
 use classifier_core::config::{DT, DT_TOLERANCE, WINDOW_LEN};
 use classifier_core::features::FeatureSet;
 use classifier_core::library::OwnedLibrary;
@@ -21,8 +28,11 @@ pub struct Args {
     #[arg(long)]
     library: Option<PathBuf>,
     /// Feature set of the embedded library used when --library is not given.
-    #[arg(long, default_value = "paper", value_parser = parse_set)]
+    #[arg(long, default_value = "field", value_parser = parse_set)]
     feature_set: FeatureSet,
+    /// Position x/c of the sensor that recorded the windows; the library must be built for it.
+    #[arg(long = "sensor-x", default_value_t = 0.5, value_parser = parse_sensor_x)]
+    sensor_x: f32,
     /// Neighbours to consult (default: the library's recommended k).
     #[arg(long, default_value_t = 0)]
     k: usize,
@@ -35,7 +45,15 @@ pub struct Args {
 }
 
 fn parse_set(s: &str) -> Result<FeatureSet, String> {
-    FeatureSet::parse(s).ok_or_else(|| format!("unknown feature set {s:?} (paper or enhanced)"))
+    FeatureSet::parse(s)
+        .ok_or_else(|| format!("unknown feature set {s:?} (paper, enhanced or field)"))
+}
+
+fn parse_sensor_x(s: &str) -> Result<f32, String> {
+    match s.parse::<f32>() {
+        Ok(x) if (0.0..=1.0).contains(&x) => Ok(x),
+        _ => Err(format!("{s:?} is not a sensor position x/c in [0, 1]")),
+    }
 }
 
 pub fn run(args: Args) -> anyhow::Result<()> {
@@ -48,15 +66,16 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         None => default_library::for_set(args.feature_set)
             .with_context(|| format!("embedded {} library", args.feature_set))?,
     };
+    check_sensor_position(&table, args.sensor_x)?;
     let mut failed = 0usize;
     for file in &args.files {
         match classify_file(&table, file, args.k) {
             Ok(c) => println!(
                 "{}",
                 if args.json {
-                    json_line(file, &c)
+                    json_line(file, c.as_ref())
                 } else {
-                    text_line(file, &c)
+                    text_line(file, c.as_ref())
                 }
             ),
             Err(e) => {
@@ -74,10 +93,19 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     Ok(())
 }
 
-fn classify_file(table: &Table<'_>, path: &Path, k: usize) -> anyhow::Result<Classification> {
+/// A classification, or `None` for a window without a spectrum fit (answered `unknown`).
+fn classify_file(
+    table: &Table<'_>,
+    path: &Path,
+    k: usize,
+) -> anyhow::Result<Option<Classification>> {
     let text = std::fs::read_to_string(path).context("cannot read")?;
     let window = parse_csv(&text)?;
-    Ok(classify_window(table, &window, k)?)
+    match classify_window(table, &window, k) {
+        Ok(c) => Ok(Some(c)),
+        Err(ClassifyError::Features(FeatureError::Fit(_))) => Ok(None),
+        Err(e) => Err(e.into()),
+    }
 }
 
 /// Parses `t,u` rows into a window, checking the row count and the sample interval.
@@ -138,23 +166,46 @@ fn parse_csv(text: &str) -> anyhow::Result<Box<[f32; WINDOW_LEN]>> {
     Ok(window)
 }
 
-fn text_line(file: &Path, c: &Classification) -> String {
+fn text_line(file: &Path, c: Option<&Classification>) -> String {
+    let Some(c) = c else {
+        return format!(
+            "{} label={UNKNOWN} votes=0/0 dist=- mu=- a=- sigma=-",
+            file.display()
+        );
+    };
     let fit = &c.extraction.fit;
     format!(
-        "{} label={} mu={} a={} sigma={}",
+        "{} label={} votes={}/{} dist={} mu={} a={} sigma={}",
         file.display(),
-        c.label,
+        c.answer_name(),
+        c.votes,
+        c.k,
+        c.nearest_distance,
         fit.mu,
         fit.a,
         fit.sigma
     )
 }
 
-fn json_line(file: &Path, c: &Classification) -> String {
+fn json_line(file: &Path, c: Option<&Classification>) -> String {
+    let Some(c) = c else {
+        return serde_json::json!({
+            "file": file.display().to_string(),
+            "label": UNKNOWN,
+            "votes": 0,
+            "k": 0,
+            "dist": null,
+            "reason": "no spectrum fit",
+        })
+        .to_string();
+    };
     let fit = &c.extraction.fit;
     serde_json::json!({
         "file": file.display().to_string(),
-        "label": c.label.name(),
+        "label": c.answer_name(),
+        "votes": c.votes,
+        "dist": c.nearest_distance,
+        "rejected": c.rejected,
         "mu": fit.mu,
         "a": fit.a,
         "sigma": fit.sigma,

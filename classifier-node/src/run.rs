@@ -40,7 +40,7 @@ pub struct Args {
     #[arg(long, value_parser = clap::value_parser!(u64).range(1..))]
     hop: Option<u64>,
     /// Feature set of the embedded library used when --library is not given.
-    #[arg(long, default_value = "paper", value_parser = parse_set)]
+    #[arg(long, default_value = "field", value_parser = parse_set)]
     feature_set: classifier_core::features::FeatureSet,
     /// Neighbours for the vote (default: the library's k).
     #[arg(long, default_value_t = 0)]
@@ -55,7 +55,7 @@ pub struct Args {
 
 fn parse_set(s: &str) -> Result<classifier_core::features::FeatureSet, String> {
     classifier_core::features::FeatureSet::parse(s)
-        .ok_or_else(|| format!("unknown feature set {s:?} (paper or enhanced)"))
+        .ok_or_else(|| format!("unknown feature set {s:?} (paper, enhanced or field)"))
 }
 
 /// Per-batch facts needed later for a window's wake, truth and timestamps.
@@ -235,7 +235,10 @@ fn classify_into(
     };
     match engine.classify(samples, k, &mut result.spectrum) {
         Ok(outcome) => {
-            result.label = outcome.label.to_u8();
+            match outcome.label {
+                Some(label) => result.label = label.to_u8(),
+                None => result.status |= status::UNKNOWN,
+            }
             result.votes = outcome.counts;
             result.nearest_distance = outcome.nearest_distance;
             result.features = outcome.features;
@@ -359,7 +362,8 @@ mod seam {
 
     /// What a classified window contributes to its result.
     pub struct Outcome {
-        pub label: WakeLabel,
+        /// `None`: answered `unknown`.
+        pub label: Option<WakeLabel>,
         pub counts: [u8; 4],
         pub nearest_distance: f32,
         pub features: [f32; classifier_core::config::MAX_FEATURES],
@@ -426,7 +430,7 @@ mod seam {
             features[..values.len()].copy_from_slice(values);
             let fit = &c.extraction.fit;
             Ok(Outcome {
-                label: c.label,
+                label: c.answer(),
                 counts: c.counts,
                 nearest_distance: c.nearest_distance,
                 features,

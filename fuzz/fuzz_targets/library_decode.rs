@@ -186,6 +186,7 @@ fn check_table(table: &Table<'_>) {
                     iterations: 1,
                 },
                 sign_statistic: sign,
+                fundamental: sign,
             };
             for k in [0, 1, K_MAX] {
                 match classify(table, &ex, k) {

@@ -34,9 +34,10 @@ pub struct Args {
     /// Library file for the classifier (default: the embedded library of `--feature-set`).
     #[arg(long)]
     library: Option<std::path::PathBuf>,
-    /// Embedded library when `--library` is not given. The demo shows the enhanced set (98% on
-    /// the benchmark); `paper` is the paper's (mu, a, sigma) method exactly.
-    #[arg(long, default_value = "enhanced", value_parser = ["paper", "enhanced"])]
+    /// Embedded library when `--library` is not given. The demo shows the field set (wakes at
+    /// any distance, strength and noise, with `unknown`); `paper` is the paper's (mu, a, sigma)
+    /// method exactly.
+    #[arg(long, default_value = "field", value_parser = ["paper", "enhanced", "field"])]
     feature_set: String,
 }
 

@@ -20,7 +20,7 @@ pub fn result_json(result: &ClassificationResult, latency_ns: u64) -> serde_json
         "seq": result.window_last_seq,
         "wake_id": result.wake_id,
         "truth": result.truth().map(|l| l.name()),
-        "label": result.label().map(|l| l.name()),
+        "label": answer_name(result),
         "votes": {
             "2S": result.votes[VoteClass::TwoS as usize],
             "E1": result.votes[VoteClass::E1 as usize],
@@ -38,14 +38,30 @@ pub fn result_json(result: &ClassificationResult, latency_ns: u64) -> serde_json
     })
 }
 
+/// The answer's name: the label, `unknown` for a rejected window, `None` for no answer.
+fn answer_name(result: &ClassificationResult) -> Option<&'static str> {
+    if result.status & status::UNKNOWN != 0 {
+        Some(classifier_core::classify::UNKNOWN)
+    } else {
+        result.label().map(|l| l.name())
+    }
+}
+
 /// The `--plain` line of one result.
 pub fn result_line(result: &ClassificationResult, latency_ns: u64) -> String {
     let flags: Vec<_> = status::names(result.status).collect();
+    let votes = result.votes.iter().copied().max().unwrap_or(0);
+    let k: u32 = result.votes.iter().map(|&v| u32::from(v)).sum();
+    let dist = if result.nearest_distance.is_finite() {
+        format!("{:.3}", result.nearest_distance)
+    } else {
+        "-".to_string()
+    };
     format!(
-        "seq={} truth={} label={} latency_us={:.1} wake={} window={}..={} status={}",
+        "seq={} truth={} label={} votes={votes}/{k} dist={dist} latency_us={:.1} wake={} window={}..={} status={}",
         result.window_last_seq,
         label_name(result.truth),
-        label_name(result.label),
+        answer_name(result).unwrap_or("-"),
         latency_ns as f64 / 1e3,
         result.wake_id,
         result.window_first_seq,

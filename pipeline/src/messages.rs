@@ -91,6 +91,9 @@ pub mod status {
     pub const CLASSIFY_FAILED: u32 = 1 << 3;
     /// The window starts right after a publisher restart.
     pub const STREAM_RESTARTED: u32 = 1 << 4;
+    /// The window is no wake the library knows (nearest entry beyond its rejection distance):
+    /// answered `unknown`, no label.
+    pub const UNKNOWN: u32 = 1 << 5;
 
     /// Flags that mean the window carries no label.
     pub const NO_LABEL_MASK: u32 = NON_FINITE | GAP | CLASSIFY_FAILED;
@@ -103,6 +106,7 @@ pub mod status {
             (MIXED_WAKES, "mixed-wakes"),
             (CLASSIFY_FAILED, "classify-failed"),
             (STREAM_RESTARTED, "stream-restarted"),
+            (UNKNOWN, "unknown"),
         ]
         .into_iter()
         .filter(move |(bit, _)| status & bit != 0)

@@ -49,6 +49,10 @@ pub const DEFAULT_LIBRARIES: [(&str, FeatureSet, Envelope, usize); 3] = [
     ("field.lib", FeatureSet::Field, Envelope::Field, FIELD_PER_REGIME),
 ];
 
+/// k of the field library: k = 3 beat k = 5 on the validation seeds (92.6% against 91.8% on
+/// field wakes, equal on the protocol's; docs/results.md).
+pub const FIELD_K: usize = 3;
+
 /// Entries per regime of the committed field library.
 pub const FIELD_PER_REGIME: usize = 400;
 
@@ -401,6 +405,7 @@ pub fn assemble(samples: &[Sample], set: FeatureSet, sensor_x: f64) -> Assembled
         header.street_rule = StreetRule::Frequency {
             street_frequency: 1.0,
         };
+        header.default_k = FIELD_K as u8;
         header.storage = Storage::I8 {
             step: i8_steps(&features, &header.scaling.center),
         };

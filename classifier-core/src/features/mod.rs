@@ -122,6 +122,9 @@ pub struct Extraction {
     pub fit: GaussianFit,
     /// Skewness of U' (see [`sign_statistic`]).
     pub sign_statistic: f32,
+    /// The street's passing frequency: the lowest spectral peak of at least half the largest
+    /// amplitude in the fit band (see [`fundamental`]); the frequency 2S rule reads it.
+    pub fundamental: f32,
 }
 
 /// Why a window yields no features.
@@ -217,7 +220,29 @@ fn from_parts(
         features,
         fit,
         sign_statistic: stats.skewness,
+        fundamental: fundamental(spectrum),
     })
+}
+
+/// The lowest local maximum of the fit band whose amplitude is at least half the band's
+/// largest. Close to the body a street's harmonics can outgrow its fundamental (U' at x/c = 0.2
+/// with h = 0.1 L peaks at the third harmonic) and the Gaussian fit locks onto the tallest line;
+/// the passing frequency is still the lowest strong line. 0 for an empty band.
+pub fn fundamental(spectrum: &Spectrum) -> f32 {
+    let band = spectrum.band(F_MAX);
+    let top = band.iter().fold(0.0f32, |m, &a| if a > m { a } else { m });
+    let mut prev = 0.0f32;
+    for (i, w) in band.windows(2).enumerate() {
+        let &[a, next] = w else { break };
+        if a >= 0.5 * top && a >= prev && a >= next && a > 0.0 {
+            return (i + 1) as f32 * spectrum.df();
+        }
+        prev = a;
+    }
+    // The largest line is the last bin of the band (or the band has one bin).
+    band.iter()
+        .rposition(|&a| a == top && a > 0.0)
+        .map_or(0.0, |i| (i + 1) as f32 * spectrum.df())
 }
 
 /// Order-independent statistics of a window's samples.
@@ -446,6 +471,26 @@ mod tests {
             en.features.as_slice().iter().all(|x| x.is_finite()),
             "{en:?}"
         );
+    }
+
+    #[test]
+    fn fundamental_is_the_lowest_strong_line_not_the_tallest() {
+        // A street close to the body: the third harmonic taller than the fundamental.
+        let f0 = 30.0 * crate::spectrum::bin_width();
+        let w: [f32; WINDOW_LEN] = core::array::from_fn(|n| {
+            let ph = 2.0 * core::f32::consts::PI * f0 * n as f32 * crate::config::DT;
+            0.8 * libm::cosf(ph) + 0.3 * libm::cosf(2.0 * ph) + 1.0 * libm::cosf(3.0 * ph)
+        });
+        let e = extract(&w, FeatureSet::Field).unwrap();
+        assert!((e.fit.mu - 3.0 * f0).abs() < 0.01, "the fit takes the tallest line");
+        assert!((e.fundamental - f0).abs() < 1e-4, "{} vs {f0}", e.fundamental);
+        // With the fundamental below half the tallest line it is no longer "strong".
+        let w: [f32; WINDOW_LEN] = core::array::from_fn(|n| {
+            let ph = 2.0 * core::f32::consts::PI * f0 * n as f32 * crate::config::DT;
+            0.4 * libm::cosf(ph) + 1.0 * libm::cosf(3.0 * ph)
+        });
+        let e = extract(&w, FeatureSet::Field).unwrap();
+        assert!((e.fundamental - 3.0 * f0).abs() < 1e-4);
     }
 
     #[test]

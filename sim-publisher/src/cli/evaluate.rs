@@ -88,8 +88,9 @@ pub struct Args {
     #[arg(long)]
     test_seed: Option<u64>,
     /// k of the default setting (confusion matrix, sign rule, separatrix study).
-    #[arg(long, default_value_t = classifier_core::config::DEFAULT_K)]
-    default_k: usize,
+    /// Default: the library's k (3 for field mode, else 5).
+    #[arg(long)]
+    default_k: Option<usize>,
     /// Library size of the default setting (default: the largest size).
     #[arg(long)]
     default_size: Option<usize>,
@@ -129,7 +130,11 @@ pub fn default_config(mode: Mode, envelope: Envelope, tests: usize, seed: u64) -
         sizes,
         seed,
         test_seed: evaluation::default_test_seed(seed),
-        default_k: classifier_core::config::DEFAULT_K,
+        default_k: if mode == Mode::Field {
+            sim_study::library_build::FIELD_K
+        } else {
+            classifier_core::config::DEFAULT_K
+        },
     }
 }
 
@@ -146,7 +151,9 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     if let Some(seed) = args.test_seed {
         config.test_seed = seed;
     }
-    config.default_k = args.default_k;
+    if let Some(k) = args.default_k {
+        config.default_k = k;
+    }
     config.sensor_x = args.sensor_x;
     if let Some(sweep) = args.snr_sweep {
         config.snr_sweep = sweep;
