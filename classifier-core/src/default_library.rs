@@ -10,6 +10,9 @@
 use crate::features::FeatureSet;
 use crate::library::{LibraryError, Table};
 
+/// The embedded library `classifier file` and the firmware use when none is named.
+pub const DEFAULT: FeatureSet = FeatureSet::Paper;
+
 /// The paper-mode default library file.
 pub static PAPER: &[u8] = include_bytes!("../data/paper.lib");
 /// The enhanced-feature default library file.

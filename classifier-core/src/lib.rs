@@ -54,6 +54,7 @@
 
 pub mod classify;
 pub mod config;
+pub mod csv;
 pub mod default_library;
 pub mod features;
 pub mod fit;
@@ -61,6 +62,7 @@ pub mod knn;
 pub mod label;
 pub mod library;
 pub mod spectrum;
+pub mod summary;
 pub mod window;
 
 pub use classify::{Classification, ClassifyError, classify, classify_window};

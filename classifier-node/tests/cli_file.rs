@@ -1,5 +1,5 @@
 //! The `classifier file` command-line contract (issue 3): `classifier file [--library L] [--json]
-//! FILE...` prints `FILE label=<vK|rvK|E1|O1|O2> mu=.. a=.. sigma=..` per file (or one JSON
+//! FILE...` prints `FILE label=<vK|rvK|E1|O1|O2> votes=V/K dist=D mu=.. a=.. sigma=..` per file (or one JSON
 //! object per line); bad files get a line on stderr and a non-zero exit, the others still run.
 
 use std::path::{Path, PathBuf};
@@ -49,9 +49,19 @@ fn text_and_json_lines_and_per_file_errors() {
     let fields: Vec<&str> = line.trim().split(' ').collect();
     assert_eq!(fields[0], good.display().to_string());
     assert!(["label=vK", "label=rvK", "label=E1", "label=O1", "label=O2"].contains(&fields[1]));
-    let mu: f32 = fields[2].strip_prefix("mu=").unwrap().parse().unwrap();
+    let (votes, k) = fields[2]
+        .strip_prefix("votes=")
+        .and_then(|v| v.split_once('/'))
+        .unwrap();
+    let (votes, k): (u8, u8) = (votes.parse().unwrap(), k.parse().unwrap());
+    // A majority of 4 classes among k neighbours has at least ceil(k / 4) votes.
+    assert!(k >= 1 && votes <= k && 4 * votes >= k, "{line}");
+    let dist: f32 = fields[3].strip_prefix("dist=").unwrap().parse().unwrap();
+    assert!(dist.is_finite() && dist >= 0.0, "{line}");
+    let mu: f32 = fields[4].strip_prefix("mu=").unwrap().parse().unwrap();
     assert!((mu - 1.1).abs() < 0.01, "{line}");
-    assert!(fields[3].starts_with("a=") && fields[4].starts_with("sigma="));
+    assert!(fields[5].starts_with("a=") && fields[6].starts_with("sigma="));
+    assert_eq!(fields.len(), 7, "{line}");
 
     let out = classifier()
         .args(["file", "--json"])
@@ -67,6 +77,15 @@ fn text_and_json_lines_and_per_file_errors() {
     let v: serde_json::Value = serde_json::from_str(lines[0]).unwrap();
     assert_eq!(v["file"], good.display().to_string());
     assert!((v["mu"].as_f64().unwrap() - 1.1).abs() < 0.01);
+    // The JSON carries the text line's votes, k and dist.
+    assert_eq!(v["votes"].as_u64(), Some(votes as u64), "{}", lines[0]);
+    assert_eq!(v["k"].as_u64(), Some(k as u64), "{}", lines[0]);
+    assert_eq!(
+        v["dist"].as_f64().map(|d| d as f32),
+        Some(dist),
+        "{}",
+        lines[0]
+    );
     let stderr = String::from_utf8(out.stderr).unwrap();
     assert!(stderr.contains("wrong sample rate"), "{stderr}");
     assert!(stderr.contains("not finite"), "{stderr}");

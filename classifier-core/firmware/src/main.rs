@@ -1,58 +1,203 @@
-//! Firmware-shaped use of classifier-core: samples arrive one at a time from an "ADC" register,
-//! a full window is classified against the embedded paper library (the ring is made contiguous
-//! in place and the spectrum is a static, so RAM is two 16 KiB buffers plus stack), the label goes to an
-//! "output" register. The registers are volatile accesses to made-up addresses so the optimiser
-//! keeps the whole pipeline. Only for measuring `.text`/`.rodata`/`.bss`; see `size.sh`.
+//! classifier-core as firmware for a Cortex-M4F, run under QEMU's `mps2-an386` board.
+//!
+//! cortex-m-rt brings the startup (vector table with every Cortex-M exception, `.data`/`.bss`
+//! initialisation, FPU enabled before `main` for the `eabihf` target). The library and the
+//! windows are embedded by `build.rs`; each window takes the streaming path a sensor node would
+//! take: its samples are pushed one by one into a static [`Window`], then the ring is made
+//! contiguous in place and classified with a static [`Spectrum`] as scratch
+//! (`classify_window_with`), so RAM is those two 16 KiB buffers plus the stack. Output goes to
+//! the host over semihosting; the exit status says whether every window was classified.
 #![no_std]
 #![no_main]
 
-use core::ptr::{addr_of_mut, read_volatile, write_volatile};
+mod bench;
+mod output;
 
-use classifier_core::classify::classify_window_with;
+use core::fmt::Write as _;
+use core::ptr::addr_of_mut;
+
+use classifier_core::classify::{Classification, classify_window_with};
 use classifier_core::config::WINDOW_LEN;
+use classifier_core::library::Table;
 use classifier_core::spectrum::Spectrum;
-use classifier_core::{Window, default_library};
+use classifier_core::summary::{write_bits, write_line};
+use classifier_core::window::Window;
+use cortex_m_rt::entry;
+use cortex_m_semihosting::debug::{self, EXIT_FAILURE, EXIT_SUCCESS};
 
-const ADC_DATA: *const f32 = 0x4001_2000 as *const f32;
-const LABEL_OUT: *mut u8 = 0x4001_3000 as *mut u8;
+use output::Line;
+
+/// What the firmware prints (chosen at build time).
+#[derive(Clone, Copy, PartialEq, Eq)]
+pub enum Mode {
+    /// The lines of `classifier file`.
+    Text,
+    /// Each text line followed by the same classification as exact bits.
+    Bits,
+    /// One JSON line of costs (instructions, stack, sizes).
+    Bench,
+}
+
+/// One CSV file named on the `qemu.sh` command line.
+pub struct Input {
+    /// The name as given.
+    pub name: &'static str,
+    /// Index of its samples in [`SAMPLES`], or why the host could not read it.
+    pub window: Result<usize, &'static str>,
+}
+
+include!(concat!(env!("OUT_DIR"), "/embedded.rs"));
+
+static LIBRARY: &[u8] = include_bytes!(concat!(env!("OUT_DIR"), "/library.lib"));
+static SAMPLES: &[u8] = include_bytes!(concat!(env!("OUT_DIR"), "/windows.bin"));
 
 static mut WINDOW: Window = Window::new();
 static mut SPECTRUM: Spectrum = Spectrum::new();
 
-#[unsafe(no_mangle)]
-pub extern "C" fn Reset() -> ! {
-    // SAFETY: single-threaded bare metal, no interrupts use these statics.
-    let window = unsafe { &mut *addr_of_mut!(WINDOW) };
-    let spectrum = unsafe { &mut *addr_of_mut!(SPECTRUM) };
-    let table = default_library::paper();
-    let mut seq = 0u64;
-    loop {
-        // SAFETY: a memory-mapped register on the (imaginary) part.
-        let x = unsafe { read_volatile(ADC_DATA) };
-        let _ = window.push(seq, x);
-        seq += 1;
-        if seq % WINDOW_LEN as u64 != 0 {
-            continue;
-        }
-        if let Ok(samples) = window.make_contiguous() {
-            let label = match &table {
-                Ok(t) => match classify_window_with(t, samples, spectrum, 0) {
-                    Ok(c) => c.label as u8,
-                    Err(_) => 0xfe,
-                },
-                Err(_) => 0xff,
-            };
-            // SAFETY: as above.
-            unsafe { write_volatile(LABEL_OUT, label) };
+/// The two 16 KiB buffers of the streaming path.
+pub struct Buffers {
+    window: &'static mut Window,
+    spectrum: &'static mut Spectrum,
+}
+
+impl Buffers {
+    /// The statics, once (`main` is the only caller).
+    fn take() -> Self {
+        // SAFETY: called once from `main`; no interrupt handler touches these statics.
+        unsafe {
+            Buffers {
+                window: &mut *addr_of_mut!(WINDOW),
+                spectrum: &mut *addr_of_mut!(SPECTRUM),
+            }
         }
     }
 }
 
-#[unsafe(link_section = ".vector_table.reset_vector")]
-#[unsafe(no_mangle)]
-pub static RESET_VECTOR: extern "C" fn() -> ! = Reset;
+/// Sample `n` of embedded window `index` (the firmware's stand-in for an ADC read).
+#[inline(always)]
+fn sample(index: usize, n: usize) -> f32 {
+    let at = 4 * (index * WINDOW_LEN + n);
+    match SAMPLES.get(at..at + 4) {
+        Some(&[a, b, c, d]) => f32::from_le_bytes([a, b, c, d]),
+        _ => f32::NAN,
+    }
+}
 
+/// Why a window was not classified.
+pub enum Failure {
+    Window(classifier_core::window::WindowError),
+    NotReady(classifier_core::window::NotReady),
+    Classify(classifier_core::ClassifyError),
+}
+
+impl core::fmt::Display for Failure {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        match self {
+            Failure::Window(e) => write!(f, "{e}"),
+            Failure::NotReady(e) => write!(f, "{e}"),
+            Failure::Classify(e) => output::chain(f, e),
+        }
+    }
+}
+
+/// The streaming path: push every sample of window `index`, then classify the full ring.
+pub fn stream_and_classify(
+    table: &Table<'_>,
+    buffers: &mut Buffers,
+    index: usize,
+) -> Result<Classification, Failure> {
+    buffers.window.reset();
+    let mut first_error = None;
+    for n in 0..WINDOW_LEN {
+        if let Err(e) = buffers.window.push(n as u64, sample(index, n)) {
+            first_error.get_or_insert(e);
+        }
+    }
+    if let Some(e) = first_error {
+        return Err(Failure::Window(e));
+    }
+    let samples = buffers
+        .window
+        .make_contiguous()
+        .map_err(Failure::NotReady)?;
+    classify_window_with(table, samples, buffers.spectrum, 0).map_err(Failure::Classify)
+}
+
+fn classify_all(table: &Table<'_>, buffers: &mut Buffers) -> usize {
+    let mut failed = 0;
+    for input in INPUTS {
+        let result = match input.window {
+            Ok(index) => stream_and_classify(table, buffers, index),
+            Err(message) => {
+                failed += 1;
+                let _ = writeln!(Line::stderr(), "{}: {message}", input.name);
+                continue;
+            }
+        };
+        match result {
+            Ok(c) => {
+                let mut line = Line::stdout();
+                let _ = write_line(&mut line, &input.name, &c);
+                let _ = line.write_char('\n');
+                if MODE == Mode::Bits {
+                    let _ = line.write_str("bits ");
+                    let _ = write_bits(&mut line, &input.name, &c);
+                    let _ = line.write_char('\n');
+                }
+            }
+            Err(e) => {
+                failed += 1;
+                let _ = writeln!(Line::stderr(), "{}: {e}", input.name);
+            }
+        }
+    }
+    failed
+}
+
+#[entry]
+fn main() -> ! {
+    if MODE == Mode::Bench {
+        bench::paint_stack();
+    }
+    let mut buffers = Buffers::take();
+    let table = match Table::decode(LIBRARY) {
+        Ok(t) => t,
+        Err(e) => {
+            let _ = writeln!(Line::stderr(), "embedded library: {e}");
+            debug::exit(EXIT_FAILURE);
+            halt()
+        }
+    };
+    let failed = if MODE == Mode::Bench {
+        bench::run(&table, &mut buffers)
+    } else {
+        classify_all(&table, &mut buffers)
+    };
+    if failed > 0 {
+        let _ = writeln!(
+            Line::stderr(),
+            "Error: {failed} of {} files could not be classified",
+            INPUTS.len()
+        );
+    }
+    debug::exit(if failed > 0 {
+        EXIT_FAILURE
+    } else {
+        EXIT_SUCCESS
+    });
+    halt()
+}
+
+fn halt() -> ! {
+    loop {
+        cortex_m::asm::wfi();
+    }
+}
+
+/// Only reachable through a bug: the ELF check (`check-no-panic.sh`) fails the build if any
+/// panic entry point is linked, so this handler should be dead code.
 #[panic_handler]
 fn panic(_: &core::panic::PanicInfo) -> ! {
-    loop {}
+    debug::exit(EXIT_FAILURE);
+    halt()
 }

@@ -1,0 +1,118 @@
+//! The one-line text summary of a classified window, written to any [`core::fmt::Write`].
+//!
+//! `classifier file` on the host and the firmware on the microcontroller both print through
+//! [`write_line`], so the same [`Classification`] bits give the same text on both: there is no
+//! second formatter that could drift. Format:
+//!
+//! `FILE label=L votes=V/K dist=D mu=.. a=.. sigma=..`
+//!
+//! with `V` the neighbours voting for the winning class, `K` the neighbours consulted, `D` the
+//! distance to the nearest library entry in the library's scaled feature space (what the kNN
+//! compares), and the Gaussian fit's `mu`, `a`, `sigma`. Numbers use Rust's shortest round-trip
+//! `Display` of `f32` (the digits read back to the same bits).
+//!
+//! [`write_bits`] is the machine-readable twin: every value as the hex of its `f32` bits, for
+//! comparisons that must be exact.
+
+use core::fmt::{Display, Write};
+
+use crate::classify::Classification;
+
+/// Writes the text summary of `c` for the window named `name` (no newline).
+pub fn write_line<W: Write + ?Sized>(
+    w: &mut W,
+    name: &dyn Display,
+    c: &Classification,
+) -> core::fmt::Result {
+    let fit = &c.extraction.fit;
+    write!(
+        w,
+        "{name} label={} votes={}/{} dist={} mu={} a={} sigma={}",
+        c.label, c.votes, c.k, c.nearest_distance, fit.mu, fit.a, fit.sigma
+    )
+}
+
+/// Writes `c` as `name label=L votes=V k=K nearest=I dist=.. mu=.. a=.. sigma=.. rms=.. sign=..
+/// features=..,..` with every `f32` as 8 hex digits of its bits (no newline).
+pub fn write_bits<W: Write + ?Sized>(
+    w: &mut W,
+    name: &dyn Display,
+    c: &Classification,
+) -> core::fmt::Result {
+    let e = &c.extraction;
+    write!(
+        w,
+        "{name} label={} votes={} k={} nearest={} dist={:08x} mu={:08x} a={:08x} sigma={:08x} \
+         rms={:08x} sign={:08x} features=",
+        c.label,
+        c.votes,
+        c.k,
+        c.nearest_index,
+        c.nearest_distance.to_bits(),
+        e.fit.mu.to_bits(),
+        e.fit.a.to_bits(),
+        e.fit.sigma.to_bits(),
+        e.fit.rms_residual.to_bits(),
+        e.sign_statistic.to_bits(),
+    )?;
+    for (i, x) in e.features.as_slice().iter().enumerate() {
+        if i > 0 {
+            w.write_char(',')?;
+        }
+        write!(w, "{:08x}", x.to_bits())?;
+    }
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::features::{Extraction, FeatureSet, FeatureVector};
+    use crate::fit::GaussianFit;
+    use crate::label::{VoteClass, WakeLabel};
+
+    fn classification() -> Classification {
+        Classification {
+            label: WakeLabel::Rvk,
+            class: VoteClass::TwoS,
+            votes: 4,
+            k: 5,
+            counts: [4, 1, 0, 0],
+            nearest_distance: 0.125,
+            nearest_index: 17,
+            extraction: Extraction {
+                features: FeatureVector::from_slice(FeatureSet::Paper, &[0.87, 0.1, 1.0e-7])
+                    .unwrap(),
+                fit: GaussianFit {
+                    mu: 0.87,
+                    a: 0.1,
+                    sigma: 1.0e-7,
+                    rms_residual: 2.0,
+                    iterations: 3,
+                },
+                sign_statistic: -0.5,
+            },
+        }
+    }
+
+    #[test]
+    fn text_line_has_the_documented_fields() {
+        let mut s = String::new();
+        write_line(&mut s, &"w.csv", &classification()).unwrap();
+        assert_eq!(
+            s,
+            "w.csv label=rvK votes=4/5 dist=0.125 mu=0.87 a=0.1 sigma=0.0000001"
+        );
+    }
+
+    #[test]
+    fn bits_line_spells_every_f32_exactly() {
+        let mut s = String::new();
+        write_bits(&mut s, &"w", &classification()).unwrap();
+        assert_eq!(
+            s,
+            "w label=rvK votes=4 k=5 nearest=17 dist=3e000000 mu=3f5eb852 a=3dcccccd \
+             sigma=33d6bf95 rms=40000000 sign=bf000000 features=3f5eb852,3dcccccd,33d6bf95"
+        );
+    }
+}
