@@ -146,8 +146,9 @@ pub fn classify(
     })
 }
 
-/// Extracts the table's feature set from `window` and classifies it. Uses about 17 KiB of stack
-/// (one [`crate::spectrum::Spectrum`]).
+/// Extracts the table's feature set from `window` and classifies it: [`classify_window_with`]
+/// with a 16 KiB [`crate::spectrum::Spectrum`] on the stack (about 17 KiB of stack in all). For
+/// hosts; firmware calls [`classify_window_with`].
 pub fn classify_window(
     table: &Table<'_>,
     window: &[f32; WINDOW_LEN],
@@ -157,9 +158,10 @@ pub fn classify_window(
     classify(table, &extraction, k)
 }
 
-/// Like [`classify_window`] with the spectrum computed in `scratch` (no 16 KiB stack
-/// temporary): the firmware path, with [`crate::window::Window::make_contiguous`] giving
-/// `window` without a copy. Same result as [`classify_window`].
+/// Extracts the table's feature set from `window` and classifies it, with the spectrum computed
+/// in `scratch`: the main entry point, and the firmware path (about 1 KiB of stack;
+/// [`crate::window::Window::make_contiguous`] gives `window` without a copy). Same bits as
+/// [`classify_window`].
 pub fn classify_window_with(
     table: &Table<'_>,
     window: &[f32; WINDOW_LEN],

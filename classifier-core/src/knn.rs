@@ -110,9 +110,19 @@ pub fn nearest(table: &Table<'_>, query: &[f32], k: usize) -> Result<Neighbours,
                 _ => return,
             }
         }
-        // First position whose distance exceeds d2: equal distances stay in index order.
-        let pos = best.iter().position(|&(d, _)| d > d2).unwrap_or(best.len());
-        let _ = best.insert(pos, (d2, i));
+        // Insert before the first entry whose distance exceeds d2 (equal distances stay in index
+        // order): appended, then moved down. Pairs from `get_mut` instead of indexing or
+        // `Vec::insert` keep bounds checks and their panic paths out of the firmware.
+        if best.push((d2, i)).is_err() {
+            return;
+        }
+        let sorted = best.as_mut_slice();
+        for j in (1..sorted.len()).rev() {
+            match sorted.get_mut(j - 1..=j) {
+                Some([a, b]) if a.0 > b.0 => core::mem::swap(a, b),
+                _ => break,
+            }
+        }
     };
     match table.rows() {
         Rows::F32(f) => {

@@ -65,15 +65,18 @@ impl Spectrum {
         }
     }
 
-    /// Computes the spectrum of `window` (which it does not modify).
-    pub fn compute(window: &[f32; WINDOW_LEN], taper: Taper) -> Result<Self, SpectrumError> {
-        let mut s = Spectrum::new();
+    /// Computes the spectrum of `window` (which it does not modify) in a new heap buffer: a host
+    /// convenience over [`Spectrum::recompute`] that costs one 16 KiB allocation (returning the
+    /// spectrum by value would put 16 KiB on the stack and copy it).
+    #[cfg(any(test, feature = "std"))]
+    pub fn compute(window: &[f32; WINDOW_LEN], taper: Taper) -> Result<Box<Self>, SpectrumError> {
+        let mut s = Box::new(Spectrum::new());
         s.recompute(window, taper)?;
         Ok(s)
     }
 
-    /// Like [`Spectrum::compute`], reusing this buffer (for firmware that keeps one spectrum in
-    /// a static). On error the previous contents are lost.
+    /// Computes the spectrum of `window` into this buffer (firmware keeps one spectrum in a
+    /// static; no allocation, no stack buffer). On error the previous contents are lost.
     pub fn recompute(
         &mut self,
         window: &[f32; WINDOW_LEN],

@@ -139,7 +139,8 @@ impl<const N: usize> Window<N> {
             // A gap followed by a NaN reports the gap first; the NaN is still counted.
             return Err(event.unwrap_or(WindowError::NonFinite { seq }));
         }
-        self.ring[self.head] = sample;
+        // `head < N` always; the mask says so to the compiler (no bounds check, no panic path).
+        self.ring[self.head & (N - 1)] = sample;
         self.head = (self.head + 1) & (N - 1);
         self.valid = (self.valid + 1).min(N);
         self.stats.accepted = self.stats.accepted.saturating_add(1);
@@ -184,9 +185,14 @@ impl<const N: usize> Window<N> {
         self.stats
     }
 
-    /// Forgets all samples, the expected sequence number and the counters.
+    /// Forgets all samples, the expected sequence number and the counters. In place: `*self =
+    /// Self::new()` would build a second `4 N`-byte window on the stack first.
     pub fn reset(&mut self) {
-        *self = Self::new();
+        self.ring.fill(0.0);
+        self.head = 0;
+        self.valid = 0;
+        self.next_seq = None;
+        self.stats = WindowStats::default();
     }
 
     /// The last `N` samples, oldest first, without copying; `None` unless [`Window::is_ready`].
@@ -208,7 +214,8 @@ impl<const N: usize> Window<N> {
                 needed: N,
             });
         }
-        self.ring.rotate_left(self.head);
+        // The mask (a no-op, `head < N`) drops `rotate_left`'s `mid <= len` assertion.
+        self.ring.rotate_left(self.head & (N - 1));
         self.head = 0;
         Ok(&self.ring)
     }

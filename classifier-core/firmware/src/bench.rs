@@ -154,7 +154,7 @@ pub fn run(table: &Table<'_>, buffers: &mut Buffers) -> usize {
         - crate::SAMPLES.len();
     let static_ram = addr(addr_of!(_stack_end)) - addr(addr_of!(_ram_start));
     let stack = peak_stack();
-    let _ = write!(
+    let _ = writeln!(
         Line::stdout(),
         "{{\"instructions_per_window\":{},\"instructions_per_window_max\":{},\
          \"push_instructions_per_sample\":{}.{:02},\"classify_instructions_per_window\":{},\
@@ -162,7 +162,7 @@ pub fn run(table: &Table<'_>, buffers: &mut Buffers) -> usize {
          \"static_ram_bytes\":{static_ram},\"ram_bytes\":{},\"library\":\"{LIBRARY_NAME}\",\
          \"library_bytes\":{},\"method\":\"QEMU mps2-an386 -icount shift=0 (1 ns of virtual \
          time per instruction), SysTick at 25 MHz calibrated on a {known}-instruction loop \
-         ({known_ticks} ticks); stack by painting; sizes from linker symbols\"}}\n",
+         ({known_ticks} ticks); stack by painting; sizes from linker symbols\"}}",
         (push_total + classify_total) / n_div,
         max_window,
         push_total / (n_div * WINDOW_LEN as u64),

@@ -95,7 +95,10 @@ impl core::fmt::Display for Failure {
         match self {
             Failure::Window(e) => write!(f, "{e}"),
             Failure::NotReady(e) => write!(f, "{e}"),
-            Failure::Classify(e) => output::chain(f, e),
+            // Display only, not the `source()` chain: walking it needs `dyn Error` vtables, whose
+            // Debug entries link core's `str` escaping and its panic paths. ClassifyError's
+            // Display names its cause already.
+            Failure::Classify(e) => write!(f, "{e}"),
         }
     }
 }
@@ -162,8 +165,11 @@ fn main() -> ! {
     let mut buffers = Buffers::take();
     let table = match Table::decode(LIBRARY) {
         Ok(t) => t,
-        Err(e) => {
-            let _ = writeln!(Line::stderr(), "embedded library: {e}");
+        Err(_) => {
+            // build.rs decoded the same bytes, so this is unreachable in a finished build; the
+            // error's Display is not used because its dt/f_max variants would link core's float
+            // formatting (and its panic paths).
+            let _ = writeln!(Line::stderr(), "embedded library does not decode");
             debug::exit(EXIT_FAILURE);
             halt()
         }

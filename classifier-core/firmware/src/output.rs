@@ -64,14 +64,3 @@ impl Drop for Line {
         }
     }
 }
-
-/// `e: its source: ...`, the way `classifier file` (anyhow's `{:#}`) prints an error.
-pub fn chain(f: &mut fmt::Formatter<'_>, e: &dyn core::error::Error) -> fmt::Result {
-    write!(f, "{e}")?;
-    let mut cause = e.source();
-    while let Some(c) = cause {
-        write!(f, ": {c}")?;
-        cause = c.source();
-    }
-    Ok(())
-}

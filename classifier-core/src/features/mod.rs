@@ -154,10 +154,10 @@ impl From<FitError> for FeatureError {
     }
 }
 
-/// Features of `window` in `set`, with the fit and the sign statistic.
+/// Features of `window` in `set`, with the fit and the sign statistic. A convenience over
+/// [`extract_with`] that costs a 16 KiB [`Spectrum`] on the stack (about 17 KiB in all): fine on a
+/// host, too much for a microcontroller, which keeps the scratch in a static.
 pub fn extract(window: &[f32; WINDOW_LEN], set: FeatureSet) -> Result<Extraction, FeatureError> {
-    // In place, not `Spectrum::compute`: returning 16 KiB by value costs more copying than the
-    // whole fit.
     let mut spectrum = Spectrum::new();
     extract_with(window, &mut spectrum, set)
 }
