@@ -146,7 +146,7 @@ pub fn fit_gaussian(amplitudes: &[f32], df: f32, f_max: f32) -> Result<GaussianF
             max = a;
             peak = i;
         }
-        min = min.min(a);
+        min = crate::math::min(min, a);
     }
     if max == 0.0 {
         return Err(FitError::Silent);
@@ -181,7 +181,7 @@ pub fn fit_gaussian(amplitudes: &[f32], df: f32, f_max: f32) -> Result<GaussianF
             reason: "peak amplitude at its bound",
         });
     }
-    let rms_residual = libm::sqrtf(cost / band.len() as f32);
+    let rms_residual = crate::math::sqrtf(cost / band.len() as f32);
     Ok(GaussianFit {
         mu,
         a,
@@ -209,7 +209,7 @@ fn start_guess(band: &[f32], peak: usize, df: f32) -> [f32; 3] {
     if c < 0.0 {
         let offset = -b / (2.0 * c);
         if offset.abs() <= 1.0 {
-            let sigma_bins = libm::sqrtf(-0.5 / c);
+            let sigma_bins = crate::math::sqrtf(-0.5 / c);
             let ln_a = y0 - 0.25 * b * b / c;
             return [
                 bin(centre as f32 + offset),

@@ -154,7 +154,7 @@ pub fn nearest(table: &Table<'_>, query: &[f32], k: usize) -> Result<Neighbours,
         let label = table.label(index as usize).unwrap_or(WakeLabel::Vk);
         let _ = out.push(Neighbour {
             index,
-            distance: libm::sqrtf(d2),
+            distance: crate::math::sqrtf(d2),
             label,
         });
     }

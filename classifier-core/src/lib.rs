@@ -61,6 +61,7 @@ pub mod fit;
 pub mod knn;
 pub mod label;
 pub mod library;
+pub mod math;
 pub mod spectrum;
 pub mod summary;
 pub mod window;

@@ -124,7 +124,7 @@ impl Spectrum {
             );
             // sqrt(re^2 + im^2), not hypot: |X_k| <= N max|x| cannot overflow f32 for any
             // physical signal, and hypot's rescaling costs a third of the spectrum's time.
-            buf[k] = scale * libm::sqrtf(re * re + im * im);
+            buf[k] = scale * crate::math::sqrtf(re * re + im * im);
         }
         buf[WINDOW_LEN / 2] = libm::fabsf(nyquist) / WINDOW_LEN as f32;
         for b in &mut buf[SPECTRUM_LEN..] {

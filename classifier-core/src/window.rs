@@ -121,6 +121,30 @@ impl<const N: usize> Window<N> {
     /// Appends the sample with sequence number `seq`. See [`WindowError`] for what a gap or a
     /// non-finite sample does; the window stays usable either way.
     pub fn push(&mut self, seq: u64, sample: f32) -> Result<(), WindowError> {
+        // The common case in as few instructions as possible (it runs once per sample): the
+        // expected sequence number and a finite sample.
+        if self.next_seq == Some(seq) && sample.is_finite() {
+            self.append(sample);
+            self.next_seq = Some(seq.wrapping_add(1));
+            return Ok(());
+        }
+        self.push_slow(seq, sample)
+    }
+
+    #[inline(always)]
+    fn append(&mut self, sample: f32) {
+        // `head < N` always; the mask says so to the compiler (no bounds check, no panic path).
+        self.ring[self.head & (N - 1)] = sample;
+        self.head = (self.head + 1) & (N - 1);
+        if self.valid < N {
+            self.valid += 1;
+        }
+        self.stats.accepted = self.stats.accepted.saturating_add(1);
+    }
+
+    /// The first sample, a gap or a non-finite sample.
+    #[inline(never)]
+    fn push_slow(&mut self, seq: u64, sample: f32) -> Result<(), WindowError> {
         let mut event = None;
         if let Some(expected) = self.next_seq
             && seq != expected
@@ -139,11 +163,7 @@ impl<const N: usize> Window<N> {
             // A gap followed by a NaN reports the gap first; the NaN is still counted.
             return Err(event.unwrap_or(WindowError::NonFinite { seq }));
         }
-        // `head < N` always; the mask says so to the compiler (no bounds check, no panic path).
-        self.ring[self.head & (N - 1)] = sample;
-        self.head = (self.head + 1) & (N - 1);
-        self.valid = (self.valid + 1).min(N);
-        self.stats.accepted = self.stats.accepted.saturating_add(1);
+        self.append(sample);
         match event {
             Some(e) => Err(e),
             None => Ok(()),

@@ -97,7 +97,7 @@ pub fn enhanced_features(
     [
         libm::logf(fit.a.max(TINY)),
         fit.mu,
-        libm::sqrtf(second),
+        crate::math::sqrtf(second),
         entropy,
         crest_lo,
         libm::fabsf(m.skewness),

@@ -258,8 +258,8 @@ pub(crate) fn moments_about(window: &[f32], mean: f32) -> Moments {
     let (mut lo, mut hi) = ([f32::INFINITY; L], [f32::NEG_INFINITY; L]);
     for c in chunks {
         for l in 0..L {
-            lo[l] = lo[l].min(c[l]);
-            hi[l] = hi[l].max(c[l]);
+            lo[l] = crate::math::min(lo[l], c[l]);
+            hi[l] = crate::math::max(hi[l], c[l]);
         }
     }
     for (l, &x) in tail.iter().enumerate() {
@@ -288,7 +288,7 @@ pub(crate) fn moments_about(window: &[f32], mean: f32) -> Moments {
     if m2.is_nan() || m2 <= 0.0 || m2.is_infinite() {
         return base;
     }
-    let std = libm::sqrtf(m2);
+    let std = crate::math::sqrtf(m2);
     let (skewness, kurtosis) = (m3 / (m2 * std), m4 / (m2 * m2));
     if skewness.is_finite() && kurtosis.is_finite() {
         return Moments {
@@ -331,7 +331,7 @@ fn scaled_shape(window: &[f32], mean: f32, spread: f32) -> (f32, f32) {
     if m2.is_nan() || m2 <= 0.0 {
         return (0.0, 0.0);
     }
-    (m3 / (m2 * libm::sqrtf(m2)), m4 / (m2 * m2))
+    (m3 / (m2 * crate::math::sqrtf(m2)), m4 / (m2 * m2))
 }
 
 /// The statistic of the vK/rvK sign rule: the skewness of U' over the window.
