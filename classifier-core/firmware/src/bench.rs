@@ -117,7 +117,9 @@ pub fn run(table: &Table<'_>, buffers: &mut Buffers) -> usize {
     known_work();
     let known_ticks = clock.since(t).saturating_sub(overhead).max(1);
     let known = 2 * LOOPS as u64 + 1;
-    let to_insns = |ticks: u32| (ticks as u64 * known) / known_ticks as u64;
+    // `checked_div` throughout: a division the compiler cannot prove nonzero links a panic path.
+    let div = |a: u64, b: u64| a.checked_div(b).unwrap_or(0);
+    let to_insns = |ticks: u32| div(ticks as u64 * known, known_ticks as u64);
 
     let (mut push_total, mut classify_total, mut max_window, mut n, mut failed) =
         (0u64, 0u64, 0u64, 0u64, 0usize);
@@ -146,6 +148,7 @@ pub fn run(table: &Table<'_>, buffers: &mut Buffers) -> usize {
         n += 1;
     }
     let n_div = n.max(1);
+    let samples = n_div * WINDOW_LEN as u64;
     // Addresses of linker symbols, never dereferenced.
     // The embedded windows stand in for the ADC: they are not part of the firmware's size.
     let flash = addr(addr_of!(__sidata)) + addr(addr_of!(__edata))
@@ -163,11 +166,11 @@ pub fn run(table: &Table<'_>, buffers: &mut Buffers) -> usize {
          \"library_bytes\":{},\"method\":\"QEMU mps2-an386 -icount shift=0 (1 ns of virtual \
          time per instruction), SysTick at 25 MHz calibrated on a {known}-instruction loop \
          ({known_ticks} ticks); stack by painting; sizes from linker symbols\"}}",
-        (push_total + classify_total) / n_div,
+        div(push_total + classify_total, n_div),
         max_window,
-        push_total / (n_div * WINDOW_LEN as u64),
-        (push_total * 100 / (n_div * WINDOW_LEN as u64)) % 100,
-        classify_total / n_div,
+        div(push_total, samples),
+        div(push_total * 100, samples) % 100,
+        div(classify_total, n_div),
         static_ram + stack,
         crate::LIBRARY.len(),
     );
