@@ -3,7 +3,19 @@
 //! The part of the artificial lateral line that would run on the sensor's microcontroller
 //! (a Cortex-M4F, `thumbv7em-none-eabihf`): it turns one window of sensor samples `U'(t)` into a
 //! wake label. `no_std`, no allocation, no panics; the same code runs on the host and gives the
-//! same bits (f32 throughout, libm for every transcendental function, fixed summation order).
+//! same bits (f32 throughout, libm for every transcendental function, correctly rounded square
+//! roots ([`math`]), fixed summation order).
+//!
+//! "No panics" is checked on the firmware ELF (`firmware/check-no-panic.py`, in CI): no call
+//! to a panic entry point is linked, with one allow-listed exception inside a dependency:
+//! microfft's `bit_reverse_reorder` swaps `x[i]` with `x[BITREV[i]]` through `slice::swap`, and
+//! since the compiler cannot see that its table holds only indices below `N`, that bounds check
+//! (unreachable) stays in the binary.
+//!
+//! The main entry point is [`classify::classify_window_with`], which takes the spectrum scratch
+//! from the caller (a firmware static); [`classify_window`] and [`extract`] are host
+//! conveniences that put that 16 KiB buffer on the stack. The firmware and `classifier file`
+//! print through [`summary`], so equal bits give equal text.
 //!
 //! ## Architecture
 //!
@@ -28,7 +40,8 @@
 //! [`classify::ClassifyError`]). The default libraries are embedded ([`default_library`]).
 //!
 //! With the `std` feature (default) the crate adds file loading and a `Vec` encoder
-//! ([`library::OwnedLibrary`], [`library::encode`]).
+//! ([`library::OwnedLibrary`], [`library::encode`]). [`csv`] reads a `t,u` window the way
+//! `classifier file` and the firmware's build script both do.
 //!
 //! ## Example
 //! ```

@@ -220,7 +220,7 @@ struct Digits {
 impl Digits {
     fn of(mut value: u64) -> Self {
         let mut d = Digits::default();
-        while value > 0 && value % 10 == 0 {
+        while value > 0 && value.is_multiple_of(10) {
             value /= 10;
             d.trailing += 1;
         }
