@@ -88,6 +88,48 @@ fn brute_force(x0: f64, y0: f64, p: f64, centres: &[(f64, f64)]) -> Option<Regim
     None
 }
 
+fn centres_of(classifier: &RegimeClassifier) -> Vec<(f64, f64)> {
+    classifier
+        .critical_points()
+        .iter()
+        .filter(|c| c.kind == CriticalKind::Centre)
+        .map(|c| (c.x, c.y))
+        .collect()
+}
+
+/// The dataset's labels come from rejection sampling with the library's regime classifier; this
+/// checks the labelled 2P draws of a protocol seed against the independent time-stepping oracle.
+#[test]
+fn protocol_draw_labels_agree_with_brute_force_time_stepping() {
+    use sim_physics::dataset::protocol_draws;
+    use sim_physics::wake::WakeSpec;
+    let mut compared = 0;
+    for draw in protocol_draws(12, 31) {
+        let WakeSpec::TwoP {
+            impulse_p, x0, y0, ..
+        } = draw.spec
+        else {
+            continue;
+        };
+        let classifier = RegimeClassifier::new(G, impulse_p).unwrap();
+        let Some(oracle) = brute_force(x0, y0, impulse_p, &centres_of(&classifier)) else {
+            continue;
+        };
+        let expected = match draw.label {
+            classifier_core::WakeLabel::E1 => Regime::E1,
+            classifier_core::WakeLabel::O1 => Regime::O1,
+            classifier_core::WakeLabel::O2 => Regime::O2,
+            other => panic!("2P draw labelled {other}"),
+        };
+        assert_eq!(oracle, expected, "draw {}: {:?}", draw.id, draw.spec);
+        compared += 1;
+    }
+    assert!(
+        compared >= 30,
+        "only {compared} of 36 2P draws decided by the oracle"
+    );
+}
+
 #[test]
 fn classifier_agrees_with_brute_force_time_stepping() {
     let mut rng = ChaCha8Rng::seed_from_u64(2024);
@@ -111,13 +153,7 @@ fn classifier_agrees_with_brute_force_time_stepping() {
         if near_separatrix || near_singular {
             continue;
         }
-        let centres: Vec<(f64, f64)> = classifier
-            .critical_points()
-            .iter()
-            .filter(|c| c.kind == CriticalKind::Centre)
-            .map(|c| (c.x, c.y))
-            .collect();
-        let Some(oracle) = brute_force(x0, y0, p, &centres) else {
+        let Some(oracle) = brute_force(x0, y0, p, &centres_of(&classifier)) else {
             continue;
         };
         let ours = classifier.classify(x0, y0);

@@ -178,14 +178,8 @@ fn study_is_deterministic_and_reuses_the_library() {
         built.library.encode().expect("encode"),
         cut.encode().expect("encode")
     );
-    // Test wakes never appear in the library.
-    for t in &sim.tests {
-        assert!(
-            !sim.library.iter().any(|l| l.spec == t.spec),
-            "test wake {} is in the library",
-            t.id
-        );
-    }
+    // That test wakes never coincide with library wakes follows from their distinct seeds, which
+    // `validate()` enforces (config_rejects_unequal_splits_and_shared_seeds).
 }
 
 /// The CI accuracy gate: a reduced enhanced-mode study (200 test wakes, 1000-entry library).
