@@ -1,5 +1,5 @@
 //! The classification protocol: features, kNN vote over {2S, E1, O1, O2}, then the sign rule
-//! that splits 2S into vK and rvK (SPEC section 8).
+//! that splits 2S into vK and rvK (conventions §9).
 //!
 //! # The sign rule
 //! The statistic is the skewness of U' over the window ([`crate::features::sign_statistic`]).
@@ -61,8 +61,8 @@ pub enum ClassifyError {
 impl core::fmt::Display for ClassifyError {
     fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
         match self {
-            ClassifyError::Features(e) => write!(f, "no features: {e}"),
-            ClassifyError::Knn(e) => write!(f, "kNN: {e}"),
+            ClassifyError::Features(_) => f.write_str("no features"),
+            ClassifyError::Knn(_) => f.write_str("kNN failed"),
             ClassifyError::FeatureSetMismatch { table, features } => {
                 write!(f, "library uses {table} features, the query {features}")
             }

@@ -1,5 +1,6 @@
-//! The `classifier file` command-line contract (issue 3): `classifier file [--library L] [--json]
-//! FILE...` prints `FILE label=<vK|rvK|E1|O1|O2> votes=V/K dist=D mu=.. a=.. sigma=..` per file (or one JSON
+//! The `classifier file` command-line contract: `classifier file [--library L] [--json]
+//! FILE...` prints `FILE label=<vK|rvK|E1|O1|O2> votes=V/K dist=D mu=.. a=.. sigma=..` per file
+//! (or one JSON
 //! object per line); bad files get a line on stderr and a non-zero exit, the others still run.
 
 use std::path::{Path, PathBuf};
