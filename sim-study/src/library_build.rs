@@ -360,10 +360,11 @@ impl AssembledLibrary {
     }
 }
 
-/// Quantile of the library's leave-one-out nearest-neighbour distances that sets the field
-/// library's rejection distance (with [`REJECT_MARGIN`]); chosen on validation seeds so that
-/// about 1% of field wakes or fewer are rejected (docs/results.md).
-pub const REJECT_QUANTILE: f64 = 0.995;
+/// Quantile of the library's leave-one-out nearest-neighbour distances that, times
+/// [`REJECT_MARGIN`], sets the field library's rejection distance. Chosen with
+/// `examples/reject_calibrate.rs` on validation seeds (field wakes 555, non-wakes 556) as the
+/// rule that rejects most non-wake inputs (91.7%) while rejecting at most 1% of field wakes.
+pub const REJECT_QUANTILE: f64 = 0.98;
 /// Factor on the [`REJECT_QUANTILE`] distance.
 pub const REJECT_MARGIN: f32 = 1.2;
 
