@@ -117,9 +117,7 @@ impl core::error::Error for ClassifyError {
         match self {
             ClassifyError::Features(e) => Some(e),
             ClassifyError::Knn(e) => Some(e),
-            ClassifyError::FeatureSetMismatch { .. } | ClassifyError::SensorPosition { .. } => {
-                None
-            }
+            ClassifyError::FeatureSetMismatch { .. } | ClassifyError::SensorPosition { .. } => None,
         }
     }
 }
@@ -202,13 +200,15 @@ pub fn classify(
         return Err(ClassifyError::Knn(KnnError::EmptyTable));
     };
     let label = match v.class {
-        VoteClass::TwoS => street_label(table.header().street_rule, extraction).unwrap_or_else(|| {
-            neighbours
-                .iter()
-                .map(|n| n.label)
-                .find(|l| l.vote_class() == VoteClass::TwoS)
-                .unwrap_or(WakeLabel::Vk)
-        }),
+        VoteClass::TwoS => {
+            street_label(table.header().street_rule, extraction).unwrap_or_else(|| {
+                neighbours
+                    .iter()
+                    .map(|n| n.label)
+                    .find(|l| l.vote_class() == VoteClass::TwoS)
+                    .unwrap_or(WakeLabel::Vk)
+            })
+        }
         VoteClass::E1 => WakeLabel::E1,
         VoteClass::O1 => WakeLabel::O1,
         VoteClass::O2 => WakeLabel::O2,
@@ -341,7 +341,12 @@ mod tests {
             positive_is_vk: false,
         };
         let t = Table::from_slices(&header, &f, &l).unwrap();
-        assert_eq!(classify(&t, &extraction([0.5, 0.0, 0.0], 0.8), 1).unwrap().label, Rvk);
+        assert_eq!(
+            classify(&t, &extraction([0.5, 0.0, 0.0], 0.8), 1)
+                .unwrap()
+                .label,
+            Rvk
+        );
         // The frequency rule: mu below U/L is vK whatever the skewness.
         header.street_rule = StreetRule::Frequency {
             street_frequency: 1.0,

@@ -7,8 +7,8 @@
 //! `d^2 = sum_j (scale_j (q_j - x_j))^2`.
 
 use crate::config::K_MAX;
-use crate::label::{VoteClass, WakeLabel};
 use crate::config::MAX_FEATURES;
+use crate::label::{VoteClass, WakeLabel};
 use crate::library::{Rows, Storage, Table};
 
 /// One neighbour of a query.
@@ -236,7 +236,9 @@ mod tests {
         let mut rng = ChaCha8Rng::seed_from_u64(5);
         let set = FeatureSet::Field;
         let dim = set.dim();
-        let f: Vec<f32> = (0..300 * dim).map(|_| rng.random_range(-2.0..2.0)).collect();
+        let f: Vec<f32> = (0..300 * dim)
+            .map(|_| rng.random_range(-2.0..2.0))
+            .collect();
         let l: Vec<WakeLabel> = (0..300).map(|i| WakeLabel::ALL[i % 5]).collect();
         let mut h = LibraryHeader::new(set, Scaling::standardize(dim, &f));
         h.storage = Storage::I8 {
@@ -250,7 +252,10 @@ mod tests {
             let want = brute(&t, &q, 7);
             for (g, (wi, wd)) in got.iter().zip(&want) {
                 // Same entries; distances equal to rounding (z - w e against s (q - x)).
-                assert!((g.distance - wd).abs() <= 1e-4 * wd.max(1.0), "{g:?} vs {wd}");
+                assert!(
+                    (g.distance - wd).abs() <= 1e-4 * wd.max(1.0),
+                    "{g:?} vs {wd}"
+                );
                 if (g.distance - wd).abs() > 1e-6 {
                     continue;
                 }

@@ -387,9 +387,9 @@ impl core::fmt::Display for TableError {
             ),
             TableError::NonFinite { index } => write!(f, "feature value {index} is not finite"),
             TableError::TooManyEntries => f.write_str("more than 2^32 - 1 entries"),
-            TableError::BadHeader => f.write_str(
-                "sensor position, rejection distance, 2S rule or i8 steps out of range",
-            ),
+            TableError::BadHeader => {
+                f.write_str("sensor position, rejection distance, 2S rule or i8 steps out of range")
+            }
         }
     }
 }
@@ -1132,23 +1132,44 @@ mod tests {
         };
         // 3 bytes saved per value, less the steps in the header.
         assert!(f32_len - bytes.len() >= 3 * 40 * dim - 4 * dim - 4);
-        let Storage::I8 { step } = &h.storage else { unreachable!() };
+        let Storage::I8 { step } = &h.storage else {
+            unreachable!()
+        };
         for i in 0..40 {
             for j in 0..dim {
                 let err = (t.feature(i, j).unwrap() - f[i * dim + j]).abs();
-                assert!(err <= 0.5 * step[j] * 1.0001, "entry {i} feature {j}: {err}");
+                assert!(
+                    err <= 0.5 * step[j] * 1.0001,
+                    "entry {i} feature {j}: {err}"
+                );
             }
         }
         // Out-of-range header fields are refused at encode time, by their own error.
         for bad in [
-            LibraryHeader { sensor_x: 1.5, ..h.clone() },
-            LibraryHeader { reject_distance: 0.0, ..h.clone() },
-            LibraryHeader { reject_distance: f32::NAN, ..h.clone() },
             LibraryHeader {
-                street_rule: StreetRule::Frequency { street_frequency: -1.0 },
+                sensor_x: 1.5,
                 ..h.clone()
             },
-            LibraryHeader { storage: Storage::I8 { step: heapless::Vec::new() }, ..h.clone() },
+            LibraryHeader {
+                reject_distance: 0.0,
+                ..h.clone()
+            },
+            LibraryHeader {
+                reject_distance: f32::NAN,
+                ..h.clone()
+            },
+            LibraryHeader {
+                street_rule: StreetRule::Frequency {
+                    street_frequency: -1.0,
+                },
+                ..h.clone()
+            },
+            LibraryHeader {
+                storage: Storage::I8 {
+                    step: heapless::Vec::new(),
+                },
+                ..h.clone()
+            },
         ] {
             assert_eq!(
                 encode(&bad, &f, &l).unwrap_err(),

@@ -17,8 +17,8 @@ use anyhow::{Context, bail};
 use classifier_core::classify::{
     Classification, ClassifyError, UNKNOWN, check_sensor_position, classify_window,
 };
-use classifier_core::features::FeatureError;
 use classifier_core::config::WINDOW_LEN;
+use classifier_core::features::FeatureError;
 use classifier_core::features::FeatureSet;
 use classifier_core::library::OwnedLibrary;
 use classifier_core::{Table, default_library};

@@ -115,7 +115,10 @@ fn parallel_generation_equals_serial_and_the_file_round_trips() {
     assert_eq!(&bytes[..8], &DATASET_MAGIC);
     assert_eq!(Dataset::from_bytes(&bytes).unwrap(), dataset);
     // Dataset::build makes the same set from (config, per_regime, seed).
-    assert_eq!(Dataset::build(&config, Envelope::Paper, 2, 3, false).unwrap(), dataset);
+    assert_eq!(
+        Dataset::build(&config, Envelope::Paper, 2, 3, false).unwrap(),
+        dataset
+    );
     assert!(matches!(
         Dataset::from_bytes(&bytes[..bytes.len() - 7]),
         Err(DatasetError::Decode(_))
@@ -148,7 +151,11 @@ fn field_draws_cover_the_envelope_and_the_noise_has_its_snr() {
     for label in WakeLabel::ALL {
         let a: Vec<_> = fewer.iter().filter(|d| d.label == label).collect();
         let b: Vec<_> = draws.iter().filter(|d| d.label == label).take(10).collect();
-        assert!(a.iter().zip(&b).all(|(x, y)| (x.spec, x.h_over_l, x.noise) == (y.spec, y.h_over_l, y.noise)));
+        assert!(
+            a.iter()
+                .zip(&b)
+                .all(|(x, y)| (x.spec, x.h_over_l, x.noise) == (y.spec, y.h_over_l, y.noise))
+        );
     }
     let (mut h_lo, mut h_hi) = (f64::INFINITY, 0.0f64);
     for d in &draws {
@@ -182,14 +189,26 @@ fn field_draws_cover_the_envelope_and_the_noise_has_its_snr() {
     let diff: Vec<f64> = noisy.iter().zip(&clean).map(|(a, b)| a - b).collect();
     let measured_db = 20.0 * (std(&clean) / std(&diff)).log10();
     // 4096 samples: the std of a Gaussian sample is within ~2.2% (2 sigma), i.e. 0.2 dB.
-    assert!((measured_db - d.noise.unwrap().snr_db).abs() < 0.2, "{measured_db} vs {:?}", d.noise);
+    assert!(
+        (measured_db - d.noise.unwrap().snr_db).abs() < 0.2,
+        "{measured_db} vs {:?}",
+        d.noise
+    );
     // Closer wakes give stronger signals: h = 0.1 against h = 0.5 for the same wake.
-    let near = model.simulate_placed(&d.spec, d.warmup, Some(d.label), 0.1).unwrap();
-    let far = model.simulate_placed(&d.spec, d.warmup, Some(d.label), 0.5).unwrap();
+    let near = model
+        .simulate_placed(&d.spec, d.warmup, Some(d.label), 0.1)
+        .unwrap();
+    let far = model
+        .simulate_placed(&d.spec, d.warmup, Some(d.label), 0.5)
+        .unwrap();
     assert!(std(&near.samples) > 3.0 * std(&far.samples));
     // The paper draw through simulate_placed at the config's h is the old signal, bit for bit.
     let p = protocol_draws(1, 3)[0];
     let old = model.simulate(&p.spec, p.warmup).unwrap().samples;
     let new = p.simulate(&model).unwrap().samples;
-    assert!(old.iter().zip(&new).all(|(a, b)| a.to_bits() == b.to_bits()));
+    assert!(
+        old.iter()
+            .zip(&new)
+            .all(|(a, b)| a.to_bits() == b.to_bits())
+    );
 }

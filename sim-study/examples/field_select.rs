@@ -5,7 +5,7 @@
 //! `cargo run --release -p sim-study --example field_select [-- PER_REGIME VAL_PER_REGIME]`
 
 use classifier_core::config::F_MAX;
-use classifier_core::features::field::{CANDIDATES, CANDIDATE_NAMES, candidates};
+use classifier_core::features::field::{CANDIDATE_NAMES, CANDIDATES, candidates};
 use classifier_core::features::moments;
 use classifier_core::fit::fit_gaussian;
 use classifier_core::spectrum::{Spectrum, Taper};
@@ -43,7 +43,13 @@ fn accuracy(lib: &[Row], val: &[Row], cols: &[usize], k: usize) -> (f64, f64) {
     accuracy_w(lib, val, cols, &[1.0; CANDIDATES], k)
 }
 
-fn accuracy_w(lib: &[Row], val: &[Row], cols: &[usize], w: &[f64; CANDIDATES], k: usize) -> (f64, f64) {
+fn accuracy_w(
+    lib: &[Row],
+    val: &[Row],
+    cols: &[usize],
+    w: &[f64; CANDIDATES],
+    k: usize,
+) -> (f64, f64) {
     let n = lib.len() as f64;
     let (mut mean, mut scale) = (vec![0.0f64; CANDIDATES], vec![1.0f64; CANDIDATES]);
     for &j in cols {
@@ -102,7 +108,10 @@ fn accuracy_w(lib: &[Row], val: &[Row], cols: &[usize], w: &[f64; CANDIDATES], k
 }
 
 fn main() {
-    let args: Vec<usize> = std::env::args().skip(1).filter_map(|a| a.parse().ok()).collect();
+    let args: Vec<usize> = std::env::args()
+        .skip(1)
+        .filter_map(|a| a.parse().ok())
+        .collect();
     let per = args.first().copied().unwrap_or(200);
     let vper = args.get(1).copied().unwrap_or(100);
     let model = SensorModel::new(&SensorConfig::default()).unwrap();
@@ -114,7 +123,13 @@ fn main() {
         .map(|d| d.with_snr(5.0))
         .collect();
     let db5 = rows(&model, &db5);
-    eprintln!("rows: lib {} field {} paper {} 5dB {}", lib.len(), field.len(), paper.len(), db5.len());
+    eprintln!(
+        "rows: lib {} field {} paper {} 5dB {}",
+        lib.len(),
+        field.len(),
+        paper.len(),
+        db5.len()
+    );
     let k = 5;
     let score = |cols: &[usize]| {
         let f = accuracy(&lib, &field, cols, k).0;
@@ -144,7 +159,13 @@ fn main() {
                     }
                 }
             }
-            println!("weights {:?} -> field {:.3} paper {:.3} 5dB {:.3}", cols.iter().map(|&j| w[j]).collect::<Vec<_>>(), best.1, best.2, best.3);
+            println!(
+                "weights {:?} -> field {:.3} paper {:.3} 5dB {:.3}",
+                cols.iter().map(|&j| w[j]).collect::<Vec<_>>(),
+                best.1,
+                best.2,
+                best.3
+            );
         }
         return;
     }
@@ -155,12 +176,22 @@ fn main() {
                 .iter()
                 .flat_map(|l| lib.iter().filter(move |r| r.label == *l).take(per_lib))
                 .collect();
-            let sub: Vec<Row> = sub.into_iter().map(|r| Row { label: r.label, c: r.c, skew: r.skew }).collect();
+            let sub: Vec<Row> = sub
+                .into_iter()
+                .map(|r| Row {
+                    label: r.label,
+                    c: r.c,
+                    skew: r.skew,
+                })
+                .collect();
             for k in [1, 3, 5, 7] {
                 let f = accuracy(&sub, &field, &cols, k).0;
                 let p = accuracy(&sub, &paper, &cols, k).0;
                 let n = accuracy(&sub, &db5, &cols, k).0;
-                println!("lib {} k {k}: field {f:.3} paper {p:.3} 5dB {n:.3}", sub.len());
+                println!(
+                    "lib {} k {k}: field {f:.3} paper {p:.3} 5dB {n:.3}",
+                    sub.len()
+                );
             }
         }
         return;

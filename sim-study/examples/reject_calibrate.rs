@@ -26,16 +26,35 @@ fn main() {
     let mut loo = leave_one_out_distances(table.header(), &features, &labels);
     loo.sort_by(f32::total_cmp);
     let model = SensorModel::new(&SensorConfig::default()).unwrap();
-    let wakes = simulate_and_extract(&model, &envelope_draws(Envelope::Field, 100, 555), 0, FeatureSet::Field, false).unwrap();
+    let wakes = simulate_and_extract(
+        &model,
+        &envelope_draws(Envelope::Field, 100, 555),
+        0,
+        FeatureSet::Field,
+        false,
+    )
+    .unwrap();
     let wake_d: Vec<f32> = wakes
         .iter()
-        .map(|s| s.extraction.as_ref().ok().and_then(|e| classify(&table, e, 0).ok()).map_or(f32::INFINITY, |c| c.nearest_distance))
+        .map(|s| {
+            s.extraction
+                .as_ref()
+                .ok()
+                .and_then(|e| classify(&table, e, 0).ok())
+                .map_or(f32::INFINITY, |c| c.nearest_distance)
+        })
         .collect();
     let nw = non_wakes(&model, 30, 556, FeatureSet::Field);
     let nw_d: Vec<f32> = nw
         .iter()
         .filter(|n| n.kind != NonWakeKind::Other2P)
-        .map(|n| n.extraction.as_ref().ok().and_then(|e| classify(&table, e, 0).ok()).map_or(f32::INFINITY, |c| c.nearest_distance))
+        .map(|n| {
+            n.extraction
+                .as_ref()
+                .ok()
+                .and_then(|e| classify(&table, e, 0).ok())
+                .map_or(f32::INFINITY, |c| c.nearest_distance)
+        })
         .collect();
     let frac = |v: &[f32], t: f32| v.iter().filter(|&&d| d > t).count() as f64 / v.len() as f64;
     for q in [0.9, 0.95, 0.97, 0.98, 0.99, 0.995] {

@@ -170,7 +170,10 @@ pub fn snr_sweep(
         .iter()
         .map(|(snr_db, tests)| {
             let out = classify_all(table, tests, k)?;
-            let correct = out.iter().filter(|(t, c)| is_correct(t, c.as_ref())).count();
+            let correct = out
+                .iter()
+                .filter(|(t, c)| is_correct(t, c.as_ref()))
+                .count();
             let rejected = out
                 .iter()
                 .filter(|(_, c)| c.as_ref().is_some_and(|c| c.rejected))
@@ -277,7 +280,9 @@ pub fn envelope_bins(
     EnvelopeStudy {
         by_h: bins(outcomes, (0.1, 0.5), 8, |t| t.h_over_l),
         by_gamma: bins(outcomes, (0.15, 0.9), 5, |t| is_2s(t).then(|| strength(t))),
-        by_strength: bins(outcomes, (0.5, 1.1), 6, |t| (!is_2s(t)).then(|| strength(t))),
+        by_strength: bins(outcomes, (0.5, 1.1), 6, |t| {
+            (!is_2s(t)).then(|| strength(t))
+        }),
         by_snr: bins(outcomes, (15.0, 30.0), 5, |t| t.noise.map(|n| n.snr_db)),
         snr_sweep,
     }

@@ -639,7 +639,10 @@ fn classify_grid<'s>(
         let table = decode(bytes)?;
         for (i, &k) in config.ks.iter().enumerate() {
             let out = classify_all(&table, &sim.tests, k)?;
-            grid.correct[i * ns + j] = out.iter().filter(|(t, c)| is_correct(t, c.as_ref())).count();
+            grid.correct[i * ns + j] = out
+                .iter()
+                .filter(|(t, c)| is_correct(t, c.as_ref()))
+                .count();
             if size == config.default_size && k == config.default_k {
                 grid.outcomes = out;
             }

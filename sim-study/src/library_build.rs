@@ -21,8 +21,8 @@ use std::path::Path;
 
 use classifier_core::WakeLabel;
 use classifier_core::config::WINDOW_LEN;
-use classifier_core::features::{Extraction, FeatureError, FeatureSet, extract};
 use classifier_core::features::field;
+use classifier_core::features::{Extraction, FeatureError, FeatureSet, extract};
 use classifier_core::knn;
 use classifier_core::library::{
     EncodeError, LibraryHeader, Scaling, Storage, StreetRule, Table, TableError, encode, i8_steps,
@@ -46,7 +46,12 @@ pub const DEFAULT_SEED: u64 = 2017;
 pub const DEFAULT_LIBRARIES: [(&str, FeatureSet, Envelope, usize); 3] = [
     ("paper.lib", FeatureSet::Paper, Envelope::Paper, 26),
     ("enhanced.lib", FeatureSet::Enhanced, Envelope::Paper, 200),
-    ("field.lib", FeatureSet::Field, Envelope::Field, FIELD_PER_REGIME),
+    (
+        "field.lib",
+        FeatureSet::Field,
+        Envelope::Field,
+        FIELD_PER_REGIME,
+    ),
 ];
 
 /// k of the field library: k = 3 beat k = 5 on the validation seeds (92.6% against 91.8% on
@@ -392,7 +397,10 @@ pub fn assemble(samples: &[Sample], set: FeatureSet, sensor_x: f64) -> Assembled
         FeatureSet::Enhanced => Scaling::standardize(dim, &features),
         FeatureSet::Field => {
             let mut s = Scaling::standardize(dim, &features);
-            s.scale.iter_mut().zip(field::WEIGHTS).for_each(|(x, w)| *x *= w);
+            s.scale
+                .iter_mut()
+                .zip(field::WEIGHTS)
+                .for_each(|(x, w)| *x *= w);
             s
         }
     };

@@ -12,9 +12,7 @@ use rayon::prelude::*;
 use serde::Serialize;
 
 use crate::library_build::{Failure, to_window};
-use sim_physics::dataset::{
-    Draw, Envelope, FIELD_H_RANGE, FIELD_SNR_RANGE, Noise, envelope_draws,
-};
+use sim_physics::dataset::{Draw, Envelope, FIELD_H_RANGE, FIELD_SNR_RANGE, Noise, envelope_draws};
 use sim_physics::signal::{SensorModel, add_sensor_noise};
 use sim_physics::wake::pair::{GAMMA_RATIO, IMPULSE_SET};
 use sim_physics::wake::regime::Regime;
@@ -195,7 +193,9 @@ fn samples_of(
     match kind {
         NonWakeKind::Scaled => {
             let d = envelope_draws(Envelope::Field, 1, rng.random())[i % 5];
-            let s = d.simulate(model).map_err(|e| Failure::Simulation(e.to_string()))?;
+            let s = d
+                .simulate(model)
+                .map_err(|e| Failure::Simulation(e.to_string()))?;
             Ok(s.samples.iter().map(|x| 1000.0 * x).collect())
         }
         NonWakeKind::Other2P => {

@@ -11,28 +11,128 @@ use classifier_core::classify::classify;
 use classifier_core::default_library;
 use classifier_core::features::FeatureSet;
 use classifier_core::library::Table;
-use sim_physics::dataset::protocol_draws;
+use sim_physics::dataset::{Envelope, envelope_draws, protocol_draws};
 use sim_physics::signal::{SensorConfig, SensorModel};
 use sim_study::library_build::simulate_and_extract;
+use sim_study::nonwake::{NonWakeKind, non_wakes};
 
 const FLOOR_SEED: u64 = 9_001;
 const TESTS_PER_REGIME: usize = 40;
 
+/// Field-envelope gate seed (used nowhere else; not 555/556, the field validation seeds).
+const FIELD_FLOOR_SEED: u64 = 9_002;
+/// Non-wake inputs of the rejection gate (not 556, the rejection validation seed).
+const NON_WAKE_FLOOR_SEED: u64 = 9_003;
+
 fn accuracy(table: &Table<'_>, set: FeatureSet) -> (usize, usize) {
+    accuracy_in(table, set, Envelope::Paper, FLOOR_SEED).0
+}
+
+/// `(correct, total)` answers and the number answered `unknown`, on `envelope` wakes of `seed`.
+fn accuracy_in(
+    table: &Table<'_>,
+    set: FeatureSet,
+    envelope: Envelope,
+    seed: u64,
+) -> ((usize, usize), usize) {
     let model = SensorModel::new(&SensorConfig::default()).expect("sensor model");
-    let draws = protocol_draws(TESTS_PER_REGIME, FLOOR_SEED);
+    let draws = match envelope {
+        Envelope::Paper => protocol_draws(TESTS_PER_REGIME, seed),
+        Envelope::Field => envelope_draws(envelope, TESTS_PER_REGIME, seed),
+    };
     let samples = simulate_and_extract(&model, &draws, 0, set, false).expect("simulate");
-    let correct = samples
+    let answers: Vec<_> = samples
         .iter()
-        .filter(|s| {
+        .map(|s| {
             s.extraction
                 .as_ref()
                 .ok()
                 .and_then(|e| classify(table, e, 0).ok())
-                .is_some_and(|c| c.label == s.label)
+        })
+        .collect();
+    let correct = samples
+        .iter()
+        .zip(&answers)
+        .filter(|(s, c)| c.and_then(|c| c.answer()) == Some(s.label))
+        .count();
+    let rejected = answers
+        .iter()
+        .filter(|c| c.is_some_and(|c| c.rejected))
+        .count();
+    ((correct, samples.len()), rejected)
+}
+
+#[test]
+fn shipped_field_library_keeps_its_accuracy_in_the_field_and_the_protocol() {
+    let table = default_library::field().expect("embedded field library");
+    let ((correct, total), rejected) =
+        accuracy_in(&table, FeatureSet::Field, Envelope::Field, FIELD_FLOOR_SEED);
+    eprintln!("field envelope: {correct}/{total} correct, {rejected} unknown");
+    assert_eq!(total, 5 * TESTS_PER_REGIME);
+    // Measured 94-95% on 1000 field test wakes (unknown answers counted wrong).
+    assert!(
+        correct * 100 >= 89 * total,
+        "field: {correct}/{total} correct"
+    );
+    // Measured 0.2-1% of field wakes answered unknown.
+    assert!(
+        rejected * 100 <= 4 * total,
+        "field: {rejected}/{total} unknown"
+    );
+    let ((correct, total), _) = accuracy_in(&table, FeatureSet::Field, Envelope::Paper, FLOOR_SEED);
+    eprintln!("protocol: {correct}/{total} correct");
+    // Measured 98% on 1000 protocol test wakes.
+    assert!(
+        correct * 100 >= 94 * total,
+        "protocol: {correct}/{total} correct"
+    );
+}
+
+#[test]
+fn shipped_field_library_answers_unknown_for_what_is_no_wake() {
+    let table = default_library::field().expect("embedded field library");
+    let model = SensorModel::new(&SensorConfig::default()).expect("sensor model");
+    let inputs = non_wakes(&model, 10, NON_WAKE_FLOOR_SEED, FeatureSet::Field);
+    let not_wakes: Vec<_> = inputs
+        .iter()
+        .filter(|n| n.kind != NonWakeKind::Other2P)
+        .collect();
+    let rejected = not_wakes
+        .iter()
+        .filter(|n| match &n.extraction {
+            Err(_) => true,
+            Ok(e) => classify(&table, e, 0).is_ok_and(|c| c.rejected),
         })
         .count();
-    (correct, samples.len())
+    eprintln!("non-wakes: {rejected}/{} unknown", not_wakes.len());
+    // Measured about 92% on 400 non-wake inputs; every noise-only, drift and random-walk
+    // window and every x1000 wake must be among them.
+    assert!(
+        rejected * 100 >= 80 * not_wakes.len(),
+        "{rejected}/{} unknown",
+        not_wakes.len()
+    );
+    for kind in [
+        NonWakeKind::Drift,
+        NonWakeKind::RandomWalk,
+        NonWakeKind::Scaled,
+    ] {
+        let of: Vec<_> = not_wakes.iter().filter(|n| n.kind == kind).collect();
+        let answered = of
+            .iter()
+            .filter(|n| {
+                n.extraction
+                    .as_ref()
+                    .is_ok_and(|e| classify(&table, e, 0).is_ok_and(|c| !c.rejected))
+            })
+            .count();
+        assert!(
+            answered <= 1,
+            "{}: {answered}/{} got a wake label",
+            kind.name(),
+            of.len()
+        );
+    }
 }
 
 #[test]

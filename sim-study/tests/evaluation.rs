@@ -108,6 +108,9 @@ fn config_rejects_unequal_splits_and_shared_seeds() {
     let good = EvaluationConfig {
         set: FeatureSet::Paper,
         envelope: Envelope::Paper,
+        sensor_x: 0.5,
+        snr_sweep: Vec::new(),
+        non_wakes_per_kind: 0,
         tests: 50,
         ks: vec![1, 3],
         sizes: vec![25, 50],
@@ -149,6 +152,9 @@ fn small(set: FeatureSet, tests: usize, sizes: Vec<usize>, seed: u64) -> Evaluat
     EvaluationConfig {
         set,
         envelope: Envelope::Paper,
+        sensor_x: 0.5,
+        snr_sweep: Vec::new(),
+        non_wakes_per_kind: 0,
         tests,
         ks: vec![1, 5],
         sizes,
@@ -174,7 +180,8 @@ fn study_is_deterministic_and_reuses_the_library() {
     let cell = a.default_cell().expect("default cell");
     assert_eq!(cell.correct, a.confusion.correct());
 
-    let built = library_build::build(&model, Envelope::Paper, 5, 99, FeatureSet::Paper, false).expect("library");
+    let built = library_build::build(&model, Envelope::Paper, 5, 99, FeatureSet::Paper, false)
+        .expect("library");
     let sim = evaluation::simulate(&model, &config, false).expect("simulate");
     let cut = assemble(&take_per_regime(&sim.library, 5), FeatureSet::Paper, 0.5);
     assert_eq!(

@@ -11,6 +11,9 @@ fn small(set: FeatureSet, sizes: Vec<usize>) -> EvaluationConfig {
     EvaluationConfig {
         set,
         envelope: Envelope::Paper,
+        sensor_x: 0.5,
+        snr_sweep: Vec::new(),
+        non_wakes_per_kind: 0,
         tests: 50,
         ks: vec![1, 5],
         sizes,
@@ -27,6 +30,14 @@ fn report_writes_every_figure_and_embeds_it() {
     let options = ReportOptions {
         paper: small(FeatureSet::Paper, vec![25, 50]),
         enhanced: small(FeatureSet::Enhanced, vec![50, 100]),
+        field: Some(EvaluationConfig {
+            envelope: Envelope::Field,
+            snr_sweep: vec![10.0],
+            non_wakes_per_kind: 2,
+            default_k: 3,
+            ks: vec![3],
+            ..small(FeatureSet::Field, vec![50])
+        }),
         progress: false,
     };
     let figures = write_report(dir.path(), &options).expect("report");
@@ -52,7 +63,32 @@ fn report_writes_every_figure_and_embeds_it() {
         );
         assert!(!f.caption.is_empty());
     }
-    for name in ["paper", "enhanced"] {
+    for file in [
+        "field_accuracy.png",
+        "field_snr_sweep.png",
+        "unknown_roc.png",
+    ] {
+        assert!(figures.iter().any(|f| f.file == file), "{file} missing");
+    }
+    // Nothing of the staging directory is left beside the report.
+    let parent = dir.path().parent().expect("parent");
+    let name = dir
+        .path()
+        .file_name()
+        .expect("name")
+        .to_string_lossy()
+        .into_owned();
+    assert!(
+        std::fs::read_dir(parent)
+            .expect("parent dir")
+            .filter_map(Result::ok)
+            .all(|e| !e
+                .file_name()
+                .to_string_lossy()
+                .starts_with(&format!(".{name}.partial"))),
+        "staging directory left behind"
+    );
+    for name in ["paper", "enhanced", "field"] {
         let text = std::fs::read_to_string(dir.path().join(format!("evaluation_{name}.json")))
             .expect("evaluation JSON");
         let json: serde_json::Value = serde_json::from_str(&text).expect("valid JSON");

@@ -482,8 +482,15 @@ mod tests {
             0.8 * libm::cosf(ph) + 0.3 * libm::cosf(2.0 * ph) + 1.0 * libm::cosf(3.0 * ph)
         });
         let e = extract(&w, FeatureSet::Field).unwrap();
-        assert!((e.fit.mu - 3.0 * f0).abs() < 0.01, "the fit takes the tallest line");
-        assert!((e.fundamental - f0).abs() < 1e-4, "{} vs {f0}", e.fundamental);
+        assert!(
+            (e.fit.mu - 3.0 * f0).abs() < 0.01,
+            "the fit takes the tallest line"
+        );
+        assert!(
+            (e.fundamental - f0).abs() < 1e-4,
+            "{} vs {f0}",
+            e.fundamental
+        );
         // With the fundamental below half the tallest line it is no longer "strong".
         let w: [f32; WINDOW_LEN] = core::array::from_fn(|n| {
             let ph = 2.0 * core::f32::consts::PI * f0 * n as f32 * crate::config::DT;

@@ -60,7 +60,13 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     let Some(out) = args.out else {
         bail!("--out FILE is required (or use --bench)")
     };
-    let set = Dataset::build(&config, args.envelope.into(), args.per_regime, args.seed, !args.quiet)?;
+    let set = Dataset::build(
+        &config,
+        args.envelope.into(),
+        args.per_regime,
+        args.seed,
+        !args.quiet,
+    )?;
     set.write(&out)
         .with_context(|| format!("writing {}", out.display()))?;
     if let Some(csv) = args.csv {

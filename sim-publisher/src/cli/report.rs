@@ -27,6 +27,12 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     let options = ReportOptions {
         paper: default_config(Mode::Paper, Envelope::Paper, args.tests, args.seed),
         enhanced: default_config(Mode::Enhanced, Envelope::Paper, args.tests, args.seed),
+        field: Some(default_config(
+            Mode::Field,
+            Envelope::Field,
+            args.tests,
+            args.seed,
+        )),
         progress: !args.quiet,
     };
     let figures = report::write_report(&args.out, &options)?;

@@ -50,6 +50,7 @@ impl From<std::io::Error> for ReportError {
 }
 
 pub mod examples;
+pub mod field_figures;
 pub mod figures;
 
 use std::fmt::Write as _;
@@ -73,6 +74,9 @@ pub struct ReportOptions {
     pub paper: EvaluationConfig,
     /// The enhanced-mode study.
     pub enhanced: EvaluationConfig,
+    /// The field study (field library on the field envelope, with the SNR sweep and the
+    /// rejection study); `None` to skip it.
+    pub field: Option<EvaluationConfig>,
     /// Show progress bars.
     pub progress: bool,
 }
@@ -125,26 +129,105 @@ fn example(label: WakeLabel, impulse_p: f64, paper_levels: bool) -> Result<WakeS
     })
 }
 
-/// Writes every figure, the evaluations as JSON and `README.md` into `out`.
-pub fn write_report(out: &Path, options: &ReportOptions) -> Result<Vec<Figure>, ReportError> {
-    std::fs::create_dir_all(out)?;
-    let model = SensorModel::new(&SensorConfig::default()).map_err(pipe("sensor model"))?;
-    let mut figures = Vec::new();
-    let mut add = |file: &str, title: &str, caption: String| {
-        figures.push(Figure {
+/// The figures written so far.
+#[derive(Default)]
+struct Figures(Vec<Figure>);
+
+impl Figures {
+    fn add(&mut self, file: &str, title: &str, caption: String) {
+        self.0.push(Figure {
             file: file.into(),
             title: title.into(),
             caption,
         });
-    };
+    }
+}
 
-    let caption = figures::phase_portraits(&out.join("phase_portraits.png"), &[-0.55, -0.803])?;
-    add(
+/// The evaluations of one report, with the simulations the figures draw from.
+struct Studies {
+    paper_sim: evaluation::Simulated,
+    paper: Evaluation,
+    enhanced_sim: evaluation::Simulated,
+    enhanced: Evaluation,
+    field: Option<Evaluation>,
+}
+
+/// Writes every figure, the evaluations as JSON and `README.md` into `out`. Everything is
+/// written into a staging directory next to `out` first and moved into `out` only when all of
+/// it succeeded, so a failed run leaves a previous report untouched.
+pub fn write_report(out: &Path, options: &ReportOptions) -> Result<Vec<Figure>, ReportError> {
+    let staging = staging_dir(out)?;
+    match write_all(&staging, options) {
+        Ok(figures) => {
+            move_into_place(&staging, out)?;
+            Ok(figures)
+        }
+        Err(e) => {
+            let _ = std::fs::remove_dir_all(&staging);
+            Err(e)
+        }
+    }
+}
+
+/// A fresh directory beside `out` (same file system, so the final moves are renames).
+fn staging_dir(out: &Path) -> Result<std::path::PathBuf, ReportError> {
+    let name = out
+        .file_name()
+        .map_or("report".into(), |n| n.to_string_lossy().into_owned());
+    let parent = match out.parent() {
+        Some(p) if !p.as_os_str().is_empty() => p.to_path_buf(),
+        _ => std::path::PathBuf::from("."),
+    };
+    std::fs::create_dir_all(&parent)?;
+    let staging = parent.join(format!(".{name}.partial-{}", std::process::id()));
+    if staging.exists() {
+        std::fs::remove_dir_all(&staging)?;
+    }
+    std::fs::create_dir(&staging)?;
+    Ok(staging)
+}
+
+/// Moves every file of `staging` into `out` (replacing files of the same name) and removes
+/// `staging`.
+fn move_into_place(staging: &Path, out: &Path) -> Result<(), ReportError> {
+    std::fs::create_dir_all(out)?;
+    for entry in std::fs::read_dir(staging)? {
+        let entry = entry?;
+        std::fs::rename(entry.path(), out.join(entry.file_name()))?;
+    }
+    std::fs::remove_dir(staging)?;
+    Ok(())
+}
+
+fn write_all(dir: &Path, options: &ReportOptions) -> Result<Vec<Figure>, ReportError> {
+    let model = SensorModel::new(&SensorConfig::default()).map_err(pipe("sensor model"))?;
+    let mut figures = Figures::default();
+    let caption = figures::phase_portraits(&dir.join("phase_portraits.png"), &[-0.55, -0.803])?;
+    figures.add(
         "phase_portraits.png",
         "Phase portraits (paper figure 3a)",
         caption,
     );
+    trajectory_figure(dir, &model, &mut figures)?;
+    signal_figures(dir, &model, &mut figures)?;
+    location_figure(dir, &mut figures)?;
+    let studies = run_studies(&model, options)?;
+    write_evaluations(dir, &studies)?;
+    library_figures(dir, &studies, options, &mut figures)?;
+    knn_figure(dir, &studies, options, &mut figures)?;
+    accuracy_figures(dir, &studies, &mut figures)?;
+    if let Some(field) = &studies.field {
+        field_figures(dir, field, &mut figures)?;
+    }
+    write_readme(dir, &figures.0, &studies)?;
+    Ok(figures.0)
+}
 
+fn trajectory_figure(
+    dir: &Path,
+    model: &SensorModel,
+    figures: &mut Figures,
+) -> Result<(), ReportError> {
     let mut runs = Vec::new();
     for label in WakeLabel::ALL {
         let spec = example(label, -0.55, false)?;
@@ -174,13 +257,21 @@ pub fn write_report(out: &Path, options: &ReportOptions) -> Result<Vec<Figure>, 
             rec.trajectory.strengths.clone(),
         ));
     }
-    let caption = figures::trajectories(&out.join("trajectories.png"), &runs)?;
-    add(
+    let caption = figures::trajectories(&dir.join("trajectories.png"), &runs)?;
+    figures.add(
         "trajectories.png",
         "Vortex trajectories (paper figure 3b-d)",
         caption,
     );
 
+    Ok(())
+}
+
+fn signal_figures(
+    dir: &Path,
+    model: &SensorModel,
+    figures: &mut Figures,
+) -> Result<(), ReportError> {
     let mut signal_examples: Vec<(WakeLabel, String, Signal)> = Vec::new();
     for label in WakeLabel::ALL {
         let spec = example(label, examples::SIGNAL_IMPULSE, true)?;
@@ -189,14 +280,14 @@ pub fn write_report(out: &Path, options: &ReportOptions) -> Result<Vec<Figure>, 
             .map_err(pipe("simulating an example"))?;
         signal_examples.push((label, describe(&spec), sig));
     }
-    let caption = figures::signals(&out.join("signals.png"), &signal_examples)?;
-    add(
+    let caption = figures::signals(&dir.join("signals.png"), &signal_examples)?;
+    figures.add(
         "signals.png",
         "Sensor signals per regime (paper figure 5)",
         caption,
     );
-    let caption = figures::spectra(&out.join("spectra.png"), &signal_examples)?;
-    add(
+    let caption = figures::spectra(&dir.join("spectra.png"), &signal_examples)?;
+    figures.add(
         "spectra.png",
         "Spectra per regime (paper figure 6)",
         caption,
@@ -206,13 +297,17 @@ pub fn write_report(out: &Path, options: &ReportOptions) -> Result<Vec<Figure>, 
     let window = to_window(&e1_signal.samples).map_err(pipe("window"))?;
     let e1_extraction = extract(&window, FeatureSet::Paper).map_err(pipe("E1 example features"))?;
     let caption = figures::gaussian_fit(
-        &out.join("gaussian_fit.png"),
+        &dir.join("gaussian_fit.png"),
         WakeLabel::E1,
         e1_signal,
         &e1_extraction,
     )?;
-    add("gaussian_fit.png", "Gaussian fit (paper figure 8)", caption);
+    figures.add("gaussian_fit.png", "Gaussian fit (paper figure 8)", caption);
 
+    Ok(())
+}
+
+fn location_figure(dir: &Path, figures: &mut Figures) -> Result<(), ReportError> {
     let mut location_runs = Vec::new();
     for x in [0.0, 0.2, 0.5] {
         let m = SensorModel::new(&SensorConfig {
@@ -231,42 +326,88 @@ pub fn write_report(out: &Path, options: &ReportOptions) -> Result<Vec<Figure>, 
             location_runs.push((label, x, sig, ex));
         }
     }
-    let caption = figures::sensor_locations(&out.join("sensor_locations.png"), &location_runs)?;
-    add(
+    let caption = figures::sensor_locations(&dir.join("sensor_locations.png"), &location_runs)?;
+    figures.add(
         "sensor_locations.png",
         "Sensor location (paper figure 7)",
         caption,
     );
 
-    // The two studies (the simulation is the expensive part; each runs once).
-    let paper_sim = evaluation::simulate(&model, &options.paper, options.progress)
+    Ok(())
+}
+
+/// The paper, enhanced and (if asked for) field studies; the simulation is the expensive part,
+/// each runs once.
+fn run_studies(model: &SensorModel, options: &ReportOptions) -> Result<Studies, ReportError> {
+    let paper_sim = evaluation::simulate(model, &options.paper, options.progress)
         .map_err(pipe("paper-mode study"))?;
     let paper = evaluation::evaluate_simulated(&paper_sim, &options.paper)
         .map_err(pipe("paper-mode study"))?;
-    let enhanced_sim = evaluation::simulate(&model, &options.enhanced, options.progress)
+    let enhanced_sim = evaluation::simulate(model, &options.enhanced, options.progress)
         .map_err(pipe("enhanced study"))?;
     let enhanced = evaluation::evaluate_simulated(&enhanced_sim, &options.enhanced)
         .map_err(pipe("enhanced study"))?;
-    for (name, e) in [("paper", &paper), ("enhanced", &enhanced)] {
-        let json = serde_json::to_string_pretty(e).map_err(pipe("JSON"))?;
-        std::fs::write(out.join(format!("evaluation_{name}.json")), json)?;
-    }
+    let field = match &options.field {
+        Some(config) => {
+            Some(evaluation::run(model, config, options.progress).map_err(pipe("field study"))?)
+        }
+        None => None,
+    };
+    Ok(Studies {
+        paper_sim,
+        paper,
+        enhanced_sim,
+        enhanced,
+        field,
+    })
+}
 
+fn write_evaluations(dir: &Path, studies: &Studies) -> Result<(), ReportError> {
+    let mut all = vec![("paper", &studies.paper), ("enhanced", &studies.enhanced)];
+    if let Some(f) = &studies.field {
+        all.push(("field", f));
+    }
+    for (name, e) in all {
+        let json = serde_json::to_string_pretty(e).map_err(pipe("JSON"))?;
+        std::fs::write(dir.join(format!("evaluation_{name}.json")), json)?;
+    }
+    Ok(())
+}
+
+fn library_figures(
+    dir: &Path,
+    studies: &Studies,
+    options: &ReportOptions,
+    figures: &mut Figures,
+) -> Result<(), ReportError> {
+    let enhanced_sim = &studies.enhanced_sim;
+    let paper_sim = &studies.paper_sim;
     let enhanced_lib = take_per_regime(&enhanced_sim.library, options.enhanced.default_size / 5);
-    let caption = figures::enhanced_library(&out.join("enhanced_library.png"), &enhanced_lib)?;
-    add("enhanced_library.png", "The enhanced-mode library", caption);
+    let caption = figures::enhanced_library(&dir.join("enhanced_library.png"), &enhanced_lib)?;
+    figures.add("enhanced_library.png", "The enhanced-mode library", caption);
 
     let per_regime = options.paper.default_size / 5;
     let lib_samples = take_per_regime(&paper_sim.library, per_regime);
-    let caption = figures::library(&out.join("library.png"), &lib_samples)?;
-    add(
+    let caption = figures::library(&dir.join("library.png"), &lib_samples)?;
+    figures.add(
         "library.png",
         "The paper-mode library (paper figure 9)",
         caption,
     );
 
-    // kNN example: a typical O1 test wake (mu nearest the O1 library median), against the
-    // default paper library.
+    Ok(())
+}
+
+/// A typical O1 test wake (mu nearest the O1 library median) against the default paper library.
+fn knn_figure(
+    dir: &Path,
+    studies: &Studies,
+    options: &ReportOptions,
+    figures: &mut Figures,
+) -> Result<(), ReportError> {
+    let paper_sim = &studies.paper_sim;
+    let per_regime = options.paper.default_size / 5;
+    let lib_samples = take_per_regime(&paper_sim.library, per_regime);
     let lib = assemble(&lib_samples, FeatureSet::Paper, 0.5);
     let table = Table::from_slices(&lib.header, &lib.features, &lib.labels)
         .map_err(pipe("the kNN example's library"))?;
@@ -318,55 +459,88 @@ pub fn write_report(out: &Path, options: &ReportOptions) -> Result<Vec<Figure>, 
             labels.join(", ")
         );
         let caption = figures::knn_example(
-            &out.join("knn_example.png"),
+            &dir.join("knn_example.png"),
             &lib_samples,
             point(ex.features.as_slice()),
             &neighbours,
             &title,
         )?;
-        add(
+        figures.add(
             "knn_example.png",
             "A kNN classification (paper figure 10)",
             caption,
         );
     }
 
-    let evals = [("paper mode", &paper), ("enhanced mode", &enhanced)];
-    let caption = figures::accuracy(&out.join("accuracy.png"), &evals)?;
-    add(
+    Ok(())
+}
+
+fn accuracy_figures(
+    dir: &Path,
+    studies: &Studies,
+    figures: &mut Figures,
+) -> Result<(), ReportError> {
+    let (paper, enhanced, enhanced_sim) =
+        (&studies.paper, &studies.enhanced, &studies.enhanced_sim);
+    let evals = [("paper mode", paper), ("enhanced mode", enhanced)];
+    let caption = figures::accuracy(&dir.join("accuracy.png"), &evals)?;
+    figures.add(
         "accuracy.png",
         "Accuracy over k and library size (paper figure 12)",
         caption,
     );
-    let caption = figures::confusion(&out.join("confusion.png"), &evals)?;
-    add("confusion.png", "Confusion matrices", caption);
+    let caption = figures::confusion(&dir.join("confusion.png"), &evals)?;
+    figures.add("confusion.png", "Confusion matrices", caption);
     let (c1, c2) = figures::separatrix_study(
-        &out.join("separatrix_accuracy.png"),
-        &out.join("misclassified_phase.png"),
+        &dir.join("separatrix_accuracy.png"),
+        &dir.join("misclassified_phase.png"),
         &evals,
         &enhanced_sim.tests,
     )?;
-    add(
+    figures.add(
         "separatrix_accuracy.png",
         "What limits the accuracy: closeness to a separatrix",
         c1,
     );
-    add(
+    figures.add(
         "misclassified_phase.png",
         "Misclassified test wakes on the phase portraits",
         c2,
     );
 
-    write_readme(out, &figures, &paper, &enhanced)?;
-    Ok(figures)
+    Ok(())
 }
 
-fn write_readme(
-    out: &Path,
-    figures: &[Figure],
-    paper: &Evaluation,
-    enhanced: &Evaluation,
-) -> Result<(), ReportError> {
+fn field_figures(dir: &Path, field: &Evaluation, figures: &mut Figures) -> Result<(), ReportError> {
+    if let Some(e) = &field.envelope {
+        let (c1, c2) = field_figures::envelope_accuracy(
+            &dir.join("field_accuracy.png"),
+            &dir.join("field_snr_sweep.png"),
+            e,
+        )?;
+        figures.add(
+            "field_accuracy.png",
+            "Field envelope: accuracy against distance, strength and SNR",
+            c1,
+        );
+        figures.add(
+            "field_snr_sweep.png",
+            "Field envelope: accuracy at fixed SNR",
+            c2,
+        );
+    }
+    if let Some(r) = &field.rejection {
+        let c = field_figures::roc(&dir.join("unknown_roc.png"), r)?;
+        figures.add(
+            "unknown_roc.png",
+            "Answering unknown: the ROC of the rejection rule",
+            c,
+        );
+    }
+    Ok(())
+}
+
+fn write_readme(out: &Path, figures: &[Figure], studies: &Studies) -> Result<(), ReportError> {
     let mut s = String::new();
     let _ = writeln!(s, "# Lateral-line wake classifier: figures\n");
     let _ = writeln!(
@@ -374,7 +548,14 @@ fn write_readme(
         "Generated by `sim-publisher report`. Protocol: conventions §7 (equal counts per regime, test wakes from a \
          different seed than every library). Evaluations: `evaluation_paper.json`, `evaluation_enhanced.json`.\n"
     );
-    for (name, e) in [("Paper mode", paper), ("Enhanced mode", enhanced)] {
+    let mut all = vec![
+        ("Paper mode", &studies.paper),
+        ("Enhanced mode", &studies.enhanced),
+    ];
+    if let Some(f) = &studies.field {
+        all.push(("Field mode, field envelope", f));
+    }
+    for (name, e) in all {
         let _ = writeln!(s, "## {name}\n\n```text\n{}```\n", e.render_text());
     }
     for f in figures {
