@@ -97,6 +97,20 @@ fn bench(c: &mut Criterion) {
     c.bench_function("extract enhanced", |b| {
         b.iter(|| extract(black_box(&w), FeatureSet::Enhanced).unwrap())
     });
+    c.bench_function("extract field", |b| {
+        b.iter(|| extract(black_box(&w), FeatureSet::Field).unwrap())
+    });
+    // The shipped libraries, as the binaries embed them.
+    for set in [FeatureSet::Enhanced, FeatureSet::Field] {
+        let table = classifier_core::default_library::for_set(set).unwrap();
+        c.bench_function(
+            &format!(
+                "total classify_window ({set}, shipped {} entries, k=default)",
+                table.len()
+            ),
+            |b| b.iter(|| classify_window(&table, black_box(&w), 0).unwrap()),
+        );
+    }
 }
 
 criterion_group!(benches, bench);

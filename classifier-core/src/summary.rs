@@ -284,7 +284,9 @@ mod tests {
                     iterations: 3,
                 },
                 sign_statistic: -0.5,
+                fundamental: 0.87,
             },
+            rejected: false,
         }
     }
 
@@ -296,6 +298,20 @@ mod tests {
             s,
             "w.csv label=rvK votes=4/5 dist=0.125 mu=0.87 a=0.1 sigma=0.0000001"
         );
+        // A rejected window keeps its numbers, its answer is unknown.
+        let rejected = Classification {
+            rejected: true,
+            ..classification()
+        };
+        s.clear();
+        write_line(&mut s, &"w.csv", &rejected).unwrap();
+        assert_eq!(
+            s,
+            "w.csv label=unknown votes=4/5 dist=0.125 mu=0.87 a=0.1 sigma=0.0000001"
+        );
+        s.clear();
+        write_no_fit_line(&mut s, &"n.csv").unwrap();
+        assert_eq!(s, "n.csv label=unknown votes=0/0 dist=- mu=- a=- sigma=-");
     }
 
     /// The oracle is core's `Display` for `f32`: special values, powers of ten around every

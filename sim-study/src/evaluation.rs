@@ -893,7 +893,7 @@ impl Evaluation {
         let r = &self.sign_rule;
         let _ = writeln!(
             s,
-            "sign rule (skewness of U') on 2S tests: {}/{} = {:.1}% [{:.1}, {:.1}]",
+            "2S rule of the library (skewness sign, or passing frequency for field) on 2S tests: {}/{} = {:.1}% [{:.1}, {:.1}]",
             r.correct,
             r.total,
             100.0 * r.accuracy,
