@@ -67,6 +67,7 @@
 
 pub mod classify;
 pub mod config;
+pub mod confusion;
 pub mod csv;
 pub mod default_library;
 pub mod features;

@@ -3,6 +3,7 @@
 //! The monitor sleeps in one iceoryx2 WaitSet on the results' event, optionally the samples'
 //! event, and an interval tick (for redraws and stop conditions); it never polls in a loop.
 
+use classifier_core::confusion::ConfusionMatrix;
 use std::collections::VecDeque;
 use std::time::Duration;
 
@@ -32,8 +33,8 @@ pub struct Stats {
     pub scored: u64,
     /// Of `scored`, how many were right.
     pub correct: u64,
-    /// `confusion[truth][label]` over the scored results, in `WakeLabel` byte order.
-    pub confusion: [[u64; 5]; 5],
+    /// Truth against label over the scored results.
+    pub confusion: ConfusionMatrix,
     /// Lost results (result sequence gaps) and classifier restarts.
     pub result_gaps: GapCounter,
     /// Samples the classifier reported lost (latest value from the current classifier).
@@ -64,7 +65,7 @@ impl Stats {
             invalid: 0,
             scored: 0,
             correct: 0,
-            confusion: [[0; 5]; 5],
+            confusion: ConfusionMatrix::new(),
             result_gaps: GapCounter::default(),
             classifier_lost: 0,
             sample_gaps: GapCounter::default(),
@@ -100,7 +101,7 @@ impl Stats {
         {
             self.scored += 1;
             self.correct += u64::from(label == truth);
-            self.confusion[truth.to_u8() as usize][label.to_u8() as usize] += 1;
+            self.confusion.record(truth, label);
         }
         self.last = Some(*result);
         latency
@@ -376,7 +377,7 @@ pub(crate) mod tests {
             (stats.results, stats.scored, stats.correct, stats.invalid),
             (4, 2, 1, 1)
         );
-        assert_eq!(stats.confusion[2][3], 1);
+        assert_eq!(stats.confusion.get(WakeLabel::E1, WakeLabel::O1), 1);
         assert_eq!(stats.result_gaps.lost, 1);
         assert_eq!(stats.accuracy(), Some(0.5));
     }

@@ -334,7 +334,7 @@ fn render_confusion(frame: &mut Frame, area: ratatui::layout::Rect, stats: &Stat
     )
     .style(Style::default().add_modifier(Modifier::BOLD));
     let rows = WakeLabel::ALL.iter().map(|truth| {
-        let counts = &stats.confusion[truth.to_u8() as usize];
+        let counts = &stats.confusion.counts[truth.to_u8() as usize];
         Row::new(
             std::iter::once(truth.name().to_string()).chain(counts.iter().map(|c| c.to_string())),
         )

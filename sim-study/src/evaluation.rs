@@ -91,65 +91,18 @@ fn index(label: WakeLabel) -> usize {
     label.to_u8() as usize
 }
 
-/// 5x5 confusion counts over [`WakeLabel::ALL`]: `counts[true][predicted]`.
-#[derive(Clone, Debug, Default, PartialEq, Eq, Serialize)]
-pub struct ConfusionMatrix {
-    /// Row = true label, column = predicted label, both in [`WakeLabel::ALL`] order.
-    pub counts: [[usize; 5]; 5],
+pub use classifier_core::confusion::ConfusionMatrix;
+
+/// What the study prints about a [`ConfusionMatrix`] (host-only: it allocates).
+pub trait ConfusionReport {
+    /// The off-diagonal entries, largest first: `(truth, predicted, count)`.
+    fn confusions(&self) -> Vec<(WakeLabel, WakeLabel, u64)>;
+    /// Text table with row and column headers and per-row recall.
+    fn render_text(&self) -> String;
 }
 
-impl ConfusionMatrix {
-    /// An empty matrix.
-    pub fn new() -> Self {
-        Self::default()
-    }
-
-    /// Counts one classified test wake.
-    pub fn record(&mut self, truth: WakeLabel, predicted: WakeLabel) {
-        self.counts[index(truth)][index(predicted)] += 1;
-    }
-
-    /// How many wakes of `truth` were labelled `predicted`.
-    pub fn get(&self, truth: WakeLabel, predicted: WakeLabel) -> usize {
-        self.counts[index(truth)][index(predicted)]
-    }
-
-    /// All recorded wakes.
-    pub fn total(&self) -> usize {
-        self.counts.iter().flatten().sum()
-    }
-
-    /// Wakes on the diagonal.
-    pub fn correct(&self) -> usize {
-        (0..5).map(|i| self.counts[i][i]).sum()
-    }
-
-    /// Wakes whose true label is `truth`.
-    pub fn row_total(&self, truth: WakeLabel) -> usize {
-        self.counts[index(truth)].iter().sum()
-    }
-
-    /// Overall accuracy, 0 when empty.
-    pub fn accuracy(&self) -> f64 {
-        ratio(self.correct(), self.total())
-    }
-
-    /// Fraction of wakes of `truth` labelled correctly (recall), 0 when none.
-    pub fn recall(&self, truth: WakeLabel) -> f64 {
-        ratio(self.get(truth, truth), self.row_total(truth))
-    }
-
-    /// Adds another matrix's counts.
-    pub fn merge(&mut self, other: &ConfusionMatrix) {
-        for (row, other_row) in self.counts.iter_mut().zip(&other.counts) {
-            for (c, o) in row.iter_mut().zip(other_row) {
-                *c += o;
-            }
-        }
-    }
-
-    /// The off-diagonal entries, largest first: `(truth, predicted, count)`.
-    pub fn confusions(&self) -> Vec<(WakeLabel, WakeLabel, usize)> {
+impl ConfusionReport for ConfusionMatrix {
+    fn confusions(&self) -> Vec<(WakeLabel, WakeLabel, u64)> {
         let mut out: Vec<_> = WakeLabel::ALL
             .into_iter()
             .flat_map(|t| WakeLabel::ALL.into_iter().map(move |p| (t, p)))
@@ -161,8 +114,7 @@ impl ConfusionMatrix {
         out
     }
 
-    /// Text table with row and column headers and per-row recall.
-    pub fn render_text(&self) -> String {
+    fn render_text(&self) -> String {
         let mut s = String::new();
         let _ = write!(s, "{:>10}", "true\\pred");
         for p in WakeLabel::ALL {

@@ -7,7 +7,7 @@ use classifier_core::features::FeatureSet;
 use sim_physics::dataset::Envelope;
 use sim_physics::signal::{SensorConfig, SensorModel};
 use sim_study::evaluation::{
-    self, AccuracyTable, Cell, ConfusionMatrix, EvaluationConfig, wilson_interval,
+    self, AccuracyTable, Cell, ConfusionMatrix, ConfusionReport, EvaluationConfig, wilson_interval,
     wilson_interval_z,
 };
 use sim_study::library_build::{self, assemble, take_per_regime};
@@ -178,7 +178,7 @@ fn study_is_deterministic_and_reuses_the_library() {
     assert_eq!(a.confusion.total(), 25);
     // The default cell's count equals the confusion matrix's diagonal.
     let cell = a.default_cell().expect("default cell");
-    assert_eq!(cell.correct, a.confusion.correct());
+    assert_eq!(cell.correct as u64, a.confusion.correct());
 
     let built = library_build::build(&model, Envelope::Paper, 5, 99, FeatureSet::Paper, false)
         .expect("library");
