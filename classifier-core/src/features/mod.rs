@@ -475,19 +475,21 @@ mod tests {
 
     #[test]
     fn fundamental_is_the_lowest_strong_line_not_the_tallest() {
-        // A street close to the body: the third harmonic taller than the fundamental.
-        let f0 = 30.0 * crate::spectrum::bin_width();
+        // A street close to the body: the third harmonic taller than the fundamental. Off the
+        // bin grid, so the lines leak into their neighbours and the fit has a width.
+        let df = crate::spectrum::bin_width();
+        let f0 = 30.37 * df;
         let w: [f32; WINDOW_LEN] = core::array::from_fn(|n| {
             let ph = 2.0 * core::f32::consts::PI * f0 * n as f32 * crate::config::DT;
             0.8 * libm::cosf(ph) + 0.3 * libm::cosf(2.0 * ph) + 1.0 * libm::cosf(3.0 * ph)
         });
         let e = extract(&w, FeatureSet::Field).unwrap();
         assert!(
-            (e.fit.mu - 3.0 * f0).abs() < 0.01,
+            (e.fit.mu - 3.0 * f0).abs() < df,
             "the fit takes the tallest line"
         );
         assert!(
-            (e.fundamental - f0).abs() < 1e-4,
+            (e.fundamental - 30.0 * df).abs() < 1e-6,
             "{} vs {f0}",
             e.fundamental
         );
@@ -497,7 +499,11 @@ mod tests {
             0.4 * libm::cosf(ph) + 1.0 * libm::cosf(3.0 * ph)
         });
         let e = extract(&w, FeatureSet::Field).unwrap();
-        assert!((e.fundamental - 3.0 * f0).abs() < 1e-4);
+        assert!(
+            (e.fundamental - 91.0 * df).abs() < 1e-6,
+            "{}",
+            e.fundamental / df
+        );
     }
 
     #[test]
