@@ -40,7 +40,43 @@ fn text_and_json_lines_and_per_file_errors() {
     write_csv(&slow, 0.02, 4096, false);
     write_csv(&nan, 0.01, 4096, true);
 
+    // A Gaussian wave packet is no wake: the default (field) library answers unknown, exit 0,
+    // and still reports the votes, the distance and the fit.
     let out = classifier().args(["file"]).arg(&good).output().unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let line = String::from_utf8(out.stdout).unwrap();
+    assert!(line.contains(" label=unknown votes="), "{line}");
+    let dist: f32 = line
+        .split(' ')
+        .find_map(|f| f.strip_prefix("dist="))
+        .unwrap()
+        .parse()
+        .unwrap();
+    assert!(dist > 2.0, "{line}");
+    // A library built for x/c = 0.5 refuses a sensor at the nose, with one line.
+    let out = classifier()
+        .args(["file", "--sensor-x", "0"])
+        .arg(&good)
+        .output()
+        .unwrap();
+    assert!(!out.status.success());
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        err.contains("x/c = 0.5") && err.contains("x/c = 0"),
+        "{err}"
+    );
+    assert_eq!(err.trim().lines().count(), 1, "{err}");
+
+    // The paper library labels every window (it has no rejection distance).
+    let out = classifier()
+        .args(["file", "--feature-set", "paper"])
+        .arg(&good)
+        .output()
+        .unwrap();
     assert!(
         out.status.success(),
         "{}",
@@ -65,7 +101,7 @@ fn text_and_json_lines_and_per_file_errors() {
     assert_eq!(fields.len(), 7, "{line}");
 
     let out = classifier()
-        .args(["file", "--json"])
+        .args(["file", "--json", "--feature-set", "paper"])
         .arg(&good)
         .arg(&slow)
         .arg(&nan)
