@@ -120,6 +120,7 @@ impl<const N: usize> Window<N> {
 
     /// Appends the sample with sequence number `seq`. See [`WindowError`] for what a gap or a
     /// non-finite sample does; the window stays usable either way.
+    #[inline]
     pub fn push(&mut self, seq: u64, sample: f32) -> Result<(), WindowError> {
         // The common case in as few instructions as possible (it runs once per sample): the
         // expected sequence number and a finite sample.

@@ -21,7 +21,7 @@ use cortex_m::peripheral::SYST;
 use cortex_m::peripheral::syst::SystClkSource;
 
 use crate::output::Line;
-use crate::{Buffers, INPUTS, LIBRARY_NAME, sample, stream_and_classify};
+use crate::{Buffers, INPUTS, LIBRARY_NAME, classify_streamed, stream};
 
 const PAINT: u32 = 0xA5A5_5A5A;
 /// Free stack left unpainted under `paint_stack`'s own frame.
@@ -128,25 +128,22 @@ pub fn run(table: &Table<'_>, buffers: &mut Buffers) -> usize {
             failed += 1;
             continue;
         };
-        // Pushing alone (the same loop `stream_and_classify` runs), for the per-sample cost.
-        buffers.window.reset();
         let t = clock.now();
-        for s in 0..WINDOW_LEN {
-            let _ = buffers.window.push(s as u64, sample(index, s));
-        }
+        let streamed = stream(buffers, index);
         let push = to_insns(clock.since(t).saturating_sub(overhead));
         let t = clock.now();
-        let result = stream_and_classify(table, buffers, index);
-        let total = to_insns(clock.since(t).saturating_sub(overhead));
+        let result = streamed.and_then(|()| classify_streamed(table, buffers));
+        let classify = to_insns(clock.since(t).saturating_sub(overhead));
         if result.is_err() {
             failed += 1;
             continue;
         }
         push_total += push;
-        classify_total += total.saturating_sub(push);
-        max_window = max_window.max(total);
+        classify_total += classify;
+        max_window = max_window.max(push + classify);
         n += 1;
     }
+    let phases = phases(table, buffers, &clock, overhead, &to_insns);
     let n_div = n.max(1);
     let samples = n_div * WINDOW_LEN as u64;
     // Addresses of linker symbols, never dereferenced.
@@ -161,6 +158,7 @@ pub fn run(table: &Table<'_>, buffers: &mut Buffers) -> usize {
         Line::stdout(),
         "{{\"instructions_per_window\":{},\"instructions_per_window_max\":{},\
          \"push_instructions_per_sample\":{}.{:02},\"classify_instructions_per_window\":{},\
+         \"phases_first_window\":{{\"spectrum\":{},\"moments\":{},\"fit\":{},\"knn\":{}}},\
          \"windows\":{n},\"peak_stack_bytes\":{stack},\"flash_bytes\":{flash},\
          \"static_ram_bytes\":{static_ram},\"ram_bytes\":{},\"library\":\"{LIBRARY_NAME}\",\
          \"library_bytes\":{},\"method\":\"QEMU mps2-an386 -icount shift=0 (1 ns of virtual \
@@ -171,8 +169,63 @@ pub fn run(table: &Table<'_>, buffers: &mut Buffers) -> usize {
         div(push_total, samples),
         div(push_total * 100, samples) % 100,
         div(classify_total, n_div),
+        phases[0],
+        phases[1],
+        phases[2],
+        phases[3],
         static_ram + stack,
         crate::LIBRARY.len(),
     );
     failed
+}
+
+/// Instructions of the classification's stages on the first embedded window, each run alone:
+/// spectrum (copy, mean, FFT, amplitudes), moments (a second pass for the sign rule and the
+/// enhanced set), the Gaussian fit, the kNN query. Where the time goes, for the README.
+fn phases(
+    table: &Table<'_>,
+    buffers: &mut Buffers,
+    clock: &Clock,
+    overhead: u32,
+    to_insns: &dyn Fn(u32) -> u64,
+) -> [u64; 4] {
+    use classifier_core::config::F_MAX;
+    let Some(index) = INPUTS.iter().find_map(|i| i.window.ok()) else {
+        return [0; 4];
+    };
+    if stream(buffers, index).is_err() {
+        return [0; 4];
+    }
+    let Ok(samples) = buffers.window.make_contiguous() else {
+        return [0; 4];
+    };
+    let time = |f: &mut dyn FnMut()| {
+        let t = clock.now();
+        f();
+        to_insns(clock.since(t).saturating_sub(overhead))
+    };
+    let set = table.feature_set();
+    let spectrum = &mut *buffers.spectrum;
+    let t_spectrum = time(&mut || {
+        let _ = core::hint::black_box(spectrum.recompute(samples, set.taper()));
+    });
+    let t_moments = time(&mut || {
+        core::hint::black_box(classifier_core::features::moments(samples));
+    });
+    let mut fit = None;
+    let t_fit = time(&mut || {
+        fit = classifier_core::fit::fit_gaussian(spectrum.amplitudes(), spectrum.df(), F_MAX).ok();
+    });
+    let features = classifier_core::features::extract_from_spectrum(samples, spectrum, set);
+    let t_knn = time(&mut || {
+        if let Ok(e) = &features {
+            let _ = core::hint::black_box(classifier_core::knn::nearest(
+                table,
+                e.features.as_slice(),
+                table.default_k(),
+            ));
+        }
+    });
+    core::hint::black_box(fit);
+    [t_spectrum, t_moments, t_fit, t_knn]
 }

@@ -109,6 +109,13 @@ pub fn stream_and_classify(
     buffers: &mut Buffers,
     index: usize,
 ) -> Result<Classification, Failure> {
+    stream(buffers, index)?;
+    classify_streamed(table, buffers)
+}
+
+/// Pushes every sample of window `index` into the (reset) window, as an ADC interrupt would.
+#[inline(never)]
+pub fn stream(buffers: &mut Buffers, index: usize) -> Result<(), Failure> {
     buffers.window.reset();
     let mut first_error = None;
     for n in 0..WINDOW_LEN {
@@ -116,9 +123,18 @@ pub fn stream_and_classify(
             first_error.get_or_insert(e);
         }
     }
-    if let Some(e) = first_error {
-        return Err(Failure::Window(e));
+    match first_error {
+        Some(e) => Err(Failure::Window(e)),
+        None => Ok(()),
     }
+}
+
+/// Classifies the full window in place (`make_contiguous`, then the static spectrum scratch).
+#[inline(never)]
+pub fn classify_streamed(
+    table: &Table<'_>,
+    buffers: &mut Buffers,
+) -> Result<Classification, Failure> {
     let samples = buffers
         .window
         .make_contiguous()

@@ -235,38 +235,7 @@ pub fn moments(window: &[f32]) -> Moments {
 /// [`moments`] with the mean already known (the spectrum computes it first; same bits).
 pub(crate) fn moments_about(window: &[f32], mean: f32) -> Moments {
     const L: usize = crate::spectrum::LANES;
-    let (mut a2, mut a3, mut a4) = ([0.0f32; L], [0.0f32; L], [0.0f32; L]);
-    let (chunks, tail) = window.as_chunks::<L>();
-    for c in chunks {
-        for l in 0..L {
-            let d = c[l] - mean;
-            let d2 = d * d;
-            a2[l] += d2;
-            a3[l] += d2 * d;
-            a4[l] += d2 * d2;
-        }
-    }
-    for (l, &x) in tail.iter().enumerate() {
-        let l = l % L; // a no-op (the remainder is shorter than a chunk) that drops bounds checks
-        let d = x - mean;
-        let d2 = d * d;
-        a2[l] += d2;
-        a3[l] += d2 * d;
-        a4[l] += d2 * d2;
-    }
-    // A separate pass: folded into the loop above, the extra accumulators spill registers.
-    let (mut lo, mut hi) = ([f32::INFINITY; L], [f32::NEG_INFINITY; L]);
-    for c in chunks {
-        for l in 0..L {
-            lo[l] = crate::math::min(lo[l], c[l]);
-            hi[l] = crate::math::max(hi[l], c[l]);
-        }
-    }
-    for (l, &x) in tail.iter().enumerate() {
-        let l = l % L;
-        lo[l] = if x < lo[l] { x } else { lo[l] };
-        hi[l] = if x > hi[l] { x } else { hi[l] };
-    }
+    let Lanes { a2, a3, a4, lo, hi } = lane_sums(window, mean);
     let min = lo
         .iter()
         .fold(f32::INFINITY, |m, &x| if x < m { x } else { m });
@@ -309,6 +278,91 @@ pub(crate) fn moments_about(window: &[f32], mean: f32) -> Moments {
         kurtosis,
         ..base
     }
+}
+
+/// Per-lane partial sums of `d^2, d^3, d^4` (`d = x - mean`) and per-lane min and max, sample
+/// `i` in lane `i % LANES`, each lane accumulated in sample order.
+struct Lanes {
+    a2: [f32; crate::spectrum::LANES],
+    a3: [f32; crate::spectrum::LANES],
+    a4: [f32; crate::spectrum::LANES],
+    lo: [f32; crate::spectrum::LANES],
+    hi: [f32; crate::spectrum::LANES],
+}
+
+/// The host walks the window once with all lanes side by side (they vectorize), then once more
+/// for min and max (folded into one loop, the 40 accumulators spill).
+#[cfg(not(target_arch = "arm"))]
+fn lane_sums(window: &[f32], mean: f32) -> Lanes {
+    const L: usize = crate::spectrum::LANES;
+    let (mut a2, mut a3, mut a4) = ([0.0f32; L], [0.0f32; L], [0.0f32; L]);
+    let (chunks, tail) = window.as_chunks::<L>();
+    for c in chunks {
+        for l in 0..L {
+            let d = c[l] - mean;
+            let d2 = d * d;
+            a2[l] += d2;
+            a3[l] += d2 * d;
+            a4[l] += d2 * d2;
+        }
+    }
+    for (l, &x) in tail.iter().enumerate() {
+        let l = l % L; // a no-op (the remainder is shorter than a chunk) that drops bounds checks
+        let d = x - mean;
+        let d2 = d * d;
+        a2[l] += d2;
+        a3[l] += d2 * d;
+        a4[l] += d2 * d2;
+    }
+    let (mut lo, mut hi) = ([f32::INFINITY; L], [f32::NEG_INFINITY; L]);
+    for c in chunks {
+        for l in 0..L {
+            lo[l] = crate::math::min(lo[l], c[l]);
+            hi[l] = crate::math::max(hi[l], c[l]);
+        }
+    }
+    for (l, &x) in tail.iter().enumerate() {
+        let l = l % L;
+        lo[l] = crate::math::min(lo[l], x);
+        hi[l] = crate::math::max(hi[l], x);
+    }
+    Lanes { a2, a3, a4, lo, hi }
+}
+
+/// The Cortex-M4F has no vectors and 32 single-precision registers: eight lanes side by side
+/// (40 accumulators) spill on every sample. One lane at a time (five accumulators, a strided
+/// walk) does the same additions in the same order per lane, so the bits are those of the host
+/// form above (the host/MCU parity test compares them), at about a fifth of the instructions.
+#[cfg(target_arch = "arm")]
+fn lane_sums(window: &[f32], mean: f32) -> Lanes {
+    const L: usize = crate::spectrum::LANES;
+    let mut lanes = Lanes {
+        a2: [0.0; L],
+        a3: [0.0; L],
+        a4: [0.0; L],
+        lo: [f32::INFINITY; L],
+        hi: [f32::NEG_INFINITY; L],
+    };
+    let (chunks, tail) = window.as_chunks::<L>();
+    for l in 0..L {
+        let (mut a2, mut a3, mut a4) = (0.0f32, 0.0f32, 0.0f32);
+        let (mut lo, mut hi) = (f32::INFINITY, f32::NEG_INFINITY);
+        for x in chunks.iter().map(|c| c[l]).chain(tail.get(l).copied()) {
+            let d = x - mean;
+            let d2 = d * d;
+            a2 += d2;
+            a3 += d2 * d;
+            a4 += d2 * d2;
+            lo = crate::math::min(lo, x);
+            hi = crate::math::max(hi, x);
+        }
+        lanes.a2[l] = a2;
+        lanes.a3[l] = a3;
+        lanes.a4[l] = a4;
+        lanes.lo[l] = lo;
+        lanes.hi[l] = hi;
+    }
+    lanes
 }
 
 /// Skewness and kurtosis from deviations divided by `spread` (the largest |x - mean|), so the
