@@ -143,6 +143,26 @@ impl<const N: usize> Window<N> {
         self.stats.accepted = self.stats.accepted.saturating_add(1);
     }
 
+    /// Appends the leading finite samples of `samples`; returns how many.
+    fn append_run(&mut self, samples: &[f32]) -> usize {
+        let (mut head, mut valid, mut n) = (self.head, self.valid, 0usize);
+        for &x in samples {
+            if !x.is_finite() {
+                break;
+            }
+            self.ring[head & (N - 1)] = x;
+            head = (head + 1) & (N - 1);
+            if valid < N {
+                valid += 1;
+            }
+            n += 1;
+        }
+        self.head = head;
+        self.valid = valid;
+        self.stats.accepted = self.stats.accepted.saturating_add(n as u64);
+        n
+    }
+
     /// The first sample, a gap or a non-finite sample.
     #[inline(never)]
     fn push_slow(&mut self, seq: u64, sample: f32) -> Result<(), WindowError> {
@@ -173,9 +193,21 @@ impl<const N: usize> Window<N> {
 
     /// Pushes `samples` with sequence numbers `first_seq, first_seq + 1, ...`; every sample is
     /// processed and the first event (if any) is returned.
+    ///
+    /// The block a DMA transfer delivers is the cheap way in: the leading run that continues
+    /// the window with finite samples is copied with the state in registers (what `push` does
+    /// sample by sample, the same result), only the rest goes through `push`.
     pub fn extend(&mut self, first_seq: u64, samples: &[f32]) -> Result<(), WindowError> {
+        let run = if self.next_seq == Some(first_seq) {
+            self.append_run(samples)
+        } else {
+            0
+        };
+        if run > 0 {
+            self.next_seq = Some(first_seq.wrapping_add(run as u64));
+        }
         let mut first = None;
-        for (i, &s) in samples.iter().enumerate() {
+        for (i, &s) in samples.iter().enumerate().skip(run) {
             if let Err(e) = self.push(first_seq.wrapping_add(i as u64), s) {
                 first.get_or_insert(e);
             }
@@ -298,6 +330,49 @@ mod tests {
                 needed: 8
             })
         );
+    }
+
+    /// `extend`'s fast run must leave exactly the state that pushing sample by sample leaves,
+    /// events included: seeded blocks with NaNs, gaps, restarts and a fresh window.
+    #[test]
+    fn extend_equals_pushing_one_by_one() {
+        use rand::{Rng, SeedableRng};
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(9);
+        let (mut fast, mut slow) = (Window::<64>::new(), Window::<64>::new());
+        let (mut seq, mut ready) = (0u64, 0usize);
+        for _ in 0..2000 {
+            let len = rng.random_range(0..40);
+            let block: Vec<f32> = (0..len)
+                .map(|_| match rng.random_range(0..50) {
+                    0 => f32::NAN,
+                    1 => f32::INFINITY,
+                    _ => rng.random_range(-1.0f32..1.0),
+                })
+                .collect();
+            seq = match rng.random_range(0..10) {
+                0 => seq + rng.random_range(1..5),
+                1 => seq.saturating_sub(rng.random_range(1..5)),
+                _ => seq,
+            };
+            let got = fast.extend(seq, &block);
+            let mut want = Ok(());
+            for (i, &x) in block.iter().enumerate() {
+                if let Err(e) = slow.push(seq + i as u64, x) {
+                    want = want.and(Err(e));
+                }
+            }
+            assert_eq!(got, want);
+            assert_eq!(fast.stats(), slow.stats());
+            assert_eq!(
+                (fast.valid_len(), fast.last_seq(), fast.head),
+                (slow.valid_len(), slow.last_seq(), slow.head)
+            );
+            assert_eq!(fast.ring, slow.ring);
+            ready += fast.is_ready() as usize;
+            seq += len as u64;
+        }
+        // The blocks exercised every branch: gaps, non-finite samples and full windows.
+        assert!(fast.stats().gaps > 0 && fast.stats().non_finite > 0 && ready > 0);
     }
 
     #[test]

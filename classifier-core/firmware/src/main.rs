@@ -113,13 +113,22 @@ pub fn stream_and_classify(
     classify_streamed(table, buffers)
 }
 
-/// Pushes every sample of window `index` into the (reset) window, as an ADC interrupt would.
+/// Samples per transfer of the stand-in ADC's DMA (a half buffer).
+const BLOCK: usize = 32;
+const _: () = assert!(WINDOW_LEN.is_multiple_of(BLOCK));
+
+/// Feeds every sample of window `index` into the (reset) window in `BLOCK`-sample transfers, as
+/// an ADC with DMA would (`Window::extend`; one `push` per sample is the same, only slower).
 #[inline(never)]
 pub fn stream(buffers: &mut Buffers, index: usize) -> Result<(), Failure> {
     buffers.window.reset();
     let mut first_error = None;
-    for n in 0..WINDOW_LEN {
-        if let Err(e) = buffers.window.push(n as u64, sample(index, n)) {
+    let mut block = [0.0f32; BLOCK];
+    for start in (0..WINDOW_LEN).step_by(BLOCK) {
+        for (i, x) in block.iter_mut().enumerate() {
+            *x = sample(index, start + i);
+        }
+        if let Err(e) = buffers.window.extend(start as u64, &block) {
             first_error.get_or_insert(e);
         }
     }
