@@ -3,7 +3,7 @@
 //! cortex-m-rt brings the startup (vector table with every Cortex-M exception, `.data`/`.bss`
 //! initialisation, FPU enabled before `main` for the `eabihf` target). The library and the
 //! windows are embedded by `build.rs`; each window takes the streaming path a sensor node would
-//! take: its samples are pushed one by one into a static [`Window`], then the ring is made
+//! take: its samples go into a static [`Window`] in DMA-sized blocks, then the ring is made
 //! contiguous in place and classified with a static [`Spectrum`] as scratch
 //! (`classify_window_with`), so RAM is those two 16 KiB buffers plus the stack. Output goes to
 //! the host over semihosting; the exit status says whether every window was classified.
