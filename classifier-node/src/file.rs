@@ -9,11 +9,12 @@
 use std::path::{Path, PathBuf};
 
 use anyhow::{Context, bail, ensure};
+use classifier_core::Table;
 use classifier_core::classify::{Classification, classify_window};
 use classifier_core::config::{DT, DT_TOLERANCE, WINDOW_LEN};
 use classifier_core::features::FeatureSet;
-use classifier_core::library::OwnedLibrary;
-use classifier_core::{Table, default_library};
+
+use crate::engine::{Engine, parse_set};
 
 #[derive(clap::Args)]
 pub struct Args {
@@ -34,20 +35,9 @@ pub struct Args {
     files: Vec<PathBuf>,
 }
 
-fn parse_set(s: &str) -> Result<FeatureSet, String> {
-    FeatureSet::parse(s).ok_or_else(|| format!("unknown feature set {s:?} (paper or enhanced)"))
-}
-
 pub fn run(args: Args) -> anyhow::Result<()> {
-    let owned;
-    let table: Table<'_> = match &args.library {
-        Some(path) => {
-            owned = OwnedLibrary::load(path)?;
-            owned.table()
-        }
-        None => default_library::for_set(args.feature_set)
-            .with_context(|| format!("embedded {} library", args.feature_set))?,
-    };
+    let engine = Engine::load(args.library.as_deref(), args.feature_set)?;
+    let table = engine.table();
     let mut failed = 0usize;
     for file in &args.files {
         match classify_file(&table, file, args.k) {

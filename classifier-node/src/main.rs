@@ -5,6 +5,7 @@
 
 use clap::{Parser, Subcommand};
 
+mod engine;
 mod file;
 mod run;
 

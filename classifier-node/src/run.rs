@@ -21,15 +21,20 @@
 
 use std::collections::VecDeque;
 use std::path::PathBuf;
+use std::time::{Duration, Instant};
 
 use anyhow::Context;
-use classifier_core::config::WINDOW_LEN;
+use classifier_core::config::{F_MAX, WINDOW_LEN};
+use classifier_core::spectrum::Spectrum;
+use classifier_core::window::{Window, WindowError};
 use iceoryx2::prelude::{CallbackProgression, WaitSetBuilder};
 use iceoryx2::waitset::WaitSetRunResult;
 use pipeline::{
-    ClassificationResult, Continuity, DEFAULT_NAMESPACE, GapCounter, NO_LABEL, RECEIVE_DEADLINE,
-    Receiver, SPECTRUM_BINS, SampleBatch, Sender, ServiceNames, status,
+    ClassificationResult, DEFAULT_NAMESPACE, NO_LABEL, RECEIVE_DEADLINE, Receiver, SampleBatch,
+    Sender, ServiceNames, status,
 };
+
+use crate::engine::{Engine, parse_set};
 
 #[derive(clap::Args)]
 pub struct Args {
@@ -53,10 +58,8 @@ pub struct Args {
     quiet: bool,
 }
 
-fn parse_set(s: &str) -> Result<classifier_core::features::FeatureSet, String> {
-    classifier_core::features::FeatureSet::parse(s)
-        .ok_or_else(|| format!("unknown feature set {s:?} (paper or enhanced)"))
-}
+/// How long the samples may stay silent before the node says so (and then again every period).
+const SILENCE_REPORT: Duration = Duration::from_secs(5);
 
 /// Per-batch facts needed later for a window's wake, truth and timestamps.
 #[derive(Debug, Clone, Copy)]
@@ -70,18 +73,26 @@ struct BatchMeta {
 }
 
 /// Turns the batch stream into due windows. Pure bookkeeping (no iceoryx2): unit-tested below.
+///
+/// Gaps and non-finite samples are what classifier-core's [`Window`] reports while it takes the
+/// samples; the assembler only remembers where they were, to flag the windows they touch.
+/// Sequence numbers come from another process's shared memory, so all arithmetic on them is
+/// checked or saturating.
 struct Assembler {
-    window: seam::Window,
+    window: Box<Window<WINDOW_LEN>>,
     hop: u64,
-    gaps: GapCounter,
     stream_id: Option<u64>,
     /// First sequence number seen in the current stream: windows starting earlier are skipped.
     joined_at: u64,
-    /// Latest sequence number that ended a run of good samples (gap or NaN) — windows starting
-    /// at or before it are invalid. `None`: none in this stream.
+    /// Sequence number of the latest sample that followed a gap: windows starting before it
+    /// miss samples. `None`: none in this stream.
     last_gap_at: Option<u64>,
+    /// Sequence number of the latest non-finite sample in this stream.
     last_non_finite_at: Option<u64>,
     restarted: bool,
+    /// Samples lost in earlier streams (the window's own count starts again with each stream).
+    lost_before: u64,
+    restarts: u64,
     metas: VecDeque<BatchMeta>,
     buffer: Box<[f32; WINDOW_LEN]>,
 }
@@ -100,17 +111,28 @@ struct DueWindow<'a> {
 impl Assembler {
     fn new(hop: Option<u64>) -> Self {
         Self {
-            window: seam::Window::new(),
-            hop: hop.unwrap_or(WINDOW_LEN as u64),
-            gaps: GapCounter::default(),
+            window: Box::new(Window::new()),
+            hop: hop.unwrap_or(WINDOW_LEN as u64).max(1),
             stream_id: None,
             joined_at: 0,
             last_gap_at: None,
             last_non_finite_at: None,
             restarted: false,
+            lost_before: 0,
+            restarts: 0,
             metas: VecDeque::new(),
             buffer: Box::new([0.0; WINDOW_LEN]),
         }
+    }
+
+    /// Samples known to be lost (all streams).
+    fn lost(&self) -> u64 {
+        self.lost_before.saturating_add(self.window.stats().lost)
+    }
+
+    /// Publisher restarts seen (new stream id, or sequence numbers going back).
+    fn restarts(&self) -> u64 {
+        self.restarts
     }
 
     /// Feeds one batch; calls `on_window` for every window that became due inside it.
@@ -121,90 +143,133 @@ impl Assembler {
         mut on_window: impl FnMut(DueWindow),
     ) {
         let samples = batch.valid();
-        let len = samples.len() as u64;
-        if len == 0 {
+        if samples.is_empty() {
             return;
         }
-        let continuity = self.gaps.observe(batch.stream_id, batch.first_seq, len);
-        match continuity {
-            Continuity::InOrder if self.stream_id.is_none() => self.start_stream(batch, false),
-            Continuity::InOrder => {}
-            Continuity::Gap(_) => {
-                self.last_gap_at = Some(batch.first_seq);
-            }
-            Continuity::Restarted => self.start_stream(batch, true),
+        if self.stream_id != Some(batch.stream_id) {
+            self.start_stream(batch.stream_id, batch.first_seq);
         }
+        let meta = self.remember(batch, received_ns);
+        for (i, &u) in samples.iter().enumerate() {
+            // A batch that claims to run past u64::MAX is cut there.
+            let Some(seq) = batch.first_seq.checked_add(i as u64) else {
+                break;
+            };
+            self.accept(seq, u, batch.stream_id);
+            if let Some(window) = self.due_window(seq, meta) {
+                on_window(window);
+            }
+        }
+    }
+
+    /// Keeps the batch's facts, and just enough history to cover one window.
+    fn remember(&mut self, batch: &SampleBatch, received_ns: u64) -> BatchMeta {
         let meta = BatchMeta {
             first_seq: batch.first_seq,
-            end_seq: batch.first_seq + len,
+            end_seq: batch.first_seq.saturating_add(batch.valid().len() as u64),
             wake_id: batch.wake_id,
             truth: batch.truth,
             sent_ns: batch.sent_ns,
             received_ns,
         };
         self.metas.push_back(meta);
-        // Keep just enough batch history to cover one window.
         while self
             .metas
             .front()
-            .is_some_and(|m| m.end_seq + (WINDOW_LEN as u64) < meta.end_seq)
+            .is_some_and(|m| m.end_seq.saturating_add(WINDOW_LEN as u64) < meta.end_seq)
         {
             self.metas.pop_front();
         }
-        for (i, &u) in samples.iter().enumerate() {
-            let seq = batch.first_seq + i as u64;
-            if self.window.push(seq, u).is_err() && !u.is_finite() {
-                self.last_non_finite_at = Some(seq);
-            }
-            let end = seq + 1;
-            if !end.is_multiple_of(self.hop) || end < WINDOW_LEN as u64 {
-                continue;
-            }
-            let first_seq = end - WINDOW_LEN as u64;
-            if first_seq < self.joined_at {
-                continue;
-            }
-            let mut flags = 0;
-            if self.last_gap_at.is_some_and(|g| g > first_seq) {
-                flags |= status::GAP;
-            }
-            if self.last_non_finite_at.is_some_and(|n| n >= first_seq) {
-                flags |= status::NON_FINITE;
-            }
-            if std::mem::take(&mut self.restarted) {
-                flags |= status::STREAM_RESTARTED;
-            }
-            let first_wake = self
-                .metas
-                .iter()
-                .find(|m| m.first_seq <= first_seq && first_seq < m.end_seq)
-                .map_or(meta.wake_id, |m| m.wake_id);
-            if first_wake != meta.wake_id {
-                flags |= status::MIXED_WAKES;
-            }
-            let ready = flags & status::NO_LABEL_MASK == 0
-                && self
-                    .window
-                    .copy_latest(&mut self.buffer)
-                    .is_ok_and(|newest| newest == seq);
-            if !ready && flags & status::NO_LABEL_MASK == 0 {
-                // Not whole for a reason the flags missed: treat as lost samples.
-                flags |= status::GAP;
-            }
-            on_window(DueWindow {
-                first_seq,
-                last_seq: seq,
-                status: flags,
-                samples: ready.then_some(&*self.buffer),
-                last: meta,
-                lost_samples: self.gaps.lost,
-            });
+        meta
+    }
+
+    /// Pushes one sample into the window; a sequence number going back is a publisher restart
+    /// under the same stream id, which starts a fresh stream at that sample.
+    fn accept(&mut self, seq: u64, u: f32, stream_id: u64) {
+        if let Err(WindowError::Gap { expected, got }) = self.record(seq, u)
+            && got < expected
+        {
+            self.start_stream(stream_id, seq);
+            let _ = self.record(seq, u);
         }
     }
 
-    fn start_stream(&mut self, batch: &SampleBatch, restarted: bool) {
-        self.stream_id = Some(batch.stream_id);
-        self.joined_at = batch.first_seq;
+    /// Pushes one sample and remembers where the window saw a gap or a non-finite sample.
+    fn record(&mut self, seq: u64, u: f32) -> Result<(), WindowError> {
+        let non_finite_before = self.window.stats().non_finite;
+        let pushed = self.window.push(seq, u);
+        if let Err(WindowError::Gap { got, .. }) = pushed {
+            self.last_gap_at = Some(got);
+        }
+        // A sample that is both after a gap and non-finite is reported as the gap; the count
+        // still tells.
+        if self.window.stats().non_finite != non_finite_before {
+            self.last_non_finite_at = Some(seq);
+        }
+        pushed
+    }
+
+    /// The window ending at `seq`, if one is due there.
+    fn due_window(&mut self, seq: u64, meta: BatchMeta) -> Option<DueWindow<'_>> {
+        let end = seq.checked_add(1)?;
+        if !end.is_multiple_of(self.hop) {
+            return None;
+        }
+        let first_seq = end.checked_sub(WINDOW_LEN as u64)?;
+        if first_seq < self.joined_at {
+            return None;
+        }
+        let mut flags = self.flags(first_seq, meta.wake_id);
+        let ready = flags & status::NO_LABEL_MASK == 0
+            && self
+                .window
+                .copy_latest(&mut self.buffer)
+                .is_ok_and(|newest| newest == seq);
+        if !ready && flags & status::NO_LABEL_MASK == 0 {
+            // Not whole for a reason the flags missed: treat as lost samples.
+            flags |= status::GAP;
+        }
+        Some(DueWindow {
+            first_seq,
+            last_seq: seq,
+            status: flags,
+            samples: ready.then_some(&*self.buffer),
+            last: meta,
+            lost_samples: self.lost(),
+        })
+    }
+
+    /// Status bits of the window starting at `first_seq` whose last sample is of wake `wake_id`.
+    fn flags(&mut self, first_seq: u64, wake_id: u64) -> u32 {
+        let mut flags = 0;
+        if self.last_gap_at.is_some_and(|g| g > first_seq) {
+            flags |= status::GAP;
+        }
+        if self.last_non_finite_at.is_some_and(|n| n >= first_seq) {
+            flags |= status::NON_FINITE;
+        }
+        if std::mem::take(&mut self.restarted) {
+            flags |= status::STREAM_RESTARTED;
+        }
+        let first_wake = self
+            .metas
+            .iter()
+            .find(|m| m.first_seq <= first_seq && first_seq < m.end_seq)
+            .map_or(wake_id, |m| m.wake_id);
+        if first_wake != wake_id {
+            flags |= status::MIXED_WAKES;
+        }
+        flags
+    }
+
+    fn start_stream(&mut self, stream_id: u64, first_seq: u64) {
+        let restarted = self.stream_id.is_some();
+        if restarted {
+            self.restarts = self.restarts.saturating_add(1);
+        }
+        self.lost_before = self.lost();
+        self.stream_id = Some(stream_id);
+        self.joined_at = first_seq;
         self.last_gap_at = None;
         self.last_non_finite_at = None;
         self.restarted = restarted;
@@ -213,10 +278,53 @@ impl Assembler {
     }
 }
 
+/// Classifies due windows and publishes their results.
+struct ResultPublisher {
+    engine: Engine,
+    k: usize,
+    /// Where classifier-core computes the spectrum; the result's spectrum is read from it.
+    scratch: Box<Spectrum>,
+    results: Sender<ClassificationResult>,
+    node_id: u64,
+    quiet: bool,
+    published: u64,
+    invalid: u64,
+    failure: Option<anyhow::Error>,
+}
+
+impl ResultPublisher {
+    /// Classifies `window` (when whole) and publishes its result, valid or not.
+    fn publish(&mut self, window: &DueWindow, stream_id: u64) {
+        let (engine, k, scratch) = (&self.engine, self.k, &mut *self.scratch);
+        let (result_seq, node_id) = (self.published, self.node_id);
+        let sent = self.results.send_with(|result| {
+            classify_into(engine, k, scratch, window, result);
+            result.result_seq = result_seq;
+            result.node_id = node_id;
+            result.stream_id = stream_id;
+            result.result_sent_ns = pipeline::monotonic_ns();
+        });
+        if let Err(e) = sent {
+            self.failure.get_or_insert(e.into());
+        }
+        if window.status & status::NO_LABEL_MASK != 0 {
+            self.invalid += 1;
+        }
+        if !self.quiet {
+            println!(
+                "window seq={}..={} status={:#x}",
+                window.first_seq, window.last_seq, window.status
+            );
+        }
+        self.published += 1;
+    }
+}
+
 /// Fills `result` from one due window: classification when the samples are whole.
 fn classify_into(
-    engine: &seam::Engine,
+    engine: &Engine,
     k: usize,
+    scratch: &mut Spectrum,
     window: &DueWindow,
     result: &mut ClassificationResult,
 ) {
@@ -233,22 +341,87 @@ fn classify_into(
     let Some(samples) = window.samples else {
         return;
     };
-    match engine.classify(samples, k, &mut result.spectrum) {
-        Ok(outcome) => {
-            result.label = outcome.label.to_u8();
-            result.votes = outcome.counts;
-            result.nearest_distance = outcome.nearest_distance;
-            result.features = outcome.features;
-            result.feature_count = outcome.feature_count as u8;
-            result.fit = outcome.fit;
+    match engine.classify(samples, scratch, k) {
+        Ok(c) => {
+            result.label = c.label.to_u8();
+            result.votes = c.counts;
+            result.nearest_distance = c.nearest_distance;
+            let values = c.extraction.features.as_slice();
+            result.features[..values.len()].copy_from_slice(values);
+            result.feature_count = values.len() as u8;
+            let fit = &c.extraction.fit;
+            result.fit = [fit.mu, fit.a, fit.sigma];
+            let band = scratch.band(F_MAX);
+            let n = band.len().min(result.spectrum.len());
+            result.spectrum[..n].copy_from_slice(&band[..n]);
         }
         Err(_) => result.status |= status::CLASSIFY_FAILED,
     }
 }
 
+/// The node between wake-ups: the sample port, the assembler and the result side.
+struct NodeLoop<'a> {
+    samples: &'a Receiver<SampleBatch>,
+    assembler: Assembler,
+    out: ResultPublisher,
+    silent_since: Option<Instant>,
+}
+
+impl NodeLoop<'_> {
+    /// Handles one wake-up of the wait set.
+    fn on_wake(&mut self, missed_deadline: bool, has_event: bool) -> CallbackProgression {
+        if missed_deadline {
+            self.on_silence();
+        } else if has_event {
+            self.silent_since = None;
+            self.on_samples();
+        }
+        if self.out.failure.is_some() {
+            CallbackProgression::Stop
+        } else {
+            CallbackProgression::Continue
+        }
+    }
+
+    fn on_silence(&mut self) {
+        let since = *self.silent_since.get_or_insert_with(Instant::now);
+        if !self.out.quiet && since.elapsed() > SILENCE_REPORT {
+            println!("no samples for {:.0} s", since.elapsed().as_secs_f64());
+            self.silent_since = Some(Instant::now());
+        }
+    }
+
+    fn on_samples(&mut self) {
+        let (assembler, out) = (&mut self.assembler, &mut self.out);
+        let drained = self.samples.drain(|batch| {
+            assembler.push(batch, pipeline::monotonic_ns(), |window| {
+                out.publish(&window, batch.stream_id)
+            });
+        });
+        if let Err(e) = drained {
+            self.out.failure.get_or_insert(e.into());
+        }
+    }
+
+    fn summary(&self, outcome: WaitSetRunResult) -> String {
+        format!(
+            "published {} results ({} without label); lost {} samples, {} stream restarts; {}",
+            self.out.published,
+            self.out.invalid,
+            self.assembler.lost(),
+            self.assembler.restarts(),
+            match outcome {
+                WaitSetRunResult::Interrupt | WaitSetRunResult::TerminationRequest =>
+                    "stopped by signal",
+                _ => "stopped",
+            }
+        )
+    }
+}
+
 pub fn run(args: Args) -> anyhow::Result<()> {
-    let engine = seam::Engine::load(args.library.as_deref(), args.feature_set)
-        .context("loading the library")?;
+    let engine =
+        Engine::load(args.library.as_deref(), args.feature_set).context("loading the library")?;
     let names = ServiceNames::new(&args.services);
     let node = pipeline::create_node("ll-classifier")?;
     let samples: Receiver<SampleBatch> = Receiver::open(&node, &names)?;
@@ -264,177 +437,32 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             None => "aligned windows".to_string(),
         }
     );
-
+    let mut state = NodeLoop {
+        samples: &samples,
+        assembler: Assembler::new(args.hop),
+        out: ResultPublisher {
+            engine,
+            k: args.k,
+            scratch: Box::new(Spectrum::new()),
+            results,
+            node_id,
+            quiet: args.quiet,
+            published: 0,
+            invalid: 0,
+            failure: None,
+        },
+        silent_since: None,
+    };
     let waitset = WaitSetBuilder::new().create::<pipeline::IoxService>()?;
     let guard = waitset.attach_deadline(samples.listener(), RECEIVE_DEADLINE)?;
-    let mut assembler = Assembler::new(args.hop);
-    let mut published = 0u64;
-    let mut invalid = 0u64;
-    let mut silent_since: Option<std::time::Instant> = None;
-    let mut failure: Option<anyhow::Error> = None;
-
     let outcome = waitset.wait_and_process(|id| {
-        if id.has_missed_deadline(&guard) {
-            let since = *silent_since.get_or_insert_with(std::time::Instant::now);
-            if !args.quiet && since.elapsed() > std::time::Duration::from_secs(5) {
-                println!("no samples for {:.0} s", since.elapsed().as_secs_f64());
-                silent_since = Some(std::time::Instant::now());
-            }
-            return CallbackProgression::Continue;
-        }
-        if !id.has_event_from(&guard) {
-            return CallbackProgression::Continue;
-        }
-        silent_since = None;
-        let drained = samples.drain(|batch| {
-            let received_ns = pipeline::monotonic_ns();
-            assembler.push(batch, received_ns, |window| {
-                let sent = results.send_with(|result| {
-                    classify_into(&engine, args.k, &window, result);
-                    result.result_seq = published;
-                    result.node_id = node_id;
-                    result.stream_id = batch.stream_id;
-                    result.result_sent_ns = pipeline::monotonic_ns();
-                });
-                match sent {
-                    Ok(_) => {}
-                    Err(e) => {
-                        failure.get_or_insert(e.into());
-                    }
-                }
-                if window.status & status::NO_LABEL_MASK != 0 {
-                    invalid += 1;
-                }
-                if !args.quiet {
-                    println!(
-                        "window seq={}..={} status={:#x}",
-                        window.first_seq, window.last_seq, window.status
-                    );
-                }
-                published += 1;
-            });
-        });
-        if let Err(e) = drained {
-            failure.get_or_insert(e.into());
-        }
-        if failure.is_some() {
-            CallbackProgression::Stop
-        } else {
-            CallbackProgression::Continue
-        }
+        state.on_wake(id.has_missed_deadline(&guard), id.has_event_from(&guard))
     })?;
-    if let Some(e) = failure {
+    if let Some(e) = state.out.failure.take() {
         return Err(e);
     }
-    println!(
-        "published {published} results ({invalid} without label); lost {} samples, {} stream restarts; {}",
-        assembler.gaps.lost,
-        assembler.gaps.restarts,
-        match outcome {
-            WaitSetRunResult::Interrupt | WaitSetRunResult::TerminationRequest =>
-                "stopped by signal",
-            _ => "stopped",
-        }
-    );
+    println!("{}", state.summary(outcome));
     Ok(())
-}
-
-/// The one place the node touches classifier-core's classification: the same table loading and
-/// the same `Spectrum::compute` + `extract_from_spectrum` + `classify` chain that
-/// `classify_window` (and so `classifier file`) runs, with the spectrum kept for the result.
-mod seam {
-    use super::*;
-    use classifier_core::WakeLabel;
-    use classifier_core::classify::classify;
-    use classifier_core::config::F_MAX;
-    use classifier_core::features::{FeatureSet, extract_from_spectrum};
-    use classifier_core::library::OwnedLibrary;
-    use classifier_core::spectrum::Spectrum;
-    use classifier_core::{Table, default_library};
-
-    pub use classifier_core::window::Window as CoreWindow;
-
-    /// The window ring: classifier-core's, at the default length.
-    pub type Window = CoreWindow<WINDOW_LEN>;
-
-    /// What a classified window contributes to its result.
-    pub struct Outcome {
-        pub label: WakeLabel,
-        pub counts: [u8; 4],
-        pub nearest_distance: f32,
-        pub features: [f32; classifier_core::config::MAX_FEATURES],
-        pub feature_count: usize,
-        pub fit: [f32; 3],
-    }
-
-    /// The loaded library.
-    pub enum Engine {
-        Embedded(FeatureSet, Table<'static>),
-        File(PathBuf, OwnedLibrary),
-    }
-
-    impl Engine {
-        /// `--library L`, else the embedded library of `set` (as `classifier file` does).
-        pub fn load(path: Option<&std::path::Path>, set: FeatureSet) -> anyhow::Result<Self> {
-            Ok(match path {
-                Some(path) => Engine::File(path.to_path_buf(), OwnedLibrary::load(path)?),
-                None => Engine::Embedded(
-                    set,
-                    default_library::for_set(set)
-                        .with_context(|| format!("embedded {set} library"))?,
-                ),
-            })
-        }
-
-        fn table(&self) -> Table<'_> {
-            match self {
-                Engine::Embedded(_, table) => table.clone(),
-                Engine::File(_, owned) => owned.table(),
-            }
-        }
-
-        pub fn describe(&self) -> String {
-            let table = self.table();
-            let origin = match self {
-                Engine::Embedded(set, _) => format!("embedded {set}"),
-                Engine::File(path, _) => path.display().to_string(),
-            };
-            format!(
-                "{origin}, {} entries, {} features",
-                table.len(),
-                table.dim()
-            )
-        }
-
-        pub fn classify(
-            &self,
-            samples: &[f32; WINDOW_LEN],
-            k: usize,
-            spectrum_out: &mut [f32; SPECTRUM_BINS],
-        ) -> anyhow::Result<Outcome> {
-            let table = self.table();
-            let set = table.feature_set();
-            let spectrum = Spectrum::compute(samples, set.taper())?;
-            let band = spectrum.band(F_MAX);
-            let n = band.len().min(SPECTRUM_BINS);
-            spectrum_out[..n].copy_from_slice(&band[..n]);
-            spectrum_out[n..].fill(0.0);
-            let extraction = extract_from_spectrum(samples, &spectrum, set)?;
-            let c = classify(&table, &extraction, k)?;
-            let values = c.extraction.features.as_slice();
-            let mut features = [0.0; classifier_core::config::MAX_FEATURES];
-            features[..values.len()].copy_from_slice(values);
-            let fit = &c.extraction.fit;
-            Ok(Outcome {
-                label: c.label,
-                counts: c.counts,
-                nearest_distance: c.nearest_distance,
-                features,
-                feature_count: values.len(),
-                fit: [fit.mu, fit.a, fit.sigma],
-            })
-        }
-    }
 }
 
 #[cfg(test)]
@@ -526,7 +554,7 @@ mod tests {
         assert_eq!(due[0], (0, N - 1, 0, true));
         assert_eq!(due[1], (N, 2 * N - 1, status::GAP, false));
         assert_eq!(due[2], (2 * N, 3 * N - 1, 0, true));
-        assert_eq!(a.gaps.lost, 128);
+        assert_eq!(a.lost(), 128);
     }
 
     #[test]
@@ -549,7 +577,42 @@ mod tests {
         due.extend(feed(&mut a, 2, 0, 2 * N));
         let firsts: Vec<(u64, u32)> = due.iter().map(|d| (d.0, d.2)).collect();
         assert_eq!(firsts, [(0, 0), (0, status::STREAM_RESTARTED), (N, 0)]);
-        assert_eq!((a.gaps.lost, a.gaps.restarts), (0, 1));
+        assert_eq!((a.lost(), a.restarts()), (0, 1));
+    }
+
+    #[test]
+    fn sequence_numbers_going_back_under_one_stream_id_are_a_restart() {
+        let mut a = Assembler::new(None);
+        let mut due = feed(&mut a, 1, 0, N + 640);
+        due.extend(feed(&mut a, 1, 0, N));
+        assert_eq!(
+            due,
+            [
+                (0, N - 1, 0, true),
+                (0, N - 1, status::STREAM_RESTARTED, true)
+            ]
+        );
+        assert_eq!((a.lost(), a.restarts()), (0, 1));
+    }
+
+    #[test]
+    fn hostile_sequence_numbers_neither_overflow_nor_poison_the_next_stream() {
+        // Batches near u64::MAX (as a corrupt or hostile publisher could send) must not overflow
+        // `first_seq + i`, the batch end or the window bounds.
+        let mut a = Assembler::new(Some(1));
+        let mut due = Vec::new();
+        for first in [u64::MAX - 100, u64::MAX - 36, u64::MAX] {
+            let b = batch(1, first, 0);
+            a.push(&b, 0, |w| due.push((w.first_seq, w.last_seq, w.status)));
+        }
+        // No window of that stream could be whole (fewer than N samples below u64::MAX).
+        assert_eq!(due, []);
+        // The second batch is cut at u64::MAX; the third one repeats it, which the window sees
+        // as a forward jump (its expectation wrapped): the count saturates instead of wrapping.
+        assert_eq!(a.lost(), u64::MAX);
+        let fresh = feed(&mut a, 2, 0, N);
+        assert_eq!(fresh, [(0, N - 1, status::STREAM_RESTARTED, true)]);
+        assert_eq!((a.lost(), a.restarts()), (u64::MAX, 1));
     }
 
     #[test]

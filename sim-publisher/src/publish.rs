@@ -13,11 +13,13 @@
 use std::time::Duration;
 
 use classifier_core::WakeLabel;
+use classifier_core::config::DT;
 use iceoryx2::prelude::{Node, ipc as iox};
 use pipeline::{BATCH_CAPACITY, IpcError, NO_LABEL, SampleBatch, Sender, ServiceNames};
 
-/// Samples per time unit at rate 1 (`1 / dt` with dt = 0.01; SPEC section 1).
-pub const SAMPLES_PER_TIME_UNIT: f64 = 100.0;
+/// Samples per convective time unit, `1 / DT`: the send rate at 1 x real time. Divided in f32,
+/// where `1 / DT` rounds to exactly 100.
+pub const SAMPLES_PER_TIME_UNIT: f64 = (1.0 / DT) as f64;
 
 /// How fast to send.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -163,5 +165,17 @@ impl SamplePublisher {
             }
         }
         Ok((wake_id, WakeOutcome::Complete))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn real_time_is_one_hundred_samples_per_second() {
+        // dt = 0.01 convective units: at 1 x real time one unit passes per second.
+        assert_eq!(Pacing::real_time(1.0), Pacing::SamplesPerSecond(100.0));
+        assert_eq!(Pacing::real_time(20.0), Pacing::SamplesPerSecond(2000.0));
     }
 }

@@ -160,16 +160,45 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         args.rate
     );
     let seed = args.seed.unwrap_or_else(pipeline::run_id);
-    let pacing = if args.max_rate {
-        Pacing::Max
-    } else {
-        Pacing::real_time(args.rate)
-    };
     if let Some(dir) = &args.dump_dir {
         std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
     }
     let names = ServiceNames::new(&args.services);
-    let mut publisher = SamplePublisher::new(&names, pacing)?;
+    let mut publisher = SamplePublisher::new(&names, pacing(&args))?;
+    print_start(&args, &names, &publisher, seed);
+    let (rx, generator) = spawn_generator(seed, args.wakes, args.noise_free);
+    let mut feed = WakeFeed {
+        rx,
+        ready: std::collections::VecDeque::new(),
+        precompute: args.precompute,
+        interrupted: false,
+    };
+    if args.precompute {
+        feed.precompute(&publisher)?;
+    }
+    while let Some(mut wake) = feed.next(&publisher)? {
+        if send_wake(&args, &mut publisher, &mut wake)? == WakeOutcome::Interrupted {
+            feed.interrupted = true;
+            break;
+        }
+    }
+    let interrupted = feed.interrupted;
+    // Dropping the receiver ends the generator's loop at its next send.
+    drop(feed);
+    let _ = generator.join();
+    print_summary(publisher.stats(), interrupted);
+    Ok(())
+}
+
+fn pacing(args: &Args) -> Pacing {
+    if args.max_rate {
+        Pacing::Max
+    } else {
+        Pacing::real_time(args.rate)
+    }
+}
+
+fn print_start(args: &Args, names: &ServiceNames, publisher: &SamplePublisher, seed: u64) {
     let rate_text = if args.max_rate {
         "max rate".to_string()
     } else {
@@ -185,12 +214,19 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             "with sensor noise"
         }
     );
+}
 
-    // Simulation runs ahead in its own thread; the channel bound keeps memory small and the
-    // order (hence reproducibility) fixed.
+/// Simulation runs ahead in its own thread; the channel bound keeps memory small and the order
+/// (hence reproducibility) fixed.
+fn spawn_generator(
+    seed: u64,
+    wakes: Option<u64>,
+    noise_free: bool,
+) -> (
+    mpsc::Receiver<anyhow::Result<Wake>>,
+    std::thread::JoinHandle<()>,
+) {
     let (tx, rx) = mpsc::sync_channel::<anyhow::Result<Wake>>(2);
-    let wakes = args.wakes;
-    let noise_free = args.noise_free;
     let generator = std::thread::spawn(move || {
         let mut source = match WakeSource::new(seed, noise_free) {
             Ok(source) => source,
@@ -209,78 +245,97 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             made += 1;
         }
     });
+    (rx, generator)
+}
 
-    let signalled = std::cell::Cell::new(false);
-    // Waits for the next simulated wake without missing a termination request.
-    let receive = |publisher: &SamplePublisher| -> anyhow::Result<Option<Wake>> {
+/// The wakes to send, from the generator thread (or all of them up front with `--precompute`).
+struct WakeFeed {
+    rx: mpsc::Receiver<anyhow::Result<Wake>>,
+    ready: std::collections::VecDeque<Wake>,
+    precompute: bool,
+    /// A termination request arrived (no more wakes are taken).
+    interrupted: bool,
+}
+
+impl WakeFeed {
+    /// Simulates everything first, so sending is not interleaved with simulation bursts (the
+    /// latency benchmark shares the publisher's core with another process).
+    fn precompute(&mut self, publisher: &SamplePublisher) -> anyhow::Result<()> {
+        while let Some(wake) = self.receive(publisher)? {
+            self.ready.push_back(wake);
+        }
+        Ok(())
+    }
+
+    /// The next wake to send; `None` when done or interrupted.
+    fn next(&mut self, publisher: &SamplePublisher) -> anyhow::Result<Option<Wake>> {
+        if let Some(wake) = self.ready.pop_front() {
+            return Ok(Some(wake));
+        }
+        if self.precompute || self.interrupted {
+            return Ok(None);
+        }
+        self.receive(publisher)
+    }
+
+    /// Waits for the next simulated wake without missing a termination request.
+    fn receive(&mut self, publisher: &SamplePublisher) -> anyhow::Result<Option<Wake>> {
         loop {
-            match rx.recv_timeout(std::time::Duration::from_millis(100)) {
+            match self.rx.recv_timeout(std::time::Duration::from_millis(100)) {
                 Ok(wake) => return wake.map(Some),
                 Err(mpsc::RecvTimeoutError::Timeout) => {
                     if publisher.termination_requested() {
-                        signalled.set(true);
+                        self.interrupted = true;
                         return Ok(None);
                     }
                 }
                 Err(mpsc::RecvTimeoutError::Disconnected) => return Ok(None),
             }
         }
-    };
-    let mut ready = std::collections::VecDeque::new();
-    if args.precompute {
-        // Simulate everything first, so sending is not interleaved with simulation bursts
-        // (the latency benchmark shares the publisher's core with another process).
-        while let Some(wake) = receive(&publisher)? {
-            ready.push_back(wake);
+    }
+}
+
+/// Sends one wake (with `--nan-every` faults injected), dumps and reports it.
+fn send_wake(
+    args: &Args,
+    publisher: &mut SamplePublisher,
+    wake: &mut Wake,
+) -> anyhow::Result<WakeOutcome> {
+    let first_seq = publisher.next_seq();
+    if let Some(every) = args.nan_every {
+        inject_nans(&mut wake.samples, first_seq, every);
+    }
+    let (wake_id, outcome) = publisher.publish_wake(&wake.samples, f64::from(DT), wake.truth)?;
+    if let Some(dir) = &args.dump_dir {
+        write_csv(dir, wake_id, &wake.samples)?;
+    }
+    if !args.quiet {
+        println!(
+            "wake {wake_id} truth={} seq={}..{} {}{}",
+            wake.truth.map_or("none", WakeLabel::name),
+            first_seq,
+            publisher.next_seq(),
+            wake.description,
+            if outcome == WakeOutcome::Interrupted {
+                " (cut short)"
+            } else {
+                ""
+            }
+        );
+    }
+    Ok(outcome)
+}
+
+/// NaN at every sequence number `s` with `(s + 1) % every == 0`.
+fn inject_nans(samples: &mut [f32], first_seq: u64, every: u64) {
+    for (i, u) in samples.iter_mut().enumerate() {
+        if first_seq.saturating_add(i as u64 + 1).is_multiple_of(every) {
+            *u = f32::NAN;
         }
     }
-    let mut interrupted = signalled.get();
-    loop {
-        let wake = match ready.pop_front() {
-            Some(wake) => Some(wake),
-            None if args.precompute || interrupted => None,
-            None => {
-                let wake = receive(&publisher)?;
-                interrupted = signalled.get();
-                wake
-            }
-        };
-        let Some(mut wake) = wake else { break };
-        let first_seq = publisher.next_seq();
-        if let Some(every) = args.nan_every {
-            for (i, u) in wake.samples.iter_mut().enumerate() {
-                if (first_seq + i as u64 + 1).is_multiple_of(every) {
-                    *u = f32::NAN;
-                }
-            }
-        }
-        let (wake_id, outcome) =
-            publisher.publish_wake(&wake.samples, f64::from(DT), wake.truth)?;
-        if let Some(dir) = &args.dump_dir {
-            write_csv(dir, wake_id, &wake.samples)?;
-        }
-        if !args.quiet {
-            println!(
-                "wake {wake_id} truth={} seq={}..{} {}{}",
-                wake.truth.map_or("none", WakeLabel::name),
-                first_seq,
-                publisher.next_seq(),
-                wake.description,
-                if outcome == WakeOutcome::Interrupted {
-                    " (cut short)"
-                } else {
-                    ""
-                }
-            );
-        }
-        if outcome == WakeOutcome::Interrupted {
-            interrupted = true;
-            break;
-        }
-    }
-    drop(rx);
-    let _ = generator.join();
-    let stats = publisher.stats();
+}
+
+fn print_summary(stats: crate::publish::PublishStats, interrupted: bool) {
     println!(
         "sent {} wakes, {} samples in {} batches ({} with no subscriber){}",
         stats.wakes,
@@ -293,5 +348,4 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             ""
         }
     );
-    Ok(())
 }
