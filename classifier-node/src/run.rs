@@ -30,8 +30,8 @@ use classifier_core::window::{Window, WindowError};
 use iceoryx2::prelude::{CallbackProgression, WaitSetBuilder};
 use iceoryx2::waitset::WaitSetRunResult;
 use pipeline::{
-    ClassificationResult, DEFAULT_NAMESPACE, NO_LABEL, RECEIVE_DEADLINE, Receiver, SampleBatch,
-    Sender, ServiceNames, status,
+    ClassificationResult, DEFAULT_NAMESPACE, DeadNodeSweep, NO_LABEL, RECEIVE_DEADLINE, Receiver,
+    SampleBatch, Sender, ServiceNames, status,
 };
 
 use crate::engine::{Engine, parse_set};
@@ -93,6 +93,8 @@ struct Assembler {
     /// Samples lost in earlier streams (the window's own count starts again with each stream).
     lost_before: u64,
     restarts: u64,
+    /// Windows of earlier streams that were in progress when the stream restarted.
+    cut_by_restart: u64,
     metas: VecDeque<BatchMeta>,
     buffer: Box<[f32; WINDOW_LEN]>,
 }
@@ -101,6 +103,8 @@ struct Assembler {
 struct DueWindow<'a> {
     first_seq: u64,
     last_seq: u64,
+    /// Index of the window in its stream (see [`ClassificationResult::window_index`]).
+    index: u64,
     status: u32,
     samples: Option<&'a [f32; WINDOW_LEN]>,
     last: BatchMeta,
@@ -120,6 +124,7 @@ impl Assembler {
             restarted: false,
             lost_before: 0,
             restarts: 0,
+            cut_by_restart: 0,
             metas: VecDeque::new(),
             buffer: Box::new([0.0; WINDOW_LEN]),
         }
@@ -232,6 +237,7 @@ impl Assembler {
         Some(DueWindow {
             first_seq,
             last_seq: seq,
+            index: end / self.hop - 1,
             status: flags,
             samples: ready.then_some(&*self.buffer),
             last: meta,
@@ -266,6 +272,10 @@ impl Assembler {
         let restarted = self.stream_id.is_some();
         if restarted {
             self.restarts = self.restarts.saturating_add(1);
+            let cut = self.window.last_seq().map_or(0, |last| {
+                windows_in_progress(last, self.joined_at, self.hop)
+            });
+            self.cut_by_restart = self.cut_by_restart.saturating_add(cut);
         }
         self.lost_before = self.lost();
         self.stream_id = Some(stream_id);
@@ -276,6 +286,24 @@ impl Assembler {
         self.metas.clear();
         self.window.reset();
     }
+}
+
+/// Windows (ending at multiples of `hop`, starting at or after `joined_at`) that hold the sample
+/// `last` but end after it: begun, never finished.
+fn windows_in_progress(last: u64, joined_at: u64, hop: u64) -> u64 {
+    let n = WINDOW_LEN as u64;
+    // Window ends `e` with `last + 1 < e <= last + N` and `e >= joined_at + N`.
+    let low = last.saturating_add(1).max(joined_at.saturating_add(n - 1));
+    let high = last.saturating_add(n);
+    (high / hop).saturating_sub(low / hop)
+}
+
+/// Windows that got a result without a label, by reason (a window can have several).
+#[derive(Debug, Default, Clone, Copy)]
+struct Unclassified {
+    gap: u64,
+    non_finite: u64,
+    fit_failed: u64,
 }
 
 /// Classifies due windows and publishes their results.
@@ -289,6 +317,7 @@ struct ResultPublisher {
     quiet: bool,
     published: u64,
     invalid: u64,
+    unclassified: Unclassified,
     failure: Option<anyhow::Error>,
 }
 
@@ -297,8 +326,11 @@ impl ResultPublisher {
     fn publish(&mut self, window: &DueWindow, stream_id: u64) {
         let (engine, k, scratch) = (&self.engine, self.k, &mut *self.scratch);
         let (result_seq, node_id) = (self.published, self.node_id);
+        let mut status = window.status;
         let sent = self.results.send_with(|result| {
             classify_into(engine, k, scratch, window, result);
+            status = result.status;
+            result.window_index = window.index;
             result.result_seq = result_seq;
             result.node_id = node_id;
             result.stream_id = stream_id;
@@ -307,16 +339,24 @@ impl ResultPublisher {
         if let Err(e) = sent {
             self.failure.get_or_insert(e.into());
         }
-        if window.status & status::NO_LABEL_MASK != 0 {
-            self.invalid += 1;
-        }
+        self.count(status);
         if !self.quiet {
             println!(
-                "window seq={}..={} status={:#x}",
-                window.first_seq, window.last_seq, window.status
+                "window seq={}..={} status={status:#x}",
+                window.first_seq, window.last_seq
             );
         }
         self.published += 1;
+    }
+}
+
+impl ResultPublisher {
+    fn count(&mut self, flags: u32) {
+        let u = &mut self.unclassified;
+        u.gap += u64::from(flags & status::GAP != 0);
+        u.non_finite += u64::from(flags & status::NON_FINITE != 0);
+        u.fit_failed += u64::from(flags & status::CLASSIFY_FAILED != 0);
+        self.invalid += u64::from(flags & status::NO_LABEL_MASK != 0);
     }
 }
 
@@ -361,6 +401,8 @@ fn classify_into(
 
 /// The node between wake-ups: the sample port, the assembler and the result side.
 struct NodeLoop<'a> {
+    node: &'a iceoryx2::prelude::Node<pipeline::IoxService>,
+    sweep: DeadNodeSweep,
     samples: &'a Receiver<SampleBatch>,
     assembler: Assembler,
     out: ResultPublisher,
@@ -370,6 +412,7 @@ struct NodeLoop<'a> {
 impl NodeLoop<'_> {
     /// Handles one wake-up of the wait set.
     fn on_wake(&mut self, missed_deadline: bool, has_event: bool) -> CallbackProgression {
+        self.sweep.tick(self.node);
         if missed_deadline {
             self.on_silence();
         } else if has_event {
@@ -404,12 +447,21 @@ impl NodeLoop<'_> {
     }
 
     fn summary(&self, outcome: WaitSetRunResult) -> String {
+        let u = self.out.unclassified;
+        let sent = self.out.results.stats();
         format!(
-            "published {} results ({} without label); lost {} samples, {} stream restarts; {}",
+            "published {} results ({} without label); lost {} samples, {} stream restarts; \
+             unclassified windows: gap {}, non-finite {}, fit failed {}, cut by a restart {}; \
+             {} result deliveries discarded for stalled subscribers; {}",
             self.out.published,
             self.out.invalid,
             self.assembler.lost(),
             self.assembler.restarts(),
+            u.gap,
+            u.non_finite,
+            u.fit_failed,
+            self.assembler.cut_by_restart,
+            sent.discarded,
             match outcome {
                 WaitSetRunResult::Interrupt | WaitSetRunResult::TerminationRequest =>
                     "stopped by signal",
@@ -438,6 +490,8 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         }
     );
     let mut state = NodeLoop {
+        node: &node,
+        sweep: DeadNodeSweep::default(),
         samples: &samples,
         assembler: Assembler::new(args.hop),
         out: ResultPublisher {
@@ -449,13 +503,14 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             quiet: args.quiet,
             published: 0,
             invalid: 0,
+            unclassified: Unclassified::default(),
             failure: None,
         },
         silent_since: None,
     };
     let waitset = WaitSetBuilder::new().create::<pipeline::IoxService>()?;
     let guard = waitset.attach_deadline(samples.listener(), RECEIVE_DEADLINE)?;
-    let outcome = waitset.wait_and_process(|id| {
+    let outcome = pipeline::wait_and_process(&node, &waitset, |id| {
         state.on_wake(id.has_missed_deadline(&guard), id.has_event_from(&guard))
     })?;
     if let Some(e) = state.out.failure.take() {
@@ -578,6 +633,8 @@ mod tests {
         let firsts: Vec<(u64, u32)> = due.iter().map(|d| (d.0, d.2)).collect();
         assert_eq!(firsts, [(0, 0), (0, status::STREAM_RESTARTED), (N, 0)]);
         assert_eq!((a.lost(), a.restarts()), (0, 1));
+        // The second window of stream 1 was begun (640 samples) and never finished.
+        assert_eq!(a.cut_by_restart, 1);
     }
 
     #[test]
@@ -613,6 +670,28 @@ mod tests {
         let fresh = feed(&mut a, 2, 0, N);
         assert_eq!(fresh, [(0, N - 1, status::STREAM_RESTARTED, true)]);
         assert_eq!((a.lost(), a.restarts()), (u64::MAX, 1));
+    }
+
+    #[test]
+    fn windows_cut_by_a_restart_are_the_begun_unfinished_ones() {
+        // Sliding windows every 1024 that hold sample N + 99: those ending at 5120..=8192.
+        assert_eq!(windows_in_progress(N + 99, 0, 1024), 4);
+        // A window that just finished is not cut; one not begun since the join is not either.
+        assert_eq!(windows_in_progress(N - 1, 0, N), 0);
+        assert_eq!(windows_in_progress(N + 99, N + 50, N), 0);
+        assert_eq!(windows_in_progress(u64::MAX, 0, 1), 0);
+    }
+
+    #[test]
+    fn window_indices_count_the_windows_of_a_stream() {
+        let mut a = Assembler::new(Some(1024));
+        let mut indices = Vec::new();
+        let mut seq = 0;
+        while seq < 2 * N {
+            a.push(&batch(1, seq, 0), 0, |w| indices.push(w.index));
+            seq += 64;
+        }
+        assert_eq!(indices, [3, 4, 5, 6, 7]);
     }
 
     #[test]

@@ -9,6 +9,7 @@
 use std::time::{Duration, Instant};
 
 use pipeline::ServiceNames;
+use pipeline::cli::{limits, range};
 
 use crate::Mode;
 use crate::monitor::{Monitor, watch_with};
@@ -16,20 +17,20 @@ use crate::procs::{Domain, Supervised, ensure_binaries};
 
 #[derive(clap::Args)]
 pub struct Args {
-    /// Stop after this many seconds (default: until Ctrl-C / `q`).
-    #[arg(long)]
+    /// Stop after this many seconds, (0, 10^6] (default: until Ctrl-C / `q`).
+    #[arg(long, value_parser = range::f64_above(0.0, limits::MAX_DURATION_S))]
     duration: Option<f64>,
-    /// Stream speed in multiples of real time (default: the stream's demo rate).
-    #[arg(long)]
+    /// Stream speed in multiples of real time, (0, 10^4] (default: the stream's demo rate).
+    #[arg(long, value_parser = range::f64_above(0.0, limits::MAX_RATE))]
     rate: Option<f64>,
     /// Seed of the wake sequence (default: random).
     #[arg(long)]
     seed: Option<u64>,
-    /// Number of wakes to stream (default: unlimited).
-    #[arg(long)]
+    /// Number of wakes to stream, 1..=10^9 (default: unlimited).
+    #[arg(long, value_parser = range::int_in(1, limits::MAX_WAKES))]
     wakes: Option<u64>,
-    /// Also classify sliding windows every H samples.
-    #[arg(long)]
+    /// Also classify sliding windows every H samples, 1..=65536.
+    #[arg(long, value_parser = range::int_in(1, limits::MAX_HOP))]
     hop: Option<u64>,
     /// Library file for the classifier (default: the embedded library of `--feature-set`).
     #[arg(long)]
@@ -41,12 +42,6 @@ pub struct Args {
 }
 
 pub fn run(args: Args, names: &ServiceNames, mode: Mode) -> anyhow::Result<()> {
-    if let Some(d) = args.duration {
-        anyhow::ensure!(
-            d.is_finite() && d > 0.0,
-            "--duration must be positive, got {d}"
-        );
-    }
     let binaries = ensure_binaries()?;
     // Declared first so it is dropped last, after every process using it has stopped.
     let domain = Domain::new();
@@ -102,22 +97,25 @@ pub fn run(args: Args, names: &ServiceNames, mode: Mode) -> anyhow::Result<()> {
     let started = Instant::now();
     let duration = args.duration.map(Duration::from_secs_f64);
     let mut stream_done = false;
+    // Set when a child died: the demo then fails with that reason.
+    let mut died = None;
     let mut stop_reason = || {
         if duration.is_some_and(|d| started.elapsed() >= d) {
             return Some("duration reached".to_string());
         }
         if let Some(status) = classifier.exited() {
-            return Some(format!(
-                "classifier exited ({status}){}",
-                classifier.tail_text()
-            ));
+            let why = format!("classifier exited ({status}){}", classifier.tail_text());
+            // Exit 0 is a clean stop (a signal to the whole process group, e.g. Ctrl-C).
+            if !status.success() {
+                died = Some(why.clone());
+            }
+            return Some(why);
         }
         if !stream_done && let Some(status) = stream.exited() {
             if !status.success() {
-                return Some(format!(
-                    "sim-publisher exited ({status}){}",
-                    stream.tail_text()
-                ));
+                let why = format!("sim-publisher exited ({status}){}", stream.tail_text());
+                died = Some(why.clone());
+                return Some(why);
             }
             // A finite stream (--wakes) ended: let the last results arrive, then stop.
             stream_done = true;
@@ -135,5 +133,9 @@ pub fn run(args: Args, names: &ServiceNames, mode: Mode) -> anyhow::Result<()> {
     drop(stream);
     drop(classifier);
     drop(domain);
-    stats.map(|_| ())
+    stats?;
+    match died {
+        Some(why) => anyhow::bail!("{why}"),
+        None => Ok(()),
+    }
 }

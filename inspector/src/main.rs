@@ -48,8 +48,8 @@ struct Cli {
     /// Service namespace (`NS/samples`, `NS/results`).
     #[arg(long, global = true, default_value = pipeline::DEFAULT_NAMESPACE)]
     services: String,
-    /// Stop after this many results (default: until Ctrl-C).
-    #[arg(long)]
+    /// Stop after this many results, 1..=10^9 (default: until Ctrl-C).
+    #[arg(long, value_parser = clap::value_parser!(u64).range(1..=1_000_000_000))]
     results: Option<u64>,
     #[command(subcommand)]
     command: Option<Command>,

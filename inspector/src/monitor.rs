@@ -11,7 +11,8 @@ use classifier_core::WakeLabel;
 use iceoryx2::prelude::{CallbackProgression, Node, WaitSetBuilder};
 use iceoryx2::waitset::WaitSetRunResult;
 use pipeline::{
-    ClassificationResult, GapCounter, IoxService, Receiver, SampleBatch, ServiceNames, status,
+    ClassificationResult, DeadNodeSweep, GapCounter, IoxService, Receiver, SampleBatch,
+    ServiceNames, WindowCounter, status,
 };
 
 use crate::Mode;
@@ -36,6 +37,8 @@ pub struct Stats {
     pub confusion: [[u64; 5]; 5],
     /// Lost results (result sequence gaps) and classifier restarts.
     pub result_gaps: GapCounter,
+    /// Windows that never produced a result (window index jumps within one stream).
+    pub window_gaps: WindowCounter,
     /// Samples the classifier reported lost (latest value from the current classifier).
     pub classifier_lost: u64,
     /// Gaps in the samples this process receives for display.
@@ -66,6 +69,7 @@ impl Stats {
             correct: 0,
             confusion: [[0; 5]; 5],
             result_gaps: GapCounter::default(),
+            window_gaps: WindowCounter::default(),
             classifier_lost: 0,
             sample_gaps: GapCounter::default(),
             latencies_ns: Vec::new(),
@@ -83,6 +87,8 @@ impl Stats {
         self.results += 1;
         self.result_gaps
             .observe(result.node_id, result.result_seq, 1);
+        self.window_gaps
+            .observe(result.stream_id, result.window_index);
         self.classifier_lost = result.lost_samples;
         let latency = now_ns.saturating_sub(result.last_sample_sent_ns);
         if !self.keep_all_latencies && self.latencies_ns.len() >= RECENT_LATENCIES {
@@ -192,7 +198,7 @@ pub enum Exit {
 
 /// Subscriptions of the inspector process.
 pub struct Monitor {
-    _node: Node<IoxService>,
+    node: Node<IoxService>,
     results: Receiver<ClassificationResult>,
     samples: Option<Receiver<SampleBatch>>,
     /// Statistics so far.
@@ -214,7 +220,7 @@ impl Monitor {
             None
         };
         Ok(Self {
-            _node: node,
+            node,
             results,
             samples,
             stats: Stats::new(keep_all_latencies),
@@ -228,11 +234,12 @@ impl Monitor {
         mut on: impl FnMut(&Stats, Event) -> Flow,
     ) -> anyhow::Result<Exit> {
         let Monitor {
+            node,
             results,
             samples,
             stats,
-            ..
         } = self;
+        let mut sweep = DeadNodeSweep::default();
         let waitset = WaitSetBuilder::new()
             .create::<IoxService>()
             .context("creating waitset")?;
@@ -245,7 +252,8 @@ impl Monitor {
         let tick_guard = waitset.attach_interval(tick)?;
         let mut failure = None;
         let mut stop = false;
-        let outcome = waitset.wait_and_process(|id| {
+        let outcome = pipeline::wait_and_process(node, &waitset, |id| {
+            sweep.tick(node);
             if id.has_event_from(&result_guard) {
                 let drained = results.drain(|result| {
                     let now = pipeline::monotonic_ns();
@@ -314,7 +322,7 @@ pub fn watch_with(
     let mut reason = None;
     monitor.run(Duration::from_millis(100), |stats, event| match event {
         Event::Result(result, latency) => {
-            crate::output::print_result(mode, result, latency);
+            crate::output::print_result(mode, result, latency, stats);
             if max_results.is_some_and(|n| stats.results >= n) {
                 Flow::Stop
             } else {
@@ -378,6 +386,8 @@ pub(crate) mod tests {
         );
         assert_eq!(stats.confusion[2][3], 1);
         assert_eq!(stats.result_gaps.lost, 1);
+        // All four results claim window 0 of stream 0: no window is missing.
+        assert_eq!(stats.window_gaps.lost, 0);
         assert_eq!(stats.accuracy(), Some(0.5));
     }
 }

@@ -11,7 +11,11 @@ use crate::Mode;
 use crate::monitor::{Percentiles, Stats, label_name};
 
 /// The JSON object of one result.
-pub fn result_json(result: &ClassificationResult, latency_ns: u64) -> serde_json::Value {
+pub fn result_json(
+    result: &ClassificationResult,
+    latency_ns: u64,
+    lost_windows: u64,
+) -> serde_json::Value {
     let features = &result.features[..(result.feature_count as usize).min(result.features.len())];
     json!({
         "result_seq": result.result_seq,
@@ -19,6 +23,8 @@ pub fn result_json(result: &ClassificationResult, latency_ns: u64) -> serde_json
         "window_last_seq": result.window_last_seq,
         "seq": result.window_last_seq,
         "wake_id": result.wake_id,
+        "window_index": result.window_index,
+        "lost_windows": lost_windows,
         "truth": result.truth().map(|l| l.name()),
         "label": result.label().map(|l| l.name()),
         "votes": {
@@ -59,11 +65,15 @@ pub fn result_line(result: &ClassificationResult, latency_ns: u64) -> String {
 }
 
 /// Prints one result in `mode` (nothing for the TUI).
-pub fn print_result(mode: Mode, result: &ClassificationResult, latency_ns: u64) {
+pub fn print_result(mode: Mode, result: &ClassificationResult, latency_ns: u64, stats: &Stats) {
     let mut out = std::io::stdout().lock();
     let _ = match mode {
         Mode::Plain => writeln!(out, "{}", result_line(result, latency_ns)),
-        Mode::Json => writeln!(out, "{}", result_json(result, latency_ns)),
+        Mode::Json => writeln!(
+            out,
+            "{}",
+            result_json(result, latency_ns, stats.window_gaps.lost)
+        ),
         Mode::Tui => Ok(()),
     };
     let _ = out.flush();
@@ -73,7 +83,8 @@ pub fn print_result(mode: Mode, result: &ClassificationResult, latency_ns: u64) 
 pub fn summary_line(stats: &Stats) -> String {
     let latency = Percentiles::of(&stats.latencies_ns);
     format!(
-        "results={} scored={} accuracy={} invalid={} lost_results={} classifier_lost_samples={} \
+        "results={} scored={} accuracy={} invalid={} lost_results={} lost_windows={} \
+         classifier_lost_samples={} \
          latency_us p50={:.1} p99={:.1} max={:.1}",
         stats.results,
         stats.scored,
@@ -82,6 +93,7 @@ pub fn summary_line(stats: &Stats) -> String {
             .map_or("-".to_string(), |a| format!("{:.3}", a)),
         stats.invalid,
         stats.result_gaps.lost,
+        stats.window_gaps.lost,
         stats.classifier_lost,
         latency.p50 as f64 / 1e3,
         latency.p99 as f64 / 1e3,

@@ -140,10 +140,13 @@ fn render_header(
         )),
         Span::styled(
             format!(
-                "lost samples {} results {}, restarts {}",
-                stats.classifier_lost, stats.result_gaps.lost, stats.result_gaps.restarts
+                "lost samples {} results {} lost_windows={}, restarts {}",
+                stats.classifier_lost,
+                stats.result_gaps.lost,
+                stats.window_gaps.lost,
+                stats.result_gaps.restarts
             ),
-            if stats.classifier_lost + stats.result_gaps.lost > 0 {
+            if stats.classifier_lost + stats.result_gaps.lost + stats.window_gaps.lost > 0 {
                 Style::default().fg(Color::Red)
             } else {
                 Style::default().fg(Color::Green)

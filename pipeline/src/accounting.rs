@@ -48,9 +48,57 @@ impl GapCounter {
     }
 }
 
+/// Counts windows that never produced a result, from the window indices of the results of one
+/// stream (see [`crate::messages::ClassificationResult::window_index`]).
+#[derive(Debug, Default, Clone, Copy, PartialEq, Eq)]
+pub struct WindowCounter {
+    /// `(stream_id, window_index)` of the newest result.
+    last: Option<(u64, u64)>,
+    /// Windows without a result between results of one stream.
+    pub lost: u64,
+}
+
+impl WindowCounter {
+    /// Records a result for window `index` of stream `stream_id`; returns the windows skipped
+    /// since the previous result of that stream. A new stream starts afresh (its first result
+    /// sets the baseline); an index at or below the newest one (a duplicate) counts nothing.
+    pub fn observe(&mut self, stream_id: u64, index: u64) -> u64 {
+        let missing = match self.last {
+            Some((stream, last)) if stream == stream_id => {
+                if index <= last {
+                    return 0;
+                }
+                index - last - 1
+            }
+            _ => 0,
+        };
+        self.lost = self.lost.saturating_add(missing);
+        self.last = Some((stream_id, index));
+        missing
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn window_counter_counts_skipped_indices_within_a_stream() {
+        let mut w = WindowCounter::default();
+        assert_eq!(w.observe(1, 5), 0);
+        assert_eq!(w.observe(1, 6), 0);
+        assert_eq!(w.observe(1, 10), 3);
+        // A duplicate or an older window changes nothing.
+        assert_eq!(w.observe(1, 8), 0);
+        assert_eq!(w.observe(1, 11), 0);
+        // A new stream starts afresh, wherever its indices begin.
+        assert_eq!(w.observe(2, 0), 0);
+        assert_eq!(w.observe(2, 2), 1);
+        assert_eq!(w.lost, 4);
+        // Hostile indices saturate.
+        assert_eq!(w.observe(2, u64::MAX), u64::MAX - 3);
+        assert_eq!(w.lost, u64::MAX);
+    }
 
     #[test]
     fn gap_counter_tells_gaps_from_restarts() {

@@ -26,13 +26,147 @@ pub fn parse_or_exit<C: clap::Parser>(program: &str) -> Result<C, ExitCode> {
     }
 }
 
-/// Turns a command's outcome into the exit code, printing the error chain on one line.
+/// Turns a command's outcome into the exit code, printing the error chain on one line: 2 for a
+/// [`BadArgument`] or a refused second publisher anywhere in the chain, 1 for anything else.
 pub fn finish(program: &str, outcome: anyhow::Result<()>) -> ExitCode {
     match outcome {
         Ok(()) => ExitCode::SUCCESS,
         Err(err) => {
             eprintln!("{program}: {err:#}");
-            ExitCode::FAILURE
+            if is_usage_error(&err) {
+                ExitCode::from(2)
+            } else {
+                ExitCode::FAILURE
+            }
         }
+    }
+}
+
+/// Whether `err` is the caller's to fix (exit code 2) rather than a failure of the command.
+pub fn is_usage_error(err: &anyhow::Error) -> bool {
+    err.chain().any(|cause| {
+        cause.is::<BadArgument>()
+            || matches!(
+                cause.downcast_ref::<crate::service::IpcError>(),
+                Some(crate::service::IpcError::PublisherBusy(_))
+            )
+    })
+}
+
+/// An argument outside its documented range, found by a check clap cannot express (exit 2).
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct BadArgument(pub String);
+
+impl core::fmt::Display for BadArgument {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        f.write_str(&self.0)
+    }
+}
+
+impl std::error::Error for BadArgument {}
+
+/// Fails with a [`BadArgument`] unless `ok`.
+pub fn require(ok: bool, message: impl FnOnce() -> String) -> Result<(), BadArgument> {
+    if ok {
+        Ok(())
+    } else {
+        Err(BadArgument(message()))
+    }
+}
+
+/// Resource bounds shared by several binaries' arguments.
+pub mod limits {
+    /// Longest `--duration`, seconds (about 11 days).
+    pub const MAX_DURATION_S: f64 = 1e6;
+    /// Fastest `--rate`, multiples of real time (10^6 samples per second).
+    pub const MAX_RATE: f64 = 1e4;
+    /// Most wakes one stream may be asked for.
+    pub const MAX_WAKES: u64 = 1_000_000_000;
+    /// Largest `--hop`, samples (16 windows).
+    pub const MAX_HOP: u64 = 65_536;
+}
+
+/// clap value parsers for numeric arguments with a documented range, so clap rejects a value
+/// before any work starts with its usual one-line error (exit 2). Use as
+/// `#[arg(value_parser = cli::range::f64_in(0.0, 10.0))]`.
+pub mod range {
+    use core::fmt::Display;
+    use core::str::FromStr;
+
+    /// A finite `f64` in `[min, max]`.
+    pub fn f64_in(min: f64, max: f64) -> impl Fn(&str) -> Result<f64, String> + Clone {
+        move |text| {
+            let value: f64 = text
+                .trim()
+                .parse()
+                .map_err(|_| format!("{text:?} is not a number"))?;
+            if value.is_finite() && (min..=max).contains(&value) {
+                Ok(value)
+            } else {
+                Err(format!("{value} is outside [{min}, {max}]"))
+            }
+        }
+    }
+
+    /// A finite `f64` in `(min, max]` (for quantities that must be positive).
+    pub fn f64_above(min: f64, max: f64) -> impl Fn(&str) -> Result<f64, String> + Clone {
+        move |text| {
+            let value = f64_in(min, max)(text)?;
+            if value > min {
+                Ok(value)
+            } else {
+                Err(format!("{value} is outside ({min}, {max}]"))
+            }
+        }
+    }
+
+    /// An integer in `[min, max]`.
+    pub fn int_in<T>(min: T, max: T) -> impl Fn(&str) -> Result<T, String> + Clone
+    where
+        T: FromStr + PartialOrd + Display + Copy + Send + Sync + 'static,
+    {
+        move |text| {
+            let value: T = text
+                .trim()
+                .parse()
+                .map_err(|_| format!("{text:?} is not a whole number in [{min}, {max}]"))?;
+            if min <= value && value <= max {
+                Ok(value)
+            } else {
+                Err(format!("{value} is outside [{min}, {max}]"))
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn range_parsers_reject_non_finite_and_out_of_range_values() {
+        let f = range::f64_in(-1.0, 1.0);
+        assert_eq!(f("0.5"), Ok(0.5));
+        assert_eq!(f("-1"), Ok(-1.0));
+        for bad in ["1.0001", "nan", "inf", "-inf", "1e300", "x", ""] {
+            assert!(f(bad).is_err(), "{bad}");
+        }
+        let p = range::f64_above(0.0, 10.0);
+        assert!(p("0").is_err());
+        assert_eq!(p("10"), Ok(10.0));
+        let n = range::int_in(4usize, 2000);
+        assert_eq!(n("40"), Ok(40));
+        for bad in ["3", "2001", "-1", "1e3", "100000"] {
+            assert!(n(bad).is_err(), "{bad}");
+        }
+    }
+
+    #[test]
+    fn usage_errors_are_found_anywhere_in_the_chain() {
+        let bad = anyhow::Error::new(BadArgument("--panels must be even".into()));
+        assert!(is_usage_error(&bad.context("building the body")));
+        let busy = anyhow::Error::new(crate::service::IpcError::PublisherBusy("x".into()));
+        assert!(is_usage_error(&busy));
+        assert!(!is_usage_error(&anyhow::anyhow!("simulation failed")));
     }
 }

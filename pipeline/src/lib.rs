@@ -21,7 +21,7 @@ pub mod messages;
 pub mod ports;
 pub mod service;
 
-pub use accounting::{Continuity, GapCounter};
+pub use accounting::{Continuity, GapCounter, WindowCounter};
 pub use clock::{monotonic_ns, run_id};
 pub use messages::{
     BATCH_CAPACITY, ClassificationResult, NO_LABEL, SPECTRUM_BINS, SampleBatch, status,
@@ -30,6 +30,7 @@ pub use ports::{
     Channel, RECEIVE_DEADLINE, Receiver, STALL_LIMIT, SUBSCRIBER_BUFFER, SendStats, Sender,
 };
 pub use service::{
-    DEFAULT_NAMESPACE, IOX2_PREFIX_ENV, IoxService, IpcError, ServiceNames, create_node,
-    iox2_config, iox2_prefix, set_iox2_prefix,
+    DEFAULT_NAMESPACE, DeadNodeSweep, IOX2_PREFIX_ENV, IoxService, IpcError, ServiceNames,
+    create_node, iox2_config, iox2_prefix, set_iox2_prefix, sleep, termination_requested,
+    wait_and_process,
 };

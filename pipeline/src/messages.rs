@@ -158,6 +158,9 @@ pub struct ClassificationResult {
     pub truth: u8,
     /// Reserved, zero.
     pub reserved: [u8; 5],
+    /// Index of the window in its stream, `(window_last_seq + 1) / hop - 1`: consecutive
+    /// windows of one stream have consecutive indices, so a jump means windows without a result.
+    pub window_index: u64,
 }
 
 impl ClassificationResult {
@@ -185,6 +188,7 @@ impl ClassificationResult {
             label: NO_LABEL,
             truth: NO_LABEL,
             reserved: [0; 5],
+            window_index: 0,
         }
     }
 

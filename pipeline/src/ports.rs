@@ -7,17 +7,24 @@
 //! Loss policy (iceoryx2's defaults — buffer 2, safe overflow on — would drop the oldest sample
 //! silently): safe overflow is off, subscriber buffers hold [`SUBSCRIBER_BUFFER`] messages and
 //! publishers use [`BackpressureStrategy::RetryUntilDelivered`], so a slow consumer slows the
-//! sender instead of losing data. Only a consumer that stalls for longer than [`STALL_LIMIT`]
-//! (stopped, hung) is given up on for that message, so it cannot freeze the whole pipeline; the
-//! sender counts those discards and every receiver counts sequence gaps, so a loss is always
-//! reported, never silent.
+//! sender instead of losing data. A consumer that takes nothing for [`STALL_LIMIT`] (stopped,
+//! hung, or killed and not yet cleaned up) is given up on: the message is discarded for it, and
+//! so is every later one while its buffer stays full, without waiting again. The first message
+//! it takes ends that, and it gets backpressure again. So a stalled consumer costs a sender one
+//! wait of [`STALL_LIMIT`] per stall, not one per message, while a live consumer that is merely
+//! slow (it takes a message within the limit) still throttles the sender and loses nothing. The
+//! sender counts the discards ([`SendStats`]) and every receiver counts sequence gaps, so a
+//! loss is always reported, never silent. Dead consumers' ports are removed by
+//! [`crate::service::DeadNodeSweep`], which every process runs about once a second.
 
 use core::time::Duration;
+use std::collections::HashMap;
+use std::sync::{Arc, Mutex, PoisonError};
 
 use iceoryx2::port::BackpressureAction;
 use iceoryx2::port::listener::Listener;
 use iceoryx2::port::notifier::Notifier;
-use iceoryx2::port::publisher::Publisher;
+use iceoryx2::port::publisher::{Publisher, PublisherCreateError};
 use iceoryx2::port::subscriber::Subscriber;
 use iceoryx2::prelude::*;
 
@@ -28,8 +35,10 @@ use crate::service::{IpcError, ServiceNames};
 /// 1024 batches = 16 windows of samples: seconds of slack even at `--max-rate`.
 pub const SUBSCRIBER_BUFFER: usize = 1024;
 
-/// How long a publisher retries delivery to a full subscriber before discarding for it.
-pub const STALL_LIMIT: Duration = Duration::from_secs(10);
+/// How long a publisher waits for a full subscriber that takes nothing before it gives up on it
+/// (see the module docs). Two stalled subscribers of one channel cost at most twice this: below
+/// a second in total.
+pub const STALL_LIMIT: Duration = Duration::from_millis(400);
 
 /// Receivers wake at least this often when nothing arrives (to check signals and report silence).
 pub const RECEIVE_DEADLINE: Duration = Duration::from_millis(500);
@@ -42,6 +51,61 @@ fn service_name(name: &str) -> Result<ServiceName, IpcError> {
 pub struct Sender<T: core::fmt::Debug + ZeroCopySend + 'static> {
     publisher: Publisher<ipc::Service, T, ()>,
     notifier: Notifier<ipc::Service>,
+    stalls: Arc<Mutex<StallBook>>,
+    stats: SendStats,
+}
+
+/// One subscriber whose buffer was full at a recent send.
+#[derive(Debug, Clone, Copy)]
+struct Stall {
+    /// The send during which the backpressure handler last saw it.
+    send: u64,
+    /// Given up on: discard for it without waiting until it takes a message again.
+    given_up: bool,
+}
+
+/// What the backpressure handler knows about full subscribers, shared with the [`Sender`].
+#[derive(Debug, Default)]
+struct StallBook {
+    /// Number of the send in progress.
+    send: u64,
+    stalls: HashMap<u128, Stall>,
+    /// Deliveries discarded for stalled subscribers (one per message and subscriber).
+    discarded: u64,
+    /// Subscribers given up on so far.
+    given_up: u64,
+}
+
+impl StallBook {
+    /// The backpressure handler: wait for a full subscriber until [`STALL_LIMIT`], then give up
+    /// on it until it takes a message again.
+    fn on_full(&mut self, receiver: u128, waited: Duration) -> BackpressureAction {
+        let send = self.send;
+        let stall = self.stalls.entry(receiver).or_insert(Stall {
+            send,
+            given_up: false,
+        });
+        // Seen at an earlier send and not given up on: that delivery went through, so the
+        // subscriber is alive and this is plain backpressure again.
+        stall.send = send;
+        if stall.given_up || waited >= STALL_LIMIT {
+            if !stall.given_up {
+                stall.given_up = true;
+                self.given_up += 1;
+            }
+            self.discarded += 1;
+            BackpressureAction::DiscardData
+        } else {
+            BackpressureAction::Retry
+        }
+    }
+
+    /// After a send: a subscriber the handler did not see had room, so it is no longer stalled.
+    fn settle(&mut self) {
+        let send = self.send;
+        self.stalls.retain(|_, stall| stall.send == send);
+        self.send = self.send.wrapping_add(1);
+    }
 }
 
 /// Receiving end of one channel: subscriber plus the listener to wait on.
@@ -58,7 +122,11 @@ macro_rules! open_pubsub {
             .enable_safe_overflow(false)
             .subscriber_max_buffer_size(SUBSCRIBER_BUFFER)
             .history_size(0)
-            .max_publishers(4)
+            .max_publishers(if <$ty as Channel>::SINGLE_PUBLISHER {
+                1
+            } else {
+                4
+            })
             .max_subscribers(8)
             .max_nodes(16)
             .open_or_create()
@@ -81,29 +149,40 @@ fn open_event(
 
 /// Which channel a port belongs to; fixes the payload type per service name.
 pub trait Channel: core::fmt::Debug + ZeroCopySend + Copy + 'static {
+    /// At most one publisher: a second one is refused at start ([`IpcError::PublisherBusy`]).
+    const SINGLE_PUBLISHER: bool;
     /// The service name of this channel under `names`.
     fn service(names: &ServiceNames) -> String;
 }
 
 impl Channel for SampleBatch {
+    /// Two interleaved sample streams would look like a restart at every batch: one stream only.
+    const SINGLE_PUBLISHER: bool = true;
+
     fn service(names: &ServiceNames) -> String {
         names.samples()
     }
 }
 
 impl Channel for ClassificationResult {
+    const SINGLE_PUBLISHER: bool = false;
+
     fn service(names: &ServiceNames) -> String {
         names.results()
     }
 }
 
 /// What a [`Sender`] has given up on so far.
-#[derive(Debug, Default, Clone, Copy)]
+#[derive(Debug, Default, Clone, Copy, PartialEq, Eq)]
 pub struct SendStats {
     /// Messages sent.
     pub sent: u64,
     /// Messages that reached no subscriber at all.
     pub unreceived: u64,
+    /// Deliveries discarded for a stalled subscriber (one per message and subscriber).
+    pub discarded: u64,
+    /// Times a subscriber was given up on (each costs at most one [`STALL_LIMIT`] wait).
+    pub stalled_subscribers: u64,
 }
 
 impl<T: Channel> Sender<T> {
@@ -111,18 +190,23 @@ impl<T: Channel> Sender<T> {
     pub fn open(node: &Node<ipc::Service>, names: &ServiceNames) -> Result<Self, IpcError> {
         let name = T::service(names);
         let service = open_pubsub!(node, &name, T);
+        let stalls = Arc::new(Mutex::new(StallBook::default()));
+        let book = Arc::clone(&stalls);
         let publisher = service
             .publisher_builder()
             .backpressure_strategy(BackpressureStrategy::RetryUntilDelivered)
-            .set_backpressure_handler(|info: &iceoryx2::port::BackpressureInfo| {
-                if info.elapsed_time > STALL_LIMIT {
-                    BackpressureAction::DiscardData
-                } else {
-                    BackpressureAction::Retry
-                }
+            .set_backpressure_handler(move |info: &iceoryx2::port::BackpressureInfo| {
+                book.lock()
+                    .unwrap_or_else(PoisonError::into_inner)
+                    .on_full(info.receiver_port_id, info.elapsed_time)
             })
             .create()
-            .map_err(|e| IpcError::Port(format!("publisher on {name}: {e}")))?;
+            .map_err(|e| match e {
+                PublisherCreateError::ExceedsMaxSupportedPublishers if T::SINGLE_PUBLISHER => {
+                    IpcError::PublisherBusy(name.clone())
+                }
+                e => IpcError::Port(format!("publisher on {name}: {e}")),
+            })?;
         let notifier = open_event(node, &name)?
             .notifier_builder()
             .create()
@@ -130,19 +214,36 @@ impl<T: Channel> Sender<T> {
         Ok(Self {
             publisher,
             notifier,
+            stalls,
+            stats: SendStats::default(),
         })
     }
 
+    /// Totals so far.
+    pub fn stats(&self) -> SendStats {
+        self.stats
+    }
+
+    /// Accounts one finished send that reached `receivers` subscribers.
+    fn settle(&mut self, receivers: usize) {
+        let mut book = self.stalls.lock().unwrap_or_else(PoisonError::into_inner);
+        book.settle();
+        self.stats.sent += 1;
+        self.stats.unreceived += u64::from(receivers == 0);
+        self.stats.discarded = book.discarded;
+        self.stats.stalled_subscribers = book.given_up;
+    }
+
     /// Publishes one message and wakes the receivers. Returns how many subscribers got it.
-    pub fn send(&self, message: &T) -> Result<usize, IpcError> {
+    pub fn send(&mut self, message: &T) -> Result<usize, IpcError> {
         let sample = self
             .publisher
             .loan_uninit()
             .map_err(|e| IpcError::Transfer(e.to_string()))?;
         let sample = sample.write_payload(*message);
-        let receivers = sample
-            .send()
-            .map_err(|e| IpcError::Transfer(e.to_string()))?;
+        let receivers = sample.send();
+        self.settle(*receivers.as_ref().unwrap_or(&0));
+        let receivers = receivers.map_err(|e| IpcError::Transfer(e.to_string()))?;
         self.notifier
             .notify()
             .map_err(|e| IpcError::Transfer(e.to_string()))?;
@@ -150,7 +251,7 @@ impl<T: Channel> Sender<T> {
     }
 
     /// Publishes a message built in place (saves a copy of large payloads), then notifies.
-    pub fn send_with(&self, fill: impl FnOnce(&mut T)) -> Result<usize, IpcError>
+    pub fn send_with(&mut self, fill: impl FnOnce(&mut T)) -> Result<usize, IpcError>
     where
         T: Default,
     {
@@ -160,9 +261,9 @@ impl<T: Channel> Sender<T> {
             .map_err(|e| IpcError::Transfer(e.to_string()))?;
         let mut sample = sample.write_payload(T::default());
         fill(sample.payload_mut());
-        let receivers = sample
-            .send()
-            .map_err(|e| IpcError::Transfer(e.to_string()))?;
+        let receivers = sample.send();
+        self.settle(*receivers.as_ref().unwrap_or(&0));
+        let receivers = receivers.map_err(|e| IpcError::Transfer(e.to_string()))?;
         self.notifier
             .notify()
             .map_err(|e| IpcError::Transfer(e.to_string()))?;
@@ -219,5 +320,52 @@ impl<T: Channel> Receiver<T> {
             handled += 1;
         }
         Ok(handled)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const MS: Duration = Duration::from_millis(1);
+
+    #[test]
+    fn a_slow_subscriber_gets_backpressure_every_time_without_being_given_up() {
+        let mut book = StallBook::default();
+        // Ten sends, each waiting 300 ms for the same subscriber: 3 s in total, but every one
+        // went through, so it is never given up on.
+        for _ in 0..10 {
+            for waited in [0, 100, 300] {
+                assert_eq!(book.on_full(7, waited * MS), BackpressureAction::Retry);
+            }
+            book.settle();
+        }
+        assert_eq!((book.discarded, book.given_up), (0, 0));
+    }
+
+    #[test]
+    fn a_stalled_subscriber_costs_one_wait_then_discards_until_it_takes_a_message() {
+        let mut book = StallBook::default();
+        assert_eq!(book.on_full(7, Duration::ZERO), BackpressureAction::Retry);
+        assert_eq!(
+            book.on_full(7, STALL_LIMIT),
+            BackpressureAction::DiscardData
+        );
+        book.settle();
+        // Later sends: still full, discarded at once (no waiting: the handler is asked at 0 s).
+        for _ in 0..5 {
+            assert_eq!(
+                book.on_full(7, Duration::ZERO),
+                BackpressureAction::DiscardData
+            );
+            book.settle();
+        }
+        // Another subscriber on the same channel is unaffected.
+        assert_eq!(book.on_full(8, 10 * MS), BackpressureAction::Retry);
+        book.settle();
+        // A send the handler was not asked about: subscriber 7 had room again.
+        book.settle();
+        assert_eq!(book.on_full(7, 10 * MS), BackpressureAction::Retry);
+        assert_eq!((book.discarded, book.given_up), (6, 1));
     }
 }

@@ -4,6 +4,7 @@ use core::time::Duration;
 
 use iceoryx2::config::Config;
 use iceoryx2::prelude::*;
+use iceoryx2::waitset::{WaitSetAttachmentId, WaitSetRunError, WaitSetRunResult};
 
 /// The iceoryx2 service flavour of every pipeline port (inter-process, shared memory).
 pub type IoxService = iceoryx2::service::ipc::Service;
@@ -58,6 +59,8 @@ pub enum IpcError {
     Port(String),
     /// Sending or receiving failed.
     Transfer(String),
+    /// The channel (named here) takes one publisher and already has one.
+    PublisherBusy(String),
 }
 
 impl core::fmt::Display for IpcError {
@@ -67,6 +70,9 @@ impl core::fmt::Display for IpcError {
             IpcError::Service(e) => write!(f, "cannot open iceoryx2 service: {e}"),
             IpcError::Port(e) => write!(f, "cannot create iceoryx2 port: {e}"),
             IpcError::Transfer(e) => write!(f, "iceoryx2 transfer failed: {e}"),
+            IpcError::PublisherBusy(name) => {
+                write!(f, "another publisher is already streaming on {name}")
+            }
         }
     }
 }
@@ -114,7 +120,87 @@ pub fn create_node(name: &str) -> Result<Node<ipc::Service>, IpcError> {
     // iceoryx2 installs its SIGINT/SIGTERM handler on first use: do it now, so a Ctrl-C that
     // arrives before the first wait is reported instead of killing the process uncleanly.
     let _ = node.wait(Duration::ZERO);
+    forward_sighup_as_sigterm();
     Ok(node)
+}
+
+/// True once SIGINT or SIGTERM (or SIGHUP, forwarded as SIGTERM) arrived.
+pub fn termination_requested(node: &Node<ipc::Service>) -> bool {
+    node.wait(Duration::ZERO).is_err()
+}
+
+/// Sleeps up to `timeout` through the node; false when a termination request arrived. A sleep
+/// cut short by anything else (SIGSTOP/SIGCONT makes Linux end sleeps with EINTR) is not a stop.
+pub fn sleep(node: &Node<ipc::Service>, timeout: Duration) -> bool {
+    node.wait(timeout).is_ok() || !termination_requested(node)
+}
+
+/// [`WaitSet::wait_and_process`] until `on_event` stops it or a termination request arrives.
+/// iceoryx2 reports every EINTR as [`WaitSetRunResult::Interrupt`], including the one after
+/// SIGSTOP/SIGCONT; only a real request ends the loop, so a stopped and resumed process carries on.
+pub fn wait_and_process<F>(
+    node: &Node<ipc::Service>,
+    waitset: &WaitSet<ipc::Service>,
+    mut on_event: F,
+) -> Result<WaitSetRunResult, WaitSetRunError>
+where
+    F: FnMut(WaitSetAttachmentId<ipc::Service>) -> CallbackProgression,
+{
+    loop {
+        match waitset.wait_and_process(&mut on_event)? {
+            WaitSetRunResult::Interrupt if !termination_requested(node) => continue,
+            outcome => return Ok(outcome),
+        }
+    }
+}
+
+/// Makes SIGHUP (the terminal closed) the same clean stop as SIGTERM: a thread turns it into a
+/// SIGTERM to this process, which iceoryx2's handler (installed by then) reports to every wait,
+/// so the process removes its iceoryx2 resources instead of dying with them in place.
+fn forward_sighup_as_sigterm() {
+    static ONCE: std::sync::Once = std::sync::Once::new();
+    ONCE.call_once(|| {
+        let Ok(mut signals) = signal_hook::iterator::Signals::new([signal_hook::consts::SIGHUP])
+        else {
+            return;
+        };
+        let _ = std::thread::Builder::new()
+            .name("sighup".into())
+            .spawn(move || {
+                for _ in signals.forever() {
+                    let _ = rustix::process::kill_process(
+                        rustix::process::getpid(),
+                        rustix::process::Signal::TERM,
+                    );
+                }
+            });
+    });
+}
+
+/// Removes the iceoryx2 resources of pipeline processes that died (kill -9, crash) about once
+/// per [`DeadNodeSweep::PERIOD`], so a dead subscriber's full buffer stops holding up its
+/// publisher and a dead publisher's slot is free for the next one. Call [`DeadNodeSweep::tick`]
+/// from every loop.
+#[derive(Debug, Default)]
+pub struct DeadNodeSweep {
+    last: Option<std::time::Instant>,
+}
+
+impl DeadNodeSweep {
+    /// How often [`DeadNodeSweep::tick`] looks for dead nodes.
+    pub const PERIOD: Duration = Duration::from_secs(1);
+
+    /// Cleans up dead nodes if the last sweep is at least [`DeadNodeSweep::PERIOD`] ago.
+    pub fn tick(&mut self, node: &Node<ipc::Service>) {
+        let now = std::time::Instant::now();
+        if self
+            .last
+            .is_none_or(|last| now.duration_since(last) >= Self::PERIOD)
+        {
+            self.last = Some(now);
+            let _ = node.try_cleanup_dead_nodes();
+        }
+    }
 }
 
 #[cfg(test)]

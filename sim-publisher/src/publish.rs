@@ -15,7 +15,9 @@ use std::time::Duration;
 use classifier_core::WakeLabel;
 use classifier_core::config::DT;
 use iceoryx2::prelude::{Node, ipc as iox};
-use pipeline::{BATCH_CAPACITY, IpcError, NO_LABEL, SampleBatch, Sender, ServiceNames};
+use pipeline::{
+    BATCH_CAPACITY, DeadNodeSweep, IpcError, NO_LABEL, SampleBatch, Sender, ServiceNames,
+};
 
 /// Samples per convective time unit, `1 / DT`: the send rate at 1 x real time. Divided in f32,
 /// where `1 / DT` rounds to exactly 100.
@@ -55,6 +57,12 @@ pub struct PublishStats {
     pub batches: u64,
     /// Batches no subscriber was connected for (nobody listening: not an error).
     pub unheard_batches: u64,
+    /// Samples of those batches.
+    pub unheard_samples: u64,
+    /// Sample deliveries discarded for a stalled subscriber (per subscriber).
+    pub stalled_samples: u64,
+    /// Times a subscriber was given up on as stalled.
+    pub stalled_subscribers: u64,
     /// Wakes started.
     pub wakes: u64,
 }
@@ -69,6 +77,7 @@ pub struct SamplePublisher {
     next_wake: u64,
     started: Option<std::time::Instant>,
     stats: PublishStats,
+    sweep: DeadNodeSweep,
 }
 
 impl SamplePublisher {
@@ -85,6 +94,7 @@ impl SamplePublisher {
             next_wake: 0,
             started: None,
             stats: PublishStats::default(),
+            sweep: DeadNodeSweep::default(),
         })
     }
 
@@ -105,7 +115,7 @@ impl SamplePublisher {
 
     /// True once SIGINT or SIGTERM was received.
     pub fn termination_requested(&self) -> bool {
-        self.node.wait(Duration::ZERO).is_err()
+        pipeline::termination_requested(&self.node)
     }
 
     /// Sleeps until `deadline` through the node, so signals interrupt the sleep.
@@ -113,9 +123,9 @@ impl SamplePublisher {
         loop {
             let now = std::time::Instant::now();
             if now >= deadline {
-                return self.node.wait(Duration::ZERO).is_ok();
+                return !pipeline::termination_requested(&self.node);
             }
-            if self.node.wait(deadline - now).is_err() {
+            if !pipeline::sleep(&self.node, deadline - now) {
                 return false;
             }
         }
@@ -144,7 +154,9 @@ impl SamplePublisher {
             } else if self.termination_requested() {
                 return Ok((wake_id, WakeOutcome::Interrupted));
             }
+            self.sweep.tick(&self.node);
             let first_seq = self.next_seq;
+            let discarded_before = self.sender.stats().discarded;
             let receivers = self.sender.send_with(|batch: &mut SampleBatch| {
                 batch.first_seq = first_seq;
                 batch.stream_id = self.stream_id;
@@ -160,8 +172,13 @@ impl SamplePublisher {
             self.next_seq += chunk.len() as u64;
             self.stats.samples += chunk.len() as u64;
             self.stats.batches += 1;
+            let sent = self.sender.stats();
+            let n = chunk.len() as u64;
+            self.stats.stalled_samples += (sent.discarded - discarded_before) * n;
+            self.stats.stalled_subscribers = sent.stalled_subscribers;
             if receivers == 0 {
                 self.stats.unheard_batches += 1;
+                self.stats.unheard_samples += n;
             }
         }
         Ok((wake_id, WakeOutcome::Complete))

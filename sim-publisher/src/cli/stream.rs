@@ -337,11 +337,15 @@ fn inject_nans(samples: &mut [f32], first_seq: u64, every: u64) {
 
 fn print_summary(stats: crate::publish::PublishStats, interrupted: bool) {
     println!(
-        "sent {} wakes, {} samples in {} batches ({} with no subscriber){}",
+        "sent {} wakes, {} samples in {} batches ({} with no subscriber); undelivered samples: \
+         no subscriber {}, stalled subscriber {} ({} stalls){}",
         stats.wakes,
         stats.samples,
         stats.batches,
         stats.unheard_batches,
+        stats.unheard_samples,
+        stats.stalled_samples,
+        stats.stalled_subscribers,
         if interrupted {
             "; stopped by signal"
         } else {
