@@ -24,8 +24,8 @@ pub struct Args {
     /// Feature set of the embedded library used when --library is not given.
     #[arg(long, default_value = "paper", value_parser = parse_set)]
     feature_set: FeatureSet,
-    /// Neighbours to consult (default: the library's recommended k).
-    #[arg(long, default_value_t = 0)]
+    /// Neighbours to consult, 0..=15 (0: the library's recommended k).
+    #[arg(long, default_value_t = 0, value_parser = pipeline::cli::range::int_in(0, classifier_core::config::K_MAX))]
     k: usize,
     /// One JSON object per line instead of text.
     #[arg(long)]

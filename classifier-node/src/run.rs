@@ -41,14 +41,14 @@ pub struct Args {
     /// Library file (default: the library embedded in the binary).
     #[arg(long)]
     library: Option<PathBuf>,
-    /// Also classify the sliding window every H samples.
-    #[arg(long, value_parser = clap::value_parser!(u64).range(1..))]
+    /// Also classify the sliding window every H samples, 1..=65536.
+    #[arg(long, value_parser = pipeline::cli::range::int_in(1, pipeline::cli::limits::MAX_HOP))]
     hop: Option<u64>,
     /// Feature set of the embedded library used when --library is not given.
     #[arg(long, default_value = "paper", value_parser = parse_set)]
     feature_set: classifier_core::features::FeatureSet,
-    /// Neighbours for the vote (default: the library's k).
-    #[arg(long, default_value_t = 0)]
+    /// Neighbours for the vote, 0..=15 (0: the library's k).
+    #[arg(long, default_value_t = 0, value_parser = pipeline::cli::range::int_in(0, classifier_core::config::K_MAX))]
     k: usize,
     /// Service namespace (`NS/samples`, `NS/results`).
     #[arg(long, default_value = DEFAULT_NAMESPACE)]

@@ -44,13 +44,15 @@ pub fn finish(program: &str, outcome: anyhow::Result<()>) -> ExitCode {
 
 /// Whether `err` is the caller's to fix (exit code 2) rather than a failure of the command.
 pub fn is_usage_error(err: &anyhow::Error) -> bool {
-    err.chain().any(|cause| {
-        cause.is::<BadArgument>()
-            || matches!(
-                cause.downcast_ref::<crate::service::IpcError>(),
-                Some(crate::service::IpcError::PublisherBusy(_))
-            )
-    })
+    // `downcast_ref` also finds a `BadArgument` given as context, which `chain` hides.
+    err.downcast_ref::<BadArgument>().is_some()
+        || err.chain().any(|cause| {
+            cause.is::<BadArgument>()
+                || matches!(
+                    cause.downcast_ref::<crate::service::IpcError>(),
+                    Some(crate::service::IpcError::PublisherBusy(_))
+                )
+        })
 }
 
 /// An argument outside its documented range, found by a check clap cannot express (exit 2).
@@ -103,20 +105,16 @@ pub mod range {
             if value.is_finite() && (min..=max).contains(&value) {
                 Ok(value)
             } else {
-                Err(format!("{value} is outside [{min}, {max}]"))
+                Err(format!("{} is outside [{min}, {max}]", text.trim()))
             }
         }
     }
 
     /// A finite `f64` in `(min, max]` (for quantities that must be positive).
     pub fn f64_above(min: f64, max: f64) -> impl Fn(&str) -> Result<f64, String> + Clone {
-        move |text| {
-            let value = f64_in(min, max)(text)?;
-            if value > min {
-                Ok(value)
-            } else {
-                Err(format!("{value} is outside ({min}, {max}]"))
-            }
+        move |text| match f64_in(min, max)(text) {
+            Ok(value) if value > min => Ok(value),
+            _ => Err(format!("{} is outside ({min}, {max}]", text.trim())),
         }
     }
 
@@ -133,7 +131,7 @@ pub mod range {
             if min <= value && value <= max {
                 Ok(value)
             } else {
-                Err(format!("{value} is outside [{min}, {max}]"))
+                Err(format!("{} is outside [{min}, {max}]", text.trim()))
             }
         }
     }
@@ -165,6 +163,9 @@ mod tests {
     fn usage_errors_are_found_anywhere_in_the_chain() {
         let bad = anyhow::Error::new(BadArgument("--panels must be even".into()));
         assert!(is_usage_error(&bad.context("building the body")));
+        let as_context = anyhow::anyhow!("--tests 7 is not a multiple of 5")
+            .context(BadArgument("invalid settings".into()));
+        assert!(is_usage_error(&as_context));
         let busy = anyhow::Error::new(crate::service::IpcError::PublisherBusy("x".into()));
         assert!(is_usage_error(&busy));
         assert!(!is_usage_error(&anyhow::anyhow!("simulation failed")));

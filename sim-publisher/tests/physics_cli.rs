@@ -157,9 +157,55 @@ fn bad_arguments_fail_with_one_line() {
         &["regime", "--p", "NaN", "--x0", "0", "--y0", "1"],
         &["body", "--panels", "7"],
         &["dataset", "--per-regime", "0", "--out", "/nonexistent/x"],
+        // Inputs that used to run forever, abort, grow without bound or print NaN rows.
+        &[
+            "signal", "--wake", "2p", "--p", "-0.803", "--x0", "1e300", "--y0", "1", "--s", "0.8",
+        ],
+        &[
+            "signal", "--wake", "2p", "--p", "-0.803", "--x0", "0.2", "--y0", "1", "--s", "1e300",
+        ],
+        &[
+            "signal", "--wake", "vk", "--gamma", "0.4", "--panels", "100000",
+        ],
+        &[
+            "signal",
+            "--wake",
+            "vk",
+            "--gamma",
+            "0.4",
+            "--samples",
+            "10000000000",
+        ],
+        &["body", "--panels", "20000"],
+        &[
+            "signal", "--wake", "2p", "--p", "-0.803", "--x0", "0.2", "--y0", "1e10", "--s", "0.8",
+        ],
+        &[
+            "signal", "--wake", "2p", "--p", "1e300", "--x0", "0.2", "--y0", "1", "--s", "0.8",
+        ],
+        &[
+            "signal", "--wake", "2p", "--p", "5", "--x0", "0.2", "--y0", "1", "--s", "0.8",
+        ],
+        &[
+            "signal", "--wake", "2p", "--p", "-0.5", "--x0", "0.2", "--y0", "1", "--s", "0.8",
+        ],
+        &[
+            "dataset",
+            "--per-regime",
+            "10000",
+            "--samples",
+            "1000000",
+            "--out",
+            "/tmp/x",
+        ],
+        &["evaluate", "--tests", "7"],
+        &["evaluate", "--k", "0"],
+        &["stream", "--rate", "0"],
+        &["stream", "--rate", "inf"],
+        &["stream", "--wakes", "0"],
     ] {
         let out = run(args);
-        assert!(!out.status.success(), "{args:?} should fail");
+        assert_eq!(out.status.code(), Some(2), "{args:?} is a bad argument");
         let err = String::from_utf8_lossy(&out.stderr);
         assert_eq!(err.trim_end().lines().count(), 1, "{args:?}: {err}");
         assert!(!err.contains("panicked"), "{args:?}: {err}");

@@ -1,27 +1,25 @@
 //! `sim-publisher body [--panels P] [--alpha DEG]`: CSV `x,y,side,u_surface` of every collocation
 //! point, with the fluid-side tangential speed in the freestream alone.
 
-use anyhow::bail;
+use super::limits;
 use sim_physics::body::PanelBody;
 use std::io::Write;
 
 #[derive(clap::Args)]
 pub struct Args {
-    /// Panel count (even, >= 4).
-    #[arg(long, default_value_t = 40)]
+    /// Panel count, even, 4..=1000.
+    #[arg(long, default_value_t = 40, value_parser = pipeline::cli::range::int_in(limits::PANELS.0, limits::PANELS.1))]
     panels: usize,
-    /// Angle of attack in degrees.
-    #[arg(long, default_value_t = 0.0)]
+    /// Angle of attack in degrees, [-90, 90].
+    #[arg(long, default_value_t = 0.0, value_parser = pipeline::cli::range::f64_in(limits::ALPHA_DEG.0, limits::ALPHA_DEG.1))]
     alpha: f64,
-    /// Thickness ratio (0.20 for NACA 0020).
-    #[arg(long, default_value_t = 0.20)]
+    /// Thickness ratio, (0, 1] (0.20 for NACA 0020).
+    #[arg(long, default_value_t = 0.20, value_parser = pipeline::cli::range::f64_above(0.0, limits::THICKNESS_MAX))]
     thickness: f64,
 }
 
 pub fn run(args: Args) -> anyhow::Result<()> {
-    if !args.alpha.is_finite() {
-        bail!("--alpha must be finite");
-    }
+    limits::even_panels(args.panels)?;
     let body = PanelBody::naca(args.thickness, args.panels)?;
     let speed = body.freestream_surface_speed(args.alpha.to_radians());
     let mut out = std::io::BufWriter::new(std::io::stdout().lock());

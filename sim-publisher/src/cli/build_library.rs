@@ -17,8 +17,8 @@ use sim_study::library_build::DEFAULT_SEED;
 
 #[derive(clap::Args)]
 pub struct Args {
-    /// Library entries per regime (vK, rvK, E1, O1, O2).
-    #[arg(long)]
+    /// Library entries per regime (vK, rvK, E1, O1, O2), 1..=10^4.
+    #[arg(long, value_parser = pipeline::cli::range::int_in(super::limits::PER_REGIME.0, super::limits::PER_REGIME.1))]
     per_regime: usize,
     /// Protocol seed.
     #[arg(long, default_value_t = DEFAULT_SEED)]
@@ -38,7 +38,6 @@ pub struct Args {
 }
 
 pub fn run(args: Args) -> anyhow::Result<()> {
-    anyhow::ensure!(args.per_regime > 0, "--per-regime must be at least 1");
     let model = SensorModel::new(&SensorConfig::default()).context("building the sensor model")?;
     let set = args.mode.feature_set();
     let built = library_build::build(&model, args.per_regime, args.seed, set, !args.quiet)?;

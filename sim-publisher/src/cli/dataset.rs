@@ -2,16 +2,19 @@
 //! realizations of the benchmark protocol (format: `sim_physics::dataset`, magic `LLDSET01` +
 //! postcard). `--bench` instead times the paper-size set and prints JSON.
 
-use anyhow::{Context, bail};
+use anyhow::Context;
+use pipeline::cli::BadArgument;
 use sim_physics::dataset::{Dataset, benchmark};
 use sim_physics::signal::SensorConfig;
 use std::io::Write;
 use std::path::PathBuf;
 
+use super::limits;
+
 #[derive(clap::Args)]
 pub struct Args {
-    /// Realizations per label (vK, rvK, E1, O1, O2).
-    #[arg(long = "per-regime", default_value_t = 36)]
+    /// Realizations per label (vK, rvK, E1, O1, O2), 1..=10^4 (and at most 2^27 samples in all).
+    #[arg(long = "per-regime", default_value_t = 36, value_parser = pipeline::cli::range::int_in(limits::PER_REGIME.0, limits::PER_REGIME.1))]
     per_regime: usize,
     /// RNG seed of the draws.
     #[arg(long, default_value_t = 0)]
@@ -22,14 +25,14 @@ pub struct Args {
     /// Also write a CSV `id,label,wake,gamma_abs,phase,gamma,impulse_p,x0,y0,s,warmup,u0..`.
     #[arg(long)]
     csv: Option<PathBuf>,
-    /// Samples per window.
-    #[arg(long, default_value_t = 4096)]
+    /// Samples per window, 1..=2^20.
+    #[arg(long, default_value_t = 4096, value_parser = pipeline::cli::range::int_in(limits::SAMPLES.0, limits::SAMPLES.1))]
     samples: usize,
-    /// Sensor position x/c.
-    #[arg(long = "sensor-x", default_value_t = 0.5)]
+    /// Sensor position x/c, [0, 1].
+    #[arg(long = "sensor-x", default_value_t = 0.5, value_parser = pipeline::cli::range::f64_in(0.0, 1.0))]
     sensor_x: f64,
-    /// Panel count.
-    #[arg(long, default_value_t = 40)]
+    /// Panel count, even, 4..=1000.
+    #[arg(long, default_value_t = 40, value_parser = pipeline::cli::range::int_in(limits::PANELS.0, limits::PANELS.1))]
     panels: usize,
     /// Time the paper-size set (180 x 4096) and print JSON instead of writing a file.
     #[arg(long)]
@@ -40,6 +43,20 @@ pub struct Args {
 }
 
 pub fn run(args: Args) -> anyhow::Result<()> {
+    limits::even_panels(args.panels)?;
+    let total = args
+        .per_regime
+        .saturating_mul(5)
+        .saturating_mul(args.samples);
+    pipeline::cli::require(total <= limits::DATASET_SAMPLES_MAX, || {
+        format!(
+            "--per-regime {} x 5 regimes x --samples {} = {total} samples, more than {} \
+             (512 MiB)",
+            args.per_regime,
+            args.samples,
+            limits::DATASET_SAMPLES_MAX
+        )
+    })?;
     let config = SensorConfig {
         samples: args.samples,
         sensor_x: args.sensor_x,
@@ -51,11 +68,10 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         println!("{}", serde_json::to_string_pretty(&report)?);
         return Ok(());
     }
-    if args.per_regime == 0 {
-        bail!("--per-regime must be at least 1");
-    }
     let Some(out) = args.out else {
-        bail!("--out FILE is required (or use --bench)")
+        Err(BadArgument(
+            "--out FILE is required (or use --bench)".into(),
+        ))?
     };
     let set = Dataset::build(&config, args.per_regime, args.seed, !args.quiet)?;
     set.write(&out)

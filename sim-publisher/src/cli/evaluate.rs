@@ -11,6 +11,9 @@ use classifier_core::features::FeatureSet;
 use sim_physics::signal::{SensorConfig, SensorModel};
 use sim_study::evaluation::{self, EvaluationConfig};
 
+use super::limits;
+use pipeline::cli::BadArgument;
+
 pub use sim_study::library_build::DEFAULT_SEED;
 
 /// Feature set and classifier variant.
@@ -45,15 +48,15 @@ pub struct Args {
     /// Feature set and classifier.
     #[arg(long, value_enum, default_value = "paper")]
     mode: Mode,
-    /// Test wakes (multiple of 5; equal split over vK, rvK, E1, O1, O2).
-    #[arg(long, default_value_t = 1000)]
+    /// Test wakes, 5..=10^5 (multiple of 5; equal split over vK, rvK, E1, O1, O2).
+    #[arg(long, default_value_t = 1000, value_parser = pipeline::cli::range::int_in(limits::TESTS.0, limits::TESTS.1))]
     tests: usize,
-    /// Values of k (table rows).
-    #[arg(long, value_delimiter = ',', default_value = "1,3,5,7,9,11")]
+    /// Values of k (table rows), each 1..=15.
+    #[arg(long, value_delimiter = ',', default_value = "1,3,5,7,9,11", value_parser = pipeline::cli::range::int_in(1, classifier_core::config::K_MAX))]
     k: Vec<usize>,
     /// Library sizes, all regimes together (multiples of 5; table columns).
     /// Default: 25,50,75,100,130 (paper) or 50,130,250,500,1000 (enhanced).
-    #[arg(long, value_delimiter = ',')]
+    #[arg(long, value_delimiter = ',', value_parser = pipeline::cli::range::int_in(limits::LIBRARY_SIZE.0, limits::LIBRARY_SIZE.1))]
     sizes: Option<Vec<usize>>,
     /// Library seed.
     #[arg(long, default_value_t = DEFAULT_SEED)]
@@ -61,11 +64,11 @@ pub struct Args {
     /// Test-wake seed (default: derived from --seed, never equal to it).
     #[arg(long)]
     test_seed: Option<u64>,
-    /// k of the default setting (confusion matrix, sign rule, separatrix study).
-    #[arg(long, default_value_t = classifier_core::config::DEFAULT_K)]
+    /// k of the default setting (confusion matrix, sign rule, separatrix study), 1..=15.
+    #[arg(long, default_value_t = classifier_core::config::DEFAULT_K, value_parser = pipeline::cli::range::int_in(1, classifier_core::config::K_MAX))]
     default_k: usize,
-    /// Library size of the default setting (default: the largest size).
-    #[arg(long)]
+    /// Library size of the default setting, 5..=5 x 10^4 (default: the largest size).
+    #[arg(long, value_parser = pipeline::cli::range::int_in(limits::LIBRARY_SIZE.0, limits::LIBRARY_SIZE.1))]
     default_size: Option<usize>,
     /// Print one JSON document instead of the text tables.
     #[arg(long)]
@@ -104,7 +107,9 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         config.test_seed = seed;
     }
     config.default_k = args.default_k;
-    config.validate()?;
+    config
+        .validate()
+        .context(BadArgument("invalid evaluation settings".into()))?;
     let model = SensorModel::new(&SensorConfig::default()).context("building the sensor model")?;
     let result = evaluation::run(&model, &config, !args.quiet)?;
     if args.json {

@@ -4,6 +4,7 @@ pub mod body;
 pub mod build_library;
 pub mod dataset;
 pub mod evaluate;
+pub mod limits;
 pub mod regime;
 pub mod report;
 pub mod signal;

@@ -1,21 +1,23 @@
 //! `sim-publisher regime --p P --x0 X --y0 Y [--gamma G] [--json]`: the 2P regime of an initial
 //! separation, one of `E1`, `O1`, `O2`, `other`.
 
-use anyhow::bail;
+use pipeline::cli::require;
+
+use super::limits;
 use sim_physics::wake::pair::GAMMA_RATIO;
 use sim_physics::wake::regime::RegimeClassifier;
 
 #[derive(clap::Args)]
 #[command(allow_negative_numbers = true)]
 pub struct Args {
-    /// Vertical impulse P.
-    #[arg(long = "p")]
+    /// Vertical impulse P, [-1, 1].
+    #[arg(long = "p", value_parser = pipeline::cli::range::f64_in(limits::IMPULSE.0, limits::IMPULSE.1))]
     impulse_p: f64,
-    /// Initial X.
-    #[arg(long)]
+    /// Initial X, [-pi, pi].
+    #[arg(long, value_parser = pipeline::cli::range::f64_in(limits::X0.0, limits::X0.1))]
     x0: f64,
-    /// Initial Y.
-    #[arg(long)]
+    /// Initial Y, [-10, 10].
+    #[arg(long, value_parser = pipeline::cli::range::f64_in(limits::Y0.0, limits::Y0.1))]
     y0: f64,
     /// Strength ratio gamma in (0, 1/2).
     #[arg(long, default_value_t = GAMMA_RATIO)]
@@ -26,18 +28,13 @@ pub struct Args {
 }
 
 pub fn run(args: Args) -> anyhow::Result<()> {
-    if !(args.gamma > 0.0 && args.gamma <= 0.5) {
-        bail!(
-            "--gamma {}: the strength ratio must be in (0, 1/2]",
-            args.gamma
-        );
-    }
-    if args.gamma == 0.5 {
-        bail!("--gamma 0.5: the (1,4) singular point is at infinity; the regimes need gamma < 1/2");
-    }
-    if !(args.impulse_p.is_finite() && args.x0.is_finite() && args.y0.is_finite()) {
-        bail!("--p, --x0 and --y0 must be finite");
-    }
+    let gamma = args.gamma;
+    require(gamma > 0.0 && gamma <= 0.5, || {
+        format!("--gamma {gamma}: the strength ratio must be in (0, 1/2]")
+    })?;
+    require(gamma != 0.5, || {
+        "--gamma 0.5: the (1,4) singular point is at infinity; the regimes need gamma < 1/2".into()
+    })?;
     let classifier = RegimeClassifier::new(args.gamma, args.impulse_p)?;
     let c = classifier.classify(args.x0, args.y0);
     if args.json {

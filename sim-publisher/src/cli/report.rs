@@ -11,8 +11,8 @@ pub struct Args {
     /// Directory to write the PNGs, the evaluation JSON and README.md into.
     #[arg(long)]
     out: PathBuf,
-    /// Test wakes of the two accuracy studies (multiple of 5).
-    #[arg(long, default_value_t = 1000)]
+    /// Test wakes of the two accuracy studies, 5..=10^5 (multiple of 5).
+    #[arg(long, default_value_t = 1000, value_parser = pipeline::cli::range::int_in(super::limits::TESTS.0, super::limits::TESTS.1))]
     tests: usize,
     /// Library seed.
     #[arg(long, default_value_t = DEFAULT_SEED)]

@@ -15,6 +15,7 @@ use crate::publish::{Pacing, SamplePublisher, WakeOutcome};
 use anyhow::Context;
 use classifier_core::WakeLabel;
 use classifier_core::config::{DT, WINDOW_LEN};
+use pipeline::cli::limits;
 use pipeline::{DEFAULT_NAMESPACE, ServiceNames};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
@@ -31,14 +32,14 @@ const NOISE_FRACTION: f64 = 0.02;
 
 #[derive(clap::Args)]
 pub struct Args {
-    /// Speed in multiples of real time (1 = 100 samples per second).
-    #[arg(long, default_value_t = DEFAULT_RATE, conflicts_with = "max_rate")]
+    /// Speed in multiples of real time (1 = 100 samples per second), (0, 10^4].
+    #[arg(long, default_value_t = DEFAULT_RATE, conflicts_with = "max_rate", value_parser = pipeline::cli::range::f64_above(0.0, limits::MAX_RATE))]
     rate: f64,
     /// Send as fast as the subscribers accept (backpressure-limited).
     #[arg(long)]
     max_rate: bool,
-    /// Number of wakes to send, then exit (default: until SIGINT/SIGTERM).
-    #[arg(long)]
+    /// Number of wakes to send, then exit, 1..=10^9 (default: until SIGINT/SIGTERM/SIGHUP).
+    #[arg(long, value_parser = pipeline::cli::range::int_in(1, limits::MAX_WAKES))]
     wakes: Option<u64>,
     /// Seed of the wake sequence (default: from the clock).
     #[arg(long)]
@@ -54,7 +55,7 @@ pub struct Args {
     dump_dir: Option<PathBuf>,
     /// Replace the sample at every sequence number s with (s + 1) % N == 0 by NaN (fault
     /// injection: the classifier must flag those windows and carry on).
-    #[arg(long, value_parser = clap::value_parser!(u64).range(1..))]
+    #[arg(long, value_parser = pipeline::cli::range::int_in(1, u64::MAX))]
     nan_every: Option<u64>,
     /// Simulate all `--wakes` before sending the first sample (steady sending for benchmarks).
     #[arg(long, requires = "wakes")]
@@ -154,11 +155,6 @@ fn write_csv(dir: &std::path::Path, wake_id: u64, samples: &[f32]) -> anyhow::Re
 }
 
 pub fn run(args: Args) -> anyhow::Result<()> {
-    anyhow::ensure!(
-        args.max_rate || (args.rate.is_finite() && args.rate > 0.0),
-        "--rate must be a positive number, got {}",
-        args.rate
-    );
     let seed = args.seed.unwrap_or_else(pipeline::run_id);
     if let Some(dir) = &args.dump_dir {
         std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;

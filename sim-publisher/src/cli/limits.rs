@@ -1,0 +1,55 @@
+//! The documented ranges of sim-publisher's numeric arguments, checked by clap before any work
+//! starts (see `pipeline::cli::range`). Physical ranges cover the benchmark protocol with room to
+//! explore; resource ranges keep memory and time reasonable (the panel matrix is `P^2` f64s, the
+//! simulation time grows with samples x panels).
+
+use pipeline::cli::BadArgument;
+use sim_physics::wake::pair::IMPULSE_SET;
+
+/// Panels of the body: 4..=1000 (and even).
+pub const PANELS: (usize, usize) = (4, 1000);
+/// Samples of one signal or dataset window: 1..=2^20.
+pub const SAMPLES: (usize, usize) = (1, 1 << 20);
+/// Realizations (or library entries) per regime: 1..=10^4.
+pub const PER_REGIME: (usize, usize) = (1, 10_000);
+/// Samples a dataset may hold in memory, all realizations together: 2^27 (512 MiB of f32).
+pub const DATASET_SAMPLES_MAX: usize = 1 << 27;
+/// Library sizes (all regimes together) of an evaluation: 5..=5 x 10^4.
+pub const LIBRARY_SIZE: (usize, usize) = (5, 50_000);
+/// Test wakes of an evaluation: 5..=10^5.
+pub const TESTS: (usize, usize) = (5, 100_000);
+/// 2S street strength |Gamma|: (0, 100].
+pub const GAMMA_ABS_MAX: f64 = 100.0;
+/// 2S phase x/L: [-1000, 1000].
+pub const PHASE: (f64, f64) = (-1000.0, 1000.0);
+/// Impulse P: the protocol's set, all in [-1, 0].
+pub const IMPULSE: (f64, f64) = (-1.0, 1.0);
+/// Separation X0: one period, [-pi, pi].
+pub const X0: (f64, f64) = (-core::f64::consts::PI, core::f64::consts::PI);
+/// Separation Y0: [-10, 10] (the protocol draws [-6, 6)).
+pub const Y0: (f64, f64) = (-10.0, 10.0);
+/// Total 2P strength S: (0, 10].
+pub const STRENGTH_S_MAX: f64 = 10.0;
+/// Warm-up before the window, time units: [0, 1000].
+pub const WARMUP: (f64, f64) = (0.0, 1000.0);
+/// Sampling interval: (0, 1].
+pub const DT_MAX: f64 = 1.0;
+/// Angle of attack, degrees: [-90, 90].
+pub const ALPHA_DEG: (f64, f64) = (-90.0, 90.0);
+/// Thickness ratio: (0, 1].
+pub const THICKNESS_MAX: f64 = 1.0;
+
+/// `--panels` must be even (the body is symmetric, half the panels on each side).
+pub fn even_panels(panels: usize) -> Result<(), BadArgument> {
+    pipeline::cli::require(panels.is_multiple_of(2), || {
+        format!("--panels {panels}: the panel count must be even")
+    })
+}
+
+/// `--p` of a signal must be one of the protocol's impulses (what the libraries were built from).
+pub fn impulse_in_set(impulse_p: f64) -> Result<(), BadArgument> {
+    pipeline::cli::require(
+        IMPULSE_SET.iter().any(|&p| (p - impulse_p).abs() <= 1e-9),
+        || format!("--p {impulse_p}: the impulse must be one of {IMPULSE_SET:?}"),
+    )
+}
