@@ -293,6 +293,20 @@ impl Proc {
 }
 
 impl Proc {
+    /// Sends `signal` to the process (if it still runs).
+    pub fn signal(&self, signal: rustix::process::Signal) {
+        if let Some(child) = &self.child
+            && let Some(pid) = rustix::process::Pid::from_raw(child.id() as i32)
+        {
+            let _ = rustix::process::kill_process(pid, signal);
+        }
+    }
+
+    /// Process id.
+    pub fn pid(&self) -> Option<u32> {
+        self.child.as_ref().map(Child::id)
+    }
+
     /// [`Proc::wait`], asserting a successful exit; the failure message carries its stderr.
     pub fn wait_ok(&mut self) {
         let status = self.wait();
@@ -323,6 +337,67 @@ impl Drop for Proc {
             let _ = child.wait();
         }
     }
+}
+
+/// Starts `classifier run EXTRA...` and waits for its ready line.
+pub fn start_classifier(ns: &Namespace, extra: &[&str]) -> Proc {
+    let mut args = vec!["run"];
+    args.extend_from_slice(extra);
+    let mut classifier = Proc::spawn("classifier", ns.command("classifier", &args));
+    classifier.wait_line(|l| l.starts_with("classifying"));
+    classifier
+}
+
+/// Starts `inspector ARGS...` and waits until it subscribes.
+pub fn start_inspector(ns: &Namespace, args: &[&str]) -> Proc {
+    let mut inspector = Proc::spawn("inspector", ns.command("inspector", args));
+    inspector.wait_err_line(|l| l.contains("watching"));
+    inspector
+}
+
+/// Runs a `sim-publisher` stream to its end, asserting a clean exit.
+pub fn run_stream(ns: &Namespace, args: &[&str]) {
+    Proc::spawn("sim-publisher", ns.command("sim-publisher", args)).wait_ok();
+}
+
+/// The JSON result objects an `inspector --json` printed.
+pub fn json_results(inspector: &Proc) -> Vec<serde_json::Value> {
+    inspector
+        .out_lines
+        .iter()
+        .filter(|l| l.starts_with('{'))
+        .map(|l| json(l))
+        .collect()
+}
+
+/// Asserts that the namespace's iceoryx2 files are gone (and removes the node counter).
+pub fn assert_clean(ns: &Namespace) {
+    let left = ns.leftover_files();
+    ns.remove_domain_counter();
+    assert!(left.is_empty(), "iceoryx2 files left behind: {left:#?}");
+}
+
+/// The first stdout line of `proc` starting with `prefix`.
+pub fn summary_line(proc: &Proc, prefix: &str) -> String {
+    proc.out_lines
+        .iter()
+        .find(|l| l.starts_with(prefix))
+        .unwrap_or_else(|| panic!("no {prefix:?} line in {:#?}", proc.out_lines))
+        .clone()
+}
+
+/// The number after `key=` (or `key ` ... ) in `line`.
+pub fn field(line: &str, key: &str) -> u64 {
+    let start = line
+        .find(key)
+        .unwrap_or_else(|| panic!("no {key:?} in {line}"))
+        + key.len();
+    line[start..]
+        .chars()
+        .take_while(char::is_ascii_digit)
+        .collect::<String>()
+        .parse()
+        .unwrap_or_else(|_| panic!("no number after {key:?} in {line}"))
 }
 
 /// Parses a JSON line.

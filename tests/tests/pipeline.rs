@@ -19,52 +19,12 @@
 //! Every test has its own service namespace and iceoryx2 file prefix (see the crate docs), so
 //! they run in parallel. Waits have generous timeouts; nothing asserts on durations.
 
-use lateral_line_tests::{Namespace, Proc, bin, json};
+use lateral_line_tests::{
+    Namespace, Proc, assert_clean, bin, json, json_results, run_stream, start_classifier,
+    start_inspector, summary_line,
+};
 
 const WINDOW: u64 = 4096;
-
-fn start_classifier(ns: &Namespace, extra: &[&str]) -> Proc {
-    let mut args = vec!["run"];
-    args.extend_from_slice(extra);
-    let mut classifier = Proc::spawn("classifier", ns.command("classifier", &args));
-    classifier.wait_line(|l| l.starts_with("classifying"));
-    classifier
-}
-
-fn start_inspector(ns: &Namespace, args: &[&str]) -> Proc {
-    let mut inspector = Proc::spawn("inspector", ns.command("inspector", args));
-    inspector.wait_err_line(|l| l.contains("watching"));
-    inspector
-}
-
-/// Runs a `sim-publisher` stream to its end, asserting a clean exit.
-fn run_stream(ns: &Namespace, args: &[&str]) {
-    Proc::spawn("sim-publisher", ns.command("sim-publisher", args)).wait_ok();
-}
-
-/// The JSON result objects an `inspector --json` printed.
-fn json_results(inspector: &Proc) -> Vec<serde_json::Value> {
-    inspector
-        .out_lines
-        .iter()
-        .filter(|l| l.starts_with('{'))
-        .map(|l| json(l))
-        .collect()
-}
-
-fn assert_clean(ns: &Namespace) {
-    let left = ns.leftover_files();
-    ns.remove_domain_counter();
-    assert!(left.is_empty(), "iceoryx2 files left behind: {left:#?}");
-}
-
-fn summary_line(proc: &Proc, prefix: &str) -> String {
-    proc.out_lines
-        .iter()
-        .find(|l| l.starts_with(prefix))
-        .unwrap_or_else(|| panic!("no {prefix:?} line in {:#?}", proc.out_lines))
-        .clone()
-}
 
 #[test]
 fn stream_results_match_offline_classification() {
