@@ -13,15 +13,13 @@
 use std::time::Duration;
 
 use classifier_core::WakeLabel;
-use classifier_core::config::DT;
 use iceoryx2::prelude::{Node, ipc as iox};
 use pipeline::{
     BATCH_CAPACITY, DeadNodeSweep, IpcError, NO_LABEL, SampleBatch, Sender, ServiceNames,
 };
 
-/// Samples per convective time unit, `1 / DT`: the send rate at 1 x real time. Divided in f32,
-/// where `1 / DT` rounds to exactly 100.
-pub const SAMPLES_PER_TIME_UNIT: f64 = (1.0 / DT) as f64;
+/// Samples per convective time unit at 1 x real time (conventions §1).
+pub const SAMPLES_PER_TIME_UNIT: f64 = classifier_core::config::SAMPLES_PER_TIME_UNIT as f64;
 
 /// How fast to send.
 #[derive(Debug, Clone, Copy, PartialEq)]

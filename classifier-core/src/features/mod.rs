@@ -15,7 +15,7 @@ use crate::spectrum::{Spectrum, SpectrumError, Taper};
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, serde::Serialize, serde::Deserialize)]
 #[repr(u8)]
 pub enum FeatureSet {
-    /// The paper's `V = (mu, a, sigma)`, raw (SPEC section 8).
+    /// The paper's `V = (mu, a, sigma)`, raw (conventions §9).
     Paper = 0,
     /// [`enhanced`]: more spectral and signal descriptors, standardized by the library.
     Enhanced = 1,
@@ -127,8 +127,8 @@ pub enum FeatureError {
 impl core::fmt::Display for FeatureError {
     fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
         match self {
-            FeatureError::Spectrum(e) => write!(f, "spectrum: {e}"),
-            FeatureError::Fit(e) => write!(f, "fit: {e}"),
+            FeatureError::Spectrum(_) => f.write_str("no spectrum"),
+            FeatureError::Fit(_) => f.write_str("no Gaussian fit"),
         }
     }
 }
