@@ -17,7 +17,8 @@
 //!   `STREAM_RESTARTED`.
 //!
 //! The node sleeps in an iceoryx2 WaitSet on the samples' event (deadline: it reports silence)
-//! and exits cleanly on SIGINT/SIGTERM, removing its iceoryx2 resources.
+//! and exits cleanly on SIGINT/SIGTERM/SIGHUP, removing its iceoryx2 resources. SIGSTOP/SIGCONT is
+//! not a stop. Its summary counts the windows it could not classify, by reason.
 
 use std::collections::VecDeque;
 use std::path::PathBuf;

@@ -6,7 +6,8 @@
 //! backpressure allows). Message layout, buffer sizes and the loss policy live in
 //! [`pipeline`], shared with the receivers.
 //!
-//! Pacing sleeps through the iceoryx2 node (`Node::wait`), which also reports SIGINT/SIGTERM:
+//! Pacing sleeps through the iceoryx2 node ([`pipeline::sleep`]), which also reports
+//! SIGINT/SIGTERM/SIGHUP (but not the EINTR of SIGSTOP/SIGCONT):
 //! a termination request ends the current wake early with [`WakeOutcome::Interrupted`] and the
 //! caller drops the publisher, which removes its iceoryx2 resources.
 

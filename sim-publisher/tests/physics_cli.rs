@@ -211,3 +211,72 @@ fn bad_arguments_fail_with_one_line() {
         assert!(!err.contains("panicked"), "{args:?}: {err}");
     }
 }
+
+#[test]
+fn signals_at_the_corners_of_the_argument_ranges_are_finite_or_refused() {
+    // Every 2P corner of the documented ranges (and the 2S extremes): either all rows are finite
+    // or the command fails with one line and prints no row. Never a NaN row.
+    let mut cases: Vec<Vec<String>> = Vec::new();
+    for p in ["0", "-0.95"] {
+        for x0 in ["-3.141592653589793", "3.141592653589793"] {
+            for y0 in ["-10", "10"] {
+                for s in ["10", "0.001"] {
+                    cases.push(
+                        [
+                            "signal",
+                            "--wake",
+                            "2p",
+                            "--p",
+                            p,
+                            "--x0",
+                            x0,
+                            "--y0",
+                            y0,
+                            "--s",
+                            s,
+                            "--warmup",
+                            "5",
+                            "--samples",
+                            "64",
+                        ]
+                        .map(String::from)
+                        .to_vec(),
+                    );
+                }
+            }
+        }
+    }
+    for (wake, gamma, phase) in [("vk", "100", "-1000"), ("rvk", "1e-9", "1000")] {
+        cases.push(
+            [
+                "signal",
+                "--wake",
+                wake,
+                "--gamma",
+                gamma,
+                "--phase",
+                phase,
+                "--samples",
+                "64",
+            ]
+            .map(String::from)
+            .to_vec(),
+        );
+    }
+    for case in cases {
+        let args: Vec<&str> = case.iter().map(String::as_str).collect();
+        let out = run(&args);
+        let text = String::from_utf8_lossy(&out.stdout);
+        if out.status.success() {
+            for line in text.lines().skip(1) {
+                let (t, u) = line.split_once(',').expect("two columns");
+                let (t, u): (f64, f64) = (t.parse().unwrap(), u.parse().unwrap());
+                assert!(t.is_finite() && u.is_finite(), "{args:?}: {line}");
+            }
+        } else {
+            let err = String::from_utf8_lossy(&out.stderr);
+            assert_eq!(err.trim_end().lines().count(), 1, "{args:?}: {err}");
+            assert!(text.is_empty(), "{args:?} printed rows before failing");
+        }
+    }
+}
