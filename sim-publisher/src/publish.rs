@@ -173,9 +173,12 @@ impl SamplePublisher {
             self.stats.batches += 1;
             let sent = self.sender.stats();
             let n = chunk.len() as u64;
-            self.stats.stalled_samples += (sent.discarded - discarded_before) * n;
+            let discarded = sent.discarded - discarded_before;
+            self.stats.stalled_samples += discarded * n;
             self.stats.stalled_subscribers = sent.stalled_subscribers;
-            if receivers == 0 {
+            // A batch discarded for its only subscriber also reached nobody: counted once, as
+            // stalled.
+            if receivers == 0 && discarded == 0 {
                 self.stats.unheard_batches += 1;
                 self.stats.unheard_samples += n;
             }

@@ -83,7 +83,8 @@ fn a_stopped_classifier_costs_one_bounded_wait_and_every_window_is_accounted_for
         "the publisher took {elapsed:.1} s for a {nominal:.1} s stream"
     );
     let sent = summary_line(&publisher, "sent");
-    assert!(field(&sent, "stalled subscriber ") > 0, "{sent}");
+    let stalled = field(&sent, "stalled subscriber ");
+    assert!(stalled > 0, "{sent}");
     assert_eq!(field(&sent, "sent "), WAKES, "{sent}");
     let stalls = field(&sent[sent.find("stalled subscriber").unwrap_or(0)..], "(");
     // One stop, one stall (a second only if the resumed classifier stalled again under load).
@@ -96,7 +97,8 @@ fn a_stopped_classifier_costs_one_bounded_wait_and_every_window_is_accounted_for
     classifier.terminate_ok();
     let summary = summary_line(&classifier, "published");
     assert_eq!(field(&summary, "published "), results, "{summary}");
-    assert!(field(&summary, "lost ") > 0, "{summary}");
+    // What the publisher could not deliver is what the classifier lost.
+    assert_eq!(field(&summary, "lost "), stalled, "{summary}");
     assert_clean(&ns);
 }
 
