@@ -20,9 +20,9 @@ use classifier_core::classify::{
 use classifier_core::config::WINDOW_LEN;
 use classifier_core::features::FeatureError;
 use classifier_core::features::FeatureSet;
-use classifier_core::library::OwnedLibrary;
-use classifier_core::{Table, default_library};
-use classifier_core::{csv, summary};
+use classifier_core::{Table, csv, default_library, summary};
+
+use crate::engine::{Engine, parse_set};
 
 #[derive(clap::Args)]
 pub struct Args {
@@ -35,8 +35,8 @@ pub struct Args {
     /// Position x/c of the sensor that recorded the windows; the library must be built for it.
     #[arg(long = "sensor-x", default_value_t = 0.5, value_parser = parse_sensor_x)]
     sensor_x: f32,
-    /// Neighbours to consult (default: the library's recommended k).
-    #[arg(long, default_value_t = 0)]
+    /// Neighbours to consult, 0..=15 (0: the library's recommended k).
+    #[arg(long, default_value_t = 0, value_parser = pipeline::cli::range::int_in(0, classifier_core::config::K_MAX))]
     k: usize,
     /// One JSON object per line instead of text.
     #[arg(long)]
@@ -44,11 +44,6 @@ pub struct Args {
     /// CSV files with header `t,u`.
     #[arg(required = true)]
     files: Vec<PathBuf>,
-}
-
-fn parse_set(s: &str) -> Result<FeatureSet, String> {
-    FeatureSet::parse(s)
-        .ok_or_else(|| format!("unknown feature set {s:?} (paper, enhanced or field)"))
 }
 
 fn parse_sensor_x(s: &str) -> Result<f32, String> {
@@ -59,15 +54,8 @@ fn parse_sensor_x(s: &str) -> Result<f32, String> {
 }
 
 pub fn run(args: Args) -> anyhow::Result<()> {
-    let owned;
-    let table: Table<'_> = match &args.library {
-        Some(path) => {
-            owned = OwnedLibrary::load(path)?;
-            owned.table()
-        }
-        None => default_library::for_set(args.feature_set)
-            .with_context(|| format!("embedded {} library", args.feature_set))?,
-    };
+    let engine = Engine::load(args.library.as_deref(), args.feature_set)?;
+    let table = engine.table();
     check_sensor_position(&table, args.sensor_x)?;
     let mut failed = 0usize;
     for file in &args.files {

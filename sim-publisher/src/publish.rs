@@ -6,7 +6,8 @@
 //! backpressure allows). Message layout, buffer sizes and the loss policy live in
 //! [`pipeline`], shared with the receivers.
 //!
-//! Pacing sleeps through the iceoryx2 node (`Node::wait`), which also reports SIGINT/SIGTERM:
+//! Pacing sleeps through the iceoryx2 node ([`pipeline::sleep`]), which also reports
+//! SIGINT/SIGTERM/SIGHUP (but not the EINTR of SIGSTOP/SIGCONT):
 //! a termination request ends the current wake early with [`WakeOutcome::Interrupted`] and the
 //! caller drops the publisher, which removes its iceoryx2 resources.
 
@@ -14,10 +15,12 @@ use std::time::Duration;
 
 use classifier_core::WakeLabel;
 use iceoryx2::prelude::{Node, ipc as iox};
-use pipeline::{BATCH_CAPACITY, IpcError, NO_LABEL, SampleBatch, Sender, ServiceNames};
+use pipeline::{
+    BATCH_CAPACITY, DeadNodeSweep, IpcError, NO_LABEL, SampleBatch, Sender, ServiceNames,
+};
 
-/// Samples per time unit at rate 1 (`1 / dt` with dt = 0.01; conventions §1).
-pub const SAMPLES_PER_TIME_UNIT: f64 = 100.0;
+/// Samples per convective time unit at 1 x real time (conventions §1).
+pub const SAMPLES_PER_TIME_UNIT: f64 = classifier_core::config::SAMPLES_PER_TIME_UNIT as f64;
 
 /// How fast to send.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -53,6 +56,12 @@ pub struct PublishStats {
     pub batches: u64,
     /// Batches no subscriber was connected for (nobody listening: not an error).
     pub unheard_batches: u64,
+    /// Samples of those batches.
+    pub unheard_samples: u64,
+    /// Sample deliveries discarded for a stalled subscriber (per subscriber).
+    pub stalled_samples: u64,
+    /// Times a subscriber was given up on as stalled.
+    pub stalled_subscribers: u64,
     /// Wakes started.
     pub wakes: u64,
 }
@@ -67,6 +76,7 @@ pub struct SamplePublisher {
     next_wake: u64,
     started: Option<std::time::Instant>,
     stats: PublishStats,
+    sweep: DeadNodeSweep,
 }
 
 impl SamplePublisher {
@@ -83,6 +93,7 @@ impl SamplePublisher {
             next_wake: 0,
             started: None,
             stats: PublishStats::default(),
+            sweep: DeadNodeSweep::default(),
         })
     }
 
@@ -103,7 +114,7 @@ impl SamplePublisher {
 
     /// True once SIGINT or SIGTERM was received.
     pub fn termination_requested(&self) -> bool {
-        self.node.wait(Duration::ZERO).is_err()
+        pipeline::termination_requested(&self.node)
     }
 
     /// Sleeps until `deadline` through the node, so signals interrupt the sleep.
@@ -111,9 +122,9 @@ impl SamplePublisher {
         loop {
             let now = std::time::Instant::now();
             if now >= deadline {
-                return self.node.wait(Duration::ZERO).is_ok();
+                return !pipeline::termination_requested(&self.node);
             }
-            if self.node.wait(deadline - now).is_err() {
+            if !pipeline::sleep(&self.node, deadline - now) {
                 return false;
             }
         }
@@ -142,7 +153,9 @@ impl SamplePublisher {
             } else if self.termination_requested() {
                 return Ok((wake_id, WakeOutcome::Interrupted));
             }
+            self.sweep.tick(&self.node);
             let first_seq = self.next_seq;
+            let discarded_before = self.sender.stats().discarded;
             let receivers = self.sender.send_with(|batch: &mut SampleBatch| {
                 batch.first_seq = first_seq;
                 batch.stream_id = self.stream_id;
@@ -158,10 +171,30 @@ impl SamplePublisher {
             self.next_seq += chunk.len() as u64;
             self.stats.samples += chunk.len() as u64;
             self.stats.batches += 1;
-            if receivers == 0 {
+            let sent = self.sender.stats();
+            let n = chunk.len() as u64;
+            let discarded = sent.discarded - discarded_before;
+            self.stats.stalled_samples += discarded * n;
+            self.stats.stalled_subscribers = sent.stalled_subscribers;
+            // A batch discarded for its only subscriber also reached nobody: counted once, as
+            // stalled.
+            if receivers == 0 && discarded == 0 {
                 self.stats.unheard_batches += 1;
+                self.stats.unheard_samples += n;
             }
         }
         Ok((wake_id, WakeOutcome::Complete))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn real_time_is_one_hundred_samples_per_second() {
+        // dt = 0.01 convective units: at 1 x real time one unit passes per second.
+        assert_eq!(Pacing::real_time(1.0), Pacing::SamplesPerSecond(100.0));
+        assert_eq!(Pacing::real_time(20.0), Pacing::SamplesPerSecond(2000.0));
     }
 }

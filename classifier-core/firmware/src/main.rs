@@ -3,7 +3,7 @@
 //! cortex-m-rt brings the startup (vector table with every Cortex-M exception, `.data`/`.bss`
 //! initialisation, FPU enabled before `main` for the `eabihf` target). The library and the
 //! windows are embedded by `build.rs`; each window takes the streaming path a sensor node would
-//! take: its samples are pushed one by one into a static [`Window`], then the ring is made
+//! take: its samples go into a static [`Window`] in DMA-sized blocks, then the ring is made
 //! contiguous in place and classified with a static [`Spectrum`] as scratch
 //! (`classify_window_with`), so RAM is those two 16 KiB buffers plus the stack. Output goes to
 //! the host over semihosting; the exit status says whether every window was classified.
@@ -109,16 +109,41 @@ pub fn stream_and_classify(
     buffers: &mut Buffers,
     index: usize,
 ) -> Result<Classification, Failure> {
+    stream(buffers, index)?;
+    classify_streamed(table, buffers)
+}
+
+/// Samples per transfer of the stand-in ADC's DMA (a half buffer).
+const BLOCK: usize = 32;
+const _: () = assert!(WINDOW_LEN.is_multiple_of(BLOCK));
+
+/// Feeds every sample of window `index` into the (reset) window in `BLOCK`-sample transfers, as
+/// an ADC with DMA would (`Window::extend`; one `push` per sample is the same, only slower).
+#[inline(never)]
+pub fn stream(buffers: &mut Buffers, index: usize) -> Result<(), Failure> {
     buffers.window.reset();
     let mut first_error = None;
-    for n in 0..WINDOW_LEN {
-        if let Err(e) = buffers.window.push(n as u64, sample(index, n)) {
+    let mut block = [0.0f32; BLOCK];
+    for start in (0..WINDOW_LEN).step_by(BLOCK) {
+        for (i, x) in block.iter_mut().enumerate() {
+            *x = sample(index, start + i);
+        }
+        if let Err(e) = buffers.window.extend(start as u64, &block) {
             first_error.get_or_insert(e);
         }
     }
-    if let Some(e) = first_error {
-        return Err(Failure::Window(e));
+    match first_error {
+        Some(e) => Err(Failure::Window(e)),
+        None => Ok(()),
     }
+}
+
+/// Classifies the full window in place (`make_contiguous`, then the static spectrum scratch).
+#[inline(never)]
+pub fn classify_streamed(
+    table: &Table<'_>,
+    buffers: &mut Buffers,
+) -> Result<Classification, Failure> {
     let samples = buffers
         .window
         .make_contiguous()

@@ -12,6 +12,9 @@ use sim_physics::dataset::Envelope;
 use sim_physics::signal::{SensorConfig, SensorModel};
 use sim_study::evaluation::{self, EvaluationConfig};
 
+use super::limits;
+use pipeline::cli::BadArgument;
+
 pub use sim_study::library_build::DEFAULT_SEED;
 
 /// Feature set and classifier variant.
@@ -71,15 +74,15 @@ pub struct Args {
     /// Wake population of the library and the test wakes.
     #[arg(long, value_enum, default_value = "paper")]
     envelope: EnvelopeArg,
-    /// Test wakes (multiple of 5; equal split over vK, rvK, E1, O1, O2).
-    #[arg(long, default_value_t = 1000)]
+    /// Test wakes, 5..=10^5 (multiple of 5; equal split over vK, rvK, E1, O1, O2).
+    #[arg(long, default_value_t = 1000, value_parser = pipeline::cli::range::int_in(limits::TESTS.0, limits::TESTS.1))]
     tests: usize,
-    /// Values of k (table rows).
-    #[arg(long, value_delimiter = ',', default_value = "1,3,5,7,9,11")]
+    /// Values of k (table rows), each 1..=15.
+    #[arg(long, value_delimiter = ',', default_value = "1,3,5,7,9,11", value_parser = pipeline::cli::range::int_in(1, classifier_core::config::K_MAX))]
     k: Vec<usize>,
     /// Library sizes, all regimes together (multiples of 5; table columns).
     /// Default: 25,50,75,100,130 (paper) or 50,130,250,500,1000 (enhanced).
-    #[arg(long, value_delimiter = ',')]
+    #[arg(long, value_delimiter = ',', value_parser = pipeline::cli::range::int_in(limits::LIBRARY_SIZE.0, limits::LIBRARY_SIZE.1))]
     sizes: Option<Vec<usize>>,
     /// Library seed.
     #[arg(long, default_value_t = DEFAULT_SEED)]
@@ -87,12 +90,12 @@ pub struct Args {
     /// Test-wake seed (default: derived from --seed, never equal to it).
     #[arg(long)]
     test_seed: Option<u64>,
-    /// k of the default setting (confusion matrix, sign rule, separatrix study).
+    /// k of the default setting (confusion matrix, sign rule, separatrix study), 1..=15.
     /// Default: the library's k (3 for field mode, else 5).
-    #[arg(long)]
+    #[arg(long, value_parser = pipeline::cli::range::int_in(1, classifier_core::config::K_MAX))]
     default_k: Option<usize>,
-    /// Library size of the default setting (default: the largest size).
-    #[arg(long)]
+    /// Library size of the default setting, 5..=5 x 10^4 (default: the largest size).
+    #[arg(long, value_parser = pipeline::cli::range::int_in(limits::LIBRARY_SIZE.0, limits::LIBRARY_SIZE.1))]
     default_size: Option<usize>,
     /// Sensor position x/c of library and test wakes.
     #[arg(long = "sensor-x", default_value_t = 0.5, value_parser = super::parse_unit_interval)]
@@ -161,7 +164,9 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     if let Some(n) = args.non_wakes {
         config.non_wakes_per_kind = n;
     }
-    config.validate()?;
+    config
+        .validate()
+        .context(BadArgument("invalid evaluation settings".into()))?;
     let model = SensorModel::new(&SensorConfig {
         sensor_x: args.sensor_x,
         ..SensorConfig::default()
