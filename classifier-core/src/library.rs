@@ -478,6 +478,8 @@ struct PayloadOut<'a> {
 /// The features as the header's storage writes them.
 enum FeatureBytes<'a> {
     F32(&'a [f32]),
+    /// Bytes already stored as i8 (a decoded [`Storage::I8`] table written again unchanged).
+    StoredI8(&'a [u8]),
     I8 {
         features: &'a [f32],
         center: &'a [f32],
@@ -522,6 +524,13 @@ impl Serialize for FeatureBytes<'_> {
                     for b in x.to_le_bytes() {
                         seq.serialize_element(&b)?;
                     }
+                }
+                seq.end()
+            }
+            FeatureBytes::StoredI8(bytes) => {
+                let mut seq = s.serialize_seq(Some(bytes.len()))?;
+                for b in bytes {
+                    seq.serialize_element(b)?;
                 }
                 seq.end()
             }
@@ -835,9 +844,6 @@ pub fn encode_into(
 ) -> Result<usize, EncodeError> {
     // Same validation as an in-memory table.
     Table::from_slices(header, features, labels)?;
-    if out.len() < PREAMBLE_LEN + 4 {
-        return Err(EncodeError::BufferTooSmall);
-    }
     let features = match &header.storage {
         Storage::F32 => FeatureBytes::F32(features),
         Storage::I8 { step } => FeatureBytes::I8 {
@@ -846,6 +852,19 @@ pub fn encode_into(
             step,
         },
     };
+    write_payload(header, features, labels, out)
+}
+
+/// Frames an already validated payload: preamble, postcard body, CRC.
+fn write_payload(
+    header: &LibraryHeader,
+    features: FeatureBytes<'_>,
+    labels: &[WakeLabel],
+    out: &mut [u8],
+) -> Result<usize, EncodeError> {
+    if out.len() < PREAMBLE_LEN + 4 {
+        return Err(EncodeError::BufferTooSmall);
+    }
     let payload = PayloadOut {
         header,
         entries: labels.len() as u32,
@@ -948,8 +967,17 @@ mod owned {
     #[derive(Clone, Debug)]
     pub struct OwnedLibrary {
         header: LibraryHeader,
-        features: Vec<f32>,
+        rows: OwnedRows,
         labels: Vec<WakeLabel>,
+    }
+
+    /// The feature rows in the storage the table was read in: an i8 table stays i8, so a library
+    /// loaded from a file classifies with the same arithmetic, bit for bit, as the same bytes
+    /// embedded or on the MCU.
+    #[derive(Clone, Debug)]
+    enum OwnedRows {
+        F32(Vec<f32>),
+        I8(Vec<u8>),
     }
 
     impl OwnedLibrary {
@@ -973,18 +1001,16 @@ mod owned {
 
         /// Copies any table.
         pub fn from_table(table: &Table<'_>) -> Self {
-            let dim = table.dim();
-            let mut features = Vec::with_capacity(table.len() * dim);
-            let mut labels = Vec::with_capacity(table.len());
-            for i in 0..table.len() {
-                for j in 0..dim {
-                    features.push(table.feature(i, j).unwrap_or(0.0));
-                }
-                labels.push(table.label(i).unwrap_or(WakeLabel::Vk));
-            }
+            let rows = match table.rows() {
+                Rows::I8(bytes) => OwnedRows::I8(bytes.to_vec()),
+                Rows::F32(_) | Rows::Le(_) => OwnedRows::F32(dequantized(table)),
+            };
+            let labels = (0..table.len())
+                .map(|i| table.label(i).unwrap_or(WakeLabel::Vk))
+                .collect();
             OwnedLibrary {
                 header: table.header().clone(),
-                features,
+                rows,
                 labels,
             }
         }
@@ -999,14 +1025,20 @@ mod owned {
             Table {
                 header: self.header.clone(),
                 len: self.labels.len(),
-                rows: Rows::F32(&self.features),
+                rows: match &self.rows {
+                    OwnedRows::F32(f) => Rows::F32(f),
+                    OwnedRows::I8(b) => Rows::I8(b),
+                },
                 labels: Labels::Typed(&self.labels),
             }
         }
 
-        /// Entry-major feature values.
-        pub fn features(&self) -> &[f32] {
-            &self.features
+        /// Entry-major feature values (an i8 table's as it decodes them).
+        pub fn features(&self) -> Vec<f32> {
+            match &self.rows {
+                OwnedRows::F32(f) => f.clone(),
+                OwnedRows::I8(_) => dequantized(&self.table()),
+            }
         }
 
         /// Labels.
@@ -1016,8 +1048,29 @@ mod owned {
 
         /// Encodes this library again (bit-identical to the file it was read from).
         pub fn encode(&self) -> Vec<u8> {
-            encode(&self.header, &self.features, &self.labels).unwrap_or_default()
+            match &self.rows {
+                OwnedRows::F32(f) => encode(&self.header, f, &self.labels).unwrap_or_default(),
+                OwnedRows::I8(b) => {
+                    let mut out = vec![0u8; encoded_len_bound(b.len(), self.labels.len())];
+                    let written = write_payload(
+                        &self.header,
+                        FeatureBytes::StoredI8(b),
+                        &self.labels,
+                        &mut out,
+                    );
+                    out.truncate(written.unwrap_or(0));
+                    out
+                }
+            }
         }
+    }
+
+    /// Every feature value of `table`, entry-major, as [`Table::feature`] reads it.
+    fn dequantized(table: &Table<'_>) -> Vec<f32> {
+        let dim = table.dim();
+        (0..table.len() * dim)
+            .map(|flat| table.feature(flat / dim, flat % dim).unwrap_or(0.0))
+            .collect()
     }
 }
 
@@ -1026,6 +1079,35 @@ mod tests {
     use super::*;
     use rand::{Rng, SeedableRng};
     use rand_chacha::ChaCha8Rng;
+
+    /// A library read from a file must classify exactly like the same bytes decoded in place
+    /// (embedded, or on the MCU): the i8 field library stays i8 in an `OwnedLibrary`.
+    #[test]
+    fn an_owned_i8_library_keeps_the_in_place_arithmetic() {
+        let bytes = crate::default_library::FIELD;
+        let in_place = Table::decode(bytes).unwrap();
+        assert!(matches!(in_place.rows(), Rows::I8(_)));
+        let owned = OwnedLibrary::from_bytes(bytes).unwrap();
+        assert_eq!(owned.encode(), bytes);
+        let mut rng = ChaCha8Rng::seed_from_u64(17);
+        let dim = in_place.dim();
+        for _ in 0..200 {
+            let i = rng.random_range(0..in_place.len());
+            // Queries near library entries, where the nearest distance is small and its last
+            // bits are what a second arithmetic would change.
+            let query: Vec<f32> = (0..dim)
+                .map(|j| in_place.feature(i, j).unwrap() * (1.0 + rng.random_range(-0.05..0.05)))
+                .collect();
+            let a = crate::knn::nearest(&in_place, &query, 3).unwrap();
+            let b = crate::knn::nearest(&owned.table(), &query, 3).unwrap();
+            for (x, y) in a.iter().zip(b.iter()) {
+                assert_eq!(
+                    (x.index, x.distance.to_bits()),
+                    (y.index, y.distance.to_bits())
+                );
+            }
+        }
+    }
 
     fn small() -> (LibraryHeader, Vec<f32>, Vec<WakeLabel>) {
         let labels: Vec<WakeLabel> = (0..5).map(|i| WakeLabel::ALL[i % 5]).collect();
@@ -1065,7 +1147,7 @@ mod tests {
         let te = Table::decode(&b).unwrap();
         assert_eq!(te.header(), &he);
         assert_eq!(te.default_k(), 7);
-        assert_eq!(OwnedLibrary::from_bytes(&b).unwrap().features(), &fe[..]);
+        assert_eq!(OwnedLibrary::from_bytes(&b).unwrap().features(), fe);
     }
 
     #[test]
