@@ -479,6 +479,7 @@ struct PayloadOut<'a> {
 enum FeatureBytes<'a> {
     F32(&'a [f32]),
     /// Bytes already stored as i8 (a decoded [`Storage::I8`] table written again unchanged).
+    #[cfg(any(test, feature = "std"))]
     StoredI8(&'a [u8]),
     I8 {
         features: &'a [f32],
@@ -527,6 +528,7 @@ impl Serialize for FeatureBytes<'_> {
                 }
                 seq.end()
             }
+            #[cfg(any(test, feature = "std"))]
             FeatureBytes::StoredI8(bytes) => {
                 let mut seq = s.serialize_seq(Some(bytes.len()))?;
                 for b in bytes {
