@@ -1,26 +1,35 @@
-//! `inspector latency [--windows N] [--hop H] [--json]`: end-to-end latency on two cores.
+//! `inspector latency [--windows N] [--hop H] [--wait S | --compare] [--json]`: end-to-end
+//! latency on two cores, broken down per window, with the CPU price of the wait strategy.
 //!
 //! Placement: CPU affinity is inherited across `fork`/`exec`, so the inspector pins its own
-//! thread to a core just before spawning each child. `sim-publisher` and the inspector share
-//! core 0 (the publisher sleeps between batches, the inspector only wakes on messages), the
-//! classifier has core 1 to itself. One core or no affinity support: runs unpinned, says so.
+//! thread to a core just before spawning each child, then pins itself ([`Placement`], `--cores`).
+//! One core or no affinity support: runs unpinned, says so.
 //!
-//! Measured per window: publisher's `sent_ns` of the batch holding the window's last sample to
-//! the inspector's receipt of the result (both `CLOCK_MONOTONIC`), i.e. two iceoryx2 hops plus
-//! the classification. Baseline in the same run: the inspector also subscribes to the samples,
-//! and every batch's one-way latency (publisher send to inspector receipt, one hop, same payload
-//! and event wake-up path) is recorded. Lost samples: the classifier's sequence-gap count plus
-//! the inspector's own on the sample stream; lost results: result sequence gaps.
+//! Measured per window: the stages of [`stages`] (publisher send, classifier wake-up, window
+//! complete, classification done, result published, inspector wake-up, result taken), which add
+//! up to the end-to-end latency. Baselines in the same run: the classifier reports the one-way
+//! hop of batches that closed no window (publisher to classifier: the same cores and wait
+//! strategy as the window's first hop), and the inspector records the hop of every batch to
+//! itself. CPU time per wall second of each process ([`cpu`]) over the measured windows.
+
+mod cpu;
+mod report;
+mod stages;
 
 use std::time::{Duration, Instant};
 
-use anyhow::Context;
 use classifier_core::config::WINDOW_LEN;
-use pipeline::ServiceNames;
-use serde_json::json;
+use pipeline::{ServiceNames, WaitArgs, WaitKind};
 
 use crate::monitor::{Event, Flow, Monitor, Percentiles};
-use crate::procs::{Domain, Supervised, ensure_binaries};
+use crate::procs::{Binaries, Domain, Supervised, ensure_binaries};
+use cpu::CpuSnapshot;
+use report::RunReport;
+use stages::Breakdown;
+
+/// Median of `classify_window` (paper set, 130 entries, k = 5) from
+/// `cargo bench -p classifier-core --bench window` on this machine when quiet, us.
+const CRITERION_CLASSIFY_US: f64 = 23.5;
 
 #[derive(clap::Args)]
 pub struct Args {
@@ -33,23 +42,72 @@ pub struct Args {
     /// Stream speed in multiples of real time.
     #[arg(long, default_value_t = 100.0)]
     rate: f64,
-    /// Core of the inspector (0: with the publisher, 1: with the classifier).
-    #[arg(long, default_value_t = 0, value_parser = clap::value_parser!(u8).range(0..=1))]
-    inspector_core: u8,
     /// Results to discard before measuring (start-up).
     #[arg(long, default_value_t = 20)]
     warmup: u64,
+    #[command(flatten)]
+    wait: WaitArgs,
+    /// Run every wait strategy (event, hybrid, spin) back to back and compare them.
+    #[arg(long, conflicts_with = "kind")]
+    compare: bool,
+    /// Cores of sim-publisher, classifier and inspector, e.g. `0,1,0` (default: per strategy,
+    /// see docs/pipeline.md).
+    #[arg(long, value_parser = Placement::parse)]
+    cores: Option<Placement>,
+    /// Criterion's classification time on this machine, us (the goal allows 1.3 x this).
+    #[arg(long, default_value_t = CRITERION_CLASSIFY_US)]
+    criterion_us: f64,
 }
 
-/// Pins the calling thread to `core` if there is one; returns whether it worked.
+/// Which core each process runs on.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Placement {
+    /// Core of `sim-publisher`.
+    pub publisher: usize,
+    /// Core of `classifier run`.
+    pub classifier: usize,
+    /// Core of the inspector.
+    pub inspector: usize,
+}
+
+impl Placement {
+    /// The default of each strategy (reasons in docs/pipeline.md, "Placement").
+    pub fn default_for(kind: WaitKind) -> Self {
+        match kind {
+            // The spinning classifier owns core 1; the inspector spins on core 0 and yields it
+            // to the publisher's short sends.
+            WaitKind::Spin | WaitKind::Hybrid | WaitKind::Event => Self {
+                publisher: 0,
+                classifier: 1,
+                inspector: 0,
+            },
+        }
+    }
+
+    fn parse(text: &str) -> Result<Self, String> {
+        let cores: Vec<usize> = text
+            .split(',')
+            .map(|c| c.trim().parse::<usize>())
+            .collect::<Result<_, _>>()
+            .map_err(|_| format!("--cores wants three core numbers like 0,1,0, got {text:?}"))?;
+        match cores[..] {
+            [publisher, classifier, inspector] => Ok(Self {
+                publisher,
+                classifier,
+                inspector,
+            }),
+            _ => Err(format!(
+                "--cores wants three core numbers (sim-publisher,classifier,inspector), got {text:?}"
+            )),
+        }
+    }
+}
+
+/// Pins the calling thread to core `index` if there is one; returns whether it worked.
 fn pin(cores: &[core_affinity::CoreId], index: usize) -> bool {
     cores
         .get(index)
         .is_some_and(|&core| core_affinity::set_for_current(core))
-}
-
-fn us(ns: u64) -> f64 {
-    ns as f64 / 1e3
 }
 
 pub fn run(args: Args, names: &ServiceNames, as_json: bool) -> anyhow::Result<()> {
@@ -57,89 +115,96 @@ pub fn run(args: Args, names: &ServiceNames, as_json: bool) -> anyhow::Result<()
         args.windows > 0 && args.hop > 0,
         "--windows and --hop must be positive"
     );
+    anyhow::ensure!(
+        args.rate.is_finite() && args.rate > 0.0,
+        "--rate must be a positive number, got {}",
+        args.rate
+    );
     let binaries = ensure_binaries()?;
+    let strategies: Vec<WaitArgs> = if args.compare {
+        WaitKind::ALL
+            .iter()
+            .map(|&kind| WaitArgs { kind, ..args.wait })
+            .collect()
+    } else {
+        vec![args.wait]
+    };
+    let mut reports = Vec::new();
+    for wait in strategies {
+        let placement = args
+            .cores
+            .unwrap_or_else(|| Placement::default_for(wait.kind));
+        if !as_json {
+            eprintln!(
+                "inspector: measuring {} windows, wait {} (hop {}, rate {} x real time)",
+                args.windows,
+                wait.describe(),
+                args.hop,
+                args.rate
+            );
+        }
+        reports.push(measure(&args, wait, placement, &binaries, names)?);
+    }
+    report::print(&reports, args.criterion_us, as_json)
+}
+
+/// What the measurement callback collects.
+#[derive(Default)]
+struct Collected {
+    breakdown: Breakdown,
+    batch_hops: Vec<u64>,
+    compute: Vec<u64>,
+    baseline_from: usize,
+    cpu_start: Option<CpuSnapshot>,
+    cpu_end: Option<CpuSnapshot>,
+}
+
+/// One run: starts the classifier and the stream placed and waiting as asked, measures, stops.
+fn measure(
+    args: &Args,
+    wait: WaitArgs,
+    placement: Placement,
+    binaries: &Binaries,
+    names: &ServiceNames,
+) -> anyhow::Result<RunReport> {
     let cores = core_affinity::get_core_ids().unwrap_or_default();
     let pinned = cores.len() >= 2;
     if !pinned {
         eprintln!("inspector: fewer than two cores visible: running unpinned");
     }
-
+    // Declared first so it is dropped last, after every process using it has stopped.
     let domain = Domain::new();
-    let mut monitor = Monitor::new(names, true, true)?;
+    let mut monitor = Monitor::new(names, true, true)?.with_wait(wait.strategy());
+    let (mut classifier, mut stream) =
+        start_pipeline(args, wait, placement, pinned, &cores, binaries, &domain, names)?;
     if pinned {
-        pin(&cores, 1);
+        pin(&cores, placement.inspector);
     }
-    let classifier_args = vec![
-        "run".to_string(),
-        "--quiet".into(),
-        "--services".into(),
-        names.namespace.clone(),
-        "--hop".into(),
-        args.hop.to_string(),
-    ];
-    let (mut classifier, _) = Supervised::start(
-        "classifier",
-        &binaries.classifier,
-        &classifier_args,
-        &domain,
-        None,
-    )?;
-    if pinned {
-        pin(&cores, 0);
-    }
-    let stream_args = vec![
-        "stream".to_string(),
-        "--quiet".into(),
-        "--services".into(),
-        names.namespace.clone(),
-        "--rate".into(),
-        args.rate.to_string(),
-        "--seed".into(),
-        "1".into(),
-        // Enough wakes for every window (plus slack), simulated before sending starts so the
-        // publisher's core sees no simulation bursts during the measurement.
-        "--wakes".into(),
-        ((args.warmup + args.windows) * args.hop / WINDOW_LEN as u64 + 3).to_string(),
-        "--precompute".into(),
-    ];
-    let (mut stream, _) = Supervised::start(
-        "sim-publisher",
-        &binaries.sim_publisher,
-        &stream_args,
-        &domain,
-        None,
-    )?;
-    if pinned {
-        pin(&cores, usize::from(args.inspector_core));
-    }
-    if !as_json {
-        eprintln!(
-            "inspector: measuring {} windows (hop {}, rate {} x real time){}",
-            args.windows,
-            args.hop,
-            args.rate,
-            if pinned {
-                ", stream+inspector on core 0, classifier on core 1"
-            } else {
-                ""
-            }
-        );
-    }
+    let pids: Vec<u32> = [classifier.pid(), stream.pid(), Some(std::process::id())]
+        .into_iter()
+        .map(|p| p.unwrap_or(0))
+        .collect();
 
     let target = args.warmup + args.windows;
-    let mut measured: Vec<u64> = Vec::with_capacity(args.windows as usize);
-    let mut baseline_from = None;
+    let mut got = Collected::default();
     let mut last_result = Instant::now();
     let mut failure = None;
     let exit = monitor.run(Duration::from_millis(200), |stats, event| match event {
-        Event::Result(_, latency) => {
+        Event::Result(result, receipt) => {
             last_result = Instant::now();
-            if stats.results > args.warmup {
-                measured.push(latency);
-            } else if stats.results == args.warmup {
-                baseline_from = Some(stats.baseline_ns.len());
+            if stats.results == args.warmup {
+                got.baseline_from = stats.baseline_ns.len();
+                got.cpu_start = Some(CpuSnapshot::take(&pids));
+            } else if stats.results > args.warmup {
+                got.breakdown.push(result, &receipt);
+                got.compute
+                    .push(result.result_sent_ns.saturating_sub(result.received_ns));
+                if result.batch_hop_ns > 0 {
+                    got.batch_hops.push(result.batch_hop_ns);
+                }
             }
             if stats.results >= target {
+                got.cpu_end = Some(CpuSnapshot::take(&pids));
                 Flow::Stop
             } else {
                 Flow::Continue
@@ -169,61 +234,90 @@ pub fn run(args: Args, names: &ServiceNames, as_json: bool) -> anyhow::Result<()
         monitor.stats.results
     );
     let stats = &monitor.stats;
-    let baseline = &stats.baseline_ns[baseline_from.unwrap_or(0).min(stats.baseline_ns.len())..];
-    let window = Percentiles::of(&measured);
-    let compute_from = stats.compute_ns.len().saturating_sub(measured.len());
-    let compute = Percentiles::of(&stats.compute_ns[compute_from..]);
-    let raw = Percentiles::of(baseline);
-    let lost_samples = stats.classifier_lost + stats.sample_gaps.lost;
-    let lost_results = stats.result_gaps.lost;
+    let same_core = &stats.baseline_ns[got.baseline_from.min(stats.baseline_ns.len())..];
+    let cpu = match (&got.cpu_start, &got.cpu_end) {
+        (Some(start), Some(end)) => end.per_wall_second(start),
+        _ => vec![None; 3],
+    };
+    Ok(RunReport {
+        wait,
+        placement: pinned.then_some(placement),
+        hop: args.hop,
+        rate: args.rate,
+        window: Percentiles::of(&got.breakdown.end_to_end),
+        stages: got
+            .breakdown
+            .per_stage
+            .iter()
+            .map(|v| (Percentiles::of(v), stages::mean(v)))
+            .collect(),
+        stage_sum_mismatches: got.breakdown.mismatched,
+        incomplete: got.breakdown.incomplete,
+        window_mean_ns: stages::mean(&got.breakdown.end_to_end),
+        one_way: Percentiles::of(&got.batch_hops),
+        publisher_to_inspector: Percentiles::of(same_core),
+        compute: Percentiles::of(&got.compute),
+        cpu,
+        lost_samples: stats.classifier_lost + stats.sample_gaps.lost,
+        lost_results: stats.result_gaps.lost,
+    })
+}
 
-    if as_json {
-        let p = |p: &Percentiles| {
-            json!({"count": p.count, "p50_us": us(p.p50), "p99_us": us(p.p99),
-                   "p99_9_us": us(p.p999), "max_us": us(p.max)})
-        };
-        let report = json!({
-            "windows": window.count,
-            "hop": args.hop,
-            "rate": args.rate,
-            "pinned": pinned,
-            "window_latency": p(&window),
-            "iceoryx2_one_way": p(&raw),
-            "classifier_compute": p(&compute),
-            "lost_samples": lost_samples,
-            "lost_results": lost_results,
-            "goal_p99_us": 100.0,
-            "goal_met": us(window.p99) <= 100.0,
-        });
-        println!("{}", serde_json::to_string_pretty(&report).context("json")?);
-    } else {
-        println!(
-            "{:<28} {:>8} {:>10} {:>10} {:>10} {:>10}",
-            "", "count", "p50 us", "p99 us", "p99.9 us", "max us"
-        );
-        for (name, p) in [
-            ("window (send -> result)", &window),
-            ("iceoryx2 one-way (batch)", &raw),
-            ("classifier compute", &compute),
-        ] {
-            println!(
-                "{name:<28} {:>8} {:>10.1} {:>10.1} {:>10.1} {:>10.1}",
-                p.count,
-                us(p.p50),
-                us(p.p99),
-                us(p.p999),
-                us(p.max)
-            );
-        }
-        println!("lost samples: {lost_samples}, lost results: {lost_results}");
-        println!(
-            "goal p99 <= 100 us: {}",
-            if us(window.p99) <= 100.0 {
-                "met"
-            } else {
-                "NOT met"
-            }
-        );
+/// Starts the classifier (waits for its ready line) and then the stream, each on its core.
+#[allow(clippy::too_many_arguments)]
+fn start_pipeline(
+    args: &Args,
+    wait: WaitArgs,
+    placement: Placement,
+    pinned: bool,
+    cores: &[core_affinity::CoreId],
+    binaries: &Binaries,
+    domain: &Domain,
+    names: &ServiceNames,
+) -> anyhow::Result<(Supervised, Supervised)> {
+    if pinned {
+        pin(cores, placement.classifier);
     }
-    Ok(())
+    let mut classifier_args = vec![
+        "run".to_string(),
+        "--quiet".into(),
+        "--services".into(),
+        names.namespace.clone(),
+        "--hop".into(),
+        args.hop.to_string(),
+    ];
+    classifier_args.extend(wait.to_args());
+    let (classifier, _) = Supervised::start(
+        "classifier",
+        &binaries.classifier,
+        &classifier_args,
+        domain,
+        None,
+    )?;
+    if pinned {
+        pin(cores, placement.publisher);
+    }
+    let stream_args = vec![
+        "stream".to_string(),
+        "--quiet".into(),
+        "--services".into(),
+        names.namespace.clone(),
+        "--rate".into(),
+        args.rate.to_string(),
+        "--seed".into(),
+        "1".into(),
+        // Enough wakes for every window (plus slack), simulated before sending starts so the
+        // publisher's core sees no simulation bursts during the measurement.
+        "--wakes".into(),
+        ((args.warmup + args.windows) * args.hop / WINDOW_LEN as u64 + 3).to_string(),
+        "--precompute".into(),
+    ];
+    let (stream, _) = Supervised::start(
+        "sim-publisher",
+        &binaries.sim_publisher,
+        &stream_args,
+        domain,
+        None,
+    )?;
+    Ok((classifier, stream))
 }

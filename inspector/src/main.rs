@@ -51,6 +51,8 @@ struct Cli {
     /// Stop after this many results (default: until Ctrl-C).
     #[arg(long)]
     results: Option<u64>,
+    #[command(flatten)]
+    wait: pipeline::WaitArgs,
     #[command(subcommand)]
     command: Option<Command>,
 }
@@ -77,7 +79,7 @@ fn main() -> std::process::ExitCode {
     };
     let names = pipeline::ServiceNames::new(&cli.services);
     let outcome = match cli.command {
-        None => monitor::watch(&names, mode, cli.results).map(|_| ()),
+        None => monitor::watch(&names, mode, cli.results, cli.wait.strategy()).map(|_| ()),
         Some(Command::Demo(args)) => demo::run(args, &names, mode),
         Some(Command::Latency(args)) => latency::run(args, &names, cli.json),
     };

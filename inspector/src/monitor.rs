@@ -1,17 +1,18 @@
 //! Receiving results (and samples) and keeping the statistics every view shows.
 //!
-//! The monitor sleeps in one iceoryx2 WaitSet on the results' event, optionally the samples'
-//! event, and an interval tick (for redraws and stop conditions); it never polls in a loop.
+//! The monitor waits on the results and optionally the samples with the pipeline's wait loop
+//! (`pipeline::wait`: by default asleep on their iceoryx2 events) and an interval tick (for
+//! redraws and stop conditions).
 
 use std::collections::VecDeque;
 use std::time::Duration;
 
-use anyhow::Context;
 use classifier_core::WakeLabel;
-use iceoryx2::prelude::{CallbackProgression, Node, WaitSetBuilder};
-use iceoryx2::waitset::WaitSetRunResult;
+use iceoryx2::prelude::Node;
+use pipeline::wait::{Ended, Flow as WaitFlow};
 use pipeline::{
-    ClassificationResult, GapCounter, IoxService, Receiver, SampleBatch, ServiceNames, status,
+    ClassificationResult, GapCounter, IoxService, Receiver, SampleBatch, ServiceNames, Waitable,
+    Wake, WaitStrategy, status, wait_loop,
 };
 
 use crate::Mode;
@@ -164,10 +165,21 @@ impl Percentiles {
     }
 }
 
+/// When this process got a result (`CLOCK_MONOTONIC` ns).
+#[derive(Debug, Clone, Copy)]
+pub struct Receipt {
+    /// Receipt minus the publisher's send of the window's last sample.
+    pub latency_ns: u64,
+    /// When the wait ended (event wake-up or poll hit).
+    pub woken_ns: u64,
+    /// When the result was taken from the subscriber.
+    pub received_ns: u64,
+}
+
 /// What the monitor hands to its user.
 pub enum Event<'a> {
-    /// A result arrived; its latency in ns.
-    Result(&'a ClassificationResult, u64),
+    /// A result arrived.
+    Result(&'a ClassificationResult, Receipt),
     /// The interval tick.
     Tick,
 }
@@ -195,6 +207,7 @@ pub struct Monitor {
     _node: Node<IoxService>,
     results: Receiver<ClassificationResult>,
     samples: Option<Receiver<SampleBatch>>,
+    wait: WaitStrategy,
     /// Statistics so far.
     pub stats: Stats,
 }
@@ -217,8 +230,15 @@ impl Monitor {
             _node: node,
             results,
             samples,
+            wait: WaitStrategy::Event,
             stats: Stats::new(keep_all_latencies),
         })
+    }
+
+    /// Waits for messages with `strategy` (default: sleep on the events).
+    pub fn with_wait(mut self, strategy: WaitStrategy) -> Self {
+        self.wait = strategy;
+        self
     }
 
     /// Receives until `on` says stop or a signal arrives; `on` also runs every `tick`.
@@ -231,55 +251,55 @@ impl Monitor {
             results,
             samples,
             stats,
+            wait,
             ..
         } = self;
-        let waitset = WaitSetBuilder::new()
-            .create::<IoxService>()
-            .context("creating waitset")?;
-        let result_guard = waitset.attach_notification(results.listener())?;
-        let samples = samples.as_ref();
-        let sample_guard = match samples {
-            Some(s) => Some(waitset.attach_notification(s.listener())?),
-            None => None,
-        };
-        let tick_guard = waitset.attach_interval(tick)?;
+        let mut sources: Vec<&dyn Waitable> = vec![&*results];
+        if let Some(s) = samples.as_ref() {
+            sources.push(s);
+        }
         let mut failure = None;
         let mut stop = false;
-        let outcome = waitset.wait_and_process(|id| {
-            if id.has_event_from(&result_guard) {
-                let drained = results.drain(|result| {
-                    let now = pipeline::monotonic_ns();
-                    let latency = stats.record_result(result, now);
-                    if !stop && on(stats, Event::Result(result, latency)) == Flow::Stop {
+        let ended = wait_loop(*wait, &sources, tick, |wake| {
+            let drained = match wake {
+                Wake::Ready {
+                    source: 0,
+                    woken_ns,
+                } => results.drain(|result| {
+                    let received_ns = pipeline::monotonic_ns();
+                    let latency_ns = stats.record_result(result, received_ns);
+                    let receipt = Receipt {
+                        latency_ns,
+                        woken_ns,
+                        received_ns,
+                    };
+                    if !stop && on(stats, Event::Result(result, receipt)) == Flow::Stop {
                         stop = true;
                     }
-                });
-                if let Err(e) = drained {
-                    failure = Some(e);
-                }
-            } else if let (Some(guard), Some(samples)) = (&sample_guard, samples)
-                && id.has_event_from(guard)
-            {
-                if let Err(e) =
+                }),
+                Wake::Ready { .. } => samples.as_ref().map_or(Ok(0), |samples| {
                     samples.drain(|batch| stats.record_batch(batch, pipeline::monotonic_ns()))
-                {
-                    failure = Some(e);
+                }),
+                Wake::Tick => {
+                    stop |= on(stats, Event::Tick) == Flow::Stop;
+                    Ok(0)
                 }
-            } else if id.has_event_from(&tick_guard) && on(stats, Event::Tick) == Flow::Stop {
-                stop = true;
+            };
+            if let Err(e) = drained {
+                failure = Some(e);
             }
             if stop || failure.is_some() {
-                CallbackProgression::Stop
+                WaitFlow::Stop
             } else {
-                CallbackProgression::Continue
+                WaitFlow::Continue
             }
         })?;
         if let Some(e) = failure {
             return Err(e.into());
         }
-        Ok(match outcome {
-            WaitSetRunResult::Interrupt | WaitSetRunResult::TerminationRequest => Exit::Signal,
-            _ => Exit::Stopped,
+        Ok(match ended {
+            Ended::Signal => Exit::Signal,
+            Ended::Stopped => Exit::Stopped,
         })
     }
 }
@@ -290,8 +310,13 @@ pub fn label_name(byte: u8) -> &'static str {
 }
 
 /// `inspector [--plain|--json]`: watch a running pipeline.
-pub fn watch(names: &ServiceNames, mode: Mode, max_results: Option<u64>) -> anyhow::Result<Stats> {
-    let monitor = Monitor::new(names, mode == Mode::Tui, false)?;
+pub fn watch(
+    names: &ServiceNames,
+    mode: Mode,
+    max_results: Option<u64>,
+    wait: WaitStrategy,
+) -> anyhow::Result<Stats> {
+    let monitor = Monitor::new(names, mode == Mode::Tui, false)?.with_wait(wait);
     watch_with(monitor, names, mode, max_results, &mut || None)
 }
 
@@ -313,8 +338,8 @@ pub fn watch_with(
     eprintln!("inspector: watching {}", names.results());
     let mut reason = None;
     monitor.run(Duration::from_millis(100), |stats, event| match event {
-        Event::Result(result, latency) => {
-            crate::output::print_result(mode, result, latency);
+        Event::Result(result, receipt) => {
+            crate::output::print_result(mode, result, receipt.latency_ns);
             if max_results.is_some_and(|n| stats.results >= n) {
                 Flow::Stop
             } else {

@@ -310,6 +310,11 @@ impl Supervised {
         }
     }
 
+    /// The child's process id while it runs.
+    pub fn pid(&self) -> Option<u32> {
+        self.child.as_ref().map(Child::id)
+    }
+
     /// `Some(status)` once the child has exited.
     pub fn exited(&mut self) -> Option<std::process::ExitStatus> {
         self.child

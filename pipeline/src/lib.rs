@@ -20,6 +20,7 @@ pub mod clock;
 pub mod messages;
 pub mod ports;
 pub mod service;
+pub mod wait;
 
 pub use accounting::{Continuity, GapCounter};
 pub use clock::{monotonic_ns, run_id};
@@ -29,6 +30,7 @@ pub use messages::{
 pub use ports::{
     Channel, RECEIVE_DEADLINE, Receiver, STALL_LIMIT, SUBSCRIBER_BUFFER, SendStats, Sender,
 };
+pub use wait::{WaitArgs, WaitKind, WaitStrategy, Waitable, Wake, wait_loop};
 pub use service::{
     DEFAULT_NAMESPACE, IOX2_PREFIX_ENV, IoxService, IpcError, ServiceNames, create_node,
     iox2_config, iox2_prefix, set_iox2_prefix,

@@ -129,7 +129,7 @@ pub struct ClassificationResult {
     pub wake_id: u64,
     /// Publisher's `sent_ns` of the batch holding the window's last sample.
     pub last_sample_sent_ns: u64,
-    /// Monotonic ns when the classifier received that batch.
+    /// Monotonic ns when the classifier took that batch from its subscriber.
     pub received_ns: u64,
     /// Monotonic ns just before the result was published.
     pub result_sent_ns: u64,
@@ -156,6 +156,17 @@ pub struct ClassificationResult {
     pub label: u8,
     /// True label of the window's last sample ([`NO_LABEL`] if unknown).
     pub truth: u8,
+    /// Monotonic ns when the classifier's wait ended for the batch holding the window's last
+    /// sample (event wake-up or poll hit): `received_ns - woken_ns` is the time spent draining.
+    pub woken_ns: u64,
+    /// Monotonic ns when the window was complete and contiguous, ready to classify.
+    pub window_ready_ns: u64,
+    /// Monotonic ns when the classification returned.
+    pub classified_ns: u64,
+    /// One-way hop (publisher send to classifier wake-up) of the latest batch before this
+    /// result that closed no window: the baseline hop over the same cores and wait strategy as
+    /// the window's first hop (0: none yet).
+    pub batch_hop_ns: u64,
     /// Reserved, zero.
     pub reserved: [u8; 5],
 }
@@ -184,6 +195,10 @@ impl ClassificationResult {
             feature_count: 0,
             label: NO_LABEL,
             truth: NO_LABEL,
+            woken_ns: 0,
+            window_ready_ns: 0,
+            classified_ns: 0,
+            batch_hop_ns: 0,
             reserved: [0; 5],
         }
     }

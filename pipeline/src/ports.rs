@@ -1,8 +1,9 @@
 //! The sending and receiving ends of a channel, and the waiting and loss policy they implement.
 //!
 //! Every channel is a publish-subscribe service plus an event service of the same name: the
-//! sender publishes, then notifies; receivers sleep in a [`iceoryx2::prelude::WaitSet`] on the
-//! event's listener (with a deadline, so they also notice silence) and never spin.
+//! sender publishes, then notifies; receivers wait as [`crate::wait`] says (by default they
+//! sleep in a [`iceoryx2::prelude::WaitSet`] on the event's listener; they can also poll the
+//! subscriber).
 //!
 //! Loss policy (iceoryx2's defaults — buffer 2, safe overflow on — would drop the oldest sample
 //! silently): safe overflow is off, subscriber buffers hold [`SUBSCRIBER_BUFFER`] messages and
@@ -201,6 +202,12 @@ impl<T: Channel> Receiver<T> {
     /// The listener to attach to a [`WaitSet`].
     pub fn listener(&self) -> &Listener<ipc::Service> {
         &self.listener
+    }
+
+    /// Whether a message is buffered (polling; errors count as pending so that the following
+    /// [`Receiver::drain`] reports them).
+    pub fn has_pending(&self) -> bool {
+        self.subscriber.has_samples().unwrap_or(true)
     }
 
     /// Consumes pending notifications, then hands every buffered message to `on_message`.

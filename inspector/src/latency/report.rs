@@ -1,0 +1,260 @@
+//! What a latency run found, the goal verdicts, and how both are printed (table or JSON).
+
+use anyhow::Context;
+use pipeline::{WaitArgs, WaitKind};
+use serde_json::{Value, json};
+
+use super::Placement;
+use super::stages::{CLASSIFICATION, STAGES};
+use crate::monitor::Percentiles;
+
+/// Process names in the order of [`RunReport::cpu`].
+const PROCESSES: [&str; 3] = ["classifier", "sim-publisher", "inspector"];
+
+/// The results of one run (one wait strategy).
+#[derive(Debug)]
+pub struct RunReport {
+    pub wait: WaitArgs,
+    /// `None` when running unpinned.
+    pub placement: Option<Placement>,
+    pub hop: u64,
+    pub rate: f64,
+    /// End-to-end latency of the windows with a full breakdown.
+    pub window: Percentiles,
+    /// Percentiles and mean (ns) of each stage, in [`STAGES`] order.
+    pub stages: Vec<(Percentiles, f64)>,
+    /// Windows whose stages did not add up to their end-to-end latency.
+    pub stage_sum_mismatches: u64,
+    /// Results without a full set of timestamps.
+    pub incomplete: u64,
+    pub window_mean_ns: f64,
+    /// Publisher to classifier wake-up, batches that closed no window.
+    pub one_way: Percentiles,
+    /// Publisher to inspector wake-up, every batch.
+    pub publisher_to_inspector: Percentiles,
+    /// Classifier: batch taken to result published (includes assembly and filling the result).
+    pub compute: Percentiles,
+    /// CPU seconds per wall second, [`PROCESSES`] order.
+    pub cpu: Vec<Option<f64>>,
+    pub lost_samples: u64,
+    pub lost_results: u64,
+}
+
+fn us(ns: u64) -> f64 {
+    ns as f64 / 1e3
+}
+
+/// One goal and whether the run met it.
+struct Goal {
+    name: String,
+    value_us: f64,
+    limit_us: f64,
+    met: bool,
+}
+
+impl RunReport {
+    fn lost(&self) -> u64 {
+        self.lost_samples + self.lost_results
+    }
+
+    fn stage_p50(&self, index: usize) -> u64 {
+        self.stages.get(index).map_or(0, |s| s.0.p50)
+    }
+
+    /// The goals that apply to this run's strategy.
+    fn goals(&self, criterion_us: f64) -> Vec<Goal> {
+        let mut goals = Vec::new();
+        let p50 = us(self.window.p50);
+        match self.wait.kind {
+            WaitKind::Spin => {
+                goals.push(Goal::at_most("spin: window p50 <= 40 us", p50, 40.0));
+                let p99 = us(self.window.p99);
+                goals.push(Goal::at_most("spin: window p99 <= 100 us", p99, 100.0));
+                let lost = self.lost() as f64;
+                goals.push(Goal::at_most("spin: nothing lost", lost, 0.0));
+            }
+            WaitKind::Event => {
+                let explained =
+                    2.0 * us(self.one_way.p50) + us(self.stage_p50(CLASSIFICATION));
+                goals.push(Goal::at_most(
+                    "event: window p50 <= 1.1 x (2 x one-way hop p50 + classification p50)",
+                    p50,
+                    1.1 * explained,
+                ));
+            }
+            WaitKind::Hybrid => {}
+        }
+        goals.push(Goal::at_most(
+            "classification p50 <= 1.3 x criterion",
+            us(self.stage_p50(CLASSIFICATION)),
+            1.3 * criterion_us,
+        ));
+        goals
+    }
+
+    fn to_json(&self, criterion_us: f64) -> Value {
+        let stages: serde_json::Map<String, Value> = STAGES
+            .iter()
+            .zip(&self.stages)
+            .map(|(name, (p, mean))| {
+                let mut v = percentiles_json(p);
+                v["mean_us"] = json!(mean / 1e3);
+                (name.to_string(), v)
+            })
+            .collect();
+        let stage_mean_sum: f64 = self.stages.iter().map(|s| s.1).sum();
+        let cpu: serde_json::Map<String, Value> = PROCESSES
+            .iter()
+            .zip(&self.cpu)
+            .map(|(name, c)| (name.to_string(), json!(c)))
+            .collect();
+        let goals: Vec<Value> = self
+            .goals(criterion_us)
+            .into_iter()
+            .map(|g| {
+                json!({"goal": g.name, "value": g.value_us, "limit": g.limit_us, "met": g.met})
+            })
+            .collect();
+        let placement = self.placement.map(|p| {
+            json!({"sim-publisher": p.publisher, "classifier": p.classifier,
+                   "inspector": p.inspector})
+        });
+        let mut window = percentiles_json(&self.window);
+        window["mean_us"] = json!(self.window_mean_ns / 1e3);
+        let spin_us = (self.wait.kind == WaitKind::Hybrid).then_some(self.wait.spin_us);
+        json!({
+            "wait": self.wait.kind.name(),
+            "spin_us": spin_us,
+            "placement": placement,
+            "hop": self.hop,
+            "rate": self.rate,
+            "windows": self.window.count,
+            "window_latency": window,
+            "stages": stages,
+            "stage_means_sum_us": stage_mean_sum / 1e3,
+            "stages_add_up": self.stage_sum_mismatches == 0,
+            "windows_without_breakdown": self.incomplete,
+            "iceoryx2_one_way": percentiles_json(&self.one_way),
+            "iceoryx2_one_way_publisher_to_inspector": percentiles_json(&self.publisher_to_inspector),
+            "classifier_compute": percentiles_json(&self.compute),
+            "cpu_seconds_per_wall_second": cpu,
+            "lost_samples": self.lost_samples,
+            "lost_results": self.lost_results,
+            "goals": goals,
+        })
+    }
+}
+
+impl Goal {
+    fn at_most(name: &str, value_us: f64, limit_us: f64) -> Self {
+        Self {
+            name: name.to_string(),
+            value_us,
+            limit_us,
+            met: value_us <= limit_us,
+        }
+    }
+}
+
+fn percentiles_json(p: &Percentiles) -> Value {
+    json!({"count": p.count, "p50_us": us(p.p50), "p99_us": us(p.p99),
+           "p99_9_us": us(p.p999), "max_us": us(p.max)})
+}
+
+/// Prints one run as JSON (an object) or several (`{"runs": [...]}`), or as tables.
+pub fn print(reports: &[RunReport], criterion_us: f64, as_json: bool) -> anyhow::Result<()> {
+    if as_json {
+        let value = match reports {
+            [one] => one.to_json(criterion_us),
+            many => json!({
+                "runs": many.iter().map(|r| r.to_json(criterion_us)).collect::<Vec<_>>(),
+                "criterion_classify_us": criterion_us,
+            }),
+        };
+        println!("{}", serde_json::to_string_pretty(&value).context("json")?);
+        return Ok(());
+    }
+    for r in reports {
+        print_run(r, criterion_us);
+    }
+    if reports.len() > 1 {
+        print_comparison(reports);
+    }
+    Ok(())
+}
+
+fn print_run(r: &RunReport, criterion_us: f64) {
+    println!("\nwait {}", r.wait.describe());
+    println!(
+        "{:<36} {:>7} {:>9} {:>9} {:>9} {:>9} {:>9}",
+        "", "count", "p50 us", "p99 us", "p99.9 us", "max us", "mean us"
+    );
+    let line = |name: &str, p: &Percentiles, mean: Option<f64>| {
+        println!(
+            "{name:<36} {:>7} {:>9.1} {:>9.1} {:>9.1} {:>9.1} {:>9}",
+            p.count,
+            us(p.p50),
+            us(p.p99),
+            us(p.p999),
+            us(p.max),
+            mean.map_or(String::new(), |m| format!("{:.1}", m / 1e3))
+        );
+    };
+    line("window (send -> result taken)", &r.window, Some(r.window_mean_ns));
+    for (name, (p, mean)) in STAGES.iter().zip(&r.stages) {
+        line(&format!("  {name}"), p, Some(*mean));
+    }
+    line("iceoryx2 one-way (pub -> classifier)", &r.one_way, None);
+    line("iceoryx2 one-way (pub -> inspector)", &r.publisher_to_inspector, None);
+    println!(
+        "lost samples: {}, lost results: {}; stages add up: {}",
+        r.lost_samples,
+        r.lost_results,
+        if r.stage_sum_mismatches == 0 { "yes" } else { "NO" }
+    );
+    for g in r.goals(criterion_us) {
+        println!(
+            "goal {}: {:.1} (limit {:.1}) {}",
+            g.name,
+            g.value_us,
+            g.limit_us,
+            if g.met { "met" } else { "NOT met" }
+        );
+    }
+}
+
+/// The strategies side by side: latency and the CPU each process used per wall second.
+fn print_comparison(reports: &[RunReport]) {
+    print!("\n{:<34}", "");
+    for r in reports {
+        print!(" {:>12}", r.wait.describe());
+    }
+    println!();
+    let row = |name: &str, value: &dyn Fn(&RunReport) -> String| {
+        print!("{name:<34}");
+        for r in reports {
+            print!(" {:>12}", value(r));
+        }
+        println!();
+    };
+    row("window p50 us", &|r| format!("{:.1}", us(r.window.p50)));
+    row("window p99 us", &|r| format!("{:.1}", us(r.window.p99)));
+    row("window p99.9 us", &|r| format!("{:.1}", us(r.window.p999)));
+    row("window max us", &|r| format!("{:.1}", us(r.window.max)));
+    for (i, name) in STAGES.iter().enumerate() {
+        row(&format!("  {name} p50 us"), &|r| {
+            format!("{:.1}", us(r.stage_p50(i)))
+        });
+    }
+    row("one-way hop p50 us", &|r| format!("{:.1}", us(r.one_way.p50)));
+    for (i, name) in PROCESSES.iter().enumerate() {
+        row(&format!("CPU s per s, {name}"), &|r| {
+            r.cpu
+                .get(i)
+                .copied()
+                .flatten()
+                .map_or("-".into(), |c| format!("{c:.3}"))
+        });
+    }
+    row("lost samples + results", &|r| r.lost().to_string());
+}

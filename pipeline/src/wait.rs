@@ -1,0 +1,398 @@
+//! How a receiver waits for its next message; one loop for every receiving process.
+//!
+//! - [`WaitStrategy::Event`] sleeps in an iceoryx2 [`WaitSet`] on the channels' event listeners,
+//!   as a microcontroller sleeps on an interrupt: no CPU while idle, but every message pays for
+//!   waking the thread (on a VM, waking a halted vCPU costs tens of microseconds).
+//! - [`WaitStrategy::Spin`] busy-polls the subscribers: the lowest latency, a whole core's worth
+//!   of CPU.
+//! - [`WaitStrategy::Hybrid`] learns each channel's inter-arrival period, sleeps until shortly
+//!   before the next expected arrival, polls for at most `window` around it, and sleeps on the
+//!   event again if nothing came: spin latency for periodic streams at a fraction of the CPU.
+//!
+//! [`wait_loop`] hands each ready channel to the caller with the time the receiver noticed it
+//! (`woken_ns`, the end of the wait), and a tick at a fixed interval for housekeeping (silence
+//! reports, redraws, stop conditions). SIGINT/SIGTERM end the loop in every strategy.
+
+use core::time::Duration;
+
+use iceoryx2::port::listener::Listener;
+use iceoryx2::prelude::{CallbackProgression, WaitSetBuilder, ipc};
+use iceoryx2::waitset::WaitSetRunResult;
+use iceoryx2_bb_posix::signal::SignalHandler;
+
+use crate::clock::monotonic_ns;
+use crate::ports::{Channel, Receiver};
+use crate::service::IpcError;
+
+/// Default polling window of [`WaitStrategy::Hybrid`], microseconds.
+pub const DEFAULT_SPIN_US: u64 = 200;
+
+/// The `--wait` choices.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum WaitKind {
+    /// Sleep on the iceoryx2 event (no CPU while idle).
+    Event,
+    /// Busy-poll the subscribers (one core's worth of CPU).
+    Spin,
+    /// Poll around the expected arrival, sleep on the event otherwise.
+    Hybrid,
+}
+
+impl WaitKind {
+    /// The command-line spelling.
+    pub fn name(self) -> &'static str {
+        match self {
+            WaitKind::Event => "event",
+            WaitKind::Spin => "spin",
+            WaitKind::Hybrid => "hybrid",
+        }
+    }
+
+    /// Every strategy, in the order `--compare` runs them.
+    pub const ALL: [WaitKind; 3] = [WaitKind::Event, WaitKind::Hybrid, WaitKind::Spin];
+}
+
+/// How a receiver waits.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum WaitStrategy {
+    /// Sleep on the event.
+    Event,
+    /// Busy-poll.
+    Spin,
+    /// Poll for `window` centred on each expected arrival, sleep otherwise.
+    Hybrid {
+        /// Total polling time per expected arrival.
+        window: Duration,
+    },
+}
+
+/// The `--wait` and `--spin-us` flags every receiving binary takes.
+#[derive(clap::Args, Debug, Clone, Copy)]
+pub struct WaitArgs {
+    /// How to wait for messages: event (sleep on the iceoryx2 event), spin (busy-poll), hybrid
+    /// (poll around the expected arrival, sleep otherwise).
+    #[arg(long = "wait", value_enum, default_value_t = WaitKind::Event)]
+    pub kind: WaitKind,
+    /// hybrid: microseconds of polling around each expected arrival.
+    #[arg(long, default_value_t = DEFAULT_SPIN_US, value_parser = clap::value_parser!(u64).range(1..=1_000_000))]
+    pub spin_us: u64,
+}
+
+impl Default for WaitArgs {
+    fn default() -> Self {
+        Self {
+            kind: WaitKind::Event,
+            spin_us: DEFAULT_SPIN_US,
+        }
+    }
+}
+
+impl WaitArgs {
+    /// The strategy these flags select.
+    pub fn strategy(&self) -> WaitStrategy {
+        match self.kind {
+            WaitKind::Event => WaitStrategy::Event,
+            WaitKind::Spin => WaitStrategy::Spin,
+            WaitKind::Hybrid => WaitStrategy::Hybrid {
+                window: Duration::from_micros(self.spin_us),
+            },
+        }
+    }
+
+    /// The same flags as command-line arguments (to pass them on to a child process).
+    pub fn to_args(&self) -> Vec<String> {
+        vec![
+            "--wait".into(),
+            self.kind.name().into(),
+            "--spin-us".into(),
+            self.spin_us.to_string(),
+        ]
+    }
+
+    /// `event`, `spin` or `hybrid N us`.
+    pub fn describe(&self) -> String {
+        match self.kind {
+            WaitKind::Hybrid => format!("hybrid {} us", self.spin_us),
+            kind => kind.name().to_string(),
+        }
+    }
+}
+
+/// A channel a [`wait_loop`] can wait on.
+pub trait Waitable {
+    /// The event listener to sleep on.
+    fn listener(&self) -> &Listener<ipc::Service>;
+    /// Whether a message is buffered (errors count as "ready" so the receive reports them).
+    fn has_pending(&self) -> bool;
+}
+
+impl<T: Channel> Waitable for Receiver<T> {
+    fn listener(&self) -> &Listener<ipc::Service> {
+        Receiver::listener(self)
+    }
+
+    fn has_pending(&self) -> bool {
+        Receiver::has_pending(self)
+    }
+}
+
+/// What [`wait_loop`] hands to its caller.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Wake {
+    /// Channel `source` (index into the sources) may have messages; `woken_ns` is when the wait
+    /// ended (`CLOCK_MONOTONIC`).
+    Ready {
+        /// Index of the channel.
+        source: usize,
+        /// When the receiver noticed it.
+        woken_ns: u64,
+    },
+    /// The housekeeping interval passed.
+    Tick,
+}
+
+/// Whether the loop goes on.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Flow {
+    /// Keep waiting.
+    Continue,
+    /// Return from [`wait_loop`].
+    Stop,
+}
+
+/// Why [`wait_loop`] returned.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Ended {
+    /// SIGINT or SIGTERM.
+    Signal,
+    /// The caller returned [`Flow::Stop`].
+    Stopped,
+}
+
+/// Learns one channel's inter-arrival period and predicts its next arrival (hybrid).
+#[derive(Debug, Clone, Copy, Default)]
+pub struct ArrivalPredictor {
+    last_ns: Option<u64>,
+    period_ns: Option<u64>,
+}
+
+impl ArrivalPredictor {
+    /// Intervals shorter than this are one burst (several messages drained in one wake-up).
+    const BURST_NS: u64 = 2_000;
+
+    /// Records an arrival noticed at `now_ns`.
+    pub fn observe(&mut self, now_ns: u64) {
+        if let Some(last) = self.last_ns {
+            let interval = now_ns.saturating_sub(last);
+            if interval < Self::BURST_NS {
+                return;
+            }
+            // Exponential average over ~8 intervals: follows rate changes, smooths jitter.
+            self.period_ns = Some(match self.period_ns {
+                None => interval,
+                Some(p) => (p * 7 + interval) / 8,
+            });
+        }
+        self.last_ns = Some(now_ns);
+    }
+
+    /// The next expected arrival at or after `now_ns - half_window_ns` (missed predictions
+    /// roll forward by whole periods), or `None` before two arrivals were seen.
+    pub fn next_expected(&self, now_ns: u64, half_window_ns: u64) -> Option<u64> {
+        let (last, period) = (self.last_ns?, self.period_ns?.max(1));
+        let mut expected = last + period;
+        let earliest = now_ns.saturating_sub(half_window_ns);
+        if expected < earliest {
+            expected += (earliest - expected).div_ceil(period) * period;
+        }
+        Some(expected)
+    }
+}
+
+/// What to do next in a [`WaitStrategy::Hybrid`] loop.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum HybridStep {
+    /// Sleep on the events until this time at the latest.
+    SleepUntil(u64),
+    /// Poll now.
+    Poll,
+}
+
+/// Hybrid's decision at `now_ns` given the predictors: poll inside a window around the earliest
+/// expected arrival, sleep until the window opens otherwise (or until `no_later_than_ns`).
+pub fn hybrid_step(
+    predictors: &[ArrivalPredictor],
+    window: Duration,
+    now_ns: u64,
+    no_later_than_ns: u64,
+) -> HybridStep {
+    let half = window.as_nanos() as u64 / 2;
+    let opens = predictors
+        .iter()
+        .filter_map(|p| p.next_expected(now_ns, half))
+        .map(|expected| expected.saturating_sub(half))
+        .min();
+    match opens {
+        Some(opens) if opens <= now_ns => HybridStep::Poll,
+        Some(opens) => HybridStep::SleepUntil(opens.min(no_later_than_ns)),
+        None => HybridStep::SleepUntil(no_later_than_ns),
+    }
+}
+
+/// Waits on `sources` with `strategy` until `on` returns [`Flow::Stop`] or a termination signal
+/// arrives; `on` gets every ready channel and a [`Wake::Tick`] every `tick`.
+pub fn wait_loop(
+    strategy: WaitStrategy,
+    sources: &[&dyn Waitable],
+    tick: Duration,
+    mut on: impl FnMut(Wake) -> Flow,
+) -> Result<Ended, IpcError> {
+    let waitset = WaitSetBuilder::new()
+        .create::<ipc::Service>()
+        .map_err(|e| IpcError::Port(format!("waitset: {e:?}")))?;
+    let guards = sources
+        .iter()
+        .map(|s| waitset.attach_notification(s.listener()))
+        .collect::<Result<Vec<_>, _>>()
+        .map_err(|e| IpcError::Port(format!("waitset attachment: {e:?}")))?;
+    let tick_ns = tick.as_nanos() as u64;
+    let mut next_tick = monotonic_ns() + tick_ns;
+    let mut predictors = vec![ArrivalPredictor::default(); sources.len()];
+    let mut next_signal_check = 0u64;
+    loop {
+        let now = monotonic_ns();
+        if now >= next_signal_check {
+            if SignalHandler::termination_requested() {
+                return Ok(Ended::Signal);
+            }
+            // A cheap check, but not on every poll.
+            next_signal_check = now + 1_000_000;
+        }
+        if now >= next_tick {
+            next_tick = now + tick_ns;
+            if on(Wake::Tick) == Flow::Stop {
+                return Ok(Ended::Stopped);
+            }
+        }
+        let step = match strategy {
+            WaitStrategy::Event => HybridStep::SleepUntil(next_tick),
+            WaitStrategy::Spin => HybridStep::Poll,
+            WaitStrategy::Hybrid { window } => hybrid_step(&predictors, window, now, next_tick),
+        };
+        let flow = match step {
+            HybridStep::Poll => poll_once(sources, &mut predictors, &mut on),
+            HybridStep::SleepUntil(until) => {
+                let timeout = Duration::from_nanos(until.saturating_sub(now));
+                let mut flow = Flow::Continue;
+                let outcome = waitset
+                    .wait_and_process_once_with_timeout(
+                        |id| {
+                            let woken_ns = monotonic_ns();
+                            for (source, guard) in guards.iter().enumerate() {
+                                if id.has_event_from(guard) {
+                                    predictors[source].observe(woken_ns);
+                                    flow = on(Wake::Ready { source, woken_ns });
+                                }
+                            }
+                            match flow {
+                                Flow::Continue => CallbackProgression::Continue,
+                                Flow::Stop => CallbackProgression::Stop,
+                            }
+                        },
+                        timeout,
+                    )
+                    .map_err(|e| IpcError::Transfer(format!("waitset: {e:?}")))?;
+                if matches!(
+                    outcome,
+                    WaitSetRunResult::Interrupt | WaitSetRunResult::TerminationRequest
+                ) {
+                    return Ok(Ended::Signal);
+                }
+                flow
+            }
+        };
+        if flow == Flow::Stop {
+            return Ok(Ended::Stopped);
+        }
+    }
+}
+
+/// One pass over the subscribers: hands every channel with a buffered message to `on`.
+fn poll_once(
+    sources: &[&dyn Waitable],
+    predictors: &mut [ArrivalPredictor],
+    on: &mut impl FnMut(Wake) -> Flow,
+) -> Flow {
+    for (source, channel) in sources.iter().enumerate() {
+        if channel.has_pending() {
+            let woken_ns = monotonic_ns();
+            predictors[source].observe(woken_ns);
+            if on(Wake::Ready { source, woken_ns }) == Flow::Stop {
+                return Flow::Stop;
+            }
+        }
+    }
+    core::hint::spin_loop();
+    Flow::Continue
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const MS: u64 = 1_000_000;
+
+    fn periodic(period: u64, arrivals: u64) -> ArrivalPredictor {
+        let mut p = ArrivalPredictor::default();
+        for i in 1..=arrivals {
+            p.observe(i * period);
+        }
+        p
+    }
+
+    #[test]
+    fn a_periodic_stream_is_predicted_one_period_ahead() {
+        let p = periodic(6 * MS, 10);
+        assert_eq!(p.next_expected(60 * MS, 0), Some(66 * MS));
+        // Missed predictions roll forward by whole periods.
+        assert_eq!(p.next_expected(67 * MS, 100_000), Some(72 * MS));
+    }
+
+    #[test]
+    fn a_burst_does_not_shrink_the_period() {
+        let mut p = periodic(6 * MS, 10);
+        p.observe(60 * MS + 500);
+        assert_eq!(p.next_expected(60 * MS, 0), Some(66 * MS));
+    }
+
+    #[test]
+    fn hybrid_polls_only_inside_the_window_around_the_expected_arrival() {
+        let p = [periodic(6 * MS, 10)];
+        let window = Duration::from_micros(200);
+        let far = 1000 * MS;
+        assert_eq!(
+            hybrid_step(&p, window, 61 * MS, far),
+            HybridStep::SleepUntil(66 * MS - 100_000)
+        );
+        assert_eq!(hybrid_step(&p, window, 66 * MS - 50_000, far), HybridStep::Poll);
+        assert_eq!(hybrid_step(&p, window, 66 * MS + 90_000, far), HybridStep::Poll);
+        // Past the window: sleep until the next period's window (the arrival was missed).
+        assert_eq!(
+            hybrid_step(&p, window, 66 * MS + 150_000, far),
+            HybridStep::SleepUntil(72 * MS - 100_000)
+        );
+        // The housekeeping tick caps the sleep.
+        assert_eq!(
+            hybrid_step(&p, window, 61 * MS, 62 * MS),
+            HybridStep::SleepUntil(62 * MS)
+        );
+    }
+
+    #[test]
+    fn hybrid_sleeps_until_it_has_learned_a_period() {
+        let mut p = ArrivalPredictor::default();
+        p.observe(5 * MS);
+        let step = hybrid_step(&[p], Duration::from_micros(200), 6 * MS, 9 * MS);
+        assert_eq!(step, HybridStep::SleepUntil(9 * MS));
+    }
+}
