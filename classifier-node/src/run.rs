@@ -24,8 +24,6 @@ use std::path::PathBuf;
 
 use anyhow::Context;
 use classifier_core::config::WINDOW_LEN;
-use iceoryx2::prelude::{CallbackProgression, WaitSetBuilder};
-use iceoryx2::waitset::WaitSetRunResult;
 use pipeline::{
     ClassificationResult, Continuity, DEFAULT_NAMESPACE, GapCounter, NO_LABEL, RECEIVE_DEADLINE,
     Receiver, SPECTRUM_BINS, SampleBatch, Sender, ServiceNames, status,
@@ -51,6 +49,8 @@ pub struct Args {
     /// Print only the start line and the final summary.
     #[arg(long)]
     quiet: bool,
+    #[command(flatten)]
+    wait: pipeline::WaitArgs,
 }
 
 fn parse_set(s: &str) -> Result<classifier_core::features::FeatureSet, String> {
@@ -233,7 +233,10 @@ fn classify_into(
     let Some(samples) = window.samples else {
         return;
     };
-    match engine.classify(samples, k, &mut result.spectrum) {
+    result.window_ready_ns = pipeline::monotonic_ns();
+    let classified = engine.classify(samples, k, &mut result.spectrum);
+    result.classified_ns = pipeline::monotonic_ns();
+    match classified {
         Ok(outcome) => {
             result.label = outcome.label.to_u8();
             result.votes = outcome.counts;
@@ -265,64 +268,79 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         }
     );
 
-    let waitset = WaitSetBuilder::new().create::<pipeline::IoxService>()?;
-    let guard = waitset.attach_deadline(samples.listener(), RECEIVE_DEADLINE)?;
     let mut assembler = Assembler::new(args.hop);
     let mut published = 0u64;
     let mut invalid = 0u64;
-    let mut silent_since: Option<std::time::Instant> = None;
+    let mut last_samples = std::time::Instant::now();
+    let mut silence_reported = last_samples;
     let mut failure: Option<anyhow::Error> = None;
+    // One-way hop of the latest batch that closed no window (the baseline the inspector shows).
+    let mut batch_hop_ns = 0u64;
 
-    let outcome = waitset.wait_and_process(|id| {
-        if id.has_missed_deadline(&guard) {
-            let since = *silent_since.get_or_insert_with(std::time::Instant::now);
-            if !args.quiet && since.elapsed() > std::time::Duration::from_secs(5) {
-                println!("no samples for {:.0} s", since.elapsed().as_secs_f64());
-                silent_since = Some(std::time::Instant::now());
-            }
-            return CallbackProgression::Continue;
-        }
-        if !id.has_event_from(&guard) {
-            return CallbackProgression::Continue;
-        }
-        silent_since = None;
-        let drained = samples.drain(|batch| {
-            let received_ns = pipeline::monotonic_ns();
-            assembler.push(batch, received_ns, |window| {
-                let sent = results.send_with(|result| {
-                    classify_into(&engine, args.k, &window, result);
-                    result.result_seq = published;
-                    result.node_id = node_id;
-                    result.stream_id = batch.stream_id;
-                    result.result_sent_ns = pipeline::monotonic_ns();
-                });
-                match sent {
-                    Ok(_) => {}
-                    Err(e) => {
-                        failure.get_or_insert(e.into());
+    let outcome = pipeline::wait_loop(
+        args.wait.strategy(),
+        &[&samples],
+        RECEIVE_DEADLINE,
+        |wake| {
+            let woken_ns = match wake {
+                pipeline::Wake::Ready { woken_ns, .. } => woken_ns,
+                pipeline::Wake::Tick => {
+                    let silent = last_samples.elapsed().min(silence_reported.elapsed());
+                    if !args.quiet && silent > std::time::Duration::from_secs(5) {
+                        println!("no samples for {:.0} s", last_samples.elapsed().as_secs_f64());
+                        silence_reported = std::time::Instant::now();
                     }
+                    return pipeline::wait::Flow::Continue;
                 }
-                if window.status & status::NO_LABEL_MASK != 0 {
-                    invalid += 1;
+            };
+            let drained = samples.drain(|batch| {
+                let received_ns = pipeline::monotonic_ns();
+                let published_before = published;
+                assembler.push(batch, received_ns, |window| {
+                    let sent = results.send_with(|result| {
+                        classify_into(&engine, args.k, &window, result);
+                        result.result_seq = published;
+                        result.node_id = node_id;
+                        result.stream_id = batch.stream_id;
+                        result.woken_ns = woken_ns;
+                        result.batch_hop_ns = batch_hop_ns;
+                        result.result_sent_ns = pipeline::monotonic_ns();
+                    });
+                    match sent {
+                        Ok(_) => {}
+                        Err(e) => {
+                            failure.get_or_insert(e.into());
+                        }
+                    }
+                    if window.status & status::NO_LABEL_MASK != 0 {
+                        invalid += 1;
+                    }
+                    if !args.quiet {
+                        println!(
+                            "window seq={}..={} status={:#x}",
+                            window.first_seq, window.last_seq, window.status
+                        );
+                    }
+                    published += 1;
+                });
+                if published == published_before {
+                    batch_hop_ns = woken_ns.saturating_sub(batch.sent_ns);
                 }
-                if !args.quiet {
-                    println!(
-                        "window seq={}..={} status={:#x}",
-                        window.first_seq, window.last_seq, window.status
-                    );
-                }
-                published += 1;
             });
-        });
-        if let Err(e) = drained {
-            failure.get_or_insert(e.into());
-        }
-        if failure.is_some() {
-            CallbackProgression::Stop
-        } else {
-            CallbackProgression::Continue
-        }
-    })?;
+            match drained {
+                Ok(n) if n > 0 => last_samples = std::time::Instant::now(),
+                Ok(_) => {}
+                Err(e) => {
+                    failure.get_or_insert(e.into());
+                }
+            }
+            if failure.is_some() {
+                pipeline::wait::Flow::Stop
+            } else {
+                pipeline::wait::Flow::Continue
+            }
+        },
+    )?;
     if let Some(e) = failure {
         return Err(e);
     }
@@ -331,9 +349,8 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         assembler.gaps.lost,
         assembler.gaps.restarts,
         match outcome {
-            WaitSetRunResult::Interrupt | WaitSetRunResult::TerminationRequest =>
-                "stopped by signal",
-            _ => "stopped",
+            pipeline::wait::Ended::Signal => "stopped by signal",
+            pipeline::wait::Ended::Stopped => "stopped",
         }
     );
     Ok(())

@@ -210,12 +210,22 @@ impl<T: Channel> Receiver<T> {
         self.subscriber.has_samples().unwrap_or(true)
     }
 
-    /// Consumes pending notifications, then hands every buffered message to `on_message`.
-    /// Returns how many messages were handled.
+    /// Hands every buffered message to `on_message`, consumes the pending notifications, then
+    /// hands over what arrived meanwhile. Returns how many messages were handled.
+    ///
+    /// Messages come first so the notification's system call is not on their latency path; the
+    /// second pass takes every message whose notification was just consumed (a sender
+    /// publishes before it notifies), so an event-driven receiver never sleeps on data.
     pub fn drain(&self, mut on_message: impl FnMut(&T)) -> Result<usize, IpcError> {
+        let mut handled = self.receive_all(&mut on_message)?;
         self.listener
             .try_wait(|_| {})
             .map_err(|e| IpcError::Transfer(format!("{e:?}")))?;
+        handled += self.receive_all(&mut on_message)?;
+        Ok(handled)
+    }
+
+    fn receive_all(&self, on_message: &mut impl FnMut(&T)) -> Result<usize, IpcError> {
         let mut handled = 0;
         while let Some(sample) = self
             .subscriber

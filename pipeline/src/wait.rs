@@ -214,9 +214,40 @@ impl ArrivalPredictor {
 pub enum HybridStep {
     /// Sleep on the events until this time at the latest.
     SleepUntil(u64),
+    /// Sleep until this time, when the polling window opens.
+    PollFrom(u64),
     /// Poll now.
     Poll,
 }
+
+/// How late this thread's timed sleeps end (timer slack plus the wake-up of an idle core),
+/// learned so that hybrid wakes up *before* its polling window opens.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct WakeLateness {
+    estimate_ns: u64,
+}
+
+impl WakeLateness {
+    /// Records one sleep meant to end at `target_ns` that ended at `woke_ns`.
+    pub fn observe(&mut self, target_ns: u64, woke_ns: u64) {
+        // Capped so that one preemption does not make the next sleeps end far too early.
+        let late = woke_ns.saturating_sub(target_ns).min(MAX_LATENESS_NS);
+        self.estimate_ns = (self.estimate_ns * 3 + late) / 4;
+    }
+
+    /// When to ask to be woken so as to be awake at `wanted_ns`.
+    pub fn target_for(&self, wanted_ns: u64) -> u64 {
+        wanted_ns.saturating_sub(self.estimate_ns)
+    }
+}
+
+/// Upper bound of the learned wake-up lateness.
+const MAX_LATENESS_NS: u64 = 500_000;
+
+/// iceoryx2's WaitSet rounds timeouts up to whole milliseconds (epoll), so hybrid sleeps on the
+/// events only while the polling window is further away than this, and sleeps the last stretch
+/// with a precise timer.
+const EVENT_SLEEP_MARGIN_NS: u64 = 2_000_000;
 
 /// Hybrid's decision at `now_ns` given the predictors: poll inside a window around the earliest
 /// expected arrival, sleep until the window opens otherwise (or until `no_later_than_ns`).
@@ -234,8 +265,8 @@ pub fn hybrid_step(
         .min();
     match opens {
         Some(opens) if opens <= now_ns => HybridStep::Poll,
-        Some(opens) => HybridStep::SleepUntil(opens.min(no_later_than_ns)),
-        None => HybridStep::SleepUntil(no_later_than_ns),
+        Some(opens) if opens <= no_later_than_ns => HybridStep::PollFrom(opens),
+        _ => HybridStep::SleepUntil(no_later_than_ns),
     }
 }
 
@@ -258,6 +289,7 @@ pub fn wait_loop(
     let tick_ns = tick.as_nanos() as u64;
     let mut next_tick = monotonic_ns() + tick_ns;
     let mut predictors = vec![ArrivalPredictor::default(); sources.len()];
+    let mut lateness = WakeLateness::default();
     let mut next_signal_check = 0u64;
     loop {
         let now = monotonic_ns();
@@ -279,8 +311,27 @@ pub fn wait_loop(
             WaitStrategy::Spin => HybridStep::Poll,
             WaitStrategy::Hybrid { window } => hybrid_step(&predictors, window, now, next_tick),
         };
+        let step = match step {
+            HybridStep::PollFrom(opens) => {
+                let target = lateness.target_for(opens);
+                if target.saturating_sub(now) >= EVENT_SLEEP_MARGIN_NS {
+                    // Whole milliseconds on the events, ending at least 1 ms before `target`.
+                    let whole_ms = (target - now) / 1_000_000 - 1;
+                    HybridStep::SleepUntil(now + whole_ms * 1_000_000)
+                } else {
+                    if target > now {
+                        std::thread::sleep(Duration::from_nanos(target - now));
+                        lateness.observe(target, monotonic_ns());
+                    }
+                    HybridStep::Poll
+                }
+            }
+            step => step,
+        };
         let flow = match step {
-            HybridStep::Poll => poll_once(sources, &mut predictors, &mut on),
+            HybridStep::Poll | HybridStep::PollFrom(_) => {
+                poll_once(sources, &mut predictors, &mut on)
+            }
             HybridStep::SleepUntil(until) => {
                 let timeout = Duration::from_nanos(until.saturating_sub(now));
                 let mut flow = Flow::Continue;
@@ -372,20 +423,33 @@ mod tests {
         let far = 1000 * MS;
         assert_eq!(
             hybrid_step(&p, window, 61 * MS, far),
-            HybridStep::SleepUntil(66 * MS - 100_000)
+            HybridStep::PollFrom(66 * MS - 100_000)
         );
         assert_eq!(hybrid_step(&p, window, 66 * MS - 50_000, far), HybridStep::Poll);
         assert_eq!(hybrid_step(&p, window, 66 * MS + 90_000, far), HybridStep::Poll);
         // Past the window: sleep until the next period's window (the arrival was missed).
         assert_eq!(
             hybrid_step(&p, window, 66 * MS + 150_000, far),
-            HybridStep::SleepUntil(72 * MS - 100_000)
+            HybridStep::PollFrom(72 * MS - 100_000)
         );
         // The housekeeping tick caps the sleep.
         assert_eq!(
             hybrid_step(&p, window, 61 * MS, 62 * MS),
             HybridStep::SleepUntil(62 * MS)
         );
+    }
+
+    #[test]
+    fn hybrid_wakes_early_by_the_learned_lateness() {
+        let mut late = WakeLateness::default();
+        for i in 0..20 {
+            late.observe(i * MS, i * MS + 80_000);
+        }
+        let target = late.target_for(10 * MS);
+        assert!((10 * MS - 81_000..=10 * MS - 79_000).contains(&target), "{target}");
+        // One long preemption moves the estimate by at most a quarter of the cap.
+        late.observe(0, 100 * MS);
+        assert!(late.target_for(10 * MS) >= 10 * MS - 81_000 - MAX_LATENESS_NS / 4);
     }
 
     #[test]

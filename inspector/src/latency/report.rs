@@ -206,6 +206,12 @@ fn print_run(r: &RunReport, criterion_us: f64) {
     }
     line("iceoryx2 one-way (pub -> classifier)", &r.one_way, None);
     line("iceoryx2 one-way (pub -> inspector)", &r.publisher_to_inspector, None);
+    let cpu: Vec<String> = PROCESSES
+        .iter()
+        .zip(&r.cpu)
+        .map(|(name, c)| format!("{name} {}", c.map_or("-".into(), |c| format!("{c:.3}"))))
+        .collect();
+    println!("CPU s per wall s: {}", cpu.join(", "));
     println!(
         "lost samples: {}, lost results: {}; stages add up: {}",
         r.lost_samples,
