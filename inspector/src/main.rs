@@ -19,6 +19,7 @@ mod latency;
 mod monitor;
 mod output;
 mod procs;
+mod throughput;
 mod tui;
 
 /// How results are shown.
@@ -63,6 +64,8 @@ enum Command {
     Demo(demo::Args),
     /// Latency benchmark: three processes on two cores.
     Latency(latency::Args),
+    /// Throughput benchmark: the stream at --max-rate through the classifier (hop 4096).
+    Throughput(throughput::Args),
 }
 
 fn main() -> std::process::ExitCode {
@@ -82,6 +85,7 @@ fn main() -> std::process::ExitCode {
         None => monitor::watch(&names, mode, cli.results, cli.wait.strategy()).map(|_| ()),
         Some(Command::Demo(args)) => demo::run(args, &names, mode),
         Some(Command::Latency(args)) => latency::run(args, &names, cli.json),
+        Some(Command::Throughput(args)) => throughput::run(args, &names, cli.json),
     };
     pipeline::cli::finish("inspector", outcome)
 }

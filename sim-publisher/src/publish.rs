@@ -21,6 +21,13 @@ use pipeline::{BATCH_CAPACITY, IpcError, NO_LABEL, SampleBatch, Sender, ServiceN
 /// where `1 / DT` rounds to exactly 100.
 pub const SAMPLES_PER_TIME_UNIT: f64 = (1.0 / DT) as f64;
 
+/// At `--max-rate`, the batches between two looks for a termination request: the look is a
+/// system call, and per batch it would cost a noticeable share of the send rate.
+const MAX_RATE_SIGNAL_CHECK: u64 = 64;
+
+/// At `--max-rate`, the pause after the first batch that lets the subscribers connect.
+const MAX_RATE_CONNECT_GRACE: Duration = Duration::from_millis(200);
+
 /// How fast to send.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum Pacing {
@@ -57,6 +64,8 @@ pub struct PublishStats {
     pub unheard_batches: u64,
     /// Wakes started.
     pub wakes: u64,
+    /// Wall time from the first batch handed to iceoryx2 to the last, seconds.
+    pub sending_seconds: f64,
 }
 
 /// The sending end of the sample stream.
@@ -141,7 +150,9 @@ impl SamplePublisher {
                 if !self.sleep_until(started + Duration::from_secs_f64(due)) {
                     return Ok((wake_id, WakeOutcome::Interrupted));
                 }
-            } else if self.termination_requested() {
+            } else if self.stats.batches.is_multiple_of(MAX_RATE_SIGNAL_CHECK)
+                && self.termination_requested()
+            {
                 return Ok((wake_id, WakeOutcome::Interrupted));
             }
             let first_seq = self.next_seq;
@@ -158,6 +169,18 @@ impl SamplePublisher {
                 batch.sent_ns = pipeline::monotonic_ns();
             })?;
             self.next_seq += chunk.len() as u64;
+            if self.stats.batches == 0 && self.pacing == Pacing::Max {
+                // A subscriber connects to a new publisher on its next receive, which the first
+                // batch's notification triggers; until then iceoryx2 cannot hold it back, and
+                // what overflows the subscriber's buffer is lost. Give it time to connect.
+                if !self.sleep_until(std::time::Instant::now() + MAX_RATE_CONNECT_GRACE) {
+                    return Ok((wake_id, WakeOutcome::Interrupted));
+                }
+                self.started = Some(std::time::Instant::now());
+            }
+            self.stats.sending_seconds = self
+                .started
+                .map_or(0.0, |s| s.elapsed().as_secs_f64());
             self.stats.samples += chunk.len() as u64;
             self.stats.batches += 1;
             if receivers == 0 {

@@ -337,11 +337,13 @@ fn inject_nans(samples: &mut [f32], first_seq: u64, every: u64) {
 
 fn print_summary(stats: crate::publish::PublishStats, interrupted: bool) {
     println!(
-        "sent {} wakes, {} samples in {} batches ({} with no subscriber){}",
+        "sent {} wakes, {} samples in {} batches ({} with no subscriber) in {:.3} s ({:.0} samples/s){}",
         stats.wakes,
         stats.samples,
         stats.batches,
         stats.unheard_batches,
+        stats.sending_seconds,
+        stats.samples as f64 / stats.sending_seconds.max(1e-9),
         if interrupted {
             "; stopped by signal"
         } else {
