@@ -96,7 +96,6 @@ struct Assembler {
     lost_before: u64,
     restarts: u64,
     metas: VecDeque<BatchMeta>,
-    buffer: Box<[f32; WINDOW_LEN]>,
 }
 
 /// A window that is due, with what is known about it.
@@ -123,7 +122,6 @@ impl Assembler {
             lost_before: 0,
             restarts: 0,
             metas: VecDeque::new(),
-            buffer: Box::new([0.0; WINDOW_LEN]),
         }
     }
 
@@ -222,12 +220,15 @@ impl Assembler {
             return None;
         }
         let mut flags = self.flags(first_seq, meta.wake_id);
-        let ready = flags & status::NO_LABEL_MASK == 0
-            && self
-                .window
-                .copy_latest(&mut self.buffer)
-                .is_ok_and(|newest| newest == seq);
-        if !ready && flags & status::NO_LABEL_MASK == 0 {
+        let lost_samples = self.lost();
+        let whole = flags & status::NO_LABEL_MASK == 0 && self.window.last_seq() == Some(seq);
+        // In place, oldest first: no 16 KiB copy per window (classifier-core's firmware path).
+        let samples = if whole {
+            self.window.make_contiguous().ok()
+        } else {
+            None
+        };
+        if samples.is_none() && flags & status::NO_LABEL_MASK == 0 {
             // Not whole for a reason the flags missed: treat as lost samples.
             flags |= status::GAP;
         }
@@ -235,9 +236,9 @@ impl Assembler {
             first_seq,
             last_seq: seq,
             status: flags,
-            samples: ready.then_some(&*self.buffer),
+            samples,
             last: meta,
-            lost_samples: self.lost(),
+            lost_samples,
         })
     }
 

@@ -7,10 +7,10 @@
 //!
 //! Measured per window: the stages of [`stages`] (publisher send, classifier wake-up, window
 //! complete, classification done, result published, inspector wake-up, result taken), which add
-//! up to the end-to-end latency. Baselines in the same run: the classifier reports the one-way
-//! hop of batches that closed no window (publisher to classifier: the same cores and wait
-//! strategy as the window's first hop), and the inspector records the hop of every batch to
-//! itself. CPU time per wall second of each process ([`cpu`]) over the measured windows.
+//! up to the end-to-end latency. Baseline in the same run: the classifier reports the one-way hop
+//! of batches that closed no window (publisher to classifier: the same cores and wait strategy
+//! as the window's first hop). CPU time per wall second of each process ([`cpu`]) over the
+//! measured windows.
 
 mod cpu;
 mod report;
@@ -74,9 +74,16 @@ impl Placement {
     /// The default of each strategy (reasons in docs/pipeline.md, "Placement").
     pub fn default_for(kind: WaitKind) -> Self {
         match kind {
-            // The spinning classifier owns core 1; the inspector spins on core 0 and yields it
-            // to the publisher's short sends.
-            WaitKind::Spin | WaitKind::Hybrid | WaitKind::Event => Self {
+            // Every hop a same-core hand-over: the receiver runs as soon as the sender sleeps,
+            // on a core that is awake, instead of waking the other, halted vCPU.
+            WaitKind::Event => Self {
+                publisher: 1,
+                classifier: 1,
+                inspector: 1,
+            },
+            // Two pollers need two cores: the classifier polls alone on core 1, the inspector
+            // on core 0, which it yields to the publisher's short sends.
+            WaitKind::Spin | WaitKind::Hybrid => Self {
                 publisher: 0,
                 classifier: 1,
                 inspector: 0,
@@ -154,7 +161,6 @@ struct Collected {
     breakdown: Breakdown,
     batch_hops: Vec<u64>,
     compute: Vec<u64>,
-    baseline_from: usize,
     cpu_start: Option<CpuSnapshot>,
     cpu_end: Option<CpuSnapshot>,
 }
@@ -174,7 +180,9 @@ fn measure(
     }
     // Declared first so it is dropped last, after every process using it has stopped.
     let domain = Domain::new();
-    let mut monitor = Monitor::new(names, true, true)?.with_wait(wait.strategy());
+    // No sample subscription here: a second receiver of every batch would be woken with the
+    // classifier and delay it (the one-way baseline is the classifier's own).
+    let mut monitor = Monitor::new(names, false, true)?.with_wait(wait.strategy());
     let (mut classifier, mut stream) =
         start_pipeline(args, wait, placement, pinned, &cores, binaries, &domain, names)?;
     if pinned {
@@ -193,7 +201,6 @@ fn measure(
         Event::Result(result, receipt) => {
             last_result = Instant::now();
             if stats.results == args.warmup {
-                got.baseline_from = stats.baseline_ns.len();
                 got.cpu_start = Some(CpuSnapshot::take(&pids));
             } else if stats.results > args.warmup {
                 got.breakdown.push(result, &receipt);
@@ -234,7 +241,6 @@ fn measure(
         monitor.stats.results
     );
     let stats = &monitor.stats;
-    let same_core = &stats.baseline_ns[got.baseline_from.min(stats.baseline_ns.len())..];
     let cpu = match (&got.cpu_start, &got.cpu_end) {
         (Some(start), Some(end)) => end.per_wall_second(start),
         _ => vec![None; 3],
@@ -255,7 +261,6 @@ fn measure(
         incomplete: got.breakdown.incomplete,
         window_mean_ns: stages::mean(&got.breakdown.end_to_end),
         one_way: Percentiles::of(&got.batch_hops),
-        publisher_to_inspector: Percentiles::of(same_core),
         compute: Percentiles::of(&got.compute),
         cpu,
         lost_samples: stats.classifier_lost + stats.sample_gaps.lost,

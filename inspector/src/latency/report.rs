@@ -30,8 +30,6 @@ pub struct RunReport {
     pub window_mean_ns: f64,
     /// Publisher to classifier wake-up, batches that closed no window.
     pub one_way: Percentiles,
-    /// Publisher to inspector wake-up, every batch.
-    pub publisher_to_inspector: Percentiles,
     /// Classifier: batch taken to result published (includes assembly and filling the result).
     pub compute: Percentiles,
     /// CPU seconds per wall second, [`PROCESSES`] order.
@@ -135,7 +133,6 @@ impl RunReport {
             "stages_add_up": self.stage_sum_mismatches == 0,
             "windows_without_breakdown": self.incomplete,
             "iceoryx2_one_way": percentiles_json(&self.one_way),
-            "iceoryx2_one_way_publisher_to_inspector": percentiles_json(&self.publisher_to_inspector),
             "classifier_compute": percentiles_json(&self.compute),
             "cpu_seconds_per_wall_second": cpu,
             "lost_samples": self.lost_samples,
@@ -205,7 +202,6 @@ fn print_run(r: &RunReport, criterion_us: f64) {
         line(&format!("  {name}"), p, Some(*mean));
     }
     line("iceoryx2 one-way (pub -> classifier)", &r.one_way, None);
-    line("iceoryx2 one-way (pub -> inspector)", &r.publisher_to_inspector, None);
     let cpu: Vec<String> = PROCESSES
         .iter()
         .zip(&r.cpu)
