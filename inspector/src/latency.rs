@@ -18,6 +18,7 @@ mod stages;
 
 use std::time::{Duration, Instant};
 
+use anyhow::Context;
 use classifier_core::config::WINDOW_LEN;
 use pipeline::{ServiceNames, WaitArgs, WaitKind};
 
@@ -54,6 +55,16 @@ pub struct Args {
     /// see docs/pipeline.md).
     #[arg(long, value_parser = Placement::parse)]
     cores: Option<Placement>,
+    /// Nice value of the three processes (negative: they win the CPU against other load on a
+    /// shared machine; needs privileges; inherited by the children).
+    #[arg(long, allow_hyphen_values = true, value_parser = clap::value_parser!(i32).range(-20..=19))]
+    nice: Option<i32>,
+    /// Run the three processes SCHED_FIFO at this priority (the publisher one higher, so it
+    /// preempts a polling inspector on its core at once). Shields the measurement from other
+    /// load on a shared machine, which then gets only the kernel's RT throttling share of a core
+    /// that a process polls on. Needs privileges and `chrt`.
+    #[arg(long, value_parser = clap::value_parser!(u8).range(1..=98))]
+    fifo: Option<u8>,
     /// Criterion's classification time on this machine, us (the goal allows 1.3 x this).
     #[arg(long, default_value_t = CRITERION_CLASSIFY_US)]
     criterion_us: f64,
@@ -128,6 +139,10 @@ pub fn run(args: Args, names: &ServiceNames, as_json: bool) -> anyhow::Result<()
         args.rate
     );
     let binaries = ensure_binaries()?;
+    if let Some(nice) = args.nice {
+        rustix::process::setpriority_process(None, nice)
+            .with_context(|| format!("setting nice {nice} (needs privileges when negative)"))?;
+    }
     let strategies: Vec<WaitArgs> = if args.compare {
         WaitKind::ALL
             .iter()
@@ -192,6 +207,12 @@ fn measure(
         .into_iter()
         .map(|p| p.unwrap_or(0))
         .collect();
+    if let Some(prio) = args.fifo {
+        let prio = u32::from(prio);
+        for (pid, prio) in pids.iter().zip([prio, prio + 1, prio]) {
+            set_fifo(*pid, prio)?;
+        }
+    }
 
     let target = args.warmup + args.windows;
     let mut got = Collected::default();
@@ -266,6 +287,21 @@ fn measure(
         lost_samples: stats.classifier_lost + stats.sample_gaps.lost,
         lost_results: stats.result_gaps.lost,
     })
+}
+
+/// Makes every thread of `pid` SCHED_FIFO at `priority` (through `chrt`, which util-linux has
+/// everywhere; the standard library has no scheduler call).
+fn set_fifo(pid: u32, priority: u32) -> anyhow::Result<()> {
+    let status = std::process::Command::new("chrt")
+        .args(["-f", "-a", "-p", &priority.to_string(), &pid.to_string()])
+        .stdout(std::process::Stdio::null())
+        .status()
+        .context("running chrt (util-linux) for --fifo")?;
+    anyhow::ensure!(
+        status.success(),
+        "chrt -f -a -p {priority} {pid} failed ({status}): --fifo needs CAP_SYS_NICE"
+    );
+    Ok(())
 }
 
 /// Starts the classifier (waits for its ready line) and then the stream, each on its core.
