@@ -170,13 +170,22 @@ pub enum Ended {
 }
 
 /// Learns one channel's inter-arrival period and predicts its next arrival (hybrid).
+///
+/// The period is the median of the last [`ArrivalPredictor::INTERVALS`] intervals: exact for a
+/// periodic stream after a few arrivals, and one late or early arrival (a sender that was
+/// preempted and caught up) does not move it.
 #[derive(Debug, Clone, Copy, Default)]
 pub struct ArrivalPredictor {
     last_ns: Option<u64>,
+    intervals: [u64; ArrivalPredictor::INTERVALS],
+    seen: usize,
     period_ns: Option<u64>,
 }
 
 impl ArrivalPredictor {
+    /// Intervals the median is taken over.
+    pub const INTERVALS: usize = 8;
+
     /// Intervals shorter than this are one burst (several messages drained in one wake-up).
     const BURST_NS: u64 = 2_000;
 
@@ -187,11 +196,12 @@ impl ArrivalPredictor {
             if interval < Self::BURST_NS {
                 return;
             }
-            // Exponential average over ~8 intervals: follows rate changes, smooths jitter.
-            self.period_ns = Some(match self.period_ns {
-                None => interval,
-                Some(p) => (p * 7 + interval) / 8,
-            });
+            self.intervals[self.seen % Self::INTERVALS] = interval;
+            self.seen += 1;
+            let mut recent = self.intervals;
+            let recent = &mut recent[..self.seen.min(Self::INTERVALS)];
+            recent.sort_unstable();
+            self.period_ns = Some(recent[recent.len() / 2]);
         }
         self.last_ns = Some(now_ns);
     }
@@ -407,6 +417,14 @@ mod tests {
         assert_eq!(p.next_expected(60 * MS, 0), Some(66 * MS));
         // Missed predictions roll forward by whole periods.
         assert_eq!(p.next_expected(67 * MS, 100_000), Some(72 * MS));
+    }
+
+    #[test]
+    fn one_early_arrival_does_not_move_the_period() {
+        let mut p = periodic(6 * MS, 10);
+        p.observe(63 * MS);
+        p.observe(66 * MS);
+        assert_eq!(p.next_expected(66 * MS, 0), Some(72 * MS));
     }
 
     #[test]
