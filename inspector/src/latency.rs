@@ -198,8 +198,9 @@ fn measure(
     // No sample subscription here: a second receiver of every batch would be woken with the
     // classifier and delay it (the one-way baseline is the classifier's own).
     let mut monitor = Monitor::new(names, false, true)?.with_wait(wait.strategy());
-    let (mut classifier, mut stream) =
-        start_pipeline(args, wait, placement, pinned, &cores, binaries, &domain, names)?;
+    let (mut classifier, mut stream) = start_pipeline(
+        args, wait, placement, pinned, &cores, binaries, &domain, names,
+    )?;
     if pinned {
         pin(&cores, placement.inspector);
     }

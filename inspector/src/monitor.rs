@@ -11,8 +11,8 @@ use classifier_core::WakeLabel;
 use iceoryx2::prelude::Node;
 use pipeline::wait::{Ended, Flow as WaitFlow};
 use pipeline::{
-    ClassificationResult, GapCounter, IoxService, Receiver, SampleBatch, ServiceNames, Waitable,
-    Wake, WaitStrategy, status, wait_loop,
+    ClassificationResult, GapCounter, IoxService, Receiver, SampleBatch, ServiceNames,
+    WaitStrategy, Waitable, Wake, status, wait_loop,
 };
 
 use crate::Mode;

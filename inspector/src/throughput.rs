@@ -29,7 +29,11 @@ pub struct Args {
 pub fn run(args: Args, names: &ServiceNames, as_json: bool) -> anyhow::Result<()> {
     let binaries = ensure_binaries()?;
     let cores = core_affinity::get_core_ids().unwrap_or_default();
-    let pin = |i: usize| cores.get(i).is_some_and(|&c| core_affinity::set_for_current(c));
+    let pin = |i: usize| {
+        cores
+            .get(i)
+            .is_some_and(|&c| core_affinity::set_for_current(c))
+    };
     let domain = Domain::new();
     let mut monitor = Monitor::new(names, false, false)?.with_wait(args.wait.strategy());
     pin(1);
@@ -132,9 +136,7 @@ pub fn run(args: Args, names: &ServiceNames, as_json: bool) -> anyhow::Result<()
         println!(
             "{} windows end to end in {seconds:.3} s: {windows_per_s:.0} windows/s, \
              {samples_per_s:.0} samples/s; lost samples {}, lost results {}",
-            stats.results,
-            stats.classifier_lost,
-            stats.result_gaps.lost
+            stats.results, stats.classifier_lost, stats.result_gaps.lost
         );
         println!("sim-publisher: {publisher_line}");
     }

@@ -30,8 +30,8 @@ pub use messages::{
 pub use ports::{
     Channel, RECEIVE_DEADLINE, Receiver, STALL_LIMIT, SUBSCRIBER_BUFFER, SendStats, Sender,
 };
-pub use wait::{WaitArgs, WaitKind, WaitStrategy, Waitable, Wake, wait_loop};
 pub use service::{
     DEFAULT_NAMESPACE, IOX2_PREFIX_ENV, IoxService, IpcError, ServiceNames, create_node,
     iox2_config, iox2_prefix, set_iox2_prefix,
 };
+pub use wait::{WaitArgs, WaitKind, WaitStrategy, Waitable, Wake, wait_loop};

@@ -443,8 +443,14 @@ mod tests {
             hybrid_step(&p, window, 61 * MS, far),
             HybridStep::PollFrom(66 * MS - 100_000)
         );
-        assert_eq!(hybrid_step(&p, window, 66 * MS - 50_000, far), HybridStep::Poll);
-        assert_eq!(hybrid_step(&p, window, 66 * MS + 90_000, far), HybridStep::Poll);
+        assert_eq!(
+            hybrid_step(&p, window, 66 * MS - 50_000, far),
+            HybridStep::Poll
+        );
+        assert_eq!(
+            hybrid_step(&p, window, 66 * MS + 90_000, far),
+            HybridStep::Poll
+        );
         // Past the window: sleep until the next period's window (the arrival was missed).
         assert_eq!(
             hybrid_step(&p, window, 66 * MS + 150_000, far),
@@ -464,7 +470,10 @@ mod tests {
             late.observe(i * MS, i * MS + 80_000);
         }
         let target = late.target_for(10 * MS);
-        assert!((10 * MS - 81_000..=10 * MS - 79_000).contains(&target), "{target}");
+        assert!(
+            (10 * MS - 81_000..=10 * MS - 79_000).contains(&target),
+            "{target}"
+        );
         // One long preemption moves the estimate by at most a quarter of the cap.
         late.observe(0, 100 * MS);
         assert!(late.target_for(10 * MS) >= 10 * MS - 81_000 - MAX_LATENESS_NS / 4);

@@ -178,9 +178,7 @@ impl SamplePublisher {
                 }
                 self.started = Some(std::time::Instant::now());
             }
-            self.stats.sending_seconds = self
-                .started
-                .map_or(0.0, |s| s.elapsed().as_secs_f64());
+            self.stats.sending_seconds = self.started.map_or(0.0, |s| s.elapsed().as_secs_f64());
             self.stats.samples += chunk.len() as u64;
             self.stats.batches += 1;
             if receivers == 0 {

@@ -72,8 +72,7 @@ impl RunReport {
                 goals.push(Goal::at_most("spin: nothing lost", lost, 0.0));
             }
             WaitKind::Event => {
-                let explained =
-                    2.0 * us(self.one_way.p50) + us(self.stage_p50(CLASSIFICATION));
+                let explained = 2.0 * us(self.one_way.p50) + us(self.stage_p50(CLASSIFICATION));
                 goals.push(Goal::at_most(
                     "event: window p50 <= 1.1 x (2 x one-way hop p50 + classification p50)",
                     p50,
@@ -109,9 +108,9 @@ impl RunReport {
         let goals: Vec<Value> = self
             .goals(criterion_us)
             .into_iter()
-            .map(|g| {
-                json!({"goal": g.name, "value": g.value_us, "limit": g.limit_us, "met": g.met})
-            })
+            .map(
+                |g| json!({"goal": g.name, "value": g.value_us, "limit": g.limit_us, "met": g.met}),
+            )
             .collect();
         let placement = self.placement.map(|p| {
             json!({"sim-publisher": p.publisher, "classifier": p.classifier,
@@ -197,7 +196,11 @@ fn print_run(r: &RunReport, criterion_us: f64) {
             mean.map_or(String::new(), |m| format!("{:.1}", m / 1e3))
         );
     };
-    line("window (send -> result taken)", &r.window, Some(r.window_mean_ns));
+    line(
+        "window (send -> result taken)",
+        &r.window,
+        Some(r.window_mean_ns),
+    );
     for (name, (p, mean)) in STAGES.iter().zip(&r.stages) {
         line(&format!("  {name}"), p, Some(*mean));
     }
@@ -212,7 +215,11 @@ fn print_run(r: &RunReport, criterion_us: f64) {
         "lost samples: {}, lost results: {}; stages add up: {}",
         r.lost_samples,
         r.lost_results,
-        if r.stage_sum_mismatches == 0 { "yes" } else { "NO" }
+        if r.stage_sum_mismatches == 0 {
+            "yes"
+        } else {
+            "NO"
+        }
     );
     for g in r.goals(criterion_us) {
         println!(
@@ -248,7 +255,9 @@ fn print_comparison(reports: &[RunReport]) {
             format!("{:.1}", us(r.stage_p50(i)))
         });
     }
-    row("one-way hop p50 us", &|r| format!("{:.1}", us(r.one_way.p50)));
+    row("one-way hop p50 us", &|r| {
+        format!("{:.1}", us(r.one_way.p50))
+    });
     for (i, name) in PROCESSES.iter().enumerate() {
         row(&format!("CPU s per s, {name}"), &|r| {
             r.cpu
