@@ -11,8 +11,8 @@ use classifier_core::WakeLabel;
 use iceoryx2::prelude::Node;
 use pipeline::wait::{Ended, Flow as WaitFlow};
 use pipeline::{
-    ClassificationResult, GapCounter, IoxService, Receiver, SampleBatch, ServiceNames,
-    WaitStrategy, Waitable, Wake, status, wait_loop,
+    ClassificationResult, DeadNodeSweep, GapCounter, IoxService, Receiver, SampleBatch,
+    ServiceNames, WaitStrategy, Waitable, Wake, WindowCounter, status, wait_loop,
 };
 
 use crate::Mode;
@@ -37,6 +37,8 @@ pub struct Stats {
     pub confusion: [[u64; 5]; 5],
     /// Lost results (result sequence gaps) and classifier restarts.
     pub result_gaps: GapCounter,
+    /// Windows that never produced a result (window index jumps within one stream).
+    pub window_gaps: WindowCounter,
     /// Samples the classifier reported lost (latest value from the current classifier).
     pub classifier_lost: u64,
     /// Gaps in the samples this process receives for display.
@@ -67,6 +69,7 @@ impl Stats {
             correct: 0,
             confusion: [[0; 5]; 5],
             result_gaps: GapCounter::default(),
+            window_gaps: WindowCounter::default(),
             classifier_lost: 0,
             sample_gaps: GapCounter::default(),
             latencies_ns: Vec::new(),
@@ -84,6 +87,8 @@ impl Stats {
         self.results += 1;
         self.result_gaps
             .observe(result.node_id, result.result_seq, 1);
+        self.window_gaps
+            .observe(result.stream_id, result.window_index);
         self.classifier_lost = result.lost_samples;
         let latency = now_ns.saturating_sub(result.last_sample_sent_ns);
         if !self.keep_all_latencies && self.latencies_ns.len() >= RECENT_LATENCIES {
@@ -204,7 +209,7 @@ pub enum Exit {
 
 /// Subscriptions of the inspector process.
 pub struct Monitor {
-    _node: Node<IoxService>,
+    node: Node<IoxService>,
     results: Receiver<ClassificationResult>,
     samples: Option<Receiver<SampleBatch>>,
     wait: WaitStrategy,
@@ -227,7 +232,7 @@ impl Monitor {
             None
         };
         Ok(Self {
-            _node: node,
+            node,
             results,
             samples,
             wait: WaitStrategy::Event,
@@ -248,6 +253,7 @@ impl Monitor {
         mut on: impl FnMut(&Stats, Event) -> Flow,
     ) -> anyhow::Result<Exit> {
         let Monitor {
+            node,
             results,
             samples,
             stats,
@@ -260,7 +266,9 @@ impl Monitor {
         }
         let mut failure = None;
         let mut stop = false;
+        let mut sweep = DeadNodeSweep::default();
         let ended = wait_loop(*wait, &sources, tick, |wake| {
+            sweep.tick(node);
             let drained = match wake {
                 Wake::Ready {
                     source: 0,
@@ -339,7 +347,7 @@ pub fn watch_with(
     let mut reason = None;
     monitor.run(Duration::from_millis(100), |stats, event| match event {
         Event::Result(result, receipt) => {
-            crate::output::print_result(mode, result, receipt.latency_ns);
+            crate::output::print_result(mode, result, receipt.latency_ns, stats);
             if max_results.is_some_and(|n| stats.results >= n) {
                 Flow::Stop
             } else {
@@ -403,6 +411,8 @@ pub(crate) mod tests {
         );
         assert_eq!(stats.confusion[2][3], 1);
         assert_eq!(stats.result_gaps.lost, 1);
+        // All four results claim window 0 of stream 0: no window is missing.
+        assert_eq!(stats.window_gaps.lost, 0);
         assert_eq!(stats.accuracy(), Some(0.5));
     }
 }

@@ -169,6 +169,9 @@ pub struct ClassificationResult {
     pub batch_hop_ns: u64,
     /// Reserved, zero.
     pub reserved: [u8; 5],
+    /// Index of the window in its stream, `(window_last_seq + 1) / hop - 1`: consecutive
+    /// windows of one stream have consecutive indices, so a jump means windows without a result.
+    pub window_index: u64,
 }
 
 impl ClassificationResult {
@@ -200,6 +203,7 @@ impl ClassificationResult {
             classified_ns: 0,
             batch_hop_ns: 0,
             reserved: [0; 5],
+            window_index: 0,
         }
     }
 

@@ -363,11 +363,14 @@ pub fn wait_loop(
                         timeout,
                     )
                     .map_err(|e| IpcError::Transfer(format!("waitset: {e:?}")))?;
-                if matches!(
-                    outcome,
-                    WaitSetRunResult::Interrupt | WaitSetRunResult::TerminationRequest
-                ) {
-                    return Ok(Ended::Signal);
+                // iceoryx2 reports every EINTR as an interrupt, including the one after
+                // SIGSTOP/SIGCONT: only a real termination request ends the loop.
+                match outcome {
+                    WaitSetRunResult::TerminationRequest => return Ok(Ended::Signal),
+                    WaitSetRunResult::Interrupt if SignalHandler::termination_requested() => {
+                        return Ok(Ended::Signal);
+                    }
+                    _ => {}
                 }
                 flow
             }
