@@ -139,6 +139,8 @@ pub fn run(args: Args, names: &ServiceNames, as_json: bool) -> anyhow::Result<()
         args.rate
     );
     let binaries = ensure_binaries()?;
+    // Read once: the ids are those of this thread's affinity mask, which each run narrows.
+    let cores = core_affinity::get_core_ids().unwrap_or_default();
     if let Some(nice) = args.nice {
         rustix::process::setpriority_process(None, nice)
             .with_context(|| format!("setting nice {nice} (needs privileges when negative)"))?;
@@ -165,7 +167,7 @@ pub fn run(args: Args, names: &ServiceNames, as_json: bool) -> anyhow::Result<()
                 args.rate
             );
         }
-        reports.push(measure(&args, wait, placement, &binaries, names)?);
+        reports.push(measure(&args, wait, placement, &cores, &binaries, names)?);
     }
     report::print(&reports, args.criterion_us, as_json)
 }
@@ -185,12 +187,18 @@ fn measure(
     args: &Args,
     wait: WaitArgs,
     placement: Placement,
+    cores: &[core_affinity::CoreId],
     binaries: &Binaries,
     names: &ServiceNames,
 ) -> anyhow::Result<RunReport> {
-    let cores = core_affinity::get_core_ids().unwrap_or_default();
     let pinned = cores.len() >= 2;
     if !pinned {
+        // Unpinned SCHED_FIFO pollers could share a core and starve each other and the machine.
+        anyhow::ensure!(
+            args.fifo.is_none() || wait.kind == WaitKind::Event,
+            "--fifo with --wait {} needs two cores to pin the pollers to",
+            wait.kind.name()
+        );
         eprintln!("inspector: fewer than two cores visible: running unpinned");
     }
     // Declared first so it is dropped last, after every process using it has stopped.
@@ -199,10 +207,10 @@ fn measure(
     // classifier and delay it (the one-way baseline is the classifier's own).
     let mut monitor = Monitor::new(names, false, true)?.with_wait(wait.strategy());
     let (mut classifier, mut stream) = start_pipeline(
-        args, wait, placement, pinned, &cores, binaries, &domain, names,
+        args, wait, placement, pinned, cores, binaries, &domain, names,
     )?;
     if pinned {
-        pin(&cores, placement.inspector);
+        pin(cores, placement.inspector);
     }
     let pids: Vec<u32> = [classifier.pid(), stream.pid(), Some(std::process::id())]
         .into_iter()
