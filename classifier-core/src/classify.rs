@@ -13,12 +13,22 @@
 //! Skewness is also independent of the signal's amplitude and offset.
 //!
 //! If the statistic is exactly 0 or not finite, the label of the nearest 2S neighbour decides.
+//!
+//! A library header may choose another rule ([`StreetRule`]): the skewness with the sign
+//! reversed (a sensor at the nose, where the surface tangent turns round), or the passing
+//! frequency (a vK street drifts upstream and passes below `U_inf / L`, an rvK street above),
+//! which holds at every distance and sensor position.
+//!
+//! # Unknown
+//! A window whose nearest library entry is further than the header's `reject_distance` is no
+//! wake the library knows: the classification is marked [`Classification::rejected`] and its
+//! answer ([`Classification::answer`]) is `None` (`unknown`).
 
 use crate::config::WINDOW_LEN;
 use crate::features::{Extraction, FeatureError, FeatureSet, extract, extract_with};
 use crate::knn::{KnnError, nearest, vote};
 use crate::label::{VoteClass, WakeLabel};
-use crate::library::Table;
+use crate::library::{SENSOR_X_TOLERANCE, StreetRule, Table};
 use crate::spectrum::Spectrum;
 
 /// The result of classifying one window.
@@ -40,10 +50,31 @@ pub struct Classification {
     pub nearest_index: u32,
     /// Features, fit and sign statistic of the window.
     pub extraction: Extraction,
+    /// The nearest entry is further than the library's rejection distance: no wake it knows.
+    pub rejected: bool,
 }
 
+impl Classification {
+    /// The label the classifier stands behind; `None` means `unknown`.
+    pub fn answer(&self) -> Option<WakeLabel> {
+        if self.rejected {
+            None
+        } else {
+            Some(self.label)
+        }
+    }
+
+    /// The answer's name: the label's, or `unknown`.
+    pub fn answer_name(&self) -> &'static str {
+        self.answer().map_or(UNKNOWN, WakeLabel::name)
+    }
+}
+
+/// What a rejected window is answered.
+pub const UNKNOWN: &str = "unknown";
+
 /// Why a window could not be classified.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, PartialEq)]
 pub enum ClassifyError {
     /// Feature extraction failed.
     Features(FeatureError),
@@ -56,6 +87,13 @@ pub enum ClassifyError {
         /// The query's set.
         features: FeatureSet,
     },
+    /// The library was built for a sensor at another position than the caller's.
+    SensorPosition {
+        /// The library's x/c.
+        library: f32,
+        /// The caller's x/c.
+        sensor: f32,
+    },
 }
 
 impl core::fmt::Display for ClassifyError {
@@ -66,6 +104,10 @@ impl core::fmt::Display for ClassifyError {
             ClassifyError::FeatureSetMismatch { table, features } => {
                 write!(f, "library uses {table} features, the query {features}")
             }
+            ClassifyError::SensorPosition { library, sensor } => write!(
+                f,
+                "library built for a sensor at x/c = {library}, this sensor is at x/c = {sensor}"
+            ),
         }
     }
 }
@@ -75,7 +117,7 @@ impl core::error::Error for ClassifyError {
         match self {
             ClassifyError::Features(e) => Some(e),
             ClassifyError::Knn(e) => Some(e),
-            ClassifyError::FeatureSetMismatch { .. } => None,
+            ClassifyError::FeatureSetMismatch { .. } | ClassifyError::SensorPosition { .. } => None,
         }
     }
 }
@@ -103,6 +145,41 @@ pub fn sign_rule(sign_statistic: f32) -> Option<WakeLabel> {
     }
 }
 
+/// Refuses a library built for another sensor position than `sensor_x` (x/c). Callers check
+/// once per library: a window from one position classified against entries simulated at
+/// another is compared with signals it cannot produce.
+pub fn check_sensor_position(table: &Table<'_>, sensor_x: f32) -> Result<(), ClassifyError> {
+    let library = table.header().sensor_x;
+    if (library - sensor_x).abs() <= SENSOR_X_TOLERANCE {
+        Ok(())
+    } else {
+        Err(ClassifyError::SensorPosition {
+            library,
+            sensor: sensor_x,
+        })
+    }
+}
+
+/// vK or rvK for a 2S vote under `rule`; `None` when the statistic cannot tell.
+pub fn street_label(rule: StreetRule, extraction: &Extraction) -> Option<WakeLabel> {
+    match rule {
+        StreetRule::Skewness { positive_is_vk } => {
+            let s = extraction.sign_statistic;
+            sign_rule(if positive_is_vk { s } else { -s })
+        }
+        StreetRule::Frequency { street_frequency } => {
+            let mu = extraction.fundamental;
+            if mu < street_frequency {
+                Some(WakeLabel::Vk)
+            } else if mu > street_frequency {
+                Some(WakeLabel::Rvk)
+            } else {
+                None
+            }
+        }
+    }
+}
+
 /// Classifies already extracted features against `table` with `k` neighbours (`k = 0`: the
 /// table's default).
 pub fn classify(
@@ -123,13 +200,15 @@ pub fn classify(
         return Err(ClassifyError::Knn(KnnError::EmptyTable));
     };
     let label = match v.class {
-        VoteClass::TwoS => sign_rule(extraction.sign_statistic).unwrap_or_else(|| {
-            neighbours
-                .iter()
-                .map(|n| n.label)
-                .find(|l| l.vote_class() == VoteClass::TwoS)
-                .unwrap_or(WakeLabel::Vk)
-        }),
+        VoteClass::TwoS => {
+            street_label(table.header().street_rule, extraction).unwrap_or_else(|| {
+                neighbours
+                    .iter()
+                    .map(|n| n.label)
+                    .find(|l| l.vote_class() == VoteClass::TwoS)
+                    .unwrap_or(WakeLabel::Vk)
+            })
+        }
         VoteClass::E1 => WakeLabel::E1,
         VoteClass::O1 => WakeLabel::O1,
         VoteClass::O2 => WakeLabel::O2,
@@ -143,11 +222,13 @@ pub fn classify(
         nearest_distance: first.distance,
         nearest_index: first.index,
         extraction: *extraction,
+        rejected: first.distance > table.header().reject_distance,
     })
 }
 
-/// Extracts the table's feature set from `window` and classifies it. Uses about 17 KiB of stack
-/// (one [`crate::spectrum::Spectrum`]).
+/// Extracts the table's feature set from `window` and classifies it: [`classify_window_with`]
+/// with a 16 KiB [`crate::spectrum::Spectrum`] on the stack (about 17 KiB of stack in all). For
+/// hosts; firmware calls [`classify_window_with`].
 pub fn classify_window(
     table: &Table<'_>,
     window: &[f32; WINDOW_LEN],
@@ -157,9 +238,10 @@ pub fn classify_window(
     classify(table, &extraction, k)
 }
 
-/// Like [`classify_window`] with the spectrum computed in `scratch` (no 16 KiB stack
-/// temporary): the firmware path, with [`crate::window::Window::make_contiguous`] giving
-/// `window` without a copy. Same result as [`classify_window`].
+/// Extracts the table's feature set from `window` and classifies it, with the spectrum computed
+/// in `scratch`: the main entry point, and the firmware path (about 1 KiB of stack;
+/// [`crate::window::Window::make_contiguous`] gives `window` without a copy). Same bits as
+/// [`classify_window`].
 pub fn classify_window_with(
     table: &Table<'_>,
     window: &[f32; WINDOW_LEN],
@@ -188,6 +270,7 @@ mod tests {
                 iterations: 1,
             },
             sign_statistic: sign,
+            fundamental: v[0],
         }
     }
 
@@ -234,6 +317,54 @@ mod tests {
                 .unwrap()
                 .k,
             3
+        );
+    }
+
+    #[test]
+    fn rejection_distance_street_rules_and_sensor_position() {
+        use crate::library::StreetRule;
+        use WakeLabel::*;
+        let f = [0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 5.0, 0.0, 0.0];
+        let l = [Rvk, Vk, E1];
+        let mut header = LibraryHeader::new(FeatureSet::Paper, Scaling::identity(3));
+        header.reject_distance = 2.0;
+        let t = Table::from_slices(&header, &f, &l).unwrap();
+        let near = classify(&t, &extraction([0.5, 0.0, 0.0], 0.8), 1).unwrap();
+        assert!(!near.rejected);
+        assert_eq!((near.answer(), near.answer_name()), (Some(Vk), "vK"));
+        // (0, 2.5, 0) is 2.5 from its nearest entry (the origin): beyond 2.0.
+        let far = classify(&t, &extraction([0.0, 2.5, 0.0], 0.8), 1).unwrap();
+        assert!(far.rejected && far.nearest_distance > 2.0);
+        assert_eq!((far.answer(), far.answer_name()), (None, UNKNOWN));
+        // The skewness rule reversed (a nose sensor): positive skewness is rvK.
+        header.street_rule = StreetRule::Skewness {
+            positive_is_vk: false,
+        };
+        let t = Table::from_slices(&header, &f, &l).unwrap();
+        assert_eq!(
+            classify(&t, &extraction([0.5, 0.0, 0.0], 0.8), 1)
+                .unwrap()
+                .label,
+            Rvk
+        );
+        // The frequency rule: mu below U/L is vK whatever the skewness.
+        header.street_rule = StreetRule::Frequency {
+            street_frequency: 1.0,
+        };
+        let t = Table::from_slices(&header, &f, &l).unwrap();
+        let mut slow = extraction([0.5, 0.0, 0.0], -0.8);
+        slow.fundamental = 0.8;
+        assert_eq!(classify(&t, &slow, 1).unwrap().label, Vk);
+        slow.fundamental = 1.2;
+        assert_eq!(classify(&t, &slow, 1).unwrap().label, Rvk);
+        // Sensor position: the header's 0.5 accepts 0.5, refuses the nose.
+        assert!(check_sensor_position(&t, 0.5).is_ok());
+        assert_eq!(
+            check_sensor_position(&t, 0.0),
+            Err(ClassifyError::SensorPosition {
+                library: 0.5,
+                sensor: 0.0
+            })
         );
     }
 

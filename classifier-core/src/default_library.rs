@@ -8,10 +8,15 @@
 use crate::features::FeatureSet;
 use crate::library::{LibraryError, Table};
 
+/// The embedded library `classifier file` and the firmware use when none is named.
+pub const DEFAULT: FeatureSet = FeatureSet::Field;
+
 /// The paper-mode default library file.
 pub static PAPER: &[u8] = include_bytes!("../data/paper.lib");
 /// The enhanced-feature default library file.
 pub static ENHANCED: &[u8] = include_bytes!("../data/enhanced.lib");
+/// The field-envelope default library file (the default of every binary).
+pub static FIELD: &[u8] = include_bytes!("../data/field.lib");
 
 /// The embedded paper-mode library.
 pub fn paper() -> Result<Table<'static>, LibraryError> {
@@ -23,11 +28,17 @@ pub fn enhanced() -> Result<Table<'static>, LibraryError> {
     Table::decode(ENHANCED)
 }
 
+/// The embedded field-envelope library.
+pub fn field() -> Result<Table<'static>, LibraryError> {
+    Table::decode(FIELD)
+}
+
 /// The embedded library for `set`.
 pub fn for_set(set: FeatureSet) -> Result<Table<'static>, LibraryError> {
     match set {
         FeatureSet::Paper => paper(),
         FeatureSet::Enhanced => enhanced(),
+        FeatureSet::Field => field(),
     }
 }
 

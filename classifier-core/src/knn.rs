@@ -7,8 +7,9 @@
 //! `d^2 = sum_j (scale_j (q_j - x_j))^2`.
 
 use crate::config::K_MAX;
+use crate::config::MAX_FEATURES;
 use crate::label::{VoteClass, WakeLabel};
-use crate::library::{Rows, Table};
+use crate::library::{Rows, Storage, Table};
 
 /// One neighbour of a query.
 #[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
@@ -110,9 +111,19 @@ pub fn nearest(table: &Table<'_>, query: &[f32], k: usize) -> Result<Neighbours,
                 _ => return,
             }
         }
-        // First position whose distance exceeds d2: equal distances stay in index order.
-        let pos = best.iter().position(|&(d, _)| d > d2).unwrap_or(best.len());
-        let _ = best.insert(pos, (d2, i));
+        // Insert before the first entry whose distance exceeds d2 (equal distances stay in index
+        // order): appended, then moved down. Pairs from `get_mut` instead of indexing or
+        // `Vec::insert` keep bounds checks and their panic paths out of the firmware.
+        if best.push((d2, i)).is_err() {
+            return;
+        }
+        let sorted = best.as_mut_slice();
+        for j in (1..sorted.len()).rev() {
+            match sorted.get_mut(j - 1..=j) {
+                Some([a, b]) if a.0 > b.0 => core::mem::swap(a, b),
+                _ => break,
+            }
+        }
     };
     match table.rows() {
         Rows::F32(f) => {
@@ -137,6 +148,29 @@ pub fn nearest(table: &Table<'_>, query: &[f32], k: usize) -> Result<Neighbours,
                 consider(d2, i);
             }
         }
+        Rows::I8(b) => {
+            // d_j = scale_j (q_j - center_j - e step_j) = z_j - w_j e: the query is
+            // standardized once, each entry costs one multiply-add per feature.
+            let header = table.header();
+            let Storage::I8 { step } = &header.storage else {
+                return Err(KnnError::EmptyTable);
+            };
+            let mut z = [0.0f32; MAX_FEATURES];
+            let mut w = [0.0f32; MAX_FEATURES];
+            let params = header.scaling.center.iter().zip(step).zip(scale).zip(query);
+            for ((zj, wj), (((&c, &st), &sc), &q)) in z.iter_mut().zip(w.iter_mut()).zip(params) {
+                *zj = sc * (q - c);
+                *wj = sc * st;
+            }
+            for (i, row) in b.chunks_exact(dim).enumerate() {
+                let mut d2 = 0.0f32;
+                for ((&e, &zj), &wj) in row.iter().zip(&z).zip(&w) {
+                    let d = zj - wj * f32::from(e as i8);
+                    d2 += d * d;
+                }
+                consider(d2, i);
+            }
+        }
     }
     let mut out = Neighbours::new();
     for (d2, index) in best {
@@ -144,7 +178,7 @@ pub fn nearest(table: &Table<'_>, query: &[f32], k: usize) -> Result<Neighbours,
         let label = table.label(index as usize).unwrap_or(WakeLabel::Vk);
         let _ = out.push(Neighbour {
             index,
-            distance: libm::sqrtf(d2),
+            distance: crate::math::sqrtf(d2),
             label,
         });
     }
@@ -194,6 +228,40 @@ mod tests {
         all.sort_by(|a, b| a.0.total_cmp(&b.0)); // stable: ties keep index order
         all.truncate(k);
         all.into_iter().map(|(d2, i)| (i, d2.sqrt())).collect()
+    }
+
+    #[test]
+    fn quantized_rows_equal_brute_force_on_their_stored_values() {
+        use crate::library::{Storage, i8_steps};
+        let mut rng = ChaCha8Rng::seed_from_u64(5);
+        let set = FeatureSet::Field;
+        let dim = set.dim();
+        let f: Vec<f32> = (0..300 * dim)
+            .map(|_| rng.random_range(-2.0..2.0))
+            .collect();
+        let l: Vec<WakeLabel> = (0..300).map(|i| WakeLabel::ALL[i % 5]).collect();
+        let mut h = LibraryHeader::new(set, Scaling::standardize(dim, &f));
+        h.storage = Storage::I8 {
+            step: i8_steps(&f, &h.scaling.center),
+        };
+        let bytes = encode(&h, &f, &l).unwrap();
+        let t = Table::decode(&bytes).unwrap();
+        for _ in 0..50 {
+            let q: Vec<f32> = (0..dim).map(|_| rng.random_range(-2.0..2.0)).collect();
+            let got = nearest(&t, &q, 7).unwrap();
+            let want = brute(&t, &q, 7);
+            for (g, (wi, wd)) in got.iter().zip(&want) {
+                // Same entries; distances equal to rounding (z - w e against s (q - x)).
+                assert!(
+                    (g.distance - wd).abs() <= 1e-4 * wd.max(1.0),
+                    "{g:?} vs {wd}"
+                );
+                if (g.distance - wd).abs() > 1e-6 {
+                    continue;
+                }
+                assert_eq!(g.index, *wi);
+            }
+        }
     }
 
     #[test]

@@ -65,15 +65,18 @@ impl Spectrum {
         }
     }
 
-    /// Computes the spectrum of `window` (which it does not modify).
-    pub fn compute(window: &[f32; WINDOW_LEN], taper: Taper) -> Result<Self, SpectrumError> {
-        let mut s = Spectrum::new();
+    /// Computes the spectrum of `window` (which it does not modify) in a new heap buffer: a host
+    /// convenience over [`Spectrum::recompute`] that costs one 16 KiB allocation (returning the
+    /// spectrum by value would put 16 KiB on the stack and copy it).
+    #[cfg(any(test, feature = "std"))]
+    pub fn compute(window: &[f32; WINDOW_LEN], taper: Taper) -> Result<Box<Self>, SpectrumError> {
+        let mut s = Box::new(Spectrum::new());
         s.recompute(window, taper)?;
         Ok(s)
     }
 
-    /// Like [`Spectrum::compute`], reusing this buffer (for firmware that keeps one spectrum in
-    /// a static). On error the previous contents are lost.
+    /// Computes the spectrum of `window` into this buffer (firmware keeps one spectrum in a
+    /// static; no allocation, no stack buffer). On error the previous contents are lost.
     pub fn recompute(
         &mut self,
         window: &[f32; WINDOW_LEN],
@@ -121,7 +124,7 @@ impl Spectrum {
             );
             // sqrt(re^2 + im^2), not hypot: |X_k| <= N max|x| cannot overflow f32 for any
             // physical signal, and hypot's rescaling costs a third of the spectrum's time.
-            buf[k] = scale * libm::sqrtf(re * re + im * im);
+            buf[k] = scale * crate::math::sqrtf(re * re + im * im);
         }
         buf[WINDOW_LEN / 2] = libm::fabsf(nyquist) / WINDOW_LEN as f32;
         for b in &mut buf[SPECTRUM_LEN..] {

@@ -13,7 +13,8 @@ use classifier_core::{Table, default_library};
 
 /// `--feature-set` values.
 pub fn parse_set(s: &str) -> Result<FeatureSet, String> {
-    FeatureSet::parse(s).ok_or_else(|| format!("unknown feature set {s:?} (paper or enhanced)"))
+    FeatureSet::parse(s)
+        .ok_or_else(|| format!("unknown feature set {s:?} (paper, enhanced or field)"))
 }
 
 /// The loaded library.

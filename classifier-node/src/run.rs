@@ -46,7 +46,7 @@ pub struct Args {
     #[arg(long, value_parser = pipeline::cli::range::int_in(1, pipeline::cli::limits::MAX_HOP))]
     hop: Option<u64>,
     /// Feature set of the embedded library used when --library is not given.
-    #[arg(long, default_value = "paper", value_parser = parse_set)]
+    #[arg(long, default_value = "field", value_parser = parse_set)]
     feature_set: classifier_core::features::FeatureSet,
     /// Neighbours for the vote, 0..=15 (0: the library's k).
     #[arg(long, default_value_t = 0, value_parser = pipeline::cli::range::int_in(0, classifier_core::config::K_MAX))]
@@ -397,7 +397,10 @@ fn classify_into(
     result.classified_ns = pipeline::monotonic_ns();
     match classified {
         Ok(c) => {
-            result.label = c.label.to_u8();
+            match c.answer() {
+                Some(label) => result.label = label.to_u8(),
+                None => result.status |= status::UNKNOWN,
+            }
             result.votes = c.counts;
             result.nearest_distance = c.nearest_distance;
             let values = c.extraction.features.as_slice();

@@ -4,6 +4,7 @@
 //! (`pipeline::wait`: by default asleep on their iceoryx2 events) and an interval tick (for
 //! redraws and stop conditions).
 
+use classifier_core::confusion::ConfusionMatrix;
 use std::collections::VecDeque;
 use std::time::Duration;
 
@@ -33,8 +34,8 @@ pub struct Stats {
     pub scored: u64,
     /// Of `scored`, how many were right.
     pub correct: u64,
-    /// `confusion[truth][label]` over the scored results, in `WakeLabel` byte order.
-    pub confusion: [[u64; 5]; 5],
+    /// Truth against label over the scored results.
+    pub confusion: ConfusionMatrix,
     /// Lost results (result sequence gaps) and classifier restarts.
     pub result_gaps: GapCounter,
     /// Windows that never produced a result (window index jumps within one stream).
@@ -67,7 +68,7 @@ impl Stats {
             invalid: 0,
             scored: 0,
             correct: 0,
-            confusion: [[0; 5]; 5],
+            confusion: ConfusionMatrix::new(),
             result_gaps: GapCounter::default(),
             window_gaps: WindowCounter::default(),
             classifier_lost: 0,
@@ -106,7 +107,7 @@ impl Stats {
         {
             self.scored += 1;
             self.correct += u64::from(label == truth);
-            self.confusion[truth.to_u8() as usize][label.to_u8() as usize] += 1;
+            self.confusion.record(truth, label);
         }
         self.last = Some(*result);
         latency
@@ -409,7 +410,7 @@ pub(crate) mod tests {
             (stats.results, stats.scored, stats.correct, stats.invalid),
             (4, 2, 1, 1)
         );
-        assert_eq!(stats.confusion[2][3], 1);
+        assert_eq!(stats.confusion.get(WakeLabel::E1, WakeLabel::O1), 1);
         assert_eq!(stats.result_gaps.lost, 1);
         // All four results claim window 0 of stream 0: no window is missing.
         assert_eq!(stats.window_gaps.lost, 0);

@@ -21,12 +21,17 @@ use std::path::Path;
 
 use classifier_core::WakeLabel;
 use classifier_core::config::WINDOW_LEN;
+use classifier_core::features::field;
 use classifier_core::features::{Extraction, FeatureError, FeatureSet, extract};
-use classifier_core::library::{EncodeError, LibraryHeader, Scaling, TableError, encode};
+use classifier_core::knn;
+use classifier_core::library::{
+    EncodeError, LibraryHeader, Scaling, Storage, StreetRule, Table, TableError, encode, i8_steps,
+    quantize,
+};
 use indicatif::{ProgressBar, ProgressStyle};
 use rayon::prelude::*;
 
-use sim_physics::dataset::{Draw, protocol_draws};
+use sim_physics::dataset::{Draw, Envelope, Noise, envelope_draws};
 use sim_physics::signal::{SensorModel, SignalError};
 use sim_physics::wake::WakeSpec;
 
@@ -36,12 +41,25 @@ pub const DEFAULT_SEED: u64 = 2017;
 
 /// The committed default libraries: (file in `classifier-core/data/`, feature set, entries per
 /// regime), all with [`DEFAULT_SEED`]. Each is made by one command,
-/// `sim-publisher build-library --per-regime N --seed 2017 --mode MODE --out classifier-core/data/FILE`,
+/// `sim-publisher build-library --per-regime N --seed 2017 --mode MODE --envelope ENV --out classifier-core/data/FILE`,
 /// and `tests/evaluation_default_library.rs` regenerates them and checks the bytes.
-pub const DEFAULT_LIBRARIES: [(&str, FeatureSet, usize); 2] = [
-    ("paper.lib", FeatureSet::Paper, 26),
-    ("enhanced.lib", FeatureSet::Enhanced, 200),
+pub const DEFAULT_LIBRARIES: [(&str, FeatureSet, Envelope, usize); 3] = [
+    ("paper.lib", FeatureSet::Paper, Envelope::Paper, 26),
+    ("enhanced.lib", FeatureSet::Enhanced, Envelope::Paper, 200),
+    (
+        "field.lib",
+        FeatureSet::Field,
+        Envelope::Field,
+        FIELD_PER_REGIME,
+    ),
 ];
+
+/// k of the field library: k = 3 beat k = 5 on the validation seeds (92.6% against 91.8% on
+/// field wakes, equal on the protocol's; docs/results.md).
+pub const FIELD_K: usize = 3;
+
+/// Entries per regime of the committed field library.
+pub const FIELD_PER_REGIME: usize = 400;
 
 /// Why a library could not be built.
 #[derive(Debug)]
@@ -162,6 +180,10 @@ pub struct Sample {
     pub spec: WakeSpec,
     /// Warm-up before the window, time units.
     pub warmup: f64,
+    /// Closest-vortex distance h / L (`None`: the protocol's 0.2).
+    pub h_over_l: Option<f64>,
+    /// Sensor noise of the window (`None`: clean).
+    pub noise: Option<Noise>,
     /// Features, spectrum fit and sign statistic, exactly as the classifier computes them; or
     /// why this wake has none.
     pub extraction: Result<Extraction, Failure>,
@@ -222,7 +244,7 @@ pub fn simulate_and_extract(
         .par_iter()
         .zip(ranks.par_iter())
         .map(|(d, &rank)| {
-            let extraction = match model.simulate_labelled(&d.spec, d.warmup, Some(d.label)) {
+            let extraction = match d.simulate(model) {
                 Ok(signal) => {
                     let window = to_window(&signal.samples)?;
                     extract(&window, set).map_err(Failure::Features)
@@ -236,6 +258,8 @@ pub fn simulate_and_extract(
                 label: d.label,
                 spec: d.spec,
                 warmup: d.warmup,
+                h_over_l: d.h_over_l,
+                noise: d.noise,
                 extraction,
             })
         })
@@ -250,6 +274,7 @@ pub fn simulate_and_extract(
 /// simulated in place of them (up to twice `per_regime + 8` draws per label before giving up).
 pub fn extract_protocol(
     model: &SensorModel,
+    envelope: Envelope,
     per_regime: usize,
     seed: u64,
     set: FeatureSet,
@@ -257,7 +282,13 @@ pub fn extract_protocol(
 ) -> Result<Vec<Sample>, BuildError> {
     let mut drawn = per_regime;
     let limit = 2 * (per_regime + 8);
-    let mut samples = simulate_and_extract(model, &protocol_draws(drawn, seed), 0, set, progress)?;
+    let mut samples = simulate_and_extract(
+        model,
+        &envelope_draws(envelope, drawn, seed),
+        0,
+        set,
+        progress,
+    )?;
     loop {
         let usable = |label: WakeLabel| {
             samples
@@ -278,7 +309,7 @@ pub fn extract_protocol(
         // simulated. Only each label's new tail (ranks drawn..) is simulated.
         let more = (drawn / 4).max(4);
         let mut seen = [0usize; 5];
-        let tail: Vec<Draw> = protocol_draws(drawn + more, seed)
+        let tail: Vec<Draw> = envelope_draws(envelope, drawn + more, seed)
             .into_iter()
             .filter(|d| {
                 let slot = &mut seen[d.label.to_u8() as usize];
@@ -334,27 +365,120 @@ impl AssembledLibrary {
     }
 }
 
-/// Assembles usable `samples` into a library of feature set `set`: raw features for paper mode
-/// (conventions §9 asks for Euclidean distance on raw V), features standardized over these entries for
-/// the enhanced set. Samples whose extraction failed are left out.
-pub fn assemble(samples: &[Sample], set: FeatureSet) -> AssembledLibrary {
+/// Quantile of the library's leave-one-out nearest-neighbour distances that, times
+/// [`REJECT_MARGIN`], sets the field library's rejection distance. Chosen with
+/// `examples/reject_calibrate.rs` on validation seeds (field wakes 555, non-wakes 556) as the
+/// rule that rejects most non-wake inputs (91.7%) while rejecting at most 1% of field wakes.
+pub const REJECT_QUANTILE: f64 = 0.98;
+/// Factor on the [`REJECT_QUANTILE`] distance.
+pub const REJECT_MARGIN: f32 = 1.2;
+
+/// Assembles usable `samples` into a library of feature set `set` for a sensor at `sensor_x`:
+/// raw features for paper mode (SPEC 8 asks for Euclidean distance on raw V), features
+/// standardized over these entries for the enhanced set, and for the field set standardized,
+/// weighted ([`field::WEIGHTS`]), stored as i8, with the passing-frequency 2S rule and a
+/// rejection distance calibrated on the entries. Samples whose extraction failed are left out.
+pub fn assemble(samples: &[Sample], set: FeatureSet, sensor_x: f64) -> AssembledLibrary {
     let dim = set.dim();
     let mut features = Vec::with_capacity(samples.len() * dim);
     let mut labels = Vec::with_capacity(samples.len());
+    let mut skew_of_vk = 0i64;
     for s in samples {
         if let Ok(ex) = &s.extraction {
             features.extend_from_slice(ex.features.as_slice());
             labels.push(s.label);
+            if s.label == WakeLabel::Vk {
+                skew_of_vk += if ex.sign_statistic > 0.0 { 1 } else { -1 };
+            }
         }
     }
     let scaling = match set {
         FeatureSet::Paper => Scaling::identity(dim),
         FeatureSet::Enhanced => Scaling::standardize(dim, &features),
+        FeatureSet::Field => {
+            let mut s = Scaling::standardize(dim, &features);
+            s.scale
+                .iter_mut()
+                .zip(field::WEIGHTS)
+                .for_each(|(x, w)| *x *= w);
+            s
+        }
     };
+    let mut header = LibraryHeader::new(set, scaling);
+    header.sensor_x = sensor_x as f32;
+    // The skewness sign of vK at this sensor position, from the library's own vK entries.
+    header.street_rule = StreetRule::Skewness {
+        positive_is_vk: skew_of_vk >= 0,
+    };
+    if set == FeatureSet::Field {
+        header.street_rule = StreetRule::Frequency {
+            street_frequency: 1.0,
+        };
+        header.default_k = FIELD_K as u8;
+        header.storage = Storage::I8 {
+            step: i8_steps(&features, &header.scaling.center),
+        };
+        // Rows as the file stores them, so calibration and evaluation see the shipped values.
+        features = dequantized(&header, &features);
+        header.reject_distance = calibrate_rejection(&header, &features, &labels);
+    }
     AssembledLibrary {
-        header: LibraryHeader::new(set, scaling),
+        header,
         features,
         labels,
+    }
+}
+
+/// `features` after the i8 round trip of `header`'s storage.
+fn dequantized(header: &LibraryHeader, features: &[f32]) -> Vec<f32> {
+    let Storage::I8 { step } = &header.storage else {
+        return features.to_vec();
+    };
+    let center = &header.scaling.center;
+    let dim = center.len().max(1);
+    features
+        .iter()
+        .enumerate()
+        .map(|(i, &x)| {
+            let j = i % dim;
+            center[j] + f32::from(quantize(x, center[j], step[j])) * step[j]
+        })
+        .collect()
+}
+
+/// Leave-one-out nearest-neighbour distances of a library's entries.
+pub fn leave_one_out_distances(
+    header: &LibraryHeader,
+    features: &[f32],
+    labels: &[WakeLabel],
+) -> Vec<f32> {
+    let dim = header.feature_set.dim();
+    let Ok(table) = Table::from_slices(header, features, labels) else {
+        return Vec::new();
+    };
+    features
+        .par_chunks_exact(dim)
+        .enumerate()
+        .filter_map(|(i, row)| {
+            let n = knn::nearest(&table, row, 2).ok()?;
+            n.iter().find(|n| n.index as usize != i).map(|n| n.distance)
+        })
+        .collect()
+}
+
+/// [`REJECT_MARGIN`] times the [`REJECT_QUANTILE`] of the leave-one-out distances.
+fn calibrate_rejection(header: &LibraryHeader, features: &[f32], labels: &[WakeLabel]) -> f32 {
+    let mut d = leave_one_out_distances(header, features, labels);
+    if d.is_empty() {
+        return f32::INFINITY;
+    }
+    d.sort_by(f32::total_cmp);
+    let i = ((d.len() - 1) as f64 * REJECT_QUANTILE).round() as usize;
+    let r = d[i.min(d.len() - 1)] * REJECT_MARGIN;
+    if r.is_finite() && r > 0.0 {
+        r
+    } else {
+        f32::INFINITY
     }
 }
 
@@ -370,13 +494,14 @@ pub struct BuiltLibrary {
 /// Simulates and assembles a library of `per_regime` entries per regime.
 pub fn build(
     model: &SensorModel,
+    envelope: Envelope,
     per_regime: usize,
     seed: u64,
     set: FeatureSet,
     progress: bool,
 ) -> Result<BuiltLibrary, BuildError> {
-    let samples = extract_protocol(model, per_regime, seed, set, progress)?;
-    let library = assemble(&samples, set);
+    let samples = extract_protocol(model, envelope, per_regime, seed, set, progress)?;
+    let library = assemble(&samples, set, model.config().sensor_x);
     Ok(BuiltLibrary { library, samples })
 }
 
@@ -385,6 +510,10 @@ pub fn feature_names(set: FeatureSet) -> Vec<String> {
     match set {
         FeatureSet::Paper => vec!["mu".into(), "a".into(), "sigma".into()],
         FeatureSet::Enhanced => classifier_core::features::enhanced::NAMES
+            .iter()
+            .map(|n| n.to_string())
+            .collect(),
+        FeatureSet::Field => classifier_core::features::field::NAMES
             .iter()
             .map(|n| n.to_string())
             .collect(),

@@ -4,9 +4,10 @@
 
 use classifier_core::WakeLabel;
 use classifier_core::features::FeatureSet;
+use sim_physics::dataset::Envelope;
 use sim_physics::signal::{SensorConfig, SensorModel};
 use sim_study::evaluation::{
-    self, AccuracyTable, Cell, ConfusionMatrix, EvaluationConfig, wilson_interval,
+    self, AccuracyTable, Cell, ConfusionMatrix, ConfusionReport, EvaluationConfig, wilson_interval,
     wilson_interval_z,
 };
 use sim_study::library_build::{self, assemble, take_per_regime};
@@ -106,6 +107,10 @@ fn accuracy_table_indexes_row_major() {
 fn config_rejects_unequal_splits_and_shared_seeds() {
     let good = EvaluationConfig {
         set: FeatureSet::Paper,
+        envelope: Envelope::Paper,
+        sensor_x: 0.5,
+        snr_sweep: Vec::new(),
+        non_wakes_per_kind: 0,
         tests: 50,
         ks: vec![1, 3],
         sizes: vec![25, 50],
@@ -146,6 +151,10 @@ fn small(set: FeatureSet, tests: usize, sizes: Vec<usize>, seed: u64) -> Evaluat
     let default_size = *sizes.iter().max().unwrap_or(&0);
     EvaluationConfig {
         set,
+        envelope: Envelope::Paper,
+        sensor_x: 0.5,
+        snr_sweep: Vec::new(),
+        non_wakes_per_kind: 0,
         tests,
         ks: vec![1, 5],
         sizes,
@@ -169,11 +178,12 @@ fn study_is_deterministic_and_reuses_the_library() {
     assert_eq!(a.confusion.total(), 25);
     // The default cell's count equals the confusion matrix's diagonal.
     let cell = a.default_cell().expect("default cell");
-    assert_eq!(cell.correct, a.confusion.correct());
+    assert_eq!(cell.correct as u64, a.confusion.correct());
 
-    let built = library_build::build(&model, 5, 99, FeatureSet::Paper, false).expect("library");
+    let built = library_build::build(&model, Envelope::Paper, 5, 99, FeatureSet::Paper, false)
+        .expect("library");
     let sim = evaluation::simulate(&model, &config, false).expect("simulate");
-    let cut = assemble(&take_per_regime(&sim.library, 5), FeatureSet::Paper);
+    let cut = assemble(&take_per_regime(&sim.library, 5), FeatureSet::Paper, 0.5);
     assert_eq!(
         built.library.encode().expect("encode"),
         cut.encode().expect("encode")

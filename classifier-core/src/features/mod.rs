@@ -6,6 +6,7 @@
 //! the vK/rvK sign rule ([`sign_statistic`], see [`crate::classify::sign_rule`]).
 
 pub mod enhanced;
+pub mod field;
 
 use crate::config::{F_MAX, MAX_FEATURES, PAPER_DIM, WINDOW_LEN};
 use crate::fit::{FitError, GaussianFit, fit_gaussian};
@@ -19,17 +20,20 @@ pub enum FeatureSet {
     Paper = 0,
     /// [`enhanced`]: more spectral and signal descriptors, standardized by the library.
     Enhanced = 1,
+    /// [`field`]: shape descriptors that hold across distance, strength and sensor noise.
+    Field = 2,
 }
 
 impl FeatureSet {
-    /// Both sets.
-    pub const ALL: [FeatureSet; 2] = [FeatureSet::Paper, FeatureSet::Enhanced];
+    /// Every set.
+    pub const ALL: [FeatureSet; 3] = [FeatureSet::Paper, FeatureSet::Enhanced, FeatureSet::Field];
 
     /// Feature-vector length.
     pub const fn dim(self) -> usize {
         match self {
             FeatureSet::Paper => PAPER_DIM,
             FeatureSet::Enhanced => enhanced::ENHANCED_DIM,
+            FeatureSet::Field => field::FIELD_DIM,
         }
     }
 
@@ -38,14 +42,16 @@ impl FeatureSet {
         match self {
             FeatureSet::Paper => Taper::Rectangular,
             FeatureSet::Enhanced => enhanced::TAPER,
+            FeatureSet::Field => field::TAPER,
         }
     }
 
-    /// `paper` or `enhanced`.
+    /// `paper`, `enhanced` or `field`.
     pub const fn name(self) -> &'static str {
         match self {
             FeatureSet::Paper => "paper",
             FeatureSet::Enhanced => "enhanced",
+            FeatureSet::Field => "field",
         }
     }
 
@@ -61,6 +67,7 @@ impl FeatureSet {
         match byte {
             0 => Some(FeatureSet::Paper),
             1 => Some(FeatureSet::Enhanced),
+            2 => Some(FeatureSet::Field),
             _ => None,
         }
     }
@@ -73,6 +80,8 @@ impl core::fmt::Display for FeatureSet {
 }
 
 const _: () = assert!(enhanced::ENHANCED_DIM <= MAX_FEATURES && enhanced::ENHANCED_DIM > 0);
+const _: () = assert!(field::FIELD_DIM <= MAX_FEATURES && field::FIELD_DIM > 0);
+const _: () = assert!(field::CANDIDATES <= MAX_FEATURES);
 
 /// A feature vector of one set; `values[..len]` are meaningful, the rest are zero.
 #[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
@@ -113,6 +122,9 @@ pub struct Extraction {
     pub fit: GaussianFit,
     /// Skewness of U' (see [`sign_statistic`]).
     pub sign_statistic: f32,
+    /// The street's passing frequency: the lowest spectral peak of at least half the largest
+    /// amplitude in the fit band (see [`fundamental`]); the frequency 2S rule reads it.
+    pub fundamental: f32,
 }
 
 /// Why a window yields no features.
@@ -154,10 +166,10 @@ impl From<FitError> for FeatureError {
     }
 }
 
-/// Features of `window` in `set`, with the fit and the sign statistic.
+/// Features of `window` in `set`, with the fit and the sign statistic. A convenience over
+/// [`extract_with`] that costs a 16 KiB [`Spectrum`] on the stack (about 17 KiB in all): fine on a
+/// host, too much for a microcontroller, which keeps the scratch in a static.
 pub fn extract(window: &[f32; WINDOW_LEN], set: FeatureSet) -> Result<Extraction, FeatureError> {
-    // In place, not `Spectrum::compute`: returning 16 KiB by value costs more copying than the
-    // whole fit.
     let mut spectrum = Spectrum::new();
     extract_with(window, &mut spectrum, set)
 }
@@ -196,6 +208,9 @@ fn from_parts(
         FeatureSet::Enhanced => {
             FeatureVector::from_slice(set, &enhanced::enhanced_features(stats, spectrum, &fit))
         }
+        FeatureSet::Field => {
+            FeatureVector::from_slice(set, &field::field_features(stats, spectrum, &fit))
+        }
     };
     // from_slice only fails on a length mismatch, which the const dims rule out.
     let features = features.ok_or(FeatureError::Fit(FitError::Degenerate {
@@ -205,7 +220,29 @@ fn from_parts(
         features,
         fit,
         sign_statistic: stats.skewness,
+        fundamental: fundamental(spectrum),
     })
+}
+
+/// The lowest local maximum of the fit band whose amplitude is at least half the band's
+/// largest. Close to the body a street's harmonics can outgrow its fundamental (U' at x/c = 0.2
+/// with h = 0.1 L peaks at the third harmonic) and the Gaussian fit locks onto the tallest line;
+/// the passing frequency is still the lowest strong line. 0 for an empty band.
+pub fn fundamental(spectrum: &Spectrum) -> f32 {
+    let band = spectrum.band(F_MAX);
+    let top = band.iter().fold(0.0f32, |m, &a| if a > m { a } else { m });
+    let mut prev = 0.0f32;
+    for (i, w) in band.windows(2).enumerate() {
+        let &[a, next] = w else { break };
+        if a >= 0.5 * top && a >= prev && a >= next && a > 0.0 {
+            return (i + 1) as f32 * spectrum.df();
+        }
+        prev = a;
+    }
+    // The largest line is the last bin of the band (or the band has one bin).
+    band.iter()
+        .rposition(|&a| a == top && a > 0.0)
+        .map_or(0.0, |i| (i + 1) as f32 * spectrum.df())
 }
 
 /// Order-independent statistics of a window's samples.
@@ -235,38 +272,7 @@ pub fn moments(window: &[f32]) -> Moments {
 /// [`moments`] with the mean already known (the spectrum computes it first; same bits).
 pub(crate) fn moments_about(window: &[f32], mean: f32) -> Moments {
     const L: usize = crate::spectrum::LANES;
-    let (mut a2, mut a3, mut a4) = ([0.0f32; L], [0.0f32; L], [0.0f32; L]);
-    let (chunks, tail) = window.as_chunks::<L>();
-    for c in chunks {
-        for l in 0..L {
-            let d = c[l] - mean;
-            let d2 = d * d;
-            a2[l] += d2;
-            a3[l] += d2 * d;
-            a4[l] += d2 * d2;
-        }
-    }
-    for (l, &x) in tail.iter().enumerate() {
-        let l = l % L; // a no-op (the remainder is shorter than a chunk) that drops bounds checks
-        let d = x - mean;
-        let d2 = d * d;
-        a2[l] += d2;
-        a3[l] += d2 * d;
-        a4[l] += d2 * d2;
-    }
-    // A separate pass: folded into the loop above, the extra accumulators spill registers.
-    let (mut lo, mut hi) = ([f32::INFINITY; L], [f32::NEG_INFINITY; L]);
-    for c in chunks {
-        for l in 0..L {
-            lo[l] = lo[l].min(c[l]);
-            hi[l] = hi[l].max(c[l]);
-        }
-    }
-    for (l, &x) in tail.iter().enumerate() {
-        let l = l % L;
-        lo[l] = if x < lo[l] { x } else { lo[l] };
-        hi[l] = if x > hi[l] { x } else { hi[l] };
-    }
+    let Lanes { a2, a3, a4, lo, hi } = lane_sums(window, mean);
     let min = lo
         .iter()
         .fold(f32::INFINITY, |m, &x| if x < m { x } else { m });
@@ -288,7 +294,7 @@ pub(crate) fn moments_about(window: &[f32], mean: f32) -> Moments {
     if m2.is_nan() || m2 <= 0.0 || m2.is_infinite() {
         return base;
     }
-    let std = libm::sqrtf(m2);
+    let std = crate::math::sqrtf(m2);
     let (skewness, kurtosis) = (m3 / (m2 * std), m4 / (m2 * m2));
     if skewness.is_finite() && kurtosis.is_finite() {
         return Moments {
@@ -311,6 +317,91 @@ pub(crate) fn moments_about(window: &[f32], mean: f32) -> Moments {
     }
 }
 
+/// Per-lane partial sums of `d^2, d^3, d^4` (`d = x - mean`) and per-lane min and max, sample
+/// `i` in lane `i % LANES`, each lane accumulated in sample order.
+struct Lanes {
+    a2: [f32; crate::spectrum::LANES],
+    a3: [f32; crate::spectrum::LANES],
+    a4: [f32; crate::spectrum::LANES],
+    lo: [f32; crate::spectrum::LANES],
+    hi: [f32; crate::spectrum::LANES],
+}
+
+/// The host walks the window once with all lanes side by side (they vectorize), then once more
+/// for min and max (folded into one loop, the 40 accumulators spill).
+#[cfg(not(target_arch = "arm"))]
+fn lane_sums(window: &[f32], mean: f32) -> Lanes {
+    const L: usize = crate::spectrum::LANES;
+    let (mut a2, mut a3, mut a4) = ([0.0f32; L], [0.0f32; L], [0.0f32; L]);
+    let (chunks, tail) = window.as_chunks::<L>();
+    for c in chunks {
+        for l in 0..L {
+            let d = c[l] - mean;
+            let d2 = d * d;
+            a2[l] += d2;
+            a3[l] += d2 * d;
+            a4[l] += d2 * d2;
+        }
+    }
+    for (l, &x) in tail.iter().enumerate() {
+        let l = l % L; // a no-op (the remainder is shorter than a chunk) that drops bounds checks
+        let d = x - mean;
+        let d2 = d * d;
+        a2[l] += d2;
+        a3[l] += d2 * d;
+        a4[l] += d2 * d2;
+    }
+    let (mut lo, mut hi) = ([f32::INFINITY; L], [f32::NEG_INFINITY; L]);
+    for c in chunks {
+        for l in 0..L {
+            lo[l] = crate::math::min(lo[l], c[l]);
+            hi[l] = crate::math::max(hi[l], c[l]);
+        }
+    }
+    for (l, &x) in tail.iter().enumerate() {
+        let l = l % L;
+        lo[l] = crate::math::min(lo[l], x);
+        hi[l] = crate::math::max(hi[l], x);
+    }
+    Lanes { a2, a3, a4, lo, hi }
+}
+
+/// The Cortex-M4F has no vectors and 32 single-precision registers: eight lanes side by side
+/// (40 accumulators) spill on every sample. One lane at a time (five accumulators, a strided
+/// walk) does the same additions in the same order per lane, so the bits are those of the host
+/// form above (the host/MCU parity test compares them), at about a fifth of the instructions.
+#[cfg(target_arch = "arm")]
+fn lane_sums(window: &[f32], mean: f32) -> Lanes {
+    const L: usize = crate::spectrum::LANES;
+    let mut lanes = Lanes {
+        a2: [0.0; L],
+        a3: [0.0; L],
+        a4: [0.0; L],
+        lo: [f32::INFINITY; L],
+        hi: [f32::NEG_INFINITY; L],
+    };
+    let (chunks, tail) = window.as_chunks::<L>();
+    for l in 0..L {
+        let (mut a2, mut a3, mut a4) = (0.0f32, 0.0f32, 0.0f32);
+        let (mut lo, mut hi) = (f32::INFINITY, f32::NEG_INFINITY);
+        for x in chunks.iter().map(|c| c[l]).chain(tail.get(l).copied()) {
+            let d = x - mean;
+            let d2 = d * d;
+            a2 += d2;
+            a3 += d2 * d;
+            a4 += d2 * d2;
+            lo = crate::math::min(lo, x);
+            hi = crate::math::max(hi, x);
+        }
+        lanes.a2[l] = a2;
+        lanes.a3[l] = a3;
+        lanes.a4[l] = a4;
+        lanes.lo[l] = lo;
+        lanes.hi[l] = hi;
+    }
+    lanes
+}
+
 /// Skewness and kurtosis from deviations divided by `spread` (the largest |x - mean|), so the
 /// moments lie in [0, 1] whatever the signal's magnitude. `(0, 0)` if `spread` is not usable.
 fn scaled_shape(window: &[f32], mean: f32, spread: f32) -> (f32, f32) {
@@ -331,7 +422,7 @@ fn scaled_shape(window: &[f32], mean: f32, spread: f32) -> (f32, f32) {
     if m2.is_nan() || m2 <= 0.0 {
         return (0.0, 0.0);
     }
-    (m3 / (m2 * libm::sqrtf(m2)), m4 / (m2 * m2))
+    (m3 / (m2 * crate::math::sqrtf(m2)), m4 / (m2 * m2))
 }
 
 /// The statistic of the vK/rvK sign rule: the skewness of U' over the window.
@@ -433,6 +524,39 @@ mod tests {
         assert!(
             en.features.as_slice().iter().all(|x| x.is_finite()),
             "{en:?}"
+        );
+    }
+
+    #[test]
+    fn fundamental_is_the_lowest_strong_line_not_the_tallest() {
+        // A street close to the body: the third harmonic taller than the fundamental. Off the
+        // bin grid, so the lines leak into their neighbours and the fit has a width.
+        let df = crate::spectrum::bin_width();
+        let f0 = 30.37 * df;
+        let w: [f32; WINDOW_LEN] = core::array::from_fn(|n| {
+            let ph = 2.0 * core::f32::consts::PI * f0 * n as f32 * crate::config::DT;
+            0.8 * libm::cosf(ph) + 0.3 * libm::cosf(2.0 * ph) + 1.0 * libm::cosf(3.0 * ph)
+        });
+        let e = extract(&w, FeatureSet::Field).unwrap();
+        assert!(
+            (e.fit.mu - 3.0 * f0).abs() < df,
+            "the fit takes the tallest line"
+        );
+        assert!(
+            (e.fundamental - 30.0 * df).abs() < 1e-6,
+            "{} vs {f0}",
+            e.fundamental
+        );
+        // With the fundamental below half the tallest line it is no longer "strong".
+        let w: [f32; WINDOW_LEN] = core::array::from_fn(|n| {
+            let ph = 2.0 * core::f32::consts::PI * f0 * n as f32 * crate::config::DT;
+            0.4 * libm::cosf(ph) + 1.0 * libm::cosf(3.0 * ph)
+        });
+        let e = extract(&w, FeatureSet::Field).unwrap();
+        assert!(
+            (e.fundamental - 91.0 * df).abs() < 1e-6,
+            "{}",
+            e.fundamental / df
         );
     }
 

@@ -8,6 +8,7 @@
 
 use anyhow::Context as _;
 use classifier_core::features::FeatureSet;
+use sim_physics::dataset::Envelope;
 use sim_physics::signal::{SensorConfig, SensorModel};
 use sim_study::evaluation::{self, EvaluationConfig};
 
@@ -23,6 +24,8 @@ pub enum Mode {
     Paper,
     /// classifier-core's enhanced feature set, standardized over the library.
     Enhanced,
+    /// classifier-core's field feature set: weighted, quantized, with rejection.
+    Field,
 }
 
 impl Mode {
@@ -31,6 +34,7 @@ impl Mode {
         match self {
             Mode::Paper => FeatureSet::Paper,
             Mode::Enhanced => FeatureSet::Enhanced,
+            Mode::Field => FeatureSet::Field,
         }
     }
 
@@ -39,6 +43,25 @@ impl Mode {
         match self {
             Mode::Paper => vec![25, 50, 75, 100, 130],
             Mode::Enhanced => vec![50, 130, 250, 500, 1000],
+            Mode::Field => vec![250, 500, 1000, 2000],
+        }
+    }
+}
+
+/// Wake population of `--envelope`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub enum EnvelopeArg {
+    /// The benchmark protocol (h = 0.2 L, the paper's strengths, no noise).
+    Paper,
+    /// The field envelope (h in [0.1, 0.5] L, wider strengths, 15-30 dB sensor noise).
+    Field,
+}
+
+impl From<EnvelopeArg> for Envelope {
+    fn from(e: EnvelopeArg) -> Self {
+        match e {
+            EnvelopeArg::Paper => Envelope::Paper,
+            EnvelopeArg::Field => Envelope::Field,
         }
     }
 }
@@ -48,6 +71,9 @@ pub struct Args {
     /// Feature set and classifier.
     #[arg(long, value_enum, default_value = "paper")]
     mode: Mode,
+    /// Wake population of the library and the test wakes.
+    #[arg(long, value_enum, default_value = "paper")]
+    envelope: EnvelopeArg,
     /// Test wakes, 5..=10^5 (multiple of 5; equal split over vK, rvK, E1, O1, O2).
     #[arg(long, default_value_t = 1000, value_parser = pipeline::cli::range::int_in(limits::TESTS.0, limits::TESTS.1))]
     tests: usize,
@@ -65,11 +91,22 @@ pub struct Args {
     #[arg(long)]
     test_seed: Option<u64>,
     /// k of the default setting (confusion matrix, sign rule, separatrix study), 1..=15.
-    #[arg(long, default_value_t = classifier_core::config::DEFAULT_K, value_parser = pipeline::cli::range::int_in(1, classifier_core::config::K_MAX))]
-    default_k: usize,
+    /// Default: the library's k (3 for field mode, else 5).
+    #[arg(long, value_parser = pipeline::cli::range::int_in(1, classifier_core::config::K_MAX))]
+    default_k: Option<usize>,
     /// Library size of the default setting, 5..=5 x 10^4 (default: the largest size).
     #[arg(long, value_parser = pipeline::cli::range::int_in(limits::LIBRARY_SIZE.0, limits::LIBRARY_SIZE.1))]
     default_size: Option<usize>,
+    /// Sensor position x/c of library and test wakes.
+    #[arg(long = "sensor-x", default_value_t = 0.5, value_parser = super::parse_unit_interval)]
+    sensor_x: f64,
+    /// Fixed SNRs (dB) at which the test wakes are classified again (default: 30,20,10,5,0 for
+    /// the field envelope, none for the paper's).
+    #[arg(long = "snr-sweep", value_delimiter = ',', value_parser = super::parse_finite)]
+    snr_sweep: Option<Vec<f64>>,
+    /// Non-wake inputs per kind for the rejection study (default: 50 in field mode, else 0).
+    #[arg(long = "non-wakes")]
+    non_wakes: Option<usize>,
     /// Print one JSON document instead of the text tables.
     #[arg(long)]
     json: bool,
@@ -79,22 +116,33 @@ pub struct Args {
 }
 
 /// The study for `mode` with every table setting at its default.
-pub fn default_config(mode: Mode, tests: usize, seed: u64) -> EvaluationConfig {
+pub fn default_config(mode: Mode, envelope: Envelope, tests: usize, seed: u64) -> EvaluationConfig {
     let sizes = mode.default_sizes();
     EvaluationConfig {
         set: mode.feature_set(),
+        envelope,
+        sensor_x: 0.5,
+        snr_sweep: match envelope {
+            Envelope::Field => vec![30.0, 20.0, 10.0, 5.0, 0.0],
+            Envelope::Paper => Vec::new(),
+        },
+        non_wakes_per_kind: if mode == Mode::Field { 50 } else { 0 },
         tests,
         ks: vec![1, 3, 5, 7, 9, 11],
         default_size: sizes.iter().copied().max().unwrap_or(0),
         sizes,
         seed,
         test_seed: evaluation::default_test_seed(seed),
-        default_k: classifier_core::config::DEFAULT_K,
+        default_k: if mode == Mode::Field {
+            sim_study::library_build::FIELD_K
+        } else {
+            classifier_core::config::DEFAULT_K
+        },
     }
 }
 
 pub fn run(args: Args) -> anyhow::Result<()> {
-    let mut config = default_config(args.mode, args.tests, args.seed);
+    let mut config = default_config(args.mode, args.envelope.into(), args.tests, args.seed);
     config.ks = args.k;
     if let Some(sizes) = args.sizes {
         config.default_size = sizes.iter().copied().max().unwrap_or(0);
@@ -106,11 +154,24 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     if let Some(seed) = args.test_seed {
         config.test_seed = seed;
     }
-    config.default_k = args.default_k;
+    if let Some(k) = args.default_k {
+        config.default_k = k;
+    }
+    config.sensor_x = args.sensor_x;
+    if let Some(sweep) = args.snr_sweep {
+        config.snr_sweep = sweep;
+    }
+    if let Some(n) = args.non_wakes {
+        config.non_wakes_per_kind = n;
+    }
     config
         .validate()
         .context(BadArgument("invalid evaluation settings".into()))?;
-    let model = SensorModel::new(&SensorConfig::default()).context("building the sensor model")?;
+    let model = SensorModel::new(&SensorConfig {
+        sensor_x: args.sensor_x,
+        ..SensorConfig::default()
+    })
+    .context("building the sensor model")?;
     let result = evaluation::run(&model, &config, !args.quiet)?;
     if args.json {
         println!("{}", serde_json::to_string_pretty(&result)?);

@@ -1,0 +1,231 @@
+//! `--bench`: what the streaming path costs on the Cortex-M4F, as one JSON line.
+//!
+//! - **Instructions**: QEMU runs with `-icount shift=0`, so its virtual clock advances exactly
+//!   1 ns per executed instruction, and SysTick (clocked from the 25 MHz system clock of
+//!   `mps2-an386`) counts that virtual time: 40 instructions a tick. The ratio is calibrated at
+//!   run time on a loop of exactly known length, and the cost of reading the counter is
+//!   measured and subtracted. (The DWT
+//!   cycle counter is not emulated by QEMU, and an emulator counts instructions, not cycles.)
+//! - **Stack**: painted. Before anything else, `main` fills the free stack below its own frame
+//!   with a pattern; afterwards the lowest overwritten word is the deepest the stack went.
+//! - **Sizes**: from the linker's symbols: flash = vector table through `.rodata` plus the
+//!   `.data` image, less the embedded windows (test input standing in for the ADC); static
+//!   RAM = `.data` + `.bss` (+ `.uninit`); RAM = static RAM + peak stack.
+
+use core::fmt::Write as _;
+use core::ptr::{addr_of, read_volatile, write_volatile};
+
+use classifier_core::config::WINDOW_LEN;
+use classifier_core::library::Table;
+use cortex_m::peripheral::SYST;
+use cortex_m::peripheral::syst::SystClkSource;
+
+use crate::output::Line;
+use crate::{Buffers, INPUTS, LIBRARY_NAME, classify_streamed, stream};
+
+const PAINT: u32 = 0xA5A5_5A5A;
+/// Free stack left unpainted under `paint_stack`'s own frame.
+const MARGIN: usize = 64;
+/// Turns of the calibration loop (fits `movw`): 100,001 instructions, 2,500 ticks nominal.
+const LOOPS: u32 = 50_000;
+
+unsafe extern "C" {
+    static __vector_table: u32;
+    static __sidata: u32;
+    static __sdata: u32;
+    static __edata: u32;
+    static _ram_start: u32;
+    static _stack_end: u32;
+    static _stack_start: u32;
+}
+
+fn addr(p: *const u32) -> usize {
+    p as usize
+}
+
+/// Fills the stack from its lowest address to just under the caller's frame with [`PAINT`].
+#[inline(never)]
+pub fn paint_stack() {
+    let sp = cortex_m::register::msp::read() as usize;
+    let mut p = addr(addr_of!(_stack_end));
+    while p + MARGIN < sp {
+        // SAFETY: [_stack_end, sp - MARGIN) is stack no frame uses yet.
+        unsafe { write_volatile(p as *mut u32, PAINT) };
+        p += 4;
+    }
+}
+
+/// Deepest stack use since [`paint_stack`], in bytes from the top of RAM.
+fn peak_stack() -> usize {
+    let top = addr(addr_of!(_stack_start));
+    let mut p = addr(addr_of!(_stack_end));
+    // SAFETY: reads of painted stack memory below the current frame.
+    while p < top && unsafe { read_volatile(p as *const u32) } == PAINT {
+        p += 4;
+    }
+    top - p
+}
+
+/// SysTick as a free-running down-counter of virtual time.
+struct Clock(SYST);
+
+impl Clock {
+    fn start() -> Self {
+        // SAFETY: the bench is the only user of SysTick.
+        let mut syst = unsafe { cortex_m::Peripherals::steal() }.SYST;
+        syst.set_clock_source(SystClkSource::Core);
+        syst.set_reload(0x00FF_FFFF);
+        syst.clear_current();
+        syst.enable_counter();
+        Clock(syst)
+    }
+
+    fn now(&self) -> u32 {
+        SYST::get_current()
+    }
+
+    /// Ticks from `earlier` to now (the counter counts down, 24 bits).
+    fn since(&self, earlier: u32) -> u32 {
+        earlier.wrapping_sub(self.now()) & 0x00FF_FFFF
+    }
+}
+
+/// Executes exactly `2 * LOOPS + 1` instructions (`mov`, then `subs`/`bne` per turn).
+#[inline(always)]
+fn known_work() {
+    // SAFETY: a register-only countdown loop; touches no memory and no stack.
+    unsafe {
+        core::arch::asm!(
+            "mov {n}, #{loops}",
+            "2:",
+            "subs {n}, #1",
+            "bne 2b",
+            n = out(reg) _,
+            loops = const LOOPS,
+            options(nomem, nostack),
+        )
+    };
+}
+
+/// Runs the streaming path on every embedded window; prints the JSON line. Returns the number of
+/// windows that failed.
+pub fn run(table: &Table<'_>, buffers: &mut Buffers) -> usize {
+    let clock = Clock::start();
+    let t = clock.now();
+    let overhead = clock.since(t);
+    let t = clock.now();
+    known_work();
+    let known_ticks = clock.since(t).saturating_sub(overhead).max(1);
+    let known = 2 * LOOPS as u64 + 1;
+    // `checked_div` throughout: a division the compiler cannot prove nonzero links a panic path.
+    let div = |a: u64, b: u64| a.checked_div(b).unwrap_or(0);
+    let to_insns = |ticks: u32| div(ticks as u64 * known, known_ticks as u64);
+
+    let (mut push_total, mut classify_total, mut max_window, mut n, mut failed) =
+        (0u64, 0u64, 0u64, 0u64, 0usize);
+    for input in INPUTS {
+        let Ok(index) = input.window else {
+            failed += 1;
+            continue;
+        };
+        let t = clock.now();
+        let streamed = stream(buffers, index);
+        let push = to_insns(clock.since(t).saturating_sub(overhead));
+        let t = clock.now();
+        let result = streamed.and_then(|()| classify_streamed(table, buffers));
+        let classify = to_insns(clock.since(t).saturating_sub(overhead));
+        if result.is_err() {
+            failed += 1;
+            continue;
+        }
+        push_total += push;
+        classify_total += classify;
+        max_window = max_window.max(push + classify);
+        n += 1;
+    }
+    let phases = phases(table, buffers, &clock, overhead, &to_insns);
+    let n_div = n.max(1);
+    let samples = n_div * WINDOW_LEN as u64;
+    // Addresses of linker symbols, never dereferenced.
+    // The embedded windows stand in for the ADC: they are not part of the firmware's size.
+    let flash = addr(addr_of!(__sidata)) + addr(addr_of!(__edata))
+        - addr(addr_of!(__sdata))
+        - addr(addr_of!(__vector_table))
+        - crate::SAMPLES.len();
+    let static_ram = addr(addr_of!(_stack_end)) - addr(addr_of!(_ram_start));
+    let stack = peak_stack();
+    let _ = writeln!(
+        Line::stdout(),
+        "{{\"instructions_per_window\":{},\"instructions_per_window_max\":{},\
+         \"push_instructions_per_sample\":{}.{:02},\"classify_instructions_per_window\":{},\
+         \"phases_first_window\":{{\"spectrum\":{},\"moments\":{},\"fit\":{},\"knn\":{}}},\
+         \"windows\":{n},\"peak_stack_bytes\":{stack},\"flash_bytes\":{flash},\
+         \"static_ram_bytes\":{static_ram},\"ram_bytes\":{},\"library\":\"{LIBRARY_NAME}\",\
+         \"library_bytes\":{},\"method\":\"QEMU mps2-an386 -icount shift=0 (1 ns of virtual \
+         time per instruction), SysTick at 25 MHz calibrated on a {known}-instruction loop \
+         ({known_ticks} ticks); stack by painting; sizes from linker symbols\"}}",
+        div(push_total + classify_total, n_div),
+        max_window,
+        div(push_total, samples),
+        div(push_total * 100, samples) % 100,
+        div(classify_total, n_div),
+        phases[0],
+        phases[1],
+        phases[2],
+        phases[3],
+        static_ram + stack,
+        crate::LIBRARY.len(),
+    );
+    failed
+}
+
+/// Instructions of the classification's stages on the first embedded window, each run alone:
+/// spectrum (copy, mean, FFT, amplitudes), moments (a second pass for the sign rule and the
+/// enhanced set), the Gaussian fit, the kNN query. Where the time goes, for the README.
+fn phases(
+    table: &Table<'_>,
+    buffers: &mut Buffers,
+    clock: &Clock,
+    overhead: u32,
+    to_insns: &dyn Fn(u32) -> u64,
+) -> [u64; 4] {
+    use classifier_core::config::F_MAX;
+    let Some(index) = INPUTS.iter().find_map(|i| i.window.ok()) else {
+        return [0; 4];
+    };
+    if stream(buffers, index).is_err() {
+        return [0; 4];
+    }
+    let Ok(samples) = buffers.window.make_contiguous() else {
+        return [0; 4];
+    };
+    let time = |f: &mut dyn FnMut()| {
+        let t = clock.now();
+        f();
+        to_insns(clock.since(t).saturating_sub(overhead))
+    };
+    let set = table.feature_set();
+    let spectrum = &mut *buffers.spectrum;
+    let t_spectrum = time(&mut || {
+        let _ = core::hint::black_box(spectrum.recompute(samples, set.taper()));
+    });
+    let t_moments = time(&mut || {
+        core::hint::black_box(classifier_core::features::moments(samples));
+    });
+    let mut fit = None;
+    let t_fit = time(&mut || {
+        fit = classifier_core::fit::fit_gaussian(spectrum.amplitudes(), spectrum.df(), F_MAX).ok();
+    });
+    let features = classifier_core::features::extract_from_spectrum(samples, spectrum, set);
+    let t_knn = time(&mut || {
+        if let Ok(e) = &features {
+            let _ = core::hint::black_box(classifier_core::knn::nearest(
+                table,
+                e.features.as_slice(),
+                table.default_k(),
+            ));
+        }
+    });
+    core::hint::black_box(fit);
+    [t_spectrum, t_moments, t_fit, t_knn]
+}
