@@ -16,9 +16,10 @@
 //!   alignment at the new stream's sequence 0; the first result after it carries
 //!   `STREAM_RESTARTED`.
 //!
-//! The node sleeps in an iceoryx2 WaitSet on the samples' event (deadline: it reports silence)
-//! and exits cleanly on SIGINT/SIGTERM/SIGHUP, removing its iceoryx2 resources. SIGSTOP/SIGCONT is
-//! not a stop. Its summary counts the windows it could not classify, by reason.
+//! The node waits for samples as `--wait` says (default: asleep in an iceoryx2 WaitSet on the
+//! samples' event; `spin`, `hybrid`: see `pipeline::wait`), reports silence, and exits cleanly
+//! on SIGINT/SIGTERM/SIGHUP, removing its iceoryx2 resources. SIGSTOP/SIGCONT is not a stop.
+//! Its summary counts the windows it could not classify, by reason.
 
 use std::collections::VecDeque;
 use std::path::PathBuf;
@@ -28,8 +29,7 @@ use anyhow::Context;
 use classifier_core::config::{F_MAX, WINDOW_LEN};
 use classifier_core::spectrum::Spectrum;
 use classifier_core::window::{Window, WindowError};
-use iceoryx2::prelude::{CallbackProgression, WaitSetBuilder};
-use iceoryx2::waitset::WaitSetRunResult;
+use pipeline::wait::{Ended, Flow, Wake};
 use pipeline::{
     ClassificationResult, DEFAULT_NAMESPACE, DeadNodeSweep, NO_LABEL, RECEIVE_DEADLINE, Receiver,
     SampleBatch, Sender, ServiceNames, status,
@@ -57,6 +57,8 @@ pub struct Args {
     /// Print only the start line and the final summary.
     #[arg(long)]
     quiet: bool,
+    #[command(flatten)]
+    wait: pipeline::WaitArgs,
 }
 
 /// How long the samples may stay silent before the node says so (and then again every period).
@@ -97,7 +99,6 @@ struct Assembler {
     /// Windows of earlier streams that were in progress when the stream restarted.
     cut_by_restart: u64,
     metas: VecDeque<BatchMeta>,
-    buffer: Box<[f32; WINDOW_LEN]>,
 }
 
 /// A window that is due, with what is known about it.
@@ -127,7 +128,6 @@ impl Assembler {
             restarts: 0,
             cut_by_restart: 0,
             metas: VecDeque::new(),
-            buffer: Box::new([0.0; WINDOW_LEN]),
         }
     }
 
@@ -226,12 +226,15 @@ impl Assembler {
             return None;
         }
         let mut flags = self.flags(first_seq, meta.wake_id);
-        let ready = flags & status::NO_LABEL_MASK == 0
-            && self
-                .window
-                .copy_latest(&mut self.buffer)
-                .is_ok_and(|newest| newest == seq);
-        if !ready && flags & status::NO_LABEL_MASK == 0 {
+        let lost_samples = self.lost();
+        let whole = flags & status::NO_LABEL_MASK == 0 && self.window.last_seq() == Some(seq);
+        // In place, oldest first: no 16 KiB copy per window (classifier-core's firmware path).
+        let samples = if whole {
+            self.window.make_contiguous().ok()
+        } else {
+            None
+        };
+        if samples.is_none() && flags & status::NO_LABEL_MASK == 0 {
             // Not whole for a reason the flags missed: treat as lost samples.
             flags |= status::GAP;
         }
@@ -240,9 +243,9 @@ impl Assembler {
             last_seq: seq,
             index: end / self.hop - 1,
             status: flags,
-            samples: ready.then_some(&*self.buffer),
+            samples,
             last: meta,
-            lost_samples: self.lost(),
+            lost_samples,
         })
     }
 
@@ -320,6 +323,10 @@ struct ResultPublisher {
     invalid: u64,
     unclassified: Unclassified,
     failure: Option<anyhow::Error>,
+    /// When the current wait ended (stamped into the results of the batches it drains).
+    woken_ns: u64,
+    /// One-way hop of the latest batch that closed no window (the inspector's baseline).
+    batch_hop_ns: u64,
 }
 
 impl ResultPublisher {
@@ -327,6 +334,7 @@ impl ResultPublisher {
     fn publish(&mut self, window: &DueWindow, stream_id: u64) {
         let (engine, k, scratch) = (&self.engine, self.k, &mut *self.scratch);
         let (result_seq, node_id) = (self.published, self.node_id);
+        let (woken_ns, batch_hop_ns) = (self.woken_ns, self.batch_hop_ns);
         let mut status = window.status;
         let sent = self.results.send_with(|result| {
             classify_into(engine, k, scratch, window, result);
@@ -335,6 +343,8 @@ impl ResultPublisher {
             result.result_seq = result_seq;
             result.node_id = node_id;
             result.stream_id = stream_id;
+            result.woken_ns = woken_ns;
+            result.batch_hop_ns = batch_hop_ns;
             result.result_sent_ns = pipeline::monotonic_ns();
         });
         if let Err(e) = sent {
@@ -382,7 +392,10 @@ fn classify_into(
     let Some(samples) = window.samples else {
         return;
     };
-    match engine.classify(samples, scratch, k) {
+    result.window_ready_ns = pipeline::monotonic_ns();
+    let classified = engine.classify(samples, scratch, k);
+    result.classified_ns = pipeline::monotonic_ns();
+    match classified {
         Ok(c) => {
             match c.answer() {
                 Some(label) => result.label = label.to_u8(),
@@ -411,22 +424,26 @@ struct NodeLoop<'a> {
     assembler: Assembler,
     out: ResultPublisher,
     silent_since: Option<Instant>,
+    last_samples: Instant,
 }
 
 impl NodeLoop<'_> {
-    /// Handles one wake-up of the wait set.
-    fn on_wake(&mut self, missed_deadline: bool, has_event: bool) -> CallbackProgression {
+    /// Handles one wake-up of the wait loop.
+    fn on_wake(&mut self, wake: Wake) -> Flow {
         self.sweep.tick(self.node);
-        if missed_deadline {
-            self.on_silence();
-        } else if has_event {
-            self.silent_since = None;
-            self.on_samples();
+        match wake {
+            Wake::Ready { woken_ns, .. } => {
+                self.silent_since = None;
+                self.last_samples = Instant::now();
+                self.on_samples(woken_ns);
+            }
+            Wake::Tick if self.last_samples.elapsed() >= RECEIVE_DEADLINE => self.on_silence(),
+            Wake::Tick => {}
         }
         if self.out.failure.is_some() {
-            CallbackProgression::Stop
+            Flow::Stop
         } else {
-            CallbackProgression::Continue
+            Flow::Continue
         }
     }
 
@@ -438,19 +455,24 @@ impl NodeLoop<'_> {
         }
     }
 
-    fn on_samples(&mut self) {
+    fn on_samples(&mut self, woken_ns: u64) {
         let (assembler, out) = (&mut self.assembler, &mut self.out);
+        out.woken_ns = woken_ns;
         let drained = self.samples.drain(|batch| {
+            let published_before = out.published;
             assembler.push(batch, pipeline::monotonic_ns(), |window| {
                 out.publish(&window, batch.stream_id)
             });
+            if out.published == published_before {
+                out.batch_hop_ns = woken_ns.saturating_sub(batch.sent_ns);
+            }
         });
         if let Err(e) = drained {
             self.out.failure.get_or_insert(e.into());
         }
     }
 
-    fn summary(&self, outcome: WaitSetRunResult) -> String {
+    fn summary(&self, outcome: Ended) -> String {
         let u = self.out.unclassified;
         let sent = self.out.results.stats();
         format!(
@@ -467,9 +489,8 @@ impl NodeLoop<'_> {
             self.assembler.cut_by_restart,
             sent.discarded,
             match outcome {
-                WaitSetRunResult::Interrupt | WaitSetRunResult::TerminationRequest =>
-                    "stopped by signal",
-                _ => "stopped",
+                Ended::Signal => "stopped by signal",
+                Ended::Stopped => "stopped",
             }
         )
     }
@@ -509,14 +530,18 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             invalid: 0,
             unclassified: Unclassified::default(),
             failure: None,
+            woken_ns: 0,
+            batch_hop_ns: 0,
         },
         silent_since: None,
+        last_samples: Instant::now(),
     };
-    let waitset = WaitSetBuilder::new().create::<pipeline::IoxService>()?;
-    let guard = waitset.attach_deadline(samples.listener(), RECEIVE_DEADLINE)?;
-    let outcome = pipeline::wait_and_process(&node, &waitset, |id| {
-        state.on_wake(id.has_missed_deadline(&guard), id.has_event_from(&guard))
-    })?;
+    let outcome = pipeline::wait_loop(
+        args.wait.strategy(),
+        &[&samples],
+        RECEIVE_DEADLINE,
+        |wake| state.on_wake(wake),
+    )?;
     if let Some(e) = state.out.failure.take() {
         return Err(e);
     }

@@ -19,6 +19,7 @@ mod latency;
 mod monitor;
 mod output;
 mod procs;
+mod throughput;
 mod tui;
 
 /// How results are shown.
@@ -51,6 +52,8 @@ struct Cli {
     /// Stop after this many results, 1..=10^9 (default: until Ctrl-C).
     #[arg(long, value_parser = clap::value_parser!(u64).range(1..=1_000_000_000))]
     results: Option<u64>,
+    #[command(flatten)]
+    wait: pipeline::WaitArgs,
     #[command(subcommand)]
     command: Option<Command>,
 }
@@ -61,6 +64,8 @@ enum Command {
     Demo(demo::Args),
     /// Latency benchmark: three processes on two cores.
     Latency(latency::Args),
+    /// Throughput benchmark: the stream at --max-rate through the classifier (hop 4096).
+    Throughput(throughput::Args),
 }
 
 fn main() -> std::process::ExitCode {
@@ -77,9 +82,10 @@ fn main() -> std::process::ExitCode {
     };
     let names = pipeline::ServiceNames::new(&cli.services);
     let outcome = match cli.command {
-        None => monitor::watch(&names, mode, cli.results).map(|_| ()),
+        None => monitor::watch(&names, mode, cli.results, cli.wait.strategy()).map(|_| ()),
         Some(Command::Demo(args)) => demo::run(args, &names, mode),
         Some(Command::Latency(args)) => latency::run(args, &names, cli.json),
+        Some(Command::Throughput(args)) => throughput::run(args, &names, cli.json),
     };
     pipeline::cli::finish("inspector", outcome)
 }

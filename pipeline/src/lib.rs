@@ -20,6 +20,7 @@ pub mod clock;
 pub mod messages;
 pub mod ports;
 pub mod service;
+pub mod wait;
 
 pub use accounting::{Continuity, GapCounter, WindowCounter};
 pub use clock::{monotonic_ns, run_id};
@@ -34,3 +35,4 @@ pub use service::{
     create_node, iox2_config, iox2_prefix, set_iox2_prefix, sleep, termination_requested,
     wait_and_process,
 };
+pub use wait::{WaitArgs, WaitKind, WaitStrategy, Waitable, Wake, wait_loop};

@@ -1,8 +1,9 @@
 //! The sending and receiving ends of a channel, and the waiting and loss policy they implement.
 //!
 //! Every channel is a publish-subscribe service plus an event service of the same name: the
-//! sender publishes, then notifies; receivers sleep in a [`iceoryx2::prelude::WaitSet`] on the
-//! event's listener (with a deadline, so they also notice silence) and never spin.
+//! sender publishes, then notifies; receivers wait as [`crate::wait`] says (by default they
+//! sleep in a [`iceoryx2::prelude::WaitSet`] on the event's listener; they can also poll the
+//! subscriber).
 //!
 //! Loss policy (iceoryx2's defaults — buffer 2, safe overflow on — would drop the oldest sample
 //! silently): safe overflow is off, subscriber buffers hold [`SUBSCRIBER_BUFFER`] messages and
@@ -304,12 +305,28 @@ impl<T: Channel> Receiver<T> {
         &self.listener
     }
 
-    /// Consumes pending notifications, then hands every buffered message to `on_message`.
-    /// Returns how many messages were handled.
+    /// Whether a message is buffered (polling; errors count as pending so that the following
+    /// [`Receiver::drain`] reports them).
+    pub fn has_pending(&self) -> bool {
+        self.subscriber.has_samples().unwrap_or(true)
+    }
+
+    /// Hands every buffered message to `on_message`, consumes the pending notifications, then
+    /// hands over what arrived meanwhile. Returns how many messages were handled.
+    ///
+    /// Messages come first so the notification's system call is not on their latency path; the
+    /// second pass takes every message whose notification was just consumed (a sender
+    /// publishes before it notifies), so an event-driven receiver never sleeps on data.
     pub fn drain(&self, mut on_message: impl FnMut(&T)) -> Result<usize, IpcError> {
+        let mut handled = self.receive_all(&mut on_message)?;
         self.listener
             .try_wait(|_| {})
             .map_err(|e| IpcError::Transfer(format!("{e:?}")))?;
+        handled += self.receive_all(&mut on_message)?;
+        Ok(handled)
+    }
+
+    fn receive_all(&self, on_message: &mut impl FnMut(&T)) -> Result<usize, IpcError> {
         let mut handled = 0;
         while let Some(sample) = self
             .subscriber

@@ -334,7 +334,7 @@ fn inject_nans(samples: &mut [f32], first_seq: u64, every: u64) {
 fn print_summary(stats: crate::publish::PublishStats, interrupted: bool) {
     println!(
         "sent {} wakes, {} samples in {} batches ({} with no subscriber); undelivered samples: \
-         no subscriber {}, stalled subscriber {} ({} stalls){}",
+         no subscriber {}, stalled subscriber {} ({} stalls); {:.3} s sending ({:.0} samples/s){}",
         stats.wakes,
         stats.samples,
         stats.batches,
@@ -342,6 +342,8 @@ fn print_summary(stats: crate::publish::PublishStats, interrupted: bool) {
         stats.unheard_samples,
         stats.stalled_samples,
         stats.stalled_subscribers,
+        stats.sending_seconds,
+        stats.samples as f64 / stats.sending_seconds.max(1e-9),
         if interrupted {
             "; stopped by signal"
         } else {
