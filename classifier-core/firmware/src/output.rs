@@ -10,8 +10,8 @@ enum Stream {
     Stderr,
 }
 
-/// A line buffer that goes to the host's stdout or stderr when dropped. Text beyond its
-/// capacity is cut (the longest line, with bits of 16 features, is about 250 bytes).
+/// A line buffer that goes to the host's stdout or stderr when dropped. A line longer than the
+/// buffer (the bench's JSON) goes out in several host calls, never cut.
 pub struct Line {
     buf: [u8; 512],
     len: usize,
@@ -37,24 +37,9 @@ impl Line {
     }
 }
 
-impl fmt::Write for Line {
-    fn write_str(&mut self, s: &str) -> fmt::Result {
-        let room = self.buf.len() - self.len;
-        let n = s.len().min(room);
-        let (Some(dst), Some(src)) = (
-            self.buf.get_mut(self.len..self.len + n),
-            s.as_bytes().get(..n),
-        ) else {
-            return Err(fmt::Error);
-        };
-        dst.copy_from_slice(src);
-        self.len += n;
-        if n < s.len() { Err(fmt::Error) } else { Ok(()) }
-    }
-}
-
-impl Drop for Line {
-    fn drop(&mut self) {
+impl Line {
+    /// Sends what the buffer holds to the host and empties it.
+    fn flush(&mut self) {
         let stream = match self.stream {
             Stream::Stdout => hio::hstdout(),
             Stream::Stderr => hio::hstderr(),
@@ -62,5 +47,34 @@ impl Drop for Line {
         if let (Ok(mut s), Some(bytes)) = (stream, self.buf.get(..self.len)) {
             let _ = s.write_all(bytes);
         }
+        self.len = 0;
+    }
+}
+
+impl fmt::Write for Line {
+    fn write_str(&mut self, s: &str) -> fmt::Result {
+        let mut rest = s.as_bytes();
+        while !rest.is_empty() {
+            if self.len == self.buf.len() {
+                self.flush();
+            }
+            let n = rest.len().min(self.buf.len() - self.len);
+            let (Some(dst), Some((src, tail))) = (
+                self.buf.get_mut(self.len..self.len + n),
+                rest.split_at_checked(n),
+            ) else {
+                return Err(fmt::Error);
+            };
+            dst.copy_from_slice(src);
+            self.len += n;
+            rest = tail;
+        }
+        Ok(())
+    }
+}
+
+impl Drop for Line {
+    fn drop(&mut self) {
+        self.flush();
     }
 }
