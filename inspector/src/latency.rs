@@ -20,9 +20,9 @@ use std::time::{Duration, Instant};
 
 use anyhow::Context;
 use classifier_core::config::WINDOW_LEN;
-use pipeline::{ServiceNames, WaitArgs, WaitKind};
+use pipeline::{ClassificationResult, ServiceNames, WaitArgs, WaitKind};
 
-use crate::monitor::{Event, Flow, Monitor, Percentiles};
+use crate::monitor::{Event, Flow, Monitor, Percentiles, Receipt, Stats};
 use crate::procs::{Binaries, Domain, Supervised, ensure_binaries};
 use cpu::CpuSnapshot;
 use report::RunReport;
@@ -138,6 +138,8 @@ pub fn run(args: Args, names: &ServiceNames, as_json: bool) -> anyhow::Result<()
         "--rate must be a positive number, got {}",
         args.rate
     );
+    let strategies = strategies(&args);
+    refuse_fifo_event(&args, &strategies)?;
     let binaries = ensure_binaries()?;
     // Read once: the ids are those of this thread's affinity mask, which each run narrows.
     let cores = core_affinity::get_core_ids().unwrap_or_default();
@@ -145,14 +147,6 @@ pub fn run(args: Args, names: &ServiceNames, as_json: bool) -> anyhow::Result<()
         rustix::process::setpriority_process(None, nice)
             .with_context(|| format!("setting nice {nice} (needs privileges when negative)"))?;
     }
-    let strategies: Vec<WaitArgs> = if args.compare {
-        WaitKind::ALL
-            .iter()
-            .map(|&kind| WaitArgs { kind, ..args.wait })
-            .collect()
-    } else {
-        vec![args.wait]
-    };
     let mut reports = Vec::new();
     for wait in strategies {
         let placement = args
@@ -172,6 +166,38 @@ pub fn run(args: Args, names: &ServiceNames, as_json: bool) -> anyhow::Result<()
     report::print(&reports, args.criterion_us, as_json)
 }
 
+/// The strategies to run: the one asked for, or every one with `--compare`.
+fn strategies(args: &Args) -> Vec<WaitArgs> {
+    if args.compare {
+        WaitKind::ALL
+            .iter()
+            .map(|&kind| WaitArgs { kind, ..args.wait })
+            .collect()
+    } else {
+        vec![args.wait]
+    }
+}
+
+/// `--fifo` with the event strategy produces no results (the three SCHED_FIFO processes share
+/// one core and the measurement never completes), so it is refused before anything starts;
+/// `--compare` includes the event run.
+fn refuse_fifo_event(args: &Args, strategies: &[WaitArgs]) -> anyhow::Result<()> {
+    let event = strategies.iter().any(|w| w.kind == WaitKind::Event);
+    Ok(pipeline::cli::require(
+        args.fifo.is_none() || !event,
+        || {
+            let asked = if args.compare {
+                "--compare"
+            } else {
+                "--wait event"
+            };
+            format!(
+                "--fifo with {asked} is not supported (the event run hangs): use --wait spin or hybrid"
+            )
+        },
+    )?)
+}
+
 /// What the measurement callback collects.
 #[derive(Default)]
 struct Collected {
@@ -180,6 +206,106 @@ struct Collected {
     compute: Vec<u64>,
     cpu_start: Option<CpuSnapshot>,
     cpu_end: Option<CpuSnapshot>,
+}
+
+/// The measurement in progress: what was collected, when the last result came, why it failed.
+struct Measurement<'a> {
+    warmup: u64,
+    target: u64,
+    pids: &'a [u32],
+    got: Collected,
+    last_result: Instant,
+    failure: Option<String>,
+}
+
+impl<'a> Measurement<'a> {
+    fn new(args: &Args, pids: &'a [u32]) -> Self {
+        Self {
+            warmup: args.warmup,
+            target: args.warmup + args.windows,
+            pids,
+            got: Collected::default(),
+            last_result: Instant::now(),
+            failure: None,
+        }
+    }
+
+    /// Result number `results`: the CPU reading at the end of the warm-up, the windows after it.
+    fn on_result(
+        &mut self,
+        results: u64,
+        result: &ClassificationResult,
+        receipt: &Receipt,
+    ) -> Flow {
+        self.last_result = Instant::now();
+        let got = &mut self.got;
+        if results == self.warmup {
+            got.cpu_start = Some(CpuSnapshot::take(self.pids));
+        } else if results > self.warmup {
+            got.breakdown.push(result, receipt);
+            got.compute
+                .push(result.result_sent_ns.saturating_sub(result.received_ns));
+            if result.batch_hop_ns > 0 {
+                got.batch_hops.push(result.batch_hop_ns);
+            }
+        }
+        if results >= self.target {
+            got.cpu_end = Some(CpuSnapshot::take(self.pids));
+            Flow::Stop
+        } else {
+            Flow::Continue
+        }
+    }
+
+    /// Stops when a pipeline process died or results stopped coming.
+    fn on_tick(&mut self, classifier: &mut Supervised, stream: &mut Supervised) -> Flow {
+        let stream_failed = stream.exited().filter(|s| !s.success());
+        if let Some(status) = classifier.exited().or(stream_failed) {
+            self.failure = Some(format!("a pipeline process exited early ({status})"));
+            Flow::Stop
+        } else if self.last_result.elapsed() > Duration::from_secs(120) {
+            self.failure = Some("no result for 120 s".to_string());
+            Flow::Stop
+        } else {
+            Flow::Continue
+        }
+    }
+
+    /// The run's report from what was collected and the monitor's counters.
+    fn report(
+        &self,
+        args: &Args,
+        wait: WaitArgs,
+        placement: Option<Placement>,
+        stats: &Stats,
+    ) -> RunReport {
+        let got = &self.got;
+        let cpu = match (&got.cpu_start, &got.cpu_end) {
+            (Some(start), Some(end)) => end.per_wall_second(start),
+            _ => vec![None; 3],
+        };
+        RunReport {
+            wait,
+            placement,
+            hop: args.hop,
+            rate: args.rate,
+            window: Percentiles::of(&got.breakdown.end_to_end),
+            stages: got
+                .breakdown
+                .per_stage
+                .iter()
+                .map(|v| (Percentiles::of(v), stages::mean(v)))
+                .collect(),
+            stage_sum_mismatches: got.breakdown.mismatched,
+            incomplete: got.breakdown.incomplete,
+            window_mean_ns: stages::mean(&got.breakdown.end_to_end),
+            one_way: Percentiles::of(&got.batch_hops),
+            compute: Percentiles::of(&got.compute),
+            cpu,
+            lost_samples: stats.classifier_lost + stats.sample_gaps.lost,
+            lost_results: stats.result_gaps.lost,
+        }
+    }
 }
 
 /// One run: starts the classifier and the stream placed and waiting as asked, measures, stops.
@@ -217,85 +343,35 @@ fn measure(
         .map(|p| p.unwrap_or(0))
         .collect();
     if let Some(prio) = args.fifo {
-        let prio = u32::from(prio);
-        for (pid, prio) in pids.iter().zip([prio, prio + 1, prio]) {
-            set_fifo(*pid, prio)?;
-        }
+        make_fifo(&pids, prio)?;
     }
-
-    let target = args.warmup + args.windows;
-    let mut got = Collected::default();
-    let mut last_result = Instant::now();
-    let mut failure = None;
+    let mut run = Measurement::new(args, &pids);
     let exit = monitor.run(Duration::from_millis(200), |stats, event| match event {
-        Event::Result(result, receipt) => {
-            last_result = Instant::now();
-            if stats.results == args.warmup {
-                got.cpu_start = Some(CpuSnapshot::take(&pids));
-            } else if stats.results > args.warmup {
-                got.breakdown.push(result, &receipt);
-                got.compute
-                    .push(result.result_sent_ns.saturating_sub(result.received_ns));
-                if result.batch_hop_ns > 0 {
-                    got.batch_hops.push(result.batch_hop_ns);
-                }
-            }
-            if stats.results >= target {
-                got.cpu_end = Some(CpuSnapshot::take(&pids));
-                Flow::Stop
-            } else {
-                Flow::Continue
-            }
-        }
-        Event::Tick => {
-            let stream_failed = stream.exited().filter(|s| !s.success());
-            if let Some(status) = classifier.exited().or(stream_failed) {
-                failure = Some(format!("a pipeline process exited early ({status})"));
-                Flow::Stop
-            } else if last_result.elapsed() > Duration::from_secs(120) {
-                failure = Some("no result for 120 s".to_string());
-                Flow::Stop
-            } else {
-                Flow::Continue
-            }
-        }
+        Event::Result(result, receipt) => run.on_result(stats.results, result, &receipt),
+        Event::Tick => run.on_tick(&mut classifier, &mut stream),
     })?;
     stream.stop();
     classifier.stop();
-    if let Some(why) = failure {
+    if let Some(why) = &run.failure {
         anyhow::bail!("{why}{}{}", classifier.tail_text(), stream.tail_text());
     }
     anyhow::ensure!(
         exit == crate::monitor::Exit::Stopped,
-        "interrupted after {} of {target} results",
-        monitor.stats.results
+        "interrupted after {} of {} results",
+        monitor.stats.results,
+        run.target
     );
-    let stats = &monitor.stats;
-    let cpu = match (&got.cpu_start, &got.cpu_end) {
-        (Some(start), Some(end)) => end.per_wall_second(start),
-        _ => vec![None; 3],
-    };
-    Ok(RunReport {
-        wait,
-        placement: pinned.then_some(placement),
-        hop: args.hop,
-        rate: args.rate,
-        window: Percentiles::of(&got.breakdown.end_to_end),
-        stages: got
-            .breakdown
-            .per_stage
-            .iter()
-            .map(|v| (Percentiles::of(v), stages::mean(v)))
-            .collect(),
-        stage_sum_mismatches: got.breakdown.mismatched,
-        incomplete: got.breakdown.incomplete,
-        window_mean_ns: stages::mean(&got.breakdown.end_to_end),
-        one_way: Percentiles::of(&got.batch_hops),
-        compute: Percentiles::of(&got.compute),
-        cpu,
-        lost_samples: stats.classifier_lost + stats.sample_gaps.lost,
-        lost_results: stats.result_gaps.lost,
-    })
+    Ok(run.report(args, wait, pinned.then_some(placement), &monitor.stats))
+}
+
+/// SCHED_FIFO for the classifier, the publisher (one higher, so it preempts a polling
+/// inspector on its core) and the inspector, in the order of `pids`.
+fn make_fifo(pids: &[u32], prio: u8) -> anyhow::Result<()> {
+    let prio = u32::from(prio);
+    for (pid, prio) in pids.iter().zip([prio, prio + 1, prio]) {
+        set_fifo(*pid, prio)?;
+    }
+    Ok(())
 }
 
 /// Makes every thread of `pid` SCHED_FIFO at `priority` (through `chrt`, which util-linux has
