@@ -14,8 +14,8 @@ use classifier_core::config::WINDOW_LEN;
 use pipeline::{ServiceNames, WaitArgs};
 use serde_json::json;
 
-use crate::monitor::{Event, Flow, Monitor};
-use crate::procs::{Domain, Supervised, ensure_binaries};
+use crate::monitor::{Event, Flow, Monitor, Stats};
+use crate::procs::{Binaries, Domain, Supervised, ensure_binaries};
 
 #[derive(clap::Args)]
 pub struct Args {
@@ -37,19 +37,53 @@ pub fn run(args: Args, names: &ServiceNames, as_json: bool) -> anyhow::Result<()
     let domain = Domain::new();
     let mut monitor = Monitor::new(names, false, false)?.with_wait(args.wait.strategy());
     pin(1);
+    let mut classifier = start_classifier(&args, names, &binaries, &domain)?;
+    pin(0);
+    let summary = Arc::new(Mutex::new(String::new()));
+    let mut stream = start_stream(&args, names, &binaries, &domain, Arc::clone(&summary))?;
+    let mut timing = Timing::new();
+    monitor.run(Duration::from_millis(200), |stats, event| match event {
+        Event::Result(..) => timing.on_result(stats.results, args.wakes),
+        Event::Tick => timing.on_tick(stats.results, &mut classifier),
+    })?;
+    wait_for_exit(&mut stream, Duration::from_secs(10));
+    stream.stop();
+    classifier.stop();
+    if let Some(why) = timing.failure {
+        anyhow::bail!("{why}{}{}", classifier.tail_text(), stream.tail_text());
+    }
+    let publisher_line = summary.lock().map(|s| s.clone()).unwrap_or_default();
+    print_report(&args, &monitor.stats, &timing, &publisher_line, as_json)
+}
+
+/// `classifier run` on aligned windows, waiting as asked; returns once it is ready.
+fn start_classifier(
+    args: &Args,
+    names: &ServiceNames,
+    binaries: &Binaries,
+    domain: &Domain,
+) -> anyhow::Result<Supervised> {
     let mut classifier_args = vec!["run".to_string(), "--quiet".into()];
     classifier_args.extend(["--services".into(), names.namespace.clone()]);
     classifier_args.extend(args.wait.to_args());
-    let (mut classifier, _) = Supervised::start(
+    let (classifier, _) = Supervised::start(
         "classifier",
         &binaries.classifier,
         &classifier_args,
-        &domain,
+        domain,
         None,
     )?;
-    pin(0);
-    let summary = Arc::new(Mutex::new(String::new()));
-    let sink = Arc::clone(&summary);
+    Ok(classifier)
+}
+
+/// The stream at full speed, precomputed; its last line (the summary) goes to `summary`.
+fn start_stream(
+    args: &Args,
+    names: &ServiceNames,
+    binaries: &Binaries,
+    domain: &Domain,
+    summary: Arc<Mutex<String>>,
+) -> anyhow::Result<Supervised> {
     let stream_args: Vec<String> = [
         "stream",
         "--quiet",
@@ -65,59 +99,88 @@ pub fn run(args: Args, names: &ServiceNames, as_json: bool) -> anyhow::Result<()
     .iter()
     .map(|s| s.to_string())
     .collect();
-    let (mut stream, _) = Supervised::start(
+    let (stream, _) = Supervised::start(
         "sim-publisher",
         &binaries.sim_publisher,
         &stream_args,
-        &domain,
+        domain,
         Some(Box::new(move |line| {
-            if let Ok(mut s) = sink.lock() {
+            if let Ok(mut s) = summary.lock() {
                 *s = line;
             }
         })),
     )?;
-    let mut first: Option<Instant> = None;
-    let mut last = Instant::now();
-    let mut last_progress = Instant::now();
-    let mut failure = None;
-    monitor.run(Duration::from_millis(200), |stats, event| match event {
-        Event::Result(..) => {
-            last = Instant::now();
-            last_progress = last;
-            first.get_or_insert(last);
-            if stats.results >= args.wakes {
-                Flow::Stop
-            } else {
-                Flow::Continue
-            }
-        }
-        Event::Tick => {
-            if let Some(status) = classifier.exited() {
-                failure = Some(format!("the classifier exited early ({status})"));
-                Flow::Stop
-            } else if last_progress.elapsed() > Duration::from_secs(60) {
-                failure = Some(format!("stalled after {} results", stats.results));
-                Flow::Stop
-            } else {
-                Flow::Continue
-            }
-        }
-    })?;
-    // The stream exits by itself after its wakes; its summary line is its last.
-    let deadline = Instant::now() + Duration::from_secs(10);
+    Ok(stream)
+}
+
+/// The stream exits by itself after its wakes; its summary line is its last.
+fn wait_for_exit(stream: &mut Supervised, at_most: Duration) {
+    let deadline = Instant::now() + at_most;
     while stream.exited().is_none() && Instant::now() < deadline {
         std::thread::sleep(Duration::from_millis(20));
     }
-    stream.stop();
-    classifier.stop();
-    if let Some(why) = failure {
-        anyhow::bail!("{why}{}{}", classifier.tail_text(), stream.tail_text());
+}
+
+/// When the first and the last result came, and why the run failed.
+struct Timing {
+    first: Option<Instant>,
+    last: Instant,
+    last_progress: Instant,
+    failure: Option<String>,
+}
+
+impl Timing {
+    fn new() -> Self {
+        Self {
+            first: None,
+            last: Instant::now(),
+            last_progress: Instant::now(),
+            failure: None,
+        }
     }
-    let stats = &monitor.stats;
-    let seconds = first.map_or(0.0, |f| last.duration_since(f).as_secs_f64());
+
+    fn on_result(&mut self, results: u64, wakes: u64) -> Flow {
+        self.last = Instant::now();
+        self.last_progress = self.last;
+        self.first.get_or_insert(self.last);
+        if results >= wakes {
+            Flow::Stop
+        } else {
+            Flow::Continue
+        }
+    }
+
+    /// Stops when the classifier died or results stopped coming.
+    fn on_tick(&mut self, results: u64, classifier: &mut Supervised) -> Flow {
+        if let Some(status) = classifier.exited() {
+            self.failure = Some(format!("the classifier exited early ({status})"));
+            Flow::Stop
+        } else if self.last_progress.elapsed() > Duration::from_secs(60) {
+            self.failure = Some(format!("stalled after {results} results"));
+            Flow::Stop
+        } else {
+            Flow::Continue
+        }
+    }
+
+    /// Seconds between the first and the last result.
+    fn seconds(&self) -> f64 {
+        self.first
+            .map_or(0.0, |f| self.last.duration_since(f).as_secs_f64())
+    }
+}
+
+/// End-to-end rates and losses, as JSON or two lines.
+fn print_report(
+    args: &Args,
+    stats: &Stats,
+    timing: &Timing,
+    publisher_line: &str,
+    as_json: bool,
+) -> anyhow::Result<()> {
+    let seconds = timing.seconds();
     let windows_per_s = (stats.results.saturating_sub(1)) as f64 / seconds.max(1e-9);
     let samples_per_s = windows_per_s * WINDOW_LEN as f64;
-    let publisher_line = summary.lock().map(|s| s.clone()).unwrap_or_default();
     let lost = stats.classifier_lost + stats.result_gaps.lost;
     if as_json {
         let report = json!({
