@@ -46,11 +46,50 @@ pub fn run(args: Args, names: &ServiceNames, mode: Mode) -> anyhow::Result<()> {
     let binaries = ensure_binaries()?;
     // Declared first so it is dropped last, after every process using it has stopped.
     let domain = Domain::new();
-    if mode != Mode::Tui {
-        eprintln!("inspector: {}", domain.describe());
-    }
+    let say = |line: &str| {
+        if mode != Mode::Tui {
+            eprintln!("inspector: {line}");
+        }
+    };
+    say(&domain.describe());
     let monitor = Monitor::new(names, mode == Mode::Tui, false)?;
+    let (mut classifier, ready) = Supervised::start(
+        "classifier",
+        &binaries.classifier,
+        &classifier_args(&args, names),
+        &domain,
+        None,
+    )?;
+    say(&ready);
+    let (mut stream, ready) = Supervised::start(
+        "sim-publisher",
+        &binaries.sim_publisher,
+        &stream_args(&args, names),
+        &domain,
+        None,
+    )?;
+    say(&ready);
+    let mut watch = StopWatch::new(args.duration.map(Duration::from_secs_f64));
+    let stats = watch_with(monitor, names, mode, None, &mut || {
+        watch.stop_reason(&mut classifier, &mut stream)
+    });
+    let stream_end = stream.stop();
+    let classifier_end = classifier.stop();
+    say(&format!(
+        "stopped sim-publisher ({stream_end}) and classifier ({classifier_end})"
+    ));
+    drop(stream);
+    drop(classifier);
+    drop(domain);
+    stats?;
+    match watch.died {
+        Some(why) => anyhow::bail!("{why}"),
+        None => Ok(()),
+    }
+}
 
+/// `classifier run` with the demo's hop and library.
+fn classifier_args(args: &Args, names: &ServiceNames) -> Vec<String> {
     let mut classifier_args = vec!["run".to_string(), "--quiet".into()];
     classifier_args.extend(["--services".to_string(), names.namespace.clone()]);
     if let Some(hop) = args.hop {
@@ -62,17 +101,11 @@ pub fn run(args: Args, names: &ServiceNames, mode: Mode) -> anyhow::Result<()> {
         }
         None => classifier_args.extend(["--feature-set".to_string(), args.feature_set.clone()]),
     }
-    let (mut classifier, ready) = Supervised::start(
-        "classifier",
-        &binaries.classifier,
-        &classifier_args,
-        &domain,
-        None,
-    )?;
-    if mode != Mode::Tui {
-        eprintln!("inspector: {ready}");
-    }
+    classifier_args
+}
 
+/// `sim-publisher stream` with the demo's rate, seed and wakes.
+fn stream_args(args: &Args, names: &ServiceNames) -> Vec<String> {
     let mut stream_args = vec!["stream".to_string(), "--quiet".into()];
     stream_args.extend(["--services".to_string(), names.namespace.clone()]);
     if let Some(rate) = args.rate {
@@ -84,59 +117,55 @@ pub fn run(args: Args, names: &ServiceNames, mode: Mode) -> anyhow::Result<()> {
     if let Some(wakes) = args.wakes {
         stream_args.extend(["--wakes".to_string(), wakes.to_string()]);
     }
-    let (mut stream, ready) = Supervised::start(
-        "sim-publisher",
-        &binaries.sim_publisher,
-        &stream_args,
-        &domain,
-        None,
-    )?;
-    if mode != Mode::Tui {
-        eprintln!("inspector: {ready}");
+    stream_args
+}
+
+/// Decides when the demo ends: duration over, or a child exited.
+struct StopWatch {
+    started: Instant,
+    duration: Option<Duration>,
+    stream_done: bool,
+    /// Set when a child died: the demo then fails with that reason.
+    died: Option<String>,
+}
+
+impl StopWatch {
+    fn new(duration: Option<Duration>) -> Self {
+        Self {
+            started: Instant::now(),
+            duration,
+            stream_done: false,
+            died: None,
+        }
     }
 
-    let started = Instant::now();
-    let duration = args.duration.map(Duration::from_secs_f64);
-    let mut stream_done = false;
-    // Set when a child died: the demo then fails with that reason.
-    let mut died = None;
-    let mut stop_reason = || {
-        if duration.is_some_and(|d| started.elapsed() >= d) {
+    fn stop_reason(
+        &mut self,
+        classifier: &mut Supervised,
+        stream: &mut Supervised,
+    ) -> Option<String> {
+        if self.duration.is_some_and(|d| self.started.elapsed() >= d) {
             return Some("duration reached".to_string());
         }
         if let Some(status) = classifier.exited() {
             let why = format!("classifier exited ({status}){}", classifier.tail_text());
             // Exit 0 is a clean stop (a signal to the whole process group, e.g. Ctrl-C).
             if !status.success() {
-                died = Some(why.clone());
+                self.died = Some(why.clone());
             }
             return Some(why);
         }
-        if !stream_done && let Some(status) = stream.exited() {
+        if !self.stream_done
+            && let Some(status) = stream.exited()
+        {
             if !status.success() {
                 let why = format!("sim-publisher exited ({status}){}", stream.tail_text());
-                died = Some(why.clone());
+                self.died = Some(why.clone());
                 return Some(why);
             }
             // A finite stream (--wakes) ended: let the last results arrive, then stop.
-            stream_done = true;
+            self.stream_done = true;
         }
         None
-    };
-    let stats = watch_with(monitor, names, mode, None, &mut stop_reason);
-    let stream_end = stream.stop();
-    let classifier_end = classifier.stop();
-    if mode != Mode::Tui {
-        eprintln!(
-            "inspector: stopped sim-publisher ({stream_end}) and classifier ({classifier_end})"
-        );
-    }
-    drop(stream);
-    drop(classifier);
-    drop(domain);
-    stats?;
-    match died {
-        Some(why) => anyhow::bail!("{why}"),
-        None => Ok(()),
     }
 }
