@@ -17,7 +17,7 @@ use core::time::Duration;
 
 use iceoryx2::port::listener::Listener;
 use iceoryx2::prelude::{CallbackProgression, WaitSetBuilder, ipc};
-use iceoryx2::waitset::WaitSetRunResult;
+use iceoryx2::waitset::{WaitSet, WaitSetGuard, WaitSetRunResult};
 use iceoryx2_bb_posix::signal::SignalHandler;
 
 use crate::clock::monotonic_ns;
@@ -296,88 +296,137 @@ pub fn wait_loop(
         .map(|s| waitset.attach_notification(s.listener()))
         .collect::<Result<Vec<_>, _>>()
         .map_err(|e| IpcError::Port(format!("waitset attachment: {e:?}")))?;
-    let tick_ns = tick.as_nanos() as u64;
-    let mut next_tick = monotonic_ns() + tick_ns;
-    let mut predictors = vec![ArrivalPredictor::default(); sources.len()];
-    let mut lateness = WakeLateness::default();
-    let mut next_signal_check = 0u64;
+    let mut state = LoopState::new(tick, sources.len());
     loop {
         let now = monotonic_ns();
-        if now >= next_signal_check {
-            if SignalHandler::termination_requested() {
-                return Ok(Ended::Signal);
-            }
-            // A cheap check, but not on every poll.
-            next_signal_check = now + 1_000_000;
+        if let Some(ended) = state.housekeeping(now, &mut on) {
+            return Ok(ended);
         }
-        if now >= next_tick {
-            next_tick = now + tick_ns;
-            if on(Wake::Tick) == Flow::Stop {
-                return Ok(Ended::Stopped);
-            }
-        }
-        let step = match strategy {
-            WaitStrategy::Event => HybridStep::SleepUntil(next_tick),
-            WaitStrategy::Spin => HybridStep::Poll,
-            WaitStrategy::Hybrid { window } => hybrid_step(&predictors, window, now, next_tick),
-        };
-        let step = match step {
-            HybridStep::PollFrom(opens) => {
-                let target = lateness.target_for(opens);
-                if target.saturating_sub(now) >= EVENT_SLEEP_MARGIN_NS {
-                    // Whole milliseconds on the events, ending at least 1 ms before `target`.
-                    let whole_ms = (target - now) / 1_000_000 - 1;
-                    HybridStep::SleepUntil(now + whole_ms * 1_000_000)
-                } else {
-                    if target > now {
-                        std::thread::sleep(Duration::from_nanos(target - now));
-                        lateness.observe(target, monotonic_ns());
-                    }
-                    HybridStep::Poll
-                }
-            }
-            step => step,
-        };
-        let flow = match step {
+        let flow = match state.next_step(strategy, now) {
             HybridStep::Poll | HybridStep::PollFrom(_) => {
-                poll_once(sources, &mut predictors, &mut on)
+                poll_once(sources, &mut state.predictors, &mut on)
             }
             HybridStep::SleepUntil(until) => {
                 let timeout = Duration::from_nanos(until.saturating_sub(now));
-                let mut flow = Flow::Continue;
-                let outcome = waitset
-                    .wait_and_process_once_with_timeout(
-                        |id| {
-                            let woken_ns = monotonic_ns();
-                            for (source, guard) in guards.iter().enumerate() {
-                                if id.has_event_from(guard) {
-                                    predictors[source].observe(woken_ns);
-                                    flow = on(Wake::Ready { source, woken_ns });
-                                }
-                            }
-                            match flow {
-                                Flow::Continue => CallbackProgression::Continue,
-                                Flow::Stop => CallbackProgression::Stop,
-                            }
-                        },
-                        timeout,
-                    )
-                    .map_err(|e| IpcError::Transfer(format!("waitset: {e:?}")))?;
-                // iceoryx2 reports every EINTR as an interrupt, including the one after
-                // SIGSTOP/SIGCONT: only a real termination request ends the loop.
-                match outcome {
-                    WaitSetRunResult::TerminationRequest => return Ok(Ended::Signal),
-                    WaitSetRunResult::Interrupt if SignalHandler::termination_requested() => {
-                        return Ok(Ended::Signal);
-                    }
-                    _ => {}
+                match sleep_on_events(&waitset, &guards, &mut state.predictors, timeout, &mut on)? {
+                    Some(flow) => flow,
+                    None => return Ok(Ended::Signal),
                 }
-                flow
             }
         };
         if flow == Flow::Stop {
             return Ok(Ended::Stopped);
         }
+    }
+}
+
+/// What [`wait_loop`] keeps between passes.
+struct LoopState {
+    tick_ns: u64,
+    next_tick: u64,
+    predictors: Vec<ArrivalPredictor>,
+    lateness: WakeLateness,
+    next_signal_check: u64,
+}
+
+impl LoopState {
+    fn new(tick: Duration, sources: usize) -> Self {
+        let tick_ns = tick.as_nanos() as u64;
+        Self {
+            tick_ns,
+            next_tick: monotonic_ns() + tick_ns,
+            predictors: vec![ArrivalPredictor::default(); sources],
+            lateness: WakeLateness::default(),
+            next_signal_check: 0,
+        }
+    }
+
+    /// The termination check and the tick; `Some` when the loop ends.
+    fn housekeeping(&mut self, now: u64, on: &mut impl FnMut(Wake) -> Flow) -> Option<Ended> {
+        if now >= self.next_signal_check {
+            if SignalHandler::termination_requested() {
+                return Some(Ended::Signal);
+            }
+            // A cheap check, but not on every poll.
+            self.next_signal_check = now + 1_000_000;
+        }
+        if now >= self.next_tick {
+            self.next_tick = now + self.tick_ns;
+            if on(Wake::Tick) == Flow::Stop {
+                return Some(Ended::Stopped);
+            }
+        }
+        None
+    }
+
+    /// Poll now or sleep on the events until when: the strategy's choice, with hybrid's wait
+    /// for its polling window resolved here.
+    fn next_step(&mut self, strategy: WaitStrategy, now: u64) -> HybridStep {
+        let step = match strategy {
+            WaitStrategy::Event => HybridStep::SleepUntil(self.next_tick),
+            WaitStrategy::Spin => HybridStep::Poll,
+            WaitStrategy::Hybrid { window } => {
+                hybrid_step(&self.predictors, window, now, self.next_tick)
+            }
+        };
+        match step {
+            HybridStep::PollFrom(opens) => self.approach(opens, now),
+            step => step,
+        }
+    }
+
+    /// Until the polling window opens at `opens`: far away, on the events; close, with a
+    /// precise timer (then poll).
+    fn approach(&mut self, opens: u64, now: u64) -> HybridStep {
+        let target = self.lateness.target_for(opens);
+        if target.saturating_sub(now) >= EVENT_SLEEP_MARGIN_NS {
+            // Whole milliseconds on the events, ending at least 1 ms before `target`.
+            let whole_ms = (target - now) / 1_000_000 - 1;
+            HybridStep::SleepUntil(now + whole_ms * 1_000_000)
+        } else {
+            if target > now {
+                std::thread::sleep(Duration::from_nanos(target - now));
+                self.lateness.observe(target, monotonic_ns());
+            }
+            HybridStep::Poll
+        }
+    }
+}
+
+/// Sleeps in the waitset for at most `timeout`, handing every channel with an event to `on`;
+/// `None` when a termination signal ended the sleep.
+fn sleep_on_events(
+    waitset: &WaitSet<ipc::Service>,
+    guards: &[WaitSetGuard<ipc::Service>],
+    predictors: &mut [ArrivalPredictor],
+    timeout: Duration,
+    on: &mut impl FnMut(Wake) -> Flow,
+) -> Result<Option<Flow>, IpcError> {
+    let mut flow = Flow::Continue;
+    let outcome = waitset
+        .wait_and_process_once_with_timeout(
+            |id| {
+                let woken_ns = monotonic_ns();
+                for (source, guard) in guards.iter().enumerate() {
+                    if id.has_event_from(guard) {
+                        predictors[source].observe(woken_ns);
+                        flow = on(Wake::Ready { source, woken_ns });
+                    }
+                }
+                match flow {
+                    Flow::Continue => CallbackProgression::Continue,
+                    Flow::Stop => CallbackProgression::Stop,
+                }
+            },
+            timeout,
+        )
+        .map_err(|e| IpcError::Transfer(format!("waitset: {e:?}")))?;
+    // iceoryx2 reports every EINTR as an interrupt, including the one after SIGSTOP/SIGCONT:
+    // only a real termination request ends the loop.
+    match outcome {
+        WaitSetRunResult::TerminationRequest => Ok(None),
+        WaitSetRunResult::Interrupt if SignalHandler::termination_requested() => Ok(None),
+        _ => Ok(Some(flow)),
     }
 }
 
