@@ -62,7 +62,8 @@ pub struct Args {
     /// Run the three processes SCHED_FIFO at this priority (the publisher one higher, so it
     /// preempts a polling inspector on its core at once). Shields the measurement from other
     /// load on a shared machine, which then gets only the kernel's RT throttling share of a core
-    /// that a process polls on. Needs privileges and `chrt`.
+    /// that a process polls on. Needs privileges and `chrt`. Spin and hybrid only: refused with
+    /// `--wait event` and `--compare` (that run hangs).
     #[arg(long, value_parser = clap::value_parser!(u8).range(1..=98))]
     fifo: Option<u8>,
     /// Criterion's classification time on this machine, us (the goal allows 1.3 x this).
