@@ -320,12 +320,7 @@ fn measure(
 ) -> anyhow::Result<RunReport> {
     let pinned = cores.len() >= 2;
     if !pinned {
-        // Unpinned SCHED_FIFO pollers could share a core and starve each other and the machine.
-        anyhow::ensure!(
-            args.fifo.is_none() || wait.kind == WaitKind::Event,
-            "--fifo with --wait {} needs two cores to pin the pollers to",
-            wait.kind.name()
-        );
+        refuse_unpinned_fifo(args, wait)?;
         eprintln!("inspector: fewer than two cores visible: running unpinned");
     }
     // Declared first so it is dropped last, after every process using it has stopped.
@@ -339,10 +334,7 @@ fn measure(
     if pinned {
         pin(cores, placement.inspector);
     }
-    let pids: Vec<u32> = [classifier.pid(), stream.pid(), Some(std::process::id())]
-        .into_iter()
-        .map(|p| p.unwrap_or(0))
-        .collect();
+    let pids = pids_of(&classifier, &stream);
     if let Some(prio) = args.fifo {
         make_fifo(&pids, prio)?;
     }
@@ -363,6 +355,28 @@ fn measure(
         run.target
     );
     Ok(run.report(args, wait, pinned.then_some(placement), &monitor.stats))
+}
+
+/// Unpinned SCHED_FIFO pollers could share a core and starve each other and the machine.
+fn refuse_unpinned_fifo(args: &Args, wait: WaitArgs) -> anyhow::Result<()> {
+    Ok(pipeline::cli::require(
+        args.fifo.is_none() || wait.kind == WaitKind::Event,
+        || {
+            format!(
+                "--fifo with --wait {} needs two cores to pin the pollers to",
+                wait.kind.name()
+            )
+        },
+    )?)
+}
+
+/// Process ids of the classifier, the publisher and the inspector (0 where unknown), the
+/// order of the CPU readings and of [`make_fifo`].
+fn pids_of(classifier: &Supervised, stream: &Supervised) -> Vec<u32> {
+    [classifier.pid(), stream.pid(), Some(std::process::id())]
+        .into_iter()
+        .map(|p| p.unwrap_or(0))
+        .collect()
 }
 
 /// SCHED_FIFO for the classifier, the publisher (one higher, so it preempts a polling
