@@ -30,6 +30,7 @@ use crate::knn::{KnnError, nearest, vote};
 use crate::label::{VoteClass, WakeLabel};
 use crate::library::{SENSOR_X_TOLERANCE, StreetRule, Table};
 use crate::spectrum::Spectrum;
+use crate::summary::Shortest;
 
 /// The result of classifying one window.
 #[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
@@ -104,9 +105,12 @@ impl core::fmt::Display for ClassifyError {
             ClassifyError::FeatureSetMismatch { table, features } => {
                 write!(f, "library uses {table} features, the query {features}")
             }
+            // Shortest, not `{}`: core's float formatting would link panic paths into firmware.
             ClassifyError::SensorPosition { library, sensor } => write!(
                 f,
-                "library built for a sensor at x/c = {library}, this sensor is at x/c = {sensor}"
+                "library built for a sensor at x/c = {}, this sensor is at x/c = {}",
+                Shortest(*library),
+                Shortest(*sensor)
             ),
         }
     }

@@ -28,6 +28,7 @@ use serde::{Deserialize, Serialize};
 use crate::config::{DEFAULT_K, DT, DT_TOLERANCE, F_MAX, K_MAX, MAX_FEATURES, WINDOW_LEN};
 use crate::features::{FeatureSet, FeatureVector};
 use crate::label::WakeLabel;
+use crate::summary::Shortest;
 
 /// First four bytes of every library file.
 pub const MAGIC: [u8; 4] = *b"LLWK";
@@ -324,13 +325,17 @@ impl core::fmt::Display for LibraryError {
             DtMismatch { expected, found } => {
                 write!(
                     f,
-                    "library built for dt = {found}, this build uses dt = {expected}"
+                    "library built for dt = {}, this build uses dt = {}",
+                    Shortest(*found),
+                    Shortest(*expected)
                 )
             }
             FMaxMismatch { expected, found } => {
                 write!(
                     f,
-                    "library built for f_max = {found}, this build uses f_max = {expected}"
+                    "library built for f_max = {}, this build uses f_max = {}",
+                    Shortest(*found),
+                    Shortest(*expected)
                 )
             }
         }
