@@ -10,7 +10,8 @@ use std::time::Duration;
 
 use classifier_core::WakeLabel;
 use iceoryx2::prelude::Node;
-use pipeline::wait::{Ended, Flow as WaitFlow};
+/// The callbacks' verdict and the loop's end are the wait loop's own types, not copies.
+pub use pipeline::wait::{Ended as Exit, Flow};
 use pipeline::{
     ClassificationResult, DeadNodeSweep, GapCounter, IoxService, Receiver, SampleBatch,
     ServiceNames, WaitStrategy, Waitable, Wake, WindowCounter, status, wait_loop,
@@ -190,24 +191,6 @@ pub enum Event<'a> {
     Tick,
 }
 
-/// Whether to keep going.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Flow {
-    /// Keep receiving.
-    Continue,
-    /// Return from [`Monitor::run`].
-    Stop,
-}
-
-/// Why [`Monitor::run`] returned.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Exit {
-    /// SIGINT or SIGTERM.
-    Signal,
-    /// The callback asked to stop.
-    Stopped,
-}
-
 /// Subscriptions of the inspector process.
 pub struct Monitor {
     node: Node<IoxService>,
@@ -298,18 +281,15 @@ impl Monitor {
                 failure = Some(e);
             }
             if stop || failure.is_some() {
-                WaitFlow::Stop
+                Flow::Stop
             } else {
-                WaitFlow::Continue
+                Flow::Continue
             }
         })?;
         if let Some(e) = failure {
             return Err(e.into());
         }
-        Ok(match ended {
-            Ended::Signal => Exit::Signal,
-            Ended::Stopped => Exit::Stopped,
-        })
+        Ok(ended)
     }
 }
 
