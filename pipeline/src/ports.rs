@@ -241,14 +241,7 @@ impl<T: Channel> Sender<T> {
             .publisher
             .loan_uninit()
             .map_err(|e| IpcError::Transfer(e.to_string()))?;
-        let sample = sample.write_payload(*message);
-        let receivers = sample.send();
-        self.settle(*receivers.as_ref().unwrap_or(&0));
-        let receivers = receivers.map_err(|e| IpcError::Transfer(e.to_string()))?;
-        self.notifier
-            .notify()
-            .map_err(|e| IpcError::Transfer(e.to_string()))?;
-        Ok(receivers)
+        self.deliver(sample.write_payload(*message))
     }
 
     /// Publishes a message built in place (saves a copy of large payloads), then notifies.
@@ -262,6 +255,14 @@ impl<T: Channel> Sender<T> {
             .map_err(|e| IpcError::Transfer(e.to_string()))?;
         let mut sample = sample.write_payload(T::default());
         fill(sample.payload_mut());
+        self.deliver(sample)
+    }
+
+    /// Sends a written sample, settles the stall bookkeeping and wakes the receivers.
+    fn deliver(
+        &mut self,
+        sample: iceoryx2::sample_mut::SampleMut<ipc::Service, T, ()>,
+    ) -> Result<usize, IpcError> {
         let receivers = sample.send();
         self.settle(*receivers.as_ref().unwrap_or(&0));
         let receivers = receivers.map_err(|e| IpcError::Transfer(e.to_string()))?;
