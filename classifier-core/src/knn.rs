@@ -99,53 +99,27 @@ pub fn nearest(table: &Table<'_>, query: &[f32], k: usize) -> Result<Neighbours,
         return Err(KnnError::NonFiniteQuery { feature });
     }
     let scale = table.header().scaling.scale.as_slice();
-    // (squared distance, index), sorted ascending.
-    let mut best: heapless::Vec<(f32, u32), K_MAX> = heapless::Vec::new();
-    let mut consider = |d2: f32, i: usize| {
-        let i = i as u32;
-        if best.len() == k {
-            match best.last() {
-                Some(&(worst, _)) if d2 < worst => {
-                    best.pop();
-                }
-                _ => return,
-            }
-        }
-        // Insert before the first entry whose distance exceeds d2 (equal distances stay in index
-        // order): appended, then moved down. Pairs from `get_mut` instead of indexing or
-        // `Vec::insert` keep bounds checks and their panic paths out of the firmware.
-        if best.push((d2, i)).is_err() {
-            return;
-        }
-        let sorted = best.as_mut_slice();
-        for j in (1..sorted.len()).rev() {
-            match sorted.get_mut(j - 1..=j) {
-                Some([a, b]) if a.0 > b.0 => core::mem::swap(a, b),
-                _ => break,
-            }
-        }
-    };
+    let mut best = Best::new(k);
     match table.rows() {
         Rows::F32(f) => {
             for (i, row) in f.chunks_exact(dim).enumerate() {
-                let mut d2 = 0.0f32;
                 // Zipped, not indexed: the lengths were validated, this keeps bounds checks
                 // (and their panic paths) out of the hot loop.
-                for ((&x, &s), &q) in row.iter().zip(scale).zip(query) {
+                let terms = row.iter().zip(scale).zip(query).map(|((&x, &s), &q)| {
                     let d = s * (q - x);
-                    d2 += d * d;
-                }
-                consider(d2, i);
+                    d * d
+                });
+                best.consider(terms, i);
             }
         }
         Rows::Le(b) => {
             for (i, row) in b.chunks_exact(4 * dim).enumerate() {
-                let mut d2 = 0.0f32;
-                for ((c, &s), &q) in row.as_chunks::<4>().0.iter().zip(scale).zip(query) {
+                let terms = row.as_chunks::<4>().0.iter().zip(scale).zip(query);
+                let terms = terms.map(|((c, &s), &q)| {
                     let d = s * (q - f32::from_le_bytes(*c));
-                    d2 += d * d;
-                }
-                consider(d2, i);
+                    d * d
+                });
+                best.consider(terms, i);
             }
         }
         Rows::I8(b) => {
@@ -163,17 +137,16 @@ pub fn nearest(table: &Table<'_>, query: &[f32], k: usize) -> Result<Neighbours,
                 *wj = sc * st;
             }
             for (i, row) in b.chunks_exact(dim).enumerate() {
-                let mut d2 = 0.0f32;
-                for ((&e, &zj), &wj) in row.iter().zip(&z).zip(&w) {
+                let terms = row.iter().zip(&z).zip(&w).map(|((&e, &zj), &wj)| {
                     let d = zj - wj * f32::from(e as i8);
-                    d2 += d * d;
-                }
-                consider(d2, i);
+                    d * d
+                });
+                best.consider(terms, i);
             }
         }
     }
     let mut out = Neighbours::new();
-    for (d2, index) in best {
+    for (d2, index) in best.list {
         // Labels were validated with the table; Vk is unreachable.
         let label = table.label(index as usize).unwrap_or(WakeLabel::Vk);
         let _ = out.push(Neighbour {
@@ -183,6 +156,62 @@ pub fn nearest(table: &Table<'_>, query: &[f32], k: usize) -> Result<Neighbours,
         });
     }
     Ok(out)
+}
+
+/// The k best so far as (squared distance, index), sorted ascending.
+struct Best {
+    k: usize,
+    list: heapless::Vec<(f32, u32), K_MAX>,
+}
+
+impl Best {
+    fn new(k: usize) -> Self {
+        Best {
+            k,
+            list: heapless::Vec::new(),
+        }
+    }
+
+    /// Offers entry `i` whose squared distance is the sum of `terms` (in order). Every term is
+    /// `>= 0` and f32 addition is monotone, so a partial sum never exceeds the full one: once it
+    /// reaches the k-th best distance the entry cannot enter (entering needs `d2 < worst`, the
+    /// tie rule), and the remaining terms are skipped. The answer is the full scan's; most
+    /// entries of a large library are rejected after two or three terms.
+    #[inline(always)]
+    fn consider(&mut self, terms: impl Iterator<Item = f32>, i: usize) {
+        // NaN while fewer than k are held: no partial sum compares `>=` to it.
+        let bound = match self.list.last() {
+            Some(&(worst, _)) if self.list.len() == self.k => worst,
+            _ => f32::NAN,
+        };
+        let mut d2 = 0.0f32;
+        for t in terms {
+            d2 += t;
+            if d2 >= bound {
+                return;
+            }
+        }
+        if self.list.len() == self.k {
+            // The full sum decides as before (a NaN sum never enters a full list).
+            if !(d2 < bound) {
+                return;
+            }
+            self.list.pop();
+        }
+        // Insert before the first entry whose distance exceeds d2 (equal distances stay in index
+        // order): appended, then moved down. Pairs from `get_mut` instead of indexing or
+        // `Vec::insert` keep bounds checks and their panic paths out of the firmware.
+        if self.list.push((d2, i as u32)).is_err() {
+            return;
+        }
+        let sorted = self.list.as_mut_slice();
+        for j in (1..sorted.len()).rev() {
+            match sorted.get_mut(j - 1..=j) {
+                Some([a, b]) if a.0 > b.0 => core::mem::swap(a, b),
+                _ => break,
+            }
+        }
+    }
 }
 
 /// Majority vote over {2S, E1, O1, O2} of `neighbours` (nearest first). A tie goes to the tied
@@ -262,6 +291,86 @@ mod tests {
                 assert_eq!(g.index, *wi);
             }
         }
+    }
+
+    /// Brute force on the i8 path's own formula (`z_j - w_j e`, terms summed in order, every
+    /// entry summed in full, a stable sort): the early exit must give exactly its answer,
+    /// distance ties included.
+    #[test]
+    fn quantized_rows_equal_brute_force_of_the_same_formula_with_ties() {
+        use crate::library::{Storage, i8_steps};
+        let mut rng = ChaCha8Rng::seed_from_u64(11);
+        let set = FeatureSet::Field;
+        let dim = set.dim();
+        // 80 distinct rows, each stored 5 times at random places: every distance is tied.
+        let n = 400;
+        let distinct: Vec<f32> = (0..80 * dim)
+            .map(|_| rng.random_range(-3..=3) as f32 * 0.5)
+            .collect();
+        let f: Vec<f32> = (0..n)
+            .flat_map(|_| {
+                let r = rng.random_range(0..80);
+                distinct[r * dim..(r + 1) * dim].to_vec()
+            })
+            .collect();
+        let l: Vec<WakeLabel> = (0..n)
+            .map(|_| WakeLabel::ALL[rng.random_range(0..5)])
+            .collect();
+        let mut h = LibraryHeader::new(set, Scaling::standardize(dim, &f));
+        h.storage = Storage::I8 {
+            step: i8_steps(&f, &h.scaling.center),
+        };
+        let bytes = encode(&h, &f, &l).unwrap();
+        let t = Table::decode(&bytes).unwrap();
+        let Storage::I8 { step } = &t.header().storage else {
+            panic!("not an i8 table");
+        };
+        let Rows::I8(codes) = t.rows() else {
+            panic!("not i8 rows");
+        };
+        let sc = &t.header().scaling;
+        let mut ties = 0;
+        for round in 0..60 {
+            // Half the queries sit on an entry's own value (distance-0 ties with its twins).
+            let q: Vec<f32> = if round % 2 == 0 {
+                let i = rng.random_range(0..n);
+                f[i * dim..(i + 1) * dim].to_vec()
+            } else {
+                (0..dim)
+                    .map(|_| rng.random_range(-3..=3) as f32 * 0.5)
+                    .collect()
+            };
+            let mut all: Vec<(f32, u32)> = codes
+                .chunks_exact(dim)
+                .enumerate()
+                .map(|(i, row)| {
+                    let mut d2 = 0.0f32;
+                    for j in 0..dim {
+                        let z = sc.scale[j] * (q[j] - sc.center[j]);
+                        let w = sc.scale[j] * step[j];
+                        let d = z - w * f32::from(row[j] as i8);
+                        d2 += d * d;
+                    }
+                    (d2, i as u32)
+                })
+                .collect();
+            all.sort_by(|a, b| a.0.total_cmp(&b.0));
+            for k in 1..=K_MAX {
+                let got: Vec<(u32, f32)> = nearest(&t, &q, k)
+                    .unwrap()
+                    .iter()
+                    .map(|nb| (nb.index, nb.distance))
+                    .collect();
+                let want: Vec<(u32, f32)> =
+                    all[..k].iter().map(|&(d2, i)| (i, d2.sqrt())).collect();
+                assert_eq!(got, want, "round {round} k {k}");
+                ties += usize::from(all[k - 1].0 == all[k].0);
+            }
+        }
+        assert!(
+            ties > 50,
+            "only {ties} ties at the k-th place: the test would not see tie order"
+        );
     }
 
     #[test]
