@@ -1,7 +1,8 @@
 //! One N = 4096 window through the classifier: FFT, fit, kNN and total.
 //!
-//! `fft/microfft` and `fft/realfft` transform the same mean-removed window in the same run, so
-//! their ratio is meaningful on any machine. The window is a vK-like pulse train (sharp positive
+//! `fft/classifier-core` (the crate's own transform, microfft's bits), `fft/microfft` and
+//! `fft/realfft` transform the same mean-removed window in the same run, so their ratios are
+//! meaningful on any machine. The window is a vK-like pulse train (sharp positive
 //! peaks at f = 0.87 with harmonics, plus noise), which is what the fit sees in practice; the
 //! library has 130 entries (the paper's largest) and 1000 (a larger study).
 //!
@@ -59,6 +60,14 @@ fn bench(c: &mut Criterion) {
             let mut buf: [f32; WINDOW_LEN] = core::array::from_fn(|i| w[i] - mean);
             let x = microfft::real::rfft_4096(black_box(&mut buf));
             black_box(x[1]);
+        })
+    });
+    g.bench_function("classifier-core", |b| {
+        b.iter(|| {
+            let mut buf = [0.0f32; WINDOW_LEN];
+            classifier_core::fft::load_bit_reversed(&mut buf, black_box(&w), |_, x| x - mean);
+            classifier_core::fft::rfft_bit_reversed(&mut buf);
+            black_box(buf[1]);
         })
     });
     let plan = realfft::RealFftPlanner::<f32>::new().plan_fft_forward(WINDOW_LEN);

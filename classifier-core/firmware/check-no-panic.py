@@ -25,13 +25,9 @@ PANIC = re.compile(
     r"slice_start_index|slice_end_index|slice_error_fail|unwrap_failed|expect_failed|"
     r"assert_failed|rust_begin_unwind|len_mismatch_fail")
 
-# (first frame outside core, reason). Keep this list short and every reason checkable.
-ALLOWED = [
-    ("microfft::impls::cfft::CFft::bit_reverse_reorder",
-     "microfft swaps x[i] and x[BITREV[i]] with slice::swap; the indices come from its own "
-     "2048-entry bit-reversal table (bitrev-tables), all < N, but the compiler cannot see a "
-     "table's contents, so the bounds check stays. Unreachable; microfft has no unchecked API."),
-]
+# (first frame outside core, reason). Keep this list short and every reason checkable; today it
+# is empty.
+ALLOWED = []
 
 
 def tool(name):

@@ -192,7 +192,9 @@ impl Best {
             }
         }
         if self.list.len() == self.k {
-            // The full sum decides as before (a NaN sum never enters a full list).
+            // The full sum decides as before: `!(d2 < worst)`, so a NaN sum never enters a
+            // full list (the negated comparison is the point).
+            #[allow(clippy::neg_cmp_op_on_partial_ord)]
             if !(d2 < bound) {
                 return;
             }

@@ -7,10 +7,7 @@
 //! roots ([`math`]), fixed summation order).
 //!
 //! "No panics" is checked on the firmware ELF (`firmware/check-no-panic.py`, in CI): no call
-//! to a panic entry point is linked, with one allow-listed exception inside a dependency:
-//! microfft's `bit_reverse_reorder` swaps `x[i]` with `x[BITREV[i]]` through `slice::swap`, and
-//! since the compiler cannot see that its table holds only indices below `N`, that bounds check
-//! (unreachable) stays in the binary.
+//! to a panic entry point is linked, and the check's allow-list is empty.
 //!
 //! The main entry point is [`classify::classify_window_with`], which takes the spectrum scratch
 //! from the caller (a firmware static); [`classify_window`] and [`extract`] are host
@@ -23,7 +20,8 @@
 //!
 //! 1. **Sampling** ([`window`]): a ring of the last `N` samples with sequence numbers. Gaps and
 //!    NaN/Inf samples restart the window; only `N` consecutive finite samples are handed out.
-//! 2. **Spectrum** ([`spectrum`]): mean removal, microfft's in-place real FFT, single-sided
+//! 2. **Spectrum** ([`spectrum`], [`fft`]): mean removal, an in-place real FFT (microfft's
+//!    `rfft_4096` operation for operation, scheduled for the Cortex-M4F), single-sided
 //!    amplitudes `2|X_k|/N` with the packed Nyquist bin unpacked.
 //! 3. **Fit** ([`fit`]): `a exp(-(f - mu)^2 / (2 sigma^2))` over `0 < f <= 5` by a log-parabola
 //!    start and a bounded Levenberg–Marquardt (nalgebra 3x3), with reasons for failure.
@@ -71,6 +69,7 @@ pub mod confusion;
 pub mod csv;
 pub mod default_library;
 pub mod features;
+pub mod fft;
 pub mod fit;
 pub mod knn;
 pub mod label;

@@ -1,6 +1,7 @@
 //! Single-sided amplitude spectrum of one window (conventions §9).
 //!
-//! Mean removal, an optional taper, microfft's in-place `rfft_4096`, then `A_k = 2|X_k|/N`. The
+//! Mean removal, an optional taper, the in-place real FFT of [`crate::fft`] (microfft's
+//! `rfft_4096`, bit for bit), then `A_k = 2|X_k|/N`. The
 //! FFT packs the real Nyquist coefficient into the imaginary part of bin 0; it is unpacked here so
 //! that `amplitudes()[N/2]` is the Nyquist amplitude. DC and Nyquist have no negative-frequency
 //! twin, so they are scaled by `1/N`, not `2/N`: a cosine of amplitude 1 reads 1 in every bin.
@@ -9,6 +10,7 @@
 //! coefficients at index `2k`, `2k + 1`), so a spectrum costs one window of RAM, not two.
 
 use crate::config::{DT, SPECTRUM_LEN, WINDOW_LEN};
+use crate::fft;
 
 /// Weighting applied to the mean-removed window before the FFT.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, serde::Serialize, serde::Deserialize)]
@@ -82,36 +84,27 @@ impl Spectrum {
         window: &[f32; WINDOW_LEN],
         taper: Taper,
     ) -> Result<(), SpectrumError> {
-        self.buf.copy_from_slice(window);
-        self.transform_loaded(taper)
-    }
-
-    /// `buf` holds the samples in time order; turn them into amplitudes in place.
-    fn transform_loaded(&mut self, taper: Taper) -> Result<(), SpectrumError> {
         // NaN and Inf propagate into the sum, so one pass both averages and screens; only a bad
         // window pays for the search. (A finite window whose sum overflows is reported at 0.)
-        let buf = &mut self.buf;
-        self.mean = mean(&buf[..]);
-        if !self.mean.is_finite() {
-            let index = buf.iter().position(|x| !x.is_finite()).unwrap_or(0);
+        let mean = mean(&window[..]);
+        self.mean = mean;
+        if !mean.is_finite() {
+            let index = window.iter().position(|x| !x.is_finite()).unwrap_or(0);
             return Err(SpectrumError::NonFinite { index });
         }
+        let buf = &mut self.buf;
         match taper {
-            Taper::Rectangular => {
-                for b in buf.iter_mut() {
-                    *b -= self.mean;
-                }
-            }
+            Taper::Rectangular => fft::load_bit_reversed(buf, window, |_, x| x - mean),
             Taper::Hann => {
                 // Periodic Hann: w_n = sin^2(pi n / N), mean exactly 1/2.
                 let step = core::f32::consts::PI / WINDOW_LEN as f32;
-                for (n, b) in buf.iter_mut().enumerate() {
+                fft::load_bit_reversed(buf, window, |n, x| {
                     let s = libm::sinf(step * n as f32);
-                    *b = (*b - self.mean) * 2.0 * s * s;
-                }
+                    (x - mean) * 2.0 * s * s
+                });
             }
         }
-        let _ = microfft::real::rfft_4096(buf);
+        fft::rfft_bit_reversed(buf);
         // In place: buf = [Re X_0, Re X_{N/2}, Re X_1, Im X_1, Re X_2, ...].
         let nyquist = buf[1];
         let scale = 2.0 / WINDOW_LEN as f32;

@@ -143,6 +143,23 @@ impl<const N: usize> Window<N> {
         self.stats.accepted = self.stats.accepted.saturating_add(1);
     }
 
+    /// Appends a block of finite samples (at most `N`): one or two copies into the ring.
+    fn append_block(&mut self, samples: &[f32]) {
+        let head = self.head & (N - 1);
+        let (to_end, from_start) = samples.split_at(samples.len().min(N - head));
+        // Zipped copies: no length assertion (and no panic path) even where the compiler cannot
+        // see that the lengths match.
+        for (d, &x) in self.ring[head..].iter_mut().zip(to_end) {
+            *d = x;
+        }
+        for (d, &x) in self.ring.iter_mut().zip(from_start) {
+            *d = x;
+        }
+        self.head = (head + samples.len()) & (N - 1);
+        self.valid = (self.valid + samples.len()).min(N);
+        self.stats.accepted = self.stats.accepted.saturating_add(samples.len() as u64);
+    }
+
     /// Appends the leading finite samples of `samples`; returns how many.
     fn append_run(&mut self, samples: &[f32]) -> usize {
         let (mut head, mut valid, mut n) = (self.head, self.valid, 0usize);
@@ -198,6 +215,11 @@ impl<const N: usize> Window<N> {
     /// the window with finite samples is copied with the state in registers (what `push` does
     /// sample by sample, the same result), only the rest goes through `push`.
     pub fn extend(&mut self, first_seq: u64, samples: &[f32]) -> Result<(), WindowError> {
+        if self.next_seq == Some(first_seq) && samples.len() <= N && all_finite(samples) {
+            self.append_block(samples);
+            self.next_seq = Some(first_seq.wrapping_add(samples.len() as u64));
+            return Ok(());
+        }
         let run = if self.next_seq == Some(first_seq) {
             self.append_run(samples)
         } else {
@@ -239,9 +261,9 @@ impl<const N: usize> Window<N> {
     }
 
     /// Forgets all samples, the expected sequence number and the counters. In place: `*self =
-    /// Self::new()` would build a second `4 N`-byte window on the stack first.
+    /// Self::new()` would build a second `4 N`-byte window on the stack first. The old samples
+    /// are not overwritten: nothing hands out samples before `N` new ones have replaced them.
     pub fn reset(&mut self) {
-        self.ring.fill(0.0);
         self.head = 0;
         self.valid = 0;
         self.next_seq = None;
@@ -289,6 +311,13 @@ impl<const N: usize> Window<N> {
             }),
         }
     }
+}
+
+/// True if no sample is NaN or infinite. `0 x` is `0` for a finite `x` and NaN otherwise, so
+/// one multiply-add per sample and one test at the end screen the block without a branch per
+/// sample.
+fn all_finite(samples: &[f32]) -> bool {
+    samples.iter().fold(0.0f32, |acc, &x| acc + 0.0 * x) == 0.0
 }
 
 #[cfg(test)]

@@ -49,7 +49,12 @@ pub struct Input {
 include!(concat!(env!("OUT_DIR"), "/embedded.rs"));
 
 static LIBRARY: &[u8] = include_bytes!(concat!(env!("OUT_DIR"), "/library.lib"));
-static SAMPLES: &[u8] = include_bytes!(concat!(env!("OUT_DIR"), "/windows.bin"));
+/// Word-aligned, as an ADC's DMA buffer would be: the block reads are word copies.
+#[repr(C, align(4))]
+struct Aligned<T: ?Sized>(T);
+static SAMPLES_ALIGNED: &Aligned<[u8]> =
+    &Aligned(*include_bytes!(concat!(env!("OUT_DIR"), "/windows.bin")));
+static SAMPLES: &[u8] = &SAMPLES_ALIGNED.0;
 
 static mut WINDOW: Window = Window::new();
 static mut SPECTRUM: Spectrum = Spectrum::new();
@@ -73,13 +78,18 @@ impl Buffers {
     }
 }
 
-/// Sample `n` of embedded window `index` (the firmware's stand-in for an ADC read).
+/// Samples `start..start + BLOCK` of embedded window `index` (the stand-in for a DMA transfer
+/// from the ADC): NaN where the embedded data end.
 #[inline(always)]
-fn sample(index: usize, n: usize) -> f32 {
-    let at = 4 * (index * WINDOW_LEN + n);
-    match SAMPLES.get(at..at + 4) {
-        Some(&[a, b, c, d]) => f32::from_le_bytes([a, b, c, d]),
-        _ => f32::NAN,
+fn read_block(index: usize, start: usize, block: &mut [f32; BLOCK]) {
+    let at = 4 * (index * WINDOW_LEN + start);
+    match SAMPLES.get(at..at + 4 * BLOCK) {
+        Some(bytes) => {
+            for (x, b) in block.iter_mut().zip(bytes.as_chunks::<4>().0) {
+                *x = f32::from_le_bytes(*b);
+            }
+        }
+        None => block.fill(f32::NAN),
     }
 }
 
@@ -125,9 +135,7 @@ pub fn stream(buffers: &mut Buffers, index: usize) -> Result<(), Failure> {
     let mut first_error = None;
     let mut block = [0.0f32; BLOCK];
     for start in (0..WINDOW_LEN).step_by(BLOCK) {
-        for (i, x) in block.iter_mut().enumerate() {
-            *x = sample(index, start + i);
-        }
+        read_block(index, start, &mut block);
         if let Err(e) = buffers.window.extend(start as u64, &block) {
             first_error.get_or_insert(e);
         }

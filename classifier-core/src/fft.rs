@@ -1,0 +1,365 @@
+//! The 4096-point real FFT of the spectrum, computing exactly what microfft 0.6's `rfft_4096`
+//! computes, structured for the Cortex-M4F.
+//!
+//! microfft packs the 4096 samples into 2048 complex values, bit-reverses them, runs a recursive
+//! radix-2 decimation-in-time FFT and splits the result into the real spectrum. Every output is
+//! a fixed graph of f32 additions and multiplications, so any schedule of the same operations
+//! on the same operands gives the same bits. This one:
+//!
+//! - writes the packed samples to their bit-reversed places while loading them (`RBIT`, no
+//!   table, no swap pass);
+//! - runs two radix-2 stages per pass over memory (radix 2^2: four values in registers, two
+//!   butterfly stages), iterating over twiddle factors outside and blocks inside, so a twiddle
+//!   is read from the table once per pass, not once per butterfly;
+//! - takes the twiddles from microfft's own sine table ([`table::SIN`]) and multiplies with
+//!   microfft's formula `(w.re x.re - w.im x.im, w.re x.im + w.im x.re)`, rewritten only by
+//!   exact identities: `a - (-b) = a + b` for table entries that are negated sines, and
+//!   `W^(j + m/2) = -i W^j` (whose table entries are the same numbers, swapped and negated),
+//!   which turns the second multiply of a radix-4 column into a swap of the first's parts;
+//! - keeps microfft's `-i` twiddle as the multiply by `(0, -1)` it is there
+//!   (`0 x.re + x.im`, not `x.im`): for finite values the two differ only in the sign of a zero,
+//!   but `0 * inf` is NaN, and keeping it makes even a window that overflows give the same
+//!   NaN/infinity pattern.
+//!
+//! The results equal microfft's bit for bit up to the signs of zeros (a rewritten `-(a + b)` is
+//! `+0` where `(-a) + (-b)` is `-0`) and NaN payloads; neither reaches an amplitude, which is a
+//! square root of a sum of squares (or an absolute value). The tests compare the bits with
+//! microfft on random, structured and extreme windows.
+
+mod table;
+
+use table::SIN;
+
+use crate::config::WINDOW_LEN;
+
+/// Complex values, `[re, im]`, as microfft packs them (sample `2n` real, `2n + 1` imaginary).
+type C = [f32; 2];
+
+/// Complex points of the half-length FFT.
+const HALF: usize = WINDOW_LEN / 2;
+/// A quarter period of the sine table.
+const QUARTER: usize = WINDOW_LEN / 4;
+/// Twiddle index mask: every index used is below `QUARTER` (a no-op for the compiler to see).
+const MASK: usize = QUARTER - 1;
+
+const _: () = assert!(
+    WINDOW_LEN == 4096,
+    "the sine table is microfft's 4096-point table"
+);
+const _: () = assert!(SIN.len() == QUARTER);
+
+/// Stores `f(n, samples[n])` for every sample, packed as complex values in bit-reversed order:
+/// the input of [`rfft_bit_reversed`]. `f` sees samples in time order.
+#[inline(always)]
+pub fn load_bit_reversed(
+    buf: &mut [f32; WINDOW_LEN],
+    samples: &[f32; WINDOW_LEN],
+    mut f: impl FnMut(usize, f32) -> f32,
+) {
+    let (z, _) = buf.as_chunks_mut::<2>();
+    let (pairs, _) = samples.as_chunks::<2>();
+    const SHIFT: u32 = usize::BITS - HALF.trailing_zeros();
+    for (n, &[re, im]) in pairs.iter().enumerate() {
+        // `reverse_bits` is one `RBIT`; the index is below HALF by construction.
+        let r = (n.reverse_bits() >> SHIFT) & (HALF - 1);
+        if let Some(slot) = z.get_mut(r) {
+            *slot = [f(2 * n, re), f(2 * n + 1, im)];
+        }
+    }
+}
+
+/// microfft's `rfft_4096` of the samples [`load_bit_reversed`] stored: `buf` becomes
+/// `[Re X_0, Re X_{N/2}, Re X_1, Im X_1, ..., Re X_{N/2-1}, Im X_{N/2-1}]`.
+pub fn rfft_bit_reversed(buf: &mut [f32; WINDOW_LEN]) {
+    let (z, _) = buf.as_chunks_mut::<2>();
+    let Ok(z) = <&mut [C; HALF]>::try_from(z) else {
+        return;
+    };
+    radix4_pass::<1>(z);
+    radix4_pass::<4>(z);
+    radix4_pass::<16>(z);
+    radix4_pass::<64>(z);
+    radix4_pass::<256>(z);
+    last_stage(z);
+    split_real(z);
+}
+
+/// A twiddle factor as microfft applies it to `x`.
+trait Twiddle: Copy {
+    fn mul(self, x: C) -> C;
+}
+
+/// `k = 0`: microfft adds and subtracts without a multiply.
+#[derive(Clone, Copy)]
+struct One;
+
+/// `k = m/2`: microfft's `x * (0, -1)`.
+#[derive(Clone, Copy)]
+struct MinusI;
+
+/// `0 < k < m/2`: `w = (cos, -sin)` of angle `2 pi s / N`, given as `(cos, sin)` table entries.
+#[derive(Clone, Copy)]
+struct Low(f32, f32);
+
+/// `m/2 < k < m`: `w = -i (cos, -sin)`, microfft's `(-sin, -cos)` from the same entries.
+#[derive(Clone, Copy)]
+struct High(f32, f32);
+
+impl Twiddle for One {
+    #[inline(always)]
+    fn mul(self, x: C) -> C {
+        x
+    }
+}
+
+impl Twiddle for MinusI {
+    #[inline(always)]
+    fn mul(self, [re, im]: C) -> C {
+        // (re 0 - im (-1), re (-1) + im 0)
+        [0.0 * re + im, 0.0 * im - re]
+    }
+}
+
+impl Twiddle for Low {
+    #[inline(always)]
+    fn mul(self, [re, im]: C) -> C {
+        let Low(c, s) = self;
+        // (c re - (-s) im, c im + (-s) re)
+        [c * re + s * im, c * im - s * re]
+    }
+}
+
+impl Twiddle for High {
+    #[inline(always)]
+    fn mul(self, [re, im]: C) -> C {
+        let High(c, s) = self;
+        // ((-s) re - (-c) im, (-s) im + (-c) re) = (c im - s re, -(s im + c re))
+        [c * im - s * re, -(c * re + s * im)]
+    }
+}
+
+/// `(cos, sin)` of angle `2 pi s / N` for `0 < s < N/4`.
+#[inline(always)]
+fn low(s: usize) -> Low {
+    Low(SIN[(QUARTER - s) & MASK], SIN[s & MASK])
+}
+
+#[inline(always)]
+fn add([a, b]: C, [c, d]: C) -> C {
+    [a + c, b + d]
+}
+
+#[inline(always)]
+fn sub([a, b]: C, [c, d]: C) -> C {
+    [a - c, b - d]
+}
+
+/// Stages of size `2Q` and `4Q`. In a block of `4Q` values the quarters `a, b, c, d` at column
+/// `j` take part in the butterflies `(a, b)`, `(c, d)` (twiddle `W_2Q^j`), then `(a, c)`
+/// (`W_4Q^j`) and `(b, d)` (`W_4Q^(j+Q) = -i W_4Q^j`).
+#[inline(always)]
+fn radix4_pass<const Q: usize>(z: &mut [C; HALF]) {
+    let (quarters, _) = z.as_chunks_mut::<Q>();
+    column::<Q, _, _, _>(quarters, 0, One, One, MinusI);
+    if Q == 1 {
+        return;
+    }
+    let (step1, step2) = (2 * QUARTER / Q, QUARTER / Q);
+    for j in 1..Q / 2 {
+        let w2 = low(j * step2);
+        column::<Q, _, _, _>(quarters, j, low(j * step1), w2, High(w2.0, w2.1));
+    }
+    let w2 = low(Q / 2 * step2);
+    column::<Q, _, _, _>(quarters, Q / 2, MinusI, w2, High(w2.0, w2.1));
+    for j in Q / 2 + 1..Q {
+        let Low(c, s) = low((j - Q / 2) * step1);
+        let w2 = low(j * step2);
+        column::<Q, _, _, _>(quarters, j, High(c, s), w2, High(w2.0, w2.1));
+    }
+}
+
+/// Column `j` of every block of [`radix4_pass`].
+#[inline(always)]
+fn column<const Q: usize, T1: Twiddle, T2: Twiddle, T3: Twiddle>(
+    quarters: &mut [[C; Q]],
+    j: usize,
+    w1: T1,
+    w2: T2,
+    w3: T3,
+) {
+    let j = j & (Q - 1);
+    for block in quarters.chunks_exact_mut(4) {
+        let [a, b, c, d] = block else { continue };
+        let y = w1.mul(b[j]);
+        let (a1, b1) = (add(a[j], y), sub(a[j], y));
+        let y = w1.mul(d[j]);
+        let (c1, d1) = (add(c[j], y), sub(c[j], y));
+        let y = w2.mul(c1);
+        (a[j], c[j]) = (add(a1, y), sub(a1, y));
+        let y = w3.mul(d1);
+        (b[j], d[j]) = (add(b1, y), sub(b1, y));
+    }
+}
+
+/// The stage of size `HALF`: butterflies `(k, k + HALF/2)`, twiddle `W_HALF^k`, angle `2k / N`.
+fn last_stage(z: &mut [C; HALF]) {
+    let (halves, _) = z.as_chunks_mut::<{ HALF / 2 }>();
+    let [lo, hi] = halves else { return };
+    butterfly(&mut lo[0], &mut hi[0], One);
+    const U: usize = HALF / 4;
+    butterfly(&mut lo[U], &mut hi[U], MinusI);
+    for k in 1..U {
+        let w = low(2 * k);
+        butterfly(&mut lo[k], &mut hi[k], w);
+        butterfly(
+            &mut lo[(U + k) & (U * 2 - 1)],
+            &mut hi[(U + k) & (U * 2 - 1)],
+            High(w.0, w.1),
+        );
+    }
+}
+
+#[inline(always)]
+fn butterfly(x: &mut C, y: &mut C, w: impl Twiddle) {
+    let t = w.mul(*y);
+    (*x, *y) = (add(*x, t), sub(*x, t));
+}
+
+/// microfft's `recombine`: the half-length transform of the packed samples to the real
+/// transform, pairs `(k, HALF - k)` with twiddle `(cos, -sin)` of angle `2 pi k / N`.
+fn split_real(z: &mut [C; HALF]) {
+    let [re0, im0] = z[0];
+    z[0] = [re0 + im0, re0 - im0];
+    let (head, tail) = z.split_at_mut(QUARTER);
+    let (Some((_, head)), Some((xu, tail))) = (head.split_first_mut(), tail.split_first_mut())
+    else {
+        return;
+    };
+    // z[k] for k = 1..QUARTER pairs with z[HALF - k].
+    for (i, (xk, xnk)) in head.iter_mut().zip(tail.iter_mut().rev()).enumerate() {
+        let k = i + 1;
+        let tw_re = SIN[(QUARTER - k) & MASK];
+        let tw_im = -SIN[k & MASK];
+        let (sum_re, sum_im) = ((xk[0] + xnk[0]) / 2.0, (xk[1] + xnk[1]) / 2.0);
+        let (diff_re, diff_im) = ((xk[0] - xnk[0]) / 2.0, (xk[1] - xnk[1]) / 2.0);
+        *xk = [
+            sum_re + tw_re * sum_im + tw_im * diff_re,
+            diff_im + tw_im * sum_im - tw_re * diff_re,
+        ];
+        *xnk = [
+            sum_re - tw_re * sum_im - tw_im * diff_re,
+            -diff_im + tw_im * sum_im - tw_re * diff_re,
+        ];
+    }
+    xu[1] = -xu[1];
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rand::{Rng, SeedableRng};
+    use rand_chacha::ChaCha8Rng;
+
+    fn ours(samples: &[f32; WINDOW_LEN]) -> Box<[f32; WINDOW_LEN]> {
+        let mut buf = Box::new([0.0f32; WINDOW_LEN]);
+        load_bit_reversed(&mut buf, samples, |_, x| x);
+        rfft_bit_reversed(&mut buf);
+        buf
+    }
+
+    fn microfft(samples: &[f32; WINDOW_LEN]) -> Box<[f32; WINDOW_LEN]> {
+        let mut buf = Box::new(*samples);
+        let _ = microfft::real::rfft_4096(&mut buf);
+        buf
+    }
+
+    /// Same bits, except that a zero may differ in sign and a NaN in payload.
+    fn assert_same(samples: &[f32; WINDOW_LEN], what: &str) {
+        let (a, b) = (ours(samples), microfft(samples));
+        for (i, (&x, &y)) in a.iter().zip(b.iter()).enumerate() {
+            let same =
+                x.to_bits() == y.to_bits() || (x == 0.0 && y == 0.0) || (x.is_nan() && y.is_nan());
+            assert!(
+                same,
+                "{what}: output {i}: {x:e} ({:#x}) vs microfft {y:e} ({:#x})",
+                x.to_bits(),
+                y.to_bits()
+            );
+        }
+    }
+
+    #[test]
+    fn equals_microfft_on_seeded_random_windows() {
+        let mut rng = ChaCha8Rng::seed_from_u64(21);
+        for round in 0..200 {
+            let scale = 10f32.powi(rng.random_range(-30..30));
+            let mut w = [0.0f32; WINDOW_LEN];
+            for x in &mut w {
+                *x = scale * rng.random_range(-1.0..1.0);
+            }
+            assert_same(&w, &format!("round {round}"));
+        }
+    }
+
+    #[test]
+    fn equals_microfft_on_structured_and_extreme_windows() {
+        let mut cases: Vec<(String, Box<[f32; WINDOW_LEN]>)> = Vec::new();
+        let mut add = |name: &str, f: &dyn Fn(usize) -> f32| {
+            let mut w = Box::new([0.0f32; WINDOW_LEN]);
+            for (n, x) in w.iter_mut().enumerate() {
+                *x = f(n);
+            }
+            cases.push((name.to_string(), w));
+        };
+        add("zeros", &|_| 0.0);
+        add("negative zeros", &|_| -0.0);
+        add("ones", &|_| 1.0);
+        add("impulse", &|n| f32::from(n == 0));
+        add("late impulse", &|n| f32::from(n == 4093));
+        add("nyquist", &|n| if n % 2 == 0 { 1.0 } else { -1.0 });
+        for k in [1usize, 2, 3, 512, 1024, 2047, 2048] {
+            add(&format!("cosine {k}"), &move |n| {
+                (2.0 * core::f64::consts::PI * (k * n % WINDOW_LEN) as f64 / WINDOW_LEN as f64)
+                    .cos() as f32
+            });
+        }
+        add("huge", &|n| if n % 3 == 0 { 3e38 } else { -1e38 });
+        add("overflowing", &|n| {
+            if n % 16 < 8 { f32::MAX } else { -f32::MAX }
+        });
+        add("tiny", &|n| (n % 7) as f32 * 1e-44);
+        add("infinity", &|n| if n == 100 { f32::INFINITY } else { 1.0 });
+        add("nan", &|n| if n == 7 { f32::NAN } else { 0.5 });
+        for (name, w) in &cases {
+            assert_same(w, name);
+        }
+    }
+
+    #[test]
+    fn equals_microfft_on_the_shipped_windows() {
+        let dir = concat!(env!("CARGO_MANIFEST_DIR"), "/firmware/windows");
+        let mut seen = 0;
+        for entry in std::fs::read_dir(dir).unwrap() {
+            let path = entry.unwrap().path();
+            let text = std::fs::read_to_string(&path).unwrap();
+            let mut w = [0.0f32; WINDOW_LEN];
+            crate::csv::parse_window(&text, &mut w).unwrap();
+            let mean = crate::spectrum::mean(&w);
+            let mut centred = [0.0f32; WINDOW_LEN];
+            for (c, &x) in centred.iter_mut().zip(w.iter()) {
+                *c = x - mean;
+            }
+            assert_same(&centred, &path.display().to_string());
+            seen += 1;
+        }
+        assert!(seen >= 5, "{seen} windows in {dir}");
+    }
+
+    #[test]
+    fn table_is_the_sine() {
+        for (s, &v) in SIN.iter().enumerate() {
+            let want = (2.0 * core::f64::consts::PI * s as f64 / WINDOW_LEN as f64).sin();
+            assert!((v as f64 - want).abs() <= 6e-8, "SIN[{s}] = {v} vs {want}");
+        }
+    }
+}
