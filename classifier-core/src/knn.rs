@@ -162,6 +162,9 @@ pub fn nearest(table: &Table<'_>, query: &[f32], k: usize) -> Result<Neighbours,
 struct Best {
     k: usize,
     list: heapless::Vec<(f32, u32), K_MAX>,
+    /// The k-th best squared distance once k are held, NaN before (no partial sum compares
+    /// `>=` to it): kept up to date by insertions, so the scan reads one register per entry.
+    bound: f32,
 }
 
 impl Best {
@@ -169,6 +172,7 @@ impl Best {
         Best {
             k,
             list: heapless::Vec::new(),
+            bound: f32::NAN,
         }
     }
 
@@ -179,11 +183,7 @@ impl Best {
     /// entries of a large library are rejected after two or three terms.
     #[inline(always)]
     fn consider(&mut self, terms: impl Iterator<Item = f32>, i: usize) {
-        // NaN while fewer than k are held: no partial sum compares `>=` to it.
-        let bound = match self.list.last() {
-            Some(&(worst, _)) if self.list.len() == self.k => worst,
-            _ => f32::NAN,
-        };
+        let bound = self.bound;
         let mut d2 = 0.0f32;
         for t in terms {
             d2 += t;
@@ -212,6 +212,11 @@ impl Best {
                 Some([a, b]) if a.0 > b.0 => core::mem::swap(a, b),
                 _ => break,
             }
+        }
+        if let Some(&(worst, _)) = self.list.last()
+            && self.list.len() == self.k
+        {
+            self.bound = worst;
         }
     }
 }

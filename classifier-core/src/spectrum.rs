@@ -183,13 +183,24 @@ pub(crate) const LANES: usize = 8;
 /// Arithmetic mean in a fixed summation order (sample `i` goes to partial sum `i % LANES`):
 /// bit-identical on every target.
 pub(crate) fn mean(samples: &[f32]) -> f32 {
-    let mut acc = [0.0f32; LANES];
     let (chunks, tail) = samples.as_chunks::<LANES>();
-    for c in chunks {
-        for l in 0..LANES {
-            acc[l] += c[l];
-        }
+    // Eight named accumulators, not an indexed array: they stay in registers even where the
+    // compiler does not unroll (the firmware's opt-level "s"), one load and add per sample.
+    let [
+        mut a0,
+        mut a1,
+        mut a2,
+        mut a3,
+        mut a4,
+        mut a5,
+        mut a6,
+        mut a7,
+    ] = [0.0f32; LANES];
+    for &[x0, x1, x2, x3, x4, x5, x6, x7] in chunks {
+        (a0, a1, a2, a3) = (a0 + x0, a1 + x1, a2 + x2, a3 + x3);
+        (a4, a5, a6, a7) = (a4 + x4, a5 + x5, a6 + x6, a7 + x7);
     }
+    let mut acc = [a0, a1, a2, a3, a4, a5, a6, a7];
     for (l, &x) in tail.iter().enumerate() {
         // `% LANES` is a no-op (a remainder is shorter than a chunk) that drops the bounds check.
         acc[l % LANES] += x;

@@ -147,14 +147,8 @@ impl<const N: usize> Window<N> {
     fn append_block(&mut self, samples: &[f32]) {
         let head = self.head & (N - 1);
         let (to_end, from_start) = samples.split_at(samples.len().min(N - head));
-        // Zipped copies: no length assertion (and no panic path) even where the compiler cannot
-        // see that the lengths match.
-        for (d, &x) in self.ring[head..].iter_mut().zip(to_end) {
-            *d = x;
-        }
-        for (d, &x) in self.ring.iter_mut().zip(from_start) {
-            *d = x;
-        }
+        copy(&mut self.ring[head..], to_end);
+        copy(&mut self.ring, from_start);
         self.head = (head + samples.len()) & (N - 1);
         self.valid = (self.valid + samples.len()).min(N);
         self.stats.accepted = self.stats.accepted.saturating_add(samples.len() as u64);
@@ -315,9 +309,32 @@ impl<const N: usize> Window<N> {
 
 /// True if no sample is NaN or infinite. `0 x` is `0` for a finite `x` and NaN otherwise, so
 /// one multiply-add per sample and one test at the end screen the block without a branch per
-/// sample.
+/// sample (eight samples per step, so the loop costs little even where it is not unrolled).
 fn all_finite(samples: &[f32]) -> bool {
-    samples.iter().fold(0.0f32, |acc, &x| acc + 0.0 * x) == 0.0
+    let (chunks, tail) = samples.as_chunks::<8>();
+    let (mut a, mut b) = (0.0f32, 0.0f32);
+    for &[x0, x1, x2, x3, x4, x5, x6, x7] in chunks {
+        a = a + 0.0 * x0 + 0.0 * x1 + 0.0 * x2 + 0.0 * x3;
+        b = b + 0.0 * x4 + 0.0 * x5 + 0.0 * x6 + 0.0 * x7;
+    }
+    let c = tail.iter().fold(0.0f32, |acc, &x| acc + 0.0 * x);
+    a + b + c == 0.0
+}
+
+/// Copies `src` to the start of `dst` (as much as fits), eight samples per step (one load and
+/// one store of eight registers on the Cortex-M4F). Zipped, so there is no length assertion
+/// (and no panic path) where the compiler cannot see that the lengths match.
+fn copy(dst: &mut [f32], src: &[f32]) {
+    let n = src.len().min(dst.len());
+    let (dst, src) = (&mut dst[..n], &src[..n]);
+    let (dst8, dst_tail) = dst.as_chunks_mut::<8>();
+    let (src8, src_tail) = src.as_chunks::<8>();
+    for (d, s) in dst8.iter_mut().zip(src8) {
+        *d = *s;
+    }
+    for (d, &s) in dst_tail.iter_mut().zip(src_tail) {
+        *d = s;
+    }
 }
 
 #[cfg(test)]

@@ -85,8 +85,11 @@ fn read_block(index: usize, start: usize, block: &mut [f32; BLOCK]) {
     let at = 4 * (index * WINDOW_LEN + start);
     match SAMPLES.get(at..at + 4 * BLOCK) {
         Some(bytes) => {
-            for (x, b) in block.iter_mut().zip(bytes.as_chunks::<4>().0) {
-                *x = f32::from_le_bytes(*b);
+            // Eight samples per step: a word-aligned source makes each one a multiple load.
+            let (words, _) = bytes.as_chunks::<32>();
+            for (x, w) in block.as_chunks_mut::<8>().0.iter_mut().zip(words) {
+                let (w, _) = w.as_chunks::<4>();
+                *x = core::array::from_fn(|i| f32::from_le_bytes(w[i & 7]));
             }
         }
         None => block.fill(f32::NAN),
