@@ -80,8 +80,7 @@ pub fn rfft_bit_reversed(buf: &mut [f32; WINDOW_LEN]) {
     radix4_pass::<16>(z);
     radix4_pass::<64>(z);
     radix4_pass::<256>(z);
-    last_stage(z);
-    split_real(z);
+    last_stage_and_split(z);
 }
 
 /// A twiddle factor as microfft applies it to `x`.
@@ -201,57 +200,60 @@ fn column<const Q: usize, T1: Twiddle, T2: Twiddle, T3: Twiddle>(
     }
 }
 
-/// The stage of size `HALF`: butterflies `(k, k + HALF/2)`, twiddle `W_HALF^k`, angle `2k / N`.
-fn last_stage(z: &mut [C; HALF]) {
-    let (halves, _) = z.as_chunks_mut::<{ HALF / 2 }>();
+/// The last stage (size `HALF`: butterflies `(k, k + HALF/2)`, twiddle `W_HALF^k`) and
+/// microfft's `recombine` (the half-length transform of the packed samples to the real
+/// transform: pairs `(k, HALF - k)`, twiddle `(cos, -sin)` of angle `2 pi k / N`) in one pass:
+/// the values `k, HALF/2 - k, HALF/2 + k, HALF - k` meet in both, so each group of four is
+/// loaded and stored once, and its four twiddle parts are two pairs of table entries.
+fn last_stage_and_split(z: &mut [C; HALF]) {
+    const H: usize = HALF / 2;
+    const U: usize = H / 2;
+    let (halves, _) = z.as_chunks_mut::<H>();
     let [lo, hi] = halves else { return };
+    // k = 0: butterfly (0, H), then the DC/Nyquist value and the conjugated middle bin.
     butterfly(&mut lo[0], &mut hi[0], One);
-    const U: usize = HALF / 4;
+    let [re0, im0] = lo[0];
+    lo[0] = [re0 + im0, re0 - im0];
+    hi[0][1] = -hi[0][1];
+    // k = U: butterfly (U, H + U) with twiddle -i, then recombine pair (U, HALF - U).
     butterfly(&mut lo[U], &mut hi[U], MinusI);
-    for k in 1..U {
-        let w = low(2 * k);
-        butterfly(&mut lo[k], &mut hi[k], w);
-        butterfly(
-            &mut lo[(U + k) & (U * 2 - 1)],
-            &mut hi[(U + k) & (U * 2 - 1)],
-            High(w.0, w.1),
-        );
+    split_pair(&mut lo[U], &mut hi[U], SIN[U], -SIN[U]);
+    let (lo_a, lo_b) = lo.split_at_mut(U + 1);
+    let (hi_a, hi_b) = hi.split_at_mut(U + 1);
+    let lo_pairs = lo_a.iter_mut().skip(1).zip(lo_b.iter_mut().rev());
+    let hi_pairs = hi_a.iter_mut().skip(1).zip(hi_b.iter_mut().rev());
+    for (k, ((a, b), (c, d))) in lo_pairs.zip(hi_pairs).enumerate() {
+        // a = z[k], b = z[H - k], c = z[H + k], d = z[HALF - k], for k = 1..U.
+        let k = k + 1;
+        let (c2, s2) = (SIN[(QUARTER - 2 * k) & MASK], SIN[(2 * k) & MASK]);
+        butterfly(a, c, Low(c2, s2));
+        // H - k is in the upper half of the stage: -i times the twiddle of angle 2(H - k) - H.
+        butterfly(b, d, High(s2, c2));
+        let (c1, s1) = (SIN[(QUARTER - k) & MASK], SIN[k & MASK]);
+        split_pair(a, d, c1, -s1);
+        split_pair(b, c, s1, -c1);
     }
+}
+
+/// One pair of microfft's `recombine`, its expressions verbatim (`tw = (tw_re, tw_im)`).
+#[inline(always)]
+fn split_pair(xk: &mut C, xnk: &mut C, tw_re: f32, tw_im: f32) {
+    let (sum_re, sum_im) = ((xk[0] + xnk[0]) / 2.0, (xk[1] + xnk[1]) / 2.0);
+    let (diff_re, diff_im) = ((xk[0] - xnk[0]) / 2.0, (xk[1] - xnk[1]) / 2.0);
+    *xk = [
+        sum_re + tw_re * sum_im + tw_im * diff_re,
+        diff_im + tw_im * sum_im - tw_re * diff_re,
+    ];
+    *xnk = [
+        sum_re - tw_re * sum_im - tw_im * diff_re,
+        -diff_im + tw_im * sum_im - tw_re * diff_re,
+    ];
 }
 
 #[inline(always)]
 fn butterfly(x: &mut C, y: &mut C, w: impl Twiddle) {
     let t = w.mul(*y);
     (*x, *y) = (add(*x, t), sub(*x, t));
-}
-
-/// microfft's `recombine`: the half-length transform of the packed samples to the real
-/// transform, pairs `(k, HALF - k)` with twiddle `(cos, -sin)` of angle `2 pi k / N`.
-fn split_real(z: &mut [C; HALF]) {
-    let [re0, im0] = z[0];
-    z[0] = [re0 + im0, re0 - im0];
-    let (head, tail) = z.split_at_mut(QUARTER);
-    let (Some((_, head)), Some((xu, tail))) = (head.split_first_mut(), tail.split_first_mut())
-    else {
-        return;
-    };
-    // z[k] for k = 1..QUARTER pairs with z[HALF - k].
-    for (i, (xk, xnk)) in head.iter_mut().zip(tail.iter_mut().rev()).enumerate() {
-        let k = i + 1;
-        let tw_re = SIN[(QUARTER - k) & MASK];
-        let tw_im = -SIN[k & MASK];
-        let (sum_re, sum_im) = ((xk[0] + xnk[0]) / 2.0, (xk[1] + xnk[1]) / 2.0);
-        let (diff_re, diff_im) = ((xk[0] - xnk[0]) / 2.0, (xk[1] - xnk[1]) / 2.0);
-        *xk = [
-            sum_re + tw_re * sum_im + tw_im * diff_re,
-            diff_im + tw_im * sum_im - tw_re * diff_re,
-        ];
-        *xnk = [
-            sum_re - tw_re * sum_im - tw_im * diff_re,
-            -diff_im + tw_im * sum_im - tw_re * diff_re,
-        ];
-    }
-    xu[1] = -xu[1];
 }
 
 #[cfg(test)]

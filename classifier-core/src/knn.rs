@@ -8,6 +8,9 @@
 
 use crate::config::K_MAX;
 use crate::config::MAX_FEATURES;
+use crate::config::PAPER_DIM;
+use crate::features::enhanced::ENHANCED_DIM;
+use crate::features::field::FIELD_DIM;
 use crate::label::{VoteClass, WakeLabel};
 use crate::library::{Rows, Storage, Table};
 
@@ -112,16 +115,16 @@ pub fn nearest(table: &Table<'_>, query: &[f32], k: usize) -> Result<Neighbours,
                 best.consider(terms, i);
             }
         }
-        Rows::Le(b) => {
-            for (i, row) in b.chunks_exact(4 * dim).enumerate() {
-                let terms = row.as_chunks::<4>().0.iter().zip(scale).zip(query);
-                let terms = terms.map(|((c, &s), &q)| {
-                    let d = s * (q - f32::from_le_bytes(*c));
-                    d * d
-                });
-                best.consider(terms, i);
+        Rows::Le(b) => match dim {
+            // The enhanced and paper sets' dimensions: scale and query stay in registers.
+            ENHANCED_DIM => scan_le::<ENHANCED_DIM>(b, scale, query, &mut best),
+            PAPER_DIM => scan_le::<PAPER_DIM>(b, scale, query, &mut best),
+            _ => {
+                for (i, row) in b.chunks_exact(4 * dim).enumerate() {
+                    best.consider(le_terms(row.as_chunks::<4>().0, scale, query), i);
+                }
             }
-        }
+        },
         Rows::I8(b) => {
             // d_j = scale_j (q_j - center_j - e step_j) = z_j - w_j e: the query is
             // standardized once, each entry costs one multiply-add per feature.
@@ -136,12 +139,15 @@ pub fn nearest(table: &Table<'_>, query: &[f32], k: usize) -> Result<Neighbours,
                 *zj = sc * (q - c);
                 *wj = sc * st;
             }
-            for (i, row) in b.chunks_exact(dim).enumerate() {
-                let terms = row.iter().zip(&z).zip(&w).map(|((&e, &zj), &wj)| {
-                    let d = zj - wj * f32::from(e as i8);
-                    d * d
-                });
-                best.consider(terms, i);
+            match dim {
+                // The field set's dimension: a fixed-length row keeps z and w in registers and
+                // unrolls the terms (most entries are rejected after one or two).
+                FIELD_DIM => scan_i8::<FIELD_DIM>(b, &z, &w, &mut best),
+                _ => {
+                    for (i, row) in b.chunks_exact(dim).enumerate() {
+                        best.consider(i8_terms(row, &z, &w), i);
+                    }
+                }
             }
         }
     }
@@ -156,6 +162,51 @@ pub fn nearest(table: &Table<'_>, query: &[f32], k: usize) -> Result<Neighbours,
         });
     }
     Ok(out)
+}
+
+/// The squared terms `(z_j - w_j e_j)^2` of one i8 row, in feature order.
+#[inline(always)]
+fn i8_terms<'r>(row: &'r [u8], z: &'r [f32], w: &'r [f32]) -> impl Iterator<Item = f32> + 'r {
+    row.iter().zip(z).zip(w).map(|((&e, &zj), &wj)| {
+        let d = zj - wj * f32::from(e as i8);
+        d * d
+    })
+}
+
+/// The squared terms `(s_j (q_j - x_j))^2` of one little-endian f32 row, in feature order.
+#[inline(always)]
+fn le_terms<'r>(
+    row: &'r [[u8; 4]],
+    scale: &'r [f32],
+    query: &'r [f32],
+) -> impl Iterator<Item = f32> + 'r {
+    row.iter().zip(scale).zip(query).map(|((c, &s), &q)| {
+        let d = s * (q - f32::from_le_bytes(*c));
+        d * d
+    })
+}
+
+/// The little-endian scan for rows of exactly `D` features (same terms, same order).
+fn scan_le<const D: usize>(b: &[u8], scale: &[f32], query: &[f32], best: &mut Best) {
+    let (Some(scale), Some(query)) = (scale.first_chunk::<D>(), query.first_chunk::<D>()) else {
+        return;
+    };
+    let (scale, query) = (*scale, *query);
+    let (words, _) = b.as_chunks::<4>();
+    for (i, row) in words.as_chunks::<D>().0.iter().enumerate() {
+        best.consider(le_terms(row, &scale, &query), i);
+    }
+}
+
+/// The i8 scan for rows of exactly `D` features (same terms, same order as the general loop).
+fn scan_i8<const D: usize>(b: &[u8], z: &[f32], w: &[f32], best: &mut Best) {
+    let (Some(z), Some(w)) = (z.first_chunk::<D>(), w.first_chunk::<D>()) else {
+        return;
+    };
+    let (z, w) = (*z, *w);
+    for (i, row) in b.as_chunks::<D>().0.iter().enumerate() {
+        best.consider(i8_terms(row, &z, &w), i);
+    }
 }
 
 /// The k best so far as (squared distance, index), sorted ascending.
@@ -383,26 +434,32 @@ mod tests {
     #[test]
     fn equals_brute_force_for_every_k() {
         let mut rng = ChaCha8Rng::seed_from_u64(5);
-        for round in 0..20 {
+        // Paper and enhanced dimensions: each has its own fixed-length scan of the stored rows.
+        for (round, (set, dim)) in [(FeatureSet::Paper, 3), (FeatureSet::Enhanced, 8)]
+            .into_iter()
+            .cycle()
+            .take(20)
+            .enumerate()
+        {
             let n = rng.random_range(1..200);
             // Quantized features make exact distance ties common.
-            let features: Vec<f32> = (0..n * 3)
+            let features: Vec<f32> = (0..n * dim)
                 .map(|_| rng.random_range(0..6) as f32 * 0.5)
                 .collect();
             let labels: Vec<WakeLabel> = (0..n)
                 .map(|_| WakeLabel::ALL[rng.random_range(0..5)])
                 .collect();
             let scaling = if round % 2 == 0 {
-                Scaling::identity(3)
+                Scaling::identity(dim)
             } else {
-                Scaling::standardize(3, &features)
+                Scaling::standardize(dim, &features)
             };
-            let header = LibraryHeader::new(FeatureSet::Paper, scaling);
+            let header = LibraryHeader::new(set, scaling);
             let mem = Table::from_slices(&header, &features, &labels).unwrap();
             let bytes = encode(&header, &features, &labels).unwrap();
             let file = Table::decode(&bytes).unwrap();
             for _ in 0..10 {
-                let q: Vec<f32> = (0..3)
+                let q: Vec<f32> = (0..dim)
                     .map(|_| rng.random_range(0..6) as f32 * 0.5)
                     .collect();
                 for k in 1..=K_MAX {

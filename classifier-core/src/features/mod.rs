@@ -367,9 +367,9 @@ fn lane_sums(window: &[f32], mean: f32) -> Lanes {
 }
 
 /// The Cortex-M4F has no vectors and 32 single-precision registers: eight lanes side by side
-/// (40 accumulators) spill on every sample. One lane at a time (five accumulators, a strided
-/// walk) does the same additions in the same order per lane, so the bits are those of the host
-/// form above (the host/MCU parity test compares them), at about a fifth of the instructions.
+/// (40 accumulators) spill on every sample. Two lanes at a time (ten accumulators, a strided
+/// walk that loads two adjacent samples at once) do the same additions in the same order per
+/// lane, so the bits are those of the host form above (the host/MCU parity test compares them).
 #[cfg(target_arch = "arm")]
 fn lane_sums(window: &[f32], mean: f32) -> Lanes {
     const L: usize = crate::spectrum::LANES;
@@ -380,24 +380,55 @@ fn lane_sums(window: &[f32], mean: f32) -> Lanes {
         lo: [f32::INFINITY; L],
         hi: [f32::NEG_INFINITY; L],
     };
-    let (chunks, tail) = window.as_chunks::<L>();
-    for l in 0..L {
-        let (mut a2, mut a3, mut a4) = (0.0f32, 0.0f32, 0.0f32);
-        let (mut lo, mut hi) = (f32::INFINITY, f32::NEG_INFINITY);
-        for x in chunks.iter().map(|c| c[l]).chain(tail.get(l).copied()) {
+    #[derive(Clone, Copy)]
+    struct Lane {
+        a2: f32,
+        a3: f32,
+        a4: f32,
+        lo: f32,
+        hi: f32,
+    }
+    impl Lane {
+        #[inline(always)]
+        fn add(&mut self, x: f32, mean: f32) {
             let d = x - mean;
             let d2 = d * d;
-            a2 += d2;
-            a3 += d2 * d;
-            a4 += d2 * d2;
-            lo = crate::math::min(lo, x);
-            hi = crate::math::max(hi, x);
+            self.a2 += d2;
+            self.a3 += d2 * d;
+            self.a4 += d2 * d2;
+            self.lo = crate::math::min(self.lo, x);
+            self.hi = crate::math::max(self.hi, x);
         }
-        lanes.a2[l] = a2;
-        lanes.a3[l] = a3;
-        lanes.a4[l] = a4;
-        lanes.lo[l] = lo;
-        lanes.hi[l] = hi;
+    }
+    let (chunks, tail) = window.as_chunks::<L>();
+    for l in (0..L).step_by(2) {
+        let start = Lane {
+            a2: 0.0,
+            a3: 0.0,
+            a4: 0.0,
+            lo: f32::INFINITY,
+            hi: f32::NEG_INFINITY,
+        };
+        let (mut even, mut odd) = (start, start);
+        for c in chunks {
+            // `& (L - 1)`: no-ops (l + 1 < L) that drop the bounds checks.
+            even.add(c[l & (L - 1)], mean);
+            odd.add(c[(l + 1) & (L - 1)], mean);
+        }
+        if let Some(&x) = tail.get(l) {
+            even.add(x, mean);
+        }
+        if let Some(&x) = tail.get(l + 1) {
+            odd.add(x, mean);
+        }
+        for (i, lane) in [(l, even), (l + 1, odd)] {
+            let i = i & (L - 1);
+            lanes.a2[i] = lane.a2;
+            lanes.a3[i] = lane.a3;
+            lanes.a4[i] = lane.a4;
+            lanes.lo[i] = lane.lo;
+            lanes.hi[i] = lane.hi;
+        }
     }
     lanes
 }
