@@ -287,6 +287,22 @@ pub struct Classification {
     pub period: Option<f64>,
 }
 
+impl Classification {
+    /// A curve at level `h` not (yet) followed to its closure: regime `Other`, no period.
+    fn unfinished(h: f64) -> Self {
+        Classification {
+            regime: Regime::Other,
+            h,
+            winding_axis: 0,
+            winding_o2: 0,
+            winding_o1: 0,
+            centres_enclosed: 0,
+            saddles_enclosed: 0,
+            period: None,
+        }
+    }
+}
+
 /// Labels initial separations for one `(gamma, P)`, caching the critical points.
 #[derive(Clone, Debug)]
 pub struct RegimeClassifier {
@@ -302,6 +318,44 @@ pub struct RegimeClassifier {
 const DS_MAX: f64 = 0.05;
 /// Step budget of one traverse.
 const MAX_STEPS: usize = 400_000;
+
+/// One walk along a level curve of the reduced Hamiltonian, from its start until it closes.
+struct Walk {
+    /// Where the walk began (it closes when it passes this point on the cylinder).
+    start: (f64, f64),
+    /// The curve's level `H(start)`.
+    h0: f64,
+    /// Current point and unit tangent.
+    at: (f64, f64),
+    tangent: (f64, f64),
+    /// `zeta` of the special points and the angle swept about each so far.
+    zeta_special: Vec<C64>,
+    angle: Vec<f64>,
+    /// `zeta` and `1 / |dZ/dt|` at the current point.
+    zeta_prev: C64,
+    inv_speed: f64,
+    /// Arc-length step, arc length walked, relative time elapsed.
+    ds: f64,
+    travelled: f64,
+    period: f64,
+}
+
+impl Walk {
+    /// Whether the chord to `next` passes the start (on the cylinder) after a real excursion,
+    /// with the shift along the cylinder at which it does.
+    fn closure(&self, next: (f64, f64)) -> (f64, bool) {
+        let (x, y) = self.at;
+        let seg = (next.0 - x).hypot(next.1 - y);
+        let shift = PI * ((x - self.start.0) / PI).round();
+        let (sx, sy) = (self.start.0 + shift, self.start.1);
+        let (ex, ey) = (next.0 - x, next.1 - y);
+        let tau = ((sx - x) * ex + (sy - y) * ey) / (seg * seg);
+        let closest = (x + tau * ex - sx).hypot(y + tau * ey - sy);
+        let closes =
+            self.travelled > 2.0 * seg && (0.0..=1.0).contains(&tau) && closest < 0.1 * seg;
+        (shift, closes)
+    }
+}
 
 impl RegimeClassifier {
     /// Prepares the classifier (finds the critical points).
@@ -368,112 +422,123 @@ impl RegimeClassifier {
     /// Labels the level curve through `(x0, y0)`.
     pub fn classify(&self, x0: f64, y0: f64) -> Classification {
         let h0 = self.h(x0, y0);
-        let mut out = Classification {
-            regime: Regime::Other,
-            h: h0,
-            winding_axis: 0,
-            winding_o2: 0,
-            winding_o1: 0,
-            centres_enclosed: 0,
-            saddles_enclosed: 0,
-            period: None,
-        };
+        let mut out = Classification::unfinished(h0);
         if !h0.is_finite() || !x0.is_finite() || !y0.is_finite() {
             return out;
         }
-        let Some(mut tan) = self.tangent(x0, y0) else {
+        let Some(mut walk) = self.start_walk(x0, y0, h0) else {
             return out;
         };
-        let zeta_special: Vec<C64> = self
-            .special
-            .iter()
-            .map(|&(x, y)| Self::zeta(x, y))
-            .collect();
-        let mut angle = vec![0.0f64; self.special.len()];
-        let (mut x, mut y) = (x0, y0);
-        let mut zeta_prev = Self::zeta(x, y);
-        let mut travelled = 0.0;
-        let mut period = 0.0;
-        let mut inv_speed_prev = self.inverse_speed(x, y);
-        let mut ds = (0.2 * self.nearest_special(x, y)).min(DS_MAX);
         for _ in 0..MAX_STEPS {
-            let ds_limit = (0.2 * self.nearest_special(x, y)).min(DS_MAX);
-            ds = (ds * 2.0).min(ds_limit);
-            if ds.is_nan() || ds <= 1e-12 {
-                return out;
-            }
-            // One accepted arc-length step (halve until the tangent turns by < ~0.3 rad).
-            let mut accepted = None;
-            for _ in 0..40 {
-                if let Some(p) = self.step(x, y, ds, h0)
-                    && let Some(t_new) = self.tangent(p.0, p.1)
-                    && t_new.0 * tan.0 + t_new.1 * tan.1 > 0.955
-                {
-                    accepted = Some((p, t_new));
-                    break;
-                }
-                ds *= 0.5;
-            }
-            let Some(((xn, yn), t_new)) = accepted else {
+            let Some((next, tangent)) = self.advance(&mut walk) else {
                 return out;
             };
-            if yn.abs() > 2.0 * Y_SCAN {
+            if let Some(shift) = self.record_step(&mut walk, next, tangent) {
+                self.finish(&mut out, &walk, shift);
                 return out;
             }
-            let seg = (xn - x).hypot(yn - y);
-            let inv_new = self.inverse_speed(xn, yn);
-            // Closure: the chord passes the start (on the cylinder) after a real excursion.
-            let shift = PI * ((x - x0) / PI).round();
-            let (sx, sy) = (x0 + shift, y0);
-            let (ex, ey) = (xn - x, yn - y);
-            let tau = ((sx - x) * ex + (sy - y) * ey) / (seg * seg);
-            let closest = (x + tau * ex - sx).hypot(y + tau * ey - sy);
-            let closes = travelled > 2.0 * seg && (0.0..=1.0).contains(&tau) && closest < 0.1 * seg;
-            let zeta_new = if closes {
-                Self::zeta(sx, sy)
-            } else {
-                Self::zeta(xn, yn)
-            };
-            for (a, zs) in angle.iter_mut().zip(&zeta_special) {
-                *a += ((zeta_new - zs) / (zeta_prev - zs)).arg();
-            }
-            // Relative period: Simpson's rule in arc length over this step (or, on closure,
-            // over the part of it up to the start).
-            let end = if closes { (sx, sy) } else { (xn, yn) };
-            let inv_end = if closes {
-                self.inverse_speed(sx, sy)
-            } else {
-                inv_new
-            };
-            period += self.segment_time(h0, (x, y), end, inv_speed_prev, inv_end);
-            if closes {
-                out.winding_axis = (shift / PI).round() as i32;
-                let w: Vec<i32> = angle
-                    .iter()
-                    .map(|a| (a / (2.0 * PI)).round() as i32)
-                    .collect();
-                out.winding_o2 = w[0];
-                out.winding_o1 = w[1];
-                for (cp, wk) in self.critical.iter().zip(&w[2..]) {
-                    if *wk != 0 {
-                        match cp.kind {
-                            CriticalKind::Centre => out.centres_enclosed += 1,
-                            CriticalKind::Saddle => out.saddles_enclosed += 1,
-                        }
-                    }
-                }
-                out.period = Some(period);
-                out.regime = self.regime_of(&out);
-                return out;
-            }
-            travelled += seg;
-            x = xn;
-            y = yn;
-            tan = t_new;
-            zeta_prev = zeta_new;
-            inv_speed_prev = inv_new;
         }
         out
+    }
+
+    /// The walk's state at `(x0, y0)`, or `None` where the level set has no tangent.
+    fn start_walk(&self, x0: f64, y0: f64, h0: f64) -> Option<Walk> {
+        let tangent = self.tangent(x0, y0)?;
+        Some(Walk {
+            start: (x0, y0),
+            h0,
+            at: (x0, y0),
+            tangent,
+            zeta_special: self
+                .special
+                .iter()
+                .map(|&(x, y)| Self::zeta(x, y))
+                .collect(),
+            angle: vec![0.0; self.special.len()],
+            zeta_prev: Self::zeta(x0, y0),
+            inv_speed: self.inverse_speed(x0, y0),
+            ds: (0.2 * self.nearest_special(x0, y0)).min(DS_MAX),
+            travelled: 0.0,
+            period: 0.0,
+        })
+    }
+
+    /// One accepted arc-length step (halved until the tangent turns by < ~0.3 rad): the next
+    /// point and its tangent, or `None` when the curve cannot be followed (a critical point,
+    /// a step that vanishes, a curve escaping to large |Y|).
+    fn advance(&self, walk: &mut Walk) -> Option<((f64, f64), (f64, f64))> {
+        let (x, y) = walk.at;
+        let ds_limit = (0.2 * self.nearest_special(x, y)).min(DS_MAX);
+        walk.ds = (walk.ds * 2.0).min(ds_limit);
+        if walk.ds.is_nan() || walk.ds <= 1e-12 {
+            return None;
+        }
+        for _ in 0..40 {
+            if let Some(p) = self.step(x, y, walk.ds, walk.h0)
+                && let Some(t_new) = self.tangent(p.0, p.1)
+                && t_new.0 * walk.tangent.0 + t_new.1 * walk.tangent.1 > 0.955
+            {
+                return (p.1.abs() <= 2.0 * Y_SCAN).then_some((p, t_new));
+            }
+            walk.ds *= 0.5;
+        }
+        None
+    }
+
+    /// Adds the step to `next` to the windings and the period; on closure returns the shift
+    /// along the cylinder at which the curve met its start (the walk then stops at the start).
+    fn record_step(&self, walk: &mut Walk, next: (f64, f64), tangent: (f64, f64)) -> Option<f64> {
+        let (x, y) = walk.at;
+        let (shift, closes) = walk.closure(next);
+        let inv_new = self.inverse_speed(next.0, next.1);
+        let end = if closes {
+            (walk.start.0 + shift, walk.start.1)
+        } else {
+            next
+        };
+        let zeta_new = Self::zeta(end.0, end.1);
+        for (a, zs) in walk.angle.iter_mut().zip(&walk.zeta_special) {
+            *a += ((zeta_new - zs) / (walk.zeta_prev - zs)).arg();
+        }
+        // Relative period: Simpson's rule in arc length over this step (or, on closure, over
+        // the part of it up to the start).
+        let inv_end = if closes {
+            self.inverse_speed(end.0, end.1)
+        } else {
+            inv_new
+        };
+        walk.period += self.segment_time(walk.h0, (x, y), end, walk.inv_speed, inv_end);
+        if closes {
+            return Some(shift);
+        }
+        walk.travelled += (next.0 - x).hypot(next.1 - y);
+        walk.at = next;
+        walk.tangent = tangent;
+        walk.zeta_prev = zeta_new;
+        walk.inv_speed = inv_new;
+        None
+    }
+
+    /// Windings, enclosed critical points, period and regime of a closed walk.
+    fn finish(&self, out: &mut Classification, walk: &Walk, shift: f64) {
+        out.winding_axis = (shift / PI).round() as i32;
+        let w: Vec<i32> = walk
+            .angle
+            .iter()
+            .map(|a| (a / (2.0 * PI)).round() as i32)
+            .collect();
+        out.winding_o2 = w[0];
+        out.winding_o1 = w[1];
+        for (cp, wk) in self.critical.iter().zip(&w[2..]) {
+            if *wk != 0 {
+                match cp.kind {
+                    CriticalKind::Centre => out.centres_enclosed += 1,
+                    CriticalKind::Saddle => out.saddles_enclosed += 1,
+                }
+            }
+        }
+        out.period = Some(walk.period);
+        out.regime = self.regime_of(out);
     }
 
     fn regime_of(&self, c: &Classification) -> Regime {
