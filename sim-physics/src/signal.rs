@@ -30,7 +30,7 @@
 use crate::body::{BodyError, PanelBody, Side, panels::dot};
 use crate::wake::pair;
 use crate::wake::street::street_vortices;
-use crate::wake::{C64, SpecError, Vortex, WakeSpec};
+use crate::wake::{C64, SpecError, StreetKind, Vortex, WakeSpec};
 use classifier_core::WakeLabel;
 use serde::{Deserialize, Serialize};
 use std::f64::consts::PI;
@@ -482,98 +482,151 @@ impl SensorModel {
         h_over_l: f64,
     ) -> Result<RecordedSignal, SignalError> {
         spec.validate()?;
-        let label = || known_label.unwrap_or_else(|| spec.truth_label());
         if !(warmup.is_finite() && warmup >= 0.0) {
             return Err(SignalError::Warmup(warmup));
         }
-        let c = &self.config;
-        let l = c.strip_period;
-        let h = h_over_l * l;
-        let n = c.samples;
-        let mut samples = Vec::with_capacity(n);
-        let mut positions = Vec::new();
-        match *spec {
+        let h = h_over_l * self.config.strip_period;
+        let mut run = match *spec {
             WakeSpec::TwoS {
                 kind,
                 gamma_abs,
                 phase,
-            } => {
-                let mut strengths = Vec::new();
-                for i in 0..n {
-                    let v = street_vortices(kind, gamma_abs, phase, h, l, i as f64 * c.dt);
-                    samples.push(self.u_prime(&v));
-                    if record {
-                        positions.extend(v.iter().map(|v| v.z));
-                        strengths = v.iter().map(|v| v.gamma).collect();
-                    }
-                }
-                if strengths.is_empty() {
-                    strengths = street_vortices(kind, gamma_abs, phase, h, l, 0.0)
-                        .iter()
-                        .map(|v| v.gamma)
-                        .collect();
-                }
-                Ok(RecordedSignal {
-                    signal: Signal {
-                        samples,
-                        dt: c.dt,
-                        label: label(),
-                        energy_drift: 0.0,
-                        substeps: 0,
-                    },
-                    trajectory: Trajectory {
-                        strengths,
-                        positions,
-                    },
-                })
-            }
+            } => self.run_two_s(kind, gamma_abs, phase, h, record),
             WakeSpec::TwoP {
                 gamma,
                 impulse_p,
                 x0,
                 y0,
                 strength_s,
-            } => {
-                let run =
-                    integrate_two_p(gamma, impulse_p, x0, y0, strength_s, l, warmup, c.dt, n)?;
-                // Placement: glide axis at y = 0, so the highest vortex is max |y_1|, |y_2|.
-                let top = run
-                    .states
-                    .iter()
-                    .map(|z| z[0].im.abs().max(z[1].im.abs()))
-                    .fold(f64::MIN, f64::max);
-                let shift = -h - top;
-                let strengths = vec![
-                    gamma * strength_s,
-                    (1.0 - gamma) * strength_s,
-                    -gamma * strength_s,
-                    -(1.0 - gamma) * strength_s,
-                ];
-                for (i, z) in run.states.iter().enumerate() {
-                    let offset = C64::new(warmup + i as f64 * c.dt, shift);
-                    let mut v = pair::vortices_of(*z, gamma, strength_s, l);
-                    v.iter_mut().for_each(|v| v.z += offset);
-                    samples.push(self.u_prime(&v));
-                    if record {
-                        positions.extend(v.iter().map(|v| v.z));
-                    }
-                }
-                Ok(RecordedSignal {
-                    signal: Signal {
-                        samples,
-                        dt: c.dt,
-                        label: label(),
-                        energy_drift: run.drift,
-                        substeps: run.substeps,
-                    },
-                    trajectory: Trajectory {
-                        strengths,
-                        positions,
-                    },
-                })
+            } => self.run_two_p(
+                TwoPStart {
+                    gamma,
+                    impulse_p,
+                    x0,
+                    y0,
+                    strength_s,
+                },
+                h,
+                warmup,
+                record,
+            )?,
+        };
+        run.signal.label = known_label.unwrap_or_else(|| spec.truth_label());
+        Ok(run)
+    }
+
+    /// A 2S street translating rigidly, its closest vortex `h` below the body (label unset).
+    fn run_two_s(
+        &self,
+        kind: StreetKind,
+        gamma_abs: f64,
+        phase: f64,
+        h: f64,
+        record: bool,
+    ) -> RecordedSignal {
+        let c = &self.config;
+        let l = c.strip_period;
+        let mut samples = Vec::with_capacity(c.samples);
+        let mut positions = Vec::new();
+        let mut strengths = Vec::new();
+        for i in 0..c.samples {
+            let v = street_vortices(kind, gamma_abs, phase, h, l, i as f64 * c.dt);
+            samples.push(self.u_prime(&v));
+            if record {
+                positions.extend(v.iter().map(|v| v.z));
+                strengths = v.iter().map(|v| v.gamma).collect();
             }
         }
+        if strengths.is_empty() {
+            strengths = street_vortices(kind, gamma_abs, phase, h, l, 0.0)
+                .iter()
+                .map(|v| v.gamma)
+                .collect();
+        }
+        RecordedSignal {
+            signal: Signal {
+                samples,
+                dt: c.dt,
+                label: None,
+                energy_drift: 0.0,
+                substeps: 0,
+            },
+            trajectory: Trajectory {
+                strengths,
+                positions,
+            },
+        }
     }
+
+    /// A 2P wake integrated in its reduced form, placed so that its highest vortex over the
+    /// window is `h` below the body (label unset).
+    fn run_two_p(
+        &self,
+        start: TwoPStart,
+        h: f64,
+        warmup: f64,
+        record: bool,
+    ) -> Result<RecordedSignal, SignalError> {
+        let c = &self.config;
+        let l = c.strip_period;
+        let TwoPStart {
+            gamma,
+            impulse_p,
+            x0,
+            y0,
+            strength_s,
+        } = start;
+        let run = integrate_two_p(
+            gamma, impulse_p, x0, y0, strength_s, l, warmup, c.dt, c.samples,
+        )?;
+        // Placement: glide axis at y = 0, so the highest vortex is max |y_1|, |y_2|.
+        let top = run
+            .states
+            .iter()
+            .map(|z| z[0].im.abs().max(z[1].im.abs()))
+            .fold(f64::MIN, f64::max);
+        let shift = -h - top;
+        let strengths = vec![
+            gamma * strength_s,
+            (1.0 - gamma) * strength_s,
+            -gamma * strength_s,
+            -(1.0 - gamma) * strength_s,
+        ];
+        let mut samples = Vec::with_capacity(c.samples);
+        let mut positions = Vec::new();
+        for (i, z) in run.states.iter().enumerate() {
+            let offset = C64::new(warmup + i as f64 * c.dt, shift);
+            let mut v = pair::vortices_of(*z, gamma, strength_s, l);
+            v.iter_mut().for_each(|v| v.z += offset);
+            samples.push(self.u_prime(&v));
+            if record {
+                positions.extend(v.iter().map(|v| v.z));
+            }
+        }
+        Ok(RecordedSignal {
+            signal: Signal {
+                samples,
+                dt: c.dt,
+                label: None,
+                energy_drift: run.drift,
+                substeps: run.substeps,
+            },
+            trajectory: Trajectory {
+                strengths,
+                positions,
+            },
+        })
+    }
+}
+
+/// The parameters of a 2P wake's reduced problem ([`WakeSpec::TwoP`]'s fields).
+#[derive(Clone, Copy)]
+struct TwoPStart {
+    gamma: f64,
+    impulse_p: f64,
+    x0: f64,
+    y0: f64,
+    strength_s: f64,
 }
 
 /// Adds white Gaussian sensor noise at `snr_db` relative to the window's own U' standard
