@@ -687,58 +687,98 @@ pub fn integrate_two_p(
         return Err(SignalError::StepBudget);
     }
     let start = pair::base_positions(gamma, impulse_p, x0, y0, l);
-    let h0 = pair::glide_hamiltonian(start, gamma, s, l);
-    let scale = h0.abs().max(s * s / (2.0 * PI));
+    let walk = PairIntegration {
+        gamma,
+        s,
+        l,
+        start,
+        h0: pair::glide_hamiltonian(start, gamma, s, l),
+    };
     let mut c_h = 0.5;
     let mut best = f64::INFINITY;
     for _attempt in 0..8 {
-        let mut z = start;
+        let run = walk.attempt(c_h, warmup, dt, samples)?;
+        if run.drift < ENERGY_TOLERANCE {
+            return Ok(run);
+        }
+        best = best.min(run.drift);
+        c_h /= 2.0;
+    }
+    Err(SignalError::EnergyDrift { drift: best })
+}
+
+/// One 2P integration problem: the pair's parameters, its start and its invariant `H`.
+struct PairIntegration {
+    gamma: f64,
+    s: f64,
+    l: f64,
+    start: [C64; 2],
+    h0: f64,
+}
+
+impl PairIntegration {
+    /// Integrates through warm-up and window with sub-step factor `c_h`, tracking the relative
+    /// energy drift (every 8th sample and the last).
+    fn attempt(
+        &self,
+        c_h: f64,
+        warmup: f64,
+        dt: f64,
+        samples: usize,
+    ) -> Result<TwoPRun, SignalError> {
+        let scale = self.h0.abs().max(self.s * self.s / (2.0 * PI));
+        let mut z = self.start;
         let mut steps: u64 = 0;
         let mut max_sub = 0u32;
         let mut drift = 0.0f64;
-        let advance = |z: &mut [C64; 2], span: f64, steps: &mut u64| -> Result<u32, SignalError> {
-            if span <= 0.0 {
-                return Ok(0);
-            }
-            let d = pair::min_separation(*z, l);
-            let h_max = c_h * d * d / s;
-            let n_sub = (span / h_max).ceil().clamp(1.0, STEP_BUDGET as f64) as u64;
-            // Refining the sub-step only adds steps, so running out of budget is final.
-            if *steps + n_sub > STEP_BUDGET {
-                return Err(SignalError::StepBudget);
-            }
-            let h = span / n_sub as f64;
-            for _ in 0..n_sub {
-                pair::glide_rk4_step(z, gamma, s, l, h);
-            }
-            *steps += n_sub;
-            Ok(n_sub as u32)
-        };
         // Warm-up in intervals of at most dt.
         let n_warm = (warmup / dt).ceil() as usize;
         for _ in 0..n_warm {
-            max_sub = max_sub.max(advance(&mut z, warmup / n_warm as f64, &mut steps)?);
+            max_sub = max_sub.max(self.advance(&mut z, warmup / n_warm as f64, c_h, &mut steps)?);
         }
         let mut states = Vec::with_capacity(samples);
         for i in 0..samples {
             if i > 0 {
-                max_sub = max_sub.max(advance(&mut z, dt, &mut steps)?);
+                max_sub = max_sub.max(self.advance(&mut z, dt, c_h, &mut steps)?);
             }
             states.push(z);
             if i % 8 == 0 || i + 1 == samples {
-                let e = (pair::glide_hamiltonian(z, gamma, s, l) - h0).abs() / scale;
+                let e = (pair::glide_hamiltonian(z, self.gamma, self.s, self.l) - self.h0).abs()
+                    / scale;
                 drift = drift.max(e);
             }
         }
-        if drift < ENERGY_TOLERANCE {
-            return Ok(TwoPRun {
-                states,
-                drift,
-                substeps: max_sub,
-            });
-        }
-        best = best.min(drift);
-        c_h /= 2.0;
+        Ok(TwoPRun {
+            states,
+            drift,
+            substeps: max_sub,
+        })
     }
-    Err(SignalError::EnergyDrift { drift: best })
+
+    /// Advances `z` by `span` in equal RK4 sub-steps of at most `c_h d_min^2 / S`; returns how
+    /// many it took.
+    fn advance(
+        &self,
+        z: &mut [C64; 2],
+        span: f64,
+        c_h: f64,
+        steps: &mut u64,
+    ) -> Result<u32, SignalError> {
+        if span <= 0.0 {
+            return Ok(0);
+        }
+        let d = pair::min_separation(*z, self.l);
+        let h_max = c_h * d * d / self.s;
+        let n_sub = (span / h_max).ceil().clamp(1.0, STEP_BUDGET as f64) as u64;
+        // Refining the sub-step only adds steps, so running out of budget is final.
+        if *steps + n_sub > STEP_BUDGET {
+            return Err(SignalError::StepBudget);
+        }
+        let h = span / n_sub as f64;
+        for _ in 0..n_sub {
+            pair::glide_rk4_step(z, self.gamma, self.s, self.l, h);
+        }
+        *steps += n_sub;
+        Ok(n_sub as u32)
+    }
 }
