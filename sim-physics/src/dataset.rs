@@ -427,38 +427,94 @@ pub fn benchmark(
     per_regime: usize,
     seed: u64,
 ) -> Result<BenchReport, SignalError> {
-    use std::time::Instant;
     let model = SensorModel::new(config)?;
+    let parallel = time_parallel(&model, per_regime, seed)?;
+    let serial = time_serial(&model, &parallel.draws)?;
+    let (functional_ns_per_sample, direct_ns_per_sample) = time_sensor_functional(&model, config);
+    let total_seconds = parallel.draw_seconds + parallel.simulate_seconds;
+    let simulate_serial_seconds = serial.two_s_seconds + serial.two_p_seconds;
+    let samples = config.samples;
+    Ok(BenchReport {
+        realizations: parallel.realizations,
+        samples,
+        threads: rayon::current_num_threads(),
+        draw_seconds: parallel.draw_seconds,
+        simulate_seconds: parallel.simulate_seconds,
+        total_seconds,
+        simulate_serial_seconds,
+        parallel_speedup: simulate_serial_seconds / parallel.simulate_seconds,
+        samples_per_second: (parallel.realizations * samples) as f64 / total_seconds,
+        serial_2s_seconds: serial.two_s_seconds,
+        serial_2p_seconds: serial.two_p_seconds,
+        functional_ns_per_sample,
+        direct_ns_per_sample,
+        functional_speedup: direct_ns_per_sample / functional_ns_per_sample,
+        max_energy_drift: serial.max_energy_drift,
+    })
+}
+
+/// Best-of-three times of drawing and simulating (rayon pool) the labelled set.
+struct ParallelTimes {
+    draws: Vec<Draw>,
+    realizations: usize,
+    draw_seconds: f64,
+    simulate_seconds: f64,
+}
+
+fn time_parallel(
+    model: &SensorModel,
+    per_regime: usize,
+    seed: u64,
+) -> Result<ParallelTimes, SignalError> {
+    use std::time::Instant;
     // Best of three: the machine is shared, the minimum is the least disturbed run.
-    let mut draw_seconds = f64::INFINITY;
-    let mut simulate_seconds = f64::INFINITY;
-    let mut draws = Vec::new();
-    let mut set = Vec::new();
+    let mut times = ParallelTimes {
+        draws: Vec::new(),
+        realizations: 0,
+        draw_seconds: f64::INFINITY,
+        simulate_seconds: f64::INFINITY,
+    };
     for _ in 0..BENCH_REPEATS {
         let t0 = Instant::now();
-        draws = protocol_draws(per_regime, seed);
-        draw_seconds = draw_seconds.min(t0.elapsed().as_secs_f64());
+        times.draws = protocol_draws(per_regime, seed);
+        times.draw_seconds = times.draw_seconds.min(t0.elapsed().as_secs_f64());
         let t1 = Instant::now();
-        set = generate(&model, &draws, false)?;
-        simulate_seconds = simulate_seconds.min(t1.elapsed().as_secs_f64());
+        times.realizations = generate(model, &times.draws, false)?.len();
+        times.simulate_seconds = times.simulate_seconds.min(t1.elapsed().as_secs_f64());
     }
-    let total_seconds = draw_seconds + simulate_seconds;
-    // Serial peer run, split by wake type; also collects the energy drift.
-    let mut serial_2s = 0.0;
-    let mut serial_2p = 0.0;
-    let mut max_energy_drift = 0.0f64;
-    for d in &draws {
-        let t = Instant::now();
-        let s = d.simulate(&model)?;
+    Ok(times)
+}
+
+/// The serial peer run, split by wake type, with the largest 2P energy drift.
+struct SerialTimes {
+    two_s_seconds: f64,
+    two_p_seconds: f64,
+    max_energy_drift: f64,
+}
+
+fn time_serial(model: &SensorModel, draws: &[Draw]) -> Result<SerialTimes, SignalError> {
+    let mut times = SerialTimes {
+        two_s_seconds: 0.0,
+        two_p_seconds: 0.0,
+        max_energy_drift: 0.0,
+    };
+    for d in draws {
+        let t = std::time::Instant::now();
+        let s = d.simulate(model)?;
         let e = t.elapsed().as_secs_f64();
         match d.spec {
-            WakeSpec::TwoS { .. } => serial_2s += e,
-            WakeSpec::TwoP { .. } => serial_2p += e,
+            WakeSpec::TwoS { .. } => times.two_s_seconds += e,
+            WakeSpec::TwoP { .. } => times.two_p_seconds += e,
         }
-        max_energy_drift = max_energy_drift.max(s.energy_drift);
+        times.max_energy_drift = times.max_energy_drift.max(s.energy_drift);
     }
-    let simulate_serial_seconds = serial_2s + serial_2p;
-    // Functional versus direct solve on the same instants.
+    Ok(times)
+}
+
+/// One U' evaluation through the precomputed functional and by a direct panel solve, on the
+/// same instants: `(functional, direct)` nanoseconds.
+fn time_sensor_functional(model: &SensorModel, config: &SensorConfig) -> (f64, f64) {
+    use std::time::Instant;
     let vortices =
         crate::wake::pair::base_vortices(GAMMA_RATIO, -0.803, 0.3, 0.5, 0.8, config.strip_period);
     let placed = |i: usize| {
@@ -473,30 +529,13 @@ pub fn benchmark(
     for i in 0..reps {
         sink += model.u_prime(&placed(i));
     }
-    let functional_ns_per_sample = t2.elapsed().as_secs_f64() / reps as f64 * 1e9;
+    let functional_ns = t2.elapsed().as_secs_f64() / reps as f64 * 1e9;
     let reps_direct = 2_000;
     let t3 = Instant::now();
     for i in 0..reps_direct {
         sink -= model.u_prime_direct(&placed(i));
     }
-    let direct_ns_per_sample = t3.elapsed().as_secs_f64() / reps_direct as f64 * 1e9;
+    let direct_ns = t3.elapsed().as_secs_f64() / reps_direct as f64 * 1e9;
     std::hint::black_box(sink);
-    let samples = config.samples;
-    Ok(BenchReport {
-        realizations: set.len(),
-        samples,
-        threads: rayon::current_num_threads(),
-        draw_seconds,
-        simulate_seconds,
-        total_seconds,
-        simulate_serial_seconds,
-        parallel_speedup: simulate_serial_seconds / simulate_seconds,
-        samples_per_second: (set.len() * samples) as f64 / total_seconds,
-        serial_2s_seconds: serial_2s,
-        serial_2p_seconds: serial_2p,
-        functional_ns_per_sample,
-        direct_ns_per_sample,
-        functional_speedup: direct_ns_per_sample / functional_ns_per_sample,
-        max_energy_drift,
-    })
+    (functional_ns, direct_ns)
 }
