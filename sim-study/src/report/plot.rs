@@ -7,7 +7,9 @@
 
 use std::path::Path;
 
+use plotters::chart::SeriesAnno;
 use plotters::coord::Shift;
+use plotters::coord::types::RangedCoordf64;
 use plotters::prelude::*;
 
 use super::ReportError;
@@ -138,11 +140,42 @@ fn data_range(plot: &XyPlot, pick: impl Fn(&(f64, f64)) -> f64) -> (f64, f64) {
     (lo - pad, hi + pad)
 }
 
+/// The chart of one [`XyPlot`] panel.
+type Chart<'a, DB> = ChartContext<'a, DB, Cartesian2d<RangedCoordf64, RangedCoordf64>>;
+
 /// Draws one panel onto `area`.
 pub fn draw_xy<DB: DrawingBackend>(
     area: &DrawingArea<DB, Shift>,
     plot: &XyPlot,
 ) -> Result<(), ReportError> {
+    let mut chart = axes(area, plot)?;
+    for s in &plot.series {
+        let anno = draw_series(&mut chart, s)?;
+        if !s.name.is_empty() {
+            let (mark, colour) = (s.mark, s.colour);
+            anno.label(&s.name)
+                .legend(move |at| legend_mark::<DB>(mark, colour, at));
+        }
+    }
+    draw_notes(&mut chart, &plot.notes)?;
+    if let Some(pos) = plot.legend.clone() {
+        chart
+            .configure_series_labels()
+            .position(pos)
+            .label_font(("sans-serif", 16))
+            .background_style(WHITE.mix(0.85))
+            .border_style(BLACK)
+            .draw()
+            .map_err(plot_err)?;
+    }
+    Ok(())
+}
+
+/// The panel's caption, ranges (given or fitted to the data) and mesh.
+fn axes<'a, DB: DrawingBackend>(
+    area: &'a DrawingArea<DB, Shift>,
+    plot: &XyPlot,
+) -> Result<Chart<'a, DB>, ReportError> {
     let (x0, x1) = plot.x_range.unwrap_or_else(|| {
         let (lo, hi) = data_range(plot, |p| p.0);
         let pad = (hi - lo) / 22.0; // data_range padded 5% on each side; keep lines edge to edge
@@ -167,88 +200,63 @@ pub fn draw_xy<DB: DrawingBackend>(
         .y_labels(8)
         .draw()
         .map_err(plot_err)?;
+    Ok(chart)
+}
+
+/// Draws the finite points of one series with its mark.
+fn draw_series<'a, 'b, DB: DrawingBackend>(
+    chart: &'b mut Chart<'a, DB>,
+    s: &Series,
+) -> Result<&'b mut SeriesAnno<'a, DB>, ReportError> {
+    let colour = s.colour;
     let inside = |p: &&(f64, f64)| p.0.is_finite() && p.1.is_finite();
-    for s in &plot.series {
-        let colour = s.colour;
-        let anno = match s.mark {
-            Mark::Line(w) => chart
-                .draw_series(LineSeries::new(
-                    s.points.iter().filter(inside).copied(),
-                    colour.stroke_width(w),
-                ))
-                .map_err(plot_err)?,
-            Mark::Dot(r) => chart
-                .draw_series(
-                    s.points
-                        .iter()
-                        .filter(inside)
-                        .map(|&p| Circle::new(p, r, colour.filled())),
-                )
-                .map_err(plot_err)?,
-            Mark::Ring(r) => chart
-                .draw_series(
-                    s.points
-                        .iter()
-                        .filter(inside)
-                        .map(|&p| Circle::new(p, r, colour.stroke_width(2))),
-                )
-                .map_err(plot_err)?,
-            Mark::Cross(r) => chart
-                .draw_series(
-                    s.points
-                        .iter()
-                        .filter(inside)
-                        .map(|&p| Cross::new(p, r, colour.stroke_width(3))),
-                )
-                .map_err(plot_err)?,
-            Mark::Segments(w) => chart
-                .draw_series(
-                    s.points
-                        .chunks_exact(2)
-                        .filter(|pair| pair.iter().all(|p| p.0.is_finite() && p.1.is_finite()))
-                        .map(|pair| {
-                            PathElement::new(vec![pair[0], pair[1]], colour.stroke_width(w))
-                        }),
-                )
-                .map_err(plot_err)?,
-        };
-        if !s.name.is_empty() {
-            let mark = s.mark;
-            anno.label(&s.name)
-                .legend(move |(x, y)| -> DynElement<'static, DB, (i32, i32)> {
-                    match mark {
-                        Mark::Line(w) | Mark::Segments(w) => {
-                            PathElement::new(vec![(x, y), (x + 20, y)], colour.stroke_width(w))
-                                .into_dyn()
-                        }
-                        Mark::Dot(_) => Circle::new((x + 10, y), 5, colour.filled()).into_dyn(),
-                        Mark::Ring(_) => {
-                            Circle::new((x + 10, y), 6, colour.stroke_width(2)).into_dyn()
-                        }
-                        Mark::Cross(_) => {
-                            Cross::new((x + 10, y), 6, colour.stroke_width(3)).into_dyn()
-                        }
-                    }
-                });
+    let points = s.points.iter().filter(inside).copied();
+    match s.mark {
+        Mark::Line(w) => chart.draw_series(LineSeries::new(points, colour.stroke_width(w))),
+        Mark::Dot(r) => chart.draw_series(points.map(|p| Circle::new(p, r, colour.filled()))),
+        Mark::Ring(r) => {
+            chart.draw_series(points.map(|p| Circle::new(p, r, colour.stroke_width(2))))
         }
+        Mark::Cross(r) => {
+            chart.draw_series(points.map(|p| Cross::new(p, r, colour.stroke_width(3))))
+        }
+        Mark::Segments(w) => chart.draw_series(
+            s.points
+                .chunks_exact(2)
+                .filter(|pair| pair.iter().all(|p| p.0.is_finite() && p.1.is_finite()))
+                .map(|pair| PathElement::new(vec![pair[0], pair[1]], colour.stroke_width(w))),
+        ),
     }
-    for note in &plot.notes {
+    .map_err(plot_err)
+}
+
+/// The legend's sample of a series' mark, drawn at `(x, y)`.
+fn legend_mark<DB: DrawingBackend>(
+    mark: Mark,
+    colour: RGBColor,
+    (x, y): (i32, i32),
+) -> DynElement<'static, DB, (i32, i32)> {
+    match mark {
+        Mark::Line(w) | Mark::Segments(w) => {
+            PathElement::new(vec![(x, y), (x + 20, y)], colour.stroke_width(w)).into_dyn()
+        }
+        Mark::Dot(_) => Circle::new((x + 10, y), 5, colour.filled()).into_dyn(),
+        Mark::Ring(_) => Circle::new((x + 10, y), 6, colour.stroke_width(2)).into_dyn(),
+        Mark::Cross(_) => Cross::new((x + 10, y), 6, colour.stroke_width(3)).into_dyn(),
+    }
+}
+
+fn draw_notes<DB: DrawingBackend>(
+    chart: &mut Chart<'_, DB>,
+    notes: &[Note],
+) -> Result<(), ReportError> {
+    for note in notes {
         chart
             .draw_series(std::iter::once(Text::new(
                 note.text.clone(),
                 note.at,
                 ("sans-serif", 16).into_font().color(&note.colour),
             )))
-            .map_err(plot_err)?;
-    }
-    if let Some(pos) = plot.legend.clone() {
-        chart
-            .configure_series_labels()
-            .position(pos)
-            .label_font(("sans-serif", 16))
-            .background_style(WHITE.mix(0.85))
-            .border_style(BLACK)
-            .draw()
             .map_err(plot_err)?;
     }
     Ok(())
