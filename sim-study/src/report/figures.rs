@@ -51,74 +51,159 @@ pub fn phase_panel(
     title: String,
     legend: bool,
 ) -> Result<XyPlot, ReportError> {
-    let gamma = GAMMA_RATIO;
-    let n = 241;
-    let xs: Vec<f64> = (0..n)
-        .map(|i| -FRAC_PI_2 + PI * i as f64 / (n - 1) as f64)
-        .collect();
-    let ys: Vec<f64> = (0..n)
-        .map(|j| -6.0 + 12.0 * j as f64 / (n - 1) as f64)
-        .collect();
-    let values: Vec<Vec<f64>> = ys
-        .iter()
-        .map(|&y| {
-            xs.iter()
-                .map(|&x| reduced_hamiltonian(x, y, gamma, p))
-                .collect()
-        })
-        .collect();
-    // Levels at evenly spaced quantiles: H is logarithmic near the singular points, so equal
-    // steps in H would crowd there and leave the rest of the plane empty.
-    let mut sorted: Vec<f64> = values
-        .iter()
-        .flatten()
-        .copied()
-        .filter(|v| v.is_finite())
-        .collect();
-    sorted.sort_by(f64::total_cmp);
-    let mut contour = Vec::new();
-    for q in 1..28 {
-        let level = sorted[(sorted.len() - 1) * q / 28];
-        contour.extend(level_segments(&xs, &ys, &values, level));
-    }
-    let classifier = RegimeClassifier::new(gamma, p).map_err(super::pipe("critical points"))?;
-    let mut separatrices = Vec::new();
-    let mut saddles = Vec::new();
-    let mut centres = Vec::new();
-    for c in classifier.critical_points() {
-        if c.y.abs() > 6.5 {
-            continue;
-        }
-        match c.kind {
-            CriticalKind::Saddle => {
-                separatrices.extend(level_segments(&xs, &ys, &values, c.h));
-                saddles.push((c.x, c.y));
-                if c.x > 1.0 {
-                    saddles.push((-c.x, c.y)); // the same point seen at X = -pi/2
-                }
-            }
-            CriticalKind::Centre => centres.push((c.x, c.y)),
-        }
-    }
-    let sing = singular_points(gamma, p);
-    let mut singular: Vec<(f64, f64)> = sing.iter().copied().filter(|s| s.1.abs() <= 6.0).collect();
-    if sing[1].1.abs() <= 6.0 {
-        singular.push((-sing[1].0, sing[1].1));
-    }
+    let grid = HamiltonianGrid::new(GAMMA_RATIO, p);
+    let classifier =
+        RegimeClassifier::new(GAMMA_RATIO, p).map_err(super::pipe("critical points"))?;
+    let critical = CriticalMarks::new(&grid, &classifier);
     let mut series = vec![
         Series {
             name: "level curves of H".into(),
             colour: CONTOUR,
             mark: Mark::Segments(1),
-            points: contour,
+            points: grid.quantile_contours(),
         },
         Series {
             name: "separatrices".into(),
             colour: SEPARATRIX,
             mark: Mark::Segments(2),
-            points: separatrices,
+            points: critical.separatrices,
         },
     ];
+    series.extend(regime_dots(dots));
+    series.push(Series {
+        name: "saddles".into(),
+        colour: SEPARATRIX,
+        mark: Mark::Ring(5),
+        points: critical.saddles,
+    });
+    if !critical.centres.is_empty() {
+        series.push(Series {
+            name: "centre".into(),
+            colour: SEPARATRIX,
+            mark: Mark::Dot(5),
+            points: critical.centres,
+        });
+    }
+    series.push(Series {
+        name: "singular points".into(),
+        colour: SEPARATRIX,
+        mark: Mark::Cross(4),
+        points: visible_singular_points(GAMMA_RATIO, p),
+    });
+    series.extend(highlight.iter().map(|&(x, y, c)| Series {
+        name: String::new(),
+        colour: c,
+        mark: Mark::Cross(9),
+        points: vec![(x, y)],
+    }));
+    Ok(XyPlot {
+        title,
+        x_label: "X = pi Re(z1 - z2)/L (rad)".into(),
+        y_label: "Y = pi Im(z1 - z2)/L".into(),
+        x_range: Some((-FRAC_PI_2, FRAC_PI_2)),
+        y_range: Some((-6.0, 6.0)),
+        series,
+        notes: vec![],
+        legend: legend.then_some(SeriesLabelPosition::LowerRight),
+    })
+}
+
+/// The reduced Hamiltonian sampled on the panel's (X, Y) grid.
+struct HamiltonianGrid {
+    xs: Vec<f64>,
+    ys: Vec<f64>,
+    values: Vec<Vec<f64>>,
+}
+
+impl HamiltonianGrid {
+    fn new(gamma: f64, p: f64) -> Self {
+        let n = 241;
+        let xs: Vec<f64> = (0..n)
+            .map(|i| -FRAC_PI_2 + PI * i as f64 / (n - 1) as f64)
+            .collect();
+        let ys: Vec<f64> = (0..n)
+            .map(|j| -6.0 + 12.0 * j as f64 / (n - 1) as f64)
+            .collect();
+        let values = ys
+            .iter()
+            .map(|&y| {
+                xs.iter()
+                    .map(|&x| reduced_hamiltonian(x, y, gamma, p))
+                    .collect()
+            })
+            .collect();
+        HamiltonianGrid { xs, ys, values }
+    }
+
+    fn level(&self, h: f64) -> Vec<(f64, f64)> {
+        level_segments(&self.xs, &self.ys, &self.values, h)
+    }
+
+    /// Level curves at evenly spaced quantiles of H: H is logarithmic near the singular points,
+    /// so equal steps in H would crowd there and leave the rest of the plane empty.
+    fn quantile_contours(&self) -> Vec<(f64, f64)> {
+        let mut sorted: Vec<f64> = self
+            .values
+            .iter()
+            .flatten()
+            .copied()
+            .filter(|v| v.is_finite())
+            .collect();
+        sorted.sort_by(f64::total_cmp);
+        let mut contour = Vec::new();
+        for q in 1..28 {
+            contour.extend(self.level(sorted[(sorted.len() - 1) * q / 28]));
+        }
+        contour
+    }
+}
+
+/// Separatrices (the level curves through the saddles), saddles and centres inside the panel.
+struct CriticalMarks {
+    separatrices: Vec<(f64, f64)>,
+    saddles: Vec<(f64, f64)>,
+    centres: Vec<(f64, f64)>,
+}
+
+impl CriticalMarks {
+    fn new(grid: &HamiltonianGrid, classifier: &RegimeClassifier) -> Self {
+        let mut marks = CriticalMarks {
+            separatrices: Vec::new(),
+            saddles: Vec::new(),
+            centres: Vec::new(),
+        };
+        for c in classifier.critical_points() {
+            if c.y.abs() > 6.5 {
+                continue;
+            }
+            match c.kind {
+                CriticalKind::Saddle => {
+                    marks.separatrices.extend(grid.level(c.h));
+                    marks.saddles.push((c.x, c.y));
+                    if c.x > 1.0 {
+                        marks.saddles.push((-c.x, c.y)); // the same point seen at X = -pi/2
+                    }
+                }
+                CriticalKind::Centre => marks.centres.push((c.x, c.y)),
+            }
+        }
+        marks
+    }
+}
+
+/// The singular points inside the panel, the (1,4) point also at its image X -> -X.
+fn visible_singular_points(gamma: f64, p: f64) -> Vec<(f64, f64)> {
+    let sing = singular_points(gamma, p);
+    let mut singular: Vec<(f64, f64)> = sing.iter().copied().filter(|s| s.1.abs() <= 6.0).collect();
+    if sing[1].1.abs() <= 6.0 {
+        singular.push((-sing[1].0, sing[1].1));
+    }
+    singular
+}
+
+/// One dot series per regime present in `dots` (told apart by their colour).
+fn regime_dots(dots: &[(f64, f64, RGBColor)]) -> Vec<Series> {
+    let mut series = Vec::new();
     for regime in [Regime::E1, Regime::O1, Regime::O2, Regime::Other] {
         let colour = regime_of_colour(regime);
         let pts: Vec<(f64, f64)> = dots
@@ -130,44 +215,7 @@ pub fn phase_panel(
             series.push(Series::dots(regime.name(), colour, 3, pts));
         }
     }
-    series.push(Series {
-        name: "saddles".into(),
-        colour: SEPARATRIX,
-        mark: Mark::Ring(5),
-        points: saddles,
-    });
-    if !centres.is_empty() {
-        series.push(Series {
-            name: "centre".into(),
-            colour: SEPARATRIX,
-            mark: Mark::Dot(5),
-            points: centres,
-        });
-    }
-    series.push(Series {
-        name: "singular points".into(),
-        colour: SEPARATRIX,
-        mark: Mark::Cross(4),
-        points: singular,
-    });
-    for &(x, y, c) in highlight {
-        series.push(Series {
-            name: String::new(),
-            colour: c,
-            mark: Mark::Cross(9),
-            points: vec![(x, y)],
-        });
-    }
-    Ok(XyPlot {
-        title,
-        x_label: "X = pi Re(z1 - z2)/L (rad)".into(),
-        y_label: "Y = pi Im(z1 - z2)/L".into(),
-        x_range: Some((-FRAC_PI_2, FRAC_PI_2)),
-        y_range: Some((-6.0, 6.0)),
-        series,
-        notes: vec![],
-        legend: legend.then_some(SeriesLabelPosition::LowerRight),
-    })
+    series
 }
 
 /// Random initial separations at impulse `p`, labelled (figure 3's sample dots).
