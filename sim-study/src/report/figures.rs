@@ -817,45 +817,32 @@ pub fn separatrix_study(
     evals: &[(&str, &Evaluation)],
     tests: &[Sample],
 ) -> Result<(String, String), ReportError> {
+    separatrix_bins(path_bins, evals)?;
+    // Misclassified 2P tests of the last evaluation (enhanced), on their own phase portrait.
+    let Some((name, e)) = evals.last() else {
+        return Err(ReportError::Pipeline {
+            what: "the accuracy figure (no evaluation)".into(),
+            source: None,
+        });
+    };
+    misclassified_portraits(path_phase, name, e, tests)?;
+    Ok((
+        "Accuracy on 2P test wakes against the distance of their H from the nearest saddle level (log scale): \
+         wakes whose level curve runs close to a separatrix are the ones the classifier gets wrong."
+            .into(),
+        format!(
+            "Where the {name} classifier fails: every 2P test wake on the phase portrait of its impulse P (dots coloured by the true regime), \
+             misclassified ones as crosses in the colour of the predicted regime. Most sit on or next to the separatrices (black)."
+        ),
+    ))
+}
+
+/// Accuracy per |H - H_saddle| bin, one line with Wilson bars per evaluation.
+fn separatrix_bins(path: &Path, evals: &[(&str, &Evaluation)]) -> Result<(), ReportError> {
     let mut series = Vec::new();
     for (i, (name, e)) in evals.iter().enumerate() {
         let colour = if i == 0 { SEPARATRIX } else { HIGHLIGHT };
-        let mut pts = Vec::new();
-        let mut bars = Vec::new();
-        for b in e.separatrix.iter().filter(|b| b.total > 0) {
-            // Plot at the bin's geometric centre (the first bin starts at 0: use half its top).
-            let x = if b.from == 0.0 {
-                (b.to / 2.0).log10()
-            } else if b.to.is_finite() {
-                (b.from * b.to).sqrt().log10()
-            } else {
-                (b.from * 3.0).log10()
-            };
-            let acc = 100.0 * b.correct as f64 / b.total as f64;
-            pts.push((x, acc));
-            bars.push((x, 100.0 * b.ci95.lo));
-            bars.push((x, 100.0 * b.ci95.hi));
-        }
-        series.push(Series::line(
-            format!(
-                "{name} (k = {}, {} entries)",
-                e.config.default_k, e.config.default_size
-            ),
-            colour,
-            pts.clone(),
-        ));
-        series.push(Series {
-            name: String::new(),
-            colour,
-            mark: Mark::Dot(5),
-            points: pts,
-        });
-        series.push(Series {
-            name: String::new(),
-            colour,
-            mark: Mark::Segments(2),
-            points: bars,
-        });
+        series.extend(separatrix_series(name, e, colour));
     }
     let plot = XyPlot {
         title: "2P test wakes: accuracy vs distance of H from the nearest separatrix level".into(),
@@ -866,18 +853,60 @@ pub fn separatrix_study(
         legend: Some(SeriesLabelPosition::LowerRight),
         ..Default::default()
     };
-    write_single(path_bins, &plot)?;
+    write_single(path, &plot)
+}
 
-    // Misclassified 2P tests of the last evaluation (enhanced), on their own phase portrait.
-    let Some((name, e)) = evals.last() else {
-        return Err(ReportError::Pipeline {
-            what: "the accuracy figure (no evaluation)".into(),
-            source: None,
-        });
-    };
-    let impulses = sim_physics::wake::pair::IMPULSE_SET;
+/// One evaluation's separatrix bins as a line, its dots and its interval bars.
+fn separatrix_series(name: &str, e: &Evaluation, colour: RGBColor) -> [Series; 3] {
+    let mut pts = Vec::new();
+    let mut bars = Vec::new();
+    for b in e.separatrix.iter().filter(|b| b.total > 0) {
+        // Plot at the bin's geometric centre (the first bin starts at 0: use half its top).
+        let x = if b.from == 0.0 {
+            (b.to / 2.0).log10()
+        } else if b.to.is_finite() {
+            (b.from * b.to).sqrt().log10()
+        } else {
+            (b.from * 3.0).log10()
+        };
+        let acc = 100.0 * b.correct as f64 / b.total as f64;
+        pts.push((x, acc));
+        bars.push((x, 100.0 * b.ci95.lo));
+        bars.push((x, 100.0 * b.ci95.hi));
+    }
+    [
+        Series::line(
+            format!(
+                "{name} (k = {}, {} entries)",
+                e.config.default_k, e.config.default_size
+            ),
+            colour,
+            pts.clone(),
+        ),
+        Series {
+            name: String::new(),
+            colour,
+            mark: Mark::Dot(5),
+            points: pts,
+        },
+        Series {
+            name: String::new(),
+            colour,
+            mark: Mark::Segments(2),
+            points: bars,
+        },
+    ]
+}
+
+/// Every 2P test wake on the phase portrait of its impulse, the misclassified ones as crosses.
+fn misclassified_portraits(
+    path: &Path,
+    name: &str,
+    e: &Evaluation,
+    tests: &[Sample],
+) -> Result<(), ReportError> {
     let mut panels = Vec::new();
-    for &p in impulses.iter() {
+    for &p in sim_physics::wake::pair::IMPULSE_SET.iter() {
         let dots: Vec<(f64, f64, RGBColor)> = tests
             .iter()
             .filter_map(|t| match t.spec {
@@ -909,7 +938,7 @@ pub fn separatrix_study(
         )?);
     }
     write_grid(
-        path_phase,
+        path,
         &format!(
             "{name}: 2P test wakes (dots, true regime) and the misclassified ones (crosses, coloured by the predicted regime)"
         ),
@@ -917,16 +946,7 @@ pub fn separatrix_study(
         4,
         (560, 520),
         &panels,
-    )?;
-    Ok((
-        "Accuracy on 2P test wakes against the distance of their H from the nearest saddle level (log scale): \
-         wakes whose level curve runs close to a separatrix are the ones the classifier gets wrong."
-            .into(),
-        format!(
-            "Where the {name} classifier fails: every 2P test wake on the phase portrait of its impulse P (dots coloured by the true regime), \
-             misclassified ones as crosses in the colour of the predicted regime. Most sit on or next to the separatrices (black)."
-        ),
-    ))
+    )
 }
 
 /// A library feature set name for captions.
