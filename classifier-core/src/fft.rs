@@ -57,14 +57,18 @@ pub fn load_bit_reversed(
     mut f: impl FnMut(usize, f32) -> f32,
 ) {
     let (z, _) = buf.as_chunks_mut::<2>();
-    let (pairs, _) = samples.as_chunks::<2>();
+    let (halves, _) = z.as_chunks_mut::<{ HALF / 2 }>();
+    let [lo, hi] = halves else { return };
+    // Two complex values per step: for an even n, bit-reversing n + 1 sets the top bit of the
+    // reversal of n, so the pair lands at the same place in the two halves.
+    let (quads, _) = samples.as_chunks::<4>();
     const SHIFT: u32 = usize::BITS - HALF.trailing_zeros();
-    for (n, &[re, im]) in pairs.iter().enumerate() {
-        // `reverse_bits` is one `RBIT`; the index is below HALF by construction.
-        let r = (n.reverse_bits() >> SHIFT) & (HALF - 1);
-        if let Some(slot) = z.get_mut(r) {
-            *slot = [f(2 * n, re), f(2 * n + 1, im)];
-        }
+    for (m, &[a, b, c, d]) in quads.iter().enumerate() {
+        let n = 2 * m;
+        // `reverse_bits` is one `RBIT`; the index is below HALF / 2 by construction.
+        let r = (n.reverse_bits() >> SHIFT) & (HALF / 2 - 1);
+        lo[r] = [f(2 * n, a), f(2 * n + 1, b)];
+        hi[r] = [f(2 * n + 2, c), f(2 * n + 3, d)];
     }
 }
 
