@@ -79,11 +79,17 @@ pub fn rfft_bit_reversed(buf: &mut [f32; WINDOW_LEN]) {
     let Ok(z) = <&mut [C; HALF]>::try_from(z) else {
         return;
     };
-    radix4_pass::<1>(z);
-    radix4_pass::<4>(z);
-    radix4_pass::<16>(z);
-    radix4_pass::<64>(z);
-    radix4_pass::<256>(z);
+    transform::<{ cfg!(target_arch = "arm") }>(z);
+}
+
+/// [`rfft_bit_reversed`] with the loop order of the radix-4 passes chosen (see
+/// [`radix4_pass`]); the tests run both.
+fn transform<const COLUMNS_OUTSIDE: bool>(z: &mut [C; HALF]) {
+    radix4_pass::<1, COLUMNS_OUTSIDE>(z);
+    radix4_pass::<4, COLUMNS_OUTSIDE>(z);
+    radix4_pass::<16, COLUMNS_OUTSIDE>(z);
+    radix4_pass::<64, COLUMNS_OUTSIDE>(z);
+    radix4_pass::<256, COLUMNS_OUTSIDE>(z);
     last_stage_and_split(z);
 }
 
@@ -159,48 +165,66 @@ fn sub([a, b]: C, [c, d]: C) -> C {
 
 /// Stages of size `2Q` and `4Q`. In a block of `4Q` values the quarters `a, b, c, d` at column
 /// `j` take part in the butterflies `(a, b)`, `(c, d)` (twiddle `W_2Q^j`), then `(a, c)`
-/// (`W_4Q^j`) and `(b, d)` (`W_4Q^(j+Q) = -i W_4Q^j`).
+/// (`W_4Q^j`) and `(b, d)` (`W_4Q^(j+Q) = -i W_4Q^j`). `COLUMNS_OUTSIDE`: columns in the outer
+/// loop, so each twiddle is read once per pass (the M4F, where loads are instructions);
+/// otherwise blocks outside and contiguous columns inside (the host, where that order is
+/// faster). Same operations either way, so the same bits.
 #[inline(always)]
-fn radix4_pass<const Q: usize>(z: &mut [C; HALF]) {
+fn radix4_pass<const Q: usize, const COLUMNS_OUTSIDE: bool>(z: &mut [C; HALF]) {
     let (quarters, _) = z.as_chunks_mut::<Q>();
-    column::<Q, _, _, _>(quarters, 0, One, One, MinusI);
+    if COLUMNS_OUTSIDE {
+        columns::<Q, _>(&mut AllBlocks(quarters));
+    } else {
+        for block in quarters.chunks_exact_mut(4) {
+            columns::<Q, _>(&mut AllBlocks(block));
+        }
+    }
+}
+
+/// Visits the columns `j = 0..Q` of a radix-4 pass with their twiddles.
+#[inline(always)]
+fn columns<const Q: usize, V: Visit<Q>>(v: &mut V) {
+    v.column(0, One, One, MinusI);
     if Q == 1 {
         return;
     }
     let (step1, step2) = (2 * QUARTER / Q, QUARTER / Q);
     for j in 1..Q / 2 {
         let w2 = low(j * step2);
-        column::<Q, _, _, _>(quarters, j, low(j * step1), w2, High(w2.0, w2.1));
+        v.column(j, low(j * step1), w2, High(w2.0, w2.1));
     }
     let w2 = low(Q / 2 * step2);
-    column::<Q, _, _, _>(quarters, Q / 2, MinusI, w2, High(w2.0, w2.1));
+    v.column(Q / 2, MinusI, w2, High(w2.0, w2.1));
     for j in Q / 2 + 1..Q {
         let Low(c, s) = low((j - Q / 2) * step1);
         let w2 = low(j * step2);
-        column::<Q, _, _, _>(quarters, j, High(c, s), w2, High(w2.0, w2.1));
+        v.column(j, High(c, s), w2, High(w2.0, w2.1));
     }
 }
 
-/// Column `j` of every block of [`radix4_pass`].
-#[inline(always)]
-fn column<const Q: usize, T1: Twiddle, T2: Twiddle, T3: Twiddle>(
-    quarters: &mut [[C; Q]],
-    j: usize,
-    w1: T1,
-    w2: T2,
-    w3: T3,
-) {
-    let j = j & (Q - 1);
-    for block in quarters.chunks_exact_mut(4) {
-        let [a, b, c, d] = block else { continue };
-        let y = w1.mul(b[j]);
-        let (a1, b1) = (add(a[j], y), sub(a[j], y));
-        let y = w1.mul(d[j]);
-        let (c1, d1) = (add(c[j], y), sub(c[j], y));
-        let y = w2.mul(c1);
-        (a[j], c[j]) = (add(a1, y), sub(a1, y));
-        let y = w3.mul(d1);
-        (b[j], d[j]) = (add(b1, y), sub(b1, y));
+trait Visit<const Q: usize> {
+    fn column<T1: Twiddle, T2: Twiddle, T3: Twiddle>(&mut self, j: usize, w1: T1, w2: T2, w3: T3);
+}
+
+/// Blocks of four quarters (`[a, b, c, d]` each).
+struct AllBlocks<'a, const Q: usize>(&'a mut [[C; Q]]);
+
+impl<const Q: usize> Visit<Q> for AllBlocks<'_, Q> {
+    /// Column `j` of every block.
+    #[inline(always)]
+    fn column<T1: Twiddle, T2: Twiddle, T3: Twiddle>(&mut self, j: usize, w1: T1, w2: T2, w3: T3) {
+        let j = j & (Q - 1);
+        for block in self.0.chunks_exact_mut(4) {
+            let [a, b, c, d] = block else { continue };
+            let y = w1.mul(b[j]);
+            let (a1, b1) = (add(a[j], y), sub(a[j], y));
+            let y = w1.mul(d[j]);
+            let (c1, d1) = (add(c[j], y), sub(c[j], y));
+            let y = w2.mul(c1);
+            (a[j], c[j]) = (add(a1, y), sub(a1, y));
+            let y = w3.mul(d1);
+            (b[j], d[j]) = (add(b1, y), sub(b1, y));
+        }
     }
 }
 
@@ -266,11 +290,36 @@ mod tests {
     use rand::{Rng, SeedableRng};
     use rand_chacha::ChaCha8Rng;
 
+    /// Both loop orders (the M4F's and the host's); they must agree bit for bit.
     fn ours(samples: &[f32; WINDOW_LEN]) -> Box<[f32; WINDOW_LEN]> {
-        let mut buf = Box::new([0.0f32; WINDOW_LEN]);
-        load_bit_reversed(&mut buf, samples, |_, x| x);
-        rfft_bit_reversed(&mut buf);
-        buf
+        let run = |columns_outside: bool| {
+            let mut buf = Box::new([0.0f32; WINDOW_LEN]);
+            load_bit_reversed(&mut buf, samples, |_, x| x);
+            let (z, _) = buf.as_chunks_mut::<2>();
+            let z = <&mut [C; HALF]>::try_from(z).unwrap();
+            if columns_outside {
+                transform::<true>(z);
+            } else {
+                transform::<false>(z);
+            }
+            buf
+        };
+        let (a, b) = (run(true), run(false));
+        for (x, y) in a.iter().zip(b.iter()) {
+            assert!(
+                x.to_bits() == y.to_bits() || (x.is_nan() && y.is_nan()),
+                "{x} vs {y}"
+            );
+        }
+        let mut c = Box::new([0.0f32; WINDOW_LEN]);
+        load_bit_reversed(&mut c, samples, |_, x| x);
+        rfft_bit_reversed(&mut c);
+        assert!(
+            c.iter()
+                .zip(a.iter())
+                .all(|(x, y)| x.to_bits() == y.to_bits() || (x.is_nan() && y.is_nan()))
+        );
+        a
     }
 
     fn microfft(samples: &[f32; WINDOW_LEN]) -> Box<[f32; WINDOW_LEN]> {

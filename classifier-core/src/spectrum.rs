@@ -1,7 +1,8 @@
 //! Single-sided amplitude spectrum of one window (conventions §9).
 //!
-//! Mean removal, an optional taper, the in-place real FFT of [`crate::fft`] (microfft's
-//! `rfft_4096`, bit for bit), then `A_k = 2|X_k|/N`. The
+//! Mean removal, an optional taper, an in-place real FFT, then `A_k = 2|X_k|/N`. The FFT is
+//! microfft's `rfft_4096` on the host and [`crate::fft`] (the same operations, scheduled for the
+//! Cortex-M4F: the same bits, its tests compare them) on the microcontroller. The
 //! FFT packs the real Nyquist coefficient into the imaginary part of bin 0; it is unpacked here so
 //! that `amplitudes()[N/2]` is the Nyquist amplitude. DC and Nyquist have no negative-frequency
 //! twin, so they are scaled by `1/N`, not `2/N`: a cosine of amplitude 1 reads 1 in every bin.
@@ -10,6 +11,7 @@
 //! coefficients at index `2k`, `2k + 1`), so a spectrum costs one window of RAM, not two.
 
 use crate::config::{DT, SPECTRUM_LEN, WINDOW_LEN};
+#[cfg(target_arch = "arm")]
 use crate::fft;
 
 /// Weighting applied to the mean-removed window before the FFT.
@@ -93,18 +95,33 @@ impl Spectrum {
             return Err(SpectrumError::NonFinite { index });
         }
         let buf = &mut self.buf;
-        match taper {
-            Taper::Rectangular => fft::load_bit_reversed(buf, window, |_, x| x - mean),
-            Taper::Hann => {
-                // Periodic Hann: w_n = sin^2(pi n / N), mean exactly 1/2.
-                let step = core::f32::consts::PI / WINDOW_LEN as f32;
-                fft::load_bit_reversed(buf, window, |n, x| {
-                    let s = libm::sinf(step * n as f32);
-                    (x - mean) * 2.0 * s * s
-                });
+        let step = core::f32::consts::PI / WINDOW_LEN as f32;
+        // Periodic Hann: w_n = sin^2(pi n / N), mean exactly 1/2.
+        let hann = |n: usize, x: f32| {
+            let s = libm::sinf(step * n as f32);
+            (x - mean) * 2.0 * s * s
+        };
+        // The same operations, so the same bits, on both paths (`fft`'s tests compare them).
+        #[cfg(target_arch = "arm")]
+        {
+            match taper {
+                Taper::Rectangular => fft::load_bit_reversed(buf, window, |_, x| x - mean),
+                Taper::Hann => fft::load_bit_reversed(buf, window, hann),
             }
+            fft::rfft_bit_reversed(buf);
         }
-        fft::rfft_bit_reversed(buf);
+        #[cfg(not(target_arch = "arm"))]
+        {
+            buf.copy_from_slice(window);
+            match taper {
+                Taper::Rectangular => buf.iter_mut().for_each(|b| *b -= mean),
+                Taper::Hann => buf
+                    .iter_mut()
+                    .enumerate()
+                    .for_each(|(n, b)| *b = hann(n, *b)),
+            }
+            let _ = microfft::real::rfft_4096(buf);
+        }
         // In place: buf = [Re X_0, Re X_{N/2}, Re X_1, Im X_1, Re X_2, ...].
         let nyquist = buf[1];
         let scale = 2.0 / WINDOW_LEN as f32;
@@ -183,24 +200,13 @@ pub(crate) const LANES: usize = 8;
 /// Arithmetic mean in a fixed summation order (sample `i` goes to partial sum `i % LANES`):
 /// bit-identical on every target.
 pub(crate) fn mean(samples: &[f32]) -> f32 {
+    let mut acc = [0.0f32; LANES];
     let (chunks, tail) = samples.as_chunks::<LANES>();
-    // Eight named accumulators, not an indexed array: they stay in registers even where the
-    // compiler does not unroll (the firmware's opt-level "s"), one load and add per sample.
-    let [
-        mut a0,
-        mut a1,
-        mut a2,
-        mut a3,
-        mut a4,
-        mut a5,
-        mut a6,
-        mut a7,
-    ] = [0.0f32; LANES];
-    for &[x0, x1, x2, x3, x4, x5, x6, x7] in chunks {
-        (a0, a1, a2, a3) = (a0 + x0, a1 + x1, a2 + x2, a3 + x3);
-        (a4, a5, a6, a7) = (a4 + x4, a5 + x5, a6 + x6, a7 + x7);
+    for c in chunks {
+        for l in 0..LANES {
+            acc[l] += c[l];
+        }
     }
-    let mut acc = [a0, a1, a2, a3, a4, a5, a6, a7];
     for (l, &x) in tail.iter().enumerate() {
         // `% LANES` is a no-op (a remainder is shorter than a chunk) that drops the bounds check.
         acc[l % LANES] += x;
