@@ -1,5 +1,6 @@
-//! The 4096-point real FFT of the spectrum, computing exactly what microfft 0.6's `rfft_4096`
-//! computes, structured for the Cortex-M4F.
+//! The 4096-point real FFT of the spectrum on the Cortex-M4F, computing exactly what microfft
+//! 0.6's `rfft_4096` computes (which the host runs: its loops vectorize there), structured for
+//! the microcontroller.
 //!
 //! microfft packs the 4096 samples into 2048 complex values, bit-reverses them, runs a recursive
 //! radix-2 decimation-in-time FFT and splits the result into the real spectrum. Every output is
@@ -10,7 +11,8 @@
 //!   table, no swap pass);
 //! - runs two radix-2 stages per pass over memory (radix 2^2: four values in registers, two
 //!   butterfly stages), iterating over twiddle factors outside and blocks inside, so a twiddle
-//!   is read from the table once per pass, not once per butterfly;
+//!   is read from the table once per pass, not once per butterfly (the other order, for hosts,
+//!   is tested too);
 //! - takes the twiddles from microfft's own sine table ([`table::SIN`]) and multiplies with
 //!   microfft's formula `(w.re x.re - w.im x.im, w.re x.im + w.im x.re)`, rewritten only by
 //!   exact identities: `a - (-b) = a + b` for table entries that are negated sines, and

@@ -21,8 +21,8 @@
 //! 1. **Sampling** ([`window`]): a ring of the last `N` samples with sequence numbers. Gaps and
 //!    NaN/Inf samples restart the window; only `N` consecutive finite samples are handed out.
 //! 2. **Spectrum** ([`spectrum`], [`fft`]): mean removal, an in-place real FFT (microfft's
-//!    `rfft_4096` operation for operation, scheduled for the Cortex-M4F), single-sided
-//!    amplitudes `2|X_k|/N` with the packed Nyquist bin unpacked.
+//!    `rfft_4096` on the host; on the Cortex-M4F [`fft`], the same operations scheduled for it),
+//!    single-sided amplitudes `2|X_k|/N` with the packed Nyquist bin unpacked.
 //! 3. **Fit** ([`fit`]): `a exp(-(f - mu)^2 / (2 sigma^2))` over `0 < f <= 5` by a log-parabola
 //!    start and a bounded Levenberg–Marquardt (nalgebra 3x3), with reasons for failure.
 //! 4. **Features** ([`features`]): the paper's `V = (mu, a, sigma)` or the enhanced set
