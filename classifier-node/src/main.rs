@@ -8,6 +8,7 @@ use clap::{Parser, Subcommand};
 mod engine;
 mod file;
 mod run;
+mod warm;
 
 #[derive(Parser)]
 #[command(

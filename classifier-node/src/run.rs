@@ -36,6 +36,7 @@ use pipeline::{
 };
 
 use crate::engine::{Engine, parse_set};
+use crate::warm::WarmTiming;
 
 #[derive(clap::Args)]
 pub struct Args {
@@ -59,6 +60,10 @@ pub struct Args {
     quiet: bool,
     #[command(flatten)]
     wait: pipeline::WaitArgs,
+    /// After a stop, classify the latest window N times back to back and print the timing as
+    /// one JSON line (the warm peer of the live classification time), 0..=100000; 0: off.
+    #[arg(long, default_value_t = 0, value_parser = pipeline::cli::range::int_in(0usize, 100_000))]
+    warm_bench: usize,
 }
 
 /// How long the samples may stay silent before the node says so (and then again every period).
@@ -472,6 +477,14 @@ impl NodeLoop<'_> {
         }
     }
 
+    /// Times `runs` classifications of the latest window (see [`crate::warm`]); `None` without
+    /// a whole window.
+    fn warm_bench(&mut self, runs: usize) -> Option<WarmTiming> {
+        let window = self.assembler.window.make_contiguous().ok()?;
+        let out = &mut self.out;
+        crate::warm::measure(&out.engine, window, &mut out.scratch, out.k, runs)
+    }
+
     fn summary(&self, outcome: Ended) -> String {
         let u = self.out.unclassified;
         let sent = self.out.results.stats();
@@ -544,6 +557,12 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     )?;
     if let Some(e) = state.out.failure.take() {
         return Err(e);
+    }
+    if args.warm_bench > 0 {
+        println!(
+            "{}",
+            WarmTiming::json_line(state.warm_bench(args.warm_bench))
+        );
     }
     println!("{}", state.summary(outcome));
     Ok(())

@@ -15,7 +15,9 @@
 mod cpu;
 mod report;
 mod stages;
+mod warm;
 
+use std::sync::mpsc;
 use std::time::{Duration, Instant};
 
 use anyhow::Context;
@@ -23,14 +25,11 @@ use classifier_core::config::WINDOW_LEN;
 use pipeline::{ClassificationResult, ServiceNames, WaitArgs, WaitKind};
 
 use crate::monitor::{Event, Flow, Monitor, Percentiles, Receipt, Stats};
-use crate::procs::{Binaries, Domain, Supervised, ensure_binaries};
+use crate::procs::{Binaries, Domain, Supervised, ensure_binaries, start_classifier};
 use cpu::CpuSnapshot;
 use report::RunReport;
 use stages::Breakdown;
-
-/// Median of `classify_window` (paper set, 130 entries, k = 5) from
-/// `cargo bench -p classifier-core --bench window` on this machine when quiet, us.
-const CRITERION_CLASSIFY_US: f64 = 23.5;
+use warm::WarmPeer;
 
 #[derive(clap::Args)]
 pub struct Args {
@@ -66,9 +65,6 @@ pub struct Args {
     /// `--wait event` and `--compare` (that run hangs).
     #[arg(long, value_parser = clap::value_parser!(u8).range(1..=98))]
     fifo: Option<u8>,
-    /// Criterion's classification time on this machine, us (the goal allows 1.3 x this).
-    #[arg(long, default_value_t = CRITERION_CLASSIFY_US)]
-    criterion_us: f64,
 }
 
 /// Which core each process runs on.
@@ -164,7 +160,7 @@ pub fn run(args: Args, names: &ServiceNames, as_json: bool) -> anyhow::Result<()
         }
         reports.push(measure(&args, wait, placement, &cores, &binaries, names)?);
     }
-    report::print(&reports, args.criterion_us, as_json)
+    report::print(&reports, as_json)
 }
 
 /// The strategies to run: the one asked for, or every one with `--compare`.
@@ -279,6 +275,7 @@ impl<'a> Measurement<'a> {
         wait: WaitArgs,
         placement: Option<Placement>,
         stats: &Stats,
+        warm: Option<WarmPeer>,
     ) -> RunReport {
         let got = &self.got;
         let cpu = match (&got.cpu_start, &got.cpu_end) {
@@ -305,6 +302,7 @@ impl<'a> Measurement<'a> {
             cpu,
             lost_samples: stats.classifier_lost + stats.sample_gaps.lost,
             lost_results: stats.result_gaps.lost,
+            warm,
         }
     }
 }
@@ -328,8 +326,9 @@ fn measure(
     // No sample subscription here: a second receiver of every batch would be woken with the
     // classifier and delay it (the one-way baseline is the classifier's own).
     let mut monitor = Monitor::new(names, false, true)?.with_wait(wait.strategy());
+    let (warm_tx, warm_rx) = mpsc::channel();
     let (mut classifier, mut stream) = start_pipeline(
-        args, wait, placement, pinned, cores, binaries, &domain, names,
+        args, wait, placement, pinned, cores, binaries, &domain, names, warm_tx,
     )?;
     if pinned {
         pin(cores, placement.inspector);
@@ -345,6 +344,11 @@ fn measure(
     })?;
     stream.stop();
     classifier.stop();
+    // The classifier printed it after its stop; its stdout reader hands it over at EOF.
+    let warm = warm_rx
+        .recv_timeout(Duration::from_secs(2))
+        .ok()
+        .and_then(|line| WarmPeer::parse(&line));
     if let Some(why) = &run.failure {
         anyhow::bail!("{why}{}{}", classifier.tail_text(), stream.tail_text());
     }
@@ -354,7 +358,13 @@ fn measure(
         monitor.stats.results,
         run.target
     );
-    Ok(run.report(args, wait, pinned.then_some(placement), &monitor.stats))
+    Ok(run.report(
+        args,
+        wait,
+        pinned.then_some(placement),
+        &monitor.stats,
+        warm,
+    ))
 }
 
 /// Unpinned SCHED_FIFO pollers could share a core and starve each other and the machine.
@@ -404,7 +414,11 @@ fn set_fifo(pid: u32, priority: u32) -> anyhow::Result<()> {
     Ok(())
 }
 
+/// Back-to-back classifications the classifier times after its stop (the warm peer).
+const WARM_BENCH_RUNS: usize = 500;
+
 /// Starts the classifier (waits for its ready line) and then the stream, each on its core.
+/// The classifier's warm-bench line (printed after its stop) is sent to `warm_line`.
 #[allow(clippy::too_many_arguments)]
 fn start_pipeline(
     args: &Args,
@@ -415,26 +429,20 @@ fn start_pipeline(
     binaries: &Binaries,
     domain: &Domain,
     names: &ServiceNames,
+    warm_line: mpsc::Sender<String>,
 ) -> anyhow::Result<(Supervised, Supervised)> {
     if pinned {
         pin(cores, placement.classifier);
     }
-    let mut classifier_args = vec![
-        "run".to_string(),
-        "--quiet".into(),
-        "--services".into(),
-        names.namespace.clone(),
-        "--hop".into(),
-        args.hop.to_string(),
-    ];
+    let mut classifier_args = vec!["--hop".to_string(), args.hop.to_string()];
     classifier_args.extend(wait.to_args());
-    let (classifier, _) = Supervised::start(
-        "classifier",
-        &binaries.classifier,
-        &classifier_args,
-        domain,
-        None,
-    )?;
+    classifier_args.extend(["--warm-bench".into(), WARM_BENCH_RUNS.to_string()]);
+    let on_line = Box::new(move |line: String| {
+        if line.starts_with(WarmPeer::LINE_START) {
+            let _ = warm_line.send(line);
+        }
+    });
+    let classifier = start_classifier(binaries, domain, names, &classifier_args, Some(on_line))?;
     if pinned {
         pin(cores, placement.publisher);
     }

@@ -13,6 +13,7 @@
 //! only one that ignores it for [`STOP_GRACE`] is killed, after which its stale iceoryx2 files are
 //! removed by the next node's dead-node cleanup.
 
+use pipeline::ServiceNames;
 use std::io::{BufRead, BufReader};
 use std::path::{Path, PathBuf};
 use std::process::{Child, Command, Stdio};
@@ -198,6 +199,28 @@ impl Drop for Domain {
         // Everything under the private prefix is ours and every user of it has stopped.
         remove_domain_files(|name| name.starts_with(prefix.as_str()));
     }
+}
+
+/// `classifier run --quiet --services NS` plus `extra` (hop, wait strategy, ...), started and
+/// ready (its subscriber exists); later stdout lines go to `on_line`. What `latency` and
+/// `throughput` run.
+pub fn start_classifier(
+    binaries: &Binaries,
+    domain: &Domain,
+    names: &ServiceNames,
+    extra: &[String],
+    on_line: Option<Box<dyn FnMut(String) + Send>>,
+) -> anyhow::Result<Supervised> {
+    let mut args = vec![
+        "run".to_string(),
+        "--quiet".into(),
+        "--services".into(),
+        names.namespace.clone(),
+    ];
+    args.extend_from_slice(extra);
+    let (classifier, _) =
+        Supervised::start("classifier", &binaries.classifier, &args, domain, on_line)?;
+    Ok(classifier)
 }
 
 /// A running child process that is stopped (SIGTERM, then kill) when dropped.

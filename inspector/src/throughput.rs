@@ -15,7 +15,7 @@ use pipeline::{ServiceNames, WaitArgs};
 use serde_json::json;
 
 use crate::monitor::{Event, Flow, Monitor, Stats};
-use crate::procs::{Binaries, Domain, Supervised, ensure_binaries};
+use crate::procs::{Binaries, Domain, Supervised, ensure_binaries, start_classifier};
 
 #[derive(clap::Args)]
 pub struct Args {
@@ -37,7 +37,8 @@ pub fn run(args: Args, names: &ServiceNames, as_json: bool) -> anyhow::Result<()
     let domain = Domain::new();
     let mut monitor = Monitor::new(names, false, false)?.with_wait(args.wait.strategy());
     pin(1);
-    let mut classifier = start_classifier(&args, names, &binaries, &domain)?;
+    // Aligned windows (hop 4096), waiting as asked.
+    let mut classifier = start_classifier(&binaries, &domain, names, &args.wait.to_args(), None)?;
     pin(0);
     let summary = Arc::new(Mutex::new(String::new()));
     let mut stream = start_stream(&args, names, &binaries, &domain, Arc::clone(&summary))?;
@@ -54,26 +55,6 @@ pub fn run(args: Args, names: &ServiceNames, as_json: bool) -> anyhow::Result<()
     }
     let publisher_line = summary.lock().map(|s| s.clone()).unwrap_or_default();
     print_report(&args, &monitor.stats, &timing, &publisher_line, as_json)
-}
-
-/// `classifier run` on aligned windows, waiting as asked; returns once it is ready.
-fn start_classifier(
-    args: &Args,
-    names: &ServiceNames,
-    binaries: &Binaries,
-    domain: &Domain,
-) -> anyhow::Result<Supervised> {
-    let mut classifier_args = vec!["run".to_string(), "--quiet".into()];
-    classifier_args.extend(["--services".into(), names.namespace.clone()]);
-    classifier_args.extend(args.wait.to_args());
-    let (classifier, _) = Supervised::start(
-        "classifier",
-        &binaries.classifier,
-        &classifier_args,
-        domain,
-        None,
-    )?;
-    Ok(classifier)
 }
 
 /// The stream at full speed, precomputed; its last line (the summary) goes to `summary`.

@@ -6,6 +6,7 @@ use serde_json::{Value, json};
 
 use super::Placement;
 use super::stages::{CLASSIFICATION, STAGES};
+use super::warm::WarmPeer;
 use crate::monitor::Percentiles;
 
 /// Process names in the order of [`RunReport::cpu`].
@@ -36,17 +37,22 @@ pub struct RunReport {
     pub cpu: Vec<Option<f64>>,
     pub lost_samples: u64,
     pub lost_results: u64,
+    /// The classifier's back-to-back classifications of its latest window after the stop.
+    pub warm: Option<WarmPeer>,
 }
 
 fn us(ns: u64) -> f64 {
     ns as f64 / 1e3
 }
 
-/// One goal and whether the run met it.
+/// The in-pipeline classification may take this many times its warm peer's median.
+const WARM_FACTOR: f64 = 1.3;
+
+/// One goal and whether the run met it (`None`: the limit could not be measured; not met).
 struct Goal {
     name: String,
     value_us: f64,
-    limit_us: f64,
+    limit_us: Option<f64>,
     met: bool,
 }
 
@@ -60,7 +66,7 @@ impl RunReport {
     }
 
     /// The goals that apply to this run's strategy.
-    fn goals(&self, criterion_us: f64) -> Vec<Goal> {
+    fn goals(&self) -> Vec<Goal> {
         let mut goals = Vec::new();
         let p50 = us(self.window.p50);
         match self.wait.kind {
@@ -81,15 +87,22 @@ impl RunReport {
             }
             WaitKind::Hybrid => {}
         }
-        goals.push(Goal::at_most(
-            "classification p50 <= 1.3 x criterion",
-            us(self.stage_p50(CLASSIFICATION)),
-            1.3 * criterion_us,
-        ));
+        let classification = us(self.stage_p50(CLASSIFICATION));
+        let name = "classification p50 <= 1.3 x warm classification p50 (same run, same node)";
+        goals.push(match self.warm {
+            Some(w) => Goal::at_most(name, classification, WARM_FACTOR * us(w.p50_ns)),
+            None => Goal::unmeasured(name, classification),
+        });
         goals
     }
 
-    fn to_json(&self, criterion_us: f64) -> Value {
+    /// The in-pipeline classification median over the warm peer's.
+    fn warm_ratio(&self) -> Option<f64> {
+        let warm = self.warm.filter(|w| w.p50_ns > 0)?;
+        Some(self.stage_p50(CLASSIFICATION) as f64 / warm.p50_ns as f64)
+    }
+
+    fn to_json(&self) -> Value {
         let stages: serde_json::Map<String, Value> = STAGES
             .iter()
             .zip(&self.stages)
@@ -106,7 +119,7 @@ impl RunReport {
             .map(|(name, c)| (name.to_string(), json!(c)))
             .collect();
         let goals: Vec<Value> = self
-            .goals(criterion_us)
+            .goals()
             .into_iter()
             .map(
                 |g| json!({"goal": g.name, "value": g.value_us, "limit": g.limit_us, "met": g.met}),
@@ -136,6 +149,11 @@ impl RunReport {
             "cpu_seconds_per_wall_second": cpu,
             "lost_samples": self.lost_samples,
             "lost_results": self.lost_results,
+            "classification_warm": self.warm.map(|w| json!({
+                "runs": w.runs, "p50_us": us(w.p50_ns), "p99_us": us(w.p99_ns),
+                "min_us": us(w.min_ns)})),
+            "classification_warm_us": self.warm.map(|w| us(w.p50_ns)),
+            "classification_over_warm": self.warm_ratio(),
             "goals": goals,
         })
     }
@@ -146,8 +164,17 @@ impl Goal {
         Self {
             name: name.to_string(),
             value_us,
-            limit_us,
+            limit_us: Some(limit_us),
             met: value_us <= limit_us,
+        }
+    }
+
+    fn unmeasured(name: &str, value_us: f64) -> Self {
+        Self {
+            name: name.to_string(),
+            value_us,
+            limit_us: None,
+            met: false,
         }
     }
 }
@@ -158,20 +185,19 @@ fn percentiles_json(p: &Percentiles) -> Value {
 }
 
 /// Prints one run as JSON (an object) or several (`{"runs": [...]}`), or as tables.
-pub fn print(reports: &[RunReport], criterion_us: f64, as_json: bool) -> anyhow::Result<()> {
+pub fn print(reports: &[RunReport], as_json: bool) -> anyhow::Result<()> {
     if as_json {
         let value = match reports {
-            [one] => one.to_json(criterion_us),
+            [one] => one.to_json(),
             many => json!({
-                "runs": many.iter().map(|r| r.to_json(criterion_us)).collect::<Vec<_>>(),
-                "criterion_classify_us": criterion_us,
+                "runs": many.iter().map(RunReport::to_json).collect::<Vec<_>>(),
             }),
         };
         println!("{}", serde_json::to_string_pretty(&value).context("json")?);
         return Ok(());
     }
     for r in reports {
-        print_run(r, criterion_us);
+        print_run(r);
     }
     if reports.len() > 1 {
         print_comparison(reports);
@@ -179,7 +205,7 @@ pub fn print(reports: &[RunReport], criterion_us: f64, as_json: bool) -> anyhow:
     Ok(())
 }
 
-fn print_run(r: &RunReport, criterion_us: f64) {
+fn print_run(r: &RunReport) {
     println!("\nwait {}", r.wait.describe());
     println!(
         "{:<36} {:>7} {:>9} {:>9} {:>9} {:>9} {:>9}",
@@ -205,6 +231,14 @@ fn print_run(r: &RunReport, criterion_us: f64) {
         line(&format!("  {name}"), p, Some(*mean));
     }
     line("iceoryx2 one-way (pub -> classifier)", &r.one_way, None);
+    if let Some(w) = r.warm {
+        println!(
+            "warm classification (classifier, after the stop, {} runs): p50 {:.1} us, min {:.1} us",
+            w.runs,
+            us(w.p50_ns),
+            us(w.min_ns)
+        );
+    }
     let cpu: Vec<String> = PROCESSES
         .iter()
         .zip(&r.cpu)
@@ -221,12 +255,14 @@ fn print_run(r: &RunReport, criterion_us: f64) {
             "NO"
         }
     );
-    for g in r.goals(criterion_us) {
+    for g in r.goals() {
+        let limit = g
+            .limit_us
+            .map_or("not measured".to_string(), |l| format!("{l:.1}"));
         println!(
-            "goal {}: {:.1} (limit {:.1}) {}",
+            "goal {}: {:.1} (limit {limit}) {}",
             g.name,
             g.value_us,
-            g.limit_us,
             if g.met { "met" } else { "NOT met" }
         );
     }
@@ -257,6 +293,10 @@ fn print_comparison(reports: &[RunReport]) {
     }
     row("one-way hop p50 us", &|r| {
         format!("{:.1}", us(r.one_way.p50))
+    });
+    row("warm classification p50 us", &|r| {
+        r.warm
+            .map_or("-".into(), |w| format!("{:.1}", us(w.p50_ns)))
     });
     for (i, name) in PROCESSES.iter().enumerate() {
         row(&format!("CPU s per s, {name}"), &|r| {
