@@ -462,14 +462,16 @@ impl NodeLoop<'_> {
 
     fn on_samples(&mut self, woken_ns: u64) {
         let (assembler, out) = (&mut self.assembler, &mut self.out);
-        out.woken_ns = woken_ns;
         let drained = self.samples.drain(|batch| {
+            let received_ns = pipeline::monotonic_ns();
+            out.woken_ns = pipeline::wait::noticed_ns(woken_ns, batch.sent_ns, received_ns);
             let published_before = out.published;
-            assembler.push(batch, pipeline::monotonic_ns(), |window| {
+            assembler.push(batch, received_ns, |window| {
                 out.publish(&window, batch.stream_id)
             });
-            if out.published == published_before {
-                out.batch_hop_ns = woken_ns.saturating_sub(batch.sent_ns);
+            // The baseline is a wake-up hop: batches that arrived during the drain had none.
+            if out.published == published_before && batch.sent_ns <= woken_ns {
+                out.batch_hop_ns = woken_ns - batch.sent_ns;
             }
         });
         if let Err(e) = drained {

@@ -99,6 +99,23 @@ impl Placement {
         }
     }
 
+    /// Whether another pipeline process runs on `core` too (a poller there must yield).
+    fn shared(&self, core: usize, pinned: bool) -> bool {
+        let on_core = [self.publisher, self.classifier, self.inspector]
+            .iter()
+            .filter(|&&c| c == core)
+            .count();
+        !pinned || on_core > 1
+    }
+
+    /// `wait` for the process on `core`: polls yield there when another process shares it.
+    fn wait_on(&self, core: usize, pinned: bool, wait: WaitArgs) -> WaitArgs {
+        WaitArgs {
+            yield_polls: wait.yield_polls || self.shared(core, pinned),
+            ..wait
+        }
+    }
+
     fn parse(text: &str) -> Result<Self, String> {
         let cores: Vec<usize> = text
             .split(',')
@@ -303,6 +320,7 @@ impl<'a> Measurement<'a> {
             lost_samples: stats.classifier_lost + stats.sample_gaps.lost,
             lost_results: stats.result_gaps.lost,
             warm,
+            yield_polls: [false; 2],
         }
     }
 }
@@ -325,10 +343,20 @@ fn measure(
     let domain = Domain::new();
     // No sample subscription here: a second receiver of every batch would be woken with the
     // classifier and delay it (the one-way baseline is the classifier's own).
-    let mut monitor = Monitor::new(names, false, true)?.with_wait(wait.strategy());
+    let inspector_wait = placement.wait_on(placement.inspector, pinned, wait);
+    let classifier_wait = placement.wait_on(placement.classifier, pinned, wait);
+    let mut monitor = Monitor::new(names, false, true)?.with_wait(inspector_wait.strategy());
     let (warm_tx, warm_rx) = mpsc::channel();
     let (mut classifier, mut stream) = start_pipeline(
-        args, wait, placement, pinned, cores, binaries, &domain, names, warm_tx,
+        args,
+        classifier_wait,
+        placement,
+        pinned,
+        cores,
+        binaries,
+        &domain,
+        names,
+        warm_tx,
     )?;
     if pinned {
         pin(cores, placement.inspector);
@@ -358,13 +386,15 @@ fn measure(
         monitor.stats.results,
         run.target
     );
-    Ok(run.report(
+    let mut report = run.report(
         args,
         wait,
         pinned.then_some(placement),
         &monitor.stats,
         warm,
-    ))
+    );
+    report.yield_polls = [classifier_wait.yield_polls, inspector_wait.yield_polls];
+    Ok(report)
 }
 
 /// Unpinned SCHED_FIFO pollers could share a core and starve each other and the machine.

@@ -262,7 +262,11 @@ impl Monitor {
                     let latency_ns = stats.record_result(result, received_ns);
                     let receipt = Receipt {
                         latency_ns,
-                        woken_ns,
+                        woken_ns: pipeline::wait::noticed_ns(
+                            woken_ns,
+                            result.result_sent_ns,
+                            received_ns,
+                        ),
                         received_ns,
                     };
                     if !stop && on(stats, Event::Result(result, receipt)) == Flow::Stop {

@@ -58,12 +58,28 @@ pub enum WaitStrategy {
     /// Sleep on the event.
     Event,
     /// Busy-poll.
-    Spin,
+    Spin {
+        /// `sched_yield` after every pass (see [`WaitArgs::yield_polls`]).
+        yield_polls: bool,
+    },
     /// Poll for `window` centred on each expected arrival, sleep otherwise.
     Hybrid {
         /// Total polling time per expected arrival.
         window: Duration,
+        /// `sched_yield` after every pass (see [`WaitArgs::yield_polls`]).
+        yield_polls: bool,
     },
+}
+
+impl WaitStrategy {
+    fn yields(self) -> bool {
+        match self {
+            WaitStrategy::Event => false,
+            WaitStrategy::Spin { yield_polls } | WaitStrategy::Hybrid { yield_polls, .. } => {
+                yield_polls
+            }
+        }
+    }
 }
 
 /// The `--wait` and `--spin-us` flags every receiving binary takes.
@@ -76,6 +92,11 @@ pub struct WaitArgs {
     /// hybrid: microseconds of polling around each expected arrival.
     #[arg(long, default_value_t = DEFAULT_SPIN_US, value_parser = clap::value_parser!(u64).range(1..=1_000_000))]
     pub spin_us: u64,
+    /// spin, hybrid: yield the core (sched_yield) after every poll, for a receiver that shares
+    /// its core with a sender: the sender then runs as soon as it wakes, instead of waiting for
+    /// the poller's timeslice to end (milliseconds) and sending late.
+    #[arg(long)]
+    pub yield_polls: bool,
 }
 
 impl Default for WaitArgs {
@@ -83,6 +104,7 @@ impl Default for WaitArgs {
         Self {
             kind: WaitKind::Event,
             spin_us: DEFAULT_SPIN_US,
+            yield_polls: false,
         }
     }
 }
@@ -92,21 +114,28 @@ impl WaitArgs {
     pub fn strategy(&self) -> WaitStrategy {
         match self.kind {
             WaitKind::Event => WaitStrategy::Event,
-            WaitKind::Spin => WaitStrategy::Spin,
+            WaitKind::Spin => WaitStrategy::Spin {
+                yield_polls: self.yield_polls,
+            },
             WaitKind::Hybrid => WaitStrategy::Hybrid {
                 window: Duration::from_micros(self.spin_us),
+                yield_polls: self.yield_polls,
             },
         }
     }
 
     /// The same flags as command-line arguments (to pass them on to a child process).
     pub fn to_args(&self) -> Vec<String> {
-        vec![
+        let mut args = vec![
             "--wait".into(),
             self.kind.name().into(),
             "--spin-us".into(),
             self.spin_us.to_string(),
-        ]
+        ];
+        if self.yield_polls {
+            args.push("--yield-polls".into());
+        }
+        args
     }
 
     /// `event`, `spin` or `hybrid N us`.
@@ -151,6 +180,19 @@ pub enum Wake {
     Tick,
 }
 
+/// When the receiver noticed one message of a drain that began at `woken_ns` (the end of the
+/// wait): then, unless the message was sent after it (it arrived while the receiver was busy
+/// draining or classifying, maybe preempted, and was taken in the same pass), in which case the
+/// receiver noticed it when it took it, at `taken_ns`. Keeps every stage of a window's
+/// breakdown non-negative: a message is never noticed before it was sent.
+pub fn noticed_ns(woken_ns: u64, sent_ns: u64, taken_ns: u64) -> u64 {
+    if sent_ns > woken_ns {
+        taken_ns
+    } else {
+        woken_ns
+    }
+}
+
 /// Whether the loop goes on.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Flow {
@@ -174,17 +216,31 @@ pub enum Ended {
 /// The period is the median of the last [`ArrivalPredictor::INTERVALS`] intervals: exact for a
 /// periodic stream after a few arrivals, and one late or early arrival (a sender that was
 /// preempted and caught up) does not move it.
+///
+/// The phase: a paced sender's messages arrive on a grid plus a delay that is never negative
+/// (the sender's timer wakes late, the classification before a result takes longer, a
+/// preemption, and an arrival noticed by an event wake-up is noticed late). So the next arrival
+/// is predicted as the *earliest* of the last [`ArrivalPredictor::ANCHORS`] arrivals projected
+/// forward by whole periods, not as the last arrival plus a period: one late arrival would move
+/// the prediction late, and the next on-time message would arrive before the polling window.
 #[derive(Debug, Clone, Copy, Default)]
 pub struct ArrivalPredictor {
     last_ns: Option<u64>,
     intervals: [u64; ArrivalPredictor::INTERVALS],
     seen: usize,
     period_ns: Option<u64>,
+    /// The latest arrivals, newest at `seen_arrivals % ANCHORS`.
+    anchors: [u64; ArrivalPredictor::ANCHORS],
+    seen_arrivals: usize,
 }
 
 impl ArrivalPredictor {
     /// Intervals the median is taken over.
     pub const INTERVALS: usize = 8;
+
+    /// Recent arrivals the phase is taken from (few: an error of the period grows with each
+    /// period an arrival is projected over).
+    pub const ANCHORS: usize = 4;
 
     /// Intervals shorter than this are one burst (several messages drained in one wake-up).
     const BURST_NS: u64 = 2_000;
@@ -204,18 +260,27 @@ impl ArrivalPredictor {
             self.period_ns = Some(recent[recent.len() / 2]);
         }
         self.last_ns = Some(now_ns);
+        self.anchors[self.seen_arrivals % Self::ANCHORS] = now_ns;
+        self.seen_arrivals += 1;
     }
 
-    /// The next expected arrival at or after `now_ns - half_window_ns` (missed predictions
-    /// roll forward by whole periods), or `None` before two arrivals were seen.
-    pub fn next_expected(&self, now_ns: u64, half_window_ns: u64) -> Option<u64> {
-        let (last, period) = (self.last_ns?, self.period_ns?.max(1));
-        let mut expected = last + period;
-        let earliest = now_ns.saturating_sub(half_window_ns);
-        if expected < earliest {
-            expected += (earliest - expected).div_ceil(period) * period;
-        }
-        Some(expected)
+    /// The earliest expected arrival at or after `earliest_ns` (missed predictions roll
+    /// forward by whole periods) and at least half a period after the last arrival (the one
+    /// after it), or `None` before two arrivals were seen.
+    pub fn next_expected(&self, earliest_ns: u64) -> Option<u64> {
+        let period = self.period_ns?.max(1);
+        let earliest_ns = earliest_ns.max(self.last_ns? + period / 2);
+        let anchors = &self.anchors[..self.seen_arrivals.min(Self::ANCHORS)];
+        anchors
+            .iter()
+            .map(|&anchor| {
+                let mut expected = anchor + period;
+                if expected < earliest_ns {
+                    expected += (earliest_ns - expected).div_ceil(period) * period;
+                }
+                expected
+            })
+            .min()
     }
 }
 
@@ -259,19 +324,26 @@ const MAX_LATENESS_NS: u64 = 500_000;
 /// with a precise timer.
 const EVENT_SLEEP_MARGIN_NS: u64 = 2_000_000;
 
+/// Share of hybrid's polling window before the expected arrival (the rest is after it: arrivals
+/// are late, never early, relative to the prediction; see [`ArrivalPredictor`]).
+const WINDOW_LEAD: u64 = 4;
+
 /// Hybrid's decision at `now_ns` given the predictors: poll inside a window around the earliest
-/// expected arrival, sleep until the window opens otherwise (or until `no_later_than_ns`).
+/// expected arrival (a quarter of it before, the rest after), sleep until the window opens
+/// otherwise (or until `no_later_than_ns`).
 pub fn hybrid_step(
     predictors: &[ArrivalPredictor],
     window: Duration,
     now_ns: u64,
     no_later_than_ns: u64,
 ) -> HybridStep {
-    let half = window.as_nanos() as u64 / 2;
+    let window = window.as_nanos() as u64;
+    let before = window / WINDOW_LEAD;
+    let after = window - before;
     let opens = predictors
         .iter()
-        .filter_map(|p| p.next_expected(now_ns, half))
-        .map(|expected| expected.saturating_sub(half))
+        .filter_map(|p| p.next_expected(now_ns.saturating_sub(after)))
+        .map(|expected| expected.saturating_sub(before))
         .min();
     match opens {
         Some(opens) if opens <= now_ns => HybridStep::Poll,
@@ -304,7 +376,7 @@ pub fn wait_loop(
         }
         let flow = match state.next_step(strategy, now) {
             HybridStep::Poll | HybridStep::PollFrom(_) => {
-                poll_once(sources, &mut state.predictors, &mut on)
+                poll_once(sources, &mut state.predictors, strategy.yields(), &mut on)
             }
             HybridStep::SleepUntil(until) => {
                 let timeout = Duration::from_nanos(until.saturating_sub(now));
@@ -364,8 +436,8 @@ impl LoopState {
     fn next_step(&mut self, strategy: WaitStrategy, now: u64) -> HybridStep {
         let step = match strategy {
             WaitStrategy::Event => HybridStep::SleepUntil(self.next_tick),
-            WaitStrategy::Spin => HybridStep::Poll,
-            WaitStrategy::Hybrid { window } => {
+            WaitStrategy::Spin { .. } => HybridStep::Poll,
+            WaitStrategy::Hybrid { window, .. } => {
                 hybrid_step(&self.predictors, window, now, self.next_tick)
             }
         };
@@ -434,6 +506,7 @@ fn sleep_on_events(
 fn poll_once(
     sources: &[&dyn Waitable],
     predictors: &mut [ArrivalPredictor],
+    yield_core: bool,
     on: &mut impl FnMut(Wake) -> Flow,
 ) -> Flow {
     for (source, channel) in sources.iter().enumerate() {
@@ -445,7 +518,12 @@ fn poll_once(
             }
         }
     }
-    core::hint::spin_loop();
+    if yield_core {
+        // sched_yield: returns at once when nothing else wants this core.
+        std::thread::yield_now();
+    } else {
+        core::hint::spin_loop();
+    }
     Flow::Continue
 }
 
@@ -466,24 +544,40 @@ mod tests {
     #[test]
     fn a_periodic_stream_is_predicted_one_period_ahead() {
         let p = periodic(6 * MS, 10);
-        assert_eq!(p.next_expected(60 * MS, 0), Some(66 * MS));
+        assert_eq!(p.next_expected(60 * MS), Some(66 * MS));
         // Missed predictions roll forward by whole periods.
-        assert_eq!(p.next_expected(67 * MS, 100_000), Some(72 * MS));
+        assert_eq!(p.next_expected(66 * MS + 1), Some(72 * MS));
     }
 
     #[test]
     fn one_early_arrival_does_not_move_the_period() {
         let mut p = periodic(6 * MS, 10);
+        for at in [63, 66, 72, 78, 84] {
+            p.observe(at * MS);
+        }
+        assert_eq!(p.next_expected(84 * MS), Some(90 * MS));
+    }
+
+    #[test]
+    fn a_late_arrival_does_not_move_the_prediction_late() {
+        // On the 6 ms grid, then one message 3 ms late: the next one is still expected on the
+        // grid (an arrival+period prediction would expect it at 69 ms and miss it).
+        let mut p = periodic(6 * MS, 10);
         p.observe(63 * MS);
-        p.observe(66 * MS);
-        assert_eq!(p.next_expected(66 * MS, 0), Some(72 * MS));
+        assert_eq!(p.next_expected(63 * MS), Some(66 * MS));
+        // Arrivals late by a varying delay: the least late one sets the phase.
+        let mut p = periodic(6 * MS, 10);
+        for (i, late) in [40_000u64, 5_000, 90_000, 20_000].iter().enumerate() {
+            p.observe((i as u64 + 11) * 6 * MS + late);
+        }
+        assert_eq!(p.next_expected(84 * MS), Some(90 * MS + 5_000));
     }
 
     #[test]
     fn a_burst_does_not_shrink_the_period() {
         let mut p = periodic(6 * MS, 10);
         p.observe(60 * MS + 500);
-        assert_eq!(p.next_expected(60 * MS, 0), Some(66 * MS));
+        assert_eq!(p.next_expected(60 * MS), Some(66 * MS));
     }
 
     #[test]
@@ -491,22 +585,23 @@ mod tests {
         let p = [periodic(6 * MS, 10)];
         let window = Duration::from_micros(200);
         let far = 1000 * MS;
+        // A quarter of the window before the expected arrival, three quarters after.
         assert_eq!(
             hybrid_step(&p, window, 61 * MS, far),
-            HybridStep::PollFrom(66 * MS - 100_000)
+            HybridStep::PollFrom(66 * MS - 50_000)
         );
         assert_eq!(
-            hybrid_step(&p, window, 66 * MS - 50_000, far),
+            hybrid_step(&p, window, 66 * MS - 40_000, far),
             HybridStep::Poll
         );
         assert_eq!(
-            hybrid_step(&p, window, 66 * MS + 90_000, far),
+            hybrid_step(&p, window, 66 * MS + 140_000, far),
             HybridStep::Poll
         );
         // Past the window: sleep until the next period's window (the arrival was missed).
         assert_eq!(
-            hybrid_step(&p, window, 66 * MS + 150_000, far),
-            HybridStep::PollFrom(72 * MS - 100_000)
+            hybrid_step(&p, window, 66 * MS + 160_000, far),
+            HybridStep::PollFrom(72 * MS - 50_000)
         );
         // The housekeeping tick caps the sleep.
         assert_eq!(
@@ -529,6 +624,14 @@ mod tests {
         // One long preemption moves the estimate by at most a quarter of the cap.
         late.observe(0, 100 * MS);
         assert!(late.target_for(10 * MS) >= 10 * MS - 81_000 - MAX_LATENESS_NS / 4);
+    }
+
+    #[test]
+    fn a_message_sent_during_the_drain_is_noticed_when_taken() {
+        // Waiting ended at 100; one message sent at 90 (pending), one at 150 (arrived later).
+        assert_eq!(noticed_ns(100, 90, 120), 100);
+        assert_eq!(noticed_ns(100, 150, 160), 160);
+        assert_eq!(noticed_ns(100, 100, 160), 100);
     }
 
     #[test]

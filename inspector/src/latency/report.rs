@@ -39,6 +39,8 @@ pub struct RunReport {
     pub lost_results: u64,
     /// The classifier's back-to-back classifications of its latest window after the stop.
     pub warm: Option<WarmPeer>,
+    /// Whether the classifier's and the inspector's polls yield their core (shared core).
+    pub yield_polls: [bool; 2],
 }
 
 fn us(ns: u64) -> f64 {
@@ -136,6 +138,9 @@ impl RunReport {
             "wait": self.wait.kind.name(),
             "spin_us": spin_us,
             "placement": placement,
+            "polls_yield": (self.wait.kind != WaitKind::Event).then(|| json!({
+                "classifier": self.yield_polls[0], "inspector": self.yield_polls[1]})),
+            "results_measured": self.window.count as u64 + self.incomplete,
             "hop": self.hop,
             "rate": self.rate,
             "windows": self.window.count,
