@@ -61,8 +61,7 @@ pub struct Args {
     /// Run the three processes SCHED_FIFO at this priority (the publisher one higher, so it
     /// preempts a polling inspector on its core at once). Shields the measurement from other
     /// load on a shared machine, which then gets only the kernel's RT throttling share of a core
-    /// that a process polls on. Needs privileges and `chrt`. Spin and hybrid only: refused with
-    /// `--wait event` and `--compare` (that run hangs).
+    /// that a process polls on (so spin's tail is that throttling). Needs privileges and `chrt`.
     #[arg(long, value_parser = clap::value_parser!(u8).range(1..=98))]
     fifo: Option<u8>,
 }
@@ -153,7 +152,6 @@ pub fn run(args: Args, names: &ServiceNames, as_json: bool) -> anyhow::Result<()
         args.rate
     );
     let strategies = strategies(&args);
-    refuse_fifo_event(&args, &strategies)?;
     let binaries = ensure_binaries()?;
     // Read once: the ids are those of this thread's affinity mask, which each run narrows.
     let cores = core_affinity::get_core_ids().unwrap_or_default();
@@ -190,26 +188,6 @@ fn strategies(args: &Args) -> Vec<WaitArgs> {
     } else {
         vec![args.wait]
     }
-}
-
-/// `--fifo` with the event strategy produces no results (the three SCHED_FIFO processes share
-/// one core and the measurement never completes), so it is refused before anything starts;
-/// `--compare` includes the event run.
-fn refuse_fifo_event(args: &Args, strategies: &[WaitArgs]) -> anyhow::Result<()> {
-    let event = strategies.iter().any(|w| w.kind == WaitKind::Event);
-    Ok(pipeline::cli::require(
-        args.fifo.is_none() || !event,
-        || {
-            let asked = if args.compare {
-                "--compare"
-            } else {
-                "--wait event"
-            };
-            format!(
-                "--fifo with {asked} is not supported (the event run hangs): use --wait spin or hybrid"
-            )
-        },
-    )?)
 }
 
 /// What the measurement callback collects.
@@ -430,16 +408,27 @@ fn make_fifo(pids: &[u32], prio: u8) -> anyhow::Result<()> {
 }
 
 /// Makes every thread of `pid` SCHED_FIFO at `priority` (through `chrt`, which util-linux has
-/// everywhere; the standard library has no scheduler call).
+/// everywhere; the standard library has no scheduler call), with reset-on-fork: what it starts
+/// later (the next strategy's children, its pipe-reader threads) starts as a normal process.
+/// Inherited SCHED_FIFO made the next run's classifier a FIFO spinner from its first
+/// instruction, on the core where the inspector's thread reading its ready line waited at the
+/// same priority: a FIFO task runs until it blocks, so that thread never ran and the run hung.
 fn set_fifo(pid: u32, priority: u32) -> anyhow::Result<()> {
     let status = std::process::Command::new("chrt")
-        .args(["-f", "-a", "-p", &priority.to_string(), &pid.to_string()])
+        .args([
+            "-f",
+            "-R",
+            "-a",
+            "-p",
+            &priority.to_string(),
+            &pid.to_string(),
+        ])
         .stdout(std::process::Stdio::null())
         .status()
         .context("running chrt (util-linux) for --fifo")?;
     anyhow::ensure!(
         status.success(),
-        "chrt -f -a -p {priority} {pid} failed ({status}): --fifo needs CAP_SYS_NICE"
+        "chrt -f -R -a -p {priority} {pid} failed ({status}): --fifo needs CAP_SYS_NICE"
     );
     Ok(())
 }
