@@ -142,15 +142,12 @@ fn pin(cores: &[core_affinity::CoreId], index: usize) -> bool {
 }
 
 pub fn run(args: Args, names: &ServiceNames, as_json: bool) -> anyhow::Result<()> {
-    anyhow::ensure!(
-        args.windows > 0 && args.hop > 0,
-        "--windows and --hop must be positive"
-    );
-    anyhow::ensure!(
-        args.rate.is_finite() && args.rate > 0.0,
-        "--rate must be a positive number, got {}",
-        args.rate
-    );
+    pipeline::cli::require(args.windows > 0 && args.hop > 0, || {
+        "--windows and --hop must be positive".to_string()
+    })?;
+    pipeline::cli::require(args.rate.is_finite() && args.rate > 0.0, || {
+        format!("--rate must be a positive number, got {}", args.rate)
+    })?;
     let strategies = strategies(&args);
     let binaries = ensure_binaries()?;
     // Read once: the ids are those of this thread's affinity mask, which each run narrows.
