@@ -35,7 +35,13 @@ pub fn run(args: Args, names: &ServiceNames, as_json: bool) -> anyhow::Result<()
             .is_some_and(|&c| core_affinity::set_for_current(c))
     };
     let domain = Domain::new();
-    let mut monitor = Monitor::new(names, false, false)?.with_wait(args.wait.strategy());
+    // The inspector shares core 0 with the publisher: a poll there yields, so the publisher
+    // is never kept waiting for the poller's timeslice.
+    let inspector_wait = WaitArgs {
+        yield_polls: true,
+        ..args.wait
+    };
+    let mut monitor = Monitor::new(names, false, false)?.with_wait(inspector_wait.strategy());
     pin(1);
     // Aligned windows (hop 4096), waiting as asked.
     let mut classifier = start_classifier(&binaries, &domain, names, &args.wait.to_args(), None)?;
