@@ -15,6 +15,9 @@
 //!   files are cleaned up.
 //! - `nan_samples_invalidate_their_window_only`: a NaN sample marks its window `non-finite`
 //!   (no label); the windows around it are classified normally.
+//! - `the_warm_bench_times_the_last_window_after_the_stop_and_only_with_a_window`:
+//!   `classifier run --warm-bench N` prints its JSON line (N timed runs) after a stop, before the
+//!   summary, and `null` when it never had a whole window.
 //!
 //! Every test has its own service namespace and iceoryx2 file prefix (see the crate docs), so
 //! they run in parallel. Waits have generous timeouts; nothing asserts on durations.
@@ -328,5 +331,47 @@ fn a_killed_publisher_is_replaced_without_disturbing_the_classifier() {
         "{summary}"
     );
     // The killed publisher's files were removed by the dead-node cleanup of the next nodes.
+    assert_clean(&ns);
+}
+
+#[test]
+fn the_warm_bench_times_the_last_window_after_the_stop_and_only_with_a_window() {
+    let ns = Namespace::new("warm");
+    let mut classifier = start_classifier(&ns, &["--warm-bench", "40"]);
+    run_stream(
+        &ns,
+        &[
+            "stream",
+            "--max-rate",
+            "--wakes",
+            "2",
+            "--seed",
+            "4",
+            "--quiet",
+        ],
+    );
+    classifier.wait_line(|l| l.starts_with(&format!("window seq={WINDOW}..")));
+    classifier.terminate_ok();
+    let line = summary_line(&classifier, "{\"warm_classification\"");
+    let t = &json(&line)["warm_classification"];
+    assert_eq!(t["runs"], 40, "{line}");
+    let ns_of = |k: &str| t[k].as_u64().unwrap_or_else(|| panic!("{k} in {line}"));
+    assert!(ns_of("min_ns") > 0, "{line}");
+    assert!(ns_of("min_ns") <= ns_of("p50_ns") && ns_of("p50_ns") <= ns_of("p99_ns"));
+    // The summary still comes last, and the run lost nothing.
+    assert!(
+        classifier
+            .out_lines
+            .last()
+            .is_some_and(|l| l.starts_with("published 2 results")),
+        "{:?}",
+        classifier.out_lines
+    );
+
+    // No whole window seen: nothing to time, said as null rather than a made-up figure.
+    let mut idle = start_classifier(&ns, &["--warm-bench", "40"]);
+    idle.terminate_ok();
+    let line = summary_line(&idle, "{\"warm_classification\"");
+    assert!(json(&line)["warm_classification"].is_null(), "{line}");
     assert_clean(&ns);
 }
