@@ -435,7 +435,11 @@ struct NodeLoop<'a> {
 impl NodeLoop<'_> {
     /// Handles one wake-up of the wait loop.
     fn on_wake(&mut self, wake: Wake) -> Flow {
-        self.sweep.tick(self.node);
+        // Only on the housekeeping tick: a sweep lists and checks every node of the domain
+        // (hundreds of microseconds), which on a message's path was the tail of its window.
+        if wake == Wake::Tick {
+            self.sweep.tick(self.node);
+        }
         match wake {
             Wake::Ready { woken_ns, .. } => {
                 self.silent_since = None;

@@ -252,7 +252,10 @@ impl Monitor {
         let mut stop = false;
         let mut sweep = DeadNodeSweep::default();
         let ended = wait_loop(*wait, &sources, tick, |wake| {
-            sweep.tick(node);
+            // Only on the tick: a sweep on a result's path was the tail of `inspector_receive`.
+            if wake == Wake::Tick {
+                sweep.tick(node);
+            }
             let drained = match wake {
                 Wake::Ready {
                     source: 0,
