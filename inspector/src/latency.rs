@@ -10,7 +10,11 @@
 //! up to the end-to-end latency. Baseline in the same run: the classifier reports the one-way hop
 //! of batches that closed no window (publisher to classifier: the same cores and wait strategy
 //! as the window's first hop). CPU time per wall second of each process ([`cpu`]) over the
-//! measured windows.
+//! measured windows. The classification stage's peer ([`warm`]): after the stop, the classifier
+//! times the same call back to back on its latest window.
+//!
+//! A poller that shares its core with another pipeline process yields after every poll
+//! (`--yield-polls`), so a sender there is not kept waiting for the poller's timeslice.
 
 mod cpu;
 mod report;
