@@ -490,3 +490,48 @@ fn start_pipeline(
     )?;
     Ok((classifier, stream))
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn spin() -> WaitArgs {
+        WaitArgs {
+            kind: WaitKind::Spin,
+            ..WaitArgs::default()
+        }
+    }
+
+    #[test]
+    fn a_poller_yields_exactly_where_it_shares_its_core() {
+        let split = Placement::default_for(WaitKind::Spin);
+        // The classifier polls alone on its core, the inspector shares one with the publisher.
+        assert!(!split.wait_on(split.classifier, true, spin()).yield_polls);
+        assert!(split.wait_on(split.inspector, true, spin()).yield_polls);
+        // Unpinned, every process may share a core with any other.
+        assert!(split.wait_on(split.classifier, false, spin()).yield_polls);
+        // Asked for on the command line: everywhere.
+        let asked = WaitArgs {
+            yield_polls: true,
+            ..spin()
+        };
+        assert!(split.wait_on(split.classifier, true, asked).yield_polls);
+        let apart = Placement::parse("0,1,1").unwrap();
+        assert!(!apart.wait_on(apart.publisher, true, spin()).yield_polls);
+        assert!(apart.wait_on(apart.inspector, true, spin()).yield_polls);
+    }
+
+    #[test]
+    fn cores_are_three_numbers() {
+        assert_eq!(
+            Placement::parse("0, 1,0"),
+            Ok(Placement {
+                publisher: 0,
+                classifier: 1,
+                inspector: 0
+            })
+        );
+        assert!(Placement::parse("0,1").is_err());
+        assert!(Placement::parse("a,b,c").is_err());
+    }
+}
