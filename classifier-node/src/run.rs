@@ -36,6 +36,7 @@ use pipeline::{
 };
 
 use crate::engine::{Engine, parse_set};
+use crate::warm::WarmTiming;
 
 #[derive(clap::Args)]
 pub struct Args {
@@ -59,6 +60,10 @@ pub struct Args {
     quiet: bool,
     #[command(flatten)]
     wait: pipeline::WaitArgs,
+    /// After a stop, classify the latest window N times back to back and print the timing as
+    /// one JSON line (the warm peer of the live classification time), 0..=100000; 0: off.
+    #[arg(long, default_value_t = 0, value_parser = pipeline::cli::range::int_in(0usize, 100_000))]
+    warm_bench: usize,
 }
 
 /// How long the samples may stay silent before the node says so (and then again every period).
@@ -430,7 +435,11 @@ struct NodeLoop<'a> {
 impl NodeLoop<'_> {
     /// Handles one wake-up of the wait loop.
     fn on_wake(&mut self, wake: Wake) -> Flow {
-        self.sweep.tick(self.node);
+        // Only on the housekeeping tick: a sweep lists and checks every node of the domain
+        // (hundreds of microseconds), which on a message's path was the tail of its window.
+        if wake == Wake::Tick {
+            self.sweep.tick(self.node);
+        }
         match wake {
             Wake::Ready { woken_ns, .. } => {
                 self.silent_since = None;
@@ -457,19 +466,29 @@ impl NodeLoop<'_> {
 
     fn on_samples(&mut self, woken_ns: u64) {
         let (assembler, out) = (&mut self.assembler, &mut self.out);
-        out.woken_ns = woken_ns;
         let drained = self.samples.drain(|batch| {
+            let received_ns = pipeline::monotonic_ns();
+            out.woken_ns = pipeline::wait::noticed_ns(woken_ns, batch.sent_ns, received_ns);
             let published_before = out.published;
-            assembler.push(batch, pipeline::monotonic_ns(), |window| {
+            assembler.push(batch, received_ns, |window| {
                 out.publish(&window, batch.stream_id)
             });
-            if out.published == published_before {
-                out.batch_hop_ns = woken_ns.saturating_sub(batch.sent_ns);
+            // The baseline is a wake-up hop: batches that arrived during the drain had none.
+            if out.published == published_before && batch.sent_ns <= woken_ns {
+                out.batch_hop_ns = woken_ns - batch.sent_ns;
             }
         });
         if let Err(e) = drained {
             self.out.failure.get_or_insert(e.into());
         }
+    }
+
+    /// Times `runs` classifications of the latest window (see [`crate::warm`]); `None` without
+    /// a whole window.
+    fn warm_bench(&mut self, runs: usize) -> Option<WarmTiming> {
+        let window = self.assembler.window.make_contiguous().ok()?;
+        let out = &mut self.out;
+        crate::warm::measure(&out.engine, window, &mut out.scratch, out.k, runs)
     }
 
     fn summary(&self, outcome: Ended) -> String {
@@ -544,6 +563,12 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     )?;
     if let Some(e) = state.out.failure.take() {
         return Err(e);
+    }
+    if args.warm_bench > 0 {
+        println!(
+            "{}",
+            WarmTiming::json_line(state.warm_bench(args.warm_bench))
+        );
     }
     println!("{}", state.summary(outcome));
     Ok(())

@@ -10,12 +10,18 @@
 //! up to the end-to-end latency. Baseline in the same run: the classifier reports the one-way hop
 //! of batches that closed no window (publisher to classifier: the same cores and wait strategy
 //! as the window's first hop). CPU time per wall second of each process ([`cpu`]) over the
-//! measured windows.
+//! measured windows. The classification stage's peer ([`warm`]): after the stop, the classifier
+//! times the same call back to back on its latest window.
+//!
+//! A poller that shares its core with another pipeline process yields after every poll
+//! (`--yield-polls`), so a sender there is not kept waiting for the poller's timeslice.
 
 mod cpu;
 mod report;
 mod stages;
+mod warm;
 
+use std::sync::mpsc;
 use std::time::{Duration, Instant};
 
 use anyhow::Context;
@@ -23,14 +29,11 @@ use classifier_core::config::WINDOW_LEN;
 use pipeline::{ClassificationResult, ServiceNames, WaitArgs, WaitKind};
 
 use crate::monitor::{Event, Flow, Monitor, Percentiles, Receipt, Stats};
-use crate::procs::{Binaries, Domain, Supervised, ensure_binaries};
+use crate::procs::{Binaries, Domain, Supervised, ensure_binaries, start_classifier};
 use cpu::CpuSnapshot;
 use report::RunReport;
 use stages::Breakdown;
-
-/// Median of `classify_window` (paper set, 130 entries, k = 5) from
-/// `cargo bench -p classifier-core --bench window` on this machine when quiet, us.
-const CRITERION_CLASSIFY_US: f64 = 23.5;
+use warm::WarmPeer;
 
 #[derive(clap::Args)]
 pub struct Args {
@@ -62,13 +65,9 @@ pub struct Args {
     /// Run the three processes SCHED_FIFO at this priority (the publisher one higher, so it
     /// preempts a polling inspector on its core at once). Shields the measurement from other
     /// load on a shared machine, which then gets only the kernel's RT throttling share of a core
-    /// that a process polls on. Needs privileges and `chrt`. Spin and hybrid only: refused with
-    /// `--wait event` and `--compare` (that run hangs).
+    /// that a process polls on (so spin's tail is that throttling). Needs privileges and `chrt`.
     #[arg(long, value_parser = clap::value_parser!(u8).range(1..=98))]
     fifo: Option<u8>,
-    /// Criterion's classification time on this machine, us (the goal allows 1.3 x this).
-    #[arg(long, default_value_t = CRITERION_CLASSIFY_US)]
-    criterion_us: f64,
 }
 
 /// Which core each process runs on.
@@ -103,6 +102,23 @@ impl Placement {
         }
     }
 
+    /// Whether another pipeline process runs on `core` too (a poller there must yield).
+    fn shared(&self, core: usize, pinned: bool) -> bool {
+        let on_core = [self.publisher, self.classifier, self.inspector]
+            .iter()
+            .filter(|&&c| c == core)
+            .count();
+        !pinned || on_core > 1
+    }
+
+    /// `wait` for the process on `core`: polls yield there when another process shares it.
+    fn wait_on(&self, core: usize, pinned: bool, wait: WaitArgs) -> WaitArgs {
+        WaitArgs {
+            yield_polls: wait.yield_polls || self.shared(core, pinned),
+            ..wait
+        }
+    }
+
     fn parse(text: &str) -> Result<Self, String> {
         let cores: Vec<usize> = text
             .split(',')
@@ -130,17 +146,13 @@ fn pin(cores: &[core_affinity::CoreId], index: usize) -> bool {
 }
 
 pub fn run(args: Args, names: &ServiceNames, as_json: bool) -> anyhow::Result<()> {
-    anyhow::ensure!(
-        args.windows > 0 && args.hop > 0,
-        "--windows and --hop must be positive"
-    );
-    anyhow::ensure!(
-        args.rate.is_finite() && args.rate > 0.0,
-        "--rate must be a positive number, got {}",
-        args.rate
-    );
+    pipeline::cli::require(args.windows > 0 && args.hop > 0, || {
+        "--windows and --hop must be positive".to_string()
+    })?;
+    pipeline::cli::require(args.rate.is_finite() && args.rate > 0.0, || {
+        format!("--rate must be a positive number, got {}", args.rate)
+    })?;
     let strategies = strategies(&args);
-    refuse_fifo_event(&args, &strategies)?;
     let binaries = ensure_binaries()?;
     // Read once: the ids are those of this thread's affinity mask, which each run narrows.
     let cores = core_affinity::get_core_ids().unwrap_or_default();
@@ -164,7 +176,7 @@ pub fn run(args: Args, names: &ServiceNames, as_json: bool) -> anyhow::Result<()
         }
         reports.push(measure(&args, wait, placement, &cores, &binaries, names)?);
     }
-    report::print(&reports, args.criterion_us, as_json)
+    report::print(&reports, as_json)
 }
 
 /// The strategies to run: the one asked for, or every one with `--compare`.
@@ -177,26 +189,6 @@ fn strategies(args: &Args) -> Vec<WaitArgs> {
     } else {
         vec![args.wait]
     }
-}
-
-/// `--fifo` with the event strategy produces no results (the three SCHED_FIFO processes share
-/// one core and the measurement never completes), so it is refused before anything starts;
-/// `--compare` includes the event run.
-fn refuse_fifo_event(args: &Args, strategies: &[WaitArgs]) -> anyhow::Result<()> {
-    let event = strategies.iter().any(|w| w.kind == WaitKind::Event);
-    Ok(pipeline::cli::require(
-        args.fifo.is_none() || !event,
-        || {
-            let asked = if args.compare {
-                "--compare"
-            } else {
-                "--wait event"
-            };
-            format!(
-                "--fifo with {asked} is not supported (the event run hangs): use --wait spin or hybrid"
-            )
-        },
-    )?)
 }
 
 /// What the measurement callback collects.
@@ -279,6 +271,7 @@ impl<'a> Measurement<'a> {
         wait: WaitArgs,
         placement: Option<Placement>,
         stats: &Stats,
+        warm: Option<WarmPeer>,
     ) -> RunReport {
         let got = &self.got;
         let cpu = match (&got.cpu_start, &got.cpu_end) {
@@ -305,6 +298,8 @@ impl<'a> Measurement<'a> {
             cpu,
             lost_samples: stats.classifier_lost + stats.sample_gaps.lost,
             lost_results: stats.result_gaps.lost,
+            warm,
+            yield_polls: [false; 2],
         }
     }
 }
@@ -327,9 +322,20 @@ fn measure(
     let domain = Domain::new();
     // No sample subscription here: a second receiver of every batch would be woken with the
     // classifier and delay it (the one-way baseline is the classifier's own).
-    let mut monitor = Monitor::new(names, false, true)?.with_wait(wait.strategy());
+    let inspector_wait = placement.wait_on(placement.inspector, pinned, wait);
+    let classifier_wait = placement.wait_on(placement.classifier, pinned, wait);
+    let mut monitor = Monitor::new(names, false, true)?.with_wait(inspector_wait.strategy());
+    let (warm_tx, warm_rx) = mpsc::channel();
     let (mut classifier, mut stream) = start_pipeline(
-        args, wait, placement, pinned, cores, binaries, &domain, names,
+        args,
+        classifier_wait,
+        placement,
+        pinned,
+        cores,
+        binaries,
+        &domain,
+        names,
+        warm_tx,
     )?;
     if pinned {
         pin(cores, placement.inspector);
@@ -345,6 +351,11 @@ fn measure(
     })?;
     stream.stop();
     classifier.stop();
+    // The classifier printed it after its stop; its stdout reader hands it over at EOF.
+    let warm = warm_rx
+        .recv_timeout(Duration::from_secs(2))
+        .ok()
+        .and_then(|line| WarmPeer::parse(&line));
     if let Some(why) = &run.failure {
         anyhow::bail!("{why}{}{}", classifier.tail_text(), stream.tail_text());
     }
@@ -354,7 +365,15 @@ fn measure(
         monitor.stats.results,
         run.target
     );
-    Ok(run.report(args, wait, pinned.then_some(placement), &monitor.stats))
+    let mut report = run.report(
+        args,
+        wait,
+        pinned.then_some(placement),
+        &monitor.stats,
+        warm,
+    );
+    report.yield_polls = [classifier_wait.yield_polls, inspector_wait.yield_polls];
+    Ok(report)
 }
 
 /// Unpinned SCHED_FIFO pollers could share a core and starve each other and the machine.
@@ -390,21 +409,36 @@ fn make_fifo(pids: &[u32], prio: u8) -> anyhow::Result<()> {
 }
 
 /// Makes every thread of `pid` SCHED_FIFO at `priority` (through `chrt`, which util-linux has
-/// everywhere; the standard library has no scheduler call).
+/// everywhere; the standard library has no scheduler call), with reset-on-fork: what it starts
+/// later (the next strategy's children, its pipe-reader threads) starts as a normal process.
+/// Inherited SCHED_FIFO made the next run's classifier a FIFO spinner from its first
+/// instruction, on the core where the inspector's thread reading its ready line waited at the
+/// same priority: a FIFO task runs until it blocks, so that thread never ran and the run hung.
 fn set_fifo(pid: u32, priority: u32) -> anyhow::Result<()> {
     let status = std::process::Command::new("chrt")
-        .args(["-f", "-a", "-p", &priority.to_string(), &pid.to_string()])
+        .args([
+            "-f",
+            "-R",
+            "-a",
+            "-p",
+            &priority.to_string(),
+            &pid.to_string(),
+        ])
         .stdout(std::process::Stdio::null())
         .status()
         .context("running chrt (util-linux) for --fifo")?;
     anyhow::ensure!(
         status.success(),
-        "chrt -f -a -p {priority} {pid} failed ({status}): --fifo needs CAP_SYS_NICE"
+        "chrt -f -R -a -p {priority} {pid} failed ({status}): --fifo needs CAP_SYS_NICE"
     );
     Ok(())
 }
 
+/// Back-to-back classifications the classifier times after its stop (the warm peer).
+const WARM_BENCH_RUNS: usize = 500;
+
 /// Starts the classifier (waits for its ready line) and then the stream, each on its core.
+/// The classifier's warm-bench line (printed after its stop) is sent to `warm_line`.
 #[allow(clippy::too_many_arguments)]
 fn start_pipeline(
     args: &Args,
@@ -415,26 +449,20 @@ fn start_pipeline(
     binaries: &Binaries,
     domain: &Domain,
     names: &ServiceNames,
+    warm_line: mpsc::Sender<String>,
 ) -> anyhow::Result<(Supervised, Supervised)> {
     if pinned {
         pin(cores, placement.classifier);
     }
-    let mut classifier_args = vec![
-        "run".to_string(),
-        "--quiet".into(),
-        "--services".into(),
-        names.namespace.clone(),
-        "--hop".into(),
-        args.hop.to_string(),
-    ];
+    let mut classifier_args = vec!["--hop".to_string(), args.hop.to_string()];
     classifier_args.extend(wait.to_args());
-    let (classifier, _) = Supervised::start(
-        "classifier",
-        &binaries.classifier,
-        &classifier_args,
-        domain,
-        None,
-    )?;
+    classifier_args.extend(["--warm-bench".into(), WARM_BENCH_RUNS.to_string()]);
+    let on_line = Box::new(move |line: String| {
+        if line.starts_with(WarmPeer::LINE_START) {
+            let _ = warm_line.send(line);
+        }
+    });
+    let classifier = start_classifier(binaries, domain, names, &classifier_args, Some(on_line))?;
     if pinned {
         pin(cores, placement.publisher);
     }
@@ -461,4 +489,49 @@ fn start_pipeline(
         None,
     )?;
     Ok((classifier, stream))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn spin() -> WaitArgs {
+        WaitArgs {
+            kind: WaitKind::Spin,
+            ..WaitArgs::default()
+        }
+    }
+
+    #[test]
+    fn a_poller_yields_exactly_where_it_shares_its_core() {
+        let split = Placement::default_for(WaitKind::Spin);
+        // The classifier polls alone on its core, the inspector shares one with the publisher.
+        assert!(!split.wait_on(split.classifier, true, spin()).yield_polls);
+        assert!(split.wait_on(split.inspector, true, spin()).yield_polls);
+        // Unpinned, every process may share a core with any other.
+        assert!(split.wait_on(split.classifier, false, spin()).yield_polls);
+        // Asked for on the command line: everywhere.
+        let asked = WaitArgs {
+            yield_polls: true,
+            ..spin()
+        };
+        assert!(split.wait_on(split.classifier, true, asked).yield_polls);
+        let apart = Placement::parse("0,1,1").unwrap();
+        assert!(!apart.wait_on(apart.publisher, true, spin()).yield_polls);
+        assert!(apart.wait_on(apart.inspector, true, spin()).yield_polls);
+    }
+
+    #[test]
+    fn cores_are_three_numbers() {
+        assert_eq!(
+            Placement::parse("0, 1,0"),
+            Ok(Placement {
+                publisher: 0,
+                classifier: 1,
+                inspector: 0
+            })
+        );
+        assert!(Placement::parse("0,1").is_err());
+        assert!(Placement::parse("a,b,c").is_err());
+    }
 }

@@ -252,7 +252,10 @@ impl Monitor {
         let mut stop = false;
         let mut sweep = DeadNodeSweep::default();
         let ended = wait_loop(*wait, &sources, tick, |wake| {
-            sweep.tick(node);
+            // Only on the tick: a sweep on a result's path was the tail of `inspector_receive`.
+            if wake == Wake::Tick {
+                sweep.tick(node);
+            }
             let drained = match wake {
                 Wake::Ready {
                     source: 0,
@@ -262,7 +265,11 @@ impl Monitor {
                     let latency_ns = stats.record_result(result, received_ns);
                     let receipt = Receipt {
                         latency_ns,
-                        woken_ns,
+                        woken_ns: pipeline::wait::noticed_ns(
+                            woken_ns,
+                            result.result_sent_ns,
+                            received_ns,
+                        ),
                         received_ns,
                     };
                     if !stop && on(stats, Event::Result(result, receipt)) == Flow::Stop {
