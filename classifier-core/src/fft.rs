@@ -84,10 +84,53 @@ pub fn rfft_bit_reversed(buf: &mut [f32; WINDOW_LEN]) {
     transform::<{ cfg!(target_arch = "arm") }>(z);
 }
 
+/// microfft's `rfft_4096` of `f(n, samples[n])`: [`load_bit_reversed`] and
+/// [`rfft_bit_reversed`] with the load and the first pass (stages 2 and 4) fused, so the first
+/// pass costs no loads and stores of its own. The four values of a first-pass block at
+/// `4i + r` come from samples pairs `rbit(4i) + rbit(r)` (`rbit(r)` = 0, 1024, 512, 1536 for
+/// `r` = 0..4), so they are loaded from four quarters of the window at one offset.
+pub fn rfft(
+    buf: &mut [f32; WINDOW_LEN],
+    samples: &[f32; WINDOW_LEN],
+    mut f: impl FnMut(usize, f32) -> f32,
+) {
+    const Q: usize = HALF / 4;
+    const SHIFT: u32 = usize::BITS - HALF.trailing_zeros();
+    let (z, _) = buf.as_chunks_mut::<2>();
+    let (blocks, _) = z.as_chunks_mut::<4>();
+    let (pairs, _) = samples.as_chunks::<2>();
+    let (quarters, _) = pairs.as_chunks::<Q>();
+    let [q0, q1, q2, q3] = quarters else { return };
+    for (i, block) in blocks.iter_mut().enumerate() {
+        // Below Q by construction (the two low bits of 4i are zero); the mask says so.
+        let m = ((4 * i).reverse_bits() >> SHIFT) & (Q - 1);
+        let (n0, n1, n2, n3) = (m, m + 2 * Q, m + Q, m + 3 * Q);
+        let ([a0, a1], [b0, b1], [c0, c1], [d0, d1]) = (q0[m], q2[m], q1[m], q3[m]);
+        let a = [f(2 * n0, a0), f(2 * n0 + 1, a1)];
+        let b = [f(2 * n1, b0), f(2 * n1 + 1, b1)];
+        let c = [f(2 * n2, c0), f(2 * n2 + 1, c1)];
+        let d = [f(2 * n3, d0), f(2 * n3 + 1, d1)];
+        // radix4_pass::<1>: column 0 with twiddles (One, One, MinusI).
+        let (a1, b1) = (add(a, b), sub(a, b));
+        let (c1, d1) = (add(c, d), sub(c, d));
+        let y = MinusI.mul(d1);
+        *block = [add(a1, c1), add(b1, y), sub(a1, c1), sub(b1, y)];
+    }
+    let Ok(z) = <&mut [C; HALF]>::try_from(z) else {
+        return;
+    };
+    after_first_pass::<{ cfg!(target_arch = "arm") }>(z);
+}
+
 /// [`rfft_bit_reversed`] with the loop order of the radix-4 passes chosen (see
 /// [`radix4_pass`]); the tests run both.
 fn transform<const COLUMNS_OUTSIDE: bool>(z: &mut [C; HALF]) {
     radix4_pass::<1, COLUMNS_OUTSIDE>(z);
+    after_first_pass::<COLUMNS_OUTSIDE>(z);
+}
+
+/// Everything after the first radix-4 pass.
+fn after_first_pass<const COLUMNS_OUTSIDE: bool>(z: &mut [C; HALF]) {
     radix4_pass::<4, COLUMNS_OUTSIDE>(z);
     radix4_pass::<16, COLUMNS_OUTSIDE>(z);
     radix4_pass::<64, COLUMNS_OUTSIDE>(z);
@@ -316,11 +359,16 @@ mod tests {
         let mut c = Box::new([0.0f32; WINDOW_LEN]);
         load_bit_reversed(&mut c, samples, |_, x| x);
         rfft_bit_reversed(&mut c);
-        assert!(
-            c.iter()
-                .zip(a.iter())
-                .all(|(x, y)| x.to_bits() == y.to_bits() || (x.is_nan() && y.is_nan()))
-        );
+        let mut fused = Box::new([0.0f32; WINDOW_LEN]);
+        rfft(&mut fused, samples, |_, x| x);
+        for other in [&c, &fused] {
+            assert!(
+                other
+                    .iter()
+                    .zip(a.iter())
+                    .all(|(x, y)| x.to_bits() == y.to_bits() || (x.is_nan() && y.is_nan()))
+            );
+        }
         a
     }
 

@@ -105,10 +105,9 @@ impl Spectrum {
         #[cfg(target_arch = "arm")]
         {
             match taper {
-                Taper::Rectangular => fft::load_bit_reversed(buf, window, |_, x| x - mean),
-                Taper::Hann => fft::load_bit_reversed(buf, window, hann),
+                Taper::Rectangular => fft::rfft(buf, window, |_, x| x - mean),
+                Taper::Hann => fft::rfft(buf, window, hann),
             }
-            fft::rfft_bit_reversed(buf);
         }
         #[cfg(not(target_arch = "arm"))]
         {
@@ -137,9 +136,7 @@ impl Spectrum {
             buf[k] = scale * crate::math::sqrtf(re * re + im * im);
         }
         buf[WINDOW_LEN / 2] = libm::fabsf(nyquist) / WINDOW_LEN as f32;
-        for b in &mut buf[SPECTRUM_LEN..] {
-            *b = 0.0;
-        }
+        // buf[SPECTRUM_LEN..] keeps FFT scratch: nothing reads it (not cleared, 2047 stores saved).
         Ok(())
     }
 
