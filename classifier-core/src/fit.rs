@@ -125,22 +125,24 @@ pub fn fit_gaussian(amplitudes: &[f32], df: f32, f_max: f32) -> Result<GaussianF
             reason: "fewer than 4 bins in the fit band",
         });
     };
-    if band.iter().any(|a| !a.is_finite()) {
-        return Err(FitError::NonFinite);
-    }
-    if band.iter().any(|&a| a < 0.0) {
-        return Err(FitError::Degenerate {
-            reason: "negative amplitude",
-        });
-    }
-    // First maximum: deterministic when two bins tie.
-    let (mut peak, mut max, mut min) = (0usize, band[0], band[0]);
+    // First maximum: deterministic when two bins tie. One pass also screens the band: `0 a`
+    // is NaN exactly for a NaN or infinite `a`, and a negative amplitude makes `min` negative.
+    let (mut peak, mut max, mut min, mut screen) = (0usize, band[0], band[0], 0.0f32);
     for (i, &a) in band.iter().enumerate() {
         if a > max {
             max = a;
             peak = i;
         }
         min = crate::math::min(min, a);
+        screen += 0.0 * a;
+    }
+    if screen.is_nan() {
+        return Err(FitError::NonFinite);
+    }
+    if min < 0.0 {
+        return Err(FitError::Degenerate {
+            reason: "negative amplitude",
+        });
     }
     if max == 0.0 {
         return Err(FitError::Silent);
