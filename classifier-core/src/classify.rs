@@ -21,14 +21,17 @@
 //!
 //! # Unknown
 //! A window whose nearest library entry is further than the header's `reject_distance` is no
-//! wake the library knows: the classification is marked [`Classification::rejected`] and its
-//! answer ([`Classification::answer`]) is `None` (`unknown`).
+//! wake the library knows; so is a window whose amplitude is steadier over the window
+//! ([`Extraction::envelope_variation`]) than the header's `min_envelope_variation` of the class
+//! it was voted (a 2P wake's pairs keep moving while they pass; a chirp voted O1 has one
+//! amplitude throughout). Either way the classification is marked [`Classification::rejected`]
+//! and its answer ([`Classification::answer`]) is `None` (`unknown`).
 
 use crate::config::WINDOW_LEN;
 use crate::features::{Extraction, FeatureError, FeatureSet, extract, extract_with};
 use crate::knn::{KnnError, nearest, vote};
 use crate::label::{VoteClass, WakeLabel};
-use crate::library::{SENSOR_X_TOLERANCE, StreetRule, Table};
+use crate::library::{LibraryHeader, SENSOR_X_TOLERANCE, StreetRule, Table};
 use crate::spectrum::Spectrum;
 use crate::summary::Shortest;
 
@@ -226,8 +229,23 @@ pub fn classify(
         nearest_distance: first.distance,
         nearest_index: first.index,
         extraction: *extraction,
-        rejected: first.distance > table.header().reject_distance,
+        rejected: is_rejected(table.header(), first.distance, v.class, extraction),
     })
+}
+
+/// The rejection rule of the module docs.
+fn is_rejected(
+    header: &LibraryHeader,
+    nearest_distance: f32,
+    class: VoteClass,
+    extraction: &Extraction,
+) -> bool {
+    let steadiest = header
+        .min_envelope_variation
+        .get(class as usize)
+        .copied()
+        .unwrap_or(0.0);
+    nearest_distance > header.reject_distance || extraction.envelope_variation < steadiest
 }
 
 /// Extracts the table's feature set from `window` and classifies it: [`classify_window_with`]
@@ -261,7 +279,7 @@ mod tests {
     use super::*;
     use crate::features::FeatureVector;
     use crate::fit::GaussianFit;
-    use crate::library::{LibraryHeader, Scaling};
+    use crate::library::Scaling;
 
     fn extraction(v: [f32; 3], sign: f32) -> Extraction {
         Extraction {
@@ -275,6 +293,7 @@ mod tests {
             },
             sign_statistic: sign,
             fundamental: v[0],
+            envelope_variation: 0.5,
         }
     }
 
@@ -340,6 +359,26 @@ mod tests {
         let far = classify(&t, &extraction([0.0, 2.5, 0.0], 0.8), 1).unwrap();
         assert!(far.rejected && far.nearest_distance > 2.0);
         assert_eq!((far.answer(), far.answer_name()), (None, UNKNOWN));
+        // The envelope gate: a window voted 2S (class 0) steadier than the class's threshold is
+        // unknown however near its neighbours; a threshold of another class does not apply.
+        header.min_envelope_variation = [0.6, 0.0, 0.0, 0.0];
+        let t = Table::from_slices(&header, &f, &l).unwrap();
+        let steady = classify(&t, &extraction([0.5, 0.0, 0.0], 0.8), 1).unwrap();
+        assert!(steady.rejected && steady.nearest_distance < 2.0);
+        assert_eq!(steady.answer(), None);
+        let mut varying = extraction([0.5, 0.0, 0.0], 0.8);
+        varying.envelope_variation = 0.7;
+        assert!(!classify(&t, &varying, 1).unwrap().rejected);
+        header.min_envelope_variation = [0.0, 0.9, 0.9, 0.9];
+        let t = Table::from_slices(&header, &f, &l).unwrap();
+        assert!(
+            !classify(&t, &extraction([0.5, 0.0, 0.0], 0.8), 1)
+                .unwrap()
+                .rejected
+        );
+        let e1 = classify(&t, &extraction([4.9, 0.0, 0.0], 0.8), 1).unwrap();
+        assert!(e1.class == VoteClass::E1 && e1.rejected);
+        header.min_envelope_variation = [0.0; VoteClass::COUNT];
         // The skewness rule reversed (a nose sensor): positive skewness is rvK.
         header.street_rule = StreetRule::Skewness {
             positive_is_vk: false,

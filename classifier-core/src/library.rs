@@ -27,14 +27,15 @@ use serde::{Deserialize, Serialize};
 
 use crate::config::{DEFAULT_K, DT, DT_TOLERANCE, F_MAX, K_MAX, MAX_FEATURES, WINDOW_LEN};
 use crate::features::{FeatureSet, FeatureVector};
-use crate::label::WakeLabel;
+use crate::label::{VoteClass, WakeLabel};
 use crate::summary::Shortest;
 
 /// First four bytes of every library file.
 pub const MAGIC: [u8; 4] = *b"LLWK";
 /// The format version this crate reads and writes (2: the header records the sensor position,
-/// the rejection distance, the 2S rule and the row storage).
-pub const FORMAT_VERSION: u8 = 2;
+/// the rejection distance, the 2S rule and the row storage; 3: also the per-class smallest
+/// envelope variation).
+pub const FORMAT_VERSION: u8 = 3;
 /// Bytes before the postcard payload: magic, version, payload length.
 pub const PREAMBLE_LEN: usize = 9;
 const CRC: crc::Crc<u32> = crc::Crc::<u32>::new(&crc::CRC_32_ISO_HDLC);
@@ -162,6 +163,10 @@ pub struct LibraryHeader {
     pub street_rule: StreetRule,
     /// Row storage in the file.
     pub storage: Storage,
+    /// Per vote class (indexed by `VoteClass as usize`): a window voted that class whose
+    /// [`crate::features::Extraction::envelope_variation`] is below this is answered `unknown`
+    /// (an amplitude steadier than any wake of the class the library holds); 0 never rejects.
+    pub min_envelope_variation: [f32; VoteClass::COUNT],
 }
 
 impl LibraryHeader {
@@ -180,6 +185,7 @@ impl LibraryHeader {
                 positive_is_vk: true,
             },
             storage: Storage::F32,
+            min_envelope_variation: [0.0; VoteClass::COUNT],
         }
     }
 
@@ -210,6 +216,10 @@ impl LibraryHeader {
             && rule_ok
             && (0.0..=1.0).contains(&self.sensor_x)
             && self.reject_distance > 0.0
+            && self
+                .min_envelope_variation
+                .iter()
+                .all(|m| m.is_finite() && *m >= 0.0)
     }
 }
 
@@ -369,7 +379,8 @@ pub enum TableError {
     /// More than `u32::MAX` entries.
     TooManyEntries,
     /// The sensor position is outside [0, 1], the rejection distance not positive, the 2S
-    /// rule's frequency not finite and positive, or the i8 steps do not fit the feature set.
+    /// rule's frequency not finite and positive, the i8 steps do not fit the feature set, or an
+    /// envelope threshold is negative or not finite.
     BadHeader,
 }
 
@@ -393,7 +404,7 @@ impl core::fmt::Display for TableError {
             TableError::NonFinite { index } => write!(f, "feature value {index} is not finite"),
             TableError::TooManyEntries => f.write_str("more than 2^32 - 1 entries"),
             TableError::BadHeader => {
-                f.write_str("sensor position, rejection distance, 2S rule or i8 steps out of range")
+                f.write_str("sensor position, rejection rule, 2S rule or i8 steps out of range")
             }
         }
     }
@@ -645,7 +656,7 @@ impl<'a> Table<'a> {
         }
         if !p.header.is_valid() {
             return Err(LibraryError::Inconsistent(
-                "sensor position, rejection distance, 2S rule or storage out of range",
+                "sensor position, rejection rule, 2S rule or storage out of range",
             ));
         }
         let value_bytes = p.header.value_bytes();
@@ -1259,6 +1270,14 @@ mod tests {
                 },
                 ..h.clone()
             },
+            LibraryHeader {
+                min_envelope_variation: [0.0, f32::NAN, 0.0, 0.0],
+                ..h.clone()
+            },
+            LibraryHeader {
+                min_envelope_variation: [0.0, 0.0, -0.01, 0.0],
+                ..h.clone()
+            },
         ] {
             assert_eq!(
                 encode(&bad, &f, &l).unwrap_err(),
@@ -1273,15 +1292,23 @@ mod tests {
         let (h, f, l) = small();
         let bytes = encode(&h, &f, &l).unwrap();
         let mut v = bytes.clone();
-        // A version-1 file (no sensor position in its header) is refused, not misread.
-        v[4] = 1;
-        assert_eq!(
-            Table::decode(&v).unwrap_err(),
-            LibraryError::UnsupportedVersion {
-                found: 1,
-                supported: 2
-            }
-        );
+        // Version-1 and version-2 files (no sensor position, no envelope thresholds in their
+        // headers) are refused with the versions named, not misread.
+        for old in [1u8, 2] {
+            v[4] = old;
+            let e = Table::decode(&v).unwrap_err();
+            assert_eq!(
+                e,
+                LibraryError::UnsupportedVersion {
+                    found: old,
+                    supported: 3
+                }
+            );
+            assert_eq!(
+                e.to_string(),
+                format!("library format version {old}, this build reads 3")
+            );
+        }
         v = bytes.clone();
         v[0] = b'X';
         assert_eq!(Table::decode(&v).unwrap_err(), LibraryError::BadMagic);

@@ -285,6 +285,7 @@ mod tests {
                 },
                 sign_statistic: -0.5,
                 fundamental: 0.87,
+                envelope_variation: 0.1,
             },
             rejected: false,
         }

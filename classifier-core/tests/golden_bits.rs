@@ -96,14 +96,17 @@ fn report(set: FeatureSet) -> String {
                     let c = classify(&table, &e, 3).unwrap();
                     writeln!(
                         s,
-                        "{set} {i} label={} votes={} nearest={} dist={} fit={} sign={} features={}",
+                        "{set} {i} label={} votes={} nearest={} dist={} fit={} sign={} features={} \
+                         envelope={} rejected={}",
                         c.label,
                         c.votes,
                         c.nearest_index,
                         bits(&[c.nearest_distance]),
                         bits(&[e.fit.mu, e.fit.a, e.fit.sigma, e.fit.rms_residual]),
                         bits(&[e.sign_statistic]),
-                        bits(e.features.as_slice())
+                        bits(e.features.as_slice()),
+                        bits(&[e.envelope_variation]),
+                        c.rejected
                     )
                     .unwrap();
                 }

@@ -190,9 +190,19 @@ pub fn snr_sweep(
         .collect()
 }
 
-/// Nearest-neighbour distance of an input (infinity when it has no features: always unknown).
-fn nearest_distance(c: Option<&Classification>) -> f32 {
-    c.map_or(f32::INFINITY, |c| c.nearest_distance)
+/// An input's distance for the ROC over the rejection distance: its nearest-neighbour distance,
+/// or infinity when it is unknown at any distance (no features, or an amplitude steadier than
+/// the envelope threshold of its class).
+fn roc_distance(table: &Table<'_>, c: Option<&Classification>) -> f32 {
+    let Some(c) = c else {
+        return f32::INFINITY;
+    };
+    let steadiest = table.header().min_envelope_variation[c.class as usize];
+    if c.extraction.envelope_variation < steadiest {
+        f32::INFINITY
+    } else {
+        c.nearest_distance
+    }
 }
 
 /// The rejection study of `table` on `tests` (at `k`) and `non_wakes`.
@@ -204,7 +214,7 @@ pub fn rejection_study(
 ) -> Result<RejectionStudy, EvalError> {
     let wake_d: Vec<f32> = outcomes
         .iter()
-        .map(|(_, c)| nearest_distance(c.as_ref()))
+        .map(|(_, c)| roc_distance(table, c.as_ref()))
         .collect();
     let mut kind_d: Vec<(NonWakeKind, f32)> = Vec::with_capacity(non_wakes.len());
     for n in non_wakes {
@@ -212,8 +222,9 @@ pub fn rejection_study(
             Ok(ex) => Some(classify(table, ex, k).map_err(EvalError::Classify)?),
             Err(_) => None,
         };
-        kind_d.push((n.kind, nearest_distance(c.as_ref())));
+        kind_d.push((n.kind, roc_distance(table, c.as_ref())));
     }
+    // At the library's own distance an input is rejected exactly when the classifier says so.
     let limit = table.header().reject_distance;
     let kinds = NonWakeKind::ALL
         .into_iter()

@@ -19,7 +19,6 @@
 use std::io::Write as _;
 use std::path::Path;
 
-use classifier_core::WakeLabel;
 use classifier_core::config::WINDOW_LEN;
 use classifier_core::features::field;
 use classifier_core::features::{Extraction, FeatureError, FeatureSet, extract};
@@ -28,6 +27,7 @@ use classifier_core::library::{
     EncodeError, LibraryHeader, Scaling, Storage, StreetRule, Table, TableError, encode, i8_steps,
     quantize,
 };
+use classifier_core::{VoteClass, WakeLabel};
 use indicatif::{ProgressBar, ProgressStyle};
 use rayon::prelude::*;
 
@@ -373,11 +373,51 @@ pub const REJECT_QUANTILE: f64 = 0.98;
 /// Factor on the [`REJECT_QUANTILE`] distance.
 pub const REJECT_MARGIN: f32 = 1.2;
 
+/// Quantile of the envelope variation of a class's library entries that, times
+/// [`ENVELOPE_MARGIN`], is that class's `min_envelope_variation` in a field library header.
+/// Chosen with `examples/reject_calibrate.rs` on validation seeds (field wakes 555, non-wakes
+/// 556, field wakes at 5 dB 557).
+pub const ENVELOPE_QUANTILE: f64 = 0.02;
+/// Factor on the [`ENVELOPE_QUANTILE`] envelope variation.
+pub const ENVELOPE_MARGIN: f32 = 0.8;
+/// The vote classes whose envelope threshold a field library sets (the others get 0: never
+/// rejected for a steady amplitude). A 2S street is rigid, so its amplitude is steady by nature
+/// and a steady input voted 2S says nothing; on the validation seeds the 2S and E1 thresholds
+/// rejected wakes only (E1: O2 wakes voted E1), while O1 and O2 caught the chirps, tones and
+/// square waves the distance lets through.
+pub const ENVELOPE_CLASSES: [VoteClass; 2] = [VoteClass::O1, VoteClass::O2];
+
+/// Per vote class, `margin` times the `quantile` of the envelope variation of the usable
+/// `samples` labelled that class (0 for a class without samples).
+pub fn envelope_thresholds(
+    samples: &[Sample],
+    quantile: f64,
+    margin: f32,
+) -> [f32; VoteClass::COUNT] {
+    let mut out = [0.0f32; VoteClass::COUNT];
+    for (c, o) in out.iter_mut().enumerate() {
+        let mut v: Vec<f32> = samples
+            .iter()
+            .filter(|s| s.label.vote_class() as usize == c)
+            .filter_map(|s| s.extraction.as_ref().ok())
+            .map(|e| e.envelope_variation)
+            .collect();
+        if v.is_empty() {
+            continue;
+        }
+        v.sort_by(f32::total_cmp);
+        let i = ((v.len() - 1) as f64 * quantile).round() as usize;
+        let t = v[i.min(v.len() - 1)] * margin;
+        *o = if t.is_finite() && t > 0.0 { t } else { 0.0 };
+    }
+    out
+}
+
 /// Assembles usable `samples` into a library of feature set `set` for a sensor at `sensor_x`:
 /// raw features for paper mode (SPEC 8 asks for Euclidean distance on raw V), features
 /// standardized over these entries for the enhanced set, and for the field set standardized,
-/// weighted ([`field::WEIGHTS`]), stored as i8, with the passing-frequency 2S rule and a
-/// rejection distance calibrated on the entries. Samples whose extraction failed are left out.
+/// weighted ([`field::WEIGHTS`]), stored as i8, with the passing-frequency 2S rule, a
+/// rejection distance and per-class envelope thresholds calibrated on the entries. Samples whose extraction failed are left out.
 pub fn assemble(samples: &[Sample], set: FeatureSet, sensor_x: f64) -> AssembledLibrary {
     let dim = set.dim();
     let mut features = Vec::with_capacity(samples.len() * dim);
@@ -421,6 +461,10 @@ pub fn assemble(samples: &[Sample], set: FeatureSet, sensor_x: f64) -> Assembled
         // Rows as the file stores them, so calibration and evaluation see the shipped values.
         features = dequantized(&header, &features);
         header.reject_distance = calibrate_rejection(&header, &features, &labels);
+        let all = envelope_thresholds(samples, ENVELOPE_QUANTILE, ENVELOPE_MARGIN);
+        for c in ENVELOPE_CLASSES {
+            header.min_envelope_variation[c as usize] = all[c as usize];
+        }
     }
     AssembledLibrary {
         header,

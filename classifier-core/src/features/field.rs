@@ -107,6 +107,41 @@ pub fn noise_variance(spectrum: &Spectrum) -> f32 {
     sum / band.len() as f32 * (WINDOW_LEN as f32 / 4.0)
 }
 
+/// Equal segments of the window whose amplitudes [`envelope_variation`] compares (256 samples,
+/// 2.56 time units: a few periods of the passing frequency).
+pub const ENVELOPE_SEGMENTS: usize = 16;
+
+/// Samples per envelope segment.
+const SEGMENT_LEN: usize = WINDOW_LEN / ENVELOPE_SEGMENTS;
+
+const _: () = assert!(SEGMENT_LEN * ENVELOPE_SEGMENTS == WINDOW_LEN && SEGMENT_LEN > 1);
+
+/// How much the signal's amplitude changes over the window: the coefficient of variation (std
+/// over mean) of the standard deviations of [`ENVELOPE_SEGMENTS`] equal segments about `mean`,
+/// each with the white-noise variance `noise` removed.
+///
+/// Why: the vortex pairs of a 2P wake keep moving against each other while they pass (E1 pairs
+/// escape, O1 pairs orbit), so the strength of what the sensor sees changes within 41 time
+/// units even where the passing frequency drifts like a chirp's. A chirp, a tone or a square
+/// wave has one amplitude throughout: near 0 here, up to the estimation noise of a segment's
+/// variance. Finite for every input: 0 when no segment has power above the noise.
+pub fn envelope_variation(window: &[f32; WINDOW_LEN], mean: f32, noise: f32) -> f32 {
+    let mut sd = [0.0f32; ENVELOPE_SEGMENTS];
+    for (s, segment) in sd.iter_mut().zip(window.chunks_exact(SEGMENT_LEN)) {
+        let mut sum = 0.0f32;
+        for &x in segment {
+            let d = x - mean;
+            sum += d * d;
+        }
+        *s = libm::sqrtf((sum / SEGMENT_LEN as f32 - noise).max(0.0));
+    }
+    let n = ENVELOPE_SEGMENTS as f32;
+    let avg = sd.iter().sum::<f32>() / n;
+    let var = sd.iter().map(|&s| (s - avg) * (s - avg)).sum::<f32>() / n;
+    let cv = libm::sqrtf(var) / avg;
+    if cv.is_finite() { cv } else { 0.0 }
+}
+
 /// Largest amplitude within [`PEAK_HALF_WIDTH`] bins of frequency `f`; 0 outside the spectrum.
 fn peak_near(amp: &[f32], f: f32, df: f32) -> f32 {
     let centre = f / df;
@@ -193,4 +228,80 @@ pub fn candidates(m: &Moments, spectrum: &Spectrum, fit: &GaussianFit) -> [f32; 
         0.5 * a1 * a1 / s2,
     ];
     out.map(|x| if x.is_finite() { x } else { 0.0 })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::config::DT;
+    use rand::{Rng, SeedableRng};
+    use rand_chacha::ChaCha8Rng;
+
+    /// A sine of a frequency with a whole number of periods in every segment (10 per 2.56 time
+    /// units), so each segment's variance is exactly half its amplitude squared.
+    fn sine(amplitude: impl Fn(usize) -> f32) -> [f32; WINDOW_LEN] {
+        let f = 10.0 / (SEGMENT_LEN as f32 * DT);
+        core::array::from_fn(|n| {
+            amplitude(n) * libm::sinf(2.0 * core::f32::consts::PI * f * n as f32 * DT)
+        })
+    }
+
+    fn gaussian(rng: &mut ChaCha8Rng) -> f32 {
+        // Box-Muller: seeded, no distribution crate needed.
+        let (u, v): (f32, f32) = (rng.random_range(1e-7..1.0), rng.random());
+        libm::sqrtf(-2.0 * libm::logf(u)) * libm::cosf(2.0 * core::f32::consts::PI * v)
+    }
+
+    #[test]
+    fn a_steady_sine_has_no_envelope_variation() {
+        let w = sine(|_| 0.7);
+        assert!(envelope_variation(&w, 0.0, 0.0) < 1e-4);
+    }
+
+    #[test]
+    fn a_stepped_envelope_gives_its_analytic_variation() {
+        // Segments alternate between amplitudes 1 and 2: segment stds 1/sqrt2 and 2/sqrt2, mean
+        // 1.5/sqrt2, spread 0.5/sqrt2: a coefficient of variation of exactly 1/3.
+        let w = sine(|n| if (n / SEGMENT_LEN) % 2 == 0 { 1.0 } else { 2.0 });
+        let cv = envelope_variation(&w, 0.0, 0.0);
+        assert!((cv - 1.0 / 3.0).abs() < 1e-3, "{cv}");
+    }
+
+    #[test]
+    fn the_noise_variance_is_removed_from_every_segment() {
+        // The stepped envelope with white noise of variance 0.25: told the noise, the variation
+        // is the clean 1/3 up to the sampling error of 256 noise samples; not told, the noise
+        // inflates every segment alike and the variation shrinks towards
+        // (sqrt(2.25) - sqrt(0.75)) / (sqrt(2.25) + sqrt(0.75)) = 0.268.
+        let mut rng = ChaCha8Rng::seed_from_u64(7);
+        let clean = sine(|n| if (n / SEGMENT_LEN) % 2 == 0 { 1.0 } else { 2.0 });
+        let w: [f32; WINDOW_LEN] = core::array::from_fn(|n| clean[n] + 0.5 * gaussian(&mut rng));
+        let told = envelope_variation(&w, 0.0, 0.25);
+        let untold = envelope_variation(&w, 0.0, 0.0);
+        assert!((told - 1.0 / 3.0).abs() < 0.02, "{told}");
+        assert!((untold - 0.268).abs() < 0.02, "{untold}");
+    }
+
+    #[test]
+    fn a_wide_band_chirp_of_one_amplitude_is_steady() {
+        // A linear chirp from 0.5 to 3 U/c spreads over 100 bins of the spectrum, yet its
+        // amplitude never changes: the segments differ only by their partial periods.
+        let span = WINDOW_LEN as f32 * DT;
+        let w: [f32; WINDOW_LEN] = core::array::from_fn(|n| {
+            let t = n as f32 * DT;
+            libm::sinf(2.0 * core::f32::consts::PI * (0.5 * t + 0.5 * 2.5 / span * t * t))
+        });
+        let cv = envelope_variation(&w, 0.0, 0.0);
+        assert!(cv < 0.02, "{cv}");
+    }
+
+    #[test]
+    fn degenerate_windows_give_finite_values() {
+        let zero = [0.0f32; WINDOW_LEN];
+        assert_eq!(envelope_variation(&zero, 0.0, 0.0), 0.0);
+        // All power below the noise the caller names: no segment left, 0 rather than NaN.
+        assert_eq!(envelope_variation(&sine(|_| 1.0), 0.0, 10.0), 0.0);
+        let huge = sine(|_| 1e18);
+        assert!(envelope_variation(&huge, 0.0, 0.0).is_finite());
+    }
 }

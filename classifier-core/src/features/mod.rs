@@ -125,6 +125,9 @@ pub struct Extraction {
     /// The street's passing frequency: the lowest spectral peak of at least half the largest
     /// amplitude in the fit band (see [`fundamental`]); the frequency 2S rule reads it.
     pub fundamental: f32,
+    /// How much the amplitude changes over the window ([`field::envelope_variation`]; field set
+    /// only, 0 for the others): the field library's rejection rule reads it.
+    pub envelope_variation: f32,
 }
 
 /// Why a window yields no features.
@@ -184,7 +187,7 @@ pub fn extract_with(
 ) -> Result<Extraction, FeatureError> {
     scratch.recompute(window, set.taper())?;
     let stats = moments_about(window, scratch.mean());
-    from_parts(scratch, &stats, set)
+    from_parts(window, scratch, &stats, set)
 }
 
 /// Like [`extract`], for a caller that already holds the spectrum of `window` (computed with
@@ -194,10 +197,11 @@ pub fn extract_from_spectrum(
     spectrum: &Spectrum,
     set: FeatureSet,
 ) -> Result<Extraction, FeatureError> {
-    from_parts(spectrum, &moments(window), set)
+    from_parts(window, spectrum, &moments(window), set)
 }
 
 fn from_parts(
+    window: &[f32; WINDOW_LEN],
     spectrum: &Spectrum,
     stats: &Moments,
     set: FeatureSet,
@@ -221,6 +225,13 @@ fn from_parts(
         fit,
         sign_statistic: stats.skewness,
         fundamental: fundamental(spectrum),
+        envelope_variation: match set {
+            FeatureSet::Field => {
+                let noise = field::noise_variance(spectrum).min(0.9 * stats.std * stats.std);
+                field::envelope_variation(window, stats.mean, noise)
+            }
+            FeatureSet::Paper | FeatureSet::Enhanced => 0.0,
+        },
     })
 }
 
