@@ -2,9 +2,9 @@
 //! and SNR (bins with Wilson intervals), a sweep at fixed SNR, and the rejection study (inputs
 //! that are no wake against field test wakes, over the rejection distance: the ROC).
 
-use classifier_core::WakeLabel;
 use classifier_core::classify::{Classification, classify};
 use classifier_core::library::Table;
+use classifier_core::{VoteClass, WakeLabel};
 use serde::Serialize;
 
 use crate::evaluation::{EvalError, Interval, wilson_interval};
@@ -61,7 +61,7 @@ pub struct KindRejection {
 /// One operating point of the rejection rule.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize)]
 pub struct RocPoint {
-    /// Rejection distance.
+    /// Rejection distance (the envelope gate stays as the library sets it).
     pub threshold: f32,
     /// Fraction of test wakes rejected (false rejections).
     pub wakes_rejected: f64,
@@ -74,6 +74,8 @@ pub struct RocPoint {
 pub struct RejectionStudy {
     /// The library header's rejection distance.
     pub reject_distance: f32,
+    /// The library header's smallest envelope variation per vote class (0: no gate).
+    pub min_envelope_variation: [f32; VoteClass::COUNT],
     /// Test wakes answered `unknown`.
     pub wakes_rejected: usize,
     /// Test wakes.
@@ -247,6 +249,7 @@ pub fn rejection_study(
         .collect();
     Ok(RejectionStudy {
         reject_distance: limit,
+        min_envelope_variation: table.header().min_envelope_variation,
         wakes_rejected: wake_d.iter().filter(|&&d| d > limit).count(),
         wakes: wake_d.len(),
         kinds,

@@ -931,9 +931,24 @@ fn render_envelope(s: &mut String, e: &EnvelopeStudy) {
 }
 
 fn render_rejection(s: &mut String, r: &RejectionStudy) {
+    // Indexed by `VoteClass as usize`.
+    let gates: Vec<String> = ["2S", "E1", "O1", "O2"]
+        .iter()
+        .zip(r.min_envelope_variation)
+        .filter(|(_, m)| *m > 0.0)
+        .map(|(c, m)| format!("{c} {m:.4}"))
+        .collect();
+    let gate = if gates.is_empty() {
+        String::new()
+    } else {
+        format!(
+            ", or envelope variation below {} for the class voted",
+            gates.join(", ")
+        )
+    };
     let _ = writeln!(
         s,
-        "unknown (nearest distance > {:.3}): test wakes {}/{} = {:.1}%; non-wake inputs {}/{} = {:.1}%",
+        "unknown (nearest distance > {:.3}{gate}): test wakes {}/{} = {:.1}%; non-wake inputs {}/{} = {:.1}%",
         r.reject_distance,
         r.wakes_rejected,
         r.wakes,

@@ -112,7 +112,11 @@ pub fn roc(path: &Path, r: &RejectionStudy) -> Result<String, ReportError> {
         x_range: Some((0.0, 20.0)),
         y_range: Some((0.0, 101.0)),
         series: vec![
-            Series::line("nearest distance > threshold", SEPARATRIX, curve),
+            Series::line(
+                "nearest distance > threshold (envelope gate as shipped)",
+                SEPARATRIX,
+                curve,
+            ),
             Series::dots(
                 format!("library's threshold {:.2}", r.reject_distance),
                 HIGHLIGHT,
@@ -127,9 +131,10 @@ pub fn roc(path: &Path, r: &RejectionStudy) -> Result<String, ReportError> {
     Ok(format!(
         "Each point is one rejection distance: the share of field test wakes (x) and of non-wake \
          inputs (y; noise, tones, chirps, drifts, random walks, x1000 wakes, square waves, spikes) \
-         whose nearest library entry is further. The library's own threshold ({:.3}, calibrated on \
-         the library's leave-one-out distances) rejects {:.1}% of the wakes and {:.1}% of the \
-         non-wakes.",
+         whose nearest library entry is further or whose amplitude is steadier than the envelope \
+         threshold of the class they were voted (the library's, kept fixed along the curve). The \
+         library's own distance ({:.3}, calibrated on the library's leave-one-out distances) \
+         rejects {:.1}% of the wakes and {:.1}% of the non-wakes.",
         r.reject_distance, point.0, point.1
     ))
 }
