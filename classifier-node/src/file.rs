@@ -6,8 +6,9 @@
 //! `FILE label=<vK|rvK|E1|O1|O2|unknown> votes=V/K dist=D mu=.. a=.. sigma=..` (see
 //! `classifier_core::summary`: the firmware prints the same line), or with `--json` one JSON
 //! object per line. `unknown` is an answer (exit 0): the window's nearest library entry is beyond
-//! the library's rejection distance, or its spectrum has no Gaussian fit (then the numbers are
-//! `-`). A library built for another sensor position than `--sensor-x` is refused.
+//! the library's rejection distance, its amplitude is steadier than the library's wakes of the
+//! class it was voted (`classifier_core::classify`), or its spectrum has no Gaussian fit (then
+//! the numbers are `-`). A library built for another sensor position than `--sensor-x` is refused.
 //! A file that cannot be classified gets one line on stderr; the others still run and the exit
 //! code is non-zero at the end.
 

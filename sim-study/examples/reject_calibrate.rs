@@ -115,9 +115,9 @@ fn main() {
     }
 
     let every = envelope_thresholds(&built.samples, ENVELOPE_QUANTILE, ENVELOPE_MARGIN);
-    for c in 0..4 {
+    for (c, &t) in every.iter().enumerate() {
         let mut h = distance_only.clone();
-        h.min_envelope_variation[c] = every[c];
+        h.min_envelope_variation[c] = t;
         report(&format!("envelope gate of class {c} alone"), &h);
     }
     let mut loo = leave_one_out_distances(&lib.header, &lib.features, &lib.labels);

@@ -262,7 +262,13 @@ mod tests {
     fn a_stepped_envelope_gives_its_analytic_variation() {
         // Segments alternate between amplitudes 1 and 2: segment stds 1/sqrt2 and 2/sqrt2, mean
         // 1.5/sqrt2, spread 0.5/sqrt2: a coefficient of variation of exactly 1/3.
-        let w = sine(|n| if (n / SEGMENT_LEN) % 2 == 0 { 1.0 } else { 2.0 });
+        let w = sine(|n| {
+            if (n / SEGMENT_LEN).is_multiple_of(2) {
+                1.0
+            } else {
+                2.0
+            }
+        });
         let cv = envelope_variation(&w, 0.0, 0.0);
         assert!((cv - 1.0 / 3.0).abs() < 1e-3, "{cv}");
     }
@@ -274,7 +280,13 @@ mod tests {
         // inflates every segment alike and the variation shrinks towards
         // (sqrt(2.25) - sqrt(0.75)) / (sqrt(2.25) + sqrt(0.75)) = 0.268.
         let mut rng = ChaCha8Rng::seed_from_u64(7);
-        let clean = sine(|n| if (n / SEGMENT_LEN) % 2 == 0 { 1.0 } else { 2.0 });
+        let clean = sine(|n| {
+            if (n / SEGMENT_LEN).is_multiple_of(2) {
+                1.0
+            } else {
+                2.0
+            }
+        });
         let w: [f32; WINDOW_LEN] = core::array::from_fn(|n| clean[n] + 0.5 * gaussian(&mut rng));
         let told = envelope_variation(&w, 0.0, 0.25);
         let untold = envelope_variation(&w, 0.0, 0.0);
