@@ -46,22 +46,33 @@ pub const CANDIDATE_NAMES: [&str; CANDIDATES] = [
     "fundamental_fraction",
 ];
 
-/// Indices into [`CANDIDATE_NAMES`] of the features a field library stores, in order.
-pub const SELECTED: [usize; FIELD_DIM] = [0, 2, 8, 11, 13, 15, 4, 5, 6];
+/// Indices into [`CANDIDATE_NAMES`] of the spectral and moment features a field library stores,
+/// in order; after them comes [`ENVELOPE_NAME`].
+pub const SELECTED: [usize; FIELD_DIM - 1] = [0, 2, 8, 11, 13, 15, 4, 5, 6];
 
 /// Weight of each stored feature in the kNN distance, on top of the library's standardization
 /// (tuned with the selection; `mu` and the shape moments count most, the fundamental's share of
-/// the variance least).
-pub const WEIGHTS: [f32; FIELD_DIM] = [2.8, 2.0, 1.0, 1.4, 1.0, 0.35, 2.8, 2.8, 1.0];
+/// the variance least; the envelope's weight was chosen on the validation seeds).
+pub const WEIGHTS: [f32; FIELD_DIM] = [2.8, 2.0, 1.0, 1.4, 1.0, 0.35, 2.8, 2.8, 1.0, 0.75];
 
 /// Number of field features.
-pub const FIELD_DIM: usize = 9;
+pub const FIELD_DIM: usize = 10;
+
+/// Name of the last stored feature: `ln` of [`envelope_variation`]. It tells the 2P regimes
+/// apart by how their pairs move (E1 pairs escape: the amplitude changes by 10% or more over a
+/// window; O1 pairs orbit: a few %; tight O2 pairs and 2S streets: steady), which the spectrum
+/// of one window blurs.
+pub const ENVELOPE_NAME: &str = "ln_envelope_variation";
+
+/// Smallest envelope variation the feature's logarithm sees (keeps it finite for a steady or
+/// empty window).
+const ENVELOPE_FLOOR: f32 = 1e-6;
 
 /// Names of the stored features, in order.
 pub const NAMES: [&str; FIELD_DIM] = {
-    let mut n = [""; FIELD_DIM];
+    let mut n = [ENVELOPE_NAME; FIELD_DIM];
     let mut i = 0;
-    while i < FIELD_DIM {
+    while i < FIELD_DIM - 1 {
         n[i] = CANDIDATE_NAMES[SELECTED[i]];
         i += 1;
     }
@@ -80,12 +91,25 @@ const PEAK_HALF_WIDTH: usize = 3;
 /// Keeps logarithms and ratios finite for a zero input.
 const TINY: f32 = 1e-30;
 
-/// The stored field features of a window.
-pub fn field_features(m: &Moments, spectrum: &Spectrum, fit: &GaussianFit) -> [f32; FIELD_DIM] {
+/// The stored field features of a window whose [`envelope_variation`] is `envelope`.
+pub fn field_features(
+    m: &Moments,
+    spectrum: &Spectrum,
+    fit: &GaussianFit,
+    envelope: f32,
+) -> [f32; FIELD_DIM] {
     let c = candidates(m, spectrum, fit);
     let mut out = [0.0f32; FIELD_DIM];
     for (o, &i) in out.iter_mut().zip(SELECTED.iter()) {
         *o = c.get(i).copied().unwrap_or(0.0);
+    }
+    let ln_envelope = libm::logf(envelope.max(ENVELOPE_FLOOR));
+    if let Some(last) = out.last_mut() {
+        *last = if ln_envelope.is_finite() {
+            ln_envelope
+        } else {
+            0.0
+        };
     }
     out
 }

@@ -207,13 +207,21 @@ fn from_parts(
     set: FeatureSet,
 ) -> Result<Extraction, FeatureError> {
     let fit = fit_gaussian(spectrum.amplitudes(), spectrum.df(), F_MAX)?;
+    let envelope_variation = match set {
+        FeatureSet::Field => {
+            let noise = field::noise_variance(spectrum).min(0.9 * stats.std * stats.std);
+            field::envelope_variation(window, stats.mean, noise)
+        }
+        FeatureSet::Paper | FeatureSet::Enhanced => 0.0,
+    };
     let features = match set {
         FeatureSet::Paper => FeatureVector::from_slice(set, &[fit.mu, fit.a, fit.sigma]),
         FeatureSet::Enhanced => {
             FeatureVector::from_slice(set, &enhanced::enhanced_features(stats, spectrum, &fit))
         }
         FeatureSet::Field => {
-            FeatureVector::from_slice(set, &field::field_features(stats, spectrum, &fit))
+            let f = field::field_features(stats, spectrum, &fit, envelope_variation);
+            FeatureVector::from_slice(set, &f)
         }
     };
     // from_slice only fails on a length mismatch, which the const dims rule out.
@@ -225,13 +233,7 @@ fn from_parts(
         fit,
         sign_statistic: stats.skewness,
         fundamental: fundamental(spectrum),
-        envelope_variation: match set {
-            FeatureSet::Field => {
-                let noise = field::noise_variance(spectrum).min(0.9 * stats.std * stats.std);
-                field::envelope_variation(window, stats.mean, noise)
-            }
-            FeatureSet::Paper | FeatureSet::Enhanced => 0.0,
-        },
+        envelope_variation,
     })
 }
 
