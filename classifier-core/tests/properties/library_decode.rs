@@ -194,6 +194,8 @@ fn check_table(table: &Table<'_>) {
                 },
                 sign_statistic: sign,
                 fundamental: sign,
+                // Steady, varying, no envelope and NaN: the envelope gate must not misbehave.
+                envelope_variation: sign,
             };
             for k in [0, 1, K_MAX] {
                 match classify(table, &ex, k) {
