@@ -16,7 +16,8 @@
 //! outputs for every window with a successful Gaussian fit, libm for transcendental functions.
 //!
 //! [`candidates`] computes every descriptor that was tried; [`SELECTED`] names the ones the
-//! library stores (chosen by greedy forward selection, see docs/results.md).
+//! library stores (chosen by greedy forward selection, see docs/results.md); the last stored
+//! feature, `ln` of [`envelope_variation`], reads the window in time instead.
 
 use super::Moments;
 use crate::config::{F_MAX, WINDOW_LEN};
@@ -60,7 +61,7 @@ pub const FIELD_DIM: usize = 10;
 
 /// Name of the last stored feature: `ln` of [`envelope_variation`]. It tells the 2P regimes
 /// apart by how their pairs move (E1 pairs escape: the amplitude changes by 10% or more over a
-/// window; O1 pairs orbit: a few %; tight O2 pairs and 2S streets: steady), which the spectrum
+/// window; O1 pairs orbit: 2% or more; tight O2 pairs and 2S streets: steady), which the spectrum
 /// of one window blurs.
 pub const ENVELOPE_NAME: &str = "ln_envelope_variation";
 
@@ -329,6 +330,32 @@ mod tests {
         });
         let cv = envelope_variation(&w, 0.0, 0.0);
         assert!(cv < 0.02, "{cv}");
+    }
+
+    #[test]
+    fn the_last_stored_feature_is_the_log_of_the_extracted_envelope_variation() {
+        // A stepped envelope through the whole extraction, at 1.03 U/c (off the bin grid, so the
+        // Gaussian fit has a line to fit; the partial periods move the variation a little off
+        // the analytic 1/3).
+        let w: [f32; WINDOW_LEN] = core::array::from_fn(|n| {
+            let a = if (n / SEGMENT_LEN).is_multiple_of(2) {
+                1.0
+            } else {
+                2.0
+            };
+            a * libm::sinf(2.0 * core::f32::consts::PI * 1.03 * n as f32 * DT)
+        });
+        let e = crate::features::extract(&w, crate::features::FeatureSet::Field).unwrap();
+        assert!((e.envelope_variation - 1.0 / 3.0).abs() < 0.03, "{e:?}");
+        let last = *e.features.as_slice().last().unwrap();
+        assert_eq!(last, libm::logf(e.envelope_variation));
+        assert_eq!(NAMES[FIELD_DIM - 1], ENVELOPE_NAME);
+        // A steady window: the floor, not minus infinity.
+        let fit = e.fit;
+        let m = crate::features::moments(&w[..]);
+        let sp = Spectrum::compute(&w, TAPER).unwrap();
+        let f = field_features(&m, &sp, &fit, 0.0);
+        assert_eq!(f[FIELD_DIM - 1], libm::logf(ENVELOPE_FLOOR));
     }
 
     #[test]
