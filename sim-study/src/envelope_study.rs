@@ -2,9 +2,9 @@
 //! and SNR (bins with Wilson intervals), a sweep at fixed SNR, and the rejection study (inputs
 //! that are no wake against field test wakes, over the rejection distance: the ROC).
 
-use classifier_core::WakeLabel;
 use classifier_core::classify::{Classification, classify};
 use classifier_core::library::Table;
+use classifier_core::{VoteClass, WakeLabel};
 use serde::Serialize;
 
 use crate::evaluation::{EvalError, Interval, wilson_interval};
@@ -61,7 +61,7 @@ pub struct KindRejection {
 /// One operating point of the rejection rule.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize)]
 pub struct RocPoint {
-    /// Rejection distance.
+    /// Rejection distance (the envelope gate stays as the library sets it).
     pub threshold: f32,
     /// Fraction of test wakes rejected (false rejections).
     pub wakes_rejected: f64,
@@ -74,6 +74,8 @@ pub struct RocPoint {
 pub struct RejectionStudy {
     /// The library header's rejection distance.
     pub reject_distance: f32,
+    /// The library header's smallest envelope variation per vote class (0: no gate).
+    pub min_envelope_variation: [f32; VoteClass::COUNT],
     /// Test wakes answered `unknown`.
     pub wakes_rejected: usize,
     /// Test wakes.
@@ -190,9 +192,19 @@ pub fn snr_sweep(
         .collect()
 }
 
-/// Nearest-neighbour distance of an input (infinity when it has no features: always unknown).
-fn nearest_distance(c: Option<&Classification>) -> f32 {
-    c.map_or(f32::INFINITY, |c| c.nearest_distance)
+/// An input's distance for the ROC over the rejection distance: its nearest-neighbour distance,
+/// or infinity when it is unknown at any distance (no features, or an amplitude steadier than
+/// the envelope threshold of its class).
+fn roc_distance(table: &Table<'_>, c: Option<&Classification>) -> f32 {
+    let Some(c) = c else {
+        return f32::INFINITY;
+    };
+    let steadiest = table.header().min_envelope_variation[c.class as usize];
+    if c.extraction.envelope_variation < steadiest {
+        f32::INFINITY
+    } else {
+        c.nearest_distance
+    }
 }
 
 /// The rejection study of `table` on `tests` (at `k`) and `non_wakes`.
@@ -204,7 +216,7 @@ pub fn rejection_study(
 ) -> Result<RejectionStudy, EvalError> {
     let wake_d: Vec<f32> = outcomes
         .iter()
-        .map(|(_, c)| nearest_distance(c.as_ref()))
+        .map(|(_, c)| roc_distance(table, c.as_ref()))
         .collect();
     let mut kind_d: Vec<(NonWakeKind, f32)> = Vec::with_capacity(non_wakes.len());
     for n in non_wakes {
@@ -212,8 +224,9 @@ pub fn rejection_study(
             Ok(ex) => Some(classify(table, ex, k).map_err(EvalError::Classify)?),
             Err(_) => None,
         };
-        kind_d.push((n.kind, nearest_distance(c.as_ref())));
+        kind_d.push((n.kind, roc_distance(table, c.as_ref())));
     }
+    // At the library's own distance an input is rejected exactly when the classifier says so.
     let limit = table.header().reject_distance;
     let kinds = NonWakeKind::ALL
         .into_iter()
@@ -236,6 +249,7 @@ pub fn rejection_study(
         .collect();
     Ok(RejectionStudy {
         reject_distance: limit,
+        min_envelope_variation: table.header().min_envelope_variation,
         wakes_rejected: wake_d.iter().filter(|&&d| d > limit).count(),
         wakes: wake_d.len(),
         kinds,

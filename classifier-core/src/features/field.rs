@@ -16,7 +16,8 @@
 //! outputs for every window with a successful Gaussian fit, libm for transcendental functions.
 //!
 //! [`candidates`] computes every descriptor that was tried; [`SELECTED`] names the ones the
-//! library stores (chosen by greedy forward selection, see docs/results.md).
+//! library stores (chosen by greedy forward selection, see docs/results.md); the last stored
+//! feature, `ln` of [`envelope_variation`], reads the window in time instead.
 
 use super::Moments;
 use crate::config::{F_MAX, WINDOW_LEN};
@@ -46,22 +47,33 @@ pub const CANDIDATE_NAMES: [&str; CANDIDATES] = [
     "fundamental_fraction",
 ];
 
-/// Indices into [`CANDIDATE_NAMES`] of the features a field library stores, in order.
-pub const SELECTED: [usize; FIELD_DIM] = [0, 2, 8, 11, 13, 15, 4, 5, 6];
+/// Indices into [`CANDIDATE_NAMES`] of the spectral and moment features a field library stores,
+/// in order; after them comes [`ENVELOPE_NAME`].
+pub const SELECTED: [usize; FIELD_DIM - 1] = [0, 2, 8, 11, 13, 15, 4, 5, 6];
 
 /// Weight of each stored feature in the kNN distance, on top of the library's standardization
 /// (tuned with the selection; `mu` and the shape moments count most, the fundamental's share of
-/// the variance least).
-pub const WEIGHTS: [f32; FIELD_DIM] = [2.8, 2.0, 1.0, 1.4, 1.0, 0.35, 2.8, 2.8, 1.0];
+/// the variance least; the envelope's weight was chosen on the validation seeds).
+pub const WEIGHTS: [f32; FIELD_DIM] = [2.8, 2.0, 1.0, 1.4, 1.0, 0.35, 2.8, 2.8, 1.0, 0.75];
 
 /// Number of field features.
-pub const FIELD_DIM: usize = 9;
+pub const FIELD_DIM: usize = 10;
+
+/// Name of the last stored feature: `ln` of [`envelope_variation`]. It tells the 2P regimes
+/// apart by how their pairs move (E1 pairs escape: the amplitude changes by 10% or more over a
+/// window; O1 pairs orbit: 2% or more; tight O2 pairs and 2S streets: steady), which the spectrum
+/// of one window blurs.
+pub const ENVELOPE_NAME: &str = "ln_envelope_variation";
+
+/// Smallest envelope variation the feature's logarithm sees (keeps it finite for a steady or
+/// empty window).
+const ENVELOPE_FLOOR: f32 = 1e-6;
 
 /// Names of the stored features, in order.
 pub const NAMES: [&str; FIELD_DIM] = {
-    let mut n = [""; FIELD_DIM];
+    let mut n = [ENVELOPE_NAME; FIELD_DIM];
     let mut i = 0;
-    while i < FIELD_DIM {
+    while i < FIELD_DIM - 1 {
         n[i] = CANDIDATE_NAMES[SELECTED[i]];
         i += 1;
     }
@@ -80,12 +92,25 @@ const PEAK_HALF_WIDTH: usize = 3;
 /// Keeps logarithms and ratios finite for a zero input.
 const TINY: f32 = 1e-30;
 
-/// The stored field features of a window.
-pub fn field_features(m: &Moments, spectrum: &Spectrum, fit: &GaussianFit) -> [f32; FIELD_DIM] {
+/// The stored field features of a window whose [`envelope_variation`] is `envelope`.
+pub fn field_features(
+    m: &Moments,
+    spectrum: &Spectrum,
+    fit: &GaussianFit,
+    envelope: f32,
+) -> [f32; FIELD_DIM] {
     let c = candidates(m, spectrum, fit);
     let mut out = [0.0f32; FIELD_DIM];
     for (o, &i) in out.iter_mut().zip(SELECTED.iter()) {
         *o = c.get(i).copied().unwrap_or(0.0);
+    }
+    let ln_envelope = libm::logf(envelope.max(ENVELOPE_FLOOR));
+    if let Some(last) = out.last_mut() {
+        *last = if ln_envelope.is_finite() {
+            ln_envelope
+        } else {
+            0.0
+        };
     }
     out
 }
@@ -105,6 +130,41 @@ pub fn noise_variance(spectrum: &Spectrum) -> f32 {
         sum += a * a;
     }
     sum / band.len() as f32 * (WINDOW_LEN as f32 / 4.0)
+}
+
+/// Equal segments of the window whose amplitudes [`envelope_variation`] compares (256 samples,
+/// 2.56 time units: a few periods of the passing frequency).
+pub const ENVELOPE_SEGMENTS: usize = 16;
+
+/// Samples per envelope segment.
+const SEGMENT_LEN: usize = WINDOW_LEN / ENVELOPE_SEGMENTS;
+
+const _: () = assert!(SEGMENT_LEN * ENVELOPE_SEGMENTS == WINDOW_LEN && SEGMENT_LEN > 1);
+
+/// How much the signal's amplitude changes over the window: the coefficient of variation (std
+/// over mean) of the standard deviations of [`ENVELOPE_SEGMENTS`] equal segments about `mean`,
+/// each with the white-noise variance `noise` removed.
+///
+/// Why: the vortex pairs of a 2P wake keep moving against each other while they pass (E1 pairs
+/// escape, O1 pairs orbit), so the strength of what the sensor sees changes within 41 time
+/// units even where the passing frequency drifts like a chirp's. A chirp, a tone or a square
+/// wave has one amplitude throughout: near 0 here, up to the estimation noise of a segment's
+/// variance. Finite for every input: 0 when no segment has power above the noise.
+pub fn envelope_variation(window: &[f32; WINDOW_LEN], mean: f32, noise: f32) -> f32 {
+    let mut sd = [0.0f32; ENVELOPE_SEGMENTS];
+    for (s, segment) in sd.iter_mut().zip(window.chunks_exact(SEGMENT_LEN)) {
+        let mut sum = 0.0f32;
+        for &x in segment {
+            let d = x - mean;
+            sum += d * d;
+        }
+        *s = libm::sqrtf((sum / SEGMENT_LEN as f32 - noise).max(0.0));
+    }
+    let n = ENVELOPE_SEGMENTS as f32;
+    let avg = sd.iter().sum::<f32>() / n;
+    let var = sd.iter().map(|&s| (s - avg) * (s - avg)).sum::<f32>() / n;
+    let cv = libm::sqrtf(var) / avg;
+    if cv.is_finite() { cv } else { 0.0 }
 }
 
 /// Largest amplitude within [`PEAK_HALF_WIDTH`] bins of frequency `f`; 0 outside the spectrum.
@@ -193,4 +253,118 @@ pub fn candidates(m: &Moments, spectrum: &Spectrum, fit: &GaussianFit) -> [f32; 
         0.5 * a1 * a1 / s2,
     ];
     out.map(|x| if x.is_finite() { x } else { 0.0 })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::config::DT;
+    use rand::{Rng, SeedableRng};
+    use rand_chacha::ChaCha8Rng;
+
+    /// A sine of a frequency with a whole number of periods in every segment (10 per 2.56 time
+    /// units), so each segment's variance is exactly half its amplitude squared.
+    fn sine(amplitude: impl Fn(usize) -> f32) -> [f32; WINDOW_LEN] {
+        let f = 10.0 / (SEGMENT_LEN as f32 * DT);
+        core::array::from_fn(|n| {
+            amplitude(n) * libm::sinf(2.0 * core::f32::consts::PI * f * n as f32 * DT)
+        })
+    }
+
+    fn gaussian(rng: &mut ChaCha8Rng) -> f32 {
+        // Box-Muller: seeded, no distribution crate needed.
+        let (u, v): (f32, f32) = (rng.random_range(1e-7..1.0), rng.random());
+        libm::sqrtf(-2.0 * libm::logf(u)) * libm::cosf(2.0 * core::f32::consts::PI * v)
+    }
+
+    #[test]
+    fn a_steady_sine_has_no_envelope_variation() {
+        let w = sine(|_| 0.7);
+        assert!(envelope_variation(&w, 0.0, 0.0) < 1e-4);
+    }
+
+    #[test]
+    fn a_stepped_envelope_gives_its_analytic_variation() {
+        // Segments alternate between amplitudes 1 and 2: segment stds 1/sqrt2 and 2/sqrt2, mean
+        // 1.5/sqrt2, spread 0.5/sqrt2: a coefficient of variation of exactly 1/3.
+        let w = sine(|n| {
+            if (n / SEGMENT_LEN).is_multiple_of(2) {
+                1.0
+            } else {
+                2.0
+            }
+        });
+        let cv = envelope_variation(&w, 0.0, 0.0);
+        assert!((cv - 1.0 / 3.0).abs() < 1e-3, "{cv}");
+    }
+
+    #[test]
+    fn the_noise_variance_is_removed_from_every_segment() {
+        // The stepped envelope with white noise of variance 0.25: told the noise, the variation
+        // is the clean 1/3 up to the sampling error of 256 noise samples; not told, the noise
+        // inflates every segment alike and the variation shrinks towards
+        // (sqrt(2.25) - sqrt(0.75)) / (sqrt(2.25) + sqrt(0.75)) = 0.268.
+        let mut rng = ChaCha8Rng::seed_from_u64(7);
+        let clean = sine(|n| {
+            if (n / SEGMENT_LEN).is_multiple_of(2) {
+                1.0
+            } else {
+                2.0
+            }
+        });
+        let w: [f32; WINDOW_LEN] = core::array::from_fn(|n| clean[n] + 0.5 * gaussian(&mut rng));
+        let told = envelope_variation(&w, 0.0, 0.25);
+        let untold = envelope_variation(&w, 0.0, 0.0);
+        assert!((told - 1.0 / 3.0).abs() < 0.02, "{told}");
+        assert!((untold - 0.268).abs() < 0.02, "{untold}");
+    }
+
+    #[test]
+    fn a_wide_band_chirp_of_one_amplitude_is_steady() {
+        // A linear chirp from 0.5 to 3 U/c spreads over 100 bins of the spectrum, yet its
+        // amplitude never changes: the segments differ only by their partial periods.
+        let span = WINDOW_LEN as f32 * DT;
+        let w: [f32; WINDOW_LEN] = core::array::from_fn(|n| {
+            let t = n as f32 * DT;
+            libm::sinf(2.0 * core::f32::consts::PI * (0.5 * t + 0.5 * 2.5 / span * t * t))
+        });
+        let cv = envelope_variation(&w, 0.0, 0.0);
+        assert!(cv < 0.02, "{cv}");
+    }
+
+    #[test]
+    fn the_last_stored_feature_is_the_log_of_the_extracted_envelope_variation() {
+        // A stepped envelope through the whole extraction, at 1.03 U/c (off the bin grid, so the
+        // Gaussian fit has a line to fit; the partial periods move the variation a little off
+        // the analytic 1/3).
+        let w: [f32; WINDOW_LEN] = core::array::from_fn(|n| {
+            let a = if (n / SEGMENT_LEN).is_multiple_of(2) {
+                1.0
+            } else {
+                2.0
+            };
+            a * libm::sinf(2.0 * core::f32::consts::PI * 1.03 * n as f32 * DT)
+        });
+        let e = crate::features::extract(&w, crate::features::FeatureSet::Field).unwrap();
+        assert!((e.envelope_variation - 1.0 / 3.0).abs() < 0.03, "{e:?}");
+        let last = *e.features.as_slice().last().unwrap();
+        assert_eq!(last, libm::logf(e.envelope_variation));
+        assert_eq!(NAMES[FIELD_DIM - 1], ENVELOPE_NAME);
+        // A steady window: the floor, not minus infinity.
+        let fit = e.fit;
+        let m = crate::features::moments(&w[..]);
+        let sp = Spectrum::compute(&w, TAPER).unwrap();
+        let f = field_features(&m, &sp, &fit, 0.0);
+        assert_eq!(f[FIELD_DIM - 1], libm::logf(ENVELOPE_FLOOR));
+    }
+
+    #[test]
+    fn degenerate_windows_give_finite_values() {
+        let zero = [0.0f32; WINDOW_LEN];
+        assert_eq!(envelope_variation(&zero, 0.0, 0.0), 0.0);
+        // All power below the noise the caller names: no segment left, 0 rather than NaN.
+        assert_eq!(envelope_variation(&sine(|_| 1.0), 0.0, 10.0), 0.0);
+        let huge = sine(|_| 1e18);
+        assert!(envelope_variation(&huge, 0.0, 0.0).is_finite());
+    }
 }
