@@ -780,8 +780,32 @@ impl Evaluation {
 
     /// Human-readable report: table, confusion matrix, sign rule, separatrix study, timings.
     pub fn render_text(&self) -> String {
-        let c = &self.config;
         let mut s = String::new();
+        self.render_accuracy(&mut s);
+        self.render_confusion(&mut s);
+        self.render_rules(&mut s);
+        self.render_separatrix(&mut s);
+        let rejected: usize = self.rejected.iter().sum();
+        if rejected > 0 {
+            let _ = writeln!(s, "test wakes answered unknown (counted wrong): {rejected}");
+        }
+        if let Some(e) = &self.envelope {
+            render_envelope(&mut s, e);
+        }
+        if let Some(r) = &self.rejection {
+            render_rejection(&mut s, r);
+        }
+        let _ = writeln!(
+            s,
+            "time: simulate + features {:.1} s, classify {:.2} s",
+            self.timings.simulate, self.timings.classify
+        );
+        s
+    }
+
+    /// Set-up line, the accuracy table, its range and the default cell.
+    fn render_accuracy(&self, s: &mut String) {
+        let c = &self.config;
         let _ = writeln!(
             s,
             "{} mode: {} test wakes (seed {}), libraries from seed {}, equal split over vK rvK E1 O1 O2",
@@ -815,6 +839,10 @@ impl Evaluation {
                 100.0 * cell.ci95.hi
             );
         }
+    }
+
+    /// The confusion matrix, unclassified wakes and the largest confusions.
+    fn render_confusion(&self, s: &mut String) {
         let _ = writeln!(s, "confusion matrix (rows true, columns predicted):");
         s.push_str(&self.confusion.render_text());
         let unclassified: usize = self.unclassified.iter().sum();
@@ -834,6 +862,10 @@ impl Evaluation {
         if !top.is_empty() {
             let _ = writeln!(s, "largest confusions: {}", top.join(", "));
         }
+    }
+
+    /// The four-class vote and the library's 2S rule.
+    fn render_rules(&self, s: &mut String) {
         let v = &self.vote_accuracy;
         let _ = writeln!(
             s,
@@ -852,6 +884,10 @@ impl Evaluation {
             100.0 * r.ci95.lo,
             100.0 * r.ci95.hi
         );
+    }
+
+    /// 2P accuracy by distance of H from the separatrix level.
+    fn render_separatrix(&self, s: &mut String) {
         let _ = writeln!(s, "2P accuracy by |H - H_separatrix|:");
         for b in &self.separatrix {
             if b.total == 0 {
@@ -869,22 +905,6 @@ impl Evaluation {
                 100.0 * b.ci95.hi
             );
         }
-        let rejected: usize = self.rejected.iter().sum();
-        if rejected > 0 {
-            let _ = writeln!(s, "test wakes answered unknown (counted wrong): {rejected}");
-        }
-        if let Some(e) = &self.envelope {
-            render_envelope(&mut s, e);
-        }
-        if let Some(r) = &self.rejection {
-            render_rejection(&mut s, r);
-        }
-        let _ = writeln!(
-            s,
-            "time: simulate + features {:.1} s, classify {:.2} s",
-            self.timings.simulate, self.timings.classify
-        );
-        s
     }
 }
 

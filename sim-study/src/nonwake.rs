@@ -37,7 +37,7 @@ pub enum NonWakeKind {
     Square,
     /// Rare isolated spikes on noise (impacts, debris).
     Spikes,
-    /// A 2P wake of the `other` regime (SPEC section 6), field envelope.
+    /// A 2P wake of the `other` regime (conventions §6), field envelope.
     Other2P,
 }
 
