@@ -4,7 +4,7 @@
 #   qemu.sh [--library paper|enhanced|field|FILE] FILE.csv...   the lines of `classifier file`
 #   qemu.sh --bits [--library L] FILE.csv...    each line followed by `bits NAME ...` (exact f32 bits)
 #   qemu.sh --bench [--library L] [FILE.csv...] one JSON line of costs on the streaming path
-#                                               (default windows: windows/*.csv, library: enhanced)
+#                                               (default windows: windows/*.csv)
 #
 # Builds the firmware of this directory with the library and the windows embedded (build.rs),
 # then runs it under `qemu-system-arm -M mps2-an386` with semihosting. Without --library both
@@ -33,7 +33,6 @@ while [ $# -gt 0 ]; do
   esac
 done
 if [ "$mode" = bench ]; then
-  [ -n "$library" ] || library=enhanced
   [ ${#files[@]} -gt 0 ] || files=("$here"/windows/*.csv)
 fi
 [ ${#files[@]} -gt 0 ] || die "no CSV files given (see --help)"
