@@ -36,7 +36,6 @@ use pipeline::{
 };
 
 use crate::engine::{Engine, parse_set};
-use crate::warm::WarmTiming;
 
 #[derive(clap::Args)]
 pub struct Args {
@@ -485,7 +484,7 @@ impl NodeLoop<'_> {
 
     /// Times `runs` classifications of the latest window (see [`crate::warm`]); `None` without
     /// a whole window.
-    fn warm_bench(&mut self, runs: usize) -> Option<WarmTiming> {
+    fn warm_bench(&mut self, runs: usize) -> Option<pipeline::Percentiles> {
         let window = self.assembler.window.make_contiguous().ok()?;
         let out = &mut self.out;
         crate::warm::measure(&out.engine, window, &mut out.scratch, out.k, runs)
@@ -567,7 +566,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     if args.warm_bench > 0 {
         println!(
             "{}",
-            WarmTiming::json_line(state.warm_bench(args.warm_bench))
+            crate::warm::json_line(state.warm_bench(args.warm_bench))
         );
     }
     println!("{}", state.summary(outcome));

@@ -13,6 +13,7 @@
 
 use classifier_core::config::WINDOW_LEN;
 use classifier_core::spectrum::Spectrum;
+use pipeline::Percentiles;
 use serde_json::json;
 
 use crate::engine::Engine;
@@ -20,38 +21,12 @@ use crate::engine::Engine;
 /// Calls before timing starts: caches, branch predictors and the CPU's clock settle.
 const WARM_UP_RUNS: usize = 20;
 
-/// Timing of `runs` back-to-back classifications of one window, ns.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub struct WarmTiming {
-    pub runs: usize,
-    pub p50_ns: u64,
-    pub p99_ns: u64,
-    pub min_ns: u64,
-}
-
-impl WarmTiming {
-    /// Nearest-rank percentiles of `times`; `None` when empty.
-    fn of(mut times: Vec<u64>) -> Option<Self> {
-        times.sort_unstable();
-        let rank = |q: f64| {
-            let index = ((q * times.len() as f64).ceil() as usize).clamp(1, times.len()) - 1;
-            times[index]
-        };
-        Some(Self {
-            runs: times.len(),
-            min_ns: *times.first()?,
-            p50_ns: rank(0.50),
-            p99_ns: rank(0.99),
-        })
-    }
-
-    /// The line `inspector latency` reads.
-    pub fn json_line(timing: Option<Self>) -> String {
-        let value = timing.map(
-            |t| json!({"runs": t.runs, "p50_ns": t.p50_ns, "p99_ns": t.p99_ns, "min_ns": t.min_ns}),
-        );
-        json!({ "warm_classification": value }).to_string()
-    }
+/// The line `inspector latency` reads: the timing of the back-to-back classifications (ns),
+/// or null when none ran.
+pub fn json_line(timing: Option<Percentiles>) -> String {
+    let value =
+        timing.map(|t| json!({"runs": t.count, "p50_ns": t.p50, "p99_ns": t.p99, "min_ns": t.min}));
+    json!({ "warm_classification": value }).to_string()
 }
 
 /// Classifies `window` `runs` times back to back (after [`WARM_UP_RUNS`] untimed calls), as the
@@ -62,18 +37,18 @@ pub fn measure(
     scratch: &mut Spectrum,
     k: usize,
     runs: usize,
-) -> Option<WarmTiming> {
+) -> Option<Percentiles> {
     for _ in 0..WARM_UP_RUNS.min(runs) {
         let _ = std::hint::black_box(engine.classify(window, scratch, k));
     }
-    let times = (0..runs)
+    let times: Vec<u64> = (0..runs)
         .map(|_| {
             let start = pipeline::monotonic_ns();
             let _ = std::hint::black_box(engine.classify(window, scratch, k));
             pipeline::monotonic_ns().saturating_sub(start)
         })
         .collect();
-    WarmTiming::of(times)
+    (!times.is_empty()).then(|| Percentiles::of(&times))
 }
 
 #[cfg(test)]
@@ -81,23 +56,15 @@ mod tests {
     use super::*;
 
     #[test]
-    fn percentiles_are_nearest_rank() {
-        let t = WarmTiming::of((1..=200).rev().collect()).unwrap();
-        assert_eq!((t.runs, t.min_ns, t.p50_ns, t.p99_ns), (200, 1, 100, 198));
-        assert_eq!(WarmTiming::of(Vec::new()), None);
-    }
-
-    #[test]
     fn the_line_is_json_with_the_timing_or_null() {
-        let t = WarmTiming {
-            runs: 3,
-            p50_ns: 20,
-            p99_ns: 30,
-            min_ns: 10,
-        };
-        let v: serde_json::Value = serde_json::from_str(&WarmTiming::json_line(Some(t))).unwrap();
-        assert_eq!(v["warm_classification"]["p50_ns"], 20);
-        let v: serde_json::Value = serde_json::from_str(&WarmTiming::json_line(None)).unwrap();
+        let t = Percentiles::of(&[30, 10, 20]);
+        let v: serde_json::Value = serde_json::from_str(&json_line(Some(t))).unwrap();
+        let w = &v["warm_classification"];
+        assert_eq!(
+            (&w["runs"], &w["min_ns"], &w["p50_ns"], &w["p99_ns"]),
+            (&3.into(), &10.into(), &20.into(), &30.into())
+        );
+        let v: serde_json::Value = serde_json::from_str(&json_line(None)).unwrap();
         assert!(v["warm_classification"].is_null());
     }
 
@@ -110,7 +77,8 @@ mod tests {
         }
         let mut scratch = Box::new(Spectrum::new());
         let t = measure(&engine, &window, &mut scratch, 0, 30).unwrap();
-        assert_eq!(t.runs, 30);
-        assert!(t.min_ns > 0 && t.min_ns <= t.p50_ns && t.p50_ns <= t.p99_ns);
+        assert_eq!(t.count, 30);
+        assert!(t.min > 0 && t.min <= t.p50 && t.p50 <= t.p99);
+        assert_eq!(measure(&engine, &window, &mut scratch, 0, 0), None);
     }
 }

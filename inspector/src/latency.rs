@@ -28,9 +28,10 @@ use anyhow::Context;
 use classifier_core::config::WINDOW_LEN;
 use pipeline::{ClassificationResult, ServiceNames, WaitArgs, WaitKind};
 
-use crate::monitor::{Event, Flow, Monitor, Percentiles, Receipt, Stats};
+use crate::monitor::{Event, Flow, Monitor, Receipt, Stats};
 use crate::procs::{Binaries, Domain, Supervised, ensure_binaries, start_classifier};
 use cpu::CpuSnapshot;
+use pipeline::Percentiles;
 use report::RunReport;
 use stages::Breakdown;
 use warm::WarmPeer;

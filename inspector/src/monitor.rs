@@ -135,43 +135,6 @@ impl Stats {
     }
 }
 
-/// Nearest-rank percentiles of a set of values.
-#[derive(Debug, Clone, Copy, Default, PartialEq)]
-pub struct Percentiles {
-    /// Number of values.
-    pub count: usize,
-    /// Median.
-    pub p50: u64,
-    /// 99th percentile.
-    pub p99: u64,
-    /// 99.9th percentile.
-    pub p999: u64,
-    /// Largest value.
-    pub max: u64,
-}
-
-impl Percentiles {
-    /// Percentiles of `values` (all zero when empty).
-    pub fn of(values: &[u64]) -> Self {
-        if values.is_empty() {
-            return Self::default();
-        }
-        let mut sorted = values.to_vec();
-        sorted.sort_unstable();
-        let rank = |q: f64| {
-            let index = ((q * sorted.len() as f64).ceil() as usize).clamp(1, sorted.len()) - 1;
-            sorted[index]
-        };
-        Self {
-            count: sorted.len(),
-            p50: rank(0.50),
-            p99: rank(0.99),
-            p999: rank(0.999),
-            max: *sorted.last().unwrap_or(&0),
-        }
-    }
-}
-
 /// When this process got a result (`CLOCK_MONOTONIC` ns).
 #[derive(Debug, Clone, Copy)]
 pub struct Receipt {
@@ -363,18 +326,6 @@ pub(crate) mod tests {
 
     pub(crate) fn stats_for_tests() -> Stats {
         Stats::new(false)
-    }
-
-    #[test]
-    fn percentiles_use_nearest_rank() {
-        let values: Vec<u64> = (1..=1000).collect();
-        let p = Percentiles::of(&values);
-        assert_eq!(
-            (p.count, p.p50, p.p99, p.p999, p.max),
-            (1000, 500, 990, 999, 1000)
-        );
-        assert_eq!(Percentiles::of(&[]), Percentiles::default());
-        assert_eq!(Percentiles::of(&[7]).p999, 7);
     }
 
     #[test]

@@ -8,7 +8,8 @@ use pipeline::{ClassificationResult, status};
 use serde_json::json;
 
 use crate::Mode;
-use crate::monitor::{Percentiles, Stats, label_name};
+use crate::monitor::{Stats, label_name};
+use pipeline::Percentiles;
 
 /// The JSON object of one result.
 pub fn result_json(

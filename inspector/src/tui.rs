@@ -18,7 +18,8 @@ use ratatui::text::{Line, Span};
 use ratatui::widgets::{Axis, Block, Chart, Dataset, GraphType, Paragraph, Row, Table};
 use ratatui::{DefaultTerminal, Frame};
 
-use crate::monitor::{Event, Flow, Monitor, Percentiles, Stats, label_name};
+use crate::monitor::{Event, Flow, Monitor, Stats, label_name};
+use pipeline::Percentiles;
 
 const TICK: Duration = Duration::from_millis(50);
 

@@ -2,8 +2,8 @@
 //!
 //! What the three host processes of the live pipeline share: the one message type of each
 //! iceoryx2 channel, how services are named and configured, the waiting and loss policy of the
-//! ports, loss accounting on sequence-numbered streams, the clock, and the command-line
-//! conventions of the binaries.
+//! ports, loss accounting on sequence-numbered streams, the clock, timing percentiles, and the
+//! command-line conventions of the binaries.
 //!
 //! ```text
 //!  sim-publisher stream ──SampleBatch──▶ classifier run ──ClassificationResult──▶ inspector
@@ -18,6 +18,7 @@ pub mod accounting;
 pub mod cli;
 pub mod clock;
 pub mod messages;
+pub mod percentiles;
 pub mod ports;
 pub mod service;
 pub mod wait;
@@ -27,6 +28,7 @@ pub use clock::{monotonic_ns, run_id};
 pub use messages::{
     BATCH_CAPACITY, ClassificationResult, NO_LABEL, SPECTRUM_BINS, SampleBatch, status,
 };
+pub use percentiles::Percentiles;
 pub use ports::{
     Channel, RECEIVE_DEADLINE, Receiver, STALL_LIMIT, SUBSCRIBER_BUFFER, SendStats, Sender,
 };

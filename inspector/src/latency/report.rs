@@ -7,7 +7,7 @@ use serde_json::{Value, json};
 use super::Placement;
 use super::stages::{CLASSIFICATION, STAGES};
 use super::warm::WarmPeer;
-use crate::monitor::Percentiles;
+use pipeline::Percentiles;
 
 /// Process names in the order of [`RunReport::cpu`].
 const PROCESSES: [&str; 3] = ["classifier", "sim-publisher", "inspector"];
