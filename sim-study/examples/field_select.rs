@@ -5,7 +5,7 @@
 //! `cargo run --release -p sim-study --example field_select [-- PER_REGIME VAL_PER_REGIME]`
 
 use classifier_core::config::F_MAX;
-use classifier_core::features::field::{CANDIDATE_NAMES, CANDIDATES, candidates};
+use classifier_core::features::field::{CANDIDATE_NAMES, CANDIDATES, candidates, noise_estimate};
 use classifier_core::features::moments;
 use classifier_core::fit::fit_gaussian;
 use classifier_core::spectrum::{Spectrum, Taper};
@@ -32,7 +32,7 @@ fn rows(model: &SensorModel, draws: &[Draw]) -> Vec<Row> {
             let fit = fit_gaussian(sp.amplitudes(), sp.df(), F_MAX).ok()?;
             Some(Row {
                 label: d.label,
-                c: candidates(&m, &sp, &fit),
+                c: candidates(&m, &sp, &fit, noise_estimate(&m, &sp)),
                 skew: m.skewness,
             })
         })

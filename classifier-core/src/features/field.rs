@@ -97,9 +97,10 @@ pub fn field_features(
     m: &Moments,
     spectrum: &Spectrum,
     fit: &GaussianFit,
+    noise: f32,
     envelope: f32,
 ) -> [f32; FIELD_DIM] {
-    let c = candidates(m, spectrum, fit);
+    let c = candidates(m, spectrum, fit, noise);
     let mut out = [0.0f32; FIELD_DIM];
     for (o, &i) in out.iter_mut().zip(SELECTED.iter()) {
         *o = c.get(i).copied().unwrap_or(0.0);
@@ -113,6 +114,13 @@ pub fn field_features(
         };
     }
     out
+}
+
+/// The white-noise variance the field features correct for: [`noise_variance`], never more than
+/// 90% of the window's variance (a window that is mostly noise keeps finite, if meaningless,
+/// shape statistics). Computed once per window, shared by the moments and the envelope.
+pub fn noise_estimate(m: &Moments, spectrum: &Spectrum) -> f32 {
+    noise_variance(spectrum).min(0.9 * (m.std * m.std))
 }
 
 /// Variance of white noise from the spectrum above [`F_NOISE`]: with single-sided amplitudes
@@ -182,17 +190,21 @@ fn peak_near(amp: &[f32], f: f32, df: f32) -> f32 {
         .fold(0.0f32, |m, &a| if a > m { a } else { m })
 }
 
-/// Every candidate descriptor (see [`CANDIDATE_NAMES`]).
-pub fn candidates(m: &Moments, spectrum: &Spectrum, fit: &GaussianFit) -> [f32; CANDIDATES] {
+/// Every candidate descriptor (see [`CANDIDATE_NAMES`]), corrected for white noise of variance
+/// `noise` ([`noise_estimate`]).
+pub fn candidates(
+    m: &Moments,
+    spectrum: &Spectrum,
+    fit: &GaussianFit,
+    noise: f32,
+) -> [f32; CANDIDATES] {
     let amp = spectrum.amplitudes();
     let df = spectrum.df();
     let last = band_end(F_MAX).min(amp.len().saturating_sub(1)).max(1);
     let band = amp.get(1..=last).unwrap_or(&[]);
 
-    // Noise-corrected moments; the correction never removes more than 90% of the variance
-    // (a window that is mostly noise keeps finite, if meaningless, shape statistics).
+    // Noise-corrected moments.
     let var = m.std * m.std;
-    let noise = noise_variance(spectrum).min(0.9 * var);
     let s2 = (var - noise).max(TINY);
     let s = libm::sqrtf(s2);
     let m3 = m.skewness * var * m.std;
@@ -354,7 +366,7 @@ mod tests {
         let fit = e.fit;
         let m = crate::features::moments(&w[..]);
         let sp = Spectrum::compute(&w, TAPER).unwrap();
-        let f = field_features(&m, &sp, &fit, 0.0);
+        let f = field_features(&m, &sp, &fit, noise_estimate(&m, &sp), 0.0);
         assert_eq!(f[FIELD_DIM - 1], libm::logf(ENVELOPE_FLOOR));
     }
 

@@ -207,11 +207,12 @@ fn from_parts(
     set: FeatureSet,
 ) -> Result<Extraction, FeatureError> {
     let fit = fit_gaussian(spectrum.amplitudes(), spectrum.df(), F_MAX)?;
+    let noise = match set {
+        FeatureSet::Field => field::noise_estimate(stats, spectrum),
+        FeatureSet::Paper | FeatureSet::Enhanced => 0.0,
+    };
     let envelope_variation = match set {
-        FeatureSet::Field => {
-            let noise = field::noise_variance(spectrum).min(0.9 * stats.std * stats.std);
-            field::envelope_variation(window, stats.mean, noise)
-        }
+        FeatureSet::Field => field::envelope_variation(window, stats.mean, noise),
         FeatureSet::Paper | FeatureSet::Enhanced => 0.0,
     };
     let features = match set {
@@ -220,7 +221,7 @@ fn from_parts(
             FeatureVector::from_slice(set, &enhanced::enhanced_features(stats, spectrum, &fit))
         }
         FeatureSet::Field => {
-            let f = field::field_features(stats, spectrum, &fit, envelope_variation);
+            let f = field::field_features(stats, spectrum, &fit, noise, envelope_variation);
             FeatureVector::from_slice(set, &f)
         }
     };
