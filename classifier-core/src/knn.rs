@@ -1,10 +1,15 @@
 //! k-nearest-neighbour search over a [`Table`] and the majority vote (conventions §9).
 //!
-//! The search is one linear scan keeping the k best in a sorted `heapless::Vec` (insertion: k is
-//! at most `K_MAX` = 15, the library a few hundred entries, so a heap buys nothing). Order is by
-//! (squared distance, index): equal distances keep library order, exactly like a stable sort of
-//! all entries by distance. Distances use the library's scaling:
+//! The search keeps the k best in a sorted `heapless::Vec` (insertion: k is at most `K_MAX` =
+//! 15, so a heap buys nothing). Order is by (squared distance, index): equal distances keep
+//! library order, exactly like a stable sort of all entries by distance, whatever order the
+//! entries are visited in. Distances use the library's scaling:
 //! `d^2 = sum_j (scale_j (q_j - x_j))^2`.
+//!
+//! Entries are visited by one linear scan, except for i8 rows stored in ascending order of
+//! feature 0 ([`Table::first_ascending`], the field library): those are visited outward from the
+//! query's place in that order, up and then down, each walk stopping once the feature-0 term
+//! alone exceeds the k-th distance (every entry further out has a larger one).
 
 use crate::config::K_MAX;
 use crate::config::MAX_FEATURES;
@@ -139,14 +144,15 @@ pub fn nearest(table: &Table<'_>, query: &[f32], k: usize) -> Result<Neighbours,
                 *zj = sc * (q - c);
                 *wj = sc * st;
             }
-            match dim {
-                // The field set's dimension: a fixed-length row keeps z and w in registers and
-                // unrolls the terms (most entries are rejected after one or two).
-                FIELD_DIM => scan_i8::<FIELD_DIM>(b, &z, &w, &mut best),
-                _ => {
-                    for (i, row) in b.chunks_exact(dim).enumerate() {
-                        best.consider(i8_terms(row, &z, &w), i);
-                    }
+            // The field set's dimension in the field library's order: a fixed-length row keeps
+            // z and w in registers and unrolls the terms. Other i8 tables (not what the builder
+            // writes) take the general loop: one copy of the code, not two, in the firmware.
+            let searched = dim == FIELD_DIM
+                && table.first_ascending()
+                && scan_i8_outward::<FIELD_DIM>(b, &z, &w, table.gate_feature(), &mut best);
+            if !searched {
+                for (i, row) in b.chunks_exact(dim).enumerate() {
+                    best.consider(i8_terms(row, &z, &w), i);
                 }
             }
         }
@@ -198,14 +204,117 @@ fn scan_le<const D: usize>(b: &[u8], scale: &[f32], query: &[f32], best: &mut Be
     }
 }
 
-/// The i8 scan for rows of exactly `D` features (same terms, same order as the general loop).
-fn scan_i8<const D: usize>(b: &[u8], z: &[f32], w: &[f32], best: &mut Best) {
+/// The i8 search of rows of exactly `D` features that ascend in feature 0's code: the same
+/// terms and sums as the general loop, visiting the entries outward from the query's place.
+/// False (nothing visited) when feature 0's step is not positive: the order argument needs it.
+///
+/// With `w_0 > 0`, `d_0 = z_0 - w_0 e_0` never increases along ascending codes (rounding is
+/// monotone), so the term `d_0^2` falls to the first row with `d_0 <= 0` and rises after it:
+/// walking up from there, then down from just below it, each walk meets non-decreasing terms.
+/// Once a walk's term is above the k-th best squared distance, so is every entry further out,
+/// and an entry's full sum is at least each of its terms (a sum of non-negative f32 terms is at
+/// least each of them): none can enter, that walk is done. The same argument lets the `gate`
+/// feature's term reject an entry before its sum. Visiting out of index order is safe because
+/// [`Best`] orders by (distance, index).
+fn scan_i8_outward<const D: usize>(
+    b: &[u8],
+    z: &[f32],
+    w: &[f32],
+    gate: usize,
+    best: &mut Best,
+) -> bool {
     let (Some(z), Some(w)) = (z.first_chunk::<D>(), w.first_chunk::<D>()) else {
-        return;
+        return false;
     };
     let (z, w) = (*z, *w);
-    for (i, row) in b.as_chunks::<D>().0.iter().enumerate() {
-        best.consider(i8_terms(row, &z, &w), i);
+    let (Some(&z0), Some(&w0)) = (z.first(), w.first()) else {
+        return false;
+    };
+    if !(w0 > 0.0 && w0.is_finite()) {
+        return false;
+    }
+    let rows = b.as_chunks::<D>().0;
+    // A clamped gate: LLVM then knows `row[g]` is in bounds (no panic path in the loops).
+    let g = gate.min(D - 1);
+    let walk = Walk {
+        z,
+        w,
+        z0,
+        w0,
+        g,
+        zg: z[g],
+        wg: w[g],
+    };
+    // rows[..up] have d_0 > 0, rows[up..] d_0 <= 0. One loop for both walks (one copy of the
+    // unrolled terms in flash): up from `up`, then down from `up - 1`.
+    let up = rows.partition_point(|row| walk.d0(row) > 0.0);
+    let (mut i, mut upward) = (up, true);
+    loop {
+        let row = rows.get(i);
+        if !row.is_some_and(|row| walk.visit(row, i, best)) {
+            if !upward {
+                return true;
+            }
+            upward = false;
+            i = up;
+        }
+        if upward {
+            i += 1;
+        } else if let Some(below) = i.checked_sub(1) {
+            i = below;
+        } else {
+            return true;
+        }
+    }
+}
+
+/// The query's side of [`scan_i8_outward`].
+struct Walk<const D: usize> {
+    z: [f32; D],
+    w: [f32; D],
+    z0: f32,
+    w0: f32,
+    /// The gate feature (`< D`) and its `z`, `w`.
+    g: usize,
+    zg: f32,
+    wg: f32,
+}
+
+impl<const D: usize> Walk<D> {
+    #[inline(always)]
+    fn d0(&self, row: &[u8; D]) -> f32 {
+        self.z0 - self.w0 * f32::from(row[0] as i8)
+    }
+
+    /// Offers entry `i`; false once the walk is done (its feature-0 term is above the bound).
+    #[inline(always)]
+    fn visit(&self, row: &[u8; D], i: usize, best: &mut Best) -> bool {
+        let d = self.d0(row);
+        let t0 = d * d;
+        // Strictly above: an entry at exactly the bound may still win its tie by index.
+        if t0 > best.bound {
+            return false;
+        }
+        let dg = self.zg - self.wg * f32::from(row[self.g.min(D - 1)] as i8);
+        if dg * dg > best.bound {
+            return true;
+        }
+        // The first term is the one just computed (same expression, same bits).
+        let terms =
+            row.iter()
+                .zip(&self.z)
+                .zip(&self.w)
+                .enumerate()
+                .map(|(j, ((&e, &zj), &wj))| {
+                    if j == 0 {
+                        t0
+                    } else {
+                        let d = zj - wj * f32::from(e as i8);
+                        d * d
+                    }
+                });
+        best.consider(terms, i);
+        true
     }
 }
 
@@ -214,8 +323,10 @@ struct Best {
     k: usize,
     list: heapless::Vec<(f32, u32), K_MAX>,
     /// The k-th best squared distance once k are held, NaN before (no partial sum compares
-    /// `>=` to it): kept up to date by insertions, so the scan reads one register per entry.
+    /// `>` to it): kept up to date by insertions, so the scan reads one register per entry.
     bound: f32,
+    /// The k-th best's index (meaningful once `bound` is set).
+    bound_index: u32,
 }
 
 impl Best {
@@ -224,13 +335,15 @@ impl Best {
             k,
             list: heapless::Vec::new(),
             bound: f32::NAN,
+            bound_index: u32::MAX,
         }
     }
 
     /// Offers entry `i` whose squared distance is the sum of `terms` (in order). Every term is
     /// `>= 0` and f32 addition is monotone, so a partial sum never exceeds the full one: once it
-    /// reaches the k-th best distance the entry cannot enter (entering needs `d2 < worst`, the
-    /// tie rule), and the remaining terms are skipped. The answer is the full scan's; most
+    /// is above the k-th best distance the entry cannot enter, and the remaining terms are
+    /// skipped. Entering a full list needs `(d2, i)` below the k-th best's (distance, index), so
+    /// ties go to the lower index in any visiting order. The answer is the full scan's; most
     /// entries of a large library are rejected after two or three terms.
     #[inline(always)]
     fn consider(&mut self, terms: impl Iterator<Item = f32>, i: usize) {
@@ -238,36 +351,43 @@ impl Best {
         let mut d2 = 0.0f32;
         for t in terms {
             d2 += t;
-            if d2 >= bound {
+            if d2 > bound {
                 return;
             }
         }
+        self.admit(d2, i as u32);
+    }
+
+    /// The rest of [`Best::consider`] for an entry whose full sum is `d2`: a few dozen calls
+    /// per query, so one shared copy, not one per scan loop.
+    #[inline(never)]
+    fn admit(&mut self, d2: f32, i: u32) {
+        let bound = self.bound;
         if self.list.len() == self.k {
-            // The full sum decides as before: `!(d2 < worst)`, so a NaN sum never enters a
-            // full list (the negated comparison is the point).
-            #[allow(clippy::neg_cmp_op_on_partial_ord)]
-            if !(d2 < bound) {
+            // A NaN sum compares false both ways and never enters a full list.
+            if !(d2 < bound || (d2 == bound && i < self.bound_index)) {
                 return;
             }
             self.list.pop();
         }
-        // Insert before the first entry whose distance exceeds d2 (equal distances stay in index
-        // order): appended, then moved down. Pairs from `get_mut` instead of indexing or
-        // `Vec::insert` keep bounds checks and their panic paths out of the firmware.
-        if self.list.push((d2, i as u32)).is_err() {
+        // Insert before the first entry (distance, index) above (d2, i): appended, then moved
+        // down. Pairs from `get_mut` instead of indexing or `Vec::insert` keep bounds checks and
+        // their panic paths out of the firmware.
+        if self.list.push((d2, i)).is_err() {
             return;
         }
         let sorted = self.list.as_mut_slice();
         for j in (1..sorted.len()).rev() {
             match sorted.get_mut(j - 1..=j) {
-                Some([a, b]) if a.0 > b.0 => core::mem::swap(a, b),
+                Some([a, b]) if a.0 > b.0 || (a.0 == b.0 && a.1 > b.1) => core::mem::swap(a, b),
                 _ => break,
             }
         }
-        if let Some(&(worst, _)) = self.list.last()
+        if let Some(&(worst, worst_index)) = self.list.last()
             && self.list.len() == self.k
         {
             self.bound = worst;
+            self.bound_index = worst_index;
         }
     }
 }
@@ -429,6 +549,165 @@ mod tests {
             ties > 50,
             "only {ties} ties at the k-th place: the test would not see tie order"
         );
+    }
+
+    /// Brute force on the i8 formula over every entry of `t` (terms in order, full sums, a
+    /// stable sort): the k nearest as (index, distance).
+    fn brute_i8(t: &Table<'_>, q: &[f32], k: usize) -> Vec<(u32, f32)> {
+        use crate::library::Storage;
+        let (Storage::I8 { step }, Rows::I8(codes)) = (&t.header().storage, t.rows()) else {
+            panic!("not an i8 table");
+        };
+        let sc = &t.header().scaling;
+        let dim = t.dim();
+        let mut all: Vec<(f32, u32)> = codes
+            .chunks_exact(dim)
+            .enumerate()
+            .map(|(i, row)| {
+                let mut d2 = 0.0f32;
+                for j in 0..dim {
+                    let z = sc.scale[j] * (q[j] - sc.center[j]);
+                    let w = sc.scale[j] * step[j];
+                    let d = z - w * f32::from(row[j] as i8);
+                    d2 += d * d;
+                }
+                (d2, i as u32)
+            })
+            .collect();
+        all.sort_by(|a, b| a.0.total_cmp(&b.0));
+        all.truncate(k);
+        all.into_iter().map(|(d2, i)| (i, d2.sqrt())).collect()
+    }
+
+    /// Field-set rows (entry-major) and labels stored as i8 in ascending order of feature 0's
+    /// code, as the library builder writes them, with the header computed before sorting.
+    fn ascending_i8_table(f: &[f32], l: &[WakeLabel]) -> Vec<u8> {
+        use crate::library::{Storage, i8_steps, quantize};
+        let set = FeatureSet::Field;
+        let dim = set.dim();
+        let mut h = LibraryHeader::new(set, Scaling::standardize(dim, f));
+        let step = i8_steps(f, &h.scaling.center);
+        let mut order: Vec<usize> = (0..l.len()).collect();
+        order.sort_by_key(|&i| quantize(f[i * dim], h.scaling.center[0], step[0]));
+        h.storage = Storage::I8 { step };
+        let fs: Vec<f32> = order
+            .iter()
+            .flat_map(|&i| f[i * dim..(i + 1) * dim].to_vec())
+            .collect();
+        let ls: Vec<WakeLabel> = order.iter().map(|&i| l[i]).collect();
+        encode(&h, &fs, &ls).unwrap()
+    }
+
+    /// The outward search of ascending i8 rows against brute force over all entries, for every
+    /// k, with many exact ties (rows repeated, also at equal feature-0 codes but different other
+    /// features), queries on entries, between them and far outside the library at both ends.
+    #[test]
+    fn ascending_rows_equal_brute_force_with_ties() {
+        let mut rng = ChaCha8Rng::seed_from_u64(23);
+        let dim = FeatureSet::Field.dim();
+        for round in 0..8 {
+            let n = [1, 2, 7, 40, 300, 400, 401, 1000][round];
+            let distinct: Vec<f32> = (0..60 * dim)
+                .map(|_| rng.random_range(-3..=3) as f32 * 0.5)
+                .collect();
+            let f: Vec<f32> = (0..n)
+                .flat_map(|_| {
+                    let r = rng.random_range(0..60);
+                    distinct[r * dim..(r + 1) * dim].to_vec()
+                })
+                .collect();
+            let l: Vec<WakeLabel> = (0..n)
+                .map(|_| WakeLabel::ALL[rng.random_range(0..5)])
+                .collect();
+            let bytes = ascending_i8_table(&f, &l);
+            let t = Table::decode(&bytes).unwrap();
+            assert!(
+                t.first_ascending(),
+                "n {n}: the sorted rows were not recognized"
+            );
+            let mut ties = 0;
+            for case in 0..72 {
+                let q: Vec<f32> = match case % 6 {
+                    0 => {
+                        let i = rng.random_range(0..n);
+                        f[i * dim..(i + 1) * dim].to_vec()
+                    }
+                    // An entry's stored values with feature 0 moved: its copies tie with a
+                    // distance equal to their feature-0 term alone, which the walk meets
+                    // from above or below.
+                    4 | 5 => {
+                        let i = rng.random_range(0..n);
+                        let shift =
+                            rng.random_range(0.3..1.5) * if case % 12 < 6 { -1.0 } else { 1.0 };
+                        // Case 5 moves the gate feature instead: the copies' distance is the
+                        // gate's term alone.
+                        let moved = if case % 6 == 4 { 0 } else { t.gate_feature() };
+                        (0..dim)
+                            .map(|j| {
+                                t.feature(i, j).unwrap() + if j == moved { shift } else { 0.0 }
+                            })
+                            .collect()
+                    }
+                    1 => (0..dim)
+                        .map(|_| rng.random_range(-3..=3) as f32 * 0.5)
+                        .collect(),
+                    2 => (0..dim).map(|_| rng.random_range(-2.0..2.0)).collect(),
+                    // Feature 0 beyond every entry, below or above.
+                    _ => (0..dim)
+                        .map(|j| match j {
+                            0 => 40.0 * if case % 8 == 3 { -1.0 } else { 1.0 },
+                            _ => rng.random_range(-2.0..2.0),
+                        })
+                        .collect(),
+                };
+                let all = brute_i8(&t, &q, n);
+                for k in 1..=K_MAX {
+                    let got: Vec<(u32, f32)> = nearest(&t, &q, k)
+                        .unwrap()
+                        .iter()
+                        .map(|nb| (nb.index, nb.distance))
+                        .collect();
+                    let want = &all[..k.min(n)];
+                    assert_eq!(got, want, "n {n} case {case} k {k}");
+                    ties += usize::from(k < n && all[k - 1].1 == all[k].1);
+                }
+            }
+            if n >= 300 {
+                assert!(ties > 20, "n {n}: only {ties} ties at the k-th place");
+            }
+        }
+    }
+
+    /// The shipped field library is stored in the order the outward search needs, and its
+    /// answers equal brute force over all 2000 entries for queries near entries and between them.
+    #[test]
+    fn shipped_field_library_is_ascending_and_equals_brute_force() {
+        let t = crate::default_library::field().unwrap();
+        assert!(t.first_ascending());
+        let mut rng = ChaCha8Rng::seed_from_u64(29);
+        let dim = t.dim();
+        for case in 0..60 {
+            let i = rng.random_range(0..t.len());
+            let j = rng.random_range(0..t.len());
+            let q: Vec<f32> = (0..dim)
+                .map(|c| {
+                    let (a, b) = (t.feature(i, c).unwrap(), t.feature(j, c).unwrap());
+                    match case % 3 {
+                        0 => a,
+                        1 => 0.5 * (a + b),
+                        _ => a + (b - a) * rng.random_range(-0.2..0.2),
+                    }
+                })
+                .collect();
+            for k in [1, t.default_k(), K_MAX] {
+                let got: Vec<(u32, f32)> = nearest(&t, &q, k)
+                    .unwrap()
+                    .iter()
+                    .map(|nb| (nb.index, nb.distance))
+                    .collect();
+                assert_eq!(got, brute_i8(&t, &q, k), "case {case} k {k}");
+            }
+        }
     }
 
     #[test]

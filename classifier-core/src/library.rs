@@ -469,6 +469,62 @@ pub struct Table<'a> {
     len: usize,
     rows: Rows<'a>,
     labels: Labels<'a>,
+    /// i8 rows stored in ascending order of feature 0's code (see [`Table::first_ascending`]).
+    first_ascending: bool,
+    /// The feature that best tells apart entries with close feature-0 codes (0: none).
+    gate_feature: u8,
+}
+
+/// Whether i8 `codes` (entry-major, `dim` per entry) ascend in feature 0's code. Float rows:
+/// false (their search does not use the order).
+fn first_ascending(rows: Rows<'_>, dim: usize) -> bool {
+    match rows {
+        Rows::I8(codes) => codes
+            .chunks_exact(dim)
+            .filter_map(|row| row.first())
+            .map(|&e| e as i8)
+            .is_sorted(),
+        Rows::F32(_) | Rows::Le(_) => false,
+    }
+}
+
+/// For i8 rows: the feature `j > 0` whose scaled differences between neighbouring rows,
+/// `sum_i (w_j (e_{i+1,j} - e_{i,j}))^2` with `w_j = scale_j step_j`, are largest. In rows
+/// ordered by feature 0 that is the feature which varies most among entries with close
+/// feature-0 codes: its term rejects most of the entries the ordered search visits. 0 for float
+/// rows or a single feature. Any choice gives the same answer.
+fn gate_feature(rows: Rows<'_>, header: &LibraryHeader) -> u8 {
+    let (Rows::I8(codes), Storage::I8 { step }) = (rows, &header.storage) else {
+        return 0;
+    };
+    // At least 1: `chunks_exact(0)` would be a panic path (the scaling was validated for the set).
+    let dim = header.feature_set.dim().max(1);
+    let mut spread = [0u64; MAX_FEATURES];
+    let mut pairs = codes.chunks_exact(dim);
+    let mut last = pairs.next();
+    for row in pairs {
+        if let Some(prev) = last {
+            for ((s, &a), &b) in spread.iter_mut().zip(row).zip(prev) {
+                let d = i64::from(a as i8) - i64::from(b as i8);
+                *s += (d * d) as u64;
+            }
+        }
+        last = Some(row);
+    }
+    let mut best = (0u8, 0.0f32);
+    for (j, ((&s, &sc), &st)) in spread
+        .iter()
+        .zip(&header.scaling.scale)
+        .zip(step)
+        .enumerate()
+    {
+        let w = sc * st;
+        let score = w * w * s as f32;
+        if j > 0 && score > best.1 {
+            best = (j as u8, score);
+        }
+    }
+    best.0
 }
 
 #[derive(Deserialize)]
@@ -700,10 +756,12 @@ impl<'a> Table<'a> {
             Storage::I8 { .. } => Rows::I8(p.features),
         };
         Ok(Table {
-            header: p.header,
             len: entries,
             rows,
             labels: Labels::Bytes(p.labels),
+            first_ascending: first_ascending(rows, dim),
+            gate_feature: gate_feature(rows, &p.header),
+            header: p.header,
         })
     }
 
@@ -740,6 +798,8 @@ impl<'a> Table<'a> {
             len: labels.len(),
             rows: Rows::F32(features),
             labels: Labels::Typed(labels),
+            first_ascending: false,
+            gate_feature: 0,
         })
     }
 
@@ -843,12 +903,28 @@ impl<'a> Table<'a> {
             len: n,
             rows,
             labels,
+            // A prefix of ascending rows ascends; any gate gives the same answer.
+            first_ascending: self.first_ascending,
+            gate_feature: self.gate_feature,
         }
     }
 
     /// Raw rows for the kNN scan.
     pub(crate) fn rows(&self) -> Rows<'a> {
         self.rows
+    }
+
+    /// True for i8 rows stored in ascending order of feature 0's code, as the library builder
+    /// writes them: the kNN search then starts at the query's place in that order and stops
+    /// where feature 0 alone is further than the k-th neighbour (same answer, fewer entries
+    /// read). Any other order is searched by a full scan.
+    pub fn first_ascending(&self) -> bool {
+        self.first_ascending
+    }
+
+    /// The feature whose term the ordered search checks before summing an entry's terms.
+    pub(crate) fn gate_feature(&self) -> usize {
+        usize::from(self.gate_feature)
     }
 }
 
@@ -987,6 +1063,10 @@ mod owned {
         header: LibraryHeader,
         rows: OwnedRows,
         labels: Vec<WakeLabel>,
+        /// [`Table::first_ascending`], checked once.
+        first_ascending: bool,
+        /// [`Table::gate_feature`], chosen once.
+        gate_feature: u8,
     }
 
     /// The feature rows in the storage the table was read in: an i8 table stays i8, so a library
@@ -1030,6 +1110,8 @@ mod owned {
                 header: table.header().clone(),
                 rows,
                 labels,
+                first_ascending: table.first_ascending(),
+                gate_feature: table.gate_feature,
             }
         }
 
@@ -1048,6 +1130,8 @@ mod owned {
                     OwnedRows::I8(b) => Rows::I8(b),
                 },
                 labels: Labels::Typed(&self.labels),
+                first_ascending: self.first_ascending,
+                gate_feature: self.gate_feature,
             }
         }
 

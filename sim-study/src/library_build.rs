@@ -346,6 +346,8 @@ pub struct AssembledLibrary {
     pub features: Vec<f32>,
     /// One label per entry.
     pub labels: Vec<WakeLabel>,
+    /// Per entry, its index in the samples it was assembled from.
+    pub sources: Vec<usize>,
 }
 
 impl AssembledLibrary {
@@ -422,11 +424,13 @@ pub fn assemble(samples: &[Sample], set: FeatureSet, sensor_x: f64) -> Assembled
     let dim = set.dim();
     let mut features = Vec::with_capacity(samples.len() * dim);
     let mut labels = Vec::with_capacity(samples.len());
+    let mut sources = Vec::with_capacity(samples.len());
     let mut skew_of_vk = 0i64;
-    for s in samples {
+    for (i, s) in samples.iter().enumerate() {
         if let Ok(ex) = &s.extraction {
             features.extend_from_slice(ex.features.as_slice());
             labels.push(s.label);
+            sources.push(i);
             if s.label == WakeLabel::Vk {
                 skew_of_vk += if ex.sign_statistic > 0.0 { 1 } else { -1 };
             }
@@ -460,6 +464,7 @@ pub fn assemble(samples: &[Sample], set: FeatureSet, sensor_x: f64) -> Assembled
         };
         // Rows as the file stores them, so calibration and evaluation see the shipped values.
         features = dequantized(&header, &features);
+        (features, labels, sources) = ascending_first_code(&header, features, labels, sources);
         header.reject_distance = calibrate_rejection(&header, &features, &labels);
         let all = envelope_thresholds(samples, ENVELOPE_QUANTILE, ENVELOPE_MARGIN);
         for c in ENVELOPE_CLASSES {
@@ -470,7 +475,35 @@ pub fn assemble(samples: &[Sample], set: FeatureSet, sensor_x: f64) -> Assembled
         header,
         features,
         labels,
+        sources,
     }
+}
+
+/// The entries in ascending order of feature 0's stored i8 code (a stable sort: equal codes keep
+/// their order), the order in which the kNN search reads only the entries near the query
+/// ([`Table::first_ascending`]).
+fn ascending_first_code(
+    header: &LibraryHeader,
+    features: Vec<f32>,
+    labels: Vec<WakeLabel>,
+    sources: Vec<usize>,
+) -> (Vec<f32>, Vec<WakeLabel>, Vec<usize>) {
+    let dim = header.feature_set.dim();
+    let (Storage::I8 { step }, Some(&center)) = (&header.storage, header.scaling.center.first())
+    else {
+        return (features, labels, sources);
+    };
+    let step = step.first().copied().unwrap_or(1.0);
+    let mut order: Vec<usize> = (0..labels.len()).collect();
+    order.sort_by_key(|&i| quantize(features[i * dim], center, step));
+    (
+        order
+            .iter()
+            .flat_map(|&i| features[i * dim..(i + 1) * dim].iter().copied())
+            .collect(),
+        order.iter().map(|&i| labels[i]).collect(),
+        order.iter().map(|&i| sources[i]).collect(),
+    )
 }
 
 /// `features` after the i8 round trip of `header`'s storage.
@@ -546,6 +579,11 @@ pub fn build(
 ) -> Result<BuiltLibrary, BuildError> {
     let samples = extract_protocol(model, envelope, per_regime, seed, set, progress)?;
     let library = assemble(&samples, set, model.config().sensor_x);
+    let samples = library
+        .sources
+        .iter()
+        .map(|&i| samples[i].clone())
+        .collect();
     Ok(BuiltLibrary { library, samples })
 }
 
