@@ -117,7 +117,7 @@ pub fn nearest(table: &Table<'_>, query: &[f32], k: usize) -> Result<Neighbours,
                     let d = s * (q - x);
                     d * d
                 });
-                best.consider(terms, i);
+                best.consider::<false>(terms, i);
             }
         }
         Rows::Le(b) => match dim {
@@ -126,7 +126,7 @@ pub fn nearest(table: &Table<'_>, query: &[f32], k: usize) -> Result<Neighbours,
             PAPER_DIM => scan_le::<PAPER_DIM>(b, scale, query, &mut best),
             _ => {
                 for (i, row) in b.chunks_exact(4 * dim).enumerate() {
-                    best.consider(le_terms(row.as_chunks::<4>().0, scale, query), i);
+                    best.consider::<false>(le_terms(row.as_chunks::<4>().0, scale, query), i);
                 }
             }
         },
@@ -152,7 +152,7 @@ pub fn nearest(table: &Table<'_>, query: &[f32], k: usize) -> Result<Neighbours,
                 && scan_i8_outward::<FIELD_DIM>(b, &z, &w, table.gate_feature(), &mut best);
             if !searched {
                 for (i, row) in b.chunks_exact(dim).enumerate() {
-                    best.consider(i8_terms(row, &z, &w), i);
+                    best.consider::<false>(i8_terms(row, &z, &w), i);
                 }
             }
         }
@@ -200,7 +200,7 @@ fn scan_le<const D: usize>(b: &[u8], scale: &[f32], query: &[f32], best: &mut Be
     let (scale, query) = (*scale, *query);
     let (words, _) = b.as_chunks::<4>();
     for (i, row) in words.as_chunks::<D>().0.iter().enumerate() {
-        best.consider(le_terms(row, &scale, &query), i);
+        best.consider::<true>(le_terms(row, &scale, &query), i);
     }
 }
 
@@ -313,7 +313,7 @@ impl<const D: usize> Walk<D> {
                         d * d
                     }
                 });
-        best.consider(terms, i);
+        best.consider::<false>(terms, i);
         true
     }
 }
@@ -346,7 +346,7 @@ impl Best {
     /// ties go to the lower index in any visiting order. The answer is the full scan's; most
     /// entries of a large library are rejected after two or three terms.
     #[inline(always)]
-    fn consider(&mut self, terms: impl Iterator<Item = f32>, i: usize) {
+    fn consider<const INLINE: bool>(&mut self, terms: impl Iterator<Item = f32>, i: usize) {
         let bound = self.bound;
         let mut d2 = 0.0f32;
         for t in terms {
@@ -355,13 +355,24 @@ impl Best {
                 return;
             }
         }
-        self.admit(d2, i as u32);
+        if INLINE {
+            self.admit_inline(d2, i as u32);
+        } else {
+            self.admit(d2, i as u32);
+        }
     }
 
     /// The rest of [`Best::consider`] for an entry whose full sum is `d2`: a few dozen calls
     /// per query, so one shared copy, not one per scan loop.
     #[inline(never)]
     fn admit(&mut self, d2: f32, i: u32) {
+        self.admit_inline(d2, i);
+    }
+
+    /// [`Best::admit`] inlined: for the float scans of the paper and enhanced tables, whose
+    /// loops keep the query in the registers a call would clobber.
+    #[inline(always)]
+    fn admit_inline(&mut self, d2: f32, i: u32) {
         let bound = self.bound;
         if self.list.len() == self.k {
             // A NaN sum compares false both ways and never enters a full list.

@@ -475,43 +475,33 @@ pub struct Table<'a> {
     gate_feature: u8,
 }
 
-/// Whether i8 `codes` (entry-major, `dim` per entry) ascend in feature 0's code. Float rows:
-/// false (their search does not use the order).
-fn first_ascending(rows: Rows<'_>, dim: usize) -> bool {
-    match rows {
-        Rows::I8(codes) => codes
-            .chunks_exact(dim)
-            .filter_map(|row| row.first())
-            .map(|&e| e as i8)
-            .is_sorted(),
-        Rows::F32(_) | Rows::Le(_) => false,
-    }
-}
-
-/// For i8 rows: the feature `j > 0` whose scaled differences between neighbouring rows,
-/// `sum_i (w_j (e_{i+1,j} - e_{i,j}))^2` with `w_j = scale_j step_j`, are largest. In rows
-/// ordered by feature 0 that is the feature which varies most among entries with close
-/// feature-0 codes: its term rejects most of the entries the ordered search visits. 0 for float
-/// rows or a single feature. Any choice gives the same answer.
-fn gate_feature(rows: Rows<'_>, header: &LibraryHeader) -> u8 {
+/// For i8 rows: whether they ascend in feature 0's code ([`Table::first_ascending`]), and the
+/// feature `j > 0` whose scaled differences between neighbouring rows,
+/// `sum_i (w_j (e_{i+1,j} - e_{i,j}))^2` with `w_j = scale_j step_j`, are largest (0 if none).
+/// In rows ordered by feature 0 that is the feature which varies most among entries with close
+/// feature-0 codes: its term rejects most of the entries the ordered search visits (any choice
+/// gives the same answer). Float rows: `(false, 0)`, their search does not use the order.
+fn search_order(rows: Rows<'_>, header: &LibraryHeader) -> (bool, u8) {
     let (Rows::I8(codes), Storage::I8 { step }) = (rows, &header.storage) else {
-        return 0;
+        return (false, 0);
     };
     // At least 1: `chunks_exact(0)` would be a panic path (the scaling was validated for the set).
     let dim = header.feature_set.dim().max(1);
-    let mut spread = [0u64; MAX_FEATURES];
-    let mut pairs = codes.chunks_exact(dim);
-    let mut last = pairs.next();
-    for row in pairs {
+    let mut spread = [0u32; MAX_FEATURES];
+    let mut ascending = true;
+    let mut rows = codes.chunks_exact(dim);
+    let mut last = rows.next();
+    for row in rows {
         if let Some(prev) = last {
-            for ((s, &a), &b) in spread.iter_mut().zip(row).zip(prev) {
-                let d = i64::from(a as i8) - i64::from(b as i8);
-                *s += (d * d) as u64;
+            for (j, ((s, &a), &b)) in spread.iter_mut().zip(row).zip(prev).enumerate() {
+                let d = i32::from(a as i8) - i32::from(b as i8);
+                ascending &= j > 0 || d >= 0;
+                *s = s.saturating_add((d * d) as u32);
             }
         }
         last = Some(row);
     }
-    let mut best = (0u8, 0.0f32);
+    let mut gate = (0u8, 0.0f32);
     for (j, ((&s, &sc), &st)) in spread
         .iter()
         .zip(&header.scaling.scale)
@@ -520,11 +510,11 @@ fn gate_feature(rows: Rows<'_>, header: &LibraryHeader) -> u8 {
     {
         let w = sc * st;
         let score = w * w * s as f32;
-        if j > 0 && score > best.1 {
-            best = (j as u8, score);
+        if j > 0 && score > gate.1 {
+            gate = (j as u8, score);
         }
     }
-    best.0
+    (ascending, gate.0)
 }
 
 #[derive(Deserialize)]
@@ -755,12 +745,13 @@ impl<'a> Table<'a> {
             // Every byte is a valid i8 and the steps were checked finite: nothing to screen.
             Storage::I8 { .. } => Rows::I8(p.features),
         };
+        let (first_ascending, gate_feature) = search_order(rows, &p.header);
         Ok(Table {
             len: entries,
             rows,
             labels: Labels::Bytes(p.labels),
-            first_ascending: first_ascending(rows, dim),
-            gate_feature: gate_feature(rows, &p.header),
+            first_ascending,
+            gate_feature,
             header: p.header,
         })
     }
