@@ -16,6 +16,12 @@
 //! ([`LibraryError::UnsupportedVersion`]) before it parses anything. CRC-32 detects every
 //! single-bit flip, so no flipped file reaches the parser.
 //!
+//! # Row order
+//! Any order is valid and gives the same answers (ties go to the lower index). i8 rows stored in
+//! ascending order of feature 0's code, as the library builder writes the field library, are
+//! recognized by [`Table::decode`] ([`Table::first_ascending`]) and let the kNN search read only
+//! the entries near the query.
+//!
 //! # Validate once, then infallible
 //! [`Table::decode`] and [`Table::from_slices`] check everything (lengths, labels, finiteness,
 //! scaling, and that the library was built for this crate's `N`, `dt` and `f_max`); afterwards the

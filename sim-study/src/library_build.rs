@@ -418,7 +418,8 @@ pub fn envelope_thresholds(
 /// Assembles usable `samples` into a library of feature set `set` for a sensor at `sensor_x`:
 /// raw features for paper mode (conventions §9: Euclidean distance on raw V), features
 /// standardized over these entries for the enhanced set, and for the field set standardized,
-/// weighted ([`field::WEIGHTS`]), stored as i8, with the passing-frequency 2S rule, a
+/// weighted ([`field::WEIGHTS`]), stored as i8 in ascending order of feature 0's code (the
+/// kNN's ordered search; [`AssembledLibrary::sources`] maps entries back), with the passing-frequency 2S rule, a
 /// rejection distance and per-class envelope thresholds calibrated on the entries. Samples whose extraction failed are left out.
 pub fn assemble(samples: &[Sample], set: FeatureSet, sensor_x: f64) -> AssembledLibrary {
     let dim = set.dim();

@@ -234,3 +234,40 @@ fn separatrix_distance_vanishes_on_the_saddle_level() {
     let street = WakeSpec::two_s(sim_physics::wake::StreetKind::Vk, 0.4, 0.0);
     assert!(evaluation::separatrix_distance(&street).is_none());
 }
+
+/// A field library is stored in ascending order of feature 0's code (the kNN's ordered search),
+/// and `build` returns its samples in that same order: entry i is sample i (label and stored
+/// codes), so the CSV written next to the library describes its rows.
+#[test]
+fn field_library_is_ascending_and_its_samples_follow_the_stored_order() {
+    use classifier_core::library::{Storage, Table, quantize};
+    let model = SensorModel::new(&SensorConfig::default()).expect("sensor model");
+    let built = library_build::build(&model, Envelope::Field, 8, 77, FeatureSet::Field, false)
+        .expect("library");
+    let bytes = built.library.encode().expect("encode");
+    let table = Table::decode(&bytes).expect("decode");
+    assert!(table.first_ascending());
+    assert_eq!(table.len(), built.samples.len());
+    let header = table.header();
+    let Storage::I8 { step } = &header.storage else {
+        panic!("the field library is i8");
+    };
+    let center = &header.scaling.center;
+    let mut sorted_by_source = true;
+    for (i, s) in built.samples.iter().enumerate() {
+        assert_eq!(table.label(i), Some(s.label), "entry {i}");
+        let x = s.extraction.as_ref().expect("usable sample").features;
+        for (j, &v) in x.as_slice().iter().enumerate() {
+            let stored = table.feature(i, j).expect("feature");
+            let code = quantize(v, center[j], step[j]);
+            assert_eq!(
+                quantize(stored, center[j], step[j]),
+                code,
+                "entry {i} feature {j}"
+            );
+        }
+        sorted_by_source &= i == 0 || built.library.sources[i - 1] < built.library.sources[i];
+    }
+    // Sorting really moved entries (else this test would not see the mapping).
+    assert!(!sorted_by_source);
+}
