@@ -144,12 +144,17 @@ pub fn nearest(table: &Table<'_>, query: &[f32], k: usize) -> Result<Neighbours,
                 *zj = sc * (q - c);
                 *wj = sc * st;
             }
-            // The field set's dimension in the field library's order: a fixed-length row keeps
-            // z and w in registers and unrolls the terms. Other i8 tables (not what the builder
-            // writes) take the general loop: one copy of the code, not two, in the firmware.
+            // The field set's dimension: a fixed-length row keeps z and w in registers and
+            // unrolls the terms; rows in the field library's order are searched outward.
             let searched = dim == FIELD_DIM
-                && table.first_ascending()
-                && scan_i8_outward::<FIELD_DIM>(b, &z, &w, table.gate_feature(), &mut best);
+                && scan_i8_outward::<FIELD_DIM>(
+                    b,
+                    &z,
+                    &w,
+                    table.gate_feature(),
+                    table.first_ascending(),
+                    &mut best,
+                );
             if !searched {
                 for (i, row) in b.chunks_exact(dim).enumerate() {
                     best.consider::<false>(i8_terms(row, &z, &w), i);
@@ -206,7 +211,9 @@ fn scan_le<const D: usize>(b: &[u8], scale: &[f32], query: &[f32], best: &mut Be
 
 /// The i8 search of rows of exactly `D` features that ascend in feature 0's code: the same
 /// terms and sums as the general loop, visiting the entries outward from the query's place.
-/// False (nothing visited) when feature 0's step is not positive: the order argument needs it.
+/// Rows in another order (`ascending` false, or a feature-0 step that is not positive, which the
+/// order argument needs) are visited in index order, all of them, with the same two rejections
+/// per entry. False (nothing visited) only if `z`, `w` are shorter than `D`.
 ///
 /// With `w_0 > 0`, `d_0 = z_0 - w_0 e_0` never increases along ascending codes (rounding is
 /// monotone), so the term `d_0^2` falls to the first row with `d_0 <= 0` and rises after it:
@@ -221,6 +228,7 @@ fn scan_i8_outward<const D: usize>(
     z: &[f32],
     w: &[f32],
     gate: usize,
+    ascending: bool,
     best: &mut Best,
 ) -> bool {
     let (Some(z), Some(w)) = (z.first_chunk::<D>(), w.first_chunk::<D>()) else {
@@ -230,9 +238,7 @@ fn scan_i8_outward<const D: usize>(
     let (Some(&z0), Some(&w0)) = (z.first(), w.first()) else {
         return false;
     };
-    if !(w0 > 0.0 && w0.is_finite()) {
-        return false;
-    }
+    let ordered = ascending && w0 > 0.0 && w0.is_finite();
     let rows = b.as_chunks::<D>().0;
     // A clamped gate: LLVM then knows `row[g]` is in bounds (no panic path in the loops).
     let g = gate.min(D - 1);
@@ -246,12 +252,17 @@ fn scan_i8_outward<const D: usize>(
         wg: w[g],
     };
     // rows[..up] have d_0 > 0, rows[up..] d_0 <= 0. One loop for both walks (one copy of the
-    // unrolled terms in flash): up from `up`, then down from `up - 1`.
-    let up = rows.partition_point(|row| walk.d0(row) > 0.0);
+    // unrolled terms in flash): up from `up`, then down from `up - 1`. Unordered: one walk up
+    // from 0 that does not stop.
+    let up = if ordered {
+        rows.partition_point(|row| walk.d0(row) > 0.0)
+    } else {
+        0
+    };
     let (mut i, mut upward) = (up, true);
     loop {
         let row = rows.get(i);
-        if !row.is_some_and(|row| walk.visit(row, i, best)) {
+        if !row.is_some_and(|row| walk.visit(row, i, best) || !ordered) {
             if !upward {
                 return true;
             }
@@ -286,7 +297,8 @@ impl<const D: usize> Walk<D> {
         self.z0 - self.w0 * f32::from(row[0] as i8)
     }
 
-    /// Offers entry `i`; false once the walk is done (its feature-0 term is above the bound).
+    /// Offers entry `i`; false if its feature-0 term is above the bound (in order: the walk is
+    /// done).
     #[inline(always)]
     fn visit(&self, row: &[u8; D], i: usize, best: &mut Best) -> bool {
         let d = self.d0(row);
