@@ -235,16 +235,15 @@ fn columns<const Q: usize, V: Visit<Q>>(v: &mut V) {
     }
     let (step1, step2) = (2 * QUARTER / Q, QUARTER / Q);
     for j in 1..Q / 2 {
-        let w2 = low(j * step2);
-        v.column(j, low(j * step1), w2, High(w2.0, w2.1));
+        let Low(c1, s1) = low(j * step1);
+        let Low(c2, s2) = low(j * step2);
+        v.column(j, Low(c1, s1), Low(c2, s2), High(c2, s2));
+        // Column Q - j: its angles are a quarter period minus those of column j, so its table
+        // entries are the same four numbers, swapped (read once for both columns).
+        v.column(Q - j, High(s1, c1), Low(s2, c2), High(s2, c2));
     }
     let w2 = low(Q / 2 * step2);
     v.column(Q / 2, MinusI, w2, High(w2.0, w2.1));
-    for j in Q / 2 + 1..Q {
-        let Low(c, s) = low((j - Q / 2) * step1);
-        let w2 = low(j * step2);
-        v.column(j, High(c, s), w2, High(w2.0, w2.1));
-    }
 }
 
 trait Visit<const Q: usize> {
@@ -295,16 +294,20 @@ fn last_stage_and_split(z: &mut [C; HALF]) {
     let (hi_a, hi_b) = hi.split_at_mut(U + 1);
     let lo_pairs = lo_a.iter_mut().skip(1).zip(lo_b.iter_mut().rev());
     let hi_pairs = hi_a.iter_mut().skip(1).zip(hi_b.iter_mut().rev());
-    for (k, ((a, b), (c, d))) in lo_pairs.zip(hi_pairs).enumerate() {
-        // a = z[k], b = z[H - k], c = z[H + k], d = z[HALF - k], for k = 1..U.
+    for (k, ((ra, rb), (rc, rd))) in lo_pairs.zip(hi_pairs).enumerate() {
+        // a = z[k], b = z[H - k], c = z[H + k], d = z[HALF - k], for k = 1..U. Copied into
+        // locals: the compiler cannot tell that the four references never alias, and would
+        // store and reload every value between the butterflies and the split.
+        let (mut a, mut b, mut c, mut d) = (*ra, *rb, *rc, *rd);
         let k = k + 1;
         let (c2, s2) = (SIN[(QUARTER - 2 * k) & MASK], SIN[(2 * k) & MASK]);
-        butterfly(a, c, Low(c2, s2));
+        butterfly(&mut a, &mut c, Low(c2, s2));
         // H - k is in the upper half of the stage: -i times the twiddle of angle 2(H - k) - H.
-        butterfly(b, d, High(s2, c2));
+        butterfly(&mut b, &mut d, High(s2, c2));
         let (c1, s1) = (SIN[(QUARTER - k) & MASK], SIN[k & MASK]);
-        split_pair(a, d, c1, -s1);
-        split_pair(b, c, s1, -c1);
+        split_pair(&mut a, &mut d, c1, -s1);
+        split_pair(&mut b, &mut c, s1, -c1);
+        (*ra, *rb, *rc, *rd) = (a, b, c, d);
     }
 }
 
