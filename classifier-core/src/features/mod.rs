@@ -345,6 +345,16 @@ struct Lanes {
 /// for min and max (folded into one loop, the 40 accumulators spill).
 #[cfg(not(target_arch = "arm"))]
 fn lane_sums(window: &[f32], mean: f32) -> Lanes {
+    lane_sums_side_by_side(window, mean)
+}
+
+#[cfg(target_arch = "arm")]
+fn lane_sums(window: &[f32], mean: f32) -> Lanes {
+    lane_sums_strided(window, mean)
+}
+
+#[cfg(any(test, not(target_arch = "arm")))]
+fn lane_sums_side_by_side(window: &[f32], mean: f32) -> Lanes {
     const L: usize = crate::spectrum::LANES;
     let (mut a2, mut a3, mut a4) = ([0.0f32; L], [0.0f32; L], [0.0f32; L]);
     let (chunks, tail) = window.as_chunks::<L>();
@@ -381,11 +391,22 @@ fn lane_sums(window: &[f32], mean: f32) -> Lanes {
 }
 
 /// The Cortex-M4F has no vectors and 32 single-precision registers: eight lanes side by side
-/// (40 accumulators) spill on every sample. Two lanes at a time (ten accumulators, a strided
-/// walk that loads two adjacent samples at once) do the same additions in the same order per
-/// lane, so the bits are those of the host form above (the host/MCU parity test compares them).
-#[cfg(target_arch = "arm")]
-fn lane_sums(window: &[f32], mean: f32) -> Lanes {
+/// (40 accumulators) spill on every sample. Two lanes at a time (a strided walk that loads two
+/// adjacent samples at once) do the same additions in the same order per lane, so the bits are
+/// those of the host form above (the host/MCU parity test compares them).
+///
+/// A float comparison costs four instructions here (no `VMINNM`: compare, move the flags,
+/// conditional move), so comparing every sample with the lane's min and max would cost more
+/// than its sums. Instead each lane keeps the centre `c` of `[lo - mean, hi - mean]` and a
+/// radius `r` no larger than the distance from `c` to either end, and a sample goes to the exact
+/// min/max update only if `|d - c| >= r` (`d = x - mean`, computed for the sums anyway). Rounding
+/// is monotone, so a sample above `hi` has `d >= hi - mean` and `d - c >= (hi - mean) - c >= r`
+/// (and symmetrically below `lo`): every sample that would change `lo` or `hi` takes the exact
+/// path, and the others would leave them unchanged, so `lo` and `hi` are bit for bit those of
+/// comparing every sample. Only new extremes (a few dozen per lane) pay for the update.
+/// (The tests compare this form with the host's on the host.)
+#[cfg(any(test, target_arch = "arm"))]
+fn lane_sums_strided(window: &[f32], mean: f32) -> Lanes {
     const L: usize = crate::spectrum::LANES;
     let mut lanes = Lanes {
         a2: [0.0; L],
@@ -401,6 +422,9 @@ fn lane_sums(window: &[f32], mean: f32) -> Lanes {
         a4: f32,
         lo: f32,
         hi: f32,
+        /// Centre and radius of the window of deviations that cannot change `lo` or `hi`.
+        c: f32,
+        r: f32,
     }
     impl Lane {
         #[inline(always)]
@@ -410,8 +434,29 @@ fn lane_sums(window: &[f32], mean: f32) -> Lanes {
             self.a2 += d2;
             self.a3 += d2 * d;
             self.a4 += d2 * d2;
+            // Not `>= r`: a NaN (from a NaN mean) also takes the exact path.
+            let inside = libm::fabsf(d - self.c) < self.r;
+            if !inside {
+                self.extremes(x, mean);
+            }
+        }
+
+        #[inline(always)]
+        fn extremes(&mut self, x: f32, mean: f32) {
             self.lo = crate::math::min(self.lo, x);
             self.hi = crate::math::max(self.hi, x);
+            let (dlo, dhi) = (self.lo - mean, self.hi - mean);
+            // In [dlo, dhi] (doubling and halving are exact) unless dlo + dhi overflows.
+            let c = (dlo + dhi) * 0.5;
+            let (el, eh) = (dlo - c, dhi - c);
+            self.c = c;
+            // -inf (every sample takes the exact path) when c is not between the ends (an
+            // overflow) or they are not both numbers yet.
+            self.r = if el <= 0.0 && eh >= 0.0 {
+                crate::math::min(eh, -el)
+            } else {
+                f32::NEG_INFINITY
+            };
         }
     }
     let (chunks, tail) = window.as_chunks::<L>();
@@ -422,10 +467,20 @@ fn lane_sums(window: &[f32], mean: f32) -> Lanes {
             a4: 0.0,
             lo: f32::INFINITY,
             hi: f32::NEG_INFINITY,
+            c: 0.0,
+            r: f32::NEG_INFINITY,
         };
         let (mut even, mut odd) = (start, start);
-        for c in chunks {
+        // Two chunks per step: half the loop overhead.
+        let (pairs, rest) = chunks.as_chunks::<2>();
+        for [c0, c1] in pairs {
             // `& (L - 1)`: no-ops (l + 1 < L) that drop the bounds checks.
+            even.add(c0[l & (L - 1)], mean);
+            odd.add(c0[(l + 1) & (L - 1)], mean);
+            even.add(c1[l & (L - 1)], mean);
+            odd.add(c1[(l + 1) & (L - 1)], mean);
+        }
+        for c in rest {
             even.add(c[l & (L - 1)], mean);
             odd.add(c[(l + 1) & (L - 1)], mean);
         }
@@ -478,6 +533,64 @@ pub fn sign_statistic(window: &[f32; WINDOW_LEN]) -> f32 {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use rand::{Rng, SeedableRng};
+    use rand_chacha::ChaCha8Rng;
+
+    /// The MCU's strided lane sums (with the skipped min/max comparisons) against the host's,
+    /// bit for bit: every lane's sums, min and max, including zero signs and ties.
+    #[test]
+    fn strided_lane_sums_equal_the_host_form() {
+        fn same(a: f32, b: f32) -> bool {
+            a.to_bits() == b.to_bits() || (a.is_nan() && b.is_nan())
+        }
+        let check = |w: &[f32], mean: f32, what: &str| {
+            let (a, b) = (lane_sums_side_by_side(w, mean), lane_sums_strided(w, mean));
+            for (name, x, y) in [
+                ("a2", a.a2, b.a2),
+                ("a3", a.a3, b.a3),
+                ("a4", a.a4, b.a4),
+                ("lo", a.lo, b.lo),
+                ("hi", a.hi, b.hi),
+            ] {
+                for l in 0..x.len() {
+                    assert!(same(x[l], y[l]), "{what}: {name}[{l}] {} vs {}", x[l], y[l]);
+                }
+            }
+        };
+        let mut rng = ChaCha8Rng::seed_from_u64(77);
+        for round in 0..300 {
+            let len = match round % 4 {
+                0 => 4096,
+                1 => rng.random_range(0..64),
+                _ => rng.random_range(0..600),
+            };
+            let scale = 10f32.powi(rng.random_range(-40..38));
+            let offset = scale * rng.random_range(-3.0..3.0f32);
+            let kind = rng.random_range(0..5);
+            let w: Vec<f32> = (0..len)
+                .map(|i| match kind {
+                    // Few distinct values: ties everywhere, zeros of both signs.
+                    0 => [0.0, -0.0, 1.0, -1.0][rng.random_range(0..4)] * scale,
+                    // A drifting signal: new extremes all along.
+                    1 => offset + scale * (i as f32 * 0.01 + rng.random_range(-0.5..0.5)),
+                    2 => offset + scale * ((i as f32 * 0.37).sin() + rng.random_range(-0.1..0.1)),
+                    3 => [f32::MAX, -f32::MAX, 0.0][rng.random_range(0..3)],
+                    _ => offset + scale * rng.random_range(-1.0..1.0f32),
+                })
+                .collect();
+            let mean = crate::spectrum::mean(&w);
+            check(&w, mean, &format!("round {round} (kind {kind}, n {len})"));
+            // Means that are not the samples' own (the function takes any), and a NaN mean.
+            check(&w, offset, &format!("round {round}, offset mean"));
+            check(&w, f32::NAN, &format!("round {round}, NaN mean"));
+        }
+        // Non-finite samples.
+        let mut w = vec![1.0f32; 100];
+        w[7] = f32::INFINITY;
+        w[50] = f32::NAN;
+        w[60] = f32::NEG_INFINITY;
+        check(&w, 0.5, "non-finite samples");
+    }
 
     #[test]
     fn moments_of_known_signals() {
