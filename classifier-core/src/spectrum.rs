@@ -123,18 +123,11 @@ impl Spectrum {
         }
         // In place: buf = [Re X_0, Re X_{N/2}, Re X_1, Im X_1, Re X_2, ...].
         let nyquist = buf[1];
-        let scale = 2.0 / WINDOW_LEN as f32;
         buf[0] = libm::fabsf(buf[0]) / WINDOW_LEN as f32;
-        for k in 1..WINDOW_LEN / 2 {
-            // The masks are no-ops (2k + 1 < N) that let the compiler drop the bounds checks.
-            let (re, im) = (
-                buf[(2 * k) & (WINDOW_LEN - 1)],
-                buf[(2 * k + 1) & (WINDOW_LEN - 1)],
-            );
-            // sqrt(re^2 + im^2), not hypot: |X_k| <= N max|x| cannot overflow f32 for any
-            // physical signal, and hypot's rescaling costs a third of the spectrum's time.
-            buf[k] = scale * crate::math::sqrtf(re * re + im * im);
-        }
+        #[cfg(target_arch = "arm")]
+        magnitudes_grouped(buf);
+        #[cfg(not(target_arch = "arm"))]
+        magnitudes(buf);
         buf[WINDOW_LEN / 2] = libm::fabsf(nyquist) / WINDOW_LEN as f32;
         // buf[SPECTRUM_LEN..] keeps FFT scratch: nothing reads it (not cleared, 2047 stores saved).
         Ok(())
@@ -165,6 +158,53 @@ impl Spectrum {
         let last = band_end(f_max);
         &self.buf[1.min(last + 1)..=last]
     }
+}
+
+/// `buf[k] = 2 |X_k| / N` for `k = 1..N/2` from the FFT's `buf[2k], buf[2k + 1]`, in place
+/// (bin `k` reads `2k, 2k + 1`, which no earlier bin writes).
+///
+/// `sqrt(re^2 + im^2)`, not hypot: `|X_k| <= N max|x|` cannot overflow f32 for any physical
+/// signal, and hypot's rescaling costs a third of the spectrum's time.
+#[cfg(any(test, not(target_arch = "arm")))]
+#[inline(always)]
+fn magnitudes(buf: &mut [f32; WINDOW_LEN]) {
+    for k in 1..WINDOW_LEN / 2 {
+        buf[k] = AMPLITUDE_SCALE * crate::math::sqrtf(power(buf, k));
+    }
+}
+
+/// [`magnitudes`] four bins at a time: on the MCU one call takes four square roots (a call and
+/// return cost as much as a `vsqrt.f32`); the host keeps the loop it vectorizes. The same
+/// operations, so the same bits (the tests compare them). Bins `k..k+4` read `2k..2k+8` before
+/// writing `k..k+4`, which no later group reads.
+#[cfg(any(test, target_arch = "arm"))]
+fn magnitudes_grouped(buf: &mut [f32; WINDOW_LEN]) {
+    const GROUPS: usize = (WINDOW_LEN / 2 - 1) / 4;
+    for g in 0..GROUPS {
+        let k = 1 + 4 * g;
+        let a = crate::math::sqrtf4([0, 1, 2, 3].map(|i| power(buf, k + i)));
+        for (i, a) in a.into_iter().enumerate() {
+            // A no-op mask (k + i < N/2) that drops the bounds check.
+            buf[(k + i) & (WINDOW_LEN - 1)] = AMPLITUDE_SCALE * a;
+        }
+    }
+    for k in 1 + 4 * GROUPS..WINDOW_LEN / 2 {
+        buf[k] = AMPLITUDE_SCALE * crate::math::sqrtf(power(buf, k));
+    }
+}
+
+/// `2 / N`: a bin's two-sided amplitude.
+const AMPLITUDE_SCALE: f32 = 2.0 / WINDOW_LEN as f32;
+
+/// `|X_k|^2` from the FFT's packed output.
+#[inline(always)]
+fn power(buf: &[f32; WINDOW_LEN], k: usize) -> f32 {
+    // The masks are no-ops (2k + 1 < N) that let the compiler drop the bounds checks.
+    let (re, im) = (
+        buf[(2 * k) & (WINDOW_LEN - 1)],
+        buf[(2 * k + 1) & (WINDOW_LEN - 1)],
+    );
+    re * re + im * im
 }
 
 /// `1 / (N dt)` for the configured window.
@@ -280,6 +320,22 @@ mod tests {
                     assert!(v < 1e-4, "k={k} {taper:?}: bin {j} has {v}");
                 }
                 assert!((s.mean() - 0.5).abs() < 1e-5);
+            }
+        }
+    }
+
+    #[test]
+    fn grouped_magnitudes_equal_the_plain_loop() {
+        let mut rng = ChaCha8Rng::seed_from_u64(12);
+        for round in 0..50 {
+            let scale = 10f32.powi(rng.random_range(-25..20));
+            let buf: [f32; WINDOW_LEN] =
+                core::array::from_fn(|_| scale * rng.random_range(-1.0..1.0f32));
+            let (mut a, mut b) = (buf, buf);
+            magnitudes(&mut a);
+            magnitudes_grouped(&mut b);
+            for k in 0..SPECTRUM_LEN {
+                assert_eq!(a[k].to_bits(), b[k].to_bits(), "round {round}, bin {k}");
             }
         }
     }
