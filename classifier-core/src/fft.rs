@@ -294,17 +294,22 @@ fn last_stage_and_split(z: &mut [C; HALF]) {
     let (hi_a, hi_b) = hi.split_at_mut(U + 1);
     let lo_pairs = lo_a.iter_mut().skip(1).zip(lo_b.iter_mut().rev());
     let hi_pairs = hi_a.iter_mut().skip(1).zip(hi_b.iter_mut().rev());
-    for (k, ((ra, rb), (rc, rd))) in lo_pairs.zip(hi_pairs).enumerate() {
-        // a = z[k], b = z[H - k], c = z[H + k], d = z[HALF - k], for k = 1..U. Copied into
-        // locals: the compiler cannot tell that the four references never alias, and would
-        // store and reload every value between the butterflies and the split.
+    // For k = 1..U: (cos, sin) at table index k (sines up the table, cosines down) and at 2k
+    // (the first entry of each pair of entries), walked by pointers rather than indexed.
+    let w1 = SIN[QUARTER - U + 1..].iter().rev().zip(&SIN[1..U]);
+    let (pairs, _) = SIN.as_chunks::<2>();
+    let w2 = pairs[1..U].iter().rev().zip(&pairs[1..U]);
+    let twiddles = w1.zip(w2);
+    for (((ra, rb), (rc, rd)), ((&c1, &s1), ([c2, _], [s2, _]))) in
+        lo_pairs.zip(hi_pairs).zip(twiddles)
+    {
+        // a = z[k], b = z[H - k], c = z[H + k], d = z[HALF - k]. Copied into locals: the
+        // compiler cannot tell that the four references never alias, and would store and
+        // reload every value between the butterflies and the split.
         let (mut a, mut b, mut c, mut d) = (*ra, *rb, *rc, *rd);
-        let k = k + 1;
-        let (c2, s2) = (SIN[(QUARTER - 2 * k) & MASK], SIN[(2 * k) & MASK]);
-        butterfly(&mut a, &mut c, Low(c2, s2));
+        butterfly(&mut a, &mut c, Low(*c2, *s2));
         // H - k is in the upper half of the stage: -i times the twiddle of angle 2(H - k) - H.
-        butterfly(&mut b, &mut d, High(s2, c2));
-        let (c1, s1) = (SIN[(QUARTER - k) & MASK], SIN[k & MASK]);
+        butterfly(&mut b, &mut d, High(*s2, *c2));
         split_pair(&mut a, &mut d, c1, -s1);
         split_pair(&mut b, &mut c, s1, -c1);
         (*ra, *rb, *rc, *rd) = (a, b, c, d);
