@@ -131,7 +131,7 @@ fn transform<const COLUMNS_OUTSIDE: bool>(z: &mut [C; HALF]) {
 
 /// Everything after the first radix-4 pass.
 fn after_first_pass<const COLUMNS_OUTSIDE: bool>(z: &mut [C; HALF]) {
-    radix4_pass::<4, COLUMNS_OUTSIDE>(z);
+    radix4_pass::<4, false>(z);
     radix4_pass::<16, COLUMNS_OUTSIDE>(z);
     radix4_pass::<64, COLUMNS_OUTSIDE>(z);
     radix4_pass::<256, COLUMNS_OUTSIDE>(z);
