@@ -403,7 +403,9 @@ fn lane_sums_side_by_side(window: &[f32], mean: f32) -> Lanes {
 /// is monotone, so a sample above `hi` has `d >= hi - mean` and `d - c >= (hi - mean) - c >= r`
 /// (and symmetrically below `lo`): every sample that would change `lo` or `hi` takes the exact
 /// path, and the others would leave them unchanged, so `lo` and `hi` are bit for bit those of
-/// comparing every sample. Only new extremes (a few dozen per lane) pay for the update.
+/// comparing every sample. Only new extremes (a few dozen per lane) pay for the update. A first,
+/// free filter on `d^2` (computed for the sums) lets samples nearer the mean than both ends
+/// skip even that test.
 /// (The tests compare this form with the host's on the host.)
 #[cfg(any(test, target_arch = "arm"))]
 fn lane_sums_strided(window: &[f32], mean: f32) -> Lanes {
@@ -425,6 +427,8 @@ fn lane_sums_strided(window: &[f32], mean: f32) -> Lanes {
         /// Centre and radius of the window of deviations that cannot change `lo` or `hi`.
         c: f32,
         r: f32,
+        /// The squared deviation below which a sample is nearer the mean than either end.
+        r2: f32,
     }
     impl Lane {
         #[inline(always)]
@@ -434,10 +438,15 @@ fn lane_sums_strided(window: &[f32], mean: f32) -> Lanes {
             self.a2 += d2;
             self.a3 += d2 * d;
             self.a4 += d2 * d2;
-            // Not `>= r`: a NaN (from a NaN mean) also takes the exact path.
-            let inside = libm::fabsf(d - self.c) < self.r;
-            if !inside {
-                self.extremes(x, mean);
+            // Two filters, the first free (d2 is needed anyway): a sample nearer the mean than
+            // the nearer end of the range cannot be outside it. Not `>=`: a NaN (from a NaN
+            // mean) takes the exact path.
+            let near = d2 < self.r2;
+            if !near {
+                let inside = libm::fabsf(d - self.c) < self.r;
+                if !inside {
+                    self.extremes(x, mean);
+                }
             }
         }
 
@@ -457,6 +466,13 @@ fn lane_sums_strided(window: &[f32], mean: f32) -> Lanes {
             } else {
                 f32::NEG_INFINITY
             };
+            // With dlo <= 0 <= dhi, a sample above hi has d >= dhi >= 0 and d^2 >= dhi^2
+            // (below lo: |d| >= |dlo|), squares being monotone in |d| after rounding too.
+            self.r2 = if dlo <= 0.0 && dhi >= 0.0 {
+                crate::math::min(dhi * dhi, dlo * dlo)
+            } else {
+                f32::NEG_INFINITY
+            };
         }
     }
     let (chunks, tail) = window.as_chunks::<L>();
@@ -469,6 +485,7 @@ fn lane_sums_strided(window: &[f32], mean: f32) -> Lanes {
             hi: f32::NEG_INFINITY,
             c: 0.0,
             r: f32::NEG_INFINITY,
+            r2: f32::NEG_INFINITY,
         };
         let (mut even, mut odd) = (start, start);
         // Two chunks per step: half the loop overhead.
