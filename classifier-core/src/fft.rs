@@ -12,7 +12,10 @@
 //! - runs two radix-2 stages per pass over memory (radix 2^2: four values in registers, two
 //!   butterfly stages), iterating over twiddle factors outside and blocks inside, so a twiddle
 //!   is read from the table once per pass, not once per butterfly (the other order, for hosts,
-//!   is tested too);
+//!   is tested too; the pass whose twiddles are constants runs blocks outside); where a block's
+//!   quarters lie beyond a load's reach of one pointer, the blocks are walked from the column
+//!   ([`FromColumn`]); columns `j` and `Q - j`, whose twiddles are the same table entries, are
+//!   visited together;
 //! - takes the twiddles from microfft's own sine table ([`table::SIN`]) and multiplies with
 //!   microfft's formula `(w.re x.re - w.im x.im, w.re x.im + w.im x.re)`, rewritten only by
 //!   exact identities: `a - (-b) = a + b` for table entries that are negated sines, and
@@ -133,8 +136,13 @@ fn transform<const COLUMNS_OUTSIDE: bool>(z: &mut [C; HALF]) {
 fn after_first_pass<const COLUMNS_OUTSIDE: bool>(z: &mut [C; HALF]) {
     radix4_pass::<4, false>(z);
     radix4_pass::<16, COLUMNS_OUTSIDE>(z);
-    radix4_pass::<64, COLUMNS_OUTSIDE>(z);
-    radix4_pass::<256, COLUMNS_OUTSIDE>(z);
+    if COLUMNS_OUTSIDE {
+        columns::<64, _>(&mut FromColumn::<64, { 3 * 64 + 1 }>(z));
+        columns::<256, _>(&mut FromColumn::<256, { 3 * 256 + 1 }>(z));
+    } else {
+        radix4_pass::<64, false>(z);
+        radix4_pass::<256, false>(z);
+    }
     last_stage_and_split(z);
 }
 
@@ -260,16 +268,58 @@ impl<const Q: usize> Visit<Q> for AllBlocks<'_, Q> {
         let j = j & (Q - 1);
         for block in self.0.chunks_exact_mut(4) {
             let [a, b, c, d] = block else { continue };
-            let y = w1.mul(b[j]);
-            let (a1, b1) = (add(a[j], y), sub(a[j], y));
-            let y = w1.mul(d[j]);
-            let (c1, d1) = (add(c[j], y), sub(c[j], y));
-            let y = w2.mul(c1);
-            (a[j], c[j]) = (add(a1, y), sub(a1, y));
-            let y = w3.mul(d1);
-            (b[j], d[j]) = (add(b1, y), sub(b1, y));
+            radix4(&mut a[j], &mut b[j], &mut c[j], &mut d[j], w1, w2, w3);
         }
     }
+}
+
+/// Every block's column `j`, for quarters too far apart for one pointer and a load's offset
+/// (up to 1020 bytes) to reach: the blocks are walked from a slice that starts at column `j`,
+/// so one pointer steps from block to block and the quarters are constant offsets from it
+/// (`R = 3Q + 1` values from the start of the last, shorter block; stable Rust cannot compute
+/// it from `Q` in a const generic).
+struct FromColumn<'a, const Q: usize, const R: usize>(&'a mut [C; HALF]);
+
+impl<const Q: usize, const R: usize> Visit<Q> for FromColumn<'_, Q, R> {
+    #[inline(always)]
+    fn column<T1: Twiddle, T2: Twiddle, T3: Twiddle>(&mut self, j: usize, w1: T1, w2: T2, w3: T3) {
+        const { assert!(R == 3 * Q + 1) };
+        let at = |x: &mut [C]| {
+            if let Some((x, _)) = x.split_first_chunk_mut::<R>() {
+                let (mut a, mut b, mut c, mut d) = (x[0], x[Q], x[2 * Q], x[3 * Q]);
+                radix4(&mut a, &mut b, &mut c, &mut d, w1, w2, w3);
+                (x[0], x[Q], x[2 * Q], x[3 * Q]) = (a, b, c, d);
+            }
+        };
+        let mut blocks = self.0[j & (Q - 1)..].chunks_exact_mut(4 * Q);
+        for x in &mut blocks {
+            at(x);
+        }
+        // The last block, shorter by j values (it still holds the column).
+        at(blocks.into_remainder());
+    }
+}
+
+/// One radix-4 butterfly of a pass: the quarters' values at one column, with its twiddles.
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+fn radix4(
+    a: &mut C,
+    b: &mut C,
+    c: &mut C,
+    d: &mut C,
+    w1: impl Twiddle,
+    w2: impl Twiddle,
+    w3: impl Twiddle,
+) {
+    let y = w1.mul(*b);
+    let (a1, b1) = (add(*a, y), sub(*a, y));
+    let y = w1.mul(*d);
+    let (c1, d1) = (add(*c, y), sub(*c, y));
+    let y = w2.mul(c1);
+    (*a, *c) = (add(a1, y), sub(a1, y));
+    let y = w3.mul(d1);
+    (*b, *d) = (add(b1, y), sub(b1, y));
 }
 
 /// The last stage (size `HALF`: butterflies `(k, k + HALF/2)`, twiddle `W_HALF^k`) and
