@@ -291,12 +291,13 @@ impl<const Q: usize, const R: usize> Visit<Q> for FromColumn<'_, Q, R> {
                 (x[0], x[Q], x[2 * Q], x[3 * Q]) = (a, b, c, d);
             }
         };
-        let mut blocks = self.0[j & (Q - 1)..].chunks_exact_mut(4 * Q);
-        for x in &mut blocks {
+        // All blocks but the last are whole chunks of the slice; the last is shorter by j
+        // values (it still holds the column). Both lengths are constants for the compiler.
+        let (whole, last) = self.0[j & (Q - 1)..].split_at_mut(HALF - 4 * Q);
+        for x in whole.chunks_exact_mut(4 * Q) {
             at(x);
         }
-        // The last block, shorter by j values (it still holds the column).
-        at(blocks.into_remainder());
+        at(last);
     }
 }
 
