@@ -14,7 +14,7 @@
 //!   is read from the table once per pass, not once per butterfly (the other order, for hosts,
 //!   is tested too; the pass whose twiddles are constants runs blocks outside); where a block's
 //!   quarters lie beyond a load's reach of one pointer, the blocks are walked from the column
-//!   ([`FromColumn`]); columns `j` and `Q - j`, whose twiddles are the same table entries, are
+//!   (`FromColumn`); columns `j` and `Q - j`, whose twiddles are the same table entries, are
 //!   visited together;
 //! - takes the twiddles from microfft's own sine table ([`table::SIN`]) and multiplies with
 //!   microfft's formula `(w.re x.re - w.im x.im, w.re x.im + w.im x.re)`, rewritten only by
