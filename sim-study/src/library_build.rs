@@ -371,7 +371,7 @@ impl AssembledLibrary {
 /// rule that rejects most non-wake inputs (91.7%) while rejecting at most 1% of field wakes.
 pub const REJECT_QUANTILE: f64 = 0.98;
 /// Factor on the [`REJECT_QUANTILE`] distance.
-pub const REJECT_MARGIN: f32 = 1.2;
+pub const REJECT_MARGIN: f32 = 1.6;
 
 /// Quantile of the envelope variation of a class's library entries that, times
 /// [`ENVELOPE_MARGIN`], is that class's `min_envelope_variation` in a field library header.
@@ -419,6 +419,17 @@ pub fn envelope_thresholds(
 /// weighted ([`field::WEIGHTS`]), stored as i8, with the passing-frequency 2S rule, a
 /// rejection distance and per-class envelope thresholds calibrated on the entries. Samples whose extraction failed are left out.
 pub fn assemble(samples: &[Sample], set: FeatureSet, sensor_x: f64) -> AssembledLibrary {
+    assemble_with(samples, set, sensor_x, FIELD_STEP_QUANTILE)
+}
+
+/// [`assemble`] with the field library's i8 steps set by `step_quantile`
+/// ([`FIELD_STEP_QUANTILE`]; 1 = the largest deviation, no entry saturates).
+pub fn assemble_with(
+    samples: &[Sample],
+    set: FeatureSet,
+    sensor_x: f64,
+    step_quantile: f64,
+) -> AssembledLibrary {
     let dim = set.dim();
     let mut features = Vec::with_capacity(samples.len() * dim);
     let mut labels = Vec::with_capacity(samples.len());
@@ -455,9 +466,7 @@ pub fn assemble(samples: &[Sample], set: FeatureSet, sensor_x: f64) -> Assembled
             street_frequency: 1.0,
         };
         header.default_k = FIELD_K as u8;
-        header.storage = Storage::I8 {
-            step: i8_steps(&features, &header.scaling.center),
-        };
+        header.storage = quantile_storage(&features, &header.scaling.center, step_quantile);
         // Rows as the file stores them, so calibration and evaluation see the shipped values.
         features = dequantized(&header, &features);
         header.reject_distance = calibrate_rejection(&header, &features, &labels);
@@ -471,6 +480,36 @@ pub fn assemble(samples: &[Sample], set: FeatureSet, sensor_x: f64) -> Assembled
         features,
         labels,
     }
+}
+
+/// Quantile of each feature's absolute deviation from the library centre that the i8 range
+/// spans in a field library (the few entries beyond it are stored saturated).
+pub const FIELD_STEP_QUANTILE: f64 = 1.0;
+
+/// i8 storage whose per-feature steps are the `quantile` of the absolute deviations from
+/// `center`, over 127 ([`i8_steps`] for a quantile of 1).
+fn quantile_storage(features: &[f32], center: &[f32], quantile: f64) -> Storage {
+    let mut step = i8_steps(features, center);
+    if quantile >= 1.0 {
+        return Storage::I8 { step };
+    }
+    let dim = center.len().max(1);
+    for (j, s) in step.iter_mut().enumerate() {
+        let mut dev: Vec<f32> = features
+            .chunks_exact(dim)
+            .map(|row| (row[j] - center[j]).abs())
+            .collect();
+        if dev.is_empty() {
+            continue;
+        }
+        dev.sort_by(f32::total_cmp);
+        let i = ((dev.len() - 1) as f64 * quantile).round() as usize;
+        let q = dev[i.min(dev.len() - 1)] / 127.0;
+        if q.is_finite() && q > 0.0 {
+            *s = q;
+        }
+    }
+    Storage::I8 { step }
 }
 
 /// `features` after the i8 round trip of `header`'s storage.
@@ -603,4 +642,43 @@ pub fn write_csv(path: &Path, samples: &[Sample], set: FeatureSet) -> Result<(),
     }
     out.flush()?;
     Ok(())
+}
+
+/// Wilson editing of a pool of usable `samples`: the pool is assembled as a library of `set`
+/// (its own scaling and stored rows), every entry is classified by its `k` nearest other
+/// entries, and the entries whose vote is not their own class are left out. Order is kept.
+///
+/// Why: where two regimes overlap (near-separatrix 2P wakes, tight O2 pairs that look like a
+/// street) an entry surrounded by another class only votes for the wrong class there; leaving
+/// it out makes the k nearest of a query in that region agree with the majority of the pool.
+pub fn edit_pool(samples: &[Sample], set: FeatureSet, sensor_x: f64, k: usize) -> Vec<Sample> {
+    let usable: Vec<&Sample> = samples.iter().filter(|s| s.extraction.is_ok()).collect();
+    let owned: Vec<Sample> = usable.iter().map(|s| (*s).clone()).collect();
+    let pool = assemble(&owned, set, sensor_x);
+    let dim = set.dim();
+    let Ok(table) = Table::from_slices(&pool.header, &pool.features, &pool.labels) else {
+        return owned;
+    };
+    let keep: Vec<bool> = pool
+        .features
+        .par_chunks_exact(dim)
+        .enumerate()
+        .map(|(i, row)| {
+            let Ok(n) = knn::nearest(&table, row, k + 1) else {
+                return true;
+            };
+            let others: Vec<knn::Neighbour> = n
+                .iter()
+                .filter(|n| n.index as usize != i)
+                .take(k)
+                .copied()
+                .collect();
+            knn::vote(&others).is_none_or(|v| v.class == pool.labels[i].vote_class())
+        })
+        .collect();
+    owned
+        .into_iter()
+        .zip(keep)
+        .filter_map(|(s, k)| k.then_some(s))
+        .collect()
 }

@@ -16,8 +16,9 @@
 //! outputs for every window with a successful Gaussian fit, libm for transcendental functions.
 //!
 //! [`candidates`] computes every descriptor that was tried; [`SELECTED`] names the ones the
-//! library stores (chosen by greedy forward selection, see docs/results.md); the last stored
-//! feature, `ln` of [`envelope_variation`], reads the window in time instead.
+//! library stores (chosen by greedy forward selection, see docs/results.md); the last two stored
+//! features, `ln` of the coarse and the fine [`envelope`] variation, read the window in time
+//! instead.
 
 use super::Moments;
 use crate::config::{F_MAX, WINDOW_LEN};
@@ -48,22 +49,28 @@ pub const CANDIDATE_NAMES: [&str; CANDIDATES] = [
 ];
 
 /// Indices into [`CANDIDATE_NAMES`] of the spectral and moment features a field library stores,
-/// in order; after them comes [`ENVELOPE_NAME`].
-pub const SELECTED: [usize; FIELD_DIM - 1] = [0, 2, 8, 11, 13, 15, 4, 5, 6];
+/// in order; after them come [`ENVELOPE_NAME`] and [`FINE_ENVELOPE_NAME`].
+pub const SELECTED: [usize; FIELD_DIM - 2] = [0, 2, 8, 11, 13, 15, 4, 5];
 
 /// Weight of each stored feature in the kNN distance, on top of the library's standardization
 /// (tuned with the selection; `mu` and the shape moments count most, the fundamental's share of
-/// the variance least; the envelope's weight was chosen on the validation seeds).
-pub const WEIGHTS: [f32; FIELD_DIM] = [2.8, 2.0, 1.0, 1.4, 1.0, 0.35, 2.8, 2.8, 1.0, 0.75];
+/// the variance least; the envelopes' weights were chosen on the validation seeds).
+pub const WEIGHTS: [f32; FIELD_DIM] = [2.8, 2.0, 1.0, 1.4, 1.0, 0.35, 2.8, 2.8, 0.75, 3.0];
 
 /// Number of field features.
 pub const FIELD_DIM: usize = 10;
 
-/// Name of the last stored feature: `ln` of [`envelope_variation`]. It tells the 2P regimes
-/// apart by how their pairs move (E1 pairs escape: the amplitude changes by 10% or more over a
-/// window; O1 pairs orbit: 2% or more; tight O2 pairs and 2S streets: steady), which the spectrum
-/// of one window blurs.
+/// Name of the second-to-last stored feature: `ln` of [`envelope_variation`]. It tells the 2P
+/// regimes apart by how their pairs move (E1 pairs escape: the amplitude changes by 10% or more
+/// over a window; O1 pairs orbit: 2% or more; tight O2 pairs and 2S streets: steady), which the
+/// spectrum of one window blurs.
 pub const ENVELOPE_NAME: &str = "ln_envelope_variation";
+
+/// Name of the last stored feature: `ln` of [`Envelope::fine`], the same statistic over
+/// [`FINE_SEGMENTS`] segments of 0.64 time units: about one period of the passing frequency, so
+/// it also sees how the amplitude changes from one vortex passage to the next (a rigid street
+/// repeats itself; a pair that orbits or separates does not).
+pub const FINE_ENVELOPE_NAME: &str = "ln_fine_envelope_variation";
 
 /// Smallest envelope variation the feature's logarithm sees (keeps it finite for a steady or
 /// empty window).
@@ -72,8 +79,9 @@ const ENVELOPE_FLOOR: f32 = 1e-6;
 /// Names of the stored features, in order.
 pub const NAMES: [&str; FIELD_DIM] = {
     let mut n = [ENVELOPE_NAME; FIELD_DIM];
+    n[FIELD_DIM - 1] = FINE_ENVELOPE_NAME;
     let mut i = 0;
-    while i < FIELD_DIM - 1 {
+    while i < FIELD_DIM - 2 {
         n[i] = CANDIDATE_NAMES[SELECTED[i]];
         i += 1;
     }
@@ -92,27 +100,25 @@ const PEAK_HALF_WIDTH: usize = 3;
 /// Keeps logarithms and ratios finite for a zero input.
 const TINY: f32 = 1e-30;
 
-/// The stored field features of a window whose [`envelope_variation`] is `envelope`.
+/// The stored field features of a window whose [`envelope`] is `envelope`.
 pub fn field_features(
     m: &Moments,
     spectrum: &Spectrum,
     fit: &GaussianFit,
     noise: f32,
-    envelope: f32,
+    envelope: Envelope,
 ) -> [f32; FIELD_DIM] {
     let c = candidates(m, spectrum, fit, noise);
     let mut out = [0.0f32; FIELD_DIM];
     for (o, &i) in out.iter_mut().zip(SELECTED.iter()) {
         *o = c.get(i).copied().unwrap_or(0.0);
     }
-    let ln_envelope = libm::logf(envelope.max(ENVELOPE_FLOOR));
-    if let Some(last) = out.last_mut() {
-        *last = if ln_envelope.is_finite() {
-            ln_envelope
-        } else {
-            0.0
-        };
-    }
+    let ln = |v: f32| {
+        let l = libm::logf(v.max(ENVELOPE_FLOOR));
+        if l.is_finite() { l } else { 0.0 }
+    };
+    out[FIELD_DIM - 2] = ln(envelope.variation);
+    out[FIELD_DIM - 1] = ln(envelope.fine);
     out
 }
 
@@ -147,7 +153,65 @@ pub const ENVELOPE_SEGMENTS: usize = 16;
 /// Samples per envelope segment.
 const SEGMENT_LEN: usize = WINDOW_LEN / ENVELOPE_SEGMENTS;
 
+/// Equal segments of [`Envelope::fine`] (64 samples, 0.64 time units); each
+/// [`ENVELOPE_SEGMENTS`] segment is [`FINE_PER_SEGMENT`] of them.
+pub const FINE_SEGMENTS: usize = 64;
+
+/// Fine segments per envelope segment.
+const FINE_PER_SEGMENT: usize = FINE_SEGMENTS / ENVELOPE_SEGMENTS;
+
+/// Samples per fine segment.
+const FINE_LEN: usize = WINDOW_LEN / FINE_SEGMENTS;
+
 const _: () = assert!(SEGMENT_LEN * ENVELOPE_SEGMENTS == WINDOW_LEN && SEGMENT_LEN > 1);
+const _: () = assert!(FINE_LEN * FINE_SEGMENTS == WINDOW_LEN && FINE_LEN > 1);
+const _: () = assert!(FINE_PER_SEGMENT * ENVELOPE_SEGMENTS == FINE_SEGMENTS);
+
+/// How much a window's amplitude changes, at two time scales (see [`envelope`]).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Envelope {
+    /// Over [`ENVELOPE_SEGMENTS`] segments: [`envelope_variation`].
+    pub variation: f32,
+    /// The same statistic over [`FINE_SEGMENTS`] segments.
+    pub fine: f32,
+}
+
+/// Both envelope variations of `window` in one pass: the coefficient of variation of the
+/// noise-corrected segment standard deviations over [`ENVELOPE_SEGMENTS`] and over
+/// [`FINE_SEGMENTS`] segments (each coarse segment's sum of squares is the sum of its fine
+/// segments', so the pass is shared).
+pub fn envelope(window: &[f32; WINDOW_LEN], mean: f32, noise: f32) -> Envelope {
+    let mut fine = [0.0f32; FINE_SEGMENTS];
+    for (s, segment) in fine.iter_mut().zip(window.chunks_exact(FINE_LEN)) {
+        let mut sum = 0.0f32;
+        for &x in segment {
+            let d = x - mean;
+            sum += d * d;
+        }
+        *s = sum;
+    }
+    let mut coarse = [0.0f32; ENVELOPE_SEGMENTS];
+    for (c, group) in coarse.iter_mut().zip(fine.chunks_exact(FINE_PER_SEGMENT)) {
+        let sum: f32 = group.iter().sum();
+        *c = libm::sqrtf((sum / SEGMENT_LEN as f32 - noise).max(0.0));
+    }
+    for s in fine.iter_mut() {
+        *s = libm::sqrtf((*s / FINE_LEN as f32 - noise).max(0.0));
+    }
+    Envelope {
+        variation: coefficient_of_variation(&coarse),
+        fine: coefficient_of_variation(&fine),
+    }
+}
+
+/// Standard deviation over mean of `sd`; 0 when not finite (no power above the noise).
+fn coefficient_of_variation(sd: &[f32]) -> f32 {
+    let n = sd.len().max(1) as f32;
+    let avg = sd.iter().sum::<f32>() / n;
+    let var = sd.iter().map(|&s| (s - avg) * (s - avg)).sum::<f32>() / n;
+    let cv = libm::sqrtf(var) / avg;
+    if cv.is_finite() { cv } else { 0.0 }
+}
 
 /// How much the signal's amplitude changes over the window: the coefficient of variation (std
 /// over mean) of the standard deviations of [`ENVELOPE_SEGMENTS`] equal segments about `mean`,
@@ -159,20 +223,7 @@ const _: () = assert!(SEGMENT_LEN * ENVELOPE_SEGMENTS == WINDOW_LEN && SEGMENT_L
 /// wave has one amplitude throughout: near 0 here, up to the estimation noise of a segment's
 /// variance. Finite for every input: 0 when no segment has power above the noise.
 pub fn envelope_variation(window: &[f32; WINDOW_LEN], mean: f32, noise: f32) -> f32 {
-    let mut sd = [0.0f32; ENVELOPE_SEGMENTS];
-    for (s, segment) in sd.iter_mut().zip(window.chunks_exact(SEGMENT_LEN)) {
-        let mut sum = 0.0f32;
-        for &x in segment {
-            let d = x - mean;
-            sum += d * d;
-        }
-        *s = libm::sqrtf((sum / SEGMENT_LEN as f32 - noise).max(0.0));
-    }
-    let n = ENVELOPE_SEGMENTS as f32;
-    let avg = sd.iter().sum::<f32>() / n;
-    let var = sd.iter().map(|&s| (s - avg) * (s - avg)).sum::<f32>() / n;
-    let cv = libm::sqrtf(var) / avg;
-    if cv.is_finite() { cv } else { 0.0 }
+    envelope(window, mean, noise).variation
 }
 
 /// Largest amplitude within [`PEAK_HALF_WIDTH`] bins of frequency `f`; 0 outside the spectrum.
@@ -332,6 +383,28 @@ mod tests {
     }
 
     #[test]
+    fn the_fine_envelope_sees_what_the_coarse_segments_average_out() {
+        // Amplitude 1 and 2 in alternate fine segments, two whole periods in each: every coarse
+        // segment holds two of each, so the coarse variation is 0 and the fine one the analytic
+        // 1/3 of the stepped envelope.
+        let f = 2.0 / (FINE_LEN as f32 * DT);
+        let w: [f32; WINDOW_LEN] = core::array::from_fn(|n| {
+            let a = if (n / FINE_LEN).is_multiple_of(2) {
+                1.0
+            } else {
+                2.0
+            };
+            a * libm::sinf(2.0 * core::f32::consts::PI * f * n as f32 * DT)
+        });
+        let e = envelope(&w, 0.0, 0.0);
+        assert!(e.variation < 1e-3, "{e:?}");
+        assert!((e.fine - 1.0 / 3.0).abs() < 1e-3, "{e:?}");
+        // A steady sine is steady at both scales.
+        let steady = envelope(&sine(|_| 0.7), 0.0, 0.0);
+        assert!(steady.variation < 1e-4 && steady.fine < 1e-3, "{steady:?}");
+    }
+
+    #[test]
     fn a_wide_band_chirp_of_one_amplitude_is_steady() {
         // A linear chirp from 0.5 to 3 U/c spreads over 100 bins of the spectrum, yet its
         // amplitude never changes: the segments differ only by their partial periods.
@@ -359,14 +432,16 @@ mod tests {
         });
         let e = crate::features::extract(&w, crate::features::FeatureSet::Field).unwrap();
         assert!((e.envelope_variation - 1.0 / 3.0).abs() < 0.03, "{e:?}");
-        let last = *e.features.as_slice().last().unwrap();
-        assert_eq!(last, libm::logf(e.envelope_variation));
-        assert_eq!(NAMES[FIELD_DIM - 1], ENVELOPE_NAME);
+        let stored = e.features.as_slice();
+        assert_eq!(stored[FIELD_DIM - 2], libm::logf(e.envelope_variation));
+        assert_eq!(NAMES[FIELD_DIM - 2], ENVELOPE_NAME);
+        assert_eq!(NAMES[FIELD_DIM - 1], FINE_ENVELOPE_NAME);
         // A steady window: the floor, not minus infinity.
         let fit = e.fit;
         let m = crate::features::moments(&w[..]);
         let sp = Spectrum::compute(&w, TAPER).unwrap();
-        let f = field_features(&m, &sp, &fit, noise_estimate(&m, &sp), 0.0);
+        let f = field_features(&m, &sp, &fit, noise_estimate(&m, &sp), Envelope::default());
+        assert_eq!(f[FIELD_DIM - 2], libm::logf(ENVELOPE_FLOOR));
         assert_eq!(f[FIELD_DIM - 1], libm::logf(ENVELOPE_FLOOR));
     }
 

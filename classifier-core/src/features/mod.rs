@@ -211,9 +211,9 @@ fn from_parts(
         FeatureSet::Field => field::noise_estimate(stats, spectrum),
         FeatureSet::Paper | FeatureSet::Enhanced => 0.0,
     };
-    let envelope_variation = match set {
-        FeatureSet::Field => field::envelope_variation(window, stats.mean, noise),
-        FeatureSet::Paper | FeatureSet::Enhanced => 0.0,
+    let envelope = match set {
+        FeatureSet::Field => field::envelope(window, stats.mean, noise),
+        FeatureSet::Paper | FeatureSet::Enhanced => field::Envelope::default(),
     };
     let features = match set {
         FeatureSet::Paper => FeatureVector::from_slice(set, &[fit.mu, fit.a, fit.sigma]),
@@ -221,7 +221,7 @@ fn from_parts(
             FeatureVector::from_slice(set, &enhanced::enhanced_features(stats, spectrum, &fit))
         }
         FeatureSet::Field => {
-            let f = field::field_features(stats, spectrum, &fit, noise, envelope_variation);
+            let f = field::field_features(stats, spectrum, &fit, noise, envelope);
             FeatureVector::from_slice(set, &f)
         }
     };
@@ -234,7 +234,7 @@ fn from_parts(
         fit,
         sign_statistic: stats.skewness,
         fundamental: fundamental(spectrum),
-        envelope_variation,
+        envelope_variation: envelope.variation,
     })
 }
 
