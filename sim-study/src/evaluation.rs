@@ -32,7 +32,8 @@ use crate::envelope_study::{
     snr_sweep,
 };
 use crate::library_build::{
-    BuildError, Sample, assemble, extract_protocol, simulate_and_extract, take_per_regime,
+    BuildError, Sample, assemble, extract_protocol, max_count, regime_counts, simulate_and_extract,
+    take_counts,
 };
 use crate::nonwake::{self, NonWake};
 use sim_physics::dataset::{Envelope, envelope_draws};
@@ -385,7 +386,8 @@ impl EvaluationConfig {
 /// Library and test wakes, simulated and feature-extracted once for a whole table.
 #[derive(Clone, Debug)]
 pub struct Simulated {
-    /// The largest library: `max_size / 5` usable wakes per regime, ordered by label then rank.
+    /// The first [`max_count`] usable wakes of each label for the largest library, ordered by
+    /// label then rank; every column takes its [`regime_counts`] from the front of each label.
     pub library: Vec<Sample>,
     /// The test wakes in draw order; a failed extraction stays in (it counts as wrong).
     pub tests: Vec<Sample>,
@@ -413,7 +415,7 @@ pub fn simulate(
     let library = extract_protocol(
         model,
         config.envelope,
-        config.max_size() / 5,
+        max_count(config.set, config.max_size()),
         config.seed,
         config.set,
         progress,
@@ -555,7 +557,7 @@ fn column_libraries(sim: &Simulated, config: &EvaluationConfig) -> Result<Vec<Ve
         .sizes
         .iter()
         .map(|&size| {
-            let subset = take_per_regime(&sim.library, size / 5);
+            let subset = take_counts(&sim.library, regime_counts(config.set, size));
             if subset.len() != size {
                 return Err(EvalError::Config(format!(
                     "only {} library wakes available for size {size}",

@@ -325,16 +325,53 @@ pub fn extract_protocol(
 
 /// The first `per_regime` usable samples of each label (in the order given), ordered by label.
 pub fn take_per_regime(samples: &[Sample], per_regime: usize) -> Vec<Sample> {
-    let mut out = Vec::with_capacity(5 * per_regime);
-    for label in WakeLabel::ALL {
+    take_counts(samples, [per_regime; 5])
+}
+
+/// The first `counts[i]` usable samples of label `WakeLabel::ALL[i]` (in the order given),
+/// ordered by label.
+pub fn take_counts(samples: &[Sample], counts: [usize; 5]) -> Vec<Sample> {
+    let mut out = Vec::with_capacity(counts.iter().sum());
+    for (label, n) in WakeLabel::ALL.into_iter().zip(counts) {
         let mut of_label: Vec<&Sample> = samples
             .iter()
             .filter(|s| s.label == label && s.extraction.is_ok())
             .collect();
         of_label.sort_by_key(|s| s.rank);
-        out.extend(of_label.into_iter().take(per_regime).cloned());
+        out.extend(of_label.into_iter().take(n).cloned());
     }
     out
+}
+
+/// Shares of the regimes (`WakeLabel::ALL` order: vK, rvK, E1, O1, O2) in a field library, in
+/// [`FIELD_SHARE_UNITS`]ths: 2000 entries are 350 vK, 350 rvK, 400 E1, 400 O1 and 500 O2. A
+/// 2S street is rigid and was labelled right with far fewer entries, while tight O2 pairs are
+/// the errors; chosen with `examples/library_select.rs` on the validation seeds (field 555:
+/// 93.9% with equal shares, 94.3-94.6% for every split that moved 2S entries to the 2P regimes,
+/// this one best on field and protocol wakes).
+pub const FIELD_SHARES: [usize; 5] = [7, 7, 8, 8, 10];
+
+/// Denominator of [`FIELD_SHARES`].
+pub const FIELD_SHARE_UNITS: usize = 40;
+
+/// Entries of each label (`WakeLabel::ALL` order) in a library of `size` entries of `set`: an
+/// equal split for paper and enhanced libraries, [`FIELD_SHARES`] for field libraries (what
+/// the shares leave of `size` goes to O2).
+pub fn regime_counts(set: FeatureSet, size: usize) -> [usize; 5] {
+    match set {
+        FeatureSet::Paper | FeatureSet::Enhanced => [size / 5; 5],
+        FeatureSet::Field => {
+            let mut counts = FIELD_SHARES.map(|s| size * s / FIELD_SHARE_UNITS);
+            let rest = size - counts.iter().sum::<usize>();
+            counts[4] += rest;
+            counts
+        }
+    }
+}
+
+/// The most entries of one label in a library of `size` entries of `set`.
+pub fn max_count(set: FeatureSet, size: usize) -> usize {
+    regime_counts(set, size).into_iter().max().unwrap_or(0)
 }
 
 /// A library in memory: what gets encoded, plus the header's scaling.
@@ -574,7 +611,8 @@ pub struct BuiltLibrary {
     pub samples: Vec<Sample>,
 }
 
-/// Simulates and assembles a library of `per_regime` entries per regime.
+/// Simulates and assembles a library of `5 per_regime` entries, split over the regimes by
+/// [`regime_counts`] (equally, except for a field library).
 pub fn build(
     model: &SensorModel,
     envelope: Envelope,
@@ -583,7 +621,10 @@ pub fn build(
     set: FeatureSet,
     progress: bool,
 ) -> Result<BuiltLibrary, BuildError> {
-    let samples = extract_protocol(model, envelope, per_regime, seed, set, progress)?;
+    let counts = regime_counts(set, 5 * per_regime);
+    let most = counts.into_iter().max().unwrap_or(per_regime);
+    let pool = extract_protocol(model, envelope, most, seed, set, progress)?;
+    let samples = take_counts(&pool, counts);
     let library = assemble(&samples, set, model.config().sensor_x);
     Ok(BuiltLibrary { library, samples })
 }
