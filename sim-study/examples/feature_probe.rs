@@ -89,7 +89,11 @@ fn envelope_shape(s: &[f64]) -> (f64, f64, f64) {
     let var: f64 = s.iter().map(|y| (y - ym).powi(2)).sum();
     let cov: f64 = s.windows(2).map(|p| (p[0] - ym) * (p[1] - ym)).sum();
     let sxx: f64 = (0..s.len()).map(|i| (i as f64 - xm).powi(2)).sum();
-    let sxy: f64 = s.iter().enumerate().map(|(i, y)| (i as f64 - xm) * (y - ym)).sum();
+    let sxy: f64 = s
+        .iter()
+        .enumerate()
+        .map(|(i, y)| (i as f64 - xm) * (y - ym))
+        .sum();
     let b = sxy / sxx;
     let res = s
         .iter()
@@ -106,11 +110,13 @@ fn envelope_shape(s: &[f64]) -> (f64, f64, f64) {
 
 fn bispectral(w: &[f32], mean: f32, k1: usize) -> f64 {
     let dft = |k: usize| {
-        w.iter().enumerate().fold((0.0f64, 0.0f64), |(re, im), (n, &x)| {
-            let ph = -2.0 * std::f64::consts::PI * (k * n) as f64 / WINDOW_LEN as f64;
-            let x = (x - mean) as f64;
-            (re + x * ph.cos(), im + x * ph.sin())
-        })
+        w.iter()
+            .enumerate()
+            .fold((0.0f64, 0.0f64), |(re, im), (n, &x)| {
+                let ph = -2.0 * std::f64::consts::PI * (k * n) as f64 / WINDOW_LEN as f64;
+                let x = (x - mean) as f64;
+                (re + x * ph.cos(), im + x * ph.sin())
+            })
     };
     let (r1, i1) = dft(k1);
     let (r2, i2) = dft(2 * k1);

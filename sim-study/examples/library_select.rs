@@ -122,7 +122,10 @@ fn main() {
     )
     .expect("library pool");
     let v = validation(&model);
-    for per in [400, 600, 800].into_iter().filter(|&p| p <= pool_per_regime) {
+    for per in [400, 600, 800]
+        .into_iter()
+        .filter(|&p| p <= pool_per_regime)
+    {
         report(
             &format!("equal split, {per} per regime"),
             &field(&take_per_regime(&pool, per)),
@@ -157,11 +160,7 @@ fn main() {
         for margin in [1.0f32, 1.25] {
             let mut l = lib.clone();
             l.header.reject_distance *= margin;
-            report(
-                &format!("steps at q {q}, distance x{margin}"),
-                &l,
-                &v,
-            );
+            report(&format!("steps at q {q}, distance x{margin}"), &l, &v);
         }
         let mut free = lib.clone();
         free.header.reject_distance = f32::INFINITY;
