@@ -1,7 +1,7 @@
 //! Probes candidate eleventh field features on validation seeds (library seed 2017, 400 wakes
 //! per regime; field 555, field at 5 dB 557, protocol 556; none is a reported test seed): f64
 //! kNN (k = 3, no rejection) with the ten stored features and their weights plus one candidate
-//! at weight 1 and 2. The candidates are computed here from the window, as prototypes:
+//! at weight 1 and 2, also in place of `fundamental_fraction`. The candidates are computed here from the window, as prototypes:
 //!
 //! - `asymL`: time asymmetry `E[(x(t+L) - x(t))^3] / E[(x(t+L) - x(t))^2]^1.5` (noise-corrected
 //!   denominator) for lags of 4..32 samples and a quarter period of `mu`, signed and absolute:
@@ -254,6 +254,9 @@ fn main() {
             let mut w = base.clone();
             w.push(wc);
             line(&format!("+ {name} (w {wc})"), Some(c), &w);
+            // In place of the lightest stored feature, the fundamental's share of the variance.
+            w[5] = 0.0;
+            line("  for fundamental_fraction", Some(c), &w);
         }
     }
 }
