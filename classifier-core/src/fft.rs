@@ -12,7 +12,10 @@
 //! - runs two radix-2 stages per pass over memory (radix 2^2: four values in registers, two
 //!   butterfly stages), iterating over twiddle factors outside and blocks inside, so a twiddle
 //!   is read from the table once per pass, not once per butterfly (the other order, for hosts,
-//!   is tested too);
+//!   is tested too; the pass whose twiddles are constants runs blocks outside); where a block's
+//!   quarters lie beyond a load's reach of one pointer, the blocks are walked from the column
+//!   (`FromColumn`); columns `j` and `Q - j`, whose twiddles are the same table entries, are
+//!   visited together;
 //! - takes the twiddles from microfft's own sine table ([`table::SIN`]) and multiplies with
 //!   microfft's formula `(w.re x.re - w.im x.im, w.re x.im + w.im x.re)`, rewritten only by
 //!   exact identities: `a - (-b) = a + b` for table entries that are negated sines, and
@@ -131,10 +134,15 @@ fn transform<const COLUMNS_OUTSIDE: bool>(z: &mut [C; HALF]) {
 
 /// Everything after the first radix-4 pass.
 fn after_first_pass<const COLUMNS_OUTSIDE: bool>(z: &mut [C; HALF]) {
-    radix4_pass::<4, COLUMNS_OUTSIDE>(z);
+    radix4_pass::<4, false>(z);
     radix4_pass::<16, COLUMNS_OUTSIDE>(z);
-    radix4_pass::<64, COLUMNS_OUTSIDE>(z);
-    radix4_pass::<256, COLUMNS_OUTSIDE>(z);
+    if COLUMNS_OUTSIDE {
+        columns::<64, _>(&mut FromColumn::<64, { 3 * 64 + 1 }>(z));
+        columns::<256, _>(&mut FromColumn::<256, { 3 * 256 + 1 }>(z));
+    } else {
+        radix4_pass::<64, false>(z);
+        radix4_pass::<256, false>(z);
+    }
     last_stage_and_split(z);
 }
 
@@ -235,16 +243,15 @@ fn columns<const Q: usize, V: Visit<Q>>(v: &mut V) {
     }
     let (step1, step2) = (2 * QUARTER / Q, QUARTER / Q);
     for j in 1..Q / 2 {
-        let w2 = low(j * step2);
-        v.column(j, low(j * step1), w2, High(w2.0, w2.1));
+        let Low(c1, s1) = low(j * step1);
+        let Low(c2, s2) = low(j * step2);
+        v.column(j, Low(c1, s1), Low(c2, s2), High(c2, s2));
+        // Column Q - j: its angles are a quarter period minus those of column j, so its table
+        // entries are the same four numbers, swapped (read once for both columns).
+        v.column(Q - j, High(s1, c1), Low(s2, c2), High(s2, c2));
     }
     let w2 = low(Q / 2 * step2);
     v.column(Q / 2, MinusI, w2, High(w2.0, w2.1));
-    for j in Q / 2 + 1..Q {
-        let Low(c, s) = low((j - Q / 2) * step1);
-        let w2 = low(j * step2);
-        v.column(j, High(c, s), w2, High(w2.0, w2.1));
-    }
 }
 
 trait Visit<const Q: usize> {
@@ -261,16 +268,59 @@ impl<const Q: usize> Visit<Q> for AllBlocks<'_, Q> {
         let j = j & (Q - 1);
         for block in self.0.chunks_exact_mut(4) {
             let [a, b, c, d] = block else { continue };
-            let y = w1.mul(b[j]);
-            let (a1, b1) = (add(a[j], y), sub(a[j], y));
-            let y = w1.mul(d[j]);
-            let (c1, d1) = (add(c[j], y), sub(c[j], y));
-            let y = w2.mul(c1);
-            (a[j], c[j]) = (add(a1, y), sub(a1, y));
-            let y = w3.mul(d1);
-            (b[j], d[j]) = (add(b1, y), sub(b1, y));
+            radix4(&mut a[j], &mut b[j], &mut c[j], &mut d[j], w1, w2, w3);
         }
     }
+}
+
+/// Every block's column `j`, for quarters too far apart for one pointer and a load's offset
+/// (up to 1020 bytes) to reach: the blocks are walked from a slice that starts at column `j`,
+/// so one pointer steps from block to block and the quarters are constant offsets from it
+/// (`R = 3Q + 1` values from the start of the last, shorter block; stable Rust cannot compute
+/// it from `Q` in a const generic).
+struct FromColumn<'a, const Q: usize, const R: usize>(&'a mut [C; HALF]);
+
+impl<const Q: usize, const R: usize> Visit<Q> for FromColumn<'_, Q, R> {
+    #[inline(always)]
+    fn column<T1: Twiddle, T2: Twiddle, T3: Twiddle>(&mut self, j: usize, w1: T1, w2: T2, w3: T3) {
+        const { assert!(R == 3 * Q + 1) };
+        let at = |x: &mut [C]| {
+            if let Some((x, _)) = x.split_first_chunk_mut::<R>() {
+                let (mut a, mut b, mut c, mut d) = (x[0], x[Q], x[2 * Q], x[3 * Q]);
+                radix4(&mut a, &mut b, &mut c, &mut d, w1, w2, w3);
+                (x[0], x[Q], x[2 * Q], x[3 * Q]) = (a, b, c, d);
+            }
+        };
+        // All blocks but the last are whole chunks of the slice; the last is shorter by j
+        // values (it still holds the column). Both lengths are constants for the compiler.
+        let (whole, last) = self.0[j & (Q - 1)..].split_at_mut(HALF - 4 * Q);
+        for x in whole.chunks_exact_mut(4 * Q) {
+            at(x);
+        }
+        at(last);
+    }
+}
+
+/// One radix-4 butterfly of a pass: the quarters' values at one column, with its twiddles.
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+fn radix4(
+    a: &mut C,
+    b: &mut C,
+    c: &mut C,
+    d: &mut C,
+    w1: impl Twiddle,
+    w2: impl Twiddle,
+    w3: impl Twiddle,
+) {
+    let y = w1.mul(*b);
+    let (a1, b1) = (add(*a, y), sub(*a, y));
+    let y = w1.mul(*d);
+    let (c1, d1) = (add(*c, y), sub(*c, y));
+    let y = w2.mul(c1);
+    (*a, *c) = (add(a1, y), sub(a1, y));
+    let y = w3.mul(d1);
+    (*b, *d) = (add(b1, y), sub(b1, y));
 }
 
 /// The last stage (size `HALF`: butterflies `(k, k + HALF/2)`, twiddle `W_HALF^k`) and
@@ -295,16 +345,25 @@ fn last_stage_and_split(z: &mut [C; HALF]) {
     let (hi_a, hi_b) = hi.split_at_mut(U + 1);
     let lo_pairs = lo_a.iter_mut().skip(1).zip(lo_b.iter_mut().rev());
     let hi_pairs = hi_a.iter_mut().skip(1).zip(hi_b.iter_mut().rev());
-    for (k, ((a, b), (c, d))) in lo_pairs.zip(hi_pairs).enumerate() {
-        // a = z[k], b = z[H - k], c = z[H + k], d = z[HALF - k], for k = 1..U.
-        let k = k + 1;
-        let (c2, s2) = (SIN[(QUARTER - 2 * k) & MASK], SIN[(2 * k) & MASK]);
-        butterfly(a, c, Low(c2, s2));
+    // For k = 1..U: (cos, sin) at table index k (sines up the table, cosines down) and at 2k
+    // (the first entry of each pair of entries), walked by pointers rather than indexed.
+    let w1 = SIN[QUARTER - U + 1..].iter().rev().zip(&SIN[1..U]);
+    let (pairs, _) = SIN.as_chunks::<2>();
+    let w2 = pairs[1..U].iter().rev().zip(&pairs[1..U]);
+    let twiddles = w1.zip(w2);
+    for (((ra, rb), (rc, rd)), ((&c1, &s1), ([c2, _], [s2, _]))) in
+        lo_pairs.zip(hi_pairs).zip(twiddles)
+    {
+        // a = z[k], b = z[H - k], c = z[H + k], d = z[HALF - k]. Copied into locals: the
+        // compiler cannot tell that the four references never alias, and would store and
+        // reload every value between the butterflies and the split.
+        let (mut a, mut b, mut c, mut d) = (*ra, *rb, *rc, *rd);
+        butterfly(&mut a, &mut c, Low(*c2, *s2));
         // H - k is in the upper half of the stage: -i times the twiddle of angle 2(H - k) - H.
-        butterfly(b, d, High(s2, c2));
-        let (c1, s1) = (SIN[(QUARTER - k) & MASK], SIN[k & MASK]);
-        split_pair(a, d, c1, -s1);
-        split_pair(b, c, s1, -c1);
+        butterfly(&mut b, &mut d, High(*s2, *c2));
+        split_pair(&mut a, &mut d, c1, -s1);
+        split_pair(&mut b, &mut c, s1, -c1);
+        (*ra, *rb, *rc, *rd) = (a, b, c, d);
     }
 }
 
