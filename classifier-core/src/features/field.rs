@@ -15,10 +15,9 @@
 //! The contract is the one of the other sets: fixed size, no allocation, no panics, finite
 //! outputs for every window with a successful Gaussian fit, libm for transcendental functions.
 //!
-//! [`candidates`] computes every descriptor that was tried; [`SELECTED`] names the ones the
-//! library stores (chosen by greedy forward selection, see docs/results.md); the last two stored
-//! features, `ln` of the coarse and the fine [`envelope`] variation, read the window in time
-//! instead.
+//! [`candidates`] computes every descriptor that was tried; [`STORED`] names the ones the
+//! library stores (chosen by greedy forward selection, see docs/results.md), two of which, `ln`
+//! of the coarse and the fine [`envelope`] variation, read the window in time instead.
 
 use super::Moments;
 use crate::config::{F_MAX, WINDOW_LEN};
@@ -48,25 +47,62 @@ pub const CANDIDATE_NAMES: [&str; CANDIDATES] = [
     "fundamental_fraction",
 ];
 
-/// Indices into [`CANDIDATE_NAMES`] of the spectral and moment features a field library stores,
-/// in order; after them come [`ENVELOPE_NAME`] and [`FINE_ENVELOPE_NAME`].
-pub const SELECTED: [usize; FIELD_DIM - 2] = [0, 2, 8, 11, 13, 15, 4, 5];
+/// Where a stored feature comes from: an index into [`CANDIDATE_NAMES`], or [`ENVELOPE`] /
+/// [`FINE_ENVELOPE`] for the two envelope variations.
+pub const STORED: [usize; FIELD_DIM] = [
+    FINE_ENVELOPE,
+    0,  // mu
+    4,  // abs_skewness
+    5,  // kurtosis
+    2,  // ln_a
+    11, // rel_bandwidth
+    8,  // ln_h2_h1
+    13, // concentration
+    ENVELOPE,
+    15, // fundamental_fraction
+];
+
+/// [`STORED`] marker of `ln` [`Envelope::variation`].
+pub const ENVELOPE: usize = CANDIDATES;
+
+/// [`STORED`] marker of `ln` [`Envelope::fine`].
+pub const FINE_ENVELOPE: usize = CANDIDATES + 1;
 
 /// Weight of each stored feature in the kNN distance, on top of the library's standardization
-/// (tuned with the selection; `mu` and the shape moments count most, the fundamental's share of
-/// the variance least; the envelopes' weights were chosen on the validation seeds).
-pub const WEIGHTS: [f32; FIELD_DIM] = [2.8, 2.0, 1.0, 1.4, 1.0, 0.35, 2.8, 2.8, 0.75, 3.0];
+/// (tuned with the selection; the fine envelope, `mu` and the shape moments count most, the
+/// fundamental's share of the variance least; the envelopes' weights were chosen on the
+/// validation seeds). The features are stored by falling weight: a distance term's expected
+/// size is about its weight squared, so the kNN scan's exact early exit (partial sums in
+/// feature order) leaves most entries after the first terms.
+pub const WEIGHTS: [f32; FIELD_DIM] = [3.0, 2.8, 2.8, 2.8, 2.0, 1.4, 1.0, 1.0, 0.75, 0.35];
+
+/// Position of `ln` [`Envelope::variation`] among the stored features.
+pub const ENVELOPE_INDEX: usize = position(ENVELOPE);
+
+/// Position of `ln` [`Envelope::fine`] among the stored features.
+pub const FINE_ENVELOPE_INDEX: usize = position(FINE_ENVELOPE);
+
+const fn position(source: usize) -> usize {
+    let mut i = 0;
+    while i < FIELD_DIM {
+        if STORED[i] == source {
+            return i;
+        }
+        i += 1;
+    }
+    panic!("not stored")
+}
 
 /// Number of field features.
 pub const FIELD_DIM: usize = 10;
 
-/// Name of the second-to-last stored feature: `ln` of [`envelope_variation`]. It tells the 2P
+/// Name of the stored feature `ln` of [`envelope_variation`]. It tells the 2P
 /// regimes apart by how their pairs move (E1 pairs escape: the amplitude changes by 10% or more
 /// over a window; O1 pairs orbit: 2% or more; tight O2 pairs and 2S streets: steady), which the
 /// spectrum of one window blurs.
 pub const ENVELOPE_NAME: &str = "ln_envelope_variation";
 
-/// Name of the last stored feature: `ln` of [`Envelope::fine`], the same statistic over
+/// Name of the stored feature `ln` of [`Envelope::fine`], the same statistic over
 /// [`FINE_SEGMENTS`] segments of 0.64 time units: about one period of the passing frequency, so
 /// it also sees how the amplitude changes from one vortex passage to the next (a rigid street
 /// repeats itself; a pair that orbits or separates does not).
@@ -79,10 +115,13 @@ const ENVELOPE_FLOOR: f32 = 1e-6;
 /// Names of the stored features, in order.
 pub const NAMES: [&str; FIELD_DIM] = {
     let mut n = [ENVELOPE_NAME; FIELD_DIM];
-    n[FIELD_DIM - 1] = FINE_ENVELOPE_NAME;
     let mut i = 0;
-    while i < FIELD_DIM - 2 {
-        n[i] = CANDIDATE_NAMES[SELECTED[i]];
+    while i < FIELD_DIM {
+        n[i] = match STORED[i] {
+            ENVELOPE => ENVELOPE_NAME,
+            FINE_ENVELOPE => FINE_ENVELOPE_NAME,
+            c => CANDIDATE_NAMES[c],
+        };
         i += 1;
     }
     n
@@ -109,17 +148,15 @@ pub fn field_features(
     envelope: Envelope,
 ) -> [f32; FIELD_DIM] {
     let c = candidates(m, spectrum, fit, noise);
-    let mut out = [0.0f32; FIELD_DIM];
-    for (o, &i) in out.iter_mut().zip(SELECTED.iter()) {
-        *o = c.get(i).copied().unwrap_or(0.0);
-    }
     let ln = |v: f32| {
         let l = libm::logf(v.max(ENVELOPE_FLOOR));
         if l.is_finite() { l } else { 0.0 }
     };
-    out[FIELD_DIM - 2] = ln(envelope.variation);
-    out[FIELD_DIM - 1] = ln(envelope.fine);
-    out
+    STORED.map(|source| match source {
+        ENVELOPE => ln(envelope.variation),
+        FINE_ENVELOPE => ln(envelope.fine),
+        c_index => c.get(c_index).copied().unwrap_or(0.0),
+    })
 }
 
 /// The white-noise variance the field features correct for: [`noise_variance`], never more than
@@ -418,7 +455,7 @@ mod tests {
     }
 
     #[test]
-    fn the_last_stored_feature_is_the_log_of_the_extracted_envelope_variation() {
+    fn the_stored_envelope_features_are_the_logs_of_the_extracted_variations() {
         // A stepped envelope through the whole extraction, at 1.03 U/c (off the bin grid, so the
         // Gaussian fit has a line to fit; the partial periods move the variation a little off
         // the analytic 1/3).
@@ -433,16 +470,16 @@ mod tests {
         let e = crate::features::extract(&w, crate::features::FeatureSet::Field).unwrap();
         assert!((e.envelope_variation - 1.0 / 3.0).abs() < 0.03, "{e:?}");
         let stored = e.features.as_slice();
-        assert_eq!(stored[FIELD_DIM - 2], libm::logf(e.envelope_variation));
-        assert_eq!(NAMES[FIELD_DIM - 2], ENVELOPE_NAME);
-        assert_eq!(NAMES[FIELD_DIM - 1], FINE_ENVELOPE_NAME);
+        assert_eq!(stored[ENVELOPE_INDEX], libm::logf(e.envelope_variation));
+        assert_eq!(NAMES[ENVELOPE_INDEX], ENVELOPE_NAME);
+        assert_eq!(NAMES[FINE_ENVELOPE_INDEX], FINE_ENVELOPE_NAME);
         // A steady window: the floor, not minus infinity.
         let fit = e.fit;
         let m = crate::features::moments(&w[..]);
         let sp = Spectrum::compute(&w, TAPER).unwrap();
         let f = field_features(&m, &sp, &fit, noise_estimate(&m, &sp), Envelope::default());
-        assert_eq!(f[FIELD_DIM - 2], libm::logf(ENVELOPE_FLOOR));
-        assert_eq!(f[FIELD_DIM - 1], libm::logf(ENVELOPE_FLOOR));
+        assert_eq!(f[ENVELOPE_INDEX], libm::logf(ENVELOPE_FLOOR));
+        assert_eq!(f[FINE_ENVELOPE_INDEX], libm::logf(ENVELOPE_FLOOR));
     }
 
     #[test]
