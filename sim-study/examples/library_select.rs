@@ -1,0 +1,170 @@
+//! Chooses how the field library's entries are drawn and when it answers `unknown`, on
+//! validation seeds (field wakes 555, protocol wakes 556, field wakes at 5 dB 557, non-wake
+//! inputs 556; library seed 2017; none is a reported test seed or a gate seed). Every candidate
+//! is assembled as `build-library` does (i8 rows, rejection distance, envelope thresholds) and
+//! classified with the library's k; unknown answers count wrong.
+//!
+//! - the split of 2000 entries over the regimes (`library_build::FIELD_SHARES`), and larger
+//!   libraries for reference;
+//! - Wilson editing of a larger pool (`library_build::edit_pool`);
+//! - the rejection margin and the i8 step quantile (`library_build::assemble_with`).
+//!
+//! `cargo run --release -p sim-study --example library_select [-- POOL_PER_REGIME]`
+use classifier_core::WakeLabel;
+use classifier_core::classify::classify;
+use classifier_core::features::FeatureSet;
+use classifier_core::library::Table;
+use sim_physics::dataset::{Draw, Envelope, envelope_draws};
+use sim_physics::signal::{SensorConfig, SensorModel};
+use sim_study::library_build::{
+    AssembledLibrary, DEFAULT_SEED, Sample, assemble_with, edit_pool, extract_protocol,
+    take_counts, take_per_regime,
+};
+use sim_study::nonwake::{NonWake, NonWakeKind, non_wakes};
+
+struct Validation {
+    field: Vec<Sample>,
+    protocol: Vec<Sample>,
+    field_5db: Vec<Sample>,
+    non_wakes: Vec<NonWake>,
+}
+
+fn validation(model: &SensorModel) -> Validation {
+    let sim = |draws: &[Draw]| {
+        sim_study::library_build::simulate_and_extract(model, draws, 0, FeatureSet::Field, false)
+            .expect("validation wakes")
+    };
+    let noisy: Vec<_> = envelope_draws(Envelope::Field, 200, 557)
+        .iter()
+        .map(|d| d.with_snr(5.0))
+        .collect();
+    Validation {
+        field: sim(&envelope_draws(Envelope::Field, 200, 555)),
+        protocol: sim(&envelope_draws(Envelope::Paper, 200, 556)),
+        field_5db: sim(&noisy),
+        non_wakes: non_wakes(model, 50, 556, FeatureSet::Field)
+            .into_iter()
+            .filter(|n| n.kind != NonWakeKind::Other2P)
+            .collect(),
+    }
+}
+
+/// Accuracy, unknown answers and the confusion (rows truth, columns answer, 5 = unknown).
+fn score(table: &Table<'_>, set: &[Sample]) -> (f64, usize, [[usize; 6]; 5]) {
+    let (mut right, mut unknown) = (0usize, 0usize);
+    let mut confusion = [[0usize; 6]; 5];
+    for s in set {
+        let answer = s
+            .extraction
+            .as_ref()
+            .ok()
+            .and_then(|e| classify(table, e, 0).ok())
+            .and_then(|c| c.answer());
+        unknown += usize::from(answer.is_none());
+        right += usize::from(answer == Some(s.label));
+        let col = answer.map_or(5, |a| a.to_u8() as usize);
+        confusion[s.label.to_u8() as usize][col] += 1;
+    }
+    (right as f64 / set.len() as f64, unknown, confusion)
+}
+
+/// One line per candidate library.
+fn report(name: &str, lib: &AssembledLibrary, v: &Validation) {
+    let bytes = lib.encode().expect("encode");
+    let table = Table::decode(&bytes).expect("decode");
+    let (f, fu, fc) = score(&table, &v.field);
+    let (p, pu, _) = score(&table, &v.protocol);
+    let (f5, f5u, _) = score(&table, &v.field_5db);
+    let rejected = v
+        .non_wakes
+        .iter()
+        .filter(|n| {
+            n.extraction
+                .as_ref()
+                .ok()
+                .and_then(|e| classify(&table, e, 0).ok())
+                .is_none_or(|c| c.rejected)
+        })
+        .count() as f64
+        / v.non_wakes.len() as f64;
+    let (o2, e1, o1) = (
+        WakeLabel::O2.to_u8() as usize,
+        WakeLabel::E1.to_u8() as usize,
+        WakeLabel::O1.to_u8() as usize,
+    );
+    println!(
+        "{name:<40} n {:>4}: field {f:.3} ({fu} unknown) protocol {p:.3} ({pu}) 5 dB {f5:.3} ({f5u}) non-wakes rejected {rejected:.3}; O2->vK {} O2->E1 {} E1->O1 {} O1->E1 {}",
+        lib.labels.len(),
+        fc[o2][0],
+        fc[o2][e1],
+        fc[e1][o1],
+        fc[o1][e1]
+    );
+}
+
+fn field(entries: &[Sample]) -> AssembledLibrary {
+    assemble_with(entries, FeatureSet::Field, 0.5, 1.0)
+}
+
+fn main() {
+    let pool_per_regime: usize = std::env::args()
+        .nth(1)
+        .and_then(|a| a.parse().ok())
+        .unwrap_or(800);
+    let model = SensorModel::new(&SensorConfig::default()).expect("sensor model");
+    let pool = extract_protocol(
+        &model,
+        Envelope::Field,
+        pool_per_regime,
+        DEFAULT_SEED,
+        FeatureSet::Field,
+        false,
+    )
+    .expect("library pool");
+    let v = validation(&model);
+    for per in [400, 600, 800]
+        .into_iter()
+        .filter(|&p| p <= pool_per_regime)
+    {
+        report(
+            &format!("equal split, {per} per regime"),
+            &field(&take_per_regime(&pool, per)),
+            &v,
+        );
+    }
+    for counts in [
+        [350, 350, 400, 400, 500],
+        [375, 375, 400, 400, 450],
+        [350, 350, 425, 375, 500],
+        [300, 300, 400, 400, 600],
+        [350, 350, 375, 375, 550],
+        [325, 325, 425, 425, 500],
+    ] {
+        report(
+            &format!("split {counts:?}"),
+            &field(&take_counts(&pool, counts)),
+            &v,
+        );
+    }
+    for k in [3, 5] {
+        let edited = edit_pool(&pool, FeatureSet::Field, 0.5, k);
+        report(
+            &format!("pool {pool_per_regime} edited (k {k}), 400 each"),
+            &field(&take_per_regime(&edited, 400)),
+            &v,
+        );
+    }
+    let shipped = sim_study::library_build::regime_counts(FeatureSet::Field, 2000);
+    for q in [1.0, 0.999, 0.995] {
+        let lib = assemble_with(&take_counts(&pool, shipped), FeatureSet::Field, 0.5, q);
+        for margin in [1.0f32, 1.25] {
+            let mut l = lib.clone();
+            l.header.reject_distance *= margin;
+            report(&format!("steps at q {q}, distance x{margin}"), &l, &v);
+        }
+        let mut free = lib.clone();
+        free.header.reject_distance = f32::INFINITY;
+        free.header.min_envelope_variation = [0.0; 4];
+        report(&format!("steps at q {q}, no rejection"), &free, &v);
+    }
+}
