@@ -312,8 +312,11 @@ pub fn default_test_seed(library_seed: u64) -> u64 {
 pub struct EvaluationConfig {
     /// Feature set (paper or enhanced).
     pub set: FeatureSet,
-    /// Population of the library and test wakes.
+    /// Population of the library wakes.
     pub envelope: Envelope,
+    /// Population of the test wakes (usually `envelope`; another one measures a library outside
+    /// the population it was built from, e.g. the field library on protocol wakes).
+    pub test_envelope: Envelope,
     /// Sensor position x/c of library and tests.
     pub sensor_x: f64,
     /// Fixed SNRs (dB) at which the test wakes are re-noised and classified again (default
@@ -420,7 +423,7 @@ pub fn simulate(
         config.set,
         progress,
     )?;
-    let test_draws = envelope_draws(config.envelope, config.tests / 5, config.test_seed);
+    let test_draws = envelope_draws(config.test_envelope, config.tests / 5, config.test_seed);
     let tests = simulate_and_extract(model, &test_draws, 0, config.set, progress)?;
     let mut snr_sweep = Vec::with_capacity(config.snr_sweep.len());
     for &snr in &config.snr_sweep {
@@ -724,7 +727,7 @@ pub fn evaluate_simulated(
     let total = sim.tests.len();
     let (confusion, unclassified, rejected, vote_correct) = default_confusion(&grid.outcomes);
     let (separatrix, misclassified) = separatrix_study(&grid.outcomes);
-    let envelope = match config.envelope {
+    let envelope = match config.test_envelope {
         Envelope::Field => Some(envelope_bins(
             &grid.outcomes,
             snr_sweep(&default_table, &sim.snr_sweep, config.default_k)?,
@@ -808,12 +811,22 @@ impl Evaluation {
     /// Set-up line, the accuracy table, its range and the default cell.
     fn render_accuracy(&self, s: &mut String) {
         let c = &self.config;
+        let split = match c.set {
+            FeatureSet::Field => {
+                let shares = crate::library_build::FIELD_SHARES.map(|n| n.to_string());
+                format!("entries split {}", shares.join(":"))
+            }
+            FeatureSet::Paper | FeatureSet::Enhanced => "equal split".to_string(),
+        };
         let _ = writeln!(
             s,
-            "{} mode: {} test wakes (seed {}), libraries from seed {}, equal split over vK rvK E1 O1 O2",
+            "{} mode: {} {}-envelope test wakes (seed {}, equal split), libraries of {}-envelope \
+             wakes from seed {}, {split} over vK rvK E1 O1 O2",
             c.set.name(),
             c.tests,
+            c.test_envelope.name(),
             c.test_seed,
+            c.envelope.name(),
             c.seed
         );
         let _ = writeln!(

@@ -108,6 +108,7 @@ fn config_rejects_unequal_splits_and_shared_seeds() {
     let good = EvaluationConfig {
         set: FeatureSet::Paper,
         envelope: Envelope::Paper,
+        test_envelope: Envelope::Paper,
         sensor_x: 0.5,
         snr_sweep: Vec::new(),
         non_wakes_per_kind: 0,
@@ -152,6 +153,7 @@ fn small(set: FeatureSet, tests: usize, sizes: Vec<usize>, seed: u64) -> Evaluat
     EvaluationConfig {
         set,
         envelope: Envelope::Paper,
+        test_envelope: Envelope::Paper,
         sensor_x: 0.5,
         snr_sweep: Vec::new(),
         non_wakes_per_kind: 0,

@@ -11,6 +11,7 @@ fn small(set: FeatureSet, sizes: Vec<usize>) -> EvaluationConfig {
     EvaluationConfig {
         set,
         envelope: Envelope::Paper,
+        test_envelope: Envelope::Paper,
         sensor_x: 0.5,
         snr_sweep: Vec::new(),
         non_wakes_per_kind: 0,
@@ -32,6 +33,7 @@ fn report_writes_every_figure_and_embeds_it() {
         enhanced: small(FeatureSet::Enhanced, vec![50, 100]),
         field: Some(EvaluationConfig {
             envelope: Envelope::Field,
+            test_envelope: Envelope::Field,
             snr_sweep: vec![10.0],
             non_wakes_per_kind: 2,
             default_k: 3,

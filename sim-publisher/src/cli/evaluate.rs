@@ -71,9 +71,13 @@ pub struct Args {
     /// Feature set and classifier.
     #[arg(long, value_enum, default_value = "paper")]
     mode: Mode,
-    /// Wake population of the library and the test wakes.
+    /// Wake population of the library (and of the test wakes unless --test-envelope is given).
     #[arg(long, value_enum, default_value = "paper")]
     envelope: EnvelopeArg,
+    /// Wake population of the test wakes (default: --envelope), e.g. `--envelope field
+    /// --test-envelope paper` for the field library on protocol wakes.
+    #[arg(long = "test-envelope", value_enum)]
+    test_envelope: Option<EnvelopeArg>,
     /// Test wakes, 5..=10^5 (multiple of 5; equal split over vK, rvK, E1, O1, O2).
     #[arg(long, default_value_t = 1000, value_parser = pipeline::cli::range::int_in(limits::TESTS.0, limits::TESTS.1))]
     tests: usize,
@@ -117,12 +121,24 @@ pub struct Args {
 
 /// The study for `mode` with every table setting at its default.
 pub fn default_config(mode: Mode, envelope: Envelope, tests: usize, seed: u64) -> EvaluationConfig {
+    with_test_envelope(mode, envelope, envelope, tests, seed)
+}
+
+/// [`default_config`] with test wakes drawn from `test_envelope` (its SNR sweep by default).
+pub fn with_test_envelope(
+    mode: Mode,
+    envelope: Envelope,
+    test_envelope: Envelope,
+    tests: usize,
+    seed: u64,
+) -> EvaluationConfig {
     let sizes = mode.default_sizes();
     EvaluationConfig {
         set: mode.feature_set(),
         envelope,
+        test_envelope,
         sensor_x: 0.5,
-        snr_sweep: match envelope {
+        snr_sweep: match test_envelope {
             Envelope::Field => vec![30.0, 20.0, 10.0, 5.0, 0.0],
             Envelope::Paper => Vec::new(),
         },
@@ -142,7 +158,9 @@ pub fn default_config(mode: Mode, envelope: Envelope, tests: usize, seed: u64) -
 }
 
 pub fn run(args: Args) -> anyhow::Result<()> {
-    let mut config = default_config(args.mode, args.envelope.into(), args.tests, args.seed);
+    let envelope = args.envelope.into();
+    let test_envelope = args.test_envelope.map_or(envelope, Envelope::from);
+    let mut config = with_test_envelope(args.mode, envelope, test_envelope, args.tests, args.seed);
     config.ks = args.k;
     if let Some(sizes) = args.sizes {
         config.default_size = sizes.iter().copied().max().unwrap_or(0);
