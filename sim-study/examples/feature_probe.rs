@@ -15,7 +15,9 @@
 //! `cargo run --release -p sim-study --example feature_probe`
 use classifier_core::WakeLabel;
 use classifier_core::config::{DT, WINDOW_LEN};
-use classifier_core::features::field::{WEIGHTS, candidates, noise_estimate};
+use classifier_core::features::field::{
+    NAMES as STORED_NAMES, WEIGHTS, candidates, noise_estimate,
+};
 use classifier_core::features::{FeatureSet, extract, moments};
 use classifier_core::spectrum::{Spectrum, Taper};
 use rayon::prelude::*;
@@ -249,13 +251,17 @@ fn main() {
         );
     };
     line("the ten stored", None, &base);
+    let fundamental_fraction = STORED_NAMES
+        .iter()
+        .position(|&n| n == "fundamental_fraction")
+        .expect("fundamental_fraction is stored");
     for (c, name) in NAMES.iter().enumerate() {
         for wc in [1.0, 2.0] {
             let mut w = base.clone();
             w.push(wc);
             line(&format!("+ {name} (w {wc})"), Some(c), &w);
             // In place of the lightest stored feature, the fundamental's share of the variance.
-            w[5] = 0.0;
+            w[fundamental_fraction] = 0.0;
             line("  for fundamental_fraction", Some(c), &w);
         }
     }

@@ -1,0 +1,265 @@
+//! Where the field library's protocol accuracy is lost, on validation seeds (field wakes 555,
+//! field wakes at 5 dB 557, protocol wakes 556; library seed 2017 as `build-library` builds
+//! it; none is a reported test seed). Every accuracy is the f64 kNN (unquantized rows, no
+//! rejection, the library's k = 3 unless scanned) over 1000 wakes; at 1000 wakes a
+//! difference below ~1% is within the draw's noise. One study per run:
+//!
+//! - `weights [FACTOR...]`: each stored feature's weight times each factor (default 0.7, 1.4);
+//! - `k`: other k;
+//! - `shares`: other splits of the 2000 entries over the regimes;
+//! - `clean-copies`: the library plus noise-free copies of its own wakes (all, E1, O2);
+//! - `distance`: the field validation wakes by distance h (the protocol's is 0.2 L);
+//! - `density [LIBRARY_SEED]`: libraries denser at close distances (draws beyond a distance
+//!   thinned), for several library seeds.
+//!
+//! `cargo run --release -p sim-study --example protocol_gap -- STUDY [ARGS]`
+use classifier_core::WakeLabel;
+use classifier_core::features::FeatureSet;
+use classifier_core::features::field::{NAMES, WEIGHTS};
+use rayon::prelude::*;
+use sim_physics::dataset::{Draw, Envelope, envelope_draws};
+use sim_physics::signal::{SensorConfig, SensorModel};
+use sim_study::library_build::{
+    Sample, build, extract_protocol, simulate_and_extract, take_counts,
+};
+
+type Rows = Vec<(WakeLabel, Vec<f64>)>;
+
+fn rows(s: &[Sample]) -> Vec<(WakeLabel, Vec<f64>)> {
+    s.iter()
+        .filter_map(|x| {
+            let e = x.extraction.as_ref().ok()?;
+            let v: Vec<f64> = e.features.as_slice().iter().map(|&f| f as f64).collect();
+            Some((x.label, v))
+        })
+        .collect()
+}
+
+/// Share of `total` validation wakes whose k-nearest vote (ties to the nearest tied class) is
+/// their class; wakes without features count wrong.
+fn acc(
+    lib: &[(WakeLabel, Vec<f64>)],
+    val: &[(WakeLabel, Vec<f64>)],
+    w: &[f64],
+    k: usize,
+    total: usize,
+) -> f64 {
+    let d = w.len();
+    let n = lib.len() as f64;
+    let mut scale = vec![0.0; d];
+    for j in 0..d {
+        let m = lib.iter().map(|r| r.1[j]).sum::<f64>() / n;
+        let v = lib.iter().map(|r| (r.1[j] - m).powi(2)).sum::<f64>() / n;
+        scale[j] = w[j] / v.sqrt().max(1e-12);
+    }
+    let correct: usize = val
+        .par_iter()
+        .map(|q| {
+            let mut ds: Vec<(f64, usize)> = lib
+                .iter()
+                .enumerate()
+                .map(|(i, r)| {
+                    (
+                        (0..d)
+                            .map(|j| ((q.1[j] - r.1[j]) * scale[j]).powi(2))
+                            .sum::<f64>(),
+                        i,
+                    )
+                })
+                .collect();
+            ds.select_nth_unstable_by(k, |a, b| a.0.total_cmp(&b.0));
+            let mut top: Vec<_> = ds[..k].to_vec();
+            top.sort_by(|a, b| a.0.total_cmp(&b.0));
+            let mut counts = [0usize; 4];
+            for &(_, i) in &top {
+                counts[lib[i].0.vote_class() as usize] += 1;
+            }
+            let max = *counts.iter().max().unwrap();
+            let cls = top
+                .iter()
+                .map(|&(_, i)| lib[i].0.vote_class())
+                .find(|c| counts[*c as usize] == max)
+                .unwrap();
+            usize::from(cls == q.0.vote_class())
+        })
+        .sum();
+    correct as f64 / total.max(1) as f64
+}
+
+/// The library and the three validation sets.
+struct Sets {
+    model: SensorModel,
+    library: Vec<Sample>,
+    field: Rows,
+    field_5db: Rows,
+    protocol: Rows,
+}
+
+impl Sets {
+    fn simulate() -> Self {
+        let model = SensorModel::new(&SensorConfig::default()).expect("sensor model");
+        let library = build(&model, Envelope::Field, 400, 2017, FeatureSet::Field, false)
+            .expect("library")
+            .samples;
+        let sim = |env, seed, snr: Option<f64>| {
+            let draws: Vec<Draw> = envelope_draws(env, 200, seed)
+                .iter()
+                .map(|d| snr.map_or(*d, |s| d.with_snr(s)))
+                .collect();
+            rows(&simulate_and_extract(&model, &draws, 0, FeatureSet::Field, false).expect("wakes"))
+        };
+        Sets {
+            field: sim(Envelope::Field, 555, None),
+            field_5db: sim(Envelope::Field, 557, Some(5.0)),
+            protocol: sim(Envelope::Paper, 556, None),
+            model,
+            library,
+        }
+    }
+
+    /// One line: the three validation accuracies of library `lib` with weights `w` and `k`.
+    fn line(&self, name: &str, lib: &Rows, w: &[f64], k: usize) {
+        println!(
+            "{name:<36} field {:.3} 5dB {:.3} protocol {:.3}",
+            acc(lib, &self.field, w, k, 1000),
+            acc(lib, &self.field_5db, w, k, 1000),
+            acc(lib, &self.protocol, w, k, 1000)
+        );
+    }
+}
+
+fn shipped() -> Vec<f64> {
+    WEIGHTS.iter().map(|&x| f64::from(x)).collect()
+}
+
+fn weights(s: &Sets, factors: &[f64]) {
+    let lib = rows(&s.library);
+    for j in 0..WEIGHTS.len() {
+        for &f in factors {
+            let mut w = shipped();
+            w[j] *= f;
+            s.line(&format!("{} x {f}", NAMES[j]), &lib, &w, 3);
+        }
+    }
+}
+
+fn k_scan(s: &Sets) {
+    let lib = rows(&s.library);
+    for k in [1usize, 2, 4, 5, 7] {
+        s.line(&format!("k {k}"), &lib, &shipped(), k);
+    }
+}
+
+fn shares(s: &Sets) {
+    let pool = extract_protocol(
+        &s.model,
+        Envelope::Field,
+        600,
+        2017,
+        FeatureSet::Field,
+        false,
+    )
+    .expect("pool");
+    for counts in [
+        [350, 350, 450, 400, 450],
+        [350, 350, 450, 350, 500],
+        [300, 300, 450, 450, 500],
+        [350, 350, 400, 350, 550],
+        [300, 300, 500, 400, 500],
+        [400, 400, 400, 400, 400],
+    ] {
+        let lib = rows(&take_counts(&pool, counts));
+        s.line(&format!("{counts:?}"), &lib, &shipped(), 3);
+    }
+}
+
+fn clean_copies(s: &Sets) {
+    for class in [None, Some(WakeLabel::E1), Some(WakeLabel::O2)] {
+        let draws: Vec<Draw> = s
+            .library
+            .iter()
+            .filter(|x| class.is_none_or(|c| x.label == c))
+            .map(|x| Draw {
+                id: x.id,
+                label: x.label,
+                spec: x.spec,
+                warmup: x.warmup,
+                h_over_l: x.h_over_l,
+                noise: None,
+            })
+            .collect();
+        let mut lib = rows(&s.library);
+        let copies = simulate_and_extract(&s.model, &draws, 0, FeatureSet::Field, false);
+        lib.extend(rows(&copies.expect("copies")));
+        s.line(&format!("+ clean copies of {class:?}"), &lib, &shipped(), 3);
+    }
+}
+
+fn distance(s: &Sets) {
+    let draws = envelope_draws(Envelope::Field, 200, 555);
+    let samples = simulate_and_extract(&s.model, &draws, 0, FeatureSet::Field, false);
+    let samples = samples.expect("wakes");
+    let lib = rows(&s.library);
+    for (lo, hi) in [(0.1, 0.15), (0.15, 0.25), (0.25, 0.35), (0.35, 0.5)] {
+        let within = |x: &&Sample| x.h_over_l.is_some_and(|h| h >= lo && h < hi);
+        let sub: Vec<Sample> = samples.iter().filter(within).cloned().collect();
+        let e1: Vec<Sample> = sub
+            .iter()
+            .filter(|x| x.label == WakeLabel::E1)
+            .cloned()
+            .collect();
+        println!(
+            "h in [{lo}, {hi}): {} wakes, field {:.3}, E1 {:.3} of {}",
+            sub.len(),
+            acc(&lib, &rows(&sub), &shipped(), 3, sub.len()),
+            acc(&lib, &rows(&e1), &shipped(), 3, e1.len()),
+            e1.len()
+        );
+    }
+}
+
+/// Of each label's draws beyond `far` (h / L), the ranks divisible by `drop_of` are left
+/// out, in rank order, until the shipped counts are filled.
+fn density(s: &Sets, library_seed: u64) {
+    let pool = extract_protocol(
+        &s.model,
+        Envelope::Field,
+        900,
+        library_seed,
+        FeatureSet::Field,
+        false,
+    )
+    .expect("pool");
+    let counts = [350usize, 350, 400, 400, 500];
+    for (far, drop_of) in [(0.5, 1usize), (0.3, 2), (0.35, 2), (0.3, 3), (0.25, 3)] {
+        let mut lib: Vec<Sample> = Vec::new();
+        for (label, &n) in WakeLabel::ALL.iter().zip(&counts) {
+            let kept = pool
+                .iter()
+                .filter(|x| x.label == *label)
+                .filter(|x| x.h_over_l.is_none_or(|h| h < far) || x.rank % drop_of != 0);
+            lib.extend(kept.take(n).cloned());
+        }
+        let name = format!("seed {library_seed}: beyond {far} drop 1 of {drop_of}");
+        s.line(&name, &rows(&lib), &shipped(), 3);
+    }
+}
+
+fn main() {
+    let args: Vec<String> = std::env::args().skip(1).collect();
+    let numbers: Vec<f64> = args.iter().skip(1).filter_map(|a| a.parse().ok()).collect();
+    let s = Sets::simulate();
+    s.line("shipped", &rows(&s.library), &shipped(), 3);
+    match args.first().map(String::as_str) {
+        Some("weights") if numbers.is_empty() => weights(&s, &[0.7, 1.4]),
+        Some("weights") => weights(&s, &numbers),
+        Some("k") => k_scan(&s),
+        Some("shares") => shares(&s),
+        Some("clean-copies") => clean_copies(&s),
+        Some("distance") => distance(&s),
+        Some("density") => density(&s, numbers.first().map_or(2017, |&x| x as u64)),
+        _ => eprintln!(
+            "study: weights [FACTOR...] | k | shares | clean-copies | distance | density [SEED]"
+        ),
+    }
+}
