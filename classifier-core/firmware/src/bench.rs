@@ -8,6 +8,9 @@
 //!   cycle counter is not emulated by QEMU, and an emulator counts instructions, not cycles.)
 //! - **Stack**: painted. Before anything else, `main` fills the free stack below its own frame
 //!   with a pattern; afterwards the lowest overwritten word is the deepest the stack went.
+//! - **Push**: `stream` hands `Window::extend` 32-sample blocks where they lie in the embedded
+//!   samples, the stand-in for the RAM an ADC's DMA fills: the figure is the window's cost
+//!   alone, as on a board where the DMA controller, not the CPU, moves the samples.
 //! - **Sizes**: from the linker's symbols: flash = vector table through `.rodata` plus the
 //!   `.data` image, less the embedded windows (test input standing in for the ADC); static
 //!   RAM = `.data` + `.bss` (+ `.uninit`); RAM = static RAM + peak stack.
@@ -163,7 +166,8 @@ pub fn run(table: &Table<'_>, buffers: &mut Buffers) -> usize {
          \"static_ram_bytes\":{static_ram},\"ram_bytes\":{},\"library\":\"{LIBRARY_NAME}\",\
          \"library_bytes\":{},\"method\":\"QEMU mps2-an386 -icount shift=0 (1 ns of virtual \
          time per instruction), SysTick at 25 MHz calibrated on a {known}-instruction loop \
-         ({known_ticks} ticks); stack by painting; sizes from linker symbols\"}}",
+         ({known_ticks} ticks); push: Window::extend on 32-sample blocks in place (DMA stand-in, \
+         no copy); stack by painting; sizes from linker symbols\"}}",
         div(push_total + classify_total, n_div),
         max_window,
         div(push_total, samples),

@@ -78,23 +78,17 @@ impl Buffers {
     }
 }
 
-/// Samples `start..start + BLOCK` of embedded window `index` (the stand-in for a DMA transfer
-/// from the ADC): NaN where the embedded data end.
-#[inline(always)]
-fn read_block(index: usize, start: usize, block: &mut [f32; BLOCK]) {
-    let at = 4 * (index * WINDOW_LEN + start);
-    match SAMPLES.get(at..at + 4 * BLOCK) {
-        Some(bytes) => {
-            // Eight samples per step: a word-aligned source makes each one a multiple load.
-            let (words, _) = bytes.as_chunks::<32>();
-            for (x, w) in block.as_chunks_mut::<8>().0.iter_mut().zip(words) {
-                let (w, _) = w.as_chunks::<4>();
-                *x = core::array::from_fn(|i| f32::from_le_bytes(w[i & 7]));
-            }
-        }
-        None => block.fill(f32::NAN),
-    }
+/// The embedded samples as the `f32`s they are: the stand-in for the RAM an ADC's DMA fills.
+/// The CPU copies nothing for a DMA transfer, so neither does the stand-in: the blocks are
+/// handed to `Window::extend` where they lie.
+fn dma_memory() -> &'static [f32] {
+    // SAFETY: `SAMPLES` is 4-aligned (`Aligned`), immutable for the whole program and holds
+    // little-endian `f32`s (the target's byte order); every bit pattern is a valid `f32`.
+    unsafe { core::slice::from_raw_parts(SAMPLES.as_ptr().cast::<f32>(), SAMPLES.len() / 4) }
 }
+
+/// What a transfer past the end of the embedded data delivers: the window rejects it.
+static NAN_BLOCK: [f32; BLOCK] = [f32::NAN; BLOCK];
 
 /// Why a window was not classified.
 pub enum Failure {
@@ -131,15 +125,17 @@ const BLOCK: usize = 32;
 const _: () = assert!(WINDOW_LEN.is_multiple_of(BLOCK));
 
 /// Feeds every sample of window `index` into the (reset) window in `BLOCK`-sample transfers, as
-/// an ADC with DMA would (`Window::extend`; one `push` per sample is the same, only slower).
+/// an ADC with DMA would (`Window::extend` on each half buffer where the DMA left it; one
+/// `push` per sample is the same, only slower).
 #[inline(never)]
 pub fn stream(buffers: &mut Buffers, index: usize) -> Result<(), Failure> {
     buffers.window.reset();
+    let memory = dma_memory();
     let mut first_error = None;
-    let mut block = [0.0f32; BLOCK];
     for start in (0..WINDOW_LEN).step_by(BLOCK) {
-        read_block(index, start, &mut block);
-        if let Err(e) = buffers.window.extend(start as u64, &block) {
+        let at = index * WINDOW_LEN + start;
+        let block = memory.get(at..at + BLOCK).unwrap_or(&NAN_BLOCK);
+        if let Err(e) = buffers.window.extend(start as u64, block) {
             first_error.get_or_insert(e);
         }
     }
