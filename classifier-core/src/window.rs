@@ -154,26 +154,6 @@ impl<const N: usize> Window<N> {
         self.stats.accepted = self.stats.accepted.saturating_add(samples.len() as u64);
     }
 
-    /// Appends the leading finite samples of `samples`; returns how many.
-    fn append_run(&mut self, samples: &[f32]) -> usize {
-        let (mut head, mut valid, mut n) = (self.head, self.valid, 0usize);
-        for &x in samples {
-            if !x.is_finite() {
-                break;
-            }
-            self.ring[head & (N - 1)] = x;
-            head = (head + 1) & (N - 1);
-            if valid < N {
-                valid += 1;
-            }
-            n += 1;
-        }
-        self.head = head;
-        self.valid = valid;
-        self.stats.accepted = self.stats.accepted.saturating_add(n as u64);
-        n
-    }
-
     /// The first sample, a gap or a non-finite sample.
     #[inline(never)]
     fn push_slow(&mut self, seq: u64, sample: f32) -> Result<(), WindowError> {
@@ -205,25 +185,25 @@ impl<const N: usize> Window<N> {
     /// Pushes `samples` with sequence numbers `first_seq, first_seq + 1, ...`; every sample is
     /// processed and the first event (if any) is returned.
     ///
-    /// The block a DMA transfer delivers is the cheap way in: the leading run that continues
-    /// the window with finite samples is copied with the state in registers (what `push` does
-    /// sample by sample, the same result), only the rest goes through `push`.
+    /// The block a DMA transfer delivers is the cheap way in: a block that continues the window
+    /// with finite samples (at most `N`) is screened in one pass and copied into the ring in at
+    /// most two pieces, with the same result as pushing it sample by sample; any other block
+    /// goes through `push` sample by sample.
     pub fn extend(&mut self, first_seq: u64, samples: &[f32]) -> Result<(), WindowError> {
         if self.next_seq == Some(first_seq) && samples.len() <= N && all_finite(samples) {
             self.append_block(samples);
             self.next_seq = Some(first_seq.wrapping_add(samples.len() as u64));
             return Ok(());
         }
-        let run = if self.next_seq == Some(first_seq) {
-            self.append_run(samples)
-        } else {
-            0
-        };
-        if run > 0 {
-            self.next_seq = Some(first_seq.wrapping_add(run as u64));
-        }
+        self.extend_slow(first_seq, samples)
+    }
+
+    /// `extend` for a block with a gap or a non-finite sample in it (rare): sample by sample.
+    /// Out of line, so the block path (once per DMA transfer) carries none of its code.
+    #[inline(never)]
+    fn extend_slow(&mut self, first_seq: u64, samples: &[f32]) -> Result<(), WindowError> {
         let mut first = None;
-        for (i, &s) in samples.iter().enumerate().skip(run) {
+        for (i, &s) in samples.iter().enumerate() {
             if let Err(e) = self.push(first_seq.wrapping_add(i as u64), s) {
                 first.get_or_insert(e);
             }
@@ -309,13 +289,14 @@ impl<const N: usize> Window<N> {
 
 /// True if no sample is NaN or infinite. `0 x` is `0` for a finite `x` and NaN otherwise, so
 /// one multiply-add per sample and one test at the end screen the block without a branch per
-/// sample (eight samples per step, so the loop costs little even where it is not unrolled).
+/// sample (sixteen samples per step in two chains, so the loop's own instructions are few).
 fn all_finite(samples: &[f32]) -> bool {
-    let (chunks, tail) = samples.as_chunks::<8>();
+    let (chunks, tail) = samples.as_chunks::<16>();
     let (mut a, mut b) = (0.0f32, 0.0f32);
-    for &[x0, x1, x2, x3, x4, x5, x6, x7] in chunks {
-        a = a + 0.0 * x0 + 0.0 * x1 + 0.0 * x2 + 0.0 * x3;
-        b = b + 0.0 * x4 + 0.0 * x5 + 0.0 * x6 + 0.0 * x7;
+    for chunk in chunks {
+        let (lo, hi) = chunk.split_at(8);
+        a = lo.iter().fold(a, |acc, &x| acc + 0.0 * x);
+        b = hi.iter().fold(b, |acc, &x| acc + 0.0 * x);
     }
     let c = tail.iter().fold(0.0f32, |acc, &x| acc + 0.0 * x);
     a + b + c == 0.0
@@ -419,6 +400,32 @@ mod tests {
         }
         // The blocks exercised every branch: gaps, non-finite samples and full windows.
         assert!(fast.stats().gaps > 0 && fast.stats().non_finite > 0 && ready > 0);
+    }
+
+    /// The block screen against `is_finite` sample by sample: every length up to three steps
+    /// of sixteen plus a tail, a bad sample at every position, and extreme finite values
+    /// (`MAX`, `-MAX`, subnormals, `-0`) that a sum-based screen would get wrong.
+    #[test]
+    fn block_screen_agrees_with_is_finite() {
+        let finite = [
+            f32::MAX,
+            -f32::MAX,
+            f32::MIN_POSITIVE / 2.0,
+            -0.0,
+            1.5,
+            -3.0e-20,
+        ];
+        for len in 0..=53usize {
+            let good: Vec<f32> = (0..len).map(|i| finite[i % finite.len()]).collect();
+            assert!(all_finite(&good), "len {len}");
+            for at in 0..len {
+                for bad in [f32::NAN, -f32::NAN, f32::INFINITY, f32::NEG_INFINITY] {
+                    let mut block = good.clone();
+                    block[at] = bad;
+                    assert!(!all_finite(&block), "len {len}, {bad} at {at}");
+                }
+            }
+        }
     }
 
     #[test]
