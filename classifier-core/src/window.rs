@@ -302,14 +302,14 @@ fn all_finite(samples: &[f32]) -> bool {
     a + b + c == 0.0
 }
 
-/// Copies `src` to the start of `dst` (as much as fits), eight samples per step (one load and
-/// one store of eight registers on the Cortex-M4F). Zipped, so there is no length assertion
+/// Copies `src` to the start of `dst` (as much as fits), sixteen samples per step (three
+/// multiple loads and stores on the Cortex-M4F; wider steps become a `memcpy` call). Zipped, so there is no length assertion
 /// (and no panic path) where the compiler cannot see that the lengths match.
 fn copy(dst: &mut [f32], src: &[f32]) {
     let n = src.len().min(dst.len());
     let (dst, src) = (&mut dst[..n], &src[..n]);
-    let (dst8, dst_tail) = dst.as_chunks_mut::<8>();
-    let (src8, src_tail) = src.as_chunks::<8>();
+    let (dst8, dst_tail) = dst.as_chunks_mut::<16>();
+    let (src8, src_tail) = src.as_chunks::<16>();
     for (d, s) in dst8.iter_mut().zip(src8) {
         *d = *s;
     }
