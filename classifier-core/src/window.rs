@@ -303,8 +303,9 @@ fn all_finite(samples: &[f32]) -> bool {
 }
 
 /// Copies `src` to the start of `dst` (as much as fits), sixteen samples per step (three
-/// multiple loads and stores on the Cortex-M4F; wider steps become a `memcpy` call). Zipped, so there is no length assertion
-/// (and no panic path) where the compiler cannot see that the lengths match.
+/// multiple loads and stores on the Cortex-M4F; wider steps become a `memcpy` call). Zipped,
+/// so there is no length assertion (and no panic path) where the compiler cannot see that the
+/// lengths match.
 fn copy(dst: &mut [f32], src: &[f32]) {
     let n = src.len().min(dst.len());
     let (dst, src) = (&mut dst[..n], &src[..n]);
