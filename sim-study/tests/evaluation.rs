@@ -273,3 +273,31 @@ fn field_library_is_ascending_and_its_samples_follow_the_stored_order() {
     // Sorting really moved entries (else this test would not see the mapping).
     assert!(!sorted_by_source);
 }
+
+/// `test_envelope` draws the test wakes and `envelope` the library: a protocol library with
+/// field test wakes has every test wake at a drawn distance and every entry at the protocol's
+/// (`h_over_l` is `None` only for the protocol), and the accuracy-by-parameter study follows
+/// the test wakes.
+#[test]
+fn library_and_test_wakes_come_from_their_own_envelopes() {
+    let model = SensorModel::new(&SensorConfig::default()).expect("sensor model");
+    for (envelope, test_envelope) in [
+        (Envelope::Paper, Envelope::Field),
+        (Envelope::Field, Envelope::Paper),
+    ] {
+        let config = EvaluationConfig {
+            envelope,
+            test_envelope,
+            ..small(FeatureSet::Field, 10, vec![10], 31)
+        };
+        let sim = evaluation::simulate(&model, &config, false).expect("simulate");
+        let drawn =
+            |s: &library_build::Sample| s.h_over_l.is_some_and(|h| (0.1..=0.5).contains(&h));
+        let field = |e: Envelope| e == Envelope::Field;
+        assert!(!sim.tests.is_empty() && !sim.library.is_empty());
+        assert!(sim.tests.iter().all(|s| drawn(s) == field(test_envelope)));
+        assert!(sim.library.iter().all(|s| drawn(s) == field(envelope)));
+        let result = evaluation::evaluate_simulated(&sim, &config).expect("evaluate");
+        assert_eq!(result.envelope.is_some(), field(test_envelope));
+    }
+}
