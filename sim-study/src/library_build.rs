@@ -325,16 +325,53 @@ pub fn extract_protocol(
 
 /// The first `per_regime` usable samples of each label (in the order given), ordered by label.
 pub fn take_per_regime(samples: &[Sample], per_regime: usize) -> Vec<Sample> {
-    let mut out = Vec::with_capacity(5 * per_regime);
-    for label in WakeLabel::ALL {
+    take_counts(samples, [per_regime; 5])
+}
+
+/// The first `counts[i]` usable samples of label `WakeLabel::ALL[i]` (in the order given),
+/// ordered by label.
+pub fn take_counts(samples: &[Sample], counts: [usize; 5]) -> Vec<Sample> {
+    let mut out = Vec::with_capacity(counts.iter().sum());
+    for (label, n) in WakeLabel::ALL.into_iter().zip(counts) {
         let mut of_label: Vec<&Sample> = samples
             .iter()
             .filter(|s| s.label == label && s.extraction.is_ok())
             .collect();
         of_label.sort_by_key(|s| s.rank);
-        out.extend(of_label.into_iter().take(per_regime).cloned());
+        out.extend(of_label.into_iter().take(n).cloned());
     }
     out
+}
+
+/// Shares of the regimes (`WakeLabel::ALL` order: vK, rvK, E1, O1, O2) in a field library, in
+/// [`FIELD_SHARE_UNITS`]ths: 2000 entries are 350 vK, 350 rvK, 400 E1, 400 O1 and 500 O2. A
+/// 2S street is rigid and was labelled right with far fewer entries, while tight O2 pairs are
+/// the errors; chosen with `examples/library_select.rs` on the validation seeds (field 555:
+/// 93.9% with equal shares, 94.3-94.6% for every split that moved 2S entries to the 2P regimes,
+/// this one best on field and protocol wakes).
+pub const FIELD_SHARES: [usize; 5] = [7, 7, 8, 8, 10];
+
+/// Denominator of [`FIELD_SHARES`].
+pub const FIELD_SHARE_UNITS: usize = 40;
+
+/// Entries of each label (`WakeLabel::ALL` order) in a library of `size` entries of `set`: an
+/// equal split for paper and enhanced libraries, [`FIELD_SHARES`] for field libraries (what
+/// the shares leave of `size` goes to O2).
+pub fn regime_counts(set: FeatureSet, size: usize) -> [usize; 5] {
+    match set {
+        FeatureSet::Paper | FeatureSet::Enhanced => [size / 5; 5],
+        FeatureSet::Field => {
+            let mut counts = FIELD_SHARES.map(|s| size * s / FIELD_SHARE_UNITS);
+            let rest = size - counts.iter().sum::<usize>();
+            counts[4] += rest;
+            counts
+        }
+    }
+}
+
+/// The most entries of one label in a library of `size` entries of `set`.
+pub fn max_count(set: FeatureSet, size: usize) -> usize {
+    regime_counts(set, size).into_iter().max().unwrap_or(0)
 }
 
 /// A library in memory: what gets encoded, plus the header's scaling.
@@ -373,7 +410,7 @@ impl AssembledLibrary {
 /// rule that rejects most non-wake inputs (91.7%) while rejecting at most 1% of field wakes.
 pub const REJECT_QUANTILE: f64 = 0.98;
 /// Factor on the [`REJECT_QUANTILE`] distance.
-pub const REJECT_MARGIN: f32 = 1.2;
+pub const REJECT_MARGIN: f32 = 1.6;
 
 /// Quantile of the envelope variation of a class's library entries that, times
 /// [`ENVELOPE_MARGIN`], is that class's `min_envelope_variation` in a field library header.
@@ -422,6 +459,17 @@ pub fn envelope_thresholds(
 /// kNN's ordered search; [`AssembledLibrary::sources`] maps entries back), with the passing-frequency 2S rule, a
 /// rejection distance and per-class envelope thresholds calibrated on the entries. Samples whose extraction failed are left out.
 pub fn assemble(samples: &[Sample], set: FeatureSet, sensor_x: f64) -> AssembledLibrary {
+    assemble_with(samples, set, sensor_x, FIELD_STEP_QUANTILE)
+}
+
+/// [`assemble`] with the field library's i8 steps set by `step_quantile`
+/// ([`FIELD_STEP_QUANTILE`]; 1 = the largest deviation, no entry saturates).
+pub fn assemble_with(
+    samples: &[Sample],
+    set: FeatureSet,
+    sensor_x: f64,
+    step_quantile: f64,
+) -> AssembledLibrary {
     let dim = set.dim();
     let mut features = Vec::with_capacity(samples.len() * dim);
     let mut labels = Vec::with_capacity(samples.len());
@@ -460,9 +508,7 @@ pub fn assemble(samples: &[Sample], set: FeatureSet, sensor_x: f64) -> Assembled
             street_frequency: 1.0,
         };
         header.default_k = FIELD_K as u8;
-        header.storage = Storage::I8 {
-            step: i8_steps(&features, &header.scaling.center),
-        };
+        header.storage = quantile_storage(&features, &header.scaling.center, step_quantile);
         // Rows as the file stores them, so calibration and evaluation see the shipped values.
         features = dequantized(&header, &features);
         (features, labels, sources) = ascending_first_code(&header, features, labels, sources);
@@ -505,6 +551,36 @@ fn ascending_first_code(
         order.iter().map(|&i| labels[i]).collect(),
         order.iter().map(|&i| sources[i]).collect(),
     )
+}
+
+/// Quantile of each feature's absolute deviation from the library centre that the i8 range
+/// spans in a field library (the few entries beyond it are stored saturated).
+pub const FIELD_STEP_QUANTILE: f64 = 1.0;
+
+/// i8 storage whose per-feature steps are the `quantile` of the absolute deviations from
+/// `center`, over 127 ([`i8_steps`] for a quantile of 1).
+fn quantile_storage(features: &[f32], center: &[f32], quantile: f64) -> Storage {
+    let mut step = i8_steps(features, center);
+    if quantile >= 1.0 {
+        return Storage::I8 { step };
+    }
+    let dim = center.len().max(1);
+    for (j, s) in step.iter_mut().enumerate() {
+        let mut dev: Vec<f32> = features
+            .chunks_exact(dim)
+            .map(|row| (row[j] - center[j]).abs())
+            .collect();
+        if dev.is_empty() {
+            continue;
+        }
+        dev.sort_by(f32::total_cmp);
+        let i = ((dev.len() - 1) as f64 * quantile).round() as usize;
+        let q = dev[i.min(dev.len() - 1)] / 127.0;
+        if q.is_finite() && q > 0.0 {
+            *s = q;
+        }
+    }
+    Storage::I8 { step }
 }
 
 /// `features` after the i8 round trip of `header`'s storage.
@@ -569,7 +645,8 @@ pub struct BuiltLibrary {
     pub samples: Vec<Sample>,
 }
 
-/// Simulates and assembles a library of `per_regime` entries per regime.
+/// Simulates and assembles a library of `5 per_regime` entries, split over the regimes by
+/// [`regime_counts`] (equally, except for a field library).
 pub fn build(
     model: &SensorModel,
     envelope: Envelope,
@@ -578,7 +655,10 @@ pub fn build(
     set: FeatureSet,
     progress: bool,
 ) -> Result<BuiltLibrary, BuildError> {
-    let samples = extract_protocol(model, envelope, per_regime, seed, set, progress)?;
+    let counts = regime_counts(set, 5 * per_regime);
+    let most = counts.into_iter().max().unwrap_or(per_regime);
+    let pool = extract_protocol(model, envelope, most, seed, set, progress)?;
+    let samples = take_counts(&pool, counts);
     let library = assemble(&samples, set, model.config().sensor_x);
     let samples = library
         .sources
@@ -642,4 +722,43 @@ pub fn write_csv(path: &Path, samples: &[Sample], set: FeatureSet) -> Result<(),
     }
     out.flush()?;
     Ok(())
+}
+
+/// Wilson editing of a pool of usable `samples`: the pool is assembled as a library of `set`
+/// (its own scaling and stored rows), every entry is classified by its `k` nearest other
+/// entries, and the entries whose vote is not their own class are left out. Order is kept.
+///
+/// Why: where two regimes overlap (near-separatrix 2P wakes, tight O2 pairs that look like a
+/// street) an entry surrounded by another class only votes for the wrong class there; leaving
+/// it out makes the k nearest of a query in that region agree with the majority of the pool.
+pub fn edit_pool(samples: &[Sample], set: FeatureSet, sensor_x: f64, k: usize) -> Vec<Sample> {
+    let usable: Vec<&Sample> = samples.iter().filter(|s| s.extraction.is_ok()).collect();
+    let owned: Vec<Sample> = usable.iter().map(|s| (*s).clone()).collect();
+    let pool = assemble(&owned, set, sensor_x);
+    let dim = set.dim();
+    let Ok(table) = Table::from_slices(&pool.header, &pool.features, &pool.labels) else {
+        return owned;
+    };
+    let keep: Vec<bool> = pool
+        .features
+        .par_chunks_exact(dim)
+        .enumerate()
+        .map(|(i, row)| {
+            let Ok(n) = knn::nearest(&table, row, k + 1) else {
+                return true;
+            };
+            let others: Vec<knn::Neighbour> = n
+                .iter()
+                .filter(|n| n.index as usize != i)
+                .take(k)
+                .copied()
+                .collect();
+            knn::vote(&others).is_none_or(|v| v.class == pool.labels[i].vote_class())
+        })
+        .collect();
+    owned
+        .into_iter()
+        .zip(keep)
+        .filter_map(|(s, k)| k.then_some(s))
+        .collect()
 }
