@@ -11,7 +11,9 @@
 //!   `df/4 <= mu <= f_max`, `a > 0`, `df/4 <= sigma <= f_max`. Bins more than
 //!   `sqrt(2 * TAIL)` sigmas from mu contribute their squared amplitude to the cost without an
 //!   `exp` call: there the model is below 1e-26 a, far under f32 resolution, and skipping them
-//!   makes a narrow peak cost a few dozen `exp`s per iteration instead of 204.
+//!   makes a narrow peak cost a few dozen `exp`s per iteration instead of 204. Those tail bins
+//!   form a prefix and a suffix of the band, found by bisection, so a pass adds their squares
+//!   in a plain loop (same sums, same order) instead of testing each one.
 //! - **Termination**: relative parameter step below 1e-6, relative cost decrease below 1e-9, or
 //!   no damping up to 1e8 finds a decrease (a minimum at f32 resolution). A failed trial raises
 //!   the damping 4x; a success lowers it 3x.
@@ -228,6 +230,59 @@ fn start_guess(band: &[f32], peak: usize, df: f32) -> [f32; 3] {
     [bin(peak as f32), peak_amp, hwhm_bins / 1.177_41 * df]
 }
 
+/// `h = d^2 / 2` with `d = (f_i - mu) / sigma` at band index `i`, as every cost pass computes it.
+#[inline(always)]
+fn half_square(i: usize, df: f32, mu: f32, inv_s: f32) -> f32 {
+    let f = (i + 1) as f32 * df;
+    let d = (f - mu) * inv_s;
+    0.5 * d * d
+}
+
+/// A range of band indices outside which every bin is in the tail (`h > TAIL`), so a pass adds
+/// only `y^2` there and skips the model. `d` is monotone in `i` (each rounding is monotone) and
+/// `h` grows with `|d|`, so the tail is a prefix and a suffix of the band: both ends are found
+/// by bisection on the bins' own `h`. The bins inside still test `h > TAIL` themselves, so a
+/// wider range only costs time; with a non-finite `mu` or `1/sigma` (no monotone `d`) it is the
+/// whole band.
+#[inline(never)]
+fn model_range(n: usize, df: f32, mu: f32, inv_s: f32) -> (usize, usize) {
+    if !(mu.is_finite() && inv_s.is_finite() && inv_s > 0.0) {
+        return (0, n);
+    }
+    let tail = |i: usize| half_square(i, df, mu, inv_s) > TAIL;
+    // d < 0 before `centre`, d >= 0 from it on (d is never NaN here).
+    let centre = first_false(0, n, |i| (i + 1) as f32 * df - mu < 0.0);
+    let start = first_false(0, centre, tail);
+    let end = first_false(centre, n, |i| !tail(i));
+    (start, end)
+}
+
+/// The first index of `lo..hi` where `pred` is false, for a `pred` that is true on a prefix of
+/// the range and false on the rest (`hi` when it is true everywhere).
+fn first_false(mut lo: usize, mut hi: usize, pred: impl Fn(usize) -> bool) -> usize {
+    while lo < hi {
+        let mid = lo + (hi - lo) / 2;
+        if pred(mid) {
+            lo = mid + 1;
+        } else {
+            hi = mid;
+        }
+    }
+    lo
+}
+
+/// `band` as the bins before [`model_range`], in it (with the index of its first bin) and after.
+fn split_band(band: &[f32], df: f32, mu: f32, inv_s: f32) -> (&[f32], usize, &[f32], &[f32]) {
+    let (start, end) = model_range(band.len(), df, mu, inv_s);
+    let split = band
+        .split_at_checked(start)
+        .and_then(|(head, rest)| Some((head, rest.split_at_checked(end.checked_sub(start)?)?)));
+    match split {
+        Some((head, (model, tail))) => (head, start, model, tail),
+        None => (&[], 0, band, &[]),
+    }
+}
+
 /// Cost at `p`, and `J^T J`, `J^T r` of the residuals `r = y - F` written to `jtj`, `jtr`.
 fn evaluate(
     band: &[f32],
@@ -241,8 +296,12 @@ fn evaluate(
     let mut cost = 0.0f32;
     *jtj = Matrix3::zeros();
     *jtr = Vector3::zeros();
-    for (i, &y) in band.iter().enumerate() {
-        let f = (i + 1) as f32 * df;
+    let (head, start, model, tail) = split_band(band, df, mu, inv_s);
+    for &y in head {
+        cost += y * y;
+    }
+    for (i, &y) in model.iter().enumerate() {
+        let f = (start + i + 1) as f32 * df;
         let d = (f - mu) * inv_s;
         let h = 0.5 * d * d;
         if h > TAIL {
@@ -258,6 +317,9 @@ fn evaluate(
         *jtj += j * j.transpose();
         *jtr += j * r;
     }
+    for &y in tail {
+        cost += y * y;
+    }
     cost
 }
 
@@ -267,11 +329,17 @@ fn cost_only(band: &[f32], df: f32, p: [f32; 3]) -> f32 {
     let [mu, a, sigma] = p;
     let inv_s = 1.0 / sigma;
     let mut cost = 0.0f32;
-    for (i, &y) in band.iter().enumerate() {
-        let d = ((i + 1) as f32 * df - mu) * inv_s;
-        let h = 0.5 * d * d;
+    let (head, start, model, tail) = split_band(band, df, mu, inv_s);
+    for &y in head {
+        cost += y * y;
+    }
+    for (i, &y) in model.iter().enumerate() {
+        let h = half_square(start + i, df, mu, inv_s);
         let r = if h > TAIL { y } else { y - a * libm::expf(-h) };
         cost += r * r;
+    }
+    for &y in tail {
+        cost += y * y;
     }
     cost
 }
@@ -457,6 +525,79 @@ mod tests {
             passes <= 2 * fit.iterations as usize + 2,
             "{passes} trial passes: {fit:?}"
         );
+    }
+
+    /// The passes as they were before the tails were split off: every bin tests `h > TAIL`.
+    fn plain_passes(band: &[f32], df: f32, p: [f32; 3]) -> (f32, f32, Matrix3<f32>, Vector3<f32>) {
+        let [mu, a, sigma] = p;
+        let inv_s = 1.0 / sigma;
+        let (mut cost, mut trial) = (0.0f32, 0.0f32);
+        let (mut jtj, mut jtr) = (Matrix3::zeros(), Vector3::zeros());
+        for (i, &y) in band.iter().enumerate() {
+            let d = ((i + 1) as f32 * df - mu) * inv_s;
+            let h = 0.5 * d * d;
+            if h > TAIL {
+                cost += y * y;
+                trial += y * y;
+                continue;
+            }
+            let e = libm::expf(-h);
+            let g = a * e;
+            let r = y - g;
+            cost += r * r;
+            trial += (y - a * libm::expf(-h)) * (y - a * libm::expf(-h));
+            let j = Vector3::new(g * d * inv_s, e, g * d * d * inv_s);
+            jtj += j * j.transpose();
+            jtr += j * r;
+        }
+        (cost, trial, jtj, jtr)
+    }
+
+    fn same(x: f32, y: f32) -> bool {
+        x.to_bits() == y.to_bits() || (x.is_nan() && y.is_nan())
+    }
+
+    #[test]
+    fn split_tails_give_the_plain_passes_bits() {
+        let mut rng = ChaCha8Rng::seed_from_u64(41);
+        let df = bin_width();
+        let specials = [f32::NAN, f32::INFINITY, -1.0, 0.0, 1e-30, 1e30, 1e-38];
+        for round in 0..3000 {
+            let n = rng.random_range(0..260usize);
+            let band: Vec<f32> = (0..n).map(|_| rng.random_range(0.0f32..1.0)).collect();
+            let mut p = [
+                rng.random_range(-1.0f32..6.0),
+                rng.random_range(0.01f32..2.0),
+                10f32.powf(rng.random_range(-3.0f32..1.5)),
+            ];
+            if round % 10 == 0 {
+                p[rng.random_range(0..3)] = specials[rng.random_range(0..specials.len())];
+            }
+            let (cost, trial, jtj, jtr) = plain_passes(&band, df, p);
+            let (mut got_jtj, mut got_jtr) = (Matrix3::zeros(), Vector3::zeros());
+            let got = evaluate(&band, df, p, &mut got_jtj, &mut got_jtr);
+            assert!(same(got, cost), "round {round} {p:?}: {got} vs {cost}");
+            assert!(same(cost_only(&band, df, p), trial), "round {round} {p:?}");
+            for (x, y) in got_jtj
+                .iter()
+                .chain(got_jtr.iter())
+                .zip(jtj.iter().chain(jtr.iter()))
+            {
+                assert!(same(*x, *y), "round {round} {p:?}: {x} vs {y}");
+            }
+        }
+    }
+
+    /// The tails really are skipped: a narrow peak leaves most bins outside the model range.
+    #[test]
+    fn model_range_of_a_narrow_peak_is_narrow() {
+        let df = bin_width();
+        let (start, end) = model_range(204, df, 2.0, 1.0 / 0.05);
+        assert!(start > 50 && end < 110 && start < end, "{start}..{end}");
+        for i in (0..start).chain(end..204) {
+            assert!(half_square(i, df, 2.0, 1.0 / 0.05) > TAIL, "bin {i}");
+        }
+        assert_eq!(model_range(204, df, f32::NAN, 1.0), (0, 204));
     }
 
     #[test]
