@@ -249,11 +249,13 @@ fn model_range(n: usize, df: f32, mu: f32, inv_s: f32) -> (usize, usize) {
     if !(mu.is_finite() && inv_s.is_finite() && inv_s > 0.0) {
         return (0, n);
     }
+    // Below some index, f - mu < 0 (d <= 0 and h falls with i); from it on, d >= 0 and h
+    // rises (d is never NaN here). So "left of it and in the tail" holds on a prefix of the
+    // band, as does "left of it or not in the tail".
     let tail = |i: usize| half_square(i, df, mu, inv_s) > TAIL;
-    // d < 0 before `centre`, d >= 0 from it on (d is never NaN here).
-    let centre = first_false(0, n, |i| (i + 1) as f32 * df - mu < 0.0);
-    let start = first_false(0, centre, tail);
-    let end = first_false(centre, n, |i| !tail(i));
+    let left = |i: usize| (i + 1) as f32 * df - mu < 0.0;
+    let start = first_false(0, n, |i| left(i) && tail(i));
+    let end = first_false(start, n, |i| left(i) || !tail(i));
     (start, end)
 }
 
