@@ -101,23 +101,32 @@ pub fn rfft(
     const SHIFT: u32 = usize::BITS - HALF.trailing_zeros();
     let (z, _) = buf.as_chunks_mut::<2>();
     let (blocks, _) = z.as_chunks_mut::<4>();
-    let (pairs, _) = samples.as_chunks::<2>();
-    let (quarters, _) = pairs.as_chunks::<Q>();
+    // Each quarter of the window as pairs of complex values (sample pairs m, m + 1, m even).
+    let (quads, _) = samples.as_chunks::<4>();
+    let (quarters, _) = quads.as_chunks::<{ Q / 2 }>();
     let [q0, q1, q2, q3] = quarters else { return };
-    for (i, block) in blocks.iter_mut().enumerate() {
-        // Below Q by construction (the two low bits of 4i are zero); the mask says so.
-        let m = ((4 * i).reverse_bits() >> SHIFT) & (Q - 1);
-        let (n0, n1, n2, n3) = (m, m + 2 * Q, m + Q, m + 3 * Q);
-        let ([a0, a1], [b0, b1], [c0, c1], [d0, d1]) = (q0[m], q2[m], q1[m], q3[m]);
-        let a = [f(2 * n0, a0), f(2 * n0 + 1, a1)];
-        let b = [f(2 * n1, b0), f(2 * n1 + 1, b1)];
-        let c = [f(2 * n2, c0), f(2 * n2 + 1, c1)];
-        let d = [f(2 * n3, d0), f(2 * n3 + 1, d1)];
-        // radix4_pass::<1>: column 0 with twiddles (One, One, MinusI).
-        let (a1, b1) = (add(a, b), sub(a, b));
-        let (c1, d1) = (add(c, d), sub(c, d));
-        let y = MinusI.mul(d1);
-        *block = [add(a1, c1), add(b1, y), sub(a1, c1), sub(b1, y)];
+    // Blocks i and i + HALF/8 together: the top bit of i reverses to the lowest bit of m, so
+    // the second block reads the sample pairs next to the first's (offsets from the same four
+    // addresses).
+    let (lower, upper) = blocks.split_at_mut(blocks.len() / 2);
+    for (i, (lo, hi)) in lower.iter_mut().zip(upper.iter_mut()).enumerate() {
+        // m / 2 for the even m of block i, below Q / 2 by construction (the mask says so).
+        let h = ((4 * i).reverse_bits() >> (SHIFT + 1)) & (Q / 2 - 1);
+        let (a, b, c, d) = (q0[h], q2[h], q1[h], q3[h]);
+        for (half, block) in [(0, lo), (1, hi)] {
+            let m = 2 * h + half;
+            let (n0, n1, n2, n3) = (m, m + 2 * Q, m + Q, m + 3 * Q);
+            let k = 2 * half;
+            let a = [f(2 * n0, a[k]), f(2 * n0 + 1, a[k + 1])];
+            let b = [f(2 * n1, b[k]), f(2 * n1 + 1, b[k + 1])];
+            let c = [f(2 * n2, c[k]), f(2 * n2 + 1, c[k + 1])];
+            let d = [f(2 * n3, d[k]), f(2 * n3 + 1, d[k + 1])];
+            // radix4_pass::<1>: column 0 with twiddles (One, One, MinusI).
+            let (a1, b1) = (add(a, b), sub(a, b));
+            let (c1, d1) = (add(c, d), sub(c, d));
+            let y = MinusI.mul(d1);
+            *block = [add(a1, c1), add(b1, y), sub(a1, c1), sub(b1, y)];
+        }
     }
     let Ok(z) = <&mut [C; HALF]>::try_from(z) else {
         return;
