@@ -239,7 +239,18 @@ pub(crate) const LANES: usize = 8;
 pub(crate) fn mean(samples: &[f32]) -> f32 {
     let mut acc = [0.0f32; LANES];
     let (chunks, tail) = samples.as_chunks::<LANES>();
-    for c in chunks {
+    // Two chunks per step (half the loop's own instructions on the MCU); each lane still adds
+    // its samples in order.
+    let (pairs, rest) = chunks.as_chunks::<2>();
+    for [c0, c1] in pairs {
+        for l in 0..LANES {
+            acc[l] += c0[l];
+        }
+        for l in 0..LANES {
+            acc[l] += c1[l];
+        }
+    }
+    for c in rest {
         for l in 0..LANES {
             acc[l] += c[l];
         }
