@@ -15,7 +15,8 @@
 //!   is tested too; the pass whose twiddles are constants runs blocks outside); where a block's
 //!   quarters lie beyond a load's reach of one pointer, the blocks are walked from the column
 //!   (`FromColumn`); columns `j` and `Q - j`, whose twiddles are the same table entries, are
-//!   visited together;
+//!   visited together (except in the Q = 256 pass, where two columns' addresses do not fit the
+//!   registers);
 //! - takes the twiddles from microfft's own sine table ([`table::SIN`]) and multiplies with
 //!   microfft's formula `(w.re x.re - w.im x.im, w.re x.im + w.im x.re)`, rewritten only by
 //!   exact identities: `a - (-b) = a + b` for table entries that are negated sines, and
@@ -147,7 +148,7 @@ fn after_first_pass<const COLUMNS_OUTSIDE: bool>(z: &mut [C; HALF]) {
     radix4_pass::<16, COLUMNS_OUTSIDE>(z);
     if COLUMNS_OUTSIDE {
         columns::<64, _>(&mut FromColumn::<64, { 3 * 64 + 1 }>(z));
-        columns::<256, _>(&mut FromColumn::<256, { 3 * 256 + 1 }>(z));
+        columns_unpaired::<256, _>(&mut FromColumn::<256, { 3 * 256 + 1 }>(z));
     } else {
         radix4_pass::<64, false>(z);
         radix4_pass::<256, false>(z);
@@ -261,6 +262,26 @@ fn columns<const Q: usize, V: Visit<Q>>(v: &mut V) {
     }
     let w2 = low(Q / 2 * step2);
     v.column(Q / 2, MinusI, w2, High(w2.0, w2.1));
+}
+
+/// [`columns`] one column at a time (columns `j` and `Q - j` read their table entries each):
+/// for the Q = 256 pass, whose two sets of eight far-apart addresses per column pair do not fit
+/// the registers.
+#[inline(always)]
+fn columns_unpaired<const Q: usize, V: Visit<Q>>(v: &mut V) {
+    v.column(0, One, One, MinusI);
+    let (step1, step2) = (2 * QUARTER / Q, QUARTER / Q);
+    for j in 1..Q / 2 {
+        let w2 = low(j * step2);
+        v.column(j, low(j * step1), w2, High(w2.0, w2.1));
+    }
+    let w2 = low(Q / 2 * step2);
+    v.column(Q / 2, MinusI, w2, High(w2.0, w2.1));
+    for j in Q / 2 + 1..Q {
+        let Low(c1, s1) = low((Q - j) * step1);
+        let Low(c2, s2) = low((Q - j) * step2);
+        v.column(j, High(s1, c1), Low(s2, c2), High(s2, c2));
+    }
 }
 
 trait Visit<const Q: usize> {
