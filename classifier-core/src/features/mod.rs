@@ -287,12 +287,7 @@ pub fn moments(window: &[f32]) -> Moments {
 pub(crate) fn moments_about(window: &[f32], mean: f32) -> Moments {
     const L: usize = crate::spectrum::LANES;
     let Lanes { a2, a3, a4, lo, hi } = lane_sums(window, mean);
-    let min = lo
-        .iter()
-        .fold(f32::INFINITY, |m, &x| if x < m { x } else { m });
-    let max = hi
-        .iter()
-        .fold(f32::NEG_INFINITY, |m, &x| if x > m { x } else { m });
+    let (min, max) = fold_extremes(&lo, &hi);
     if window.is_empty() {
         return Moments::default();
     }
@@ -375,6 +370,15 @@ fn lane_sums_side_by_side(window: &[f32], mean: f32) -> Lanes {
         a3[l] += d2 * d;
         a4[l] += d2 * d2;
     }
+    let (lo, hi) = lane_extremes(window);
+    Lanes { a2, a3, a4, lo, hi }
+}
+
+/// Per-lane min and max, each lane compared in sample order.
+#[cfg(any(test, not(target_arch = "arm")))]
+fn lane_extremes(window: &[f32]) -> ([f32; crate::spectrum::LANES], [f32; crate::spectrum::LANES]) {
+    const L: usize = crate::spectrum::LANES;
+    let (chunks, tail) = window.as_chunks::<L>();
     let (mut lo, mut hi) = ([f32::INFINITY; L], [f32::NEG_INFINITY; L]);
     for c in chunks {
         for l in 0..L {
@@ -387,7 +391,18 @@ fn lane_sums_side_by_side(window: &[f32], mean: f32) -> Lanes {
         lo[l] = crate::math::min(lo[l], x);
         hi[l] = crate::math::max(hi[l], x);
     }
-    Lanes { a2, a3, a4, lo, hi }
+    (lo, hi)
+}
+
+/// The window's min and max from the lanes' (the first lane's on a tie).
+fn fold_extremes(lo: &[f32], hi: &[f32]) -> (f32, f32) {
+    let min = lo
+        .iter()
+        .fold(f32::INFINITY, |m, &x| if x < m { x } else { m });
+    let max = hi
+        .iter()
+        .fold(f32::NEG_INFINITY, |m, &x| if x > m { x } else { m });
+    (min, max)
 }
 
 /// The Cortex-M4F has no vectors and 32 single-precision registers: eight lanes side by side
@@ -397,13 +412,17 @@ fn lane_sums_side_by_side(window: &[f32], mean: f32) -> Lanes {
 ///
 /// A float comparison costs four instructions here (no `VMINNM`: compare, move the flags,
 /// conditional move), so comparing every sample with the lane's min and max would cost more
-/// than its sums. Instead each lane keeps the centre `c` of `[lo - mean, hi - mean]` and a
+/// than its sums. Instead the walk keeps the window's range so far (over all lanes: only the
+/// window's min and max are used, so a lane need not start from nothing), the centre `c` of
+/// `[lo - mean, hi - mean]` and a
 /// radius `r` no larger than the distance from `c` to either end, and a sample goes to the exact
 /// min/max update only if `|d - c| >= r` (`d = x - mean`, computed for the sums anyway). Rounding
 /// is monotone, so a sample above `hi` has `d >= hi - mean` and `d - c >= (hi - mean) - c >= r`
 /// (and symmetrically below `lo`): every sample that would change `lo` or `hi` takes the exact
 /// path, and the others would leave them unchanged, so `lo` and `hi` are bit for bit those of
-/// comparing every sample. Only new extremes (a few dozen per lane) pay for the update. A first,
+/// comparing every sample. Only new extremes (a few dozen per window) pay for the update. The
+/// result goes to lane 0 (the others keep no range), so the fold gives the host's min and max
+/// (a zero extreme is resolved below). A first,
 /// free filter on `d^2` (computed for the sums) lets samples nearer the mean than both ends
 /// skip even that test.
 /// (The tests compare this form with the host's on the host.)
@@ -422,6 +441,9 @@ fn lane_sums_strided(window: &[f32], mean: f32) -> Lanes {
         a2: f32,
         a3: f32,
         a4: f32,
+    }
+    /// The window's range so far (all lanes), with the filter derived from it.
+    struct Range {
         lo: f32,
         hi: f32,
         /// Centre and radius of the window of deviations that cannot change `lo` or `hi`.
@@ -432,7 +454,7 @@ fn lane_sums_strided(window: &[f32], mean: f32) -> Lanes {
     }
     impl Lane {
         #[inline(always)]
-        fn add(&mut self, x: f32, mean: f32) {
+        fn add(&mut self, range: &mut Range, x: f32, mean: f32) {
             let d = x - mean;
             let d2 = d * d;
             self.a2 += d2;
@@ -441,15 +463,16 @@ fn lane_sums_strided(window: &[f32], mean: f32) -> Lanes {
             // Two filters, the first free (d2 is needed anyway): a sample nearer the mean than
             // the nearer end of the range cannot be outside it. Not `>=`: a NaN (from a NaN
             // mean) takes the exact path.
-            let near = d2 < self.r2;
+            let near = d2 < range.r2;
             if !near {
-                let inside = libm::fabsf(d - self.c) < self.r;
+                let inside = libm::fabsf(d - range.c) < range.r;
                 if !inside {
-                    self.extremes(x, mean);
+                    range.extremes(x, mean);
                 }
             }
         }
-
+    }
+    impl Range {
         #[inline(always)]
         fn extremes(&mut self, x: f32, mean: f32) {
             self.lo = crate::math::min(self.lo, x);
@@ -475,45 +498,72 @@ fn lane_sums_strided(window: &[f32], mean: f32) -> Lanes {
             };
         }
     }
+    let mut range = Range {
+        lo: f32::INFINITY,
+        hi: f32::NEG_INFINITY,
+        c: 0.0,
+        r: f32::NEG_INFINITY,
+        r2: f32::NEG_INFINITY,
+    };
     let (chunks, tail) = window.as_chunks::<L>();
     for l in (0..L).step_by(2) {
         let start = Lane {
             a2: 0.0,
             a3: 0.0,
             a4: 0.0,
-            lo: f32::INFINITY,
-            hi: f32::NEG_INFINITY,
-            c: 0.0,
-            r: f32::NEG_INFINITY,
-            r2: f32::NEG_INFINITY,
         };
         let (mut even, mut odd) = (start, start);
+        let range = &mut range;
         // Two chunks per step: half the loop overhead.
         let (pairs, rest) = chunks.as_chunks::<2>();
         for [c0, c1] in pairs {
             // `& (L - 1)`: no-ops (l + 1 < L) that drop the bounds checks.
-            even.add(c0[l & (L - 1)], mean);
-            odd.add(c0[(l + 1) & (L - 1)], mean);
-            even.add(c1[l & (L - 1)], mean);
-            odd.add(c1[(l + 1) & (L - 1)], mean);
+            even.add(range, c0[l & (L - 1)], mean);
+            odd.add(range, c0[(l + 1) & (L - 1)], mean);
+            even.add(range, c1[l & (L - 1)], mean);
+            odd.add(range, c1[(l + 1) & (L - 1)], mean);
         }
         for c in rest {
-            even.add(c[l & (L - 1)], mean);
-            odd.add(c[(l + 1) & (L - 1)], mean);
+            even.add(range, c[l & (L - 1)], mean);
+            odd.add(range, c[(l + 1) & (L - 1)], mean);
         }
         if let Some(&x) = tail.get(l) {
-            even.add(x, mean);
+            even.add(range, x, mean);
         }
         if let Some(&x) = tail.get(l + 1) {
-            odd.add(x, mean);
+            odd.add(range, x, mean);
         }
         for (i, lane) in [(l, even), (l + 1, odd)] {
             let i = i & (L - 1);
             lanes.a2[i] = lane.a2;
             lanes.a3[i] = lane.a3;
             lanes.a4[i] = lane.a4;
-            lanes.lo[i] = lane.lo;
-            lanes.hi[i] = lane.hi;
+        }
+    }
+    // Any extreme but zero has one bit pattern, which the fold of the lanes also finds. A zero
+    // extreme has two (+0, -0): the lanes' compares keep the first zero of a lane and the fold
+    // the first such lane, so it is the first zero in lane order (lane 0's samples, then lane
+    // 1's, ...); only a window whose extreme is exactly zero pays the search.
+    let first_zero = || {
+        for l in 0..L {
+            let mut i = l;
+            while let Some(&x) = window.get(i) {
+                if x == 0.0 {
+                    return Some(x);
+                }
+                i += L;
+            }
+        }
+        None
+    };
+    (lanes.lo[0], lanes.hi[0]) = (range.lo, range.hi);
+    if range.lo == 0.0 || range.hi == 0.0 {
+        let zero = first_zero().unwrap_or(0.0);
+        if range.lo == 0.0 {
+            lanes.lo[0] = zero;
+        }
+        if range.hi == 0.0 {
+            lanes.hi[0] = zero;
         }
     }
     lanes
@@ -554,7 +604,8 @@ mod tests {
     use rand_chacha::ChaCha8Rng;
 
     /// The MCU's strided lane sums (with the skipped min/max comparisons) against the host's,
-    /// bit for bit: every lane's sums, min and max, including zero signs and ties.
+    /// bit for bit: every lane's sums, and the window's min and max, including zero signs and
+    /// ties.
     #[test]
     fn strided_lane_sums_equal_the_host_form() {
         fn same(a: f32, b: f32) -> bool {
@@ -562,17 +613,14 @@ mod tests {
         }
         let check = |w: &[f32], mean: f32, what: &str| {
             let (a, b) = (lane_sums_side_by_side(w, mean), lane_sums_strided(w, mean));
-            for (name, x, y) in [
-                ("a2", a.a2, b.a2),
-                ("a3", a.a3, b.a3),
-                ("a4", a.a4, b.a4),
-                ("lo", a.lo, b.lo),
-                ("hi", a.hi, b.hi),
-            ] {
+            for (name, x, y) in [("a2", a.a2, b.a2), ("a3", a.a3, b.a3), ("a4", a.a4, b.a4)] {
                 for l in 0..x.len() {
                     assert!(same(x[l], y[l]), "{what}: {name}[{l}] {} vs {}", x[l], y[l]);
                 }
             }
+            let (x, y) = (fold_extremes(&a.lo, &a.hi), fold_extremes(&b.lo, &b.hi));
+            assert!(same(x.0, y.0), "{what}: min {} vs {}", x.0, y.0);
+            assert!(same(x.1, y.1), "{what}: max {} vs {}", x.1, y.1);
         };
         let mut rng = ChaCha8Rng::seed_from_u64(77);
         for round in 0..300 {
@@ -583,7 +631,7 @@ mod tests {
             };
             let scale = 10f32.powi(rng.random_range(-40..38));
             let offset = scale * rng.random_range(-3.0..3.0f32);
-            let kind = rng.random_range(0..5);
+            let kind = rng.random_range(0..7);
             let w: Vec<f32> = (0..len)
                 .map(|i| match kind {
                     // Few distinct values: ties everywhere, zeros of both signs.
@@ -592,6 +640,10 @@ mod tests {
                     1 => offset + scale * (i as f32 * 0.01 + rng.random_range(-0.5..0.5)),
                     2 => offset + scale * ((i as f32 * 0.37).sin() + rng.random_range(-0.1..0.1)),
                     3 => [f32::MAX, -f32::MAX, 0.0][rng.random_range(0..3)],
+                    // Zero extremes of both signs: which zero is the min (max) depends on
+                    // where they lie.
+                    5 => [0.0, -0.0, 1.0, 2.0][rng.random_range(0..4)] * scale,
+                    6 => [0.0, -0.0, -1.0, -0.5][rng.random_range(0..4)] * scale,
                     _ => offset + scale * rng.random_range(-1.0..1.0f32),
                 })
                 .collect();
