@@ -16,6 +16,12 @@
 //! ([`LibraryError::UnsupportedVersion`]) before it parses anything. CRC-32 detects every
 //! single-bit flip, so no flipped file reaches the parser.
 //!
+//! # Row order
+//! Any order is valid and gives the same answers (ties go to the lower index). i8 rows stored in
+//! ascending order of feature 0's code, as the library builder writes the field library, are
+//! recognized by [`Table::decode`] ([`Table::first_ascending`]) and let the kNN search read only
+//! the entries near the query.
+//!
 //! # Validate once, then infallible
 //! [`Table::decode`] and [`Table::from_slices`] check everything (lengths, labels, finiteness,
 //! scaling, and that the library was built for this crate's `N`, `dt` and `f_max`); afterwards the
@@ -469,6 +475,52 @@ pub struct Table<'a> {
     len: usize,
     rows: Rows<'a>,
     labels: Labels<'a>,
+    /// i8 rows stored in ascending order of feature 0's code (see [`Table::first_ascending`]).
+    first_ascending: bool,
+    /// The feature that best tells apart entries with close feature-0 codes (0: none).
+    gate_feature: u8,
+}
+
+/// For i8 rows: whether they ascend in feature 0's code ([`Table::first_ascending`]), and the
+/// feature `j > 0` whose scaled differences between neighbouring rows,
+/// `sum_i (w_j (e_{i+1,j} - e_{i,j}))^2` with `w_j = scale_j step_j`, are largest (0 if none).
+/// In rows ordered by feature 0 that is the feature which varies most among entries with close
+/// feature-0 codes: its term rejects most of the entries the ordered search visits (any choice
+/// gives the same answer). Float rows: `(false, 0)`, their search does not use the order.
+fn search_order(rows: Rows<'_>, header: &LibraryHeader) -> (bool, u8) {
+    let (Rows::I8(codes), Storage::I8 { step }) = (rows, &header.storage) else {
+        return (false, 0);
+    };
+    // At least 1: `chunks_exact(0)` would be a panic path (the scaling was validated for the set).
+    let dim = header.feature_set.dim().max(1);
+    let mut spread = [0u32; MAX_FEATURES];
+    let mut ascending = true;
+    let mut rows = codes.chunks_exact(dim);
+    let mut last = rows.next();
+    for row in rows {
+        if let Some(prev) = last {
+            for (j, ((s, &a), &b)) in spread.iter_mut().zip(row).zip(prev).enumerate() {
+                let d = i32::from(a as i8) - i32::from(b as i8);
+                ascending &= j > 0 || d >= 0;
+                *s = s.saturating_add((d * d) as u32);
+            }
+        }
+        last = Some(row);
+    }
+    let mut gate = (0u8, 0.0f32);
+    for (j, ((&s, &sc), &st)) in spread
+        .iter()
+        .zip(&header.scaling.scale)
+        .zip(step)
+        .enumerate()
+    {
+        let w = sc * st;
+        let score = w * w * s as f32;
+        if j > 0 && score > gate.1 {
+            gate = (j as u8, score);
+        }
+    }
+    (ascending, gate.0)
 }
 
 #[derive(Deserialize)]
@@ -699,11 +751,14 @@ impl<'a> Table<'a> {
             // Every byte is a valid i8 and the steps were checked finite: nothing to screen.
             Storage::I8 { .. } => Rows::I8(p.features),
         };
+        let (first_ascending, gate_feature) = search_order(rows, &p.header);
         Ok(Table {
-            header: p.header,
             len: entries,
             rows,
             labels: Labels::Bytes(p.labels),
+            first_ascending,
+            gate_feature,
+            header: p.header,
         })
     }
 
@@ -740,6 +795,8 @@ impl<'a> Table<'a> {
             len: labels.len(),
             rows: Rows::F32(features),
             labels: Labels::Typed(labels),
+            first_ascending: false,
+            gate_feature: 0,
         })
     }
 
@@ -843,12 +900,28 @@ impl<'a> Table<'a> {
             len: n,
             rows,
             labels,
+            // A prefix of ascending rows ascends; any gate gives the same answer.
+            first_ascending: self.first_ascending,
+            gate_feature: self.gate_feature,
         }
     }
 
     /// Raw rows for the kNN scan.
     pub(crate) fn rows(&self) -> Rows<'a> {
         self.rows
+    }
+
+    /// True for i8 rows stored in ascending order of feature 0's code, as the library builder
+    /// writes them: the kNN search then starts at the query's place in that order and stops
+    /// where feature 0 alone is further than the k-th neighbour (same answer, fewer entries
+    /// read). Any other order is searched by a full scan.
+    pub fn first_ascending(&self) -> bool {
+        self.first_ascending
+    }
+
+    /// The feature whose term the ordered search checks before summing an entry's terms.
+    pub(crate) fn gate_feature(&self) -> usize {
+        usize::from(self.gate_feature)
     }
 }
 
@@ -987,6 +1060,10 @@ mod owned {
         header: LibraryHeader,
         rows: OwnedRows,
         labels: Vec<WakeLabel>,
+        /// [`Table::first_ascending`], checked once.
+        first_ascending: bool,
+        /// [`Table::gate_feature`], chosen once.
+        gate_feature: u8,
     }
 
     /// The feature rows in the storage the table was read in: an i8 table stays i8, so a library
@@ -1030,6 +1107,8 @@ mod owned {
                 header: table.header().clone(),
                 rows,
                 labels,
+                first_ascending: table.first_ascending(),
+                gate_feature: table.gate_feature,
             }
         }
 
@@ -1048,6 +1127,8 @@ mod owned {
                     OwnedRows::I8(b) => Rows::I8(b),
                 },
                 labels: Labels::Typed(&self.labels),
+                first_ascending: self.first_ascending,
+                gate_feature: self.gate_feature,
             }
         }
 

@@ -108,6 +108,7 @@ fn config_rejects_unequal_splits_and_shared_seeds() {
     let good = EvaluationConfig {
         set: FeatureSet::Paper,
         envelope: Envelope::Paper,
+        test_envelope: Envelope::Paper,
         sensor_x: 0.5,
         snr_sweep: Vec::new(),
         non_wakes_per_kind: 0,
@@ -152,6 +153,7 @@ fn small(set: FeatureSet, tests: usize, sizes: Vec<usize>, seed: u64) -> Evaluat
     EvaluationConfig {
         set,
         envelope: Envelope::Paper,
+        test_envelope: Envelope::Paper,
         sensor_x: 0.5,
         snr_sweep: Vec::new(),
         non_wakes_per_kind: 0,
@@ -233,4 +235,69 @@ fn separatrix_distance_vanishes_on_the_saddle_level() {
     assert!(d_off > 1e-3, "half a unit away from the saddle: d {d_off}");
     let street = WakeSpec::two_s(sim_physics::wake::StreetKind::Vk, 0.4, 0.0);
     assert!(evaluation::separatrix_distance(&street).is_none());
+}
+
+/// A field library is stored in ascending order of feature 0's code (the kNN's ordered search),
+/// and `build` returns its samples in that same order: entry i is sample i (label and stored
+/// codes), so the CSV written next to the library describes its rows.
+#[test]
+fn field_library_is_ascending_and_its_samples_follow_the_stored_order() {
+    use classifier_core::library::{Storage, Table, quantize};
+    let model = SensorModel::new(&SensorConfig::default()).expect("sensor model");
+    let built = library_build::build(&model, Envelope::Field, 8, 77, FeatureSet::Field, false)
+        .expect("library");
+    let bytes = built.library.encode().expect("encode");
+    let table = Table::decode(&bytes).expect("decode");
+    assert!(table.first_ascending());
+    assert_eq!(table.len(), built.samples.len());
+    let header = table.header();
+    let Storage::I8 { step } = &header.storage else {
+        panic!("the field library is i8");
+    };
+    let center = &header.scaling.center;
+    let mut sorted_by_source = true;
+    for (i, s) in built.samples.iter().enumerate() {
+        assert_eq!(table.label(i), Some(s.label), "entry {i}");
+        let x = s.extraction.as_ref().expect("usable sample").features;
+        for (j, &v) in x.as_slice().iter().enumerate() {
+            let stored = table.feature(i, j).expect("feature");
+            let code = quantize(v, center[j], step[j]);
+            assert_eq!(
+                quantize(stored, center[j], step[j]),
+                code,
+                "entry {i} feature {j}"
+            );
+        }
+        sorted_by_source &= i == 0 || built.library.sources[i - 1] < built.library.sources[i];
+    }
+    // Sorting really moved entries (else this test would not see the mapping).
+    assert!(!sorted_by_source);
+}
+
+/// `test_envelope` draws the test wakes and `envelope` the library: a protocol library with
+/// field test wakes has every test wake at a drawn distance and every entry at the protocol's
+/// (`h_over_l` is `None` only for the protocol), and the accuracy-by-parameter study follows
+/// the test wakes.
+#[test]
+fn library_and_test_wakes_come_from_their_own_envelopes() {
+    let model = SensorModel::new(&SensorConfig::default()).expect("sensor model");
+    for (envelope, test_envelope) in [
+        (Envelope::Paper, Envelope::Field),
+        (Envelope::Field, Envelope::Paper),
+    ] {
+        let config = EvaluationConfig {
+            envelope,
+            test_envelope,
+            ..small(FeatureSet::Field, 10, vec![10], 31)
+        };
+        let sim = evaluation::simulate(&model, &config, false).expect("simulate");
+        let drawn =
+            |s: &library_build::Sample| s.h_over_l.is_some_and(|h| (0.1..=0.5).contains(&h));
+        let field = |e: Envelope| e == Envelope::Field;
+        assert!(!sim.tests.is_empty() && !sim.library.is_empty());
+        assert!(sim.tests.iter().all(|s| drawn(s) == field(test_envelope)));
+        assert!(sim.library.iter().all(|s| drawn(s) == field(envelope)));
+        let result = evaluation::evaluate_simulated(&sim, &config).expect("evaluate");
+        assert_eq!(result.envelope.is_some(), field(test_envelope));
+    }
 }
