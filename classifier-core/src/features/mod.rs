@@ -443,6 +443,7 @@ fn lane_sums_strided(window: &[f32], mean: f32) -> Lanes {
         a4: f32,
     }
     /// The window's range so far (all lanes), with the filter derived from it.
+    #[derive(Clone, Copy)]
     struct Range {
         lo: f32,
         hi: f32,
@@ -467,14 +468,16 @@ fn lane_sums_strided(window: &[f32], mean: f32) -> Lanes {
             if !near {
                 let inside = libm::fabsf(d - range.c) < range.r;
                 if !inside {
-                    range.extremes(x, mean);
+                    *range = range.extremes(x, mean);
                 }
             }
         }
     }
     impl Range {
-        #[inline(always)]
-        fn extremes(&mut self, x: f32, mean: f32) {
+        /// Out of line: a few dozen samples per window get here, and eight inlined copies
+        /// would cost about a kilobyte of flash.
+        #[inline(never)]
+        fn extremes(mut self, x: f32, mean: f32) -> Self {
             self.lo = crate::math::min(self.lo, x);
             self.hi = crate::math::max(self.hi, x);
             let (dlo, dhi) = (self.lo - mean, self.hi - mean);
@@ -496,6 +499,7 @@ fn lane_sums_strided(window: &[f32], mean: f32) -> Lanes {
             } else {
                 f32::NEG_INFINITY
             };
+            self
         }
     }
     let mut range = Range {
