@@ -474,8 +474,8 @@ fn lane_sums_strided(window: &[f32], mean: f32) -> Lanes {
         }
     }
     impl Range {
-        /// Out of line: a few dozen samples per window get here, and eight inlined copies
-        /// would cost about a kilobyte of flash.
+        /// Out of line: a few dozen samples per window get here, and its eight inlined copies
+        /// cost ~150 B of flash.
         #[inline(never)]
         fn extremes(mut self, x: f32, mean: f32) -> Self {
             self.lo = crate::math::min(self.lo, x);
