@@ -15,7 +15,8 @@
 //!   is tested too; the pass whose twiddles are constants runs blocks outside); where a block's
 //!   quarters lie beyond a load's reach of one pointer, the blocks are walked from the column
 //!   (`FromColumn`); columns `j` and `Q - j`, whose twiddles are the same table entries, are
-//!   visited together;
+//!   visited together (except in the Q = 256 pass, where two columns' addresses do not fit the
+//!   registers);
 //! - takes the twiddles from microfft's own sine table ([`table::SIN`]) and multiplies with
 //!   microfft's formula `(w.re x.re - w.im x.im, w.re x.im + w.im x.re)`, rewritten only by
 //!   exact identities: `a - (-b) = a + b` for table entries that are negated sines, and
@@ -101,23 +102,32 @@ pub fn rfft(
     const SHIFT: u32 = usize::BITS - HALF.trailing_zeros();
     let (z, _) = buf.as_chunks_mut::<2>();
     let (blocks, _) = z.as_chunks_mut::<4>();
-    let (pairs, _) = samples.as_chunks::<2>();
-    let (quarters, _) = pairs.as_chunks::<Q>();
+    // Each quarter of the window as pairs of complex values (sample pairs m, m + 1, m even).
+    let (quads, _) = samples.as_chunks::<4>();
+    let (quarters, _) = quads.as_chunks::<{ Q / 2 }>();
     let [q0, q1, q2, q3] = quarters else { return };
-    for (i, block) in blocks.iter_mut().enumerate() {
-        // Below Q by construction (the two low bits of 4i are zero); the mask says so.
-        let m = ((4 * i).reverse_bits() >> SHIFT) & (Q - 1);
-        let (n0, n1, n2, n3) = (m, m + 2 * Q, m + Q, m + 3 * Q);
-        let ([a0, a1], [b0, b1], [c0, c1], [d0, d1]) = (q0[m], q2[m], q1[m], q3[m]);
-        let a = [f(2 * n0, a0), f(2 * n0 + 1, a1)];
-        let b = [f(2 * n1, b0), f(2 * n1 + 1, b1)];
-        let c = [f(2 * n2, c0), f(2 * n2 + 1, c1)];
-        let d = [f(2 * n3, d0), f(2 * n3 + 1, d1)];
-        // radix4_pass::<1>: column 0 with twiddles (One, One, MinusI).
-        let (a1, b1) = (add(a, b), sub(a, b));
-        let (c1, d1) = (add(c, d), sub(c, d));
-        let y = MinusI.mul(d1);
-        *block = [add(a1, c1), add(b1, y), sub(a1, c1), sub(b1, y)];
+    // Blocks i and i + HALF/8 together: the top bit of i reverses to the lowest bit of m, so
+    // the second block reads the sample pairs next to the first's (offsets from the same four
+    // addresses).
+    let (lower, upper) = blocks.split_at_mut(blocks.len() / 2);
+    for (i, (lo, hi)) in lower.iter_mut().zip(upper.iter_mut()).enumerate() {
+        // m / 2 for the even m of block i, below Q / 2 by construction (the mask says so).
+        let h = ((4 * i).reverse_bits() >> (SHIFT + 1)) & (Q / 2 - 1);
+        let (a, b, c, d) = (q0[h], q2[h], q1[h], q3[h]);
+        for (half, block) in [(0, lo), (1, hi)] {
+            let m = 2 * h + half;
+            let (n0, n1, n2, n3) = (m, m + 2 * Q, m + Q, m + 3 * Q);
+            let k = 2 * half;
+            let a = [f(2 * n0, a[k]), f(2 * n0 + 1, a[k + 1])];
+            let b = [f(2 * n1, b[k]), f(2 * n1 + 1, b[k + 1])];
+            let c = [f(2 * n2, c[k]), f(2 * n2 + 1, c[k + 1])];
+            let d = [f(2 * n3, d[k]), f(2 * n3 + 1, d[k + 1])];
+            // radix4_pass::<1>: column 0 with twiddles (One, One, MinusI).
+            let (a1, b1) = (add(a, b), sub(a, b));
+            let (c1, d1) = (add(c, d), sub(c, d));
+            let y = MinusI.mul(d1);
+            *block = [add(a1, c1), add(b1, y), sub(a1, c1), sub(b1, y)];
+        }
     }
     let Ok(z) = <&mut [C; HALF]>::try_from(z) else {
         return;
@@ -138,7 +148,7 @@ fn after_first_pass<const COLUMNS_OUTSIDE: bool>(z: &mut [C; HALF]) {
     radix4_pass::<16, COLUMNS_OUTSIDE>(z);
     if COLUMNS_OUTSIDE {
         columns::<64, _>(&mut FromColumn::<64, { 3 * 64 + 1 }>(z));
-        columns::<256, _>(&mut FromColumn::<256, { 3 * 256 + 1 }>(z));
+        columns_unpaired::<256, _>(&mut FromColumn::<256, { 3 * 256 + 1 }>(z));
     } else {
         radix4_pass::<64, false>(z);
         radix4_pass::<256, false>(z);
@@ -252,6 +262,26 @@ fn columns<const Q: usize, V: Visit<Q>>(v: &mut V) {
     }
     let w2 = low(Q / 2 * step2);
     v.column(Q / 2, MinusI, w2, High(w2.0, w2.1));
+}
+
+/// [`columns`] one column at a time (columns `j` and `Q - j` read their table entries each):
+/// for the Q = 256 pass, whose two sets of eight far-apart addresses per column pair do not fit
+/// the registers.
+#[inline(always)]
+fn columns_unpaired<const Q: usize, V: Visit<Q>>(v: &mut V) {
+    v.column(0, One, One, MinusI);
+    let (step1, step2) = (2 * QUARTER / Q, QUARTER / Q);
+    for j in 1..Q / 2 {
+        let w2 = low(j * step2);
+        v.column(j, low(j * step1), w2, High(w2.0, w2.1));
+    }
+    let w2 = low(Q / 2 * step2);
+    v.column(Q / 2, MinusI, w2, High(w2.0, w2.1));
+    for j in Q / 2 + 1..Q {
+        let Low(c1, s1) = low((Q - j) * step1);
+        let Low(c2, s2) = low((Q - j) * step2);
+        v.column(j, High(s1, c1), Low(s2, c2), High(s2, c2));
+    }
 }
 
 trait Visit<const Q: usize> {
