@@ -523,13 +523,6 @@ mod tests {
         };
         let bytes = encode(&h, &f, &l).unwrap();
         let t = Table::decode(&bytes).unwrap();
-        let Storage::I8 { step } = &t.header().storage else {
-            panic!("not an i8 table");
-        };
-        let Rows::I8(codes) = t.rows() else {
-            panic!("not i8 rows");
-        };
-        let sc = &t.header().scaling;
         let mut ties = 0;
         for round in 0..60 {
             // Half the queries sit on an entry's own value (distance-0 ties with its twins).
@@ -541,31 +534,15 @@ mod tests {
                     .map(|_| rng.random_range(-3..=3) as f32 * 0.5)
                     .collect()
             };
-            let mut all: Vec<(f32, u32)> = codes
-                .chunks_exact(dim)
-                .enumerate()
-                .map(|(i, row)| {
-                    let mut d2 = 0.0f32;
-                    for j in 0..dim {
-                        let z = sc.scale[j] * (q[j] - sc.center[j]);
-                        let w = sc.scale[j] * step[j];
-                        let d = z - w * f32::from(row[j] as i8);
-                        d2 += d * d;
-                    }
-                    (d2, i as u32)
-                })
-                .collect();
-            all.sort_by(|a, b| a.0.total_cmp(&b.0));
+            let all = brute_i8(&t, &q, n);
             for k in 1..=K_MAX {
                 let got: Vec<(u32, f32)> = nearest(&t, &q, k)
                     .unwrap()
                     .iter()
                     .map(|nb| (nb.index, nb.distance))
                     .collect();
-                let want: Vec<(u32, f32)> =
-                    all[..k].iter().map(|&(d2, i)| (i, d2.sqrt())).collect();
-                assert_eq!(got, want, "round {round} k {k}");
-                ties += usize::from(all[k - 1].0 == all[k].0);
+                assert_eq!(got, all[..k], "round {round} k {k}");
+                ties += usize::from(all[k - 1].1 == all[k].1);
             }
         }
         assert!(
