@@ -16,7 +16,6 @@
 use classifier_core::WakeLabel;
 use classifier_core::features::FeatureSet;
 use classifier_core::features::field::{NAMES, WEIGHTS};
-use rayon::prelude::*;
 use sim_physics::dataset::{Draw, Envelope, envelope_draws};
 use sim_physics::signal::{SensorConfig, SensorModel};
 use sim_study::library_build::{
@@ -25,66 +24,7 @@ use sim_study::library_build::{
 
 type Rows = Vec<(WakeLabel, Vec<f64>)>;
 
-fn rows(s: &[Sample]) -> Vec<(WakeLabel, Vec<f64>)> {
-    s.iter()
-        .filter_map(|x| {
-            let e = x.extraction.as_ref().ok()?;
-            let v: Vec<f64> = e.features.as_slice().iter().map(|&f| f as f64).collect();
-            Some((x.label, v))
-        })
-        .collect()
-}
-
-/// Share of `total` validation wakes whose k-nearest vote (ties to the nearest tied class) is
-/// their class; wakes without features count wrong.
-fn acc(
-    lib: &[(WakeLabel, Vec<f64>)],
-    val: &[(WakeLabel, Vec<f64>)],
-    w: &[f64],
-    k: usize,
-    total: usize,
-) -> f64 {
-    let d = w.len();
-    let n = lib.len() as f64;
-    let mut scale = vec![0.0; d];
-    for j in 0..d {
-        let m = lib.iter().map(|r| r.1[j]).sum::<f64>() / n;
-        let v = lib.iter().map(|r| (r.1[j] - m).powi(2)).sum::<f64>() / n;
-        scale[j] = w[j] / v.sqrt().max(1e-12);
-    }
-    let correct: usize = val
-        .par_iter()
-        .map(|q| {
-            let mut ds: Vec<(f64, usize)> = lib
-                .iter()
-                .enumerate()
-                .map(|(i, r)| {
-                    (
-                        (0..d)
-                            .map(|j| ((q.1[j] - r.1[j]) * scale[j]).powi(2))
-                            .sum::<f64>(),
-                        i,
-                    )
-                })
-                .collect();
-            ds.select_nth_unstable_by(k, |a, b| a.0.total_cmp(&b.0));
-            let mut top: Vec<_> = ds[..k].to_vec();
-            top.sort_by(|a, b| a.0.total_cmp(&b.0));
-            let mut counts = [0usize; 4];
-            for &(_, i) in &top {
-                counts[lib[i].0.vote_class() as usize] += 1;
-            }
-            let max = *counts.iter().max().unwrap();
-            let cls = top
-                .iter()
-                .map(|&(_, i)| lib[i].0.vote_class())
-                .find(|c| counts[*c as usize] == max)
-                .unwrap();
-            usize::from(cls == q.0.vote_class())
-        })
-        .sum();
-    correct as f64 / total.max(1) as f64
-}
+use sim_study::f64_knn::{rows, vote_accuracy as acc};
 
 /// The library and the three validation sets.
 struct Sets {

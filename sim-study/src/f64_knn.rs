@@ -1,0 +1,76 @@
+//! The selection studies' kNN: f64 feature rows, z-scored over the library and weighted, a
+//! vote with ties to the nearest tied class. The examples that choose features, weights and
+//! library splits on the validation seeds share it, so their figures are comparable; the
+//! shipped pipeline (i8 rows, rejection) is `classifier_core::classify`.
+
+use classifier_core::WakeLabel;
+use rayon::prelude::*;
+
+use crate::library_build::Sample;
+
+/// One wake: its label and its feature vector.
+pub type Row = (WakeLabel, Vec<f64>);
+
+/// The feature rows of `samples` whose extraction succeeded.
+pub fn rows(samples: &[Sample]) -> Vec<Row> {
+    samples
+        .iter()
+        .filter_map(|x| {
+            let e = x.extraction.as_ref().ok()?;
+            let v: Vec<f64> = e.features.as_slice().iter().map(|&f| f as f64).collect();
+            Some((x.label, v))
+        })
+        .collect()
+}
+
+/// Share of `total` validation wakes whose k-nearest vote over `lib` (features scaled by
+/// `weights` over their library standard deviation) is their class; wakes without features
+/// (`total` minus `val.len()`) count wrong. 0 when `lib` has no more than `k` rows.
+pub fn vote_accuracy(lib: &[Row], val: &[Row], weights: &[f64], k: usize, total: usize) -> f64 {
+    if k == 0 || lib.len() <= k {
+        return 0.0;
+    }
+    let scale = weighted_scale(lib, weights);
+    let correct: usize = val
+        .par_iter()
+        .map(|q| usize::from(vote(lib, q, &scale, k) == Some(q.0.vote_class())))
+        .sum();
+    correct as f64 / total.max(1) as f64
+}
+
+/// `weights[j]` over the standard deviation of feature `j` in `lib`.
+fn weighted_scale(lib: &[Row], weights: &[f64]) -> Vec<f64> {
+    let n = lib.len() as f64;
+    (0..weights.len())
+        .map(|j| {
+            let m = lib.iter().map(|r| r.1[j]).sum::<f64>() / n;
+            let v = lib.iter().map(|r| (r.1[j] - m).powi(2)).sum::<f64>() / n;
+            weights[j] / v.sqrt().max(1e-12)
+        })
+        .collect()
+}
+
+/// The class most of the `k` nearest rows vote for, ties to the nearest tied class.
+fn vote(lib: &[Row], q: &Row, scale: &[f64], k: usize) -> Option<classifier_core::VoteClass> {
+    let mut ds: Vec<(f64, usize)> = lib
+        .iter()
+        .enumerate()
+        .map(|(i, r)| {
+            let d2 = (0..scale.len())
+                .map(|j| ((q.1[j] - r.1[j]) * scale[j]).powi(2))
+                .sum::<f64>();
+            (d2, i)
+        })
+        .collect();
+    ds.select_nth_unstable_by(k, |a, b| a.0.total_cmp(&b.0));
+    let mut top: Vec<_> = ds[..k].to_vec();
+    top.sort_by(|a, b| a.0.total_cmp(&b.0));
+    let mut counts = [0usize; 4];
+    for &(_, i) in &top {
+        counts[lib[i].0.vote_class() as usize] += 1;
+    }
+    let max = counts.iter().copied().max()?;
+    top.iter()
+        .map(|&(_, i)| lib[i].0.vote_class())
+        .find(|c| counts[*c as usize] == max)
+}
