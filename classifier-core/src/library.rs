@@ -657,103 +657,123 @@ fn check_window(header: &LibraryHeader) -> Result<(), LibraryError> {
     Ok(())
 }
 
+/// The payload of a library file whose magic, version, length and CRC are right.
+fn checked_frame(bytes: &[u8]) -> Result<&[u8], LibraryError> {
+    let got = bytes.len();
+    let magic_len = got.min(MAGIC.len());
+    if bytes[..magic_len] != MAGIC[..magic_len] {
+        return Err(LibraryError::BadMagic);
+    }
+    if got < PREAMBLE_LEN {
+        return Err(LibraryError::Truncated {
+            needed: PREAMBLE_LEN,
+            got,
+        });
+    }
+    if bytes[4] != FORMAT_VERSION {
+        return Err(LibraryError::UnsupportedVersion {
+            found: bytes[4],
+            supported: FORMAT_VERSION,
+        });
+    }
+    let payload_len = u32::from_le_bytes([bytes[5], bytes[6], bytes[7], bytes[8]]) as usize;
+    let needed = PREAMBLE_LEN.saturating_add(payload_len).saturating_add(4);
+    if got < needed {
+        return Err(LibraryError::Truncated { needed, got });
+    }
+    if got > needed {
+        return Err(LibraryError::TrailingBytes {
+            extra: got - needed,
+        });
+    }
+    let (content, crc_bytes) = bytes.split_at(needed - 4);
+    let stored = u32::from_le_bytes([crc_bytes[0], crc_bytes[1], crc_bytes[2], crc_bytes[3]]);
+    let computed = CRC.checksum(content);
+    if stored != computed {
+        return Err(LibraryError::CrcMismatch { stored, computed });
+    }
+    Ok(&content[PREAMBLE_LEN..])
+}
+
+/// The header fits this build's window and its own feature set, and its rules are in range.
+fn check_header(header: &LibraryHeader) -> Result<(), LibraryError> {
+    check_window(header)?;
+    if !header.scaling.is_valid_for(header.feature_set.dim()) {
+        return Err(LibraryError::Inconsistent(
+            "scaling does not match the feature set",
+        ));
+    }
+    if !header.is_valid() {
+        return Err(LibraryError::Inconsistent(
+            "sensor position, rejection rule, 2S rule or storage out of range",
+        ));
+    }
+    Ok(())
+}
+
+/// As many labels as entries, `entries x dim` stored values, and every label a known one.
+fn check_counts(p: &PayloadRef<'_>) -> Result<(), LibraryError> {
+    let entries = p.entries as usize;
+    if p.labels.len() != entries {
+        return Err(LibraryError::Inconsistent(
+            "label count differs from entry count",
+        ));
+    }
+    if entries
+        .checked_mul(p.header.feature_set.dim())
+        .and_then(|n| n.checked_mul(p.header.value_bytes()))
+        != Some(p.features.len())
+    {
+        return Err(LibraryError::Inconsistent(
+            "feature array length differs from entries x dim",
+        ));
+    }
+    if let Some((index, &byte)) = p
+        .labels
+        .iter()
+        .enumerate()
+        .find(|(_, b)| WakeLabel::from_u8(**b).is_none())
+    {
+        return Err(LibraryError::InvalidLabel { index, byte });
+    }
+    Ok(())
+}
+
+/// The stored values as rows of `storage`, f32 values screened for non-finite ones.
+fn screened_rows<'a>(features: &'a [u8], storage: &Storage) -> Result<Rows<'a>, LibraryError> {
+    match storage {
+        Storage::F32 => {
+            if let Some(index) = features
+                .as_chunks::<4>()
+                .0
+                .iter()
+                .position(|c| !f32::from_le_bytes(*c).is_finite())
+            {
+                return Err(LibraryError::NonFiniteFeature { index });
+            }
+            Ok(Rows::Le(features))
+        }
+        // Every byte is a valid i8 and the steps were checked finite: nothing to screen.
+        Storage::I8 { .. } => Ok(Rows::I8(features)),
+    }
+}
+
 impl<'a> Table<'a> {
     /// Decodes and validates a library file (see the module docs for the checks). Borrows
     /// `bytes`; allocates nothing.
     pub fn decode(bytes: &'a [u8]) -> Result<Table<'a>, LibraryError> {
-        let got = bytes.len();
-        let magic_len = got.min(MAGIC.len());
-        if bytes[..magic_len] != MAGIC[..magic_len] {
-            return Err(LibraryError::BadMagic);
-        }
-        if got < PREAMBLE_LEN {
-            return Err(LibraryError::Truncated {
-                needed: PREAMBLE_LEN,
-                got,
-            });
-        }
-        if bytes[4] != FORMAT_VERSION {
-            return Err(LibraryError::UnsupportedVersion {
-                found: bytes[4],
-                supported: FORMAT_VERSION,
-            });
-        }
-        let payload_len = u32::from_le_bytes([bytes[5], bytes[6], bytes[7], bytes[8]]) as usize;
-        let needed = PREAMBLE_LEN.saturating_add(payload_len).saturating_add(4);
-        if got < needed {
-            return Err(LibraryError::Truncated { needed, got });
-        }
-        if got > needed {
-            return Err(LibraryError::TrailingBytes {
-                extra: got - needed,
-            });
-        }
-        let (content, crc_bytes) = bytes.split_at(needed - 4);
-        let stored = u32::from_le_bytes([crc_bytes[0], crc_bytes[1], crc_bytes[2], crc_bytes[3]]);
-        let computed = CRC.checksum(content);
-        if stored != computed {
-            return Err(LibraryError::CrcMismatch { stored, computed });
-        }
-        let (p, rest): (PayloadRef<'a>, _) = postcard::take_from_bytes(&content[PREAMBLE_LEN..])
-            .map_err(|_| LibraryError::Malformed)?;
+        let payload = checked_frame(bytes)?;
+        let (p, rest): (PayloadRef<'a>, _) =
+            postcard::take_from_bytes(payload).map_err(|_| LibraryError::Malformed)?;
         if !rest.is_empty() {
             return Err(LibraryError::Inconsistent("bytes after the payload"));
         }
-        check_window(&p.header)?;
-        let dim = p.header.feature_set.dim();
-        if !p.header.scaling.is_valid_for(dim) {
-            return Err(LibraryError::Inconsistent(
-                "scaling does not match the feature set",
-            ));
-        }
-        if !p.header.is_valid() {
-            return Err(LibraryError::Inconsistent(
-                "sensor position, rejection rule, 2S rule or storage out of range",
-            ));
-        }
-        let value_bytes = p.header.value_bytes();
-        let entries = p.entries as usize;
-        if p.labels.len() != entries {
-            return Err(LibraryError::Inconsistent(
-                "label count differs from entry count",
-            ));
-        }
-        if entries
-            .checked_mul(dim)
-            .and_then(|n| n.checked_mul(value_bytes))
-            != Some(p.features.len())
-        {
-            return Err(LibraryError::Inconsistent(
-                "feature array length differs from entries x dim",
-            ));
-        }
-        if let Some((index, &byte)) = p
-            .labels
-            .iter()
-            .enumerate()
-            .find(|(_, b)| WakeLabel::from_u8(**b).is_none())
-        {
-            return Err(LibraryError::InvalidLabel { index, byte });
-        }
-        let rows = match p.header.storage {
-            Storage::F32 => {
-                if let Some(index) = p
-                    .features
-                    .as_chunks::<4>()
-                    .0
-                    .iter()
-                    .position(|c| !f32::from_le_bytes(*c).is_finite())
-                {
-                    return Err(LibraryError::NonFiniteFeature { index });
-                }
-                Rows::Le(p.features)
-            }
-            // Every byte is a valid i8 and the steps were checked finite: nothing to screen.
-            Storage::I8 { .. } => Rows::I8(p.features),
-        };
+        check_header(&p.header)?;
+        check_counts(&p)?;
+        let rows = screened_rows(p.features, &p.header.storage)?;
         let (first_ascending, gate_feature) = search_order(rows, &p.header);
         Ok(Table {
-            len: entries,
+            len: p.entries as usize,
             rows,
             labels: Labels::Bytes(p.labels),
             first_ascending,
