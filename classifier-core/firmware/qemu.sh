@@ -19,6 +19,7 @@ abs() { case "$1" in /*) printf '%s' "$1" ;; *) printf '%s/%s' "$PWD" "$1" ;; es
 mode=text
 library=
 files=()
+relative_to=
 while [ $# -gt 0 ]; do
   case "$1" in
     --library) [ $# -ge 2 ] || die "--library needs a value (paper, enhanced, field or a file)"
@@ -33,7 +34,9 @@ while [ $# -gt 0 ]; do
   esac
 done
 if [ "$mode" = bench ]; then
-  [ ${#files[@]} -gt 0 ] || files=("$here"/windows/*.csv)
+  # Relative to this directory, so the window names the image embeds (and so its flash figure)
+  # do not depend on where the repository is checked out.
+  [ ${#files[@]} -gt 0 ] || { files=("$here"/windows/*.csv); relative_to="$here/"; }
 fi
 [ ${#files[@]} -gt 0 ] || die "no CSV files given (see --help)"
 case "$library" in
@@ -50,7 +53,7 @@ flock 9
 list="$target/qemu-windows.txt"
 : > "$list"
 for f in "${files[@]}"; do
-  printf '%s\t%s\n' "$(abs "$f")" "$f" >> "$list"
+  printf '%s\t%s\n' "$(abs "$f")" "${f#"$relative_to"}" >> "$list"
 done
 
 cd "$here"
