@@ -494,6 +494,29 @@ mod tests {
         }
     }
 
+    /// `n` rows drawn from `distinct` random rows (values in steps of 0.5, so many distances
+    /// tie exactly), with random labels.
+    fn tied_rows(
+        rng: &mut ChaCha8Rng,
+        distinct: usize,
+        n: usize,
+        dim: usize,
+    ) -> (Vec<f32>, Vec<WakeLabel>) {
+        let rows: Vec<f32> = (0..distinct * dim)
+            .map(|_| rng.random_range(-3..=3) as f32 * 0.5)
+            .collect();
+        let f = (0..n)
+            .flat_map(|_| {
+                let r = rng.random_range(0..distinct);
+                rows[r * dim..(r + 1) * dim].to_vec()
+            })
+            .collect();
+        let l = (0..n)
+            .map(|_| WakeLabel::ALL[rng.random_range(0..5)])
+            .collect();
+        (f, l)
+    }
+
     /// Brute force on the i8 path's own formula (`z_j - w_j e`, terms summed in order, every
     /// entry summed in full, a stable sort): the early exit must give exactly its answer,
     /// distance ties included.
@@ -505,18 +528,7 @@ mod tests {
         let dim = set.dim();
         // 80 distinct rows, each stored 5 times at random places: every distance is tied.
         let n = 400;
-        let distinct: Vec<f32> = (0..80 * dim)
-            .map(|_| rng.random_range(-3..=3) as f32 * 0.5)
-            .collect();
-        let f: Vec<f32> = (0..n)
-            .flat_map(|_| {
-                let r = rng.random_range(0..80);
-                distinct[r * dim..(r + 1) * dim].to_vec()
-            })
-            .collect();
-        let l: Vec<WakeLabel> = (0..n)
-            .map(|_| WakeLabel::ALL[rng.random_range(0..5)])
-            .collect();
+        let (f, l) = tied_rows(&mut rng, 80, n, dim);
         let mut h = LibraryHeader::new(set, Scaling::standardize(dim, &f));
         h.storage = Storage::I8 {
             step: i8_steps(&f, &h.scaling.center),
@@ -607,18 +619,7 @@ mod tests {
         let dim = FeatureSet::Field.dim();
         for round in 0..8 {
             let n = [1, 2, 7, 40, 300, 400, 401, 1000][round];
-            let distinct: Vec<f32> = (0..60 * dim)
-                .map(|_| rng.random_range(-3..=3) as f32 * 0.5)
-                .collect();
-            let f: Vec<f32> = (0..n)
-                .flat_map(|_| {
-                    let r = rng.random_range(0..60);
-                    distinct[r * dim..(r + 1) * dim].to_vec()
-                })
-                .collect();
-            let l: Vec<WakeLabel> = (0..n)
-                .map(|_| WakeLabel::ALL[rng.random_range(0..5)])
-                .collect();
+            let (f, l) = tied_rows(&mut rng, 60, n, dim);
             let bytes = ascending_i8_table(&f, &l);
             let t = Table::decode(&bytes).unwrap();
             assert!(
