@@ -494,6 +494,15 @@ mod tests {
         }
     }
 
+    /// `nearest`'s answer as (index, distance) pairs, the form the brute-force oracles give.
+    fn found(t: &Table<'_>, q: &[f32], k: usize) -> Vec<(u32, f32)> {
+        nearest(t, q, k)
+            .unwrap()
+            .iter()
+            .map(|nb| (nb.index, nb.distance))
+            .collect()
+    }
+
     /// `n` rows drawn from `distinct` random rows (values in steps of 0.5, so many distances
     /// tie exactly), with random labels.
     fn tied_rows(
@@ -548,11 +557,7 @@ mod tests {
             };
             let all = brute_i8(&t, &q, n);
             for k in 1..=K_MAX {
-                let got: Vec<(u32, f32)> = nearest(&t, &q, k)
-                    .unwrap()
-                    .iter()
-                    .map(|nb| (nb.index, nb.distance))
-                    .collect();
+                let got = found(&t, &q, k);
                 assert_eq!(got, all[..k], "round {round} k {k}");
                 ties += usize::from(all[k - 1].1 == all[k].1);
             }
@@ -663,11 +668,7 @@ mod tests {
                 };
                 let all = brute_i8(&t, &q, n);
                 for k in 1..=K_MAX {
-                    let got: Vec<(u32, f32)> = nearest(&t, &q, k)
-                        .unwrap()
-                        .iter()
-                        .map(|nb| (nb.index, nb.distance))
-                        .collect();
+                    let got = found(&t, &q, k);
                     let want = &all[..k.min(n)];
                     assert_eq!(got, want, "n {n} case {case} k {k}");
                     ties += usize::from(k < n && all[k - 1].1 == all[k].1);
@@ -701,11 +702,7 @@ mod tests {
                 })
                 .collect();
             for k in [1, t.default_k(), K_MAX] {
-                let got: Vec<(u32, f32)> = nearest(&t, &q, k)
-                    .unwrap()
-                    .iter()
-                    .map(|nb| (nb.index, nb.distance))
-                    .collect();
+                let got = found(&t, &q, k);
                 assert_eq!(got, brute_i8(&t, &q, k), "case {case} k {k}");
             }
         }
