@@ -6,6 +6,7 @@
 //!
 //! - `weights [FACTOR...]`: each stored feature's weight times each factor (default 0.7, 1.4);
 //! - `k`: other k;
+//! - `votes`: neighbours' votes weighted by distance or rank, for several k;
 //! - `shares`: other splits of the 2000 entries over the regimes;
 //! - `clean-copies`: the library plus noise-free copies of its own wakes (all, E1, O2);
 //! - `distance`: the field validation wakes by distance h (the protocol's is 0.2 L);
@@ -24,7 +25,7 @@ use sim_study::library_build::{
 
 type Rows = Vec<(WakeLabel, Vec<f64>)>;
 
-use sim_study::f64_knn::{rows, vote_accuracy as acc};
+use sim_study::f64_knn::{VoteWeight, rows, vote_accuracy as acc, weighted_vote_accuracy};
 
 /// The library and the three validation sets.
 struct Sets {
@@ -87,6 +88,27 @@ fn k_scan(s: &Sets) {
     let lib = rows(&s.library);
     for k in [1usize, 2, 4, 5, 7] {
         s.line(&format!("k {k}"), &lib, &shipped(), k);
+    }
+}
+
+fn votes(s: &Sets) {
+    let lib = rows(&s.library);
+    let mut rules = vec![(3, VoteWeight::Count), (5, VoteWeight::Count)];
+    for k in [4, 5, 7, 9] {
+        rules.extend([1.0, 2.0].map(|p| (k, VoteWeight::InverseDistance(p))));
+    }
+    for k in [4, 5, 7] {
+        rules.push((k, VoteWeight::Rank(1.0)));
+    }
+    for (k, rule) in rules {
+        let a = |v: &Rows| weighted_vote_accuracy(&lib, v, &shipped(), k, 1000, rule);
+        println!(
+            "{:<36} field {:.3} 5dB {:.3} protocol {:.3}",
+            format!("k {k} {rule:?}"),
+            a(&s.field),
+            a(&s.field_5db),
+            a(&s.protocol)
+        );
     }
 }
 
@@ -194,12 +216,13 @@ fn main() {
         Some("weights") if numbers.is_empty() => weights(&s, &[0.7, 1.4]),
         Some("weights") => weights(&s, &numbers),
         Some("k") => k_scan(&s),
+        Some("votes") => votes(&s),
         Some("shares") => shares(&s),
         Some("clean-copies") => clean_copies(&s),
         Some("distance") => distance(&s),
         Some("density") => density(&s, numbers.first().map_or(2017, |&x| x as u64)),
         _ => eprintln!(
-            "study: weights [FACTOR...] | k | shares | clean-copies | distance | density [SEED]"
+            "study: weights [FACTOR...] | k | votes | shares | clean-copies | distance | density [SEED]"
         ),
     }
 }

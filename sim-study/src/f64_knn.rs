@@ -23,17 +23,52 @@ pub fn rows(samples: &[Sample]) -> Vec<Row> {
         .collect()
 }
 
+/// How each of the k nearest rows counts in the vote.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum VoteWeight {
+    /// One vote each (the shipped rule).
+    Count,
+    /// `(d_1 / d_i)^p`: the nearest row counts 1, farther rows less.
+    InverseDistance(f64),
+    /// `1 / i^p` for the `i`-th nearest (`i` from 1).
+    Rank(f64),
+}
+
+impl VoteWeight {
+    fn of(self, rank: usize, distance: f64, nearest: f64) -> f64 {
+        match self {
+            VoteWeight::Count => 1.0,
+            // Two rows at distance 0 count fully; a 0 nearest with a farther row gives it 0.
+            VoteWeight::InverseDistance(p) if distance > 0.0 => (nearest / distance).powf(p),
+            VoteWeight::InverseDistance(_) => 1.0,
+            VoteWeight::Rank(p) => 1.0 / (1.0 + rank as f64).powf(p),
+        }
+    }
+}
+
 /// Share of `total` validation wakes whose k-nearest vote over `lib` (features scaled by
 /// `weights` over their library standard deviation) is their class; wakes without features
 /// (`total` minus `val.len()`) count wrong. 0 when `lib` has no more than `k` rows.
 pub fn vote_accuracy(lib: &[Row], val: &[Row], weights: &[f64], k: usize, total: usize) -> f64 {
+    weighted_vote_accuracy(lib, val, weights, k, total, VoteWeight::Count)
+}
+
+/// [`vote_accuracy`] with each neighbour's vote weighted by `rule`.
+pub fn weighted_vote_accuracy(
+    lib: &[Row],
+    val: &[Row],
+    weights: &[f64],
+    k: usize,
+    total: usize,
+    rule: VoteWeight,
+) -> f64 {
     if k == 0 || lib.len() <= k {
         return 0.0;
     }
     let scale = weighted_scale(lib, weights);
     let correct: usize = val
         .par_iter()
-        .map(|q| usize::from(vote(lib, q, &scale, k) == Some(q.0.vote_class())))
+        .map(|q| usize::from(vote(lib, q, &scale, k, rule) == Some(q.0.vote_class())))
         .sum();
     correct as f64 / total.max(1) as f64
 }
@@ -50,8 +85,15 @@ fn weighted_scale(lib: &[Row], weights: &[f64]) -> Vec<f64> {
         .collect()
 }
 
-/// The class most of the `k` nearest rows vote for, ties to the nearest tied class.
-fn vote(lib: &[Row], q: &Row, scale: &[f64], k: usize) -> Option<classifier_core::VoteClass> {
+/// The class with the largest summed vote of the `k` nearest rows, ties to the nearest tied
+/// class.
+fn vote(
+    lib: &[Row],
+    q: &Row,
+    scale: &[f64],
+    k: usize,
+    rule: VoteWeight,
+) -> Option<classifier_core::VoteClass> {
     let mut ds: Vec<(f64, usize)> = lib
         .iter()
         .enumerate()
@@ -65,12 +107,13 @@ fn vote(lib: &[Row], q: &Row, scale: &[f64], k: usize) -> Option<classifier_core
     ds.select_nth_unstable_by(k, |a, b| a.0.total_cmp(&b.0));
     let mut top: Vec<_> = ds[..k].to_vec();
     top.sort_by(|a, b| a.0.total_cmp(&b.0));
-    let mut counts = [0usize; 4];
-    for &(_, i) in &top {
-        counts[lib[i].0.vote_class() as usize] += 1;
+    let nearest = top.first()?.0.sqrt();
+    let mut sums = [0.0f64; 4];
+    for (rank, &(d2, i)) in top.iter().enumerate() {
+        sums[lib[i].0.vote_class() as usize] += rule.of(rank, d2.sqrt(), nearest);
     }
-    let max = counts.iter().copied().max()?;
+    let max = sums.iter().copied().fold(f64::NEG_INFINITY, f64::max);
     top.iter()
         .map(|&(_, i)| lib[i].0.vote_class())
-        .find(|c| counts[*c as usize] == max)
+        .find(|c| sums[*c as usize] == max)
 }
