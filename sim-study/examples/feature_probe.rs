@@ -10,9 +10,12 @@
 //! - `sideband`: log power within 40% of the fundamental, outside its 5 bins, over the 5 bins;
 //! - `env32`, `env_ac1`, `env_slope`, `env_detrended`: the coarse envelope's neighbours (32
 //!   segments; lag-1 autocorrelation, linear trend and detrended spread of the 16 segments);
-//! - `crest_neg`: the feature the fine envelope variation replaced.
+//! - `crest_neg`: the feature the fine envelope variation replaced;
+//! - `periodicity1/2/4/8`: the normalized autocorrelation `E[x(t) x(t + L)] / (var - noise)` at
+//!   the lag within 3% of 1, 2, 4 or 8 passing periods (`1 / mu`) where it is largest (a rigid
+//!   street repeats itself, moving pairs do not), and `ln_aperiodic1/4`: `ln(1 - r)` at 1 and 4.
 //!
-//! `cargo run --release -p sim-study --example feature_probe`
+//! `cargo run --release -p sim-study --example feature_probe [-- NAME_PREFIX]`
 use classifier_core::WakeLabel;
 use classifier_core::config::{DT, WINDOW_LEN};
 use classifier_core::features::field::{
@@ -23,9 +26,16 @@ use classifier_core::spectrum::{Spectrum, Taper};
 use rayon::prelude::*;
 use sim_physics::dataset::{Draw, Envelope, envelope_draws};
 use sim_physics::signal::{SensorConfig, SensorModel};
+use sim_study::f64_knn;
 use sim_study::library_build::to_window;
 
-const NAMES: [&str; 15] = [
+const NAMES: [&str; 21] = [
+    "periodicity1",
+    "periodicity2",
+    "periodicity4",
+    "periodicity8",
+    "ln_aperiodic1",
+    "ln_aperiodic4",
     "asym4",
     "asym8",
     "asym16",
@@ -143,6 +153,33 @@ fn sideband(sp: &Spectrum, k1: usize, noise: f32) -> f64 {
     finite(((side + 1e-12) / (near + 1e-12)).ln())
 }
 
+/// Normalized autocorrelation `E[x(t) x(t + L)] / (var - noise)` at the lag within 3% of
+/// `lag` (samples, fractional lags by linear interpolation) where it is largest.
+fn periodicity(w: &[f32], mean: f32, noise: f32, lag: f64) -> f64 {
+    let x: Vec<f64> = w.iter().map(|&v| (v - mean) as f64).collect();
+    let var = x.iter().map(|v| v * v).sum::<f64>() / x.len() as f64 - noise as f64;
+    let at = |l: f64| {
+        let (i, f) = (l.floor() as usize, l - l.floor());
+        if i + 2 >= x.len() {
+            return 0.0;
+        }
+        let n = x.len() - i - 1;
+        (0..n)
+            .map(|t| x[t] * ((1.0 - f) * x[t + i] + f * x[t + i + 1]))
+            .sum::<f64>()
+            / n as f64
+    };
+    let mut best = f64::NEG_INFINITY;
+    let steps = ((0.03 * lag) / 0.25).ceil() as i64;
+    for s in -steps..=steps {
+        let l = lag + 0.25 * s as f64;
+        if l >= 1.0 {
+            best = best.max(at(l));
+        }
+    }
+    finite(best / var.max(1e-30))
+}
+
 fn row(model: &SensorModel, d: &Draw) -> Option<Row> {
     let s = d.simulate(model).ok()?;
     let w = to_window(&s.samples).ok()?;
@@ -153,7 +190,22 @@ fn row(model: &SensorModel, d: &Draw) -> Option<Row> {
     let quarter = ((0.25 / (e.fit.mu.max(0.05) * DT)).round() as usize).clamp(1, 400);
     let k1 = ((e.fundamental / sp.df()).round() as usize).max(1);
     let (ac1, slope, detrended) = envelope_shape(&segments(&w[..], m.mean, noise, 16));
+    let period = 1.0 / (e.fit.mu.max(0.05) as f64 * DT as f64);
+    let per = |times: f64| {
+        if times * period < 0.6 * WINDOW_LEN as f64 {
+            periodicity(&w[..], m.mean, noise, times * period)
+        } else {
+            0.0
+        }
+    };
+    let (p1, p2, p4, p8) = (per(1.0), per(2.0), per(4.0), per(8.0));
     let cand = [
+        p1,
+        p2,
+        p4,
+        p8,
+        finite((1.0 - p1).max(1e-4).ln()),
+        finite((1.0 - p4).max(1e-4).ln()),
         asym(&w[..], noise, 4),
         asym(&w[..], noise, 8),
         asym(&w[..], noise, 16),
@@ -188,47 +240,13 @@ fn features(r: &Row, c: Option<usize>) -> Vec<f64> {
 }
 
 /// Share of 1000 validation wakes whose k-nearest vote (ties to the nearest tied class) is their
-/// class; wakes without features count wrong.
+/// class, with candidate `c` (if any) after the stored features; wakes without features count
+/// wrong.
 fn accuracy(lib: &[Row], val: &[Row], c: Option<usize>, w: &[f64], k: usize) -> f64 {
-    let lib_v: Vec<Vec<f64>> = lib.iter().map(|r| features(r, c)).collect();
-    let n = lib.len() as f64;
-    let scale: Vec<f64> = (0..w.len())
-        .map(|j| {
-            let m = lib_v.iter().map(|r| r[j]).sum::<f64>() / n;
-            let v = lib_v.iter().map(|r| (r[j] - m).powi(2)).sum::<f64>() / n;
-            w[j] / v.sqrt().max(1e-12)
-        })
-        .collect();
-    let correct: usize = val
-        .par_iter()
-        .map(|q| {
-            let qv = features(q, c);
-            let mut ds: Vec<(f64, usize)> = lib_v
-                .iter()
-                .enumerate()
-                .map(|(i, r)| {
-                    let d2 = (0..w.len())
-                        .map(|j| ((qv[j] - r[j]) * scale[j]).powi(2))
-                        .sum::<f64>();
-                    (d2, i)
-                })
-                .collect();
-            ds.select_nth_unstable_by(k, |a, b| a.0.total_cmp(&b.0));
-            let mut top = ds[..k].to_vec();
-            top.sort_by(|a, b| a.0.total_cmp(&b.0));
-            let mut counts = [0usize; 4];
-            for &(_, i) in &top {
-                counts[lib[i].label.vote_class() as usize] += 1;
-            }
-            let max = counts.iter().copied().max().unwrap_or(0);
-            let class = top
-                .iter()
-                .map(|&(_, i)| lib[i].label.vote_class())
-                .find(|c| counts[*c as usize] == max);
-            usize::from(class == Some(q.label.vote_class()))
-        })
-        .sum();
-    correct as f64 / 1000.0
+    let with = |rows: &[Row]| -> Vec<f64_knn::Row> {
+        rows.iter().map(|r| (r.label, features(r, c))).collect()
+    };
+    f64_knn::vote_accuracy(&with(lib), &with(val), w, k, 1000)
 }
 
 fn main() {
@@ -255,7 +273,12 @@ fn main() {
         .iter()
         .position(|&n| n == "fundamental_fraction")
         .expect("fundamental_fraction is stored");
-    for (c, name) in NAMES.iter().enumerate() {
+    let only = std::env::args().nth(1).unwrap_or_default();
+    for (c, name) in NAMES
+        .iter()
+        .enumerate()
+        .filter(|(_, n)| n.starts_with(&only))
+    {
         for wc in [1.0, 2.0] {
             let mut w = base.clone();
             w.push(wc);
