@@ -7,9 +7,11 @@
 //! - the split of 2000 entries over the regimes (`library_build::FIELD_SHARES`), and larger
 //!   libraries for reference;
 //! - Wilson editing of a larger pool (`library_build::edit_pool`);
-//! - the rejection margin and the i8 step quantile (`library_build::assemble_with`).
+//! - the rejection margin and the i8 step quantile (`library_build::assemble_with`);
+//! - with `mix`, only: libraries with protocol wakes (library seed 2017 + 500 000, so no field
+//!   draw is repeated) in place of some 2P or 2S field wakes, or on top of the shipped entries.
 //!
-//! `cargo run --release -p sim-study --example library_select [-- POOL_PER_REGIME]`
+//! `cargo run --release -p sim-study --example library_select [-- [mix] POOL_PER_REGIME]`
 use classifier_core::WakeLabel;
 use classifier_core::classify::classify;
 use classifier_core::features::FeatureSet;
@@ -93,7 +95,7 @@ fn report(name: &str, lib: &AssembledLibrary, v: &Validation) {
         WakeLabel::O1.to_u8() as usize,
     );
     println!(
-        "{name:<40} n {:>4}: field {f:.3} ({fu} unknown) protocol {p:.3} ({pu}) 5 dB {f5:.3} ({f5u}) non-wakes rejected {rejected:.3}; O2->vK {} O2->E1 {} E1->O1 {} O1->E1 {}",
+        "{name:<66} n {:>4}: field {f:.3} ({fu} unknown) protocol {p:.3} ({pu}) 5 dB {f5:.3} ({f5u}) non-wakes rejected {rejected:.3}; O2->vK {} O2->E1 {} E1->O1 {} O1->E1 {}",
         lib.labels.len(),
         fc[o2][0],
         fc[o2][e1],
@@ -106,11 +108,42 @@ fn field(entries: &[Sample]) -> AssembledLibrary {
     assemble_with(entries, FeatureSet::Field, 0.5, 1.0)
 }
 
+/// Libraries of the shipped size whose E1, O1 and O2 entries are partly protocol wakes.
+fn mix(model: &SensorModel, pool: &[Sample], v: &Validation) {
+    let protocol = extract_protocol(
+        model,
+        Envelope::Paper,
+        200,
+        DEFAULT_SEED + 500_000,
+        FeatureSet::Field,
+        false,
+    )
+    .expect("protocol pool");
+    // (field entries, protocol entries) per regime: protocol wakes in place of 2P field wakes,
+    // in place of 2S field wakes (same 2000 entries), and on top of the shipped entries.
+    for (from_field, from_protocol) in [
+        ([350, 350, 350, 350, 450], [0, 0, 50, 50, 50]),
+        ([350, 350, 300, 300, 400], [0, 0, 100, 100, 100]),
+        ([350, 350, 200, 200, 300], [0, 0, 200, 200, 200]),
+        ([250, 250, 400, 400, 500], [0, 0, 67, 67, 66]),
+        ([350, 350, 400, 400, 500], [0, 0, 67, 67, 67]),
+        ([350, 350, 400, 400, 500], [0, 0, 133, 133, 133]),
+        ([350, 350, 400, 400, 500], [0, 0, 200, 200, 200]),
+    ] {
+        let mut entries = take_counts(pool, from_field);
+        entries.extend(take_counts(&protocol, from_protocol));
+        let name = format!("field {from_field:?} + protocol {from_protocol:?}");
+        report(&name, &field(&entries), v);
+    }
+}
+
 fn main() {
-    let pool_per_regime: usize = std::env::args()
-        .nth(1)
-        .and_then(|a| a.parse().ok())
-        .unwrap_or(800);
+    let mut args: Vec<String> = std::env::args().skip(1).collect();
+    let with_mix = args.first().is_some_and(|a| a == "mix");
+    if with_mix {
+        args.remove(0);
+    }
+    let pool_per_regime: usize = args.first().and_then(|a| a.parse().ok()).unwrap_or(800);
     let model = SensorModel::new(&SensorConfig::default()).expect("sensor model");
     let pool = extract_protocol(
         &model,
@@ -122,6 +155,15 @@ fn main() {
     )
     .expect("library pool");
     let v = validation(&model);
+    if with_mix {
+        report(
+            "shipped",
+            &field(&take_counts(&pool, [350, 350, 400, 400, 500])),
+            &v,
+        );
+        mix(&model, &pool, &v);
+        return;
+    }
     for per in [400, 600, 800]
         .into_iter()
         .filter(|&p| p <= pool_per_regime)

@@ -1,0 +1,235 @@
+//! Whether a full linear metric beats the field set's diagonal weights: neighbourhood
+//! components analysis (Goldberger et al. 2004) learns a matrix `A` on the library's own
+//! z-scored rows (leave-one-out soft nearest neighbour over the vote classes), starting from
+//! `diag(WEIGHTS)`; every fifth iterate is scored on the validation seeds (field wakes 555 and
+//! 557, field wakes at 5 dB 557, protocol wakes 556; library seed 2017 as `build-library`
+//! builds it) with the f64 kNN at k = 3, without rejection.
+//!
+//! With `PROTOCOL_PER_2P`, the library also holds that many protocol wakes of each 2P regime.
+//! At the end, the last `A` is scored again with its off-diagonal terms dropped (all of them,
+//! or those below 0.1 or 0.2 of the smaller of their two diagonal terms).
+//!
+//! `cargo run --release -p sim-study --example metric_learn [-- ITERATIONS STEP [PROTOCOL_PER_2P]]`
+use classifier_core::features::FeatureSet;
+use classifier_core::features::field::WEIGHTS;
+use rayon::prelude::*;
+use sim_physics::dataset::{Draw, Envelope, envelope_draws};
+use sim_physics::signal::{SensorConfig, SensorModel};
+use sim_study::f64_knn::{Row, rows, vote_accuracy};
+use sim_study::library_build::{
+    DEFAULT_SEED, Sample, build, extract_protocol, simulate_and_extract, take_counts,
+};
+
+const D: usize = WEIGHTS.len();
+type Matrix = [[f64; D]; D];
+
+fn z_scored(lib: &[Row], set: &[Row]) -> Vec<Row> {
+    let n = lib.len() as f64;
+    let (mut m, mut s) = ([0.0; D], [0.0; D]);
+    for j in 0..D {
+        m[j] = lib.iter().map(|r| r.1[j]).sum::<f64>() / n;
+        s[j] = (lib.iter().map(|r| (r.1[j] - m[j]).powi(2)).sum::<f64>() / n)
+            .sqrt()
+            .max(1e-12);
+    }
+    set.iter()
+        .map(|r| (r.0, (0..D).map(|j| (r.1[j] - m[j]) / s[j]).collect()))
+        .collect()
+}
+
+fn apply(a: &Matrix, set: &[Row]) -> Vec<Row> {
+    set.iter()
+        .map(|r| {
+            let v = (0..D)
+                .map(|i| (0..D).map(|j| a[i][j] * r.1[j]).sum::<f64>())
+                .collect();
+            (r.0, v)
+        })
+        .collect()
+}
+
+/// NCA objective (expected leave-one-out hits) and its gradient with respect to `a`.
+fn objective(a: &Matrix, z: &[Row]) -> (f64, Matrix) {
+    let t = apply(a, z);
+    let (f, outer) = (0..z.len())
+        .into_par_iter()
+        .map(|i| {
+            let d2: Vec<f64> = t
+                .iter()
+                .map(|r| (0..D).map(|j| (r.1[j] - t[i].1[j]).powi(2)).sum::<f64>())
+                .collect();
+            let min = d2
+                .iter()
+                .enumerate()
+                .filter(|&(k, _)| k != i)
+                .map(|(_, &d)| d)
+                .fold(f64::INFINITY, f64::min);
+            let mut p: Vec<f64> = d2.iter().map(|&d| (min - d).exp()).collect();
+            p[i] = 0.0;
+            let sum: f64 = p.iter().sum();
+            p.iter_mut().for_each(|x| *x /= sum);
+            let class = z[i].0.vote_class();
+            let p_i: f64 = (0..z.len())
+                .filter(|&k| z[k].0.vote_class() == class)
+                .map(|k| p[k])
+                .sum();
+            let mut g = [[0.0; D]; D];
+            for k in 0..z.len() {
+                if p[k] < 1e-12 {
+                    continue;
+                }
+                let c = if z[k].0.vote_class() == class {
+                    p_i * p[k] - p[k]
+                } else {
+                    p_i * p[k]
+                };
+                let x: Vec<f64> = (0..D).map(|j| z[i].1[j] - z[k].1[j]).collect();
+                for r in 0..D {
+                    for s in 0..D {
+                        g[r][s] += c * x[r] * x[s];
+                    }
+                }
+            }
+            (p_i, g)
+        })
+        .reduce(
+            || (0.0, [[0.0; D]; D]),
+            |(fa, ga), (fb, gb)| {
+                let mut g = ga;
+                for r in 0..D {
+                    for s in 0..D {
+                        g[r][s] += gb[r][s];
+                    }
+                }
+                (fa + fb, g)
+            },
+        );
+    // d f / d A = 2 A sum_i (p_i sum_k p_ik x x' - sum_{k in C_i} p_ik x x')
+    let mut grad = [[0.0; D]; D];
+    for r in 0..D {
+        for s in 0..D {
+            grad[r][s] = 2.0 * (0..D).map(|m| a[r][m] * outer[m][s]).sum::<f64>();
+        }
+    }
+    (f, grad)
+}
+
+fn score(a: &Matrix, lib: &[Row], sets: &[(&str, &[Row])]) -> String {
+    let tl = apply(a, lib);
+    let n = tl.len() as f64;
+    let sd: Vec<f64> = (0..D)
+        .map(|j| {
+            let m = tl.iter().map(|r| r.1[j]).sum::<f64>() / n;
+            (tl.iter().map(|r| (r.1[j] - m).powi(2)).sum::<f64>() / n).sqrt()
+        })
+        .collect();
+    sets.iter()
+        .map(|(name, v)| {
+            let tv = apply(a, v);
+            format!("{name} {:.3}", vote_accuracy(&tl, &tv, &sd, 3, 1000))
+        })
+        .collect::<Vec<_>>()
+        .join(" ")
+}
+
+/// The shipped library's entries, plus `protocol_per_2p` protocol wakes of each 2P regime
+/// (library seed 2017 + 500 000, as `library_select mix`).
+fn library_samples(model: &SensorModel, protocol_per_2p: usize) -> Vec<Sample> {
+    let mut entries = build(
+        model,
+        Envelope::Field,
+        400,
+        DEFAULT_SEED,
+        FeatureSet::Field,
+        false,
+    )
+    .expect("library")
+    .samples;
+    if protocol_per_2p > 0 {
+        let protocol = extract_protocol(
+            model,
+            Envelope::Paper,
+            protocol_per_2p,
+            DEFAULT_SEED + 500_000,
+            FeatureSet::Field,
+            false,
+        )
+        .expect("protocol entries");
+        let n = protocol_per_2p;
+        entries.extend(take_counts(&protocol, [0, 0, n, n, n]));
+    }
+    entries
+}
+
+fn main() {
+    let args: Vec<f64> = std::env::args()
+        .skip(1)
+        .filter_map(|a| a.parse().ok())
+        .collect();
+    let iterations = args.first().map_or(60, |&x| x as usize);
+    let step = args.get(1).copied().unwrap_or(0.002);
+    let model = SensorModel::new(&SensorConfig::default()).expect("sensor model");
+    let protocol_per_2p = args.get(2).map_or(0, |&x| x as usize);
+    let library = rows(&library_samples(&model, protocol_per_2p));
+    println!("library {} rows", library.len());
+    let sim = |env, seed, snr: Option<f64>| {
+        let draws: Vec<Draw> = envelope_draws(env, 200, seed)
+            .iter()
+            .map(|d| snr.map_or(*d, |s| d.with_snr(s)))
+            .collect();
+        rows(&simulate_and_extract(&model, &draws, 0, FeatureSet::Field, false).expect("wakes"))
+    };
+    let z = z_scored(&library, &library);
+    let field = z_scored(&library, &sim(Envelope::Field, 555, None));
+    let field_557 = z_scored(&library, &sim(Envelope::Field, 557, None));
+    let field_5db = z_scored(&library, &sim(Envelope::Field, 557, Some(5.0)));
+    let protocol = z_scored(&library, &sim(Envelope::Paper, 556, None));
+    let sets: [(&str, &[Row]); 4] = [
+        ("field", &field),
+        ("field 557", &field_557),
+        ("5dB", &field_5db),
+        ("protocol", &protocol),
+    ];
+    let mut a = [[0.0; D]; D];
+    for (i, row) in a.iter_mut().enumerate() {
+        row[i] = f64::from(WEIGHTS[i]);
+    }
+    for it in 0..=iterations {
+        let (f, g) = objective(&a, &z);
+        if it % 5 == 0 {
+            println!(
+                "iter {it:>3} loo {:.4} {}",
+                f / z.len() as f64,
+                score(&a, &z, &sets)
+            );
+        }
+        for r in 0..D {
+            for s in 0..D {
+                a[r][s] += step * g[r][s];
+            }
+        }
+    }
+    let mut diag = [[0.0; D]; D];
+    for i in 0..D {
+        diag[i][i] = a[i][i];
+    }
+    println!("diagonal only: {}", score(&diag, &z, &sets));
+    for cut in [0.1, 0.2] {
+        let mut sparse = a;
+        let mut kept = 0;
+        for (i, row) in sparse.iter_mut().enumerate() {
+            for (j, x) in row.iter_mut().enumerate() {
+                if i != j && x.abs() < cut * a[i][i].abs().min(a[j][j].abs()) {
+                    *x = 0.0;
+                } else if i != j {
+                    kept += 1;
+                }
+            }
+        }
+        println!(
+            "off-diagonals above {cut} ({kept} kept): {}",
+            score(&sparse, &z, &sets)
+        );
+    }
+    println!("A = {a:?}");
+}
