@@ -32,23 +32,26 @@ use crate::monitor::{Event, Flow, Monitor, Receipt, Stats};
 use crate::procs::{Binaries, Domain, Supervised, ensure_binaries, start_classifier};
 use cpu::CpuSnapshot;
 use pipeline::Percentiles;
+use pipeline::cli::limits;
 use report::RunReport;
 use stages::Breakdown;
 use warm::WarmPeer;
 
 #[derive(clap::Args)]
 pub struct Args {
-    /// Windows (results) to measure.
-    #[arg(long, default_value_t = 1000)]
+    /// Windows (results) to measure, 1..=10^6 (with --warmup and --hop: at most 10^5 wakes of
+    /// stream, which are simulated before sending).
+    #[arg(long, default_value_t = 1000, value_parser = pipeline::cli::range::int_in(1u64, 1_000_000))]
     windows: u64,
-    /// Classify a sliding window every H samples (more windows per second of stream).
-    #[arg(long, default_value_t = 256)]
+    /// Classify a sliding window every H samples (more windows per second of stream),
+    /// 1..=65536.
+    #[arg(long, default_value_t = 256, value_parser = pipeline::cli::range::int_in(1, limits::MAX_HOP))]
     hop: u64,
-    /// Stream speed in multiples of real time.
-    #[arg(long, default_value_t = 100.0)]
+    /// Stream speed in multiples of real time, (0, 10^4].
+    #[arg(long, default_value_t = 100.0, value_parser = pipeline::cli::range::f64_above(0.0, limits::MAX_RATE))]
     rate: f64,
-    /// Results to discard before measuring (start-up).
-    #[arg(long, default_value_t = 20)]
+    /// Results to discard before measuring (start-up), 0..=10^5.
+    #[arg(long, default_value_t = 20, value_parser = pipeline::cli::range::int_in(0u64, 100_000))]
     warmup: u64,
     #[command(flatten)]
     wait: WaitArgs,
@@ -147,11 +150,16 @@ fn pin(cores: &[core_affinity::CoreId], index: usize) -> bool {
 }
 
 pub fn run(args: Args, names: &ServiceNames, as_json: bool) -> anyhow::Result<()> {
-    pipeline::cli::require(args.windows > 0 && args.hop > 0, || {
-        "--windows and --hop must be positive".to_string()
-    })?;
-    pipeline::cli::require(args.rate.is_finite() && args.rate > 0.0, || {
-        format!("--rate must be a positive number, got {}", args.rate)
+    let wakes = stream_wakes(&args);
+    pipeline::cli::require(wakes <= limits::MAX_PRECOMPUTED_WAKES, || {
+        format!(
+            "--windows {} --warmup {} --hop {} need {wakes} wakes of stream; at most {} are \
+             simulated before sending (fewer windows or a shorter hop)",
+            args.windows,
+            args.warmup,
+            args.hop,
+            limits::MAX_PRECOMPUTED_WAKES
+        )
     })?;
     let strategies = strategies(&args);
     let binaries = ensure_binaries()?;
@@ -479,7 +487,7 @@ fn start_pipeline(
         // Enough wakes for every window (plus slack), simulated before sending starts so the
         // publisher's core sees no simulation bursts during the measurement.
         "--wakes".into(),
-        ((args.warmup + args.windows) * args.hop / WINDOW_LEN as u64 + 3).to_string(),
+        stream_wakes(args).to_string(),
         "--precompute".into(),
     ];
     let (stream, _) = Supervised::start(
@@ -490,6 +498,12 @@ fn start_pipeline(
         None,
     )?;
     Ok((classifier, stream))
+}
+
+/// Wakes the publisher streams for `args`: every window (warm-up included) plus slack. The
+/// argument ranges keep the product far inside u64.
+fn stream_wakes(args: &Args) -> u64 {
+    (args.warmup + args.windows) * args.hop / WINDOW_LEN as u64 + 3
 }
 
 #[cfg(test)]

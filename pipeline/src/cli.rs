@@ -86,6 +86,9 @@ pub mod limits {
     pub const MAX_WAKES: u64 = 1_000_000_000;
     /// Largest `--hop`, samples (16 windows).
     pub const MAX_HOP: u64 = 65_536;
+    /// Most wakes a stream simulates before it sends (`--precompute`): 16 KiB of f32 samples
+    /// each, 1.6 GiB in all.
+    pub const MAX_PRECOMPUTED_WAKES: u64 = 100_000;
 }
 
 /// clap value parsers for numeric arguments with a documented range, so clap rejects a value

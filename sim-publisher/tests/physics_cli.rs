@@ -203,6 +203,23 @@ fn bad_arguments_fail_with_one_line() {
         &["stream", "--rate", "0"],
         &["stream", "--rate", "inf"],
         &["stream", "--wakes", "0"],
+        // A distance that underflowed to a non-finite U' (exit 1), one inside the body, noise
+        // that printed 1e24 samples, and counts that aborted on allocation or would have run
+        // for days.
+        &["signal", "--wake", "vk", "--gamma", "0.4", "--h", "1e6"],
+        &["signal", "--wake", "vk", "--gamma", "0.4", "--h", "0.05"],
+        &[
+            "signal",
+            "--wake",
+            "vk",
+            "--gamma",
+            "0.4",
+            "--noise-snr",
+            "-500",
+        ],
+        &["evaluate", "--non-wakes", "99999999999"],
+        &["evaluate", "--snr-sweep", "30,-500"],
+        &["stream", "--wakes", "1000000000", "--precompute"],
     ] {
         let out = run(args);
         assert_eq!(out.status.code(), Some(2), "{args:?} is a bad argument");
@@ -245,6 +262,25 @@ fn signals_at_the_corners_of_the_argument_ranges_are_finite_or_refused() {
                 }
             }
         }
+    }
+    for (h, snr) in [("0.1", "-40"), ("5", "120"), ("5", "-40"), ("0.1", "120")] {
+        cases.push(
+            [
+                "signal",
+                "--wake",
+                "vk",
+                "--gamma",
+                "0.9",
+                "--h",
+                h,
+                "--noise-snr",
+                snr,
+                "--samples",
+                "64",
+            ]
+            .map(String::from)
+            .to_vec(),
+        );
     }
     for (wake, gamma, phase) in [("vk", "100", "-1000"), ("rvk", "1e-9", "1000")] {
         cases.push(

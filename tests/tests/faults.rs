@@ -17,6 +17,8 @@
 //!   stream is classified without a restart.
 //! - `sighup_is_a_clean_stop_for_every_binary`: nothing left in shared memory.
 //! - `a_demo_whose_classifier_dies_fails_and_says_how`.
+//! - `absurd_latency_arguments_are_refused_before_anything_starts`: exit 2 with one line from
+//!   the argument check (they used to start the pipeline and fail in a child, or overflow).
 //!
 //! Timing bounds are generous (a loaded 2-core machine); they only catch the old behaviour,
 //! where each message waited 10 s for a stalled subscriber.
@@ -24,7 +26,7 @@
 use std::time::{Duration, Instant};
 
 use lateral_line_tests::{
-    Namespace, Proc, assert_clean, field, start_classifier, start_inspector, summary_line,
+    Namespace, Proc, assert_clean, bin, field, start_classifier, start_inspector, summary_line,
 };
 use rustix::process::Signal;
 
@@ -264,4 +266,30 @@ fn a_demo_whose_classifier_dies_fails_and_says_how() {
         "{err}"
     );
     ns.remove_domain_counter();
+}
+
+#[test]
+fn absurd_latency_arguments_are_refused_before_anything_starts() {
+    for args in [
+        &["--windows", "99999999999999"][..],
+        &["--windows", "0"],
+        &["--hop", "0"],
+        &["--hop", "1000000"],
+        &["--rate", "NaN"],
+        &["--rate", "1e9"],
+        &["--warmup", "99999999999"],
+        // Each in range, together 10^5 x 16 wakes of stream to simulate up front.
+        &["--windows", "100000", "--hop", "65536"],
+    ] {
+        let out = std::process::Command::new(bin("inspector"))
+            .arg("latency")
+            .args(args)
+            .output()
+            .expect("inspector runs");
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{args:?}: {err}");
+        assert_eq!(err.trim_end().lines().count(), 1, "{args:?}: {err}");
+        // Refused by the argument check, not by a child that was started for it.
+        assert!(!err.contains("sim-publisher"), "{args:?}: {err}");
+    }
 }

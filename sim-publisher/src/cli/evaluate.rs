@@ -104,12 +104,13 @@ pub struct Args {
     /// Sensor position x/c of library and test wakes.
     #[arg(long = "sensor-x", default_value_t = 0.5, value_parser = super::parse_unit_interval)]
     sensor_x: f64,
-    /// Fixed SNRs (dB) at which the test wakes are classified again (default: 30,20,10,5,0 for
-    /// the field envelope, none for the paper's).
-    #[arg(long = "snr-sweep", value_delimiter = ',', value_parser = super::parse_finite)]
+    /// Fixed SNRs (dB), each in [-40, 120], at which the test wakes are classified again
+    /// (default: 30,20,10,5,0 for the field envelope, none for the paper's).
+    #[arg(long = "snr-sweep", value_delimiter = ',', value_parser = pipeline::cli::range::f64_in(limits::SNR_DB.0, limits::SNR_DB.1))]
     snr_sweep: Option<Vec<f64>>,
-    /// Non-wake inputs per kind for the rejection study (default: 50 in field mode, else 0).
-    #[arg(long = "non-wakes")]
+    /// Non-wake inputs per kind for the rejection study, 0..=10^4 (default: 50 in field mode,
+    /// else 0).
+    #[arg(long = "non-wakes", value_parser = pipeline::cli::range::int_in(limits::NON_WAKES.0, limits::NON_WAKES.1))]
     non_wakes: Option<usize>,
     /// Print one JSON document instead of the text tables.
     #[arg(long)]

@@ -38,6 +38,15 @@ pub const DT_MAX: f64 = 1.0;
 pub const ALPHA_DEG: (f64, f64) = (-90.0, 90.0);
 /// Thickness ratio: (0, 1].
 pub const THICKNESS_MAX: f64 = 1.0;
+/// Closest-vortex distance below the body, h / L: [0.1, 5]. Closer than 0.1 L the near row
+/// would cross the NACA 0020 (half thickness 0.1 c at x/c = 0.3, with L = c); at 5 L the
+/// signal is about 1e-14 and beyond that it underflows.
+pub const H_OVER_L: (f64, f64) = (0.1, 5.0);
+/// Sensor SNR, dB: [-40, 120] (noise 100 times the signal's standard deviation down to one
+/// millionth of it).
+pub const SNR_DB: (f64, f64) = (-40.0, 120.0);
+/// Non-wake inputs per kind of an evaluation: 0..=10^4.
+pub const NON_WAKES: (usize, usize) = (0, 10_000);
 
 /// `--panels` must be even (the body is symmetric, half the panels on each side).
 pub fn even_panels(panels: usize) -> Result<(), BadArgument> {

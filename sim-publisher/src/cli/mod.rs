@@ -29,13 +29,3 @@ pub fn parse_unit_interval(s: &str) -> Result<f64, String> {
         Err(format!("{s} must be in [0, 1]"))
     }
 }
-
-/// clap value parser: a finite number > 0 (a distance h / L).
-pub fn parse_positive(s: &str) -> Result<f64, String> {
-    let v = parse_finite(s)?;
-    if v > 0.0 {
-        Ok(v)
-    } else {
-        Err(format!("{s} must be > 0"))
-    }
-}

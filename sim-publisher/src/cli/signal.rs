@@ -60,11 +60,13 @@ pub struct Args {
     /// Panel count, even, 4..=1000.
     #[arg(long, default_value_t = 40, value_parser = pipeline::cli::range::int_in(limits::PANELS.0, limits::PANELS.1))]
     panels: usize,
-    /// Closest-vortex distance below the body, in units of L (the protocol's 0.2).
-    #[arg(long = "h", default_value_t = 0.2, value_parser = super::parse_positive)]
+    /// Closest-vortex distance below the body, in units of L, [0.1, 5] (the protocol's 0.2;
+    /// closer, the near row would cross the body).
+    #[arg(long = "h", default_value_t = 0.2, value_parser = pipeline::cli::range::f64_in(limits::H_OVER_L.0, limits::H_OVER_L.1))]
     h: f64,
-    /// White sensor noise at this SNR (dB) against the window's U' standard deviation.
-    #[arg(long = "noise-snr", value_parser = super::parse_finite)]
+    /// White sensor noise at this SNR (dB) against the window's U' standard deviation,
+    /// [-40, 120].
+    #[arg(long = "noise-snr", value_parser = pipeline::cli::range::f64_in(limits::SNR_DB.0, limits::SNR_DB.1))]
     noise_snr: Option<f64>,
     /// Seed of the sensor noise.
     #[arg(long = "noise-seed", default_value_t = 0)]

@@ -57,7 +57,8 @@ pub struct Args {
     /// injection: the classifier must flag those windows and carry on).
     #[arg(long, value_parser = pipeline::cli::range::int_in(1, u64::MAX))]
     nan_every: Option<u64>,
-    /// Simulate all `--wakes` before sending the first sample (steady sending for benchmarks).
+    /// Simulate all `--wakes` (at most 10^5) before sending the first sample (steady sending for
+    /// benchmarks).
     #[arg(long, requires = "wakes")]
     precompute: bool,
     /// Print only the final summary.
@@ -155,6 +156,13 @@ fn write_csv(dir: &std::path::Path, wake_id: u64, samples: &[f32]) -> anyhow::Re
 }
 
 pub fn run(args: Args) -> anyhow::Result<()> {
+    let precomputed = args.wakes.filter(|_| args.precompute).unwrap_or(0);
+    pipeline::cli::require(precomputed <= limits::MAX_PRECOMPUTED_WAKES, || {
+        format!(
+            "--precompute --wakes {precomputed}: at most {} wakes are simulated before sending",
+            limits::MAX_PRECOMPUTED_WAKES
+        )
+    })?;
     let seed = args.seed.unwrap_or_else(pipeline::run_id);
     if let Some(dir) = &args.dump_dir {
         std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
