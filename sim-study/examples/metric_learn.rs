@@ -13,12 +13,10 @@
 use classifier_core::features::FeatureSet;
 use classifier_core::features::field::WEIGHTS;
 use rayon::prelude::*;
-use sim_physics::dataset::{Draw, Envelope, envelope_draws};
+use sim_physics::dataset::Envelope;
 use sim_physics::signal::{SensorConfig, SensorModel};
-use sim_study::f64_knn::{Row, rows, vote_accuracy};
-use sim_study::library_build::{
-    DEFAULT_SEED, Sample, build, extract_protocol, simulate_and_extract, take_counts,
-};
+use sim_study::f64_knn::{Row, rows, simulated_rows, vote_accuracy};
+use sim_study::library_build::{DEFAULT_SEED, Sample, build, extract_protocol, take_counts};
 
 const D: usize = WEIGHTS.len();
 type Matrix = [[f64; D]; D];
@@ -172,13 +170,7 @@ fn main() {
     let protocol_per_2p = args.get(2).map_or(0, |&x| x as usize);
     let library = rows(&library_samples(&model, protocol_per_2p));
     println!("library {} rows", library.len());
-    let sim = |env, seed, snr: Option<f64>| {
-        let draws: Vec<Draw> = envelope_draws(env, 200, seed)
-            .iter()
-            .map(|d| snr.map_or(*d, |s| d.with_snr(s)))
-            .collect();
-        rows(&simulate_and_extract(&model, &draws, 0, FeatureSet::Field, false).expect("wakes"))
-    };
+    let sim = |env, seed, snr| simulated_rows(&model, env, 200, seed, snr);
     let z = z_scored(&library, &library);
     let field = z_scored(&library, &sim(Envelope::Field, 555, None));
     let field_557 = z_scored(&library, &sim(Envelope::Field, 557, None));

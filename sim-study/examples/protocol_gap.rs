@@ -25,7 +25,9 @@ use sim_study::library_build::{
 
 type Rows = Vec<(WakeLabel, Vec<f64>)>;
 
-use sim_study::f64_knn::{VoteWeight, rows, vote_accuracy as acc, weighted_vote_accuracy};
+use sim_study::f64_knn::{
+    VoteWeight, rows, simulated_rows, vote_accuracy as acc, weighted_vote_accuracy,
+};
 
 /// The library and the three validation sets.
 struct Sets {
@@ -42,13 +44,7 @@ impl Sets {
         let library = build(&model, Envelope::Field, 400, 2017, FeatureSet::Field, false)
             .expect("library")
             .samples;
-        let sim = |env, seed, snr: Option<f64>| {
-            let draws: Vec<Draw> = envelope_draws(env, 200, seed)
-                .iter()
-                .map(|d| snr.map_or(*d, |s| d.with_snr(s)))
-                .collect();
-            rows(&simulate_and_extract(&model, &draws, 0, FeatureSet::Field, false).expect("wakes"))
-        };
+        let sim = |env, seed, snr| simulated_rows(&model, env, 200, seed, snr);
         Sets {
             field: sim(Envelope::Field, 555, None),
             field_5db: sim(Envelope::Field, 557, Some(5.0)),

@@ -6,7 +6,11 @@
 use classifier_core::WakeLabel;
 use rayon::prelude::*;
 
-use crate::library_build::Sample;
+use classifier_core::features::FeatureSet;
+use sim_physics::dataset::{Draw, Envelope, envelope_draws};
+use sim_physics::signal::SensorModel;
+
+use crate::library_build::{Sample, simulate_and_extract};
 
 /// One wake: its label and its feature vector.
 pub type Row = (WakeLabel, Vec<f64>);
@@ -21,6 +25,22 @@ pub fn rows(samples: &[Sample]) -> Vec<Row> {
             Some((x.label, v))
         })
         .collect()
+}
+
+/// The feature rows of `per_regime` wakes of each regime drawn from `envelope` with `seed`,
+/// each re-noised at `snr` dB if given (a validation set of the selection studies).
+pub fn simulated_rows(
+    model: &SensorModel,
+    envelope: Envelope,
+    per_regime: usize,
+    seed: u64,
+    snr: Option<f64>,
+) -> Vec<Row> {
+    let draws: Vec<Draw> = envelope_draws(envelope, per_regime, seed)
+        .iter()
+        .map(|d| snr.map_or(*d, |s| d.with_snr(s)))
+        .collect();
+    rows(&simulate_and_extract(model, &draws, 0, FeatureSet::Field, false).expect("wakes"))
 }
 
 /// How each of the k nearest rows counts in the vote.
