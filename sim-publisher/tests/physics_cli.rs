@@ -220,6 +220,24 @@ fn bad_arguments_fail_with_one_line() {
         &["evaluate", "--non-wakes", "99999999999"],
         &["evaluate", "--snr-sweep", "30,-500"],
         &["stream", "--wakes", "1000000000", "--precompute"],
+        // Output paths that failed only after the simulation (exit 1, the work lost).
+        &[
+            "build-library",
+            "--per-regime",
+            "2",
+            "--out",
+            "/nonexistent/dir/x.lib",
+        ],
+        &["build-library", "--per-regime", "2", "--out", "/tmp"],
+        &[
+            "dataset",
+            "--per-regime",
+            "2",
+            "--out",
+            "/tmp/lateral-line-test.ds",
+            "--csv",
+            "/nonexistent/x.csv",
+        ],
     ] {
         let out = run(args);
         assert_eq!(out.status.code(), Some(2), "{args:?} is a bad argument");
@@ -315,4 +333,24 @@ fn signals_at_the_corners_of_the_argument_ranges_are_finite_or_refused() {
             assert!(text.is_empty(), "{args:?} printed rows before failing");
         }
     }
+}
+
+#[test]
+fn a_report_that_cannot_be_written_says_why_once() {
+    let out = run(&[
+        "report",
+        "--out",
+        "/proc/lateral-line-report",
+        "--tests",
+        "5",
+        "--quiet",
+    ]);
+    assert_eq!(out.status.code(), Some(1));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(err.trim_end().lines().count(), 1, "{err}");
+    assert_eq!(
+        err.matches("os error").count(),
+        1,
+        "the cause is printed once: {err}"
+    );
 }

@@ -42,6 +42,10 @@ pub struct Args {
 }
 
 pub fn run(args: Args) -> anyhow::Result<()> {
+    super::check_writable("--out", &args.out)?;
+    if let Some(csv) = &args.csv {
+        super::check_writable("--csv", csv)?;
+    }
     let model = SensorModel::new(&SensorConfig::default()).context("building the sensor model")?;
     let set = args.mode.feature_set();
     let built = library_build::build(

@@ -24,7 +24,7 @@ pub enum ReportError {
 impl std::fmt::Display for ReportError {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         match self {
-            ReportError::Io(e) => write!(f, "writing the report failed: {e}"),
+            ReportError::Io(_) => f.write_str("writing the report failed"),
             ReportError::Plot(e) => write!(f, "drawing a figure failed: {e}"),
             ReportError::Pipeline { what, .. } => write!(f, "preparing {what} failed"),
         }
