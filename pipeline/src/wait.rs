@@ -89,7 +89,7 @@ pub struct WaitArgs {
     /// (poll around the expected arrival, sleep otherwise).
     #[arg(long = "wait", value_enum, default_value_t = WaitKind::Event)]
     pub kind: WaitKind,
-    /// hybrid: microseconds of polling around each expected arrival.
+    /// hybrid: microseconds of polling around each expected arrival, 1..=10^6.
     #[arg(long, default_value_t = DEFAULT_SPIN_US, value_parser = clap::value_parser!(u64).range(1..=1_000_000))]
     pub spin_us: u64,
     /// spin, hybrid: yield the core (sched_yield) after every poll, for a receiver that shares
