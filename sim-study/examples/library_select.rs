@@ -8,6 +8,8 @@
 //!   libraries for reference;
 //! - Wilson editing of a larger pool (`library_build::edit_pool`);
 //! - the rejection margin and the i8 step quantile (`library_build::assemble_with`);
+//! - with `reject`, only: the shipped entries with the rejection distance and the O1/O2
+//!   envelope margin loosened (how many `unknown` answers were right answers lost);
 //! - with `mix`, only: libraries with protocol wakes (library seed 2017 + 500 000, so no field
 //!   draw is repeated) in place of some 2P or 2S field wakes, or on top of the shipped entries.
 //!
@@ -19,8 +21,8 @@ use classifier_core::library::Table;
 use sim_physics::dataset::{Draw, Envelope, envelope_draws};
 use sim_physics::signal::{SensorConfig, SensorModel};
 use sim_study::library_build::{
-    AssembledLibrary, DEFAULT_SEED, Sample, assemble_with, edit_pool, extract_protocol,
-    take_counts, take_per_regime,
+    AssembledLibrary, DEFAULT_SEED, ENVELOPE_CLASSES, ENVELOPE_MARGIN, ENVELOPE_QUANTILE, Sample,
+    assemble_with, edit_pool, envelope_thresholds, extract_protocol, take_counts, take_per_regime,
 };
 use sim_study::nonwake::{NonWake, NonWakeKind, non_wakes};
 
@@ -137,10 +139,35 @@ fn mix(model: &SensorModel, pool: &[Sample], v: &Validation) {
     }
 }
 
+/// The shipped entries with looser or tighter rejection: the distance times a factor, the
+/// O1/O2 envelope thresholds at another margin.
+fn reject(pool: &[Sample], v: &Validation) {
+    let entries = take_counts(pool, [350, 350, 400, 400, 500]);
+    let lib = field(&entries);
+    for factor in [1.0f32, 1.25, 1.5, f32::INFINITY] {
+        for margin in [ENVELOPE_MARGIN, 0.6, 0.4, 0.0] {
+            let mut l = lib.clone();
+            l.header.reject_distance *= factor;
+            let thresholds = envelope_thresholds(&entries, ENVELOPE_QUANTILE, margin);
+            for c in ENVELOPE_CLASSES {
+                l.header.min_envelope_variation[c as usize] = thresholds[c as usize];
+            }
+            report(
+                &format!("distance x{factor}, envelope margin {margin}"),
+                &l,
+                v,
+            );
+        }
+    }
+}
+
 fn main() {
     let mut args: Vec<String> = std::env::args().skip(1).collect();
-    let with_mix = args.first().is_some_and(|a| a == "mix");
-    if with_mix {
+    let study = args
+        .first()
+        .filter(|a| *a == "mix" || *a == "reject")
+        .cloned();
+    if study.is_some() {
         args.remove(0);
     }
     let pool_per_regime: usize = args.first().and_then(|a| a.parse().ok()).unwrap_or(800);
@@ -155,14 +182,17 @@ fn main() {
     )
     .expect("library pool");
     let v = validation(&model);
-    if with_mix {
-        report(
-            "shipped",
-            &field(&take_counts(&pool, [350, 350, 400, 400, 500])),
-            &v,
-        );
-        mix(&model, &pool, &v);
-        return;
+    match study.as_deref() {
+        Some("mix") => {
+            report(
+                "shipped",
+                &field(&take_counts(&pool, [350, 350, 400, 400, 500])),
+                &v,
+            );
+            return mix(&model, &pool, &v);
+        }
+        Some("reject") => return reject(&pool, &v),
+        _ => {}
     }
     for per in [400, 600, 800]
         .into_iter()
