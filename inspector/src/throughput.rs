@@ -19,8 +19,8 @@ use crate::procs::{Binaries, Domain, Supervised, ensure_binaries, start_classifi
 
 #[derive(clap::Args)]
 pub struct Args {
-    /// Wakes (= windows) to stream.
-    #[arg(long, default_value_t = 2000, value_parser = clap::value_parser!(u64).range(2..=1_000_000))]
+    /// Wakes (= windows) to stream, 2..=10^5 (all simulated before the first sample).
+    #[arg(long, default_value_t = 2000, value_parser = clap::value_parser!(u64).range(2..=pipeline::cli::limits::MAX_PRECOMPUTED_WAKES))]
     wakes: u64,
     #[command(flatten)]
     wait: WaitArgs,

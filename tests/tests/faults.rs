@@ -17,8 +17,9 @@
 //!   stream is classified without a restart.
 //! - `sighup_is_a_clean_stop_for_every_binary`: nothing left in shared memory.
 //! - `a_demo_whose_classifier_dies_fails_and_says_how`.
-//! - `absurd_latency_arguments_are_refused_before_anything_starts`: exit 2 with one line from
-//!   the argument check (they used to start the pipeline and fail in a child, or overflow).
+//! - `absurd_benchmark_arguments_are_refused_before_anything_starts`: `inspector latency` and
+//!   `throughput` exit 2 with one line from the argument check (they used to start the
+//!   pipeline and fail in a child, or overflow).
 //!
 //! Timing bounds are generous (a loaded 2-core machine); they only catch the old behaviour,
 //! where each message waited 10 s for a stalled subscriber.
@@ -269,7 +270,7 @@ fn a_demo_whose_classifier_dies_fails_and_says_how() {
 }
 
 #[test]
-fn absurd_latency_arguments_are_refused_before_anything_starts() {
+fn absurd_benchmark_arguments_are_refused_before_anything_starts() {
     for args in [
         &["--windows", "99999999999999"][..],
         &["--windows", "0"],
@@ -280,10 +281,14 @@ fn absurd_latency_arguments_are_refused_before_anything_starts() {
         &["--warmup", "99999999999"],
         // Each in range, together 10^5 x 16 wakes of stream to simulate up front.
         &["--windows", "100000", "--hop", "65536"],
-    ] {
+    ]
+    .map(|a| [&["latency"][..], a].concat())
+    .into_iter()
+    // More wakes than the stream it starts would simulate up front.
+    .chain([vec!["throughput", "--wakes", "1000000"]])
+    {
         let out = std::process::Command::new(bin("inspector"))
-            .arg("latency")
-            .args(args)
+            .args(&args)
             .output()
             .expect("inspector runs");
         let err = String::from_utf8_lossy(&out.stderr);
