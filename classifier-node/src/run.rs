@@ -51,8 +51,8 @@ pub struct Args {
     /// Neighbours for the vote, 0..=15 (0: the library's k).
     #[arg(long, default_value_t = 0, value_parser = pipeline::cli::range::int_in(0, classifier_core::config::K_MAX))]
     k: usize,
-    /// Service namespace (`NS/samples`, `NS/results`).
-    #[arg(long, default_value = DEFAULT_NAMESPACE)]
+    /// Service namespace (`NS/samples`, `NS/results`), at most 247 bytes.
+    #[arg(long, default_value = DEFAULT_NAMESPACE, value_parser = pipeline::cli::namespace)]
     services: String,
     /// Print only the start line and the final summary.
     #[arg(long)]

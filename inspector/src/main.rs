@@ -46,8 +46,8 @@ struct Cli {
     /// One JSON object per result instead of the terminal UI.
     #[arg(long, global = true)]
     json: bool,
-    /// Service namespace (`NS/samples`, `NS/results`).
-    #[arg(long, global = true, default_value = pipeline::DEFAULT_NAMESPACE)]
+    /// Service namespace (`NS/samples`, `NS/results`), at most 247 bytes.
+    #[arg(long, global = true, default_value = pipeline::DEFAULT_NAMESPACE, value_parser = pipeline::cli::namespace)]
     services: String,
     /// Stop after this many results, 1..=10^9 (default: until Ctrl-C).
     #[arg(long, value_parser = clap::value_parser!(u64).range(1..=1_000_000_000))]

@@ -91,6 +91,27 @@ pub mod limits {
     pub const MAX_PRECOMPUTED_WAKES: u64 = 100_000;
 }
 
+/// Longest `--services` namespace, bytes: iceoryx2 service names hold 255 bytes, and the
+/// longest suffix (`/samples`, `/results`) takes 8.
+pub const MAX_NAMESPACE_BYTES: usize = 247;
+
+/// clap value parser of a `--services` namespace: not empty (slashes at its end do not count)
+/// and at most [`MAX_NAMESPACE_BYTES`], so iceoryx2 can name its services; checked here so a
+/// bad value is a one-line argument error (exit 2) instead of a failure to open a service.
+pub fn namespace(text: &str) -> Result<String, String> {
+    let bytes = text.trim_end_matches('/').len();
+    if bytes == 0 {
+        Err("the namespace is empty".into())
+    } else if text.len() > MAX_NAMESPACE_BYTES {
+        Err(format!(
+            "the namespace has {} bytes, at most {MAX_NAMESPACE_BYTES} fit an iceoryx2 service name",
+            text.len()
+        ))
+    } else {
+        Ok(text.to_string())
+    }
+}
+
 /// clap value parsers for numeric arguments with a documented range, so clap rejects a value
 /// before any work starts with its usual one-line error (exit 2). Use as
 /// `#[arg(value_parser = cli::range::f64_in(0.0, 10.0))]`.
@@ -160,6 +181,22 @@ mod tests {
         for bad in ["3", "2001", "-1", "1e3", "100000"] {
             assert!(n(bad).is_err(), "{bad}");
         }
+    }
+
+    #[test]
+    fn a_namespace_must_fit_every_service_name_iceoryx2_can_hold() {
+        let longest = "n".repeat(MAX_NAMESPACE_BYTES);
+        let names = crate::service::ServiceNames::new(&namespace(&longest).expect("fits"));
+        for name in [names.samples(), names.results()] {
+            iceoryx2::prelude::ServiceName::new(&name).expect("iceoryx2 takes the longest name");
+        }
+        assert!(namespace(&format!("{longest}n")).is_err());
+        assert!(namespace("").is_err());
+        assert!(namespace("//").is_err());
+        assert_eq!(
+            namespace("lateral-line/test-1"),
+            Ok("lateral-line/test-1".into())
+        );
     }
 
     #[test]

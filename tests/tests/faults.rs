@@ -17,6 +17,9 @@
 //!   stream is classified without a restart.
 //! - `sighup_is_a_clean_stop_for_every_binary`: nothing left in shared memory.
 //! - `a_demo_whose_classifier_dies_fails_and_says_how`.
+//! - `a_namespace_iceoryx2_cannot_name_is_a_bad_argument_for_every_binary`: empty or longer
+//!   than a service name holds, exit 2 with one line that says why (it was exit 1 with
+//!   iceoryx2's `ExceedsMaximumLength`, or an empty namespace was taken).
 //! - `absurd_benchmark_arguments_are_refused_before_anything_starts`: `inspector latency` and
 //!   `throughput` exit 2 with one line from the argument check (they used to start the
 //!   pipeline and fail in a child, or overflow).
@@ -296,5 +299,27 @@ fn absurd_benchmark_arguments_are_refused_before_anything_starts() {
         assert_eq!(err.trim_end().lines().count(), 1, "{args:?}: {err}");
         // Refused by the argument check, not by a child that was started for it.
         assert!(!err.contains("sim-publisher"), "{args:?}: {err}");
+    }
+}
+
+#[test]
+fn a_namespace_iceoryx2_cannot_name_is_a_bad_argument_for_every_binary() {
+    let long = "x".repeat(5000);
+    for namespace in ["", long.as_str()] {
+        for (binary, args) in [
+            ("sim-publisher", &["stream", "--wakes", "1"][..]),
+            ("classifier", &["run"]),
+            ("inspector", &["--plain"]),
+        ] {
+            let out = std::process::Command::new(bin(binary))
+                .args(args)
+                .args(["--services", namespace])
+                .output()
+                .expect("binary runs");
+            let err = String::from_utf8_lossy(&out.stderr);
+            assert_eq!(out.status.code(), Some(2), "{binary}: {err}");
+            assert_eq!(err.trim_end().lines().count(), 1, "{binary}: {err}");
+            assert!(err.contains("namespace"), "{binary}: {err}");
+        }
     }
 }

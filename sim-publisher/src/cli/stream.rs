@@ -47,8 +47,8 @@ pub struct Args {
     /// Send the simulated U' without sensor noise.
     #[arg(long)]
     noise_free: bool,
-    /// Service namespace (`NS/samples`).
-    #[arg(long, default_value = DEFAULT_NAMESPACE)]
+    /// Service namespace (`NS/samples`), at most 247 bytes.
+    #[arg(long, default_value = DEFAULT_NAMESPACE, value_parser = pipeline::cli::namespace)]
     services: String,
     /// Also write each wake's samples as CSV `t,u` to DIR/wake-NNNNNN.csv.
     #[arg(long)]
