@@ -13,7 +13,7 @@
 //! - with `mix`, only: libraries with protocol wakes (library seed 2017 + 500 000, so no field
 //!   draw is repeated) in place of some 2P or 2S field wakes, or on top of the shipped entries.
 //!
-//! `cargo run --release -p sim-study --example library_select [-- [mix] POOL_PER_REGIME]`
+//! `cargo run --release -p sim-study --example library_select [-- [mix|reject] POOL_PER_REGIME]`
 use classifier_core::WakeLabel;
 use classifier_core::classify::classify;
 use classifier_core::features::FeatureSet;
@@ -21,8 +21,9 @@ use classifier_core::library::Table;
 use sim_physics::dataset::{Draw, Envelope, envelope_draws};
 use sim_physics::signal::{SensorConfig, SensorModel};
 use sim_study::library_build::{
-    AssembledLibrary, DEFAULT_SEED, ENVELOPE_CLASSES, ENVELOPE_MARGIN, ENVELOPE_QUANTILE, Sample,
-    assemble_with, edit_pool, envelope_thresholds, extract_protocol, take_counts, take_per_regime,
+    AssembledLibrary, DEFAULT_SEED, ENVELOPE_MARGIN, ENVELOPE_QUANTILE, Sample, assemble_with,
+    edit_pool, extract_protocol, gated_envelope_thresholds, regime_counts, take_counts,
+    take_per_regime,
 };
 use sim_study::nonwake::{NonWake, NonWakeKind, non_wakes};
 
@@ -106,6 +107,11 @@ fn report(name: &str, lib: &AssembledLibrary, v: &Validation) {
     );
 }
 
+/// Entries per regime of the shipped 2000-entry field library.
+fn shipped_counts() -> [usize; 5] {
+    regime_counts(FeatureSet::Field, 2000)
+}
+
 fn field(entries: &[Sample]) -> AssembledLibrary {
     assemble_with(entries, FeatureSet::Field, 0.5, 1.0)
 }
@@ -142,16 +148,14 @@ fn mix(model: &SensorModel, pool: &[Sample], v: &Validation) {
 /// The shipped entries with looser or tighter rejection: the distance times a factor, the
 /// O1/O2 envelope thresholds at another margin.
 fn reject(pool: &[Sample], v: &Validation) {
-    let entries = take_counts(pool, [350, 350, 400, 400, 500]);
+    let entries = take_counts(pool, shipped_counts());
     let lib = field(&entries);
     for factor in [1.0f32, 1.25, 1.5, f32::INFINITY] {
         for margin in [ENVELOPE_MARGIN, 0.6, 0.4, 0.0] {
             let mut l = lib.clone();
             l.header.reject_distance *= factor;
-            let thresholds = envelope_thresholds(&entries, ENVELOPE_QUANTILE, margin);
-            for c in ENVELOPE_CLASSES {
-                l.header.min_envelope_variation[c as usize] = thresholds[c as usize];
-            }
+            l.header.min_envelope_variation =
+                gated_envelope_thresholds(&entries, ENVELOPE_QUANTILE, margin);
             report(
                 &format!("distance x{factor}, envelope margin {margin}"),
                 &l,
@@ -184,11 +188,7 @@ fn main() {
     let v = validation(&model);
     match study.as_deref() {
         Some("mix") => {
-            report(
-                "shipped",
-                &field(&take_counts(&pool, [350, 350, 400, 400, 500])),
-                &v,
-            );
+            report("shipped", &field(&take_counts(&pool, shipped_counts())), &v);
             return mix(&model, &pool, &v);
         }
         Some("reject") => return reject(&pool, &v),
@@ -226,7 +226,7 @@ fn main() {
             &v,
         );
     }
-    let shipped = sim_study::library_build::regime_counts(FeatureSet::Field, 2000);
+    let shipped = shipped_counts();
     for q in [1.0, 0.999, 0.995] {
         let lib = assemble_with(&take_counts(&pool, shipped), FeatureSet::Field, 0.5, q);
         for margin in [1.0f32, 1.25] {

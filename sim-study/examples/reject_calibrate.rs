@@ -15,8 +15,8 @@ use classifier_core::library::{LibraryHeader, Table};
 use sim_physics::dataset::{Envelope, envelope_draws};
 use sim_physics::signal::{SensorConfig, SensorModel};
 use sim_study::library_build::{
-    AssembledLibrary, BuiltLibrary, DEFAULT_SEED, ENVELOPE_CLASSES, ENVELOPE_MARGIN,
-    ENVELOPE_QUANTILE, Sample, build, envelope_thresholds, leave_one_out_distances,
+    AssembledLibrary, BuiltLibrary, DEFAULT_SEED, ENVELOPE_MARGIN, ENVELOPE_QUANTILE, Sample,
+    build, envelope_thresholds, gated_envelope_thresholds, leave_one_out_distances,
     simulate_and_extract,
 };
 use sim_study::nonwake::{NonWake, NonWakeKind, non_wakes};
@@ -181,10 +181,7 @@ impl Calibration<'_> {
         for q in [0.005, 0.01, 0.02, 0.03] {
             for m in [0.6f32, 0.7, 0.8, 0.9] {
                 let mut h = self.distance_only();
-                let all = envelope_thresholds(&self.built.samples, q, m);
-                for c in ENVELOPE_CLASSES {
-                    h.min_envelope_variation[c as usize] = all[c as usize];
-                }
+                h.min_envelope_variation = gated_envelope_thresholds(&self.built.samples, q, m);
                 let t = h.min_envelope_variation.map(|x| (x * 1e4).round() / 1e4);
                 self.report(&format!("envelope q {q} x{m} = {t:?}"), &h);
             }

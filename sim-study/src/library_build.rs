@@ -452,6 +452,21 @@ pub fn envelope_thresholds(
     out
 }
 
+/// [`envelope_thresholds`] for the [`ENVELOPE_CLASSES`] only, 0 (never rejected) for the other
+/// classes: a field library header's `min_envelope_variation`.
+pub fn gated_envelope_thresholds(
+    samples: &[Sample],
+    quantile: f64,
+    margin: f32,
+) -> [f32; VoteClass::COUNT] {
+    let all = envelope_thresholds(samples, quantile, margin);
+    let mut out = [0.0f32; VoteClass::COUNT];
+    for c in ENVELOPE_CLASSES {
+        out[c as usize] = all[c as usize];
+    }
+    out
+}
+
 /// Assembles usable `samples` into a library of feature set `set` for a sensor at `sensor_x`:
 /// raw features for paper mode (conventions §9: Euclidean distance on raw V), features
 /// standardized over these entries for the enhanced set, and for the field set standardized,
@@ -513,10 +528,8 @@ pub fn assemble_with(
         features = dequantized(&header, &features);
         (features, labels, sources) = ascending_first_code(&header, features, labels, sources);
         header.reject_distance = calibrate_rejection(&header, &features, &labels);
-        let all = envelope_thresholds(samples, ENVELOPE_QUANTILE, ENVELOPE_MARGIN);
-        for c in ENVELOPE_CLASSES {
-            header.min_envelope_variation[c as usize] = all[c as usize];
-        }
+        header.min_envelope_variation =
+            gated_envelope_thresholds(samples, ENVELOPE_QUANTILE, ENVELOPE_MARGIN);
     }
     AssembledLibrary {
         header,
