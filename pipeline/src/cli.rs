@@ -91,20 +91,17 @@ pub mod limits {
     pub const MAX_PRECOMPUTED_WAKES: u64 = 100_000;
 }
 
-/// Longest `--services` namespace, bytes: iceoryx2 service names hold 255 bytes, and the
-/// longest suffix (`/samples`, `/results`) takes 8.
-pub const MAX_NAMESPACE_BYTES: usize = 247;
-
 /// clap value parser of a `--services` namespace: not empty (slashes at its end do not count)
-/// and at most [`MAX_NAMESPACE_BYTES`], so iceoryx2 can name its services; checked here so a
-/// bad value is a one-line argument error (exit 2) instead of a failure to open a service.
+/// and at most [`crate::service::ServiceNames::MAX_NAMESPACE_BYTES`], so iceoryx2 can name its services;
+/// checked here so a bad value is a one-line argument error (exit 2) instead of a failure to
+/// open a service.
 pub fn namespace(text: &str) -> Result<String, String> {
-    let bytes = text.trim_end_matches('/').len();
-    if bytes == 0 {
+    let max = crate::service::ServiceNames::MAX_NAMESPACE_BYTES;
+    if text.trim_end_matches('/').is_empty() {
         Err("the namespace is empty".into())
-    } else if text.len() > MAX_NAMESPACE_BYTES {
+    } else if text.len() > max {
         Err(format!(
-            "the namespace has {} bytes, at most {MAX_NAMESPACE_BYTES} fit an iceoryx2 service name",
+            "the namespace has {} bytes, at most {max} fit an iceoryx2 service name",
             text.len()
         ))
     } else {
@@ -185,11 +182,14 @@ mod tests {
 
     #[test]
     fn a_namespace_must_fit_every_service_name_iceoryx2_can_hold() {
-        let longest = "n".repeat(MAX_NAMESPACE_BYTES);
+        let longest = "n".repeat(crate::service::ServiceNames::MAX_NAMESPACE_BYTES);
         let names = crate::service::ServiceNames::new(&namespace(&longest).expect("fits"));
         for name in [names.samples(), names.results()] {
             iceoryx2::prelude::ServiceName::new(&name).expect("iceoryx2 takes the longest name");
         }
+        // One byte more and iceoryx2 refuses a name: the limit is the tightest, not just safe.
+        let over = crate::service::ServiceNames::new(&format!("{longest}n"));
+        assert!(iceoryx2::prelude::ServiceName::new(&over.samples()).is_err());
         assert!(namespace(&format!("{longest}n")).is_err());
         assert!(namespace("").is_err());
         assert!(namespace("//").is_err());

@@ -23,8 +23,21 @@ pub struct ServiceNames {
     pub namespace: String,
 }
 
+const SAMPLES_SUFFIX: &str = "/samples";
+const RESULTS_SUFFIX: &str = "/results";
+
 impl ServiceNames {
-    /// Names under `namespace` (must be non-empty).
+    /// Longest namespace, bytes, whose service names iceoryx2 can still hold: its service-name
+    /// capacity less the longer suffix.
+    pub const MAX_NAMESPACE_BYTES: usize = iceoryx2::constants::MAX_SERVICE_NAME_LENGTH
+        - if SAMPLES_SUFFIX.len() > RESULTS_SUFFIX.len() {
+            SAMPLES_SUFFIX.len()
+        } else {
+            RESULTS_SUFFIX.len()
+        };
+
+    /// Names under `namespace` (must be non-empty, at most [`Self::MAX_NAMESPACE_BYTES`]; the
+    /// command lines check both with `cli::namespace`).
     pub fn new(namespace: &str) -> Self {
         Self {
             namespace: namespace.trim_end_matches('/').to_string(),
@@ -33,12 +46,12 @@ impl ServiceNames {
 
     /// `NS/samples`: the sensor stream.
     pub fn samples(&self) -> String {
-        format!("{}/samples", self.namespace)
+        format!("{}{SAMPLES_SUFFIX}", self.namespace)
     }
 
     /// `NS/results`: the classification results.
     pub fn results(&self) -> String {
-        format!("{}/results", self.namespace)
+        format!("{}{RESULTS_SUFFIX}", self.namespace)
     }
 }
 
