@@ -101,8 +101,8 @@ pub struct Args {
     /// Library size of the default setting, 5..=5 x 10^4 (default: the largest size).
     #[arg(long, value_parser = pipeline::cli::range::int_in(limits::LIBRARY_SIZE.0, limits::LIBRARY_SIZE.1))]
     default_size: Option<usize>,
-    /// Sensor position x/c of library and test wakes.
-    #[arg(long = "sensor-x", default_value_t = 0.5, value_parser = super::parse_unit_interval)]
+    /// Sensor position x/c of library and test wakes, [0, 1].
+    #[arg(long = "sensor-x", default_value_t = 0.5, value_parser = pipeline::cli::range::f64_in(0.0, 1.0))]
     sensor_x: f64,
     /// Fixed SNRs (dB), each in [-40, 120], at which the test wakes are classified again
     /// (default: 30,20,10,5,0 for the field envelope, none for the paper's).
