@@ -153,11 +153,10 @@ fn sideband(sp: &Spectrum, k1: usize, noise: f32) -> f64 {
     finite(((side + 1e-12) / (near + 1e-12)).ln())
 }
 
-/// Normalized autocorrelation `E[x(t) x(t + L)] / (var - noise)` at the lag within 3% of
-/// `lag` (samples, fractional lags by linear interpolation) where it is largest.
-fn periodicity(w: &[f32], mean: f32, noise: f32, lag: f64) -> f64 {
-    let x: Vec<f64> = w.iter().map(|&v| (v - mean) as f64).collect();
-    let var = x.iter().map(|v| v * v).sum::<f64>() / x.len() as f64 - noise as f64;
+/// Normalized autocorrelation `E[x(t) x(t + L)] / signal_var` of the centred window `x` at the
+/// lag within 3% of `lag` (samples, fractional lags by linear interpolation) where it is
+/// largest.
+fn periodicity(x: &[f64], signal_var: f64, lag: f64) -> f64 {
     let at = |l: f64| {
         let (i, f) = (l.floor() as usize, l - l.floor());
         if i + 2 >= x.len() {
@@ -177,7 +176,7 @@ fn periodicity(w: &[f32], mean: f32, noise: f32, lag: f64) -> f64 {
             best = best.max(at(l));
         }
     }
-    finite(best / var.max(1e-30))
+    finite(best / signal_var.max(1e-30))
 }
 
 fn row(model: &SensorModel, d: &Draw) -> Option<Row> {
@@ -191,9 +190,12 @@ fn row(model: &SensorModel, d: &Draw) -> Option<Row> {
     let k1 = ((e.fundamental / sp.df()).round() as usize).max(1);
     let (ac1, slope, detrended) = envelope_shape(&segments(&w[..], m.mean, noise, 16));
     let period = 1.0 / (e.fit.mu.max(0.05) as f64 * DT as f64);
+    let centred: Vec<f64> = w.iter().map(|&v| (v - m.mean) as f64).collect();
+    let signal_var =
+        centred.iter().map(|v| v * v).sum::<f64>() / centred.len() as f64 - noise as f64;
     let per = |times: f64| {
         if times * period < 0.6 * WINDOW_LEN as f64 {
-            periodicity(&w[..], m.mean, noise, times * period)
+            periodicity(&centred, signal_var, times * period)
         } else {
             0.0
         }
