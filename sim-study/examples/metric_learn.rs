@@ -15,7 +15,7 @@ use classifier_core::features::field::WEIGHTS;
 use rayon::prelude::*;
 use sim_physics::dataset::Envelope;
 use sim_physics::signal::{SensorConfig, SensorModel};
-use sim_study::f64_knn::{Row, rows, simulated_rows, vote_accuracy};
+use sim_study::f64_knn::{Row, VoteWeight, rows, scaled_vote_accuracy, simulated_rows};
 use sim_study::library_build::{DEFAULT_SEED, Sample, build, extract_protocol, take_counts};
 
 const D: usize = WEIGHTS.len();
@@ -51,56 +51,10 @@ fn objective(a: &Matrix, z: &[Row]) -> (f64, Matrix) {
     let t = apply(a, z);
     let (f, outer) = (0..z.len())
         .into_par_iter()
-        .map(|i| {
-            let d2: Vec<f64> = t
-                .iter()
-                .map(|r| (0..D).map(|j| (r.1[j] - t[i].1[j]).powi(2)).sum::<f64>())
-                .collect();
-            let min = d2
-                .iter()
-                .enumerate()
-                .filter(|&(k, _)| k != i)
-                .map(|(_, &d)| d)
-                .fold(f64::INFINITY, f64::min);
-            let mut p: Vec<f64> = d2.iter().map(|&d| (min - d).exp()).collect();
-            p[i] = 0.0;
-            let sum: f64 = p.iter().sum();
-            p.iter_mut().for_each(|x| *x /= sum);
-            let class = z[i].0.vote_class();
-            let p_i: f64 = (0..z.len())
-                .filter(|&k| z[k].0.vote_class() == class)
-                .map(|k| p[k])
-                .sum();
-            let mut g = [[0.0; D]; D];
-            for k in 0..z.len() {
-                if p[k] < 1e-12 {
-                    continue;
-                }
-                let c = if z[k].0.vote_class() == class {
-                    p_i * p[k] - p[k]
-                } else {
-                    p_i * p[k]
-                };
-                let x: Vec<f64> = (0..D).map(|j| z[i].1[j] - z[k].1[j]).collect();
-                for r in 0..D {
-                    for s in 0..D {
-                        g[r][s] += c * x[r] * x[s];
-                    }
-                }
-            }
-            (p_i, g)
-        })
+        .map(|i| leave_one_out_term(i, &t, z))
         .reduce(
             || (0.0, [[0.0; D]; D]),
-            |(fa, ga), (fb, gb)| {
-                let mut g = ga;
-                for r in 0..D {
-                    for s in 0..D {
-                        g[r][s] += gb[r][s];
-                    }
-                }
-                (fa + fb, g)
-            },
+            |(fa, ga), (fb, gb)| (fa + fb, sum(&ga, &gb)),
         );
     // d f / d A = 2 A sum_i (p_i sum_k p_ik x x' - sum_{k in C_i} p_ik x x')
     let mut grad = [[0.0; D]; D];
@@ -112,19 +66,65 @@ fn objective(a: &Matrix, z: &[Row]) -> (f64, Matrix) {
     (f, grad)
 }
 
+/// Row `i`'s soft leave-one-out hit probability `p_i` (neighbours weighted by
+/// `exp(-|A x_i - A x_k|^2)` over the transformed rows `t`) and its outer-product term
+/// `sum_k (p_i p_ik - [k in C_i] p_ik) x_ik x_ik'` in the original rows `z`.
+fn leave_one_out_term(i: usize, t: &[Row], z: &[Row]) -> (f64, Matrix) {
+    let d2: Vec<f64> = t
+        .iter()
+        .map(|r| (0..D).map(|j| (r.1[j] - t[i].1[j]).powi(2)).sum::<f64>())
+        .collect();
+    // Softmax shifted by the nearest other row, so the largest weight is exp(0).
+    let min = d2
+        .iter()
+        .enumerate()
+        .filter(|&(k, _)| k != i)
+        .map(|(_, &d)| d)
+        .fold(f64::INFINITY, f64::min);
+    let mut p: Vec<f64> = d2.iter().map(|&d| (min - d).exp()).collect();
+    p[i] = 0.0;
+    let total: f64 = p.iter().sum();
+    p.iter_mut().for_each(|x| *x /= total);
+    let class = z[i].0.vote_class();
+    let same = |k: usize| z[k].0.vote_class() == class;
+    let p_i: f64 = (0..z.len()).filter(|&k| same(k)).map(|k| p[k]).sum();
+    let mut g = [[0.0; D]; D];
+    for k in (0..z.len()).filter(|&k| p[k] >= 1e-12) {
+        let c = if same(k) {
+            p_i * p[k] - p[k]
+        } else {
+            p_i * p[k]
+        };
+        let x: Vec<f64> = (0..D).map(|j| z[i].1[j] - z[k].1[j]).collect();
+        for r in 0..D {
+            for s in 0..D {
+                g[r][s] += c * x[r] * x[s];
+            }
+        }
+    }
+    (p_i, g)
+}
+
+fn sum(a: &Matrix, b: &Matrix) -> Matrix {
+    let mut out = *a;
+    for (row, other) in out.iter_mut().zip(b) {
+        for (x, y) in row.iter_mut().zip(other) {
+            *x += y;
+        }
+    }
+    out
+}
+
+/// Each validation set's f64 kNN accuracy (k = 3) in `A`'s coordinates, where the distance is
+/// plain Euclidean.
 fn score(a: &Matrix, lib: &[Row], sets: &[(&str, &[Row])]) -> String {
     let tl = apply(a, lib);
-    let n = tl.len() as f64;
-    let sd: Vec<f64> = (0..D)
-        .map(|j| {
-            let m = tl.iter().map(|r| r.1[j]).sum::<f64>() / n;
-            (tl.iter().map(|r| (r.1[j] - m).powi(2)).sum::<f64>() / n).sqrt()
-        })
-        .collect();
+    let unscaled = [1.0; D];
     sets.iter()
         .map(|(name, v)| {
             let tv = apply(a, v);
-            format!("{name} {:.3}", vote_accuracy(&tl, &tv, &sd, 3, 1000))
+            let acc = scaled_vote_accuracy(&tl, &tv, &unscaled, 3, 1000, VoteWeight::Count);
+            format!("{name} {acc:.3}")
         })
         .collect::<Vec<_>>()
         .join(" ")

@@ -82,13 +82,25 @@ pub fn weighted_vote_accuracy(
     total: usize,
     rule: VoteWeight,
 ) -> f64 {
+    scaled_vote_accuracy(lib, val, &weighted_scale(lib, weights), k, total, rule)
+}
+
+/// [`weighted_vote_accuracy`] with the distance's per-feature factors given as they are (rows
+/// already in the coordinates the distance is Euclidean in: `scale` all 1).
+pub fn scaled_vote_accuracy(
+    lib: &[Row],
+    val: &[Row],
+    scale: &[f64],
+    k: usize,
+    total: usize,
+    rule: VoteWeight,
+) -> f64 {
     if k == 0 || lib.len() <= k {
         return 0.0;
     }
-    let scale = weighted_scale(lib, weights);
     let correct: usize = val
         .par_iter()
-        .map(|q| usize::from(vote(lib, q, &scale, k, rule) == Some(q.0.vote_class())))
+        .map(|q| usize::from(vote(lib, q, scale, k, rule) == Some(q.0.vote_class())))
         .sum();
     correct as f64 / total.max(1) as f64
 }
