@@ -87,7 +87,7 @@ pub mod limits {
     /// Largest `--hop`, samples (16 windows).
     pub const MAX_HOP: u64 = 65_536;
     /// Most wakes a stream simulates before it sends (`--precompute`): 16 KiB of f32 samples
-    /// each, 1.6 GiB in all.
+    /// each, about 1.5 GiB in all.
     pub const MAX_PRECOMPUTED_WAKES: u64 = 100_000;
 }
 
