@@ -26,9 +26,13 @@ use sim_study::library_build::{
     take_per_regime,
 };
 use sim_study::nonwake::{NonWake, NonWakeKind, non_wakes};
+use sim_study::prototypes::{
+    self, FIELD_EPOCHS, FIELD_RATE, Learning, TrainingExtras, field_learning, learned_entries,
+};
 
 struct Validation {
     field: Vec<Sample>,
+    field_557: Vec<Sample>,
     protocol: Vec<Sample>,
     field_5db: Vec<Sample>,
     non_wakes: Vec<NonWake>,
@@ -45,6 +49,7 @@ fn validation(model: &SensorModel) -> Validation {
         .collect();
     Validation {
         field: sim(&envelope_draws(Envelope::Field, 200, 555)),
+        field_557: sim(&envelope_draws(Envelope::Field, 200, 557)),
         protocol: sim(&envelope_draws(Envelope::Paper, 200, 556)),
         field_5db: sim(&noisy),
         non_wakes: non_wakes(model, 50, 556, FeatureSet::Field)
@@ -78,6 +83,7 @@ fn report(name: &str, lib: &AssembledLibrary, v: &Validation) {
     let bytes = lib.encode().expect("encode");
     let table = Table::decode(&bytes).expect("decode");
     let (f, fu, fc) = score(&table, &v.field);
+    let (f7, f7u, _) = score(&table, &v.field_557);
     let (p, pu, _) = score(&table, &v.protocol);
     let (f5, f5u, _) = score(&table, &v.field_5db);
     let rejected = v
@@ -98,7 +104,7 @@ fn report(name: &str, lib: &AssembledLibrary, v: &Validation) {
         WakeLabel::O1.to_u8() as usize,
     );
     println!(
-        "{name:<66} n {:>4}: field {f:.3} ({fu} unknown) protocol {p:.3} ({pu}) 5 dB {f5:.3} ({f5u}) non-wakes rejected {rejected:.3}; O2->vK {} O2->E1 {} E1->O1 {} O1->E1 {}",
+        "{name:<66} n {:>4}: field {f:.3} ({fu} unknown) field 557 {f7:.3} ({f7u}) protocol {p:.3} ({pu}) 5 dB {f5:.3} ({f5u}) non-wakes rejected {rejected:.3}; O2->vK {} O2->E1 {} E1->O1 {} O1->E1 {}",
         lib.labels.len(),
         fc[o2][0],
         fc[o2][e1],
@@ -165,11 +171,82 @@ fn reject(pool: &[Sample], v: &Validation) {
     }
 }
 
+/// The shipped entries learned (`sim_study::prototypes`) on the shipped training wakes and on
+/// parts of them, at other step sizes and lengths, answered with k = 1 (shipped) and 3. `pool`
+/// must hold 2000 wakes per regime (the field pool of a 2000-entry library).
+fn learn(model: &SensorModel, pool: &[Sample], v: &Validation) {
+    let entries = take_counts(pool, shipped_counts());
+    let all = prototypes::simulate_extras(model, 2000, DEFAULT_SEED, false).expect("extras");
+    let parts = [
+        (
+            "field pool only",
+            TrainingExtras {
+                protocol: Vec::new(),
+                noisy: Vec::new(),
+            },
+        ),
+        (
+            "field + protocol",
+            TrainingExtras {
+                noisy: Vec::new(),
+                ..all.clone()
+            },
+        ),
+        (
+            "field + low SNR",
+            TrainingExtras {
+                protocol: Vec::new(),
+                ..all.clone()
+            },
+        ),
+        ("field + protocol + low SNR (shipped)", all),
+    ];
+    if std::env::args().any(|a| a == "--rejection") {
+        let shipped = &parts[3].1;
+        let training = shipped.for_size(pool, 2000);
+        let lib = field(&learned_entries(
+            &entries,
+            &training,
+            field_learning(DEFAULT_SEED),
+        ));
+        for factor in [1.0f32, 1.1, 1.2] {
+            for margin in [ENVELOPE_MARGIN, 0.6] {
+                let mut l = lib.clone();
+                l.header.reject_distance *= factor;
+                l.header.min_envelope_variation =
+                    gated_envelope_thresholds(&entries, ENVELOPE_QUANTILE, margin);
+                report(
+                    &format!("shipped, distance x{factor}, envelope margin {margin}"),
+                    &l,
+                    v,
+                );
+            }
+        }
+        return;
+    }
+    for (name, extras) in &parts {
+        let training = extras.for_size(pool, 2000);
+        for (epochs, rate) in [(FIELD_EPOCHS, FIELD_RATE), (20, 0.1), (40, 0.1)] {
+            let learning = Learning {
+                epochs,
+                rate,
+                ..field_learning(DEFAULT_SEED)
+            };
+            let lib = field(&learned_entries(&entries, &training, learning));
+            for k in [1u8, 3] {
+                let mut l = lib.clone();
+                l.header.default_k = k;
+                report(&format!("{name}, {epochs} x {rate}, k {k}"), &l, v);
+            }
+        }
+    }
+}
+
 fn main() {
     let mut args: Vec<String> = std::env::args().skip(1).collect();
     let study = args
         .first()
-        .filter(|a| *a == "mix" || *a == "reject")
+        .filter(|a| ["mix", "reject", "learn"].contains(&a.as_str()))
         .cloned();
     if study.is_some() {
         args.remove(0);
@@ -192,6 +269,7 @@ fn main() {
             return mix(&model, &pool, &v);
         }
         Some("reject") => return reject(&pool, &v),
+        Some("learn") => return learn(&model, &pool, &v),
         _ => {}
     }
     for per in [400, 600, 800]

@@ -32,10 +32,11 @@ use crate::envelope_study::{
     snr_sweep,
 };
 use crate::library_build::{
-    BuildError, Sample, assemble, extract_protocol, max_count, regime_counts, simulate_and_extract,
-    take_counts,
+    self, BuildError, Sample, assemble, extract_protocol, max_count, regime_counts,
+    simulate_and_extract, take_counts,
 };
 use crate::nonwake::{self, NonWake};
+use crate::prototypes::{self, FIELD_POOL_FACTOR, TrainingExtras};
 use sim_physics::dataset::{Envelope, envelope_draws};
 use sim_physics::signal::SensorModel;
 use sim_physics::wake::WakeSpec;
@@ -391,7 +392,11 @@ impl EvaluationConfig {
 pub struct Simulated {
     /// The first [`max_count`] usable wakes of each label for the largest library, ordered by
     /// label then rank; every column takes its [`regime_counts`] from the front of each label.
+    /// For learned libraries ([`library_build::learns`]), [`prototypes::FIELD_POOL_FACTOR`]
+    /// times as many: the entries' training pool.
     pub library: Vec<Sample>,
+    /// The other training wakes of learned libraries (`None` for drawn ones).
+    pub extras: Option<TrainingExtras>,
     /// The test wakes in draw order; a failed extraction stays in (it counts as wrong).
     pub tests: Vec<Sample>,
     /// The test wakes again at each fixed SNR of the configuration.
@@ -415,14 +420,26 @@ pub fn simulate(
 ) -> Result<Simulated, EvalError> {
     config.validate()?;
     let start = Instant::now();
+    let learned = library_build::learns(config.set, config.envelope);
+    let pool_size = config.max_size() * if learned { FIELD_POOL_FACTOR } else { 1 };
     let library = extract_protocol(
         model,
         config.envelope,
-        max_count(config.set, config.max_size()),
+        max_count(config.set, pool_size),
         config.seed,
         config.set,
         progress,
     )?;
+    let extras = if learned {
+        Some(prototypes::simulate_extras(
+            model,
+            config.max_size(),
+            config.seed,
+            progress,
+        )?)
+    } else {
+        None
+    };
     let test_draws = envelope_draws(config.test_envelope, config.tests / 5, config.test_seed);
     let tests = simulate_and_extract(model, &test_draws, 0, config.set, progress)?;
     let mut snr_sweep = Vec::with_capacity(config.snr_sweep.len());
@@ -445,6 +462,7 @@ pub fn simulate(
     };
     Ok(Simulated {
         library,
+        extras,
         tests,
         snr_sweep,
         non_wakes,
@@ -567,7 +585,15 @@ fn column_libraries(sim: &Simulated, config: &EvaluationConfig) -> Result<Vec<Ve
                     subset.len()
                 )));
             }
-            Ok(assemble(&subset, config.set, config.sensor_x).encode()?)
+            let entries = match &sim.extras {
+                Some(extras) => prototypes::learned_entries(
+                    &subset,
+                    &extras.for_size(&sim.library, size),
+                    prototypes::field_learning(config.seed),
+                ),
+                None => subset,
+            };
+            Ok(assemble(&entries, config.set, config.sensor_x).encode()?)
         })
         .collect()
 }

@@ -8,6 +8,7 @@
 //!   confusion matrices.
 //! - [`envelope_study`]: accuracy against distance, strength and SNR; the rejection study.
 //! - [`f64_knn`]: the f64 kNN of the examples that choose features, weights and splits.
+//! - [`prototypes`]: library entries learned on a larger pool of wakes.
 //! - [`nonwake`]: inputs that are no wake of the library, for the rejection study.
 //! - [`report`]: the figures of `sim-publisher report`.
 
@@ -16,4 +17,5 @@ pub mod evaluation;
 pub mod f64_knn;
 pub mod library_build;
 pub mod nonwake;
+pub mod prototypes;
 pub mod report;

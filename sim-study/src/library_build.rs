@@ -31,6 +31,7 @@ use classifier_core::{VoteClass, WakeLabel};
 use indicatif::{ProgressBar, ProgressStyle};
 use rayon::prelude::*;
 
+use crate::prototypes;
 use sim_physics::dataset::{Draw, Envelope, Noise, envelope_draws};
 use sim_physics::signal::{SensorModel, SignalError};
 use sim_physics::wake::WakeSpec;
@@ -54,9 +55,10 @@ pub const DEFAULT_LIBRARIES: [(&str, FeatureSet, Envelope, usize); 3] = [
     ),
 ];
 
-/// k of the field library: k = 3 beat k = 5 on the validation seeds (92.6% against 91.8% on
-/// field wakes, equal on the protocol's; docs/results.md).
-pub const FIELD_K: usize = 3;
+/// k of the field library: its learned entries ([`crate::prototypes`]) are each a class's
+/// representative of a region, so the nearest one answers (validation seeds, shipped pipeline:
+/// field wakes 96.0% at k = 1 against 95.1% at k = 3; docs/results.md).
+pub const FIELD_K: usize = 1;
 
 /// Entries per regime of the committed field library.
 pub const FIELD_PER_REGIME: usize = 400;
@@ -417,8 +419,11 @@ pub const REJECT_MARGIN: f32 = 1.6;
 /// Chosen with `examples/reject_calibrate.rs` on validation seeds (field wakes 555, non-wakes
 /// 556, field wakes at 5 dB 557).
 pub const ENVELOPE_QUANTILE: f64 = 0.02;
-/// Factor on the [`ENVELOPE_QUANTILE`] envelope variation.
-pub const ENVELOPE_MARGIN: f32 = 0.8;
+/// Factor on the [`ENVELOPE_QUANTILE`] envelope variation: 0.6 since the entries are learned
+/// (`examples/library_select.rs learn --rejection`, validation seeds: field wakes answered
+/// `unknown` 8 -> 6 of 1000 on seed 555 and 11 -> 7 on 557, non-wakes rejected 97.0 -> 96.8%;
+/// 0.8 with drawn entries).
+pub const ENVELOPE_MARGIN: f32 = 0.6;
 /// The vote classes whose envelope threshold a field library sets (the others get 0: never
 /// rejected for a steady amplitude). A 2S street is rigid, so its amplitude is steady by nature
 /// and a steady input voted 2S says nothing; on the validation seeds the 2S and E1 thresholds
@@ -649,6 +654,13 @@ fn calibrate_rejection(header: &LibraryHeader, features: &[f32], labels: &[WakeL
     }
 }
 
+/// Whether a library of `set` drawn from `envelope` has learned entries
+/// ([`prototypes::learned_entries`]): a field library of the field envelope. A field library of
+/// the protocol is the method's reference in the protocol alone and keeps its drawn entries.
+pub fn learns(set: FeatureSet, envelope: Envelope) -> bool {
+    set == FeatureSet::Field && envelope == Envelope::Field
+}
+
 /// Everything `build-library` produces.
 #[derive(Clone, Debug)]
 pub struct BuiltLibrary {
@@ -668,10 +680,28 @@ pub fn build(
     set: FeatureSet,
     progress: bool,
 ) -> Result<BuiltLibrary, BuildError> {
-    let counts = regime_counts(set, 5 * per_regime);
-    let most = counts.into_iter().max().unwrap_or(per_regime);
-    let pool = extract_protocol(model, envelope, most, seed, set, progress)?;
-    let samples = take_counts(&pool, counts);
+    let size = 5 * per_regime;
+    let counts = regime_counts(set, size);
+    let pool_size = if learns(set, envelope) {
+        prototypes::FIELD_POOL_FACTOR * size
+    } else {
+        size
+    };
+    let pool = extract_protocol(
+        model,
+        envelope,
+        max_count(set, pool_size),
+        seed,
+        set,
+        progress,
+    )?;
+    let mut samples = take_counts(&pool, counts);
+    if learns(set, envelope) {
+        let extras = prototypes::simulate_extras(model, size, seed, progress)?;
+        let training = extras.for_size(&pool, size);
+        let learning = prototypes::field_learning(seed);
+        samples = prototypes::learned_entries(&samples, &training, learning);
+    }
     let library = assemble(&samples, set, model.config().sensor_x);
     let samples = library
         .sources

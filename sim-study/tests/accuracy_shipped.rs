@@ -69,20 +69,20 @@ fn shipped_field_library_keeps_its_accuracy_in_the_field_and_the_protocol() {
         accuracy_in(&table, FeatureSet::Field, Envelope::Field, FIELD_FLOOR_SEED);
     eprintln!("field envelope: {correct}/{total} correct, {rejected} unknown");
     assert_eq!(total, 5 * TESTS_PER_REGIME);
-    // Measured 94.9% on 1000 field test wakes (unknown answers counted wrong), 186/200 here.
+    // Measured 96.6% on 1000 field test wakes (unknown answers counted wrong), 187/200 here.
     assert!(
-        correct * 100 >= 89 * total,
+        correct * 100 >= 92 * total,
         "field: {correct}/{total} correct"
     );
-    // Measured 0.9% of 1000 field test wakes answered unknown, 4/200 here.
+    // Measured 0.5% of 1000 field test wakes answered unknown, 3/200 here.
     assert!(
-        rejected * 100 <= 4 * total,
+        rejected * 100 <= 3 * total,
         "field: {rejected}/{total} unknown"
     );
     let ((correct, total), _) = accuracy_in(&table, FeatureSet::Field, Envelope::Paper, FLOOR_SEED);
     eprintln!("protocol: {correct}/{total} correct");
-    // Measured 94.5% on 1000 protocol test wakes (`evaluate --envelope field --test-envelope
-    // paper`), 193/200 here.
+    // Measured 97.6% on 1000 protocol test wakes (`evaluate --envelope field --test-envelope
+    // paper`), 198/200 here.
     assert!(
         correct * 100 >= 94 * total,
         "protocol: {correct}/{total} correct"
@@ -106,7 +106,7 @@ fn shipped_field_library_answers_unknown_for_what_is_no_wake() {
         })
         .count();
     eprintln!("non-wakes: {rejected}/{} unknown", not_wakes.len());
-    // Measured 96.8% on 400 non-wake inputs (test seed) and 77/80 here; the floor leaves about
+    // Measured 96.0% on 400 non-wake inputs (test seed) and 77/80 here; the floor leaves about
     // two binomial standard deviations of 80 inputs (2.4 points each) below 95%. Every
     // noise-only, drift and random-walk window and every x1000 wake must be among them.
     assert!(
