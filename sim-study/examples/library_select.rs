@@ -11,9 +11,17 @@
 //! - with `reject`, only: the shipped entries with the rejection distance and the O1/O2
 //!   envelope margin loosened (how many `unknown` answers were right answers lost);
 //! - with `mix`, only: libraries with protocol wakes (library seed 2017 + 500 000, so no field
-//!   draw is repeated) in place of some 2P or 2S field wakes, or on top of the shipped entries.
+//!   draw is repeated) in place of some 2P or 2S field wakes, or on top of the shipped entries;
+//! - with `learn`, only (POOL_PER_REGIME 2000): the drawn entries learned
+//!   (`sim_study::prototypes`) on the shipped training wakes and on parts of them, with other
+//!   step sizes and lengths, at k = 1 and 3; with `learn 2000 --rejection`, the shipped learned
+//!   library with the rejection distance and the O1/O2 envelope margin loosened.
 //!
-//! `cargo run --release -p sim-study --example library_select [-- [mix|reject] POOL_PER_REGIME]`
+//! Every mode but `learn` studies drawn entries at `DRAWN_FIELD_K` and
+//! `DRAWN_ENVELOPE_MARGIN`, as its figures in
+//! docs/results.md were measured.
+//!
+//! `cargo run --release -p sim-study --example library_select [-- [mix|reject|learn] POOL_PER_REGIME [--rejection]]`
 use classifier_core::WakeLabel;
 use classifier_core::classify::classify;
 use classifier_core::features::FeatureSet;
@@ -21,9 +29,9 @@ use classifier_core::library::Table;
 use sim_physics::dataset::{Draw, Envelope, envelope_draws};
 use sim_physics::signal::{SensorConfig, SensorModel};
 use sim_study::library_build::{
-    AssembledLibrary, DEFAULT_SEED, ENVELOPE_MARGIN, ENVELOPE_QUANTILE, Sample, assemble_with,
-    edit_pool, extract_protocol, gated_envelope_thresholds, regime_counts, take_counts,
-    take_per_regime,
+    AssembledLibrary, DEFAULT_SEED, DRAWN_ENVELOPE_MARGIN, DRAWN_FIELD_K, ENVELOPE_MARGIN,
+    ENVELOPE_QUANTILE, FIELD_K, Sample, assemble_with, edit_pool, extract_protocol,
+    gated_envelope_thresholds, regime_counts, take_counts, take_per_regime,
 };
 use sim_study::nonwake::{NonWake, NonWakeKind, non_wakes};
 use sim_study::prototypes::{
@@ -118,8 +126,14 @@ fn shipped_counts() -> [usize; 5] {
     regime_counts(FeatureSet::Field, 2000)
 }
 
+/// A field library of `entries` with the drawn entries' k and envelope margin (every mode but `learn`
+/// studies drawn entries, as its recorded figures were measured).
 fn field(entries: &[Sample]) -> AssembledLibrary {
-    assemble_with(entries, FeatureSet::Field, 0.5, 1.0)
+    let mut lib = assemble_with(entries, FeatureSet::Field, 0.5, 1.0);
+    lib.header.default_k = DRAWN_FIELD_K as u8;
+    lib.header.min_envelope_variation =
+        gated_envelope_thresholds(entries, ENVELOPE_QUANTILE, DRAWN_ENVELOPE_MARGIN);
+    lib
 }
 
 /// Libraries of the shipped size whose E1, O1 and O2 entries are partly protocol wakes.
@@ -157,7 +171,7 @@ fn reject(pool: &[Sample], v: &Validation) {
     let entries = take_counts(pool, shipped_counts());
     let lib = field(&entries);
     for factor in [1.0f32, 1.25, 1.5, f32::INFINITY] {
-        for margin in [ENVELOPE_MARGIN, 0.6, 0.4, 0.0] {
+        for margin in [DRAWN_ENVELOPE_MARGIN, 0.6, 0.4, 0.0] {
             let mut l = lib.clone();
             l.header.reject_distance *= factor;
             l.header.min_envelope_variation =
@@ -204,13 +218,15 @@ fn learn(model: &SensorModel, pool: &[Sample], v: &Validation) {
     if std::env::args().any(|a| a == "--rejection") {
         let shipped = &parts[3].1;
         let training = shipped.for_size(pool, 2000);
-        let lib = field(&learned_entries(
+        let mut lib = field(&learned_entries(
             &entries,
             &training,
             field_learning(DEFAULT_SEED),
+            false,
         ));
+        lib.header.default_k = FIELD_K as u8;
         for factor in [1.0f32, 1.1, 1.2] {
-            for margin in [ENVELOPE_MARGIN, 0.6] {
+            for margin in [DRAWN_ENVELOPE_MARGIN, ENVELOPE_MARGIN] {
                 let mut l = lib.clone();
                 l.header.reject_distance *= factor;
                 l.header.min_envelope_variation =
@@ -232,7 +248,7 @@ fn learn(model: &SensorModel, pool: &[Sample], v: &Validation) {
                 rate,
                 ..field_learning(DEFAULT_SEED)
             };
-            let lib = field(&learned_entries(&entries, &training, learning));
+            let lib = field(&learned_entries(&entries, &training, learning, false));
             for k in [1u8, 3] {
                 let mut l = lib.clone();
                 l.header.default_k = k;

@@ -16,7 +16,7 @@ use rayon::prelude::*;
 use sim_physics::dataset::Envelope;
 use sim_physics::signal::{SensorConfig, SensorModel};
 use sim_study::f64_knn::{Row, VoteWeight, rows, scaled_vote_accuracy, simulated_rows};
-use sim_study::library_build::{DEFAULT_SEED, Sample, build, extract_protocol, take_counts};
+use sim_study::library_build::{DEFAULT_SEED, Sample, build_drawn, extract_protocol, take_counts};
 
 const D: usize = WEIGHTS.len();
 type Matrix = [[f64; D]; D];
@@ -133,7 +133,7 @@ fn score(a: &Matrix, lib: &[Row], sets: &[(&str, &[Row])]) -> String {
 /// The shipped library's entries, plus `protocol_per_2p` protocol wakes of each 2P regime
 /// (library seed 2017 + 500 000, as `library_select mix`).
 fn library_samples(model: &SensorModel, protocol_per_2p: usize) -> Vec<Sample> {
-    let mut entries = build(
+    let mut entries = build_drawn(
         model,
         Envelope::Field,
         400,

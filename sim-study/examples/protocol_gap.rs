@@ -20,7 +20,7 @@ use classifier_core::features::field::{NAMES, WEIGHTS};
 use sim_physics::dataset::{Draw, Envelope, envelope_draws};
 use sim_physics::signal::{SensorConfig, SensorModel};
 use sim_study::library_build::{
-    Sample, build, extract_protocol, simulate_and_extract, take_counts,
+    Sample, build_drawn, extract_protocol, simulate_and_extract, take_counts,
 };
 
 type Rows = Vec<(WakeLabel, Vec<f64>)>;
@@ -41,7 +41,7 @@ struct Sets {
 impl Sets {
     fn simulate() -> Self {
         let model = SensorModel::new(&SensorConfig::default()).expect("sensor model");
-        let library = build(&model, Envelope::Field, 400, 2017, FeatureSet::Field, false)
+        let library = build_drawn(&model, Envelope::Field, 400, 2017, FeatureSet::Field, false)
             .expect("library")
             .samples;
         let sim = |env, seed, snr| simulated_rows(&model, env, 200, seed, snr);

@@ -15,8 +15,8 @@ use classifier_core::library::{LibraryHeader, Table};
 use sim_physics::dataset::{Envelope, envelope_draws};
 use sim_physics::signal::{SensorConfig, SensorModel};
 use sim_study::library_build::{
-    AssembledLibrary, BuiltLibrary, DEFAULT_SEED, ENVELOPE_MARGIN, ENVELOPE_QUANTILE, Sample,
-    build, envelope_thresholds, gated_envelope_thresholds, leave_one_out_distances,
+    AssembledLibrary, BuiltLibrary, DEFAULT_SEED, DRAWN_ENVELOPE_MARGIN, ENVELOPE_QUANTILE, Sample,
+    build_drawn, envelope_thresholds, gated_envelope_thresholds, leave_one_out_distances,
     simulate_and_extract,
 };
 use sim_study::nonwake::{NonWake, NonWakeKind, non_wakes};
@@ -153,7 +153,11 @@ impl Calibration<'_> {
 
     /// Each class's envelope gate alone, on top of the distance rule.
     fn per_class_gates(&self) {
-        let every = envelope_thresholds(&self.built.samples, ENVELOPE_QUANTILE, ENVELOPE_MARGIN);
+        let every = envelope_thresholds(
+            &self.built.samples,
+            ENVELOPE_QUANTILE,
+            DRAWN_ENVELOPE_MARGIN,
+        );
         for (c, &t) in every.iter().enumerate() {
             let mut h = self.distance_only();
             h.min_envelope_variation[c] = t;
@@ -191,7 +195,7 @@ impl Calibration<'_> {
 
 fn main() {
     let model = SensorModel::new(&SensorConfig::default()).expect("sensor model");
-    let built = build(
+    let built = build_drawn(
         &model,
         Envelope::Field,
         400,

@@ -590,6 +590,7 @@ fn column_libraries(sim: &Simulated, config: &EvaluationConfig) -> Result<Vec<Ve
                     &subset,
                     &extras.for_size(&sim.library, size),
                     prototypes::field_learning(config.seed),
+                    false,
                 ),
                 None => subset,
             };

@@ -60,6 +60,10 @@ pub const DEFAULT_LIBRARIES: [(&str, FeatureSet, Envelope, usize); 3] = [
 /// field wakes 96.0% at k = 1 against 95.1% at k = 3; docs/results.md).
 pub const FIELD_K: usize = 1;
 
+/// k of a field library of drawn entries ([`build_drawn`]): k = 3 beat k = 5 on the validation
+/// seeds (92.6% against 91.8% on field wakes, equal on the protocol's; docs/results.md).
+pub const DRAWN_FIELD_K: usize = 3;
+
 /// Entries per regime of the committed field library.
 pub const FIELD_PER_REGIME: usize = 400;
 
@@ -206,7 +210,8 @@ pub fn to_window(samples: &[f64]) -> Result<Box<[f32; WINDOW_LEN]>, BuildError> 
     Ok(window)
 }
 
-fn bar(len: usize, message: &str, show: bool) -> ProgressBar {
+/// A progress bar on stderr of `len` steps, hidden unless `show`.
+pub(crate) fn bar(len: usize, message: &str, show: bool) -> ProgressBar {
     if !show {
         return ProgressBar::hidden();
     }
@@ -424,6 +429,8 @@ pub const ENVELOPE_QUANTILE: f64 = 0.02;
 /// `unknown` 8 -> 6 of 1000 on seed 555 and 11 -> 7 on 557, non-wakes rejected 97.0 -> 96.8%;
 /// 0.8 with drawn entries).
 pub const ENVELOPE_MARGIN: f32 = 0.6;
+/// [`ENVELOPE_MARGIN`] of a field library of drawn entries ([`build_drawn`]).
+pub const DRAWN_ENVELOPE_MARGIN: f32 = 0.8;
 /// The vote classes whose envelope threshold a field library sets (the others get 0: never
 /// rejected for a steady amplitude). A 2S street is rigid, so its amplitude is steady by nature
 /// and a steady input voted 2S says nothing; on the validation seeds the 2S and E1 thresholds
@@ -671,7 +678,8 @@ pub struct BuiltLibrary {
 }
 
 /// Simulates and assembles a library of `5 per_regime` entries, split over the regimes by
-/// [`regime_counts`] (equally, except for a field library).
+/// [`regime_counts`] (equally, except for a field library), with learned entries where
+/// [`learns`] says so: what `build-library` writes.
 pub fn build(
     model: &SensorModel,
     envelope: Envelope,
@@ -680,27 +688,61 @@ pub fn build(
     set: FeatureSet,
     progress: bool,
 ) -> Result<BuiltLibrary, BuildError> {
+    let learned = learns(set, envelope);
+    build_entries(model, envelope, per_regime, seed, set, progress, learned)
+}
+
+/// [`build`] with the entries as drawn, never learned, and a field library with
+/// [`DRAWN_FIELD_K`] and [`DRAWN_ENVELOPE_MARGIN`]: the library the selection studies of features, weights and rejection
+/// recorded their figures with, before the entries were learned.
+pub fn build_drawn(
+    model: &SensorModel,
+    envelope: Envelope,
+    per_regime: usize,
+    seed: u64,
+    set: FeatureSet,
+    progress: bool,
+) -> Result<BuiltLibrary, BuildError> {
+    let mut built = build_entries(model, envelope, per_regime, seed, set, progress, false)?;
+    if set == FeatureSet::Field {
+        let header = &mut built.library.header;
+        header.default_k = DRAWN_FIELD_K as u8;
+        header.min_envelope_variation =
+            gated_envelope_thresholds(&built.samples, ENVELOPE_QUANTILE, DRAWN_ENVELOPE_MARGIN);
+    }
+    Ok(built)
+}
+
+fn build_entries(
+    model: &SensorModel,
+    envelope: Envelope,
+    per_regime: usize,
+    seed: u64,
+    set: FeatureSet,
+    progress: bool,
+    learned: bool,
+) -> Result<BuiltLibrary, BuildError> {
     let size = 5 * per_regime;
     let counts = regime_counts(set, size);
-    let pool_size = if learns(set, envelope) {
-        prototypes::FIELD_POOL_FACTOR * size
+    let factor = if learned {
+        prototypes::FIELD_POOL_FACTOR
     } else {
-        size
+        1
     };
     let pool = extract_protocol(
         model,
         envelope,
-        max_count(set, pool_size),
+        max_count(set, factor * size),
         seed,
         set,
         progress,
     )?;
     let mut samples = take_counts(&pool, counts);
-    if learns(set, envelope) {
+    if learned {
         let extras = prototypes::simulate_extras(model, size, seed, progress)?;
         let training = extras.for_size(&pool, size);
         let learning = prototypes::field_learning(seed);
-        samples = prototypes::learned_entries(&samples, &training, learning);
+        samples = prototypes::learned_entries(&samples, &training, learning, progress);
     }
     let library = assemble(&samples, set, model.config().sensor_x);
     let samples = library

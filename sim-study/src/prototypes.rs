@@ -17,8 +17,10 @@ use classifier_core::library::Scaling;
 use sim_physics::dataset::{Draw, Envelope, envelope_draws};
 use sim_physics::signal::SensorModel;
 
+use indicatif::ProgressBar;
+
 use crate::library_build::{
-    BuildError, Sample, extract_protocol, regime_counts, simulate_and_extract, take_counts,
+    BuildError, Sample, bar, extract_protocol, regime_counts, simulate_and_extract, take_counts,
     take_per_regime,
 };
 
@@ -97,20 +99,29 @@ fn step(entries: &mut [(u8, Vec<f64>)], x: &[f64], class: u8, rate: f64, steepne
 /// maps features to the distance's coordinates, none may be 0). Each returned sample is its
 /// initial entry with new features, so its wake parameters still say where it started; entries
 /// without features are returned unchanged.
+/// With `progress`, a bar on stderr counts the passes.
 pub fn learn(
     entries: &[Sample],
     pool: &[Sample],
     scale: &[f64],
     learning: Learning,
+    progress: bool,
 ) -> Vec<Sample> {
     let mut rows = scaled_rows(entries, scale);
-    learn_rows(&mut rows, &scaled_rows(pool, scale), learning);
+    let pb = bar(learning.epochs, "learning passes", progress);
+    learn_rows(&mut rows, &scaled_rows(pool, scale), learning, &pb);
+    pb.finish_and_clear();
     write_back(entries, rows, scale)
 }
 
 /// [`learn`] on rows of (vote class, coordinates): `learning.epochs` passes over `pool` in the
 /// seeded order, the step size falling linearly.
-fn learn_rows(rows: &mut [(u8, Vec<f64>)], pool: &[(u8, Vec<f64>)], learning: Learning) {
+fn learn_rows(
+    rows: &mut [(u8, Vec<f64>)],
+    pool: &[(u8, Vec<f64>)],
+    learning: Learning,
+    pb: &ProgressBar,
+) {
     let mut rng = ChaCha8Rng::seed_from_u64(learning.seed);
     let mut order: Vec<usize> = (0..pool.len()).collect();
     let epochs = learning.epochs.max(1);
@@ -120,6 +131,7 @@ fn learn_rows(rows: &mut [(u8, Vec<f64>)], pool: &[(u8, Vec<f64>)], learning: Le
         for &i in &order {
             step(rows, &pool[i].1, pool[i].0, rate, learning.steepness);
         }
+        pb.inc(1);
     }
 }
 
@@ -260,8 +272,13 @@ pub fn field_learning(seed: u64) -> Learning {
 
 /// `entries` learned on `training` with the field distance ([`learn`] in the coordinates
 /// [`assemble`] gives a field library of these entries): what a field library is assembled from.
-pub fn learned_entries(entries: &[Sample], training: &[Sample], learning: Learning) -> Vec<Sample> {
-    learn(entries, training, &field_scale(entries), learning)
+pub fn learned_entries(
+    entries: &[Sample],
+    training: &[Sample],
+    learning: Learning,
+    progress: bool,
+) -> Vec<Sample> {
+    learn(entries, training, &field_scale(entries), learning, progress)
 }
 
 #[cfg(test)]
@@ -307,7 +324,7 @@ mod tests {
         let pool = line_pool();
         let mut rows = vec![(0u8, vec![-0.6]), (1u8, vec![-0.2])];
         assert_eq!(errors(&rows, &pool), 79);
-        learn_rows(&mut rows, &pool, LEARNING);
+        learn_rows(&mut rows, &pool, LEARNING, &ProgressBar::hidden());
         let border = (rows[0].1[0] + rows[1].1[0]) / 2.0;
         assert!(border.abs() < 0.05, "border {border}, entries {rows:?}");
         assert!(
@@ -327,7 +344,7 @@ mod tests {
             .filter(|(_, x)| x[0].abs() > 0.5)
             .collect();
         let mut rows = vec![(0u8, vec![-0.75]), (1u8, vec![0.75])];
-        learn_rows(&mut rows, &pool, LEARNING);
+        learn_rows(&mut rows, &pool, LEARNING, &ProgressBar::hidden());
         assert!((rows[0].1[0] + 0.75).abs() < 0.1, "{rows:?}");
         assert!((rows[1].1[0] - 0.75).abs() < 0.1, "{rows:?}");
         assert_eq!(errors(&rows, &pool), 0);
@@ -340,7 +357,12 @@ mod tests {
         let pool = line_pool();
         let run = |seed| {
             let mut rows = vec![(0u8, vec![-0.6]), (1u8, vec![-0.2])];
-            learn_rows(&mut rows, &pool, Learning { seed, ..LEARNING });
+            learn_rows(
+                &mut rows,
+                &pool,
+                Learning { seed, ..LEARNING },
+                &ProgressBar::hidden(),
+            );
             rows.iter().map(|r| r.1[0].to_bits()).collect::<Vec<_>>()
         };
         assert_eq!(run(7), run(7));

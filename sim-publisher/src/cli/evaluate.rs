@@ -95,7 +95,7 @@ pub struct Args {
     #[arg(long)]
     test_seed: Option<u64>,
     /// k of the default setting (confusion matrix, sign rule, separatrix study), 1..=15.
-    /// Default: the library's k (3 for field mode, else 5).
+    /// Default: the library's k (1 for field mode, else 5).
     #[arg(long, value_parser = pipeline::cli::range::int_in(1, classifier_core::config::K_MAX))]
     default_k: Option<usize>,
     /// Library size of the default setting, 5..=5 x 10^4 (default: the largest size).
