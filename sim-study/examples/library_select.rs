@@ -170,17 +170,29 @@ fn mix(model: &SensorModel, pool: &[Sample], v: &Validation) {
 fn reject(pool: &[Sample], v: &Validation) {
     let entries = take_counts(pool, shipped_counts());
     let lib = field(&entries);
-    for factor in [1.0f32, 1.25, 1.5, f32::INFINITY] {
-        for margin in [DRAWN_ENVELOPE_MARGIN, 0.6, 0.4, 0.0] {
+    let factors = [1.0f32, 1.25, 1.5, f32::INFINITY];
+    let margins = [DRAWN_ENVELOPE_MARGIN, 0.6, 0.4, 0.0];
+    loosened("", &lib, &entries, &factors, &margins, v);
+}
+
+/// `lib` with its rejection distance times each of `factors` and the O1/O2 envelope thresholds
+/// of `entries` at each of `margins`, one line each.
+fn loosened(
+    name: &str,
+    lib: &AssembledLibrary,
+    entries: &[Sample],
+    factors: &[f32],
+    margins: &[f32],
+    v: &Validation,
+) {
+    for factor in factors {
+        for &margin in margins {
             let mut l = lib.clone();
             l.header.reject_distance *= factor;
             l.header.min_envelope_variation =
-                gated_envelope_thresholds(&entries, ENVELOPE_QUANTILE, margin);
-            report(
-                &format!("distance x{factor}, envelope margin {margin}"),
-                &l,
-                v,
-            );
+                gated_envelope_thresholds(entries, ENVELOPE_QUANTILE, margin);
+            let line = format!("{name}distance x{factor}, envelope margin {margin}");
+            report(&line, &l, v);
         }
     }
 }
@@ -225,20 +237,8 @@ fn learn(model: &SensorModel, pool: &[Sample], v: &Validation) {
             false,
         ));
         lib.header.default_k = FIELD_K as u8;
-        for factor in [1.0f32, 1.1, 1.2] {
-            for margin in [DRAWN_ENVELOPE_MARGIN, ENVELOPE_MARGIN] {
-                let mut l = lib.clone();
-                l.header.reject_distance *= factor;
-                l.header.min_envelope_variation =
-                    gated_envelope_thresholds(&entries, ENVELOPE_QUANTILE, margin);
-                report(
-                    &format!("shipped, distance x{factor}, envelope margin {margin}"),
-                    &l,
-                    v,
-                );
-            }
-        }
-        return;
+        let margins = [DRAWN_ENVELOPE_MARGIN, ENVELOPE_MARGIN];
+        return loosened("shipped, ", &lib, &entries, &[1.0, 1.1, 1.2], &margins, v);
     }
     for (name, extras) in &parts {
         let training = extras.for_size(pool, 2000);
