@@ -323,3 +323,61 @@ fn a_namespace_iceoryx2_cannot_name_is_a_bad_argument_for_every_binary() {
         }
     }
 }
+
+/// `10^k` for a power of ten, as the `--help` texts write their limits.
+fn power_of_ten(n: u64) -> String {
+    let k = n.ilog10();
+    assert_eq!(
+        10u64.pow(k),
+        n,
+        "{n} is not a power of ten: its help text needs another form"
+    );
+    format!("10^{k}")
+}
+
+/// The limits the `--help` texts state as literals (a doc comment cannot interpolate a
+/// constant) are the ones the parsers enforce: a limit changed in `pipeline` fails here until
+/// every help text says it.
+#[test]
+fn help_texts_state_the_limits_the_parsers_enforce() {
+    let namespace = format!(
+        "at most {} bytes",
+        pipeline::service::ServiceNames::MAX_NAMESPACE_BYTES
+    );
+    let wakes = power_of_ten(pipeline::cli::limits::MAX_PRECOMPUTED_WAKES);
+    for (binary, args, expected) in [
+        (
+            "sim-publisher",
+            &["stream", "--help"][..],
+            namespace.clone(),
+        ),
+        (
+            "sim-publisher",
+            &["stream", "--help"],
+            format!("at most {wakes})"),
+        ),
+        ("classifier", &["run", "--help"], namespace.clone()),
+        ("inspector", &["--help"], namespace.clone()),
+        (
+            "inspector",
+            &["throughput", "--help"],
+            format!("2..={wakes} "),
+        ),
+        (
+            "inspector",
+            &["latency", "--help"],
+            format!("at most {wakes} wakes"),
+        ),
+    ] {
+        let out = std::process::Command::new(bin(binary))
+            .args(args)
+            .output()
+            .expect("binary runs");
+        let help = String::from_utf8_lossy(&out.stdout);
+        assert!(out.status.success(), "{binary} {args:?}");
+        assert!(
+            help.contains(&expected),
+            "{binary} {args:?}: {expected:?} not in\n{help}"
+        );
+    }
+}
