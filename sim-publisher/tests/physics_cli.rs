@@ -355,11 +355,17 @@ fn a_report_that_cannot_be_written_says_why_once() {
     );
 }
 
-/// The help of `evaluate --default-k` names the field library's k as `library_build` sets it
+/// The help of `evaluate --default-k` names the field libraries' k as `library_build` sets it
 /// (a doc comment cannot interpolate the constant, so this ties the two).
 #[test]
 fn evaluate_help_names_the_field_library_k() {
     let help = stdout(&["evaluate", "--help"]);
-    let expected = format!("({} for field mode", sim_study::library_build::FIELD_K);
+    use sim_study::library_build::Entries;
+    let expected = format!(
+        "({} for field mode, {} for field mode with --envelope paper",
+        Entries::Learned.k(),
+        Entries::Drawn.k()
+    );
+    let help = help.split_whitespace().collect::<Vec<_>>().join(" ");
     assert!(help.contains(&expected), "{expected:?} not in:\n{help}");
 }

@@ -17,8 +17,8 @@
 //!   step sizes and lengths, at k = 1 and 3; with `learn 2000 --rejection`, the shipped learned
 //!   library with the rejection distance and the O1/O2 envelope margin loosened.
 //!
-//! Every mode but `learn` studies drawn entries at `DRAWN_FIELD_K` and
-//! `DRAWN_ENVELOPE_MARGIN`, as its figures in
+//! Every mode but `learn` studies drawn entries (`Entries::Drawn`: k = 3, envelope margin 0.8),
+//! as its figures in
 //! docs/results.md were measured.
 //!
 //! `cargo run --release -p sim-study --example library_select [-- [mix|reject|learn] POOL_PER_REGIME [--rejection]]`
@@ -29,9 +29,8 @@ use classifier_core::library::Table;
 use sim_physics::dataset::{Draw, Envelope, envelope_draws};
 use sim_physics::signal::{SensorConfig, SensorModel};
 use sim_study::library_build::{
-    AssembledLibrary, DEFAULT_SEED, DRAWN_ENVELOPE_MARGIN, DRAWN_FIELD_K, ENVELOPE_MARGIN,
-    ENVELOPE_QUANTILE, FIELD_K, Sample, assemble_with, edit_pool, extract_protocol,
-    gated_envelope_thresholds, regime_counts, take_counts, take_per_regime,
+    AssembledLibrary, DEFAULT_SEED, ENVELOPE_QUANTILE, Entries, Sample, assemble_with, edit_pool,
+    extract_protocol, gated_envelope_thresholds, regime_counts, take_counts, take_per_regime,
 };
 use sim_study::nonwake::{NonWake, NonWakeKind, non_wakes};
 use sim_study::prototypes::{
@@ -126,14 +125,10 @@ fn shipped_counts() -> [usize; 5] {
     regime_counts(FeatureSet::Field, 2000)
 }
 
-/// A field library of `entries` with the drawn entries' k and envelope margin (every mode but `learn`
+/// A field library of drawn `entries` (every mode but `learn`
 /// studies drawn entries, as its recorded figures were measured).
 fn field(entries: &[Sample]) -> AssembledLibrary {
-    let mut lib = assemble_with(entries, FeatureSet::Field, 0.5, 1.0);
-    lib.header.default_k = DRAWN_FIELD_K as u8;
-    lib.header.min_envelope_variation =
-        gated_envelope_thresholds(entries, ENVELOPE_QUANTILE, DRAWN_ENVELOPE_MARGIN);
-    lib
+    assemble_with(entries, FeatureSet::Field, 0.5, 1.0, Entries::Drawn)
 }
 
 /// Libraries of the shipped size whose E1, O1 and O2 entries are partly protocol wakes.
@@ -167,11 +162,16 @@ fn mix(model: &SensorModel, pool: &[Sample], v: &Validation) {
 
 /// The shipped entries with looser or tighter rejection: the distance times a factor, the
 /// O1/O2 envelope thresholds at another margin.
+/// A field library of learned `entries`.
+fn learned_field(entries: &[Sample]) -> AssembledLibrary {
+    assemble_with(entries, FeatureSet::Field, 0.5, 1.0, Entries::Learned)
+}
+
 fn reject(pool: &[Sample], v: &Validation) {
     let entries = take_counts(pool, shipped_counts());
     let lib = field(&entries);
     let factors = [1.0f32, 1.25, 1.5, f32::INFINITY];
-    let margins = [DRAWN_ENVELOPE_MARGIN, 0.6, 0.4, 0.0];
+    let margins = [Entries::Drawn.envelope_margin(), 0.6, 0.4, 0.0];
     loosened("", &lib, &entries, &factors, &margins, v);
 }
 
@@ -230,14 +230,9 @@ fn learn(model: &SensorModel, pool: &[Sample], v: &Validation) {
     if std::env::args().any(|a| a == "--rejection") {
         let shipped = &parts[3].1;
         let training = shipped.for_size(pool, 2000);
-        let mut lib = field(&learned_entries(
-            &entries,
-            &training,
-            field_learning(DEFAULT_SEED),
-            false,
-        ));
-        lib.header.default_k = FIELD_K as u8;
-        let margins = [DRAWN_ENVELOPE_MARGIN, ENVELOPE_MARGIN];
+        let learned = learned_entries(&entries, &training, field_learning(DEFAULT_SEED), false);
+        let lib = learned_field(&learned);
+        let margins = [Entries::Drawn, Entries::Learned].map(Entries::envelope_margin);
         return loosened("shipped, ", &lib, &entries, &[1.0, 1.1, 1.2], &margins, v);
     }
     for (name, extras) in &parts {
@@ -248,7 +243,7 @@ fn learn(model: &SensorModel, pool: &[Sample], v: &Validation) {
                 rate,
                 ..field_learning(DEFAULT_SEED)
             };
-            let lib = field(&learned_entries(&entries, &training, learning, false));
+            let lib = learned_field(&learned_entries(&entries, &training, learning, false));
             for k in [1u8, 3] {
                 let mut l = lib.clone();
                 l.header.default_k = k;
@@ -322,7 +317,13 @@ fn main() {
     }
     let shipped = shipped_counts();
     for q in [1.0, 0.999, 0.995] {
-        let lib = assemble_with(&take_counts(&pool, shipped), FeatureSet::Field, 0.5, q);
+        let lib = assemble_with(
+            &take_counts(&pool, shipped),
+            FeatureSet::Field,
+            0.5,
+            q,
+            Entries::Drawn,
+        );
         for margin in [1.0f32, 1.25] {
             let mut l = lib.clone();
             l.header.reject_distance *= margin;

@@ -15,9 +15,8 @@ use classifier_core::library::{LibraryHeader, Table};
 use sim_physics::dataset::{Envelope, envelope_draws};
 use sim_physics::signal::{SensorConfig, SensorModel};
 use sim_study::library_build::{
-    AssembledLibrary, BuiltLibrary, DEFAULT_SEED, DRAWN_ENVELOPE_MARGIN, ENVELOPE_QUANTILE, Sample,
-    build_drawn, envelope_thresholds, gated_envelope_thresholds, leave_one_out_distances,
-    simulate_and_extract,
+    AssembledLibrary, BuiltLibrary, DEFAULT_SEED, ENVELOPE_QUANTILE, Entries, Sample, build_drawn,
+    envelope_thresholds, gated_envelope_thresholds, leave_one_out_distances, simulate_and_extract,
 };
 use sim_study::nonwake::{NonWake, NonWakeKind, non_wakes};
 
@@ -156,7 +155,7 @@ impl Calibration<'_> {
         let every = envelope_thresholds(
             &self.built.samples,
             ENVELOPE_QUANTILE,
-            DRAWN_ENVELOPE_MARGIN,
+            Entries::Drawn.envelope_margin(),
         );
         for (c, &t) in every.iter().enumerate() {
             let mut h = self.distance_only();

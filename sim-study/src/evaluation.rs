@@ -32,11 +32,11 @@ use crate::envelope_study::{
     snr_sweep,
 };
 use crate::library_build::{
-    self, BuildError, Sample, assemble, extract_protocol, max_count, regime_counts,
-    simulate_and_extract, take_counts,
+    BuildError, Entries, Sample, assemble, extract_counts, regime_counts, simulate_and_extract,
+    take_counts,
 };
 use crate::nonwake::{self, NonWake};
-use crate::prototypes::{self, FIELD_POOL_FACTOR, TrainingExtras};
+use crate::prototypes::{self, TrainingExtras};
 use sim_physics::dataset::{Envelope, envelope_draws};
 use sim_physics::signal::SensorModel;
 use sim_physics::wake::WakeSpec;
@@ -390,10 +390,9 @@ impl EvaluationConfig {
 /// Library and test wakes, simulated and feature-extracted once for a whole table.
 #[derive(Clone, Debug)]
 pub struct Simulated {
-    /// The first [`max_count`] usable wakes of each label for the largest library, ordered by
-    /// label then rank; every column takes its [`regime_counts`] from the front of each label.
-    /// For learned libraries ([`library_build::learns`]), [`prototypes::FIELD_POOL_FACTOR`]
-    /// times as many: the entries' training pool.
+    /// The first usable wakes of each label for the largest library ([`regime_counts`] of
+    /// [`Entries::pool_size`]: for learned entries their training pool), ordered by label then
+    /// rank; every column takes its [`regime_counts`] from the front of each label.
     pub library: Vec<Sample>,
     /// The other training wakes of learned libraries (`None` for drawn ones).
     pub extras: Option<TrainingExtras>,
@@ -420,17 +419,16 @@ pub fn simulate(
 ) -> Result<Simulated, EvalError> {
     config.validate()?;
     let start = Instant::now();
-    let learned = library_build::learns(config.set, config.envelope);
-    let pool_size = config.max_size() * if learned { FIELD_POOL_FACTOR } else { 1 };
-    let library = extract_protocol(
+    let entries = Entries::of(config.set, config.envelope);
+    let library = extract_counts(
         model,
         config.envelope,
-        max_count(config.set, pool_size),
+        regime_counts(config.set, entries.pool_size(config.max_size())),
         config.seed,
         config.set,
         progress,
     )?;
-    let extras = if learned {
+    let extras = if entries == Entries::Learned {
         Some(prototypes::simulate_extras(
             model,
             config.max_size(),
@@ -585,16 +583,16 @@ fn column_libraries(sim: &Simulated, config: &EvaluationConfig) -> Result<Vec<Ve
                     subset.len()
                 )));
             }
-            let entries = match &sim.extras {
-                Some(extras) => prototypes::learned_entries(
-                    &subset,
-                    &extras.for_size(&sim.library, size),
-                    prototypes::field_learning(config.seed),
-                    false,
-                ),
-                None => subset,
+            let (entries, kind) = match &sim.extras {
+                Some(extras) => {
+                    let training = extras.for_size(&sim.library, size);
+                    let learning = prototypes::field_learning(config.seed);
+                    let learned = prototypes::learned_entries(&subset, &training, learning, false);
+                    (learned, Entries::Learned)
+                }
+                None => (subset, Entries::Drawn),
             };
-            Ok(assemble(&entries, config.set, config.sensor_x).encode()?)
+            Ok(assemble(&entries, config.set, config.sensor_x, kind).encode()?)
         })
         .collect()
 }

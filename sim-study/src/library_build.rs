@@ -55,14 +55,59 @@ pub const DEFAULT_LIBRARIES: [(&str, FeatureSet, Envelope, usize); 3] = [
     ),
 ];
 
-/// k of the field library: its learned entries ([`crate::prototypes`]) are each a class's
-/// representative of a region, so the nearest one answers (validation seeds, shipped pipeline:
-/// field wakes 96.0% at k = 1 against 95.1% at k = 3; docs/results.md).
-pub const FIELD_K: usize = 1;
+/// What a library's entries are: the wakes as drawn, or entries learned on a larger pool
+/// ([`crate::prototypes`]). A field library's answer rules follow from it.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Entries {
+    /// The drawn wakes' features.
+    Drawn,
+    /// Features learned on the training wakes ([`crate::prototypes::learned_entries`]).
+    Learned,
+}
 
-/// k of a field library of drawn entries ([`build_drawn`]): k = 3 beat k = 5 on the validation
-/// seeds (92.6% against 91.8% on field wakes, equal on the protocol's; docs/results.md).
-pub const DRAWN_FIELD_K: usize = 3;
+impl Entries {
+    /// The entries of a library of `set` drawn from `envelope`: learned for a field library of
+    /// the field envelope. A field library of the protocol is the method's reference in the
+    /// protocol alone and keeps its drawn entries.
+    pub fn of(set: FeatureSet, envelope: Envelope) -> Self {
+        if set == FeatureSet::Field && envelope == Envelope::Field {
+            Entries::Learned
+        } else {
+            Entries::Drawn
+        }
+    }
+
+    /// k of a field library. Learned entries are each a class's representative of a region,
+    /// so the nearest one answers (validation seeds, shipped pipeline: field wakes 96.3% at
+    /// k = 1 against 95.3% at k = 3); of drawn entries k = 3 beat k = 5 (92.6% against 91.8% on
+    /// field wakes, equal on the protocol's). docs/results.md.
+    pub const fn k(self) -> usize {
+        match self {
+            Entries::Drawn => 3,
+            Entries::Learned => 1,
+        }
+    }
+
+    /// Factor on the [`ENVELOPE_QUANTILE`] envelope variation of a field library. With learned
+    /// entries 0.6 (`examples/library_select.rs learn --rejection`, validation seeds: field
+    /// wakes answered `unknown` 8 -> 6 of 1000 on seed 555 and 11 -> 7 on 557, non-wakes
+    /// rejected 97.0 -> 96.8%); with drawn entries 0.8 (`examples/reject_calibrate.rs`).
+    pub const fn envelope_margin(self) -> f32 {
+        match self {
+            Entries::Drawn => 0.8,
+            Entries::Learned => 0.6,
+        }
+    }
+
+    /// Wakes of the library's own draw that a library of `size` such entries is made from:
+    /// learned entries learn on [`prototypes::FIELD_POOL_FACTOR`] times as many.
+    pub const fn pool_size(self, size: usize) -> usize {
+        match self {
+            Entries::Drawn => size,
+            Entries::Learned => prototypes::FIELD_POOL_FACTOR * size,
+        }
+    }
+}
 
 /// Entries per regime of the committed field library.
 pub const FIELD_PER_REGIME: usize = 400;
@@ -275,10 +320,8 @@ pub fn simulate_and_extract(
     samples
 }
 
-/// The first `per_regime` usable wakes of each label for `seed`, ordered by label then draw.
-///
-/// Draws that cannot be simulated or whose features cannot be extracted are skipped; the next draws of the same label are
-/// simulated in place of them (up to twice `per_regime + 8` draws per label before giving up).
+/// The first `per_regime` usable wakes of each label for `seed`, ordered by label then draw
+/// ([`extract_counts`] with `per_regime` of each).
 pub fn extract_protocol(
     model: &SensorModel,
     envelope: Envelope,
@@ -287,47 +330,72 @@ pub fn extract_protocol(
     set: FeatureSet,
     progress: bool,
 ) -> Result<Vec<Sample>, BuildError> {
-    let mut drawn = per_regime;
-    let limit = 2 * (per_regime + 8);
-    let mut samples = simulate_and_extract(
-        model,
-        &envelope_draws(envelope, drawn, seed),
-        0,
-        set,
-        progress,
-    )?;
-    loop {
-        let usable = |label: WakeLabel| {
+    extract_counts(model, envelope, [per_regime; 5], seed, set, progress)
+}
+
+/// The first `counts[i]` usable wakes of label `WakeLabel::ALL[i]` for `seed`, ordered by label
+/// then draw; only those draws are simulated.
+///
+/// Draws that cannot be simulated or whose features cannot be extracted are skipped; the next
+/// draws of the same label are simulated in place of them (up to twice `counts[i] + 8` draws of
+/// the label before giving up).
+pub fn extract_counts(
+    model: &SensorModel,
+    envelope: Envelope,
+    counts: [usize; 5],
+    seed: u64,
+    set: FeatureSet,
+    progress: bool,
+) -> Result<Vec<Sample>, BuildError> {
+    let most = counts.into_iter().max().unwrap_or(0);
+    let first = label_draws(envelope, most, seed, |label, rank| rank < counts[label]);
+    let mut samples = simulate_and_extract(model, &first, 0, set, progress)?;
+    let mut drawn = counts;
+    for (i, label) in WakeLabel::ALL.into_iter().enumerate() {
+        let usable = |samples: &[Sample]| {
             samples
                 .iter()
                 .filter(|s| s.label == label && s.extraction.is_ok())
                 .count()
         };
-        let short = WakeLabel::ALL.into_iter().find(|&l| usable(l) < per_regime);
-        let Some(label) = short else { break };
-        if drawn >= limit {
-            return Err(BuildError::TooManyFailures {
-                label,
-                usable: usable(label),
-                tried: drawn,
+        while usable(&samples) < counts[i] {
+            if drawn[i] >= 2 * (counts[i] + 8) {
+                return Err(BuildError::TooManyFailures {
+                    label,
+                    usable: usable(&samples),
+                    tried: drawn[i],
+                });
+            }
+            // Prefix property: per label, the larger draw set starts with the draws already
+            // simulated. Only this label's new tail (ranks drawn..) is simulated.
+            let more = (drawn[i] / 4).max(4);
+            let tail = label_draws(envelope, drawn[i] + more, seed, |l, rank| {
+                l == i && rank >= drawn[i]
             });
+            samples.extend(simulate_and_extract(model, &tail, drawn[i], set, progress)?);
+            drawn[i] += more;
         }
-        // Prefix property: per label, the larger draw set starts with the draws already
-        // simulated. Only each label's new tail (ranks drawn..) is simulated.
-        let more = (drawn / 4).max(4);
-        let mut seen = [0usize; 5];
-        let tail: Vec<Draw> = envelope_draws(envelope, drawn + more, seed)
-            .into_iter()
-            .filter(|d| {
-                let slot = &mut seen[d.label.to_u8() as usize];
-                *slot += 1;
-                *slot > drawn
-            })
-            .collect();
-        samples.extend(simulate_and_extract(model, &tail, drawn, set, progress)?);
-        drawn += more;
     }
-    Ok(take_per_regime(&samples, per_regime))
+    Ok(take_counts(&samples, counts))
+}
+
+/// The draws of `envelope_draws(envelope, per_regime, seed)` for which `keep(label index, rank
+/// among the label's draws)` holds, in draw order.
+fn label_draws(
+    envelope: Envelope,
+    per_regime: usize,
+    seed: u64,
+    keep: impl Fn(usize, usize) -> bool,
+) -> Vec<Draw> {
+    let mut seen = [0usize; 5];
+    envelope_draws(envelope, per_regime, seed)
+        .into_iter()
+        .filter(|d| {
+            let label = d.label.to_u8() as usize;
+            seen[label] += 1;
+            keep(label, seen[label] - 1)
+        })
+        .collect()
 }
 
 /// The first `per_regime` usable samples of each label (in the order given), ordered by label.
@@ -420,17 +488,10 @@ pub const REJECT_QUANTILE: f64 = 0.98;
 pub const REJECT_MARGIN: f32 = 1.6;
 
 /// Quantile of the envelope variation of a class's library entries that, times
-/// [`ENVELOPE_MARGIN`], is that class's `min_envelope_variation` in a field library header.
+/// [`Entries::envelope_margin`], is that class's `min_envelope_variation` in a field library header.
 /// Chosen with `examples/reject_calibrate.rs` on validation seeds (field wakes 555, non-wakes
 /// 556, field wakes at 5 dB 557).
 pub const ENVELOPE_QUANTILE: f64 = 0.02;
-/// Factor on the [`ENVELOPE_QUANTILE`] envelope variation: 0.6 since the entries are learned
-/// (`examples/library_select.rs learn --rejection`, validation seeds: field wakes answered
-/// `unknown` 8 -> 6 of 1000 on seed 555 and 11 -> 7 on 557, non-wakes rejected 97.0 -> 96.8%;
-/// 0.8 with drawn entries).
-pub const ENVELOPE_MARGIN: f32 = 0.6;
-/// [`ENVELOPE_MARGIN`] of a field library of drawn entries ([`build_drawn`]).
-pub const DRAWN_ENVELOPE_MARGIN: f32 = 0.8;
 /// The vote classes whose envelope threshold a field library sets (the others get 0: never
 /// rejected for a steady amplitude). A 2S street is rigid, so its amplitude is steady by nature
 /// and a steady input voted 2S says nothing; on the validation seeds the 2S and E1 thresholds
@@ -484,9 +545,15 @@ pub fn gated_envelope_thresholds(
 /// standardized over these entries for the enhanced set, and for the field set standardized,
 /// weighted ([`field::WEIGHTS`]), stored as i8 in ascending order of feature 0's code (the
 /// kNN's ordered search; [`AssembledLibrary::sources`] maps entries back), with the passing-frequency 2S rule, a
-/// rejection distance and per-class envelope thresholds calibrated on the entries. Samples whose extraction failed are left out.
-pub fn assemble(samples: &[Sample], set: FeatureSet, sensor_x: f64) -> AssembledLibrary {
-    assemble_with(samples, set, sensor_x, FIELD_STEP_QUANTILE)
+/// rejection distance and per-class envelope thresholds calibrated on the entries, and k and
+/// the envelope margin of `entries`. Samples whose extraction failed are left out.
+pub fn assemble(
+    samples: &[Sample],
+    set: FeatureSet,
+    sensor_x: f64,
+    entries: Entries,
+) -> AssembledLibrary {
+    assemble_with(samples, set, sensor_x, FIELD_STEP_QUANTILE, entries)
 }
 
 /// [`assemble`] with the field library's i8 steps set by `step_quantile`
@@ -496,6 +563,7 @@ pub fn assemble_with(
     set: FeatureSet,
     sensor_x: f64,
     step_quantile: f64,
+    entries: Entries,
 ) -> AssembledLibrary {
     let dim = set.dim();
     let mut features = Vec::with_capacity(samples.len() * dim);
@@ -534,14 +602,14 @@ pub fn assemble_with(
         header.street_rule = StreetRule::Frequency {
             street_frequency: 1.0,
         };
-        header.default_k = FIELD_K as u8;
+        header.default_k = entries.k() as u8;
         header.storage = quantile_storage(&features, &header.scaling.center, step_quantile);
         // Rows as the file stores them, so calibration and evaluation see the shipped values.
         features = dequantized(&header, &features);
         (features, labels, sources) = ascending_first_code(&header, features, labels, sources);
         header.reject_distance = calibrate_rejection(&header, &features, &labels);
         header.min_envelope_variation =
-            gated_envelope_thresholds(samples, ENVELOPE_QUANTILE, ENVELOPE_MARGIN);
+            gated_envelope_thresholds(samples, ENVELOPE_QUANTILE, entries.envelope_margin());
     }
     AssembledLibrary {
         header,
@@ -661,13 +729,6 @@ fn calibrate_rejection(header: &LibraryHeader, features: &[f32], labels: &[WakeL
     }
 }
 
-/// Whether a library of `set` drawn from `envelope` has learned entries
-/// ([`prototypes::learned_entries`]): a field library of the field envelope. A field library of
-/// the protocol is the method's reference in the protocol alone and keeps its drawn entries.
-pub fn learns(set: FeatureSet, envelope: Envelope) -> bool {
-    set == FeatureSet::Field && envelope == Envelope::Field
-}
-
 /// Everything `build-library` produces.
 #[derive(Clone, Debug)]
 pub struct BuiltLibrary {
@@ -678,8 +739,8 @@ pub struct BuiltLibrary {
 }
 
 /// Simulates and assembles a library of `5 per_regime` entries, split over the regimes by
-/// [`regime_counts`] (equally, except for a field library), with learned entries where
-/// [`learns`] says so: what `build-library` writes.
+/// [`regime_counts`] (equally, except for a field library), with the entries
+/// [`Entries::of`] says: what `build-library` writes.
 pub fn build(
     model: &SensorModel,
     envelope: Envelope,
@@ -688,13 +749,12 @@ pub fn build(
     set: FeatureSet,
     progress: bool,
 ) -> Result<BuiltLibrary, BuildError> {
-    let learned = learns(set, envelope);
-    build_entries(model, envelope, per_regime, seed, set, progress, learned)
+    let entries = Entries::of(set, envelope);
+    build_entries(model, envelope, per_regime, seed, set, progress, entries)
 }
 
-/// [`build`] with the entries as drawn, never learned, and a field library with
-/// [`DRAWN_FIELD_K`] and [`DRAWN_ENVELOPE_MARGIN`]: the library the selection studies of features, weights and rejection
-/// recorded their figures with, before the entries were learned.
+/// [`build`] with the entries as drawn, never learned: the library the selection studies of
+/// features, weights and rejection recorded their figures with, before the entries were learned.
 pub fn build_drawn(
     model: &SensorModel,
     envelope: Envelope,
@@ -703,14 +763,15 @@ pub fn build_drawn(
     set: FeatureSet,
     progress: bool,
 ) -> Result<BuiltLibrary, BuildError> {
-    let mut built = build_entries(model, envelope, per_regime, seed, set, progress, false)?;
-    if set == FeatureSet::Field {
-        let header = &mut built.library.header;
-        header.default_k = DRAWN_FIELD_K as u8;
-        header.min_envelope_variation =
-            gated_envelope_thresholds(&built.samples, ENVELOPE_QUANTILE, DRAWN_ENVELOPE_MARGIN);
-    }
-    Ok(built)
+    build_entries(
+        model,
+        envelope,
+        per_regime,
+        seed,
+        set,
+        progress,
+        Entries::Drawn,
+    )
 }
 
 fn build_entries(
@@ -720,31 +781,19 @@ fn build_entries(
     seed: u64,
     set: FeatureSet,
     progress: bool,
-    learned: bool,
+    entries: Entries,
 ) -> Result<BuiltLibrary, BuildError> {
     let size = 5 * per_regime;
-    let counts = regime_counts(set, size);
-    let factor = if learned {
-        prototypes::FIELD_POOL_FACTOR
-    } else {
-        1
-    };
-    let pool = extract_protocol(
-        model,
-        envelope,
-        max_count(set, factor * size),
-        seed,
-        set,
-        progress,
-    )?;
-    let mut samples = take_counts(&pool, counts);
-    if learned {
+    let pool_counts = regime_counts(set, entries.pool_size(size));
+    let pool = extract_counts(model, envelope, pool_counts, seed, set, progress)?;
+    let mut samples = take_counts(&pool, regime_counts(set, size));
+    if entries == Entries::Learned {
         let extras = prototypes::simulate_extras(model, size, seed, progress)?;
         let training = extras.for_size(&pool, size);
         let learning = prototypes::field_learning(seed);
         samples = prototypes::learned_entries(&samples, &training, learning, progress);
     }
-    let library = assemble(&samples, set, model.config().sensor_x);
+    let library = assemble(&samples, set, model.config().sensor_x, entries);
     let samples = library
         .sources
         .iter()
@@ -819,7 +868,7 @@ pub fn write_csv(path: &Path, samples: &[Sample], set: FeatureSet) -> Result<(),
 pub fn edit_pool(samples: &[Sample], set: FeatureSet, sensor_x: f64, k: usize) -> Vec<Sample> {
     let usable: Vec<&Sample> = samples.iter().filter(|s| s.extraction.is_ok()).collect();
     let owned: Vec<Sample> = usable.iter().map(|s| (*s).clone()).collect();
-    let pool = assemble(&owned, set, sensor_x);
+    let pool = assemble(&owned, set, sensor_x, Entries::Drawn);
     let dim = set.dim();
     let Ok(table) = Table::from_slices(&pool.header, &pool.features, &pool.labels) else {
         return owned;

@@ -20,8 +20,8 @@ use sim_physics::signal::SensorModel;
 use indicatif::ProgressBar;
 
 use crate::library_build::{
-    BuildError, Sample, bar, extract_protocol, regime_counts, simulate_and_extract, take_counts,
-    take_per_regime,
+    BuildError, Entries, Sample, bar, extract_counts, regime_counts, simulate_and_extract,
+    take_counts, take_per_regime,
 };
 
 /// How the entries are learned.
@@ -181,6 +181,12 @@ pub const PROTOCOL_SEED_OFFSET: u64 = 500_000;
 /// See [`PROTOCOL_SEED_OFFSET`].
 pub const NOISY_SEED_OFFSET: u64 = 600_000;
 
+/// Protocol training wakes per regime of a library of `size` entries: E1, O1 and O2 only.
+fn protocol_counts(size: usize) -> [usize; 5] {
+    let per_2p = size * PROTOCOL_PER_2P_PER_5_ENTRIES / 5;
+    [0, 0, per_2p, per_2p, per_2p]
+}
+
 /// The wakes beyond the field pool that a field library of up to `size` entries learns on.
 #[derive(Clone, Debug)]
 pub struct TrainingExtras {
@@ -212,32 +218,27 @@ pub fn simulate_extras(
     seed: u64,
     progress: bool,
 ) -> Result<TrainingExtras, BuildError> {
-    let per_2p = size * PROTOCOL_PER_2P_PER_5_ENTRIES / 5;
-    let protocol = extract_protocol(
-        model,
-        Envelope::Paper,
-        per_2p,
-        seed.wrapping_add(PROTOCOL_SEED_OFFSET),
-        FeatureSet::Field,
-        progress,
-    )?;
     let noisy = noisy_draws(size / 5, seed.wrapping_add(NOISY_SEED_OFFSET));
     Ok(TrainingExtras {
-        protocol: take_counts(&protocol, [0, 0, per_2p, per_2p, per_2p]),
+        protocol: extract_counts(
+            model,
+            Envelope::Paper,
+            protocol_counts(size),
+            seed.wrapping_add(PROTOCOL_SEED_OFFSET),
+            FeatureSet::Field,
+            progress,
+        )?,
         noisy: simulate_and_extract(model, &noisy, 0, FeatureSet::Field, progress)?,
     })
 }
 
 impl TrainingExtras {
-    /// The training wakes of a library of `size` entries: the first [`FIELD_POOL_FACTOR`]
-    /// `size` field wakes of `field_pool` in the field shares, and prefixes of the extras.
+    /// The training wakes of a library of `size` entries: the first
+    /// [`Entries::pool_size`] field wakes of `field_pool` in the field shares, and prefixes of the extras.
     pub fn for_size(&self, field_pool: &[Sample], size: usize) -> Vec<Sample> {
-        let per_2p = size * PROTOCOL_PER_2P_PER_5_ENTRIES / 5;
-        let mut training = take_counts(
-            field_pool,
-            regime_counts(FeatureSet::Field, FIELD_POOL_FACTOR * size),
-        );
-        training.extend(take_counts(&self.protocol, [0, 0, per_2p, per_2p, per_2p]));
+        let pool_size = Entries::Learned.pool_size(size);
+        let mut training = take_counts(field_pool, regime_counts(FeatureSet::Field, pool_size));
+        training.extend(take_counts(&self.protocol, protocol_counts(size)));
         training.extend(take_per_regime(&self.noisy, size / 5));
         training
     }

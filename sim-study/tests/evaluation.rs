@@ -10,7 +10,7 @@ use sim_study::evaluation::{
     self, AccuracyTable, Cell, ConfusionMatrix, ConfusionReport, EvaluationConfig, wilson_interval,
     wilson_interval_z,
 };
-use sim_study::library_build::{self, assemble, take_per_regime};
+use sim_study::library_build::{self, Entries, assemble, take_per_regime};
 
 fn close(a: f64, b: f64, tol: f64) -> bool {
     (a - b).abs() <= tol
@@ -185,7 +185,12 @@ fn study_is_deterministic_and_reuses_the_library() {
     let built = library_build::build(&model, Envelope::Paper, 5, 99, FeatureSet::Paper, false)
         .expect("library");
     let sim = evaluation::simulate(&model, &config, false).expect("simulate");
-    let cut = assemble(&take_per_regime(&sim.library, 5), FeatureSet::Paper, 0.5);
+    let cut = assemble(
+        &take_per_regime(&sim.library, 5),
+        FeatureSet::Paper,
+        0.5,
+        Entries::Drawn,
+    );
     assert_eq!(
         built.library.encode().expect("encode"),
         cut.encode().expect("encode")

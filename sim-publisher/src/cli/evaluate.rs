@@ -95,7 +95,8 @@ pub struct Args {
     #[arg(long)]
     test_seed: Option<u64>,
     /// k of the default setting (confusion matrix, sign rule, separatrix study), 1..=15.
-    /// Default: the library's k (1 for field mode, else 5).
+    /// Default: the library's k (1 for field mode, 3 for field mode with --envelope paper, else
+    /// 5).
     #[arg(long, value_parser = pipeline::cli::range::int_in(1, classifier_core::config::K_MAX))]
     default_k: Option<usize>,
     /// Library size of the default setting, 5..=5 x 10^4 (default: the largest size).
@@ -151,7 +152,7 @@ pub fn with_test_envelope(
         seed,
         test_seed: evaluation::default_test_seed(seed),
         default_k: if mode == Mode::Field {
-            sim_study::library_build::FIELD_K
+            sim_study::library_build::Entries::of(mode.feature_set(), envelope).k()
         } else {
             classifier_core::config::DEFAULT_K
         },

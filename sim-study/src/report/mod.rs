@@ -62,7 +62,7 @@ use classifier_core::knn::nearest;
 use classifier_core::library::Table;
 
 use crate::evaluation::{self, Evaluation, EvaluationConfig};
-use crate::library_build::{assemble, take_per_regime, to_window};
+use crate::library_build::{Entries, assemble, take_per_regime, to_window};
 use sim_physics::signal::{SensorConfig, SensorModel, Signal};
 use sim_physics::wake::WakeSpec;
 use sim_physics::wake::regime::reduced_hamiltonian;
@@ -408,7 +408,7 @@ fn knn_figure(
     let paper_sim = &studies.paper_sim;
     let per_regime = options.paper.default_size / 5;
     let lib_samples = take_per_regime(&paper_sim.library, per_regime);
-    let lib = assemble(&lib_samples, FeatureSet::Paper, 0.5);
+    let lib = assemble(&lib_samples, FeatureSet::Paper, 0.5, Entries::Drawn);
     let table = Table::from_slices(&lib.header, &lib.features, &lib.labels)
         .map_err(pipe("the kNN example's library"))?;
     let mu_of = |s: &crate::library_build::Sample| {
