@@ -583,14 +583,7 @@ pub fn assemble_with(
     let scaling = match set {
         FeatureSet::Paper => Scaling::identity(dim),
         FeatureSet::Enhanced => Scaling::standardize(dim, &features),
-        FeatureSet::Field => {
-            let mut s = Scaling::standardize(dim, &features);
-            s.scale
-                .iter_mut()
-                .zip(field::WEIGHTS)
-                .for_each(|(x, w)| *x *= w);
-            s
-        }
+        FeatureSet::Field => field_scaling(&features),
     };
     let mut header = LibraryHeader::new(set, scaling);
     header.sensor_x = sensor_x as f32;
@@ -617,6 +610,17 @@ pub fn assemble_with(
         labels,
         sources,
     }
+}
+
+/// A field library's scaling of entry-major `features`: z-scores over them, times the
+/// features' distance weights ([`field::WEIGHTS`]).
+pub(crate) fn field_scaling(features: &[f32]) -> Scaling {
+    let mut s = Scaling::standardize(FeatureSet::Field.dim(), features);
+    s.scale
+        .iter_mut()
+        .zip(field::WEIGHTS)
+        .for_each(|(x, w)| *x *= w);
+    s
 }
 
 /// The entries in ascending order of feature 0's stored i8 code (a stable sort: equal codes keep

@@ -11,17 +11,15 @@ use rand::SeedableRng;
 use rand::seq::SliceRandom;
 use rand_chacha::ChaCha8Rng;
 
-use classifier_core::features::field::WEIGHTS;
 use classifier_core::features::{FeatureSet, FeatureVector};
-use classifier_core::library::Scaling;
 use sim_physics::dataset::{Draw, Envelope, envelope_draws};
 use sim_physics::signal::SensorModel;
 
 use indicatif::ProgressBar;
 
 use crate::library_build::{
-    BuildError, Entries, Sample, bar, extract_counts, regime_counts, simulate_and_extract,
-    take_counts, take_per_regime,
+    BuildError, Entries, Sample, bar, extract_counts, field_scaling, regime_counts,
+    simulate_and_extract, take_counts, take_per_regime,
 };
 
 /// How the entries are learned.
@@ -244,19 +242,18 @@ impl TrainingExtras {
     }
 }
 
-/// The field distance's factor per feature (weight over the entries' standard deviation), as
-/// `library_build::assemble` scales a field library.
+/// The field distance's factor per feature, as [`assemble`](crate::library_build::assemble)
+/// scales a field library of `entries`.
 fn field_scale(entries: &[Sample]) -> Vec<f64> {
     let features: Vec<f32> = entries
         .iter()
         .filter_map(|s| s.extraction.as_ref().ok())
         .flat_map(|e| e.features.as_slice().to_vec())
         .collect();
-    Scaling::standardize(FeatureSet::Field.dim(), &features)
+    field_scaling(&features)
         .scale
         .iter()
-        .zip(WEIGHTS)
-        .map(|(&x, w)| f64::from(x) * f64::from(w))
+        .map(|&x| f64::from(x))
         .collect()
 }
 
