@@ -20,7 +20,7 @@ pub struct Args {
     /// Library entries per regime (vK, rvK, E1, O1, O2), 1..=10^4. A field library has the same
     /// 5 N entries, split 7:7:8:8:10 over the regimes (fewer for the rigid 2S streets); one of
     /// the field envelope is learned on 20 N field, 2 N / 5 protocol and N low-SNR wakes per
-    /// regime (docs/conventions.md §8): N = 400 takes about 2 min on 2 cores, and the learning
+    /// regime (docs/conventions.md §8): N = 400 takes about 85 s on 2 cores, and the learning
     /// grows with N^2.
     #[arg(long, value_parser = pipeline::cli::range::int_in(super::limits::PER_REGIME.0, super::limits::PER_REGIME.1))]
     per_regime: usize,
