@@ -32,8 +32,8 @@ use crate::features::{Extraction, FeatureError, FeatureSet, extract, extract_wit
 use crate::knn::{KnnError, nearest, vote};
 use crate::label::{VoteClass, WakeLabel};
 use crate::library::{LibraryHeader, SENSOR_X_TOLERANCE, StreetRule, Table};
+use crate::shortest::Shortest;
 use crate::spectrum::Spectrum;
-use crate::summary::Shortest;
 
 /// The result of classifying one window.
 #[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]

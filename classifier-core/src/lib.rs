@@ -75,6 +75,7 @@ pub mod knn;
 pub mod label;
 pub mod library;
 pub mod math;
+pub mod shortest;
 pub mod spectrum;
 pub mod summary;
 pub mod window;

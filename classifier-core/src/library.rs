@@ -34,7 +34,7 @@ use serde::{Deserialize, Serialize};
 use crate::config::{DEFAULT_K, DT, DT_TOLERANCE, F_MAX, K_MAX, MAX_FEATURES, WINDOW_LEN};
 use crate::features::{FeatureSet, FeatureVector};
 use crate::label::{VoteClass, WakeLabel};
-use crate::summary::Shortest;
+use crate::shortest::Shortest;
 
 /// First four bytes of every library file.
 pub const MAGIC: [u8; 4] = *b"LLWK";
