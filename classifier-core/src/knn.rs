@@ -17,7 +17,7 @@ use crate::config::PAPER_DIM;
 use crate::features::enhanced::ENHANCED_DIM;
 use crate::features::field::FIELD_DIM;
 use crate::label::{VoteClass, WakeLabel};
-use crate::library::{Rows, Storage, Table};
+use crate::library::{Rows, Table};
 
 /// One neighbour of a query.
 #[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
@@ -130,16 +130,19 @@ pub fn nearest(table: &Table<'_>, query: &[f32], k: usize) -> Result<Neighbours,
                 }
             }
         },
-        Rows::I8(b) => {
+        Rows::I8 { codes: b, step } => {
             // d_j = scale_j (q_j - center_j - e step_j) = z_j - w_j e: the query is
             // standardized once, each entry costs one multiply-add per feature.
             let header = table.header();
-            let Storage::I8 { step } = &header.storage else {
-                return Err(KnnError::EmptyTable);
-            };
             let mut z = [0.0f32; MAX_FEATURES];
             let mut w = [0.0f32; MAX_FEATURES];
-            let params = header.scaling.center.iter().zip(step).zip(scale).zip(query);
+            let params = header
+                .scaling
+                .center
+                .iter()
+                .zip(&step)
+                .zip(scale)
+                .zip(query);
             for ((zj, wj), (((&c, &st), &sc), &q)) in z.iter_mut().zip(w.iter_mut()).zip(params) {
                 *zj = sc * (q - c);
                 *wj = sc * st;
@@ -571,8 +574,7 @@ mod tests {
     /// Brute force on the i8 formula over every entry of `t` (terms in order, full sums, a
     /// stable sort): the k nearest as (index, distance).
     fn brute_i8(t: &Table<'_>, q: &[f32], k: usize) -> Vec<(u32, f32)> {
-        use crate::library::Storage;
-        let (Storage::I8 { step }, Rows::I8(codes)) = (&t.header().storage, t.rows()) else {
+        let Rows::I8 { codes, step } = t.rows() else {
             panic!("not an i8 table");
         };
         let sc = &t.header().scaling;

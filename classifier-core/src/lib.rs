@@ -38,7 +38,7 @@
 //! [`classify::ClassifyError`]). The default libraries are embedded ([`default_library`]).
 //!
 //! With the `std` feature (default) the crate adds file loading and a `Vec` encoder
-//! ([`library::OwnedLibrary`], [`library::encode`]). [`csv`] reads a `t,u` window the way
+//! ([`library::OwnedLibrary`], [`library::encode()`]). [`csv`] reads a `t,u` window the way
 //! `classifier file` and the firmware's build script both do.
 //!
 //! ## Example

@@ -1,0 +1,52 @@
+//! The frame around the postcard payload: magic, format version, payload length, and the
+//! CRC-32 that guards all of it (see the layout in [`super`]).
+
+use super::error::LibraryError;
+
+/// First four bytes of every library file.
+pub const MAGIC: [u8; 4] = *b"LLWK";
+/// The format version this crate reads and writes (2: the header records the sensor position,
+/// the rejection distance, the 2S rule and the row storage; 3: also the per-class smallest
+/// envelope variation).
+pub const FORMAT_VERSION: u8 = 3;
+/// Bytes before the postcard payload: magic, version, payload length.
+pub const PREAMBLE_LEN: usize = 9;
+pub(super) const CRC: crc::Crc<u32> = crc::Crc::<u32>::new(&crc::CRC_32_ISO_HDLC);
+
+/// The payload of a library file whose magic, version, length and CRC are right.
+pub(super) fn checked_frame(bytes: &[u8]) -> Result<&[u8], LibraryError> {
+    let got = bytes.len();
+    let magic_len = got.min(MAGIC.len());
+    if bytes[..magic_len] != MAGIC[..magic_len] {
+        return Err(LibraryError::BadMagic);
+    }
+    if got < PREAMBLE_LEN {
+        return Err(LibraryError::Truncated {
+            needed: PREAMBLE_LEN,
+            got,
+        });
+    }
+    if bytes[4] != FORMAT_VERSION {
+        return Err(LibraryError::UnsupportedVersion {
+            found: bytes[4],
+            supported: FORMAT_VERSION,
+        });
+    }
+    let payload_len = u32::from_le_bytes([bytes[5], bytes[6], bytes[7], bytes[8]]) as usize;
+    let needed = PREAMBLE_LEN.saturating_add(payload_len).saturating_add(4);
+    if got < needed {
+        return Err(LibraryError::Truncated { needed, got });
+    }
+    if got > needed {
+        return Err(LibraryError::TrailingBytes {
+            extra: got - needed,
+        });
+    }
+    let (content, crc_bytes) = bytes.split_at(needed - 4);
+    let stored = u32::from_le_bytes([crc_bytes[0], crc_bytes[1], crc_bytes[2], crc_bytes[3]]);
+    let computed = CRC.checksum(content);
+    if stored != computed {
+        return Err(LibraryError::CrcMismatch { stored, computed });
+    }
+    Ok(&content[PREAMBLE_LEN..])
+}
