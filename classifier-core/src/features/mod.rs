@@ -111,6 +111,36 @@ impl FeatureVector {
         })
     }
 
+    /// The paper set's `(mu, a, sigma)`. One constructor per set, each taking an array of that
+    /// set's dimension: the length is right by type, there is no mismatch to report.
+    pub fn paper(values: [f32; PAPER_DIM]) -> Self {
+        Self::of_array(FeatureSet::Paper, values)
+    }
+
+    /// The enhanced set's features ([`enhanced::enhanced_features`]).
+    pub fn enhanced(values: [f32; enhanced::ENHANCED_DIM]) -> Self {
+        Self::of_array(FeatureSet::Enhanced, values)
+    }
+
+    /// The field set's features ([`field::field_features`]).
+    pub fn field(values: [f32; field::FIELD_DIM]) -> Self {
+        Self::of_array(FeatureSet::Field, values)
+    }
+
+    /// `values` as a vector of `set`, for the callers above whose `D` is `set.dim()` (the const
+    /// assertions beside [`FeatureSet`] keep every `D` within `MAX_FEATURES`).
+    fn of_array<const D: usize>(set: FeatureSet, values: [f32; D]) -> Self {
+        let mut v = [0.0; MAX_FEATURES];
+        for (dst, src) in v.iter_mut().zip(values) {
+            *dst = src;
+        }
+        FeatureVector {
+            set,
+            len: D as u8,
+            values: v,
+        }
+    }
+
     /// The features, `set.dim()` of them.
     pub fn as_slice(&self) -> &[f32] {
         &self.values[..(self.len as usize).min(MAX_FEATURES)]
@@ -220,19 +250,14 @@ fn from_parts(
         FeatureSet::Paper | FeatureSet::Enhanced => field::Envelope::default(),
     };
     let features = match set {
-        FeatureSet::Paper => FeatureVector::from_slice(set, &[fit.mu, fit.a, fit.sigma]),
+        FeatureSet::Paper => FeatureVector::paper([fit.mu, fit.a, fit.sigma]),
         FeatureSet::Enhanced => {
-            FeatureVector::from_slice(set, &enhanced::enhanced_features(stats, spectrum, &fit))
+            FeatureVector::enhanced(enhanced::enhanced_features(stats, spectrum, &fit))
         }
-        FeatureSet::Field => {
-            let f = field::field_features(stats, spectrum, &fit, noise, envelope);
-            FeatureVector::from_slice(set, &f)
-        }
+        FeatureSet::Field => FeatureVector::field(field::field_features(
+            stats, spectrum, &fit, noise, envelope,
+        )),
     };
-    // from_slice only fails on a length mismatch, which the const dims rule out.
-    let features = features.ok_or(FeatureError::Fit(FitError::Degenerate {
-        reason: "feature length mismatch",
-    }))?;
     Ok(Extraction {
         features,
         fit,
@@ -266,6 +291,28 @@ pub fn fundamental(spectrum: &Spectrum) -> f32 {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The per-set constructors keep every value, in order, under their set, and agree with
+    /// the checked `from_slice` (which still refuses a wrong length).
+    #[test]
+    fn per_set_constructors_match_from_slice() {
+        let values: [f32; MAX_FEATURES] = core::array::from_fn(|i| 0.5 + i as f32);
+        let paper = FeatureVector::paper([0.5, 1.5, 2.5]);
+        let enhanced = FeatureVector::enhanced(core::array::from_fn(|i| values[i]));
+        let field = FeatureVector::field(core::array::from_fn(|i| values[i]));
+        for v in [paper, enhanced, field] {
+            assert_eq!(v.as_slice(), &values[..v.set.dim()]);
+            assert_eq!(FeatureVector::from_slice(v.set, v.as_slice()), Some(v));
+            assert_eq!(
+                FeatureVector::from_slice(v.set, &values[..v.set.dim() - 1]),
+                None
+            );
+        }
+        assert_eq!(
+            [paper.set, enhanced.set, field.set],
+            [FeatureSet::Paper, FeatureSet::Enhanced, FeatureSet::Field]
+        );
+    }
 
     #[test]
     fn extract_paper_features_of_a_gaussian_packet() {
