@@ -16,8 +16,9 @@ mod library_decode;
 mod window_stream;
 
 use classifier_core::default_library;
-use classifier_core::library::PREAMBLE_LEN;
+use classifier_core::library::{LibraryError, PREAMBLE_LEN, Table};
 use proptest::prelude::*;
+use rand::{Rng, SeedableRng};
 
 /// `library_decode` input that the property frames with a valid CRC (odd first byte).
 fn framed(payload: &[u8]) -> Vec<u8> {
@@ -68,4 +69,42 @@ proptest! {
     ) {
         window_stream::check(&data);
     }
+}
+
+/// The framed inputs reach past the version check and the header: over seeded cases like
+/// `mutated_default_libraries_decode_into_valid_tables_or_fail`'s, no decode stops at the magic
+/// or the version, and some get a table or a payload check's error, where a preamble with a
+/// stale version would stop every one of them at `UnsupportedVersion`.
+#[test]
+fn framed_inputs_reach_past_the_version_and_the_header() {
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(19);
+    let (mut stopped_at_version, mut past_header) = (0, 0);
+    for case in 0..256 {
+        let bytes = [
+            default_library::PAPER,
+            default_library::ENHANCED,
+            default_library::FIELD,
+        ][case % 3];
+        let mut payload = bytes[PREAMBLE_LEN..bytes.len() - 4].to_vec();
+        for _ in 0..rng.random_range(1..4) {
+            let i = rng.random_range(0..payload.len());
+            payload[i] = rng.random();
+        }
+        let data = framed(&payload);
+        match Table::decode(&library_decode::decoded_bytes(&data)) {
+            Err(LibraryError::BadMagic | LibraryError::UnsupportedVersion { .. }) => {
+                stopped_at_version += 1
+            }
+            Ok(_)
+            | Err(
+                LibraryError::Inconsistent(_)
+                | LibraryError::InvalidLabel { .. }
+                | LibraryError::NonFiniteFeature { .. },
+            ) => past_header += 1,
+            Err(_) => {}
+        }
+        library_decode::check(&data);
+    }
+    assert_eq!(stopped_at_version, 0);
+    assert!(past_header > 0, "no framed case got past the header");
 }

@@ -34,17 +34,18 @@ fn frame(payload: &[u8]) -> Vec<u8> {
     out
 }
 
+/// The bytes the property decodes for fuzz input `data` (see the module documentation).
+pub fn decoded_bytes(data: &[u8]) -> std::borrow::Cow<'_, [u8]> {
+    match data.first() {
+        Some(b) if b & 1 == 1 => frame(&data[1..]).into(),
+        _ => data.into(),
+    }
+}
+
 /// The property: see the module documentation.
 pub fn check(data: &[u8]) {
-    let framed;
-    let bytes = match data.first() {
-        Some(b) if b & 1 == 1 => {
-            framed = frame(&data[1..]);
-            &framed[..]
-        }
-        _ => data,
-    };
-    let Ok(table) = Table::decode(bytes) else {
+    let bytes = decoded_bytes(data);
+    let Ok(table) = Table::decode(&bytes) else {
         return;
     };
     check_table(&table);
