@@ -12,8 +12,9 @@ use pipeline::ServiceNames;
 use pipeline::cli::{limits, range};
 
 use crate::Mode;
-use crate::monitor::{Monitor, watch_with};
+use crate::monitor::Monitor;
 use crate::procs::{Domain, Supervised, ensure_binaries};
+use crate::watch::watch_with;
 
 #[derive(clap::Args)]
 pub struct Args {

@@ -19,8 +19,10 @@ mod latency;
 mod monitor;
 mod output;
 mod procs;
+mod stats;
 mod throughput;
 mod tui;
+mod watch;
 
 /// How results are shown.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -82,7 +84,7 @@ fn main() -> std::process::ExitCode {
     };
     let names = pipeline::ServiceNames::new(&cli.services);
     let outcome = match cli.command {
-        None => monitor::watch(&names, mode, cli.results, cli.wait.strategy()).map(|_| ()),
+        None => watch::watch(&names, mode, cli.results, cli.wait.strategy()).map(|_| ()),
         Some(Command::Demo(args)) => demo::run(args, &names, mode),
         Some(Command::Latency(args)) => latency::run(args, &names, cli.json),
         Some(Command::Throughput(args)) => throughput::run(args, &names, cli.json),

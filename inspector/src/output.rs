@@ -8,7 +8,7 @@ use pipeline::{ClassificationResult, status};
 use serde_json::json;
 
 use crate::Mode;
-use crate::monitor::{Stats, label_name};
+use crate::stats::{Stats, label_name};
 use pipeline::Percentiles;
 
 /// The JSON object of one result.

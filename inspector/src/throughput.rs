@@ -14,8 +14,9 @@ use classifier_core::config::WINDOW_LEN;
 use pipeline::{ServiceNames, WaitArgs};
 use serde_json::json;
 
-use crate::monitor::{Event, Flow, Monitor, Stats};
+use crate::monitor::{Event, Flow, Monitor};
 use crate::procs::{Binaries, Domain, Supervised, ensure_binaries, start_classifier};
+use crate::stats::Stats;
 
 #[derive(clap::Args)]
 pub struct Args {

@@ -18,7 +18,8 @@ use ratatui::text::{Line, Span};
 use ratatui::widgets::{Axis, Block, Chart, Dataset, GraphType, Paragraph, Row, Table};
 use ratatui::{DefaultTerminal, Frame};
 
-use crate::monitor::{Event, Flow, Monitor, Stats, label_name};
+use crate::monitor::{Event, Flow, Monitor};
+use crate::stats::{Stats, label_name};
 use pipeline::Percentiles;
 
 const TICK: Duration = Duration::from_millis(50);
@@ -361,7 +362,7 @@ mod tests {
 
     #[test]
     fn screen_shows_prediction_truth_accuracy_and_confusion() {
-        let mut stats = crate::monitor::tests::stats_for_tests();
+        let mut stats = crate::stats::tests::stats_for_tests();
         let mut r = ClassificationResult::empty();
         r.truth = WakeLabel::O2.to_u8();
         r.label = WakeLabel::O2.to_u8();

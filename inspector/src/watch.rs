@@ -1,0 +1,62 @@
+//! `inspector [--plain|--json]` and the TUI: a [`Monitor`]'s results shown by the front end
+//! the mode asks for.
+
+use std::time::Duration;
+
+use pipeline::{ServiceNames, WaitStrategy};
+
+use crate::Mode;
+use crate::monitor::{Event, Flow, Monitor};
+use crate::stats::Stats;
+
+/// `inspector [--plain|--json]`: watch a running pipeline.
+pub fn watch(
+    names: &ServiceNames,
+    mode: Mode,
+    max_results: Option<u64>,
+    wait: WaitStrategy,
+) -> anyhow::Result<Stats> {
+    let monitor = Monitor::new(names, mode == Mode::Tui, false)?.with_wait(wait);
+    watch_with(monitor, names, mode, max_results, &mut || None)
+}
+
+/// Shows results from `monitor` in `mode`. Stops after `max_results` results, on a signal (or
+/// `q` in the UI), or when `stop_reason` returns a reason (checked every tick; printed).
+pub fn watch_with(
+    mut monitor: Monitor,
+    names: &ServiceNames,
+    mode: Mode,
+    max_results: Option<u64>,
+    stop_reason: &mut dyn FnMut() -> Option<String>,
+) -> anyhow::Result<Stats> {
+    if mode == Mode::Tui {
+        crate::tui::run(&mut monitor, names, max_results, stop_reason)?;
+        crate::output::print_summary(mode, &monitor.stats);
+        return Ok(monitor.stats);
+    }
+    // Ready line (stderr, so stdout stays one line per result): the subscriber exists now.
+    eprintln!("inspector: watching {}", names.results());
+    let mut reason = None;
+    monitor.run(Duration::from_millis(100), |stats, event| match event {
+        Event::Result(result, receipt) => {
+            crate::output::print_result(mode, result, receipt.latency_ns, stats);
+            if max_results.is_some_and(|n| stats.results >= n) {
+                Flow::Stop
+            } else {
+                Flow::Continue
+            }
+        }
+        Event::Tick => match stop_reason() {
+            Some(why) => {
+                reason = Some(why);
+                Flow::Stop
+            }
+            None => Flow::Continue,
+        },
+    })?;
+    if let Some(why) = reason {
+        eprintln!("inspector: {why}");
+    }
+    crate::output::print_summary(mode, &monitor.stats);
+    Ok(monitor.stats)
+}
