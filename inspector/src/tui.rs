@@ -15,7 +15,9 @@ use ratatui::layout::{Constraint, Direction, Layout};
 use ratatui::style::{Color, Modifier, Style};
 use ratatui::symbols::Marker;
 use ratatui::text::{Line, Span};
-use ratatui::widgets::{Axis, Block, Chart, Dataset, GraphType, Paragraph, Row, Table};
+use ratatui::widgets::{
+    Axis, Block, Chart, Dataset, GraphType, LegendPosition, Paragraph, Row, Table,
+};
 use ratatui::{DefaultTerminal, Frame};
 
 use crate::monitor::{Event, Flow, Monitor};
@@ -242,18 +244,22 @@ fn render_spectrum(frame: &mut Frame, area: ratatui::layout::Rect, stats: &Stats
     let f_max = bars.last().map_or(5.0, |p| p.0);
     let chart = Chart::new(vec![
         Dataset::default()
-            .name("|U'(f)|")
+            .name("spectrum")
             .marker(Marker::Braille)
             .graph_type(GraphType::Line)
             .style(Style::default().fg(Color::Yellow))
             .data(&bars),
         Dataset::default()
-            .name(format!("fit mu={mu:.2} a={a:.3} sigma={sigma:.2}"))
+            .name("Gaussian fit")
             .marker(Marker::Braille)
             .graph_type(GraphType::Line)
             .style(Style::default().fg(Color::Magenta))
             .data(&fit),
     ])
+    // Which curve is the fit: the legend names both. Shown up to half the chart's size, so a
+    // small terminal keeps it too (the default hides it past a quarter).
+    .legend_position(Some(LegendPosition::TopRight))
+    .hidden_legend_constraints((Constraint::Ratio(1, 2), Constraint::Ratio(1, 2)))
     .block(Block::bordered().title(format!(
         " spectrum of window {}..={}, fit mu={mu:.2} a={a:.3} sigma={sigma:.2} ",
         result.window_first_seq, result.window_last_seq
@@ -394,6 +400,8 @@ mod tests {
             "correct",
             "confusion",
             "fit mu=1.00",
+            // The spectrum's legend says which curve is which.
+            "Gaussian fit",
         ] {
             assert!(screen.contains(needle), "{needle:?} missing from\n{screen}");
         }
