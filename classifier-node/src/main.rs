@@ -5,6 +5,7 @@
 
 use clap::{Parser, Subcommand};
 
+mod assembler;
 mod engine;
 mod file;
 mod run;
