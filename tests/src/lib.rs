@@ -8,11 +8,16 @@
 //! Robustness on a loaded 2-core machine: every wait has a generous timeout that only turns a
 //! hang into a failure; nothing asserts on how long anything took.
 //!
-//! Binaries: `cargo test` builds only this crate, so the first test runs
-//! `$CARGO build -p sim-publisher -p classifier-node -p inspector
-//! --bins` in the test's own profile (a no-op when up to date; cargo has released its build lock
-//! by the time test binaries run) and uses the binaries of the test's target directory
-//! (`target/<profile>/deps/..`).
+//! Binaries: the tests run `target/<profile>/{sim-publisher,classifier,inspector}`. Each of
+//! those crates has integration tests, so `cargo test --workspace` builds its binary there, in
+//! the same build and with the same features as the tests. They are used as they are when
+//! fresh: newer than every file their dep-info (`<bin>.d`, cargo's own list of the sources,
+//! included data and build scripts it compiled) names, and than `Cargo.lock` and the manifests.
+//! Only when one is missing or stale (say `cargo test -p lateral-line-tests` after an edit of
+//! the inspector) does the first test run `$CARGO build -p sim-publisher -p classifier-node -p
+//! inspector --bins` in the test's profile (cargo has released its build lock by the time test
+//! binaries run), and says so: that build's features differ from the test build's, so it
+//! recompiles the dependencies they share.
 
 use std::io::{BufRead, BufReader};
 use std::path::{Path, PathBuf};
@@ -36,10 +41,96 @@ pub fn bin_dir() -> &'static Path {
         } else {
             deps.to_path_buf()
         };
-        // Always (re)build: a no-op when up to date, and stale binaries would test old code.
-        build_binaries(&dir);
+        // Stale binaries would test old code; a second build with other features would
+        // compile everything again (minutes): build only when needed.
+        let stale: Vec<&str> = BINARIES
+            .iter()
+            .filter(|(_, bin)| !is_fresh(&dir, bin))
+            .map(|(_, bin)| *bin)
+            .collect();
+        if stale.is_empty() {
+            eprintln!(
+                "lateral-line-tests: using the binaries of this build in {}",
+                dir.display()
+            );
+        } else {
+            eprintln!(
+                "lateral-line-tests: {} missing or older than their sources: building them",
+                stale.join(", ")
+            );
+            build_binaries(&dir);
+        }
         dir
     })
+}
+
+/// The binaries the tests start, with their packages.
+const BINARIES: [(&str, &str); 3] = [
+    ("sim-publisher", "sim-publisher"),
+    ("classifier-node", "classifier"),
+    ("inspector", "inspector"),
+];
+
+/// True when `dir/bin` exists and is at least as new as every file its dep-info names, the
+/// lock file and the manifests of the workspace and of its package.
+fn is_fresh(dir: &Path, bin: &str) -> bool {
+    let exe = dir.join(bin);
+    let Some(built) = modified(&exe) else {
+        return false;
+    };
+    let Ok(dep_info) = std::fs::read_to_string(dir.join(format!("{bin}.d"))) else {
+        return false;
+    };
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
+    let package = BINARIES
+        .iter()
+        .find(|(_, b)| *b == bin)
+        .map_or("", |(p, _)| p);
+    let manifests = [
+        root.join("Cargo.lock"),
+        root.join("Cargo.toml"),
+        root.join(package).join("Cargo.toml"),
+    ];
+    let inputs = dep_info_inputs(&dep_info, &exe);
+    !inputs.is_empty()
+        && inputs
+            .iter()
+            .chain(manifests.iter())
+            .all(|f| modified(f).is_some_and(|t| t <= built))
+}
+
+fn modified(path: &Path) -> Option<std::time::SystemTime> {
+    std::fs::metadata(path).ok()?.modified().ok()
+}
+
+/// The prerequisites of `target` in a Makefile-style dep-info file (`target: a b\ c ...`,
+/// spaces in names escaped with a backslash).
+fn dep_info_inputs(text: &str, target: &Path) -> Vec<PathBuf> {
+    let target = target.to_string_lossy();
+    let Some(line) = text.lines().find_map(|l| {
+        l.strip_prefix(target.as_ref())
+            .and_then(|rest| rest.strip_prefix(':'))
+    }) else {
+        return Vec::new();
+    };
+    let mut out = Vec::new();
+    let mut current = String::new();
+    let mut chars = line.chars();
+    while let Some(c) = chars.next() {
+        match c {
+            '\\' => current.extend(chars.next()),
+            ' ' => {
+                if !current.is_empty() {
+                    out.push(PathBuf::from(std::mem::take(&mut current)));
+                }
+            }
+            _ => current.push(c),
+        }
+    }
+    if !current.is_empty() {
+        out.push(PathBuf::from(current));
+    }
+    out
 }
 
 fn build_binaries(dir: &Path) {
@@ -403,4 +494,42 @@ pub fn field(line: &str, key: &str) -> u64 {
 /// Parses a JSON line.
 pub fn json(line: &str) -> serde_json::Value {
     serde_json::from_str(line).unwrap_or_else(|e| panic!("not JSON ({e}): {line}"))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn dep_info_lists_the_prerequisites_of_its_target() {
+        let text = "/t/release/classifier: /w/a.rs /w/my\\ dir/b.rs /w/data/field.lib\n\n\
+                    /w/a.rs:\n";
+        assert_eq!(
+            dep_info_inputs(text, Path::new("/t/release/classifier")),
+            ["/w/a.rs", "/w/my dir/b.rs", "/w/data/field.lib"].map(PathBuf::from)
+        );
+        assert!(dep_info_inputs(text, Path::new("/t/release/inspector")).is_empty());
+    }
+
+    /// A binary is fresh only while no source of its dep-info is newer (the manifests of the
+    /// real workspace are older than a binary written now).
+    #[test]
+    fn a_source_newer_than_the_binary_makes_it_stale() {
+        let dir = tempfile::tempdir().expect("temp dir");
+        let source = dir.path().join("main.rs");
+        std::fs::write(&source, "fn main() {}").expect("source");
+        std::thread::sleep(Duration::from_millis(20));
+        let exe = dir.path().join("inspector");
+        std::fs::write(&exe, "").expect("binary");
+        std::fs::write(
+            dir.path().join("inspector.d"),
+            format!("{}: {}\n", exe.display(), source.display()),
+        )
+        .expect("dep-info");
+        assert!(is_fresh(dir.path(), "inspector"));
+        std::thread::sleep(Duration::from_millis(20));
+        std::fs::write(&source, "fn main() { }").expect("edit");
+        assert!(!is_fresh(dir.path(), "inspector"));
+        assert!(!is_fresh(dir.path(), "classifier"), "no binary at all");
+    }
 }
