@@ -6,10 +6,14 @@ A file depends on another when its `use crate::..`, `use super::..`, `use self::
 the other file defines. The module tree comes from the `mod` statements, starting at each crate
 root (src/lib.rs, src/main.rs, src/bin/*.rs). A name a module only re-exports (`pub use x::Y`)
 is followed to the file that defines it, so a lib.rs that is a table of contents is not a hub
-that every file imports from.
+that every file imports from. A module's references into its own submodules are containment,
+as its `mod` statements are, not imports: a parent may use its children and they may use what
+it defines. Unit-test modules (`#[cfg(test)] mod x { .. }`) are left out: they consume their
+file from above.
 
 Usage: tests/import_cycles.py [crate_dir ...]   (default: every workspace member, plus the
 firmware crate). Prints the cycles per crate; exit status 1 if there is one.
+`tests/import_cycles.py --self-test` checks the checker on small made-up crates.
 """
 
 import os
@@ -110,14 +114,10 @@ class Module:
         self.file = file  # the file the module's body is in
         self.parent = parent
         self.children = {}  # name -> Module
-        self.defines = set()  # names of items defined here
         self.reexports = {}  # name -> absolute path it re-exports
-        self.uses = []  # (absolute path, via) the module refers to
+        self.uses = []  # absolute paths the module refers to
 
 
-ITEM = re.compile(
-    r"\b(?:fn|struct|enum|trait|type|const|static|union|macro_rules!)\s+([A-Za-z_][A-Za-z0-9_]*)"
-)
 USE = re.compile(r"\b(pub(?:\([^)]*\))?\s+)?use\s+([^;]+);")
 MOD = re.compile(r"\bmod\s+([A-Za-z_][A-Za-z0-9_]*)\s*([;{])")
 CFG_TEST = re.compile(r"#\[cfg\(test\)\]\s*(?:#\[[^\]]*\]\s*)*(?:pub(?:\([^)]*\))?\s+)?$")
@@ -174,7 +174,6 @@ def load(module, text, dir_of_children, modules):
             load(child, text[open_at + 1 : close], os.path.join(dir_of_children, name), modules)
     body.append(text[pos:])
     body = "".join(body)
-    module.defines.update(ITEM.findall(body))
     for m in USE.finditer(body):
         for path in expand_use(m.group(2)):
             if path and path[-1] != "*":
@@ -186,8 +185,6 @@ def load(module, text, dir_of_children, modules):
                 continue
             if m.group(1) and name:
                 module.reexports[name] = absolute
-                if absolute[: len(module.path)] == module.path:
-                    continue  # a table of contents re-exporting its own children
             module.uses.append(absolute)
     rest = USE.sub("", body)
     for m in INLINE.finditer(rest):
@@ -219,8 +216,8 @@ def resolve_relative(module, path):
     return base.path + tuple(path[i:])
 
 
-def target_file(root, path, depth=0):
-    """The file defining what `path` (absolute) names: follows modules, then re-exports."""
+def target_module(root, path, depth=0):
+    """The module defining what `path` (absolute) names: follows modules, then re-exports."""
     node = root
     rest = list(path)
     while rest and rest[0] in node.children:
@@ -228,12 +225,12 @@ def target_file(root, path, depth=0):
     if rest and rest[0] != "*" and rest[0] in node.reexports and depth < 16:
         again = node.reexports[rest[0]]
         if again != node.path + (rest[0],):
-            return target_file(root, again + tuple(rest[1:]), depth + 1)
-    return node.file
+            return target_module(root, again + tuple(rest[1:]), depth + 1)
+    return node
 
 
-def crate_graph(crate_dir):
-    src = os.path.join(ROOT, crate_dir, "src")
+def crate_graph(crate_dir, root_dir=ROOT):
+    src = os.path.join(root_dir, crate_dir, "src")
     roots = [os.path.join(src, f) for f in ("lib.rs", "main.rs") if os.path.exists(os.path.join(src, f))]
     bin_dir = os.path.join(src, "bin")
     if os.path.isdir(bin_dir):
@@ -245,9 +242,11 @@ def crate_graph(crate_dir):
         load(root, strip(open(root_file, encoding="utf-8").read()), os.path.dirname(root_file), modules)
         for module in modules:
             for used in module.uses:
-                to = target_file(root, used)
-                if to != module.file:
-                    edges.setdefault(module.file, set()).add(to)
+                to = target_module(root, used)
+                if to.path[: len(module.path)] == module.path:
+                    continue  # itself or one of its own submodules: containment, like `mod`
+                if to.file != module.file:
+                    edges.setdefault(module.file, set()).add(to.file)
     return edges
 
 
@@ -285,7 +284,58 @@ def cycles(edges):
     return out
 
 
+SELF_TESTS = [
+    # (files of src/, expected cycles as sorted file-name lists)
+    ({"lib.rs": "mod a; mod b;", "a.rs": "use crate::b::B; pub struct A;",
+      "b.rs": "use crate::a::A; pub struct B;"}, [["a.rs", "b.rs"]]),
+    # Through a re-export of the root: still a -> b -> a.
+    ({"lib.rs": "mod a; mod b; pub use b::B;", "a.rs": "use crate::B; pub struct A;",
+      "b.rs": "use crate::a::{self, A};\n pub struct B;"}, [["a.rs", "b.rs"]]),
+    # A sibling called by an inline path (monitor.rs -> crate::tui::run, tui.rs -> monitor).
+    ({"lib.rs": "mod a; mod b;", "a.rs": "pub struct A; fn f() { crate::b::g(); }",
+      "b.rs": "use super::a::A;\npub fn g() {}"}, [["a.rs", "b.rs"]]),
+    # Deeper: a child of one module and a sibling of that module.
+    ({"lib.rs": "mod p; mod q;", "p/mod.rs": "mod c; pub struct P;",
+      "p/c.rs": "use crate::q::Q; pub struct C;", "q.rs": "use crate::p::P; pub struct Q;"},
+     []),
+    ({"lib.rs": "mod p; mod q;", "p/mod.rs": "pub mod c; pub struct P;",
+      "p/c.rs": "use crate::q::Q; pub struct C;", "q.rs": "use crate::p::c::C; pub struct Q;"},
+     [["p/c.rs", "q.rs"]]),
+    # A parent using its child which uses the parent's type is containment, not a circle.
+    ({"lib.rs": "mod p;", "p/mod.rs": "mod c; pub struct P; fn f() { c::g(); }",
+      "p/c.rs": "use super::P;\npub fn g() {}"}, []),
+    # A table of contents re-exporting its children, who share a parent's type: no cycle;
+    # nor a unit-test module importing from above, nor a path inside a string or comment.
+    ({"lib.rs": "mod a; mod b; pub use a::A; pub use b::B; pub struct Shared;",
+      "a.rs": "use crate::Shared; pub struct A;",
+      "b.rs": "use crate::A; // crate::b\n const S: &str = \"crate::b::B\"; pub struct B;\n"
+              "#[cfg(test)]\nmod tests { use crate::b::B; }"}, []),
+]
+
+
+def self_test():
+    import tempfile
+
+    failures = 0
+    for files, expected in SELF_TESTS:
+        with tempfile.TemporaryDirectory() as tmp:
+            for name, text in files.items():
+                path = os.path.join(tmp, "c", "src", name)
+                os.makedirs(os.path.dirname(path), exist_ok=True)
+                with open(path, "w", encoding="utf-8") as f:
+                    f.write(text)
+            src = os.path.join(tmp, "c", "src")
+            found = [sorted(os.path.relpath(f, src) for f in comp) for comp in cycles(crate_graph("c", tmp))]
+            if found != expected:
+                failures += 1
+                print(f"self-test: expected {expected}, found {found} in {files}")
+    print(f"self-test: {len(SELF_TESTS) - failures} of {len(SELF_TESTS)} cases right")
+    return 1 if failures else 0
+
+
 def main(argv):
+    if argv[1:] == ["--self-test"]:
+        return self_test()
     crates = argv[1:] or workspace_members()
     found = False
     for crate_dir in crates:
