@@ -11,8 +11,8 @@
 //! Binaries: the tests run `target/<profile>/{sim-publisher,classifier,inspector}`. Each of
 //! those crates has integration tests, so `cargo test --workspace` builds its binary there, in
 //! the same build and with the same features as the tests. They are used as they are when
-//! fresh: newer than every file their dep-info (`<bin>.d`, cargo's own list of the sources,
-//! included data and build scripts it compiled) names, and than `Cargo.lock` and the manifests.
+//! fresh: at least as new as every manifest, build script, `src/` and `data/` file of their
+//! package and the workspace crates it depends on, and `Cargo.lock`.
 //! Only when one is missing or stale (say `cargo test -p lateral-line-tests` after an edit of
 //! the inspector) does the first test run `$CARGO build -p sim-publisher -p classifier-node -p
 //! inspector --bins` in the test's profile (cargo has released its build lock by the time test
@@ -71,66 +71,96 @@ const BINARIES: [(&str, &str); 3] = [
     ("inspector", "inspector"),
 ];
 
-/// True when `dir/bin` exists and is at least as new as every file its dep-info names, the
-/// lock file and the manifests of the workspace and of its package.
+/// True when `dir/bin` exists and is at least as new as every input of its package: the
+/// manifests, build scripts and `src/` and `data/` files of the package and of the workspace
+/// crates it depends on (transitively), and `Cargo.lock`. (Cargo's own dep-info next to the
+/// binary is only written by `cargo build`, not when `cargo test` builds it.)
 fn is_fresh(dir: &Path, bin: &str) -> bool {
-    let exe = dir.join(bin);
-    let Some(built) = modified(&exe) else {
-        return false;
-    };
-    let Ok(dep_info) = std::fs::read_to_string(dir.join(format!("{bin}.d"))) else {
-        return false;
-    };
     let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
-    let package = BINARIES
+    let Some(package) = BINARIES.iter().find(|(_, b)| *b == bin).map(|(p, _)| *p) else {
+        return false;
+    };
+    is_fresh_in(&root, &dir.join(bin), package)
+}
+
+fn is_fresh_in(root: &Path, exe: &Path, package: &str) -> bool {
+    let Some(built) = modified(exe) else {
+        return false;
+    };
+    let mut inputs = vec![root.join("Cargo.lock"), root.join("Cargo.toml")];
+    for crate_dir in crate_closure(root, package) {
+        inputs.push(crate_dir.join("Cargo.toml"));
+        inputs.push(crate_dir.join("build.rs"));
+        files_under(&crate_dir.join("src"), &mut inputs);
+        files_under(&crate_dir.join("data"), &mut inputs);
+    }
+    inputs
         .iter()
-        .find(|(_, b)| *b == bin)
-        .map_or("", |(p, _)| p);
-    let manifests = [
-        root.join("Cargo.lock"),
-        root.join("Cargo.toml"),
-        root.join(package).join("Cargo.toml"),
-    ];
-    let inputs = dep_info_inputs(&dep_info, &exe);
-    !inputs.is_empty()
-        && inputs
-            .iter()
-            .chain(manifests.iter())
-            .all(|f| modified(f).is_some_and(|t| t <= built))
+        .filter(|f| f.exists())
+        .all(|f| modified(f).is_some_and(|t| t <= built))
 }
 
 fn modified(path: &Path) -> Option<std::time::SystemTime> {
     std::fs::metadata(path).ok()?.modified().ok()
 }
 
-/// The prerequisites of `target` in a Makefile-style dep-info file (`target: a b\ c ...`,
-/// spaces in names escaped with a backslash).
-fn dep_info_inputs(text: &str, target: &Path) -> Vec<PathBuf> {
-    let target = target.to_string_lossy();
-    let Some(line) = text.lines().find_map(|l| {
-        l.strip_prefix(target.as_ref())
-            .and_then(|rest| rest.strip_prefix(':'))
-    }) else {
-        return Vec::new();
+fn files_under(dir: &Path, out: &mut Vec<PathBuf>) {
+    let Ok(entries) = std::fs::read_dir(dir) else {
+        return;
     };
-    let mut out = Vec::new();
-    let mut current = String::new();
-    let mut chars = line.chars();
-    while let Some(c) = chars.next() {
-        match c {
-            '\\' => current.extend(chars.next()),
-            ' ' => {
-                if !current.is_empty() {
-                    out.push(PathBuf::from(std::mem::take(&mut current)));
-                }
-            }
-            _ => current.push(c),
+    for entry in entries.flatten() {
+        let path = entry.path();
+        if path.is_dir() {
+            files_under(&path, out);
+        } else {
+            out.push(path);
         }
     }
-    if !current.is_empty() {
-        out.push(PathBuf::from(current));
+}
+
+/// `package`'s directory and those of the workspace crates it depends on, transitively: the
+/// `[workspace.dependencies]` with a `path`, named in a `[..dependencies]` section.
+fn crate_closure(root: &Path, package: &str) -> Vec<PathBuf> {
+    let manifest = std::fs::read_to_string(root.join("Cargo.toml")).unwrap_or_default();
+    let paths: Vec<(String, PathBuf)> = section_lines(&manifest, "workspace.dependencies")
+        .filter_map(|line| {
+            let (name, rest) = line.split_once('=')?;
+            let path = rest.split("path").nth(1)?.split('"').nth(1)?;
+            Some((name.trim().to_string(), root.join(path)))
+        })
+        .collect();
+    let mut out = vec![root.join(package)];
+    let mut i = 0;
+    while let Some(dir) = out.get(i).cloned() {
+        let text = std::fs::read_to_string(dir.join("Cargo.toml")).unwrap_or_default();
+        for line in section_lines(&text, "dependencies") {
+            let name = line.split(['=', '.', ' ']).next().unwrap_or("");
+            if let Some((_, path)) = paths.iter().find(|(n, _)| n == name)
+                && !out.contains(path)
+            {
+                out.push(path.clone());
+            }
+        }
+        i += 1;
     }
     out
+}
+
+/// The lines of every `[section]` of a manifest (also `[target.'..'.section]` and
+/// `[build-section]`, which name dependencies the same way) whose name ends with `section`.
+fn section_lines<'a>(text: &'a str, section: &'a str) -> impl Iterator<Item = &'a str> + 'a {
+    let mut inside = false;
+    text.lines().filter(move |line| {
+        let line = line.trim();
+        if let Some(header) = line.strip_prefix('[') {
+            let header = header.trim_end_matches(']');
+            inside = header == section
+                || header.ends_with(&format!(".{section}"))
+                || header.ends_with(&format!("-{section}"));
+            return false;
+        }
+        inside && !line.is_empty() && !line.starts_with('#')
+    })
 }
 
 fn build_binaries(dir: &Path) {
@@ -500,36 +530,46 @@ pub fn json(line: &str) -> serde_json::Value {
 mod tests {
     use super::*;
 
+    /// The inputs of classifier-node are its own and those of the workspace crates it depends
+    /// on, transitively (pipeline depends on classifier-core too), not the others.
     #[test]
-    fn dep_info_lists_the_prerequisites_of_its_target() {
-        let text = "/t/release/classifier: /w/a.rs /w/my\\ dir/b.rs /w/data/field.lib\n\n\
-                    /w/a.rs:\n";
-        assert_eq!(
-            dep_info_inputs(text, Path::new("/t/release/classifier")),
-            ["/w/a.rs", "/w/my dir/b.rs", "/w/data/field.lib"].map(PathBuf::from)
-        );
-        assert!(dep_info_inputs(text, Path::new("/t/release/inspector")).is_empty());
+    fn the_node_depends_on_the_core_and_the_pipeline_only() {
+        let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
+        let names: Vec<String> = crate_closure(&root, "classifier-node")
+            .iter()
+            .map(|p| p.file_name().unwrap().to_string_lossy().into_owned())
+            .collect();
+        assert_eq!(names, ["classifier-node", "classifier-core", "pipeline"]);
+        let publisher = crate_closure(&root, "sim-publisher");
+        assert_eq!(publisher.len(), 5, "{publisher:?}");
     }
 
-    /// A binary is fresh only while no source of its dep-info is newer (the manifests of the
-    /// real workspace are older than a binary written now).
+    /// A binary is fresh only while no input of its package is newer.
     #[test]
     fn a_source_newer_than_the_binary_makes_it_stale() {
         let dir = tempfile::tempdir().expect("temp dir");
-        let source = dir.path().join("main.rs");
-        std::fs::write(&source, "fn main() {}").expect("source");
-        std::thread::sleep(Duration::from_millis(20));
-        let exe = dir.path().join("inspector");
-        std::fs::write(&exe, "").expect("binary");
+        let root = dir.path();
         std::fs::write(
-            dir.path().join("inspector.d"),
-            format!("{}: {}\n", exe.display(), source.display()),
+            root.join("Cargo.toml"),
+            "[workspace.dependencies]\ncore = { path = \"core\" }\n",
         )
-        .expect("dep-info");
-        assert!(is_fresh(dir.path(), "inspector"));
+        .expect("workspace");
+        for (krate, manifest) in [
+            ("app", "[dependencies]\ncore.workspace = true\n"),
+            ("core", ""),
+        ] {
+            std::fs::create_dir_all(root.join(krate).join("src")).expect("src");
+            std::fs::write(root.join(krate).join("Cargo.toml"), manifest).expect("manifest");
+            std::fs::write(root.join(krate).join("src/lib.rs"), "").expect("source");
+        }
         std::thread::sleep(Duration::from_millis(20));
-        std::fs::write(&source, "fn main() { }").expect("edit");
-        assert!(!is_fresh(dir.path(), "inspector"));
-        assert!(!is_fresh(dir.path(), "classifier"), "no binary at all");
+        let exe = root.join("app-bin");
+        std::fs::write(&exe, "").expect("binary");
+        assert!(is_fresh_in(root, &exe, "app"));
+        std::thread::sleep(Duration::from_millis(20));
+        // An edit of a dependency's source makes the binary stale.
+        std::fs::write(root.join("core/src/lib.rs"), "//").expect("edit");
+        assert!(!is_fresh_in(root, &exe, "app"));
+        assert!(!is_fresh_in(root, &root.join("missing"), "app"));
     }
 }
