@@ -38,7 +38,7 @@
 //! [`classify::ClassifyError`]). The default libraries are embedded ([`default_library`]).
 //!
 //! With the `std` feature (default) the crate adds file loading and a `Vec` encoder
-//! ([`library::OwnedLibrary`], [`library::encode`]). [`csv`] reads a `t,u` window the way
+//! ([`library::OwnedLibrary`], [`library::encode()`]). [`csv`] reads a `t,u` window the way
 //! `classifier file` and the firmware's build script both do.
 //!
 //! ## Example
@@ -75,6 +75,7 @@ pub mod knn;
 pub mod label;
 pub mod library;
 pub mod math;
+pub mod shortest;
 pub mod spectrum;
 pub mod summary;
 pub mod window;
