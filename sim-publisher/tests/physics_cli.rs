@@ -360,7 +360,7 @@ fn a_report_that_cannot_be_written_says_why_once() {
 #[test]
 fn evaluate_help_names_the_field_library_k() {
     let help = stdout(&["evaluate", "--help"]);
-    use sim_study::library_build::Entries;
+    use sim_study::library::entries::Entries;
     let expected = format!(
         "({} for field mode, {} for field mode with --envelope paper",
         Entries::Learned.k(),

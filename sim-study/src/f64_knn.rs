@@ -10,7 +10,9 @@ use classifier_core::features::FeatureSet;
 use sim_physics::dataset::{Draw, Envelope, envelope_draws};
 use sim_physics::signal::SensorModel;
 
-use crate::library_build::{Sample, simulate_and_extract};
+use crate::progress::Progress;
+use crate::samples::sample::Sample;
+use crate::samples::simulate::simulate_and_extract;
 
 /// One wake: its label and its feature vector.
 pub type Row = (WakeLabel, Vec<f64>);
@@ -40,7 +42,10 @@ pub fn simulated_rows(
         .iter()
         .map(|d| snr.map_or(*d, |s| d.with_snr(s)))
         .collect();
-    rows(&simulate_and_extract(model, &draws, 0, FeatureSet::Field, false).expect("wakes"))
+    rows(
+        &simulate_and_extract(model, &draws, 0, FeatureSet::Field, &Progress::HIDDEN)
+            .expect("wakes"),
+    )
 }
 
 /// How each of the k nearest rows counts in the vote.

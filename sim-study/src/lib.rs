@@ -1,21 +1,33 @@
 //! # sim-study
 //!
-//! The accuracy study on simulated wakes, on top of [`sim_physics`]:
+//! The accuracy study on simulated wakes, on top of [`sim_physics`]. Layers, bottom up; each
+//! file imports only from the layers below it (and from siblings of its own folder below it):
 //!
-//! - [`library_build`]: labelled wakes to a classifier-core library (features computed by the
-//!   MCU code itself).
-//! - [`evaluation`]: accuracy of a library on test wakes it never saw, with Wilson intervals and
-//!   confusion matrices.
-//! - [`envelope_study`]: accuracy against distance, strength and SNR; the rejection study.
-//! - [`f64_knn`]: the f64 kNN of the examples that choose features, weights and splits.
-//! - [`prototypes`]: library entries learned on a larger pool of wakes.
-//! - [`nonwake`]: inputs that are no wake of the library, for the rejection study.
-//! - [`report`]: the figures of `sim-publisher report`.
+//! 0. Foundations: [`seeds`] (the library, validation and test seeds, named once),
+//!    [`statistics`] (Wilson intervals, percentages), [`progress`] (the bars of long work).
+//! 1. [`samples`]: labelled wakes simulated and feature-extracted by classifier-core's own
+//!    code; [`nonwake`]: inputs that are no wake, for the rejection study; [`f64_knn`]: the f64
+//!    kNN of the selection studies; [`validation`]: the sets they score candidates on.
+//! 2. to 4. [`library`]: samples to a classifier-core library (assembly, storage, calibration),
+//!    entries learned on a larger pool (prototypes), and what `build-library` makes (build).
+//! 5. [`evaluation`]: accuracy of a library on test wakes it never saw (the model, and its
+//!    rendering as text).
+//! 6. [`report`]: the figures of `sim-publisher report`.
+//!
+//! The studies that chose features, weights and thresholds are in `sim-study/studies/`
+//! (index: `studies/README.md`); `examples/` teach the API.
 
-pub mod envelope_study;
-pub mod evaluation;
+pub mod progress;
+pub mod seeds;
+pub mod statistics;
+
 pub mod f64_knn;
-pub mod library_build;
 pub mod nonwake;
-pub mod prototypes;
+pub mod samples;
+pub mod validation;
+
+pub mod library;
+
+pub mod evaluation;
+
 pub mod report;

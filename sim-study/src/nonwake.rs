@@ -11,7 +11,7 @@ use rand_distr::{Distribution, StandardNormal};
 use rayon::prelude::*;
 use serde::Serialize;
 
-use crate::library_build::{Failure, to_window};
+use crate::samples::sample::{Failure, to_window};
 use sim_physics::dataset::{Draw, Envelope, FIELD_H_RANGE, FIELD_SNR_RANGE, Noise, envelope_draws};
 use sim_physics::signal::{SensorModel, add_sensor_noise};
 use sim_physics::wake::pair::{GAMMA_RATIO, IMPULSE_SET};

@@ -1,8 +1,8 @@
 //! Accuracy floors of the libraries the binaries actually embed (`classifier_core::default_library`),
-//! on protocol test wakes of a seed used nowhere else: not the libraries' seed (2017), not the
-//! study's test seed (2017 + 1 000 000), not the feature-selection validation seed (555), not the
-//! study gate's seed (4242). A shipped library that is rebuilt worse, or a classifier change that
-//! hurts the embedded tables, fails here even if a freshly built study library still passes.
+//! on test wakes of seeds used nowhere else (`sim_study::seeds::GATES`: not the libraries' seed,
+//! not the study's test seed, not a validation seed the features and thresholds were chosen on,
+//! not the study gate's seed). A shipped library that is rebuilt worse, or a classifier change
+//! that hurts the embedded tables, fails here even if a freshly built study library still passes.
 //!
 //! Floors sit about three binomial standard deviations below the accuracy measured on 1000 test
 //! wakes (docs/results.md), so a correct build does not fail by chance at 200 test wakes.
@@ -11,18 +11,44 @@ use classifier_core::classify::classify;
 use classifier_core::default_library;
 use classifier_core::features::FeatureSet;
 use classifier_core::library::Table;
-use sim_physics::dataset::{Envelope, envelope_draws, protocol_draws};
-use sim_physics::signal::{SensorConfig, SensorModel};
-use sim_study::library_build::simulate_and_extract;
-use sim_study::nonwake::{NonWakeKind, non_wakes};
+use std::sync::{Arc, Mutex};
 
-const FLOOR_SEED: u64 = 9_001;
+use sim_physics::dataset::{Draw, Envelope, envelope_draws, protocol_draws};
+use sim_physics::signal::{SensorConfig, SensorModel};
+use sim_study::nonwake::{NonWakeKind, non_wakes};
+use sim_study::progress::Progress;
+use sim_study::samples::simulate::{SimulatedWindow, extract_windows, simulate_windows};
+use sim_study::seeds::GATES;
+
+const FLOOR_SEED: u64 = GATES.protocol;
 const TESTS_PER_REGIME: usize = 40;
 
-/// Field-envelope gate seed (used nowhere else; not 555/556, the field validation seeds).
-const FIELD_FLOOR_SEED: u64 = 9_002;
-/// Non-wake inputs of the rejection gate (not 556, the rejection validation seed).
-const NON_WAKE_FLOOR_SEED: u64 = 9_003;
+/// Field-envelope gate seed.
+const FIELD_FLOOR_SEED: u64 = GATES.field;
+/// Non-wake inputs of the rejection gate.
+const NON_WAKE_FLOOR_SEED: u64 = GATES.non_wakes;
+
+/// The draws and windows of the test wakes of `envelope` and `seed`, simulated once per test
+/// binary: the paper, enhanced and field gates read the same protocol wakes, each with its own
+/// features.
+fn test_windows(envelope: Envelope, seed: u64) -> Arc<(Vec<Draw>, Vec<SimulatedWindow>)> {
+    type Cache = Vec<((&'static str, u64), Arc<(Vec<Draw>, Vec<SimulatedWindow>)>)>;
+    static CACHE: Mutex<Cache> = Mutex::new(Vec::new());
+    let key = (envelope.name(), seed);
+    let mut cache = CACHE.lock().unwrap_or_else(|e| e.into_inner());
+    if let Some((_, w)) = cache.iter().find(|(k, _)| *k == key) {
+        return Arc::clone(w);
+    }
+    let model = SensorModel::new(&SensorConfig::default()).expect("sensor model");
+    let draws = match envelope {
+        Envelope::Paper => protocol_draws(TESTS_PER_REGIME, seed),
+        Envelope::Field => envelope_draws(envelope, TESTS_PER_REGIME, seed),
+    };
+    let windows = simulate_windows(&model, &draws, &Progress::HIDDEN).expect("simulate");
+    let entry = Arc::new((draws, windows));
+    cache.push((key, Arc::clone(&entry)));
+    entry
+}
 
 fn accuracy(table: &Table<'_>, set: FeatureSet) -> (usize, usize) {
     accuracy_in(table, set, Envelope::Paper, FLOOR_SEED).0
@@ -35,12 +61,8 @@ fn accuracy_in(
     envelope: Envelope,
     seed: u64,
 ) -> ((usize, usize), usize) {
-    let model = SensorModel::new(&SensorConfig::default()).expect("sensor model");
-    let draws = match envelope {
-        Envelope::Paper => protocol_draws(TESTS_PER_REGIME, seed),
-        Envelope::Field => envelope_draws(envelope, TESTS_PER_REGIME, seed),
-    };
-    let samples = simulate_and_extract(&model, &draws, 0, set, false).expect("simulate");
+    let (draws, windows) = &*test_windows(envelope, seed);
+    let samples = extract_windows(draws, windows, 0, set);
     let answers: Vec<_> = samples
         .iter()
         .map(|s| {

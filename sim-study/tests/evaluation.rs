@@ -6,11 +6,21 @@ use classifier_core::WakeLabel;
 use classifier_core::features::FeatureSet;
 use sim_physics::dataset::Envelope;
 use sim_physics::signal::{SensorConfig, SensorModel};
-use sim_study::evaluation::{
-    self, AccuracyTable, Cell, ConfusionMatrix, ConfusionReport, EvaluationConfig, wilson_interval,
-    wilson_interval_z,
-};
-use sim_study::library_build::{self, Entries, assemble, take_per_regime};
+use sim_study::evaluation::config::EvaluationConfig;
+use sim_study::evaluation::confusion::{ConfusionMatrix, ConfusionReport};
+use sim_study::evaluation::render::ConfusionText;
+use sim_study::evaluation::run::{evaluate_simulated, run};
+use sim_study::evaluation::separatrix::separatrix_distance;
+use sim_study::evaluation::simulate::simulate;
+use sim_study::evaluation::table::{AccuracyTable, Cell};
+use sim_study::library::assembly::assemble;
+use sim_study::library::build::{BuildSpec, build};
+use sim_study::library::entries::Entries;
+use sim_study::progress::Progress;
+use sim_study::samples::counts::take_per_regime;
+use sim_study::samples::sample::Sample;
+use sim_study::seeds;
+use sim_study::statistics::{wilson_interval, wilson_interval_z};
 
 fn close(a: f64, b: f64, tol: f64) -> bool {
     (a - b).abs() <= tol
@@ -83,7 +93,7 @@ fn confusion_matrix_counts_rows_as_truth() {
     doubled.merge(&m);
     assert_eq!(doubled.total(), 12);
     assert_eq!(doubled.get(WakeLabel::E1, WakeLabel::O1), 4);
-    let text = m.render_text();
+    let text = ConfusionText(&m).to_string();
     assert!(text.lines().count() == 6 && text.contains("recall"));
 }
 
@@ -100,7 +110,7 @@ fn accuracy_table_indexes_row_major() {
     assert!(t.cell(5, 25).is_none());
     let (lo, hi) = t.range();
     assert!(close(lo, 0.5, 1e-12) && close(hi, 0.75, 1e-12));
-    assert!(t.render_text().lines().count() == 3);
+    assert!(t.to_string().lines().count() == 3);
 }
 
 #[test]
@@ -145,7 +155,7 @@ fn config_rejects_unequal_splits_and_shared_seeds() {
     ] {
         assert!(bad.validate().is_err(), "{bad:?} must be rejected");
     }
-    assert_ne!(evaluation::default_test_seed(7), 7);
+    assert_ne!(seeds::test_seed(7), 7);
 }
 
 fn small(set: FeatureSet, tests: usize, sizes: Vec<usize>, seed: u64) -> EvaluationConfig {
@@ -161,7 +171,7 @@ fn small(set: FeatureSet, tests: usize, sizes: Vec<usize>, seed: u64) -> Evaluat
         ks: vec![1, 5],
         sizes,
         seed,
-        test_seed: evaluation::default_test_seed(seed),
+        test_seed: seeds::test_seed(seed),
         default_k: 5,
         default_size,
     }
@@ -173,8 +183,8 @@ fn small(set: FeatureSet, tests: usize, sizes: Vec<usize>, seed: u64) -> Evaluat
 fn study_is_deterministic_and_reuses_the_library() {
     let model = SensorModel::new(&SensorConfig::default()).expect("sensor model");
     let config = small(FeatureSet::Paper, 25, vec![10, 25], 99);
-    let a = evaluation::run(&model, &config, false).expect("study");
-    let b = evaluation::run(&model, &config, false).expect("study");
+    let a = run(&model, &config, &Progress::HIDDEN).expect("study");
+    let b = run(&model, &config, &Progress::HIDDEN).expect("study");
     assert_eq!(a.table, b.table);
     assert_eq!(a.confusion, b.confusion);
     assert_eq!(a.confusion.total(), 25);
@@ -182,9 +192,9 @@ fn study_is_deterministic_and_reuses_the_library() {
     let cell = a.default_cell().expect("default cell");
     assert_eq!(cell.correct as u64, a.confusion.correct());
 
-    let built = library_build::build(&model, Envelope::Paper, 5, 99, FeatureSet::Paper, false)
-        .expect("library");
-    let sim = evaluation::simulate(&model, &config, false).expect("simulate");
+    let spec = BuildSpec::new(Envelope::Paper, 5, 99, FeatureSet::Paper);
+    let built = build(&model, &spec, &Progress::HIDDEN).expect("library");
+    let sim = simulate(&model, &config, &Progress::HIDDEN).expect("simulate");
     let cut = assemble(
         &take_per_regime(&sim.library, 5),
         FeatureSet::Paper,
@@ -203,15 +213,20 @@ fn study_is_deterministic_and_reuses_the_library() {
 #[test]
 fn enhanced_accuracy_stays_above_95_percent() {
     let model = SensorModel::new(&SensorConfig::default()).expect("sensor model");
-    let config = small(FeatureSet::Enhanced, 200, vec![1000], 4242);
-    let e = evaluation::run(&model, &config, false).expect("study");
+    let config = small(
+        FeatureSet::Enhanced,
+        200,
+        vec![1000],
+        seeds::GATES.study_library,
+    );
+    let e = run(&model, &config, &Progress::HIDDEN).expect("study");
     let cell = e.default_cell().expect("default cell");
-    eprintln!("{}", e.render_text());
+    eprintln!("{e}");
     assert!(
         cell.accuracy >= 0.95,
         "enhanced accuracy {:.1}% < 95%\n{}",
         100.0 * cell.accuracy,
-        e.render_text()
+        e
     );
 }
 
@@ -230,16 +245,16 @@ fn separatrix_distance_vanishes_on_the_saddle_level() {
         .copied()
         .expect("a saddle at P = -0.55");
     let on = WakeSpec::two_p(p, saddle.x, saddle.y, 0.8);
-    let (h, d) = evaluation::separatrix_distance(&on).expect("2P wake");
+    let (h, d) = separatrix_distance(&on).expect("2P wake");
     assert!(
         (h - saddle.h).abs() < 1e-9 && d < 1e-9,
         "on the saddle: h {h}, d {d}"
     );
     let off = WakeSpec::two_p(p, saddle.x, saddle.y + 0.5, 0.8);
-    let (_, d_off) = evaluation::separatrix_distance(&off).expect("2P wake");
+    let (_, d_off) = separatrix_distance(&off).expect("2P wake");
     assert!(d_off > 1e-3, "half a unit away from the saddle: d {d_off}");
     let street = WakeSpec::two_s(sim_physics::wake::StreetKind::Vk, 0.4, 0.0);
-    assert!(evaluation::separatrix_distance(&street).is_none());
+    assert!(separatrix_distance(&street).is_none());
 }
 
 /// A field library is stored in ascending order of feature 0's code (the kNN's ordered search),
@@ -249,8 +264,8 @@ fn separatrix_distance_vanishes_on_the_saddle_level() {
 fn field_library_is_ascending_and_its_samples_follow_the_stored_order() {
     use classifier_core::library::{Storage, Table, quantize};
     let model = SensorModel::new(&SensorConfig::default()).expect("sensor model");
-    let built = library_build::build(&model, Envelope::Field, 8, 77, FeatureSet::Field, false)
-        .expect("library");
+    let spec = BuildSpec::new(Envelope::Field, 8, 77, FeatureSet::Field);
+    let built = build(&model, &spec, &Progress::HIDDEN).expect("library");
     let bytes = built.library.encode().expect("encode");
     let table = Table::decode(&bytes).expect("decode");
     assert!(table.first_ascending());
@@ -295,14 +310,13 @@ fn library_and_test_wakes_come_from_their_own_envelopes() {
             test_envelope,
             ..small(FeatureSet::Field, 10, vec![10], 31)
         };
-        let sim = evaluation::simulate(&model, &config, false).expect("simulate");
-        let drawn =
-            |s: &library_build::Sample| s.h_over_l.is_some_and(|h| (0.1..=0.5).contains(&h));
+        let sim = simulate(&model, &config, &Progress::HIDDEN).expect("simulate");
+        let drawn = |s: &Sample| s.h_over_l.is_some_and(|h| (0.1..=0.5).contains(&h));
         let field = |e: Envelope| e == Envelope::Field;
         assert!(!sim.tests.is_empty() && !sim.library.is_empty());
         assert!(sim.tests.iter().all(|s| drawn(s) == field(test_envelope)));
         assert!(sim.library.iter().all(|s| drawn(s) == field(envelope)));
-        let result = evaluation::evaluate_simulated(&sim, &config).expect("evaluate");
+        let result = evaluate_simulated(&sim, &config, &Progress::HIDDEN).expect("evaluate");
         assert_eq!(result.envelope.is_some(), field(test_envelope));
     }
 }

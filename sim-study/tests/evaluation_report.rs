@@ -3,8 +3,10 @@
 
 use classifier_core::features::FeatureSet;
 use sim_physics::dataset::Envelope;
-use sim_study::evaluation::{EvaluationConfig, default_test_seed};
+use sim_study::evaluation::config::EvaluationConfig;
+use sim_study::progress::Progress;
 use sim_study::report::{ReportOptions, write_report};
+use sim_study::seeds::test_seed;
 
 fn small(set: FeatureSet, sizes: Vec<usize>) -> EvaluationConfig {
     let default_size = *sizes.iter().max().unwrap_or(&0);
@@ -19,7 +21,7 @@ fn small(set: FeatureSet, sizes: Vec<usize>) -> EvaluationConfig {
         ks: vec![1, 5],
         sizes,
         seed: 3,
-        test_seed: default_test_seed(3),
+        test_seed: test_seed(3),
         default_k: 5,
         default_size,
     }
@@ -40,7 +42,7 @@ fn report_writes_every_figure_and_embeds_it() {
             ks: vec![3],
             ..small(FeatureSet::Field, vec![50])
         }),
-        progress: false,
+        progress: Progress::HIDDEN,
     };
     let figures = write_report(dir.path(), &options).expect("report");
     assert!(figures.len() >= 12, "only {} figures", figures.len());

@@ -4,16 +4,18 @@
 //! sim-publisher build-library --per-regime N --seed S --mode paper|enhanced --out FILE [--csv FILE]
 //! ```
 //! The committed default libraries in `classifier-core/data/` are each made by one such command
-//! (see `library_build::DEFAULT_LIBRARIES` and docs/results.md).
+//! (see `sim_study::library::build::DEFAULT_LIBRARIES` and docs/results.md).
 
 use std::path::PathBuf;
 
 use anyhow::Context as _;
 use sim_physics::signal::{SensorConfig, SensorModel};
-use sim_study::library_build;
+use sim_study::library::build::{BuildSpec, build};
+use sim_study::progress::Progress;
+use sim_study::samples::csv::write_csv;
+use sim_study::seeds;
 
 use super::evaluate::Mode;
-use sim_study::library_build::DEFAULT_SEED;
 
 #[derive(clap::Args)]
 pub struct Args {
@@ -25,7 +27,7 @@ pub struct Args {
     #[arg(long, value_parser = pipeline::cli::range::int_in(super::limits::PER_REGIME.0, super::limits::PER_REGIME.1))]
     per_regime: usize,
     /// Protocol seed.
-    #[arg(long, default_value_t = DEFAULT_SEED)]
+    #[arg(long, default_value_t = seeds::LIBRARY)]
     seed: u64,
     /// Feature set.
     #[arg(long, value_enum, default_value = "paper")]
@@ -45,24 +47,18 @@ pub struct Args {
 }
 
 pub fn run(args: Args) -> anyhow::Result<()> {
-    super::check_writable("--out", &args.out)?;
+    super::writable::check_writable("--out", &args.out)?;
     if let Some(csv) = &args.csv {
-        super::check_writable("--csv", csv)?;
+        super::writable::check_writable("--csv", csv)?;
     }
     let model = SensorModel::new(&SensorConfig::default()).context("building the sensor model")?;
     let set = args.mode.feature_set();
-    let built = library_build::build(
-        &model,
-        args.envelope.into(),
-        args.per_regime,
-        args.seed,
-        set,
-        !args.quiet,
-    )?;
+    let spec = BuildSpec::new(args.envelope.into(), args.per_regime, args.seed, set);
+    let built = build(&model, &spec, &Progress::shown(!args.quiet))?;
     let bytes = built.library.encode()?;
     std::fs::write(&args.out, &bytes).with_context(|| format!("writing {}", args.out.display()))?;
     if let Some(csv) = &args.csv {
-        library_build::write_csv(csv, &built.samples, set)
+        write_csv(csv, &built.samples, set)
             .with_context(|| format!("writing {}", csv.display()))?;
     }
     eprintln!(

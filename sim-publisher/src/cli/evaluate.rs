@@ -10,12 +10,14 @@ use anyhow::Context as _;
 use classifier_core::features::FeatureSet;
 use sim_physics::dataset::Envelope;
 use sim_physics::signal::{SensorConfig, SensorModel};
-use sim_study::evaluation::{self, EvaluationConfig};
+use sim_study::evaluation::config::EvaluationConfig;
+use sim_study::evaluation::run;
+use sim_study::library::entries::Entries;
+use sim_study::progress::Progress;
+use sim_study::seeds;
 
 use super::limits;
 use pipeline::cli::BadArgument;
-
-pub use sim_study::library_build::DEFAULT_SEED;
 
 /// Feature set and classifier variant.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
@@ -89,7 +91,7 @@ pub struct Args {
     #[arg(long, value_delimiter = ',', value_parser = pipeline::cli::range::int_in(limits::LIBRARY_SIZE.0, limits::LIBRARY_SIZE.1))]
     sizes: Option<Vec<usize>>,
     /// Library seed.
-    #[arg(long, default_value_t = DEFAULT_SEED)]
+    #[arg(long, default_value_t = seeds::LIBRARY)]
     seed: u64,
     /// Test-wake seed (default: derived from --seed, never equal to it).
     #[arg(long)]
@@ -150,9 +152,9 @@ pub fn with_test_envelope(
         default_size: sizes.iter().copied().max().unwrap_or(0),
         sizes,
         seed,
-        test_seed: evaluation::default_test_seed(seed),
+        test_seed: seeds::test_seed(seed),
         default_k: if mode == Mode::Field {
-            sim_study::library_build::Entries::of(mode.feature_set(), envelope).k()
+            Entries::of(mode.feature_set(), envelope).k()
         } else {
             classifier_core::config::DEFAULT_K
         },
@@ -192,11 +194,11 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         ..SensorConfig::default()
     })
     .context("building the sensor model")?;
-    let result = evaluation::run(&model, &config, !args.quiet)?;
+    let result = run::run(&model, &config, &Progress::shown(!args.quiet))?;
     if args.json {
         println!("{}", serde_json::to_string_pretty(&result)?);
     } else {
-        print!("{}", result.render_text());
+        print!("{result}");
     }
     Ok(())
 }

@@ -3,9 +3,10 @@
 use std::path::PathBuf;
 
 use sim_physics::dataset::Envelope;
+use sim_study::progress::Progress;
 use sim_study::report::{self, ReportOptions};
 
-use super::evaluate::{DEFAULT_SEED, Mode, default_config};
+use super::evaluate::{Mode, default_config};
 
 #[derive(clap::Args)]
 pub struct Args {
@@ -16,7 +17,7 @@ pub struct Args {
     #[arg(long, default_value_t = 1000, value_parser = pipeline::cli::range::int_in(super::limits::TESTS.0, super::limits::TESTS.1))]
     tests: usize,
     /// Library seed.
-    #[arg(long, default_value_t = DEFAULT_SEED)]
+    #[arg(long, default_value_t = sim_study::seeds::LIBRARY)]
     seed: u64,
     /// No progress bars.
     #[arg(long)]
@@ -33,7 +34,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             args.tests,
             args.seed,
         )),
-        progress: !args.quiet,
+        progress: Progress::shown(!args.quiet),
     };
     let figures = report::write_report(&args.out, &options)?;
     eprintln!(

@@ -5,11 +5,12 @@ use std::path::Path;
 
 use plotters::prelude::SeriesLabelPosition;
 
-use super::ReportError;
+use super::error::ReportError;
 use super::palette::{HIGHLIGHT, SEPARATRIX};
 use super::plot::{Mark, Series, XyPlot, write_grid, write_single};
-use crate::envelope_study::{EnvelopeStudy, ParamBin, RejectionStudy};
-use crate::evaluation::Interval;
+use crate::evaluation::envelope::{EnvelopeStudy, ParamBin};
+use crate::evaluation::rejection::RejectionStudy;
+use crate::statistics::Interval;
 
 /// Points, Wilson bars and a line through `(x, accuracy, interval)`.
 fn accuracy_series(name: &str, points: &[(f64, f64, Interval)]) -> Vec<Series> {

@@ -9,12 +9,13 @@ use classifier_core::features::{Extraction, FeatureSet};
 use classifier_core::spectrum::{Spectrum, Taper};
 use plotters::prelude::{RGBColor, SeriesLabelPosition};
 
-use super::ReportError;
 use super::contour::level_segments;
+use super::error::ReportError;
 use super::palette::{CONTOUR, HIGHLIGHT, OTHER, SEPARATRIX, regime_colour};
 use super::plot::{HeatMap, Mark, Note, Series, XyPlot, write_grid, write_heatmaps, write_single};
-use crate::evaluation::{ConfusionMatrix, Evaluation};
-use crate::library_build::{Sample, to_window};
+use crate::evaluation::confusion::ConfusionMatrix;
+use crate::evaluation::model::Evaluation;
+use crate::samples::sample::{Sample, to_window};
 use sim_physics::signal::Signal;
 use sim_physics::wake::WakeSpec;
 use sim_physics::wake::pair::GAMMA_RATIO;
@@ -53,7 +54,7 @@ pub fn phase_panel(
 ) -> Result<XyPlot, ReportError> {
     let grid = HamiltonianGrid::new(GAMMA_RATIO, p);
     let classifier =
-        RegimeClassifier::new(GAMMA_RATIO, p).map_err(super::pipe("critical points"))?;
+        RegimeClassifier::new(GAMMA_RATIO, p).map_err(super::error::pipe("critical points"))?;
     let critical = CriticalMarks::new(&grid, &classifier);
     let mut series = vec![
         Series {
@@ -226,7 +227,7 @@ pub fn sample_initial_conditions(
 ) -> Result<Vec<(f64, f64, RGBColor)>, ReportError> {
     use rand::{Rng, SeedableRng};
     let classifier =
-        RegimeClassifier::new(GAMMA_RATIO, p).map_err(super::pipe("critical points"))?;
+        RegimeClassifier::new(GAMMA_RATIO, p).map_err(super::error::pipe("critical points"))?;
     let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
     let points: Vec<(f64, f64)> = (0..count)
         .map(|_| {
@@ -325,7 +326,7 @@ pub fn trajectories(path: &Path, runs: &[TrajectoryRun]) -> Result<String, Repor
 /// Spectrum amplitudes in the fit band as `(f, A)`.
 pub fn band_points(window: &[f32; WINDOW_LEN]) -> Result<Vec<(f64, f64)>, ReportError> {
     let spectrum =
-        Spectrum::compute(window, Taper::Rectangular).map_err(super::pipe("spectrum"))?;
+        Spectrum::compute(window, Taper::Rectangular).map_err(super::error::pipe("spectrum"))?;
     let amps = spectrum.amplitudes();
     Ok((1..amps.len())
         .map(|k| (spectrum.frequency(k) as f64, amps[k] as f64))
@@ -380,7 +381,7 @@ pub fn spectra(
 ) -> Result<String, ReportError> {
     let mut panels = Vec::new();
     for (label, desc, sig) in examples {
-        let window = to_window(&sig.samples).map_err(super::pipe("window"))?;
+        let window = to_window(&sig.samples).map_err(super::error::pipe("window"))?;
         panels.push(XyPlot {
             title: format!("{label}: {desc}"),
             x_label: "f (U / c)".into(),
@@ -416,7 +417,7 @@ pub fn gaussian_fit(
     signal: &Signal,
     extraction: &Extraction,
 ) -> Result<String, ReportError> {
-    let window = to_window(&signal.samples).map_err(super::pipe("window"))?;
+    let window = to_window(&signal.samples).map_err(super::error::pipe("window"))?;
     let points = band_points(&window)?;
     let fit = extraction.fit;
     let curve: Vec<(f64, f64)> = (0..=500)
@@ -681,9 +682,11 @@ pub fn accuracy(path: &Path, evals: &[(&str, &Evaluation)]) -> Result<String, Re
         })
         .collect();
     write_heatmaps(path, (900, 560), &maps)?;
-    Ok("Accuracy over k and library size (paper figure 12) with Wilson 95% intervals, paper mode and enhanced mode, \
-        on the same test wakes (different seed from every library)."
-        .into())
+    Ok(format!(
+        "Accuracy over k and library size (paper figure 12) with Wilson 95% intervals: {}; each on test wakes of \
+         its own library's envelope, from a different seed than every library.",
+        describe_evaluations(evals)
+    ))
 }
 
 fn confusion_map(m: &ConfusionMatrix, title: &str) -> HeatMap {
@@ -736,7 +739,19 @@ pub fn confusion(path: &Path, evals: &[(&str, &Evaluation)]) -> Result<String, R
         })
         .collect();
     write_heatmaps(path, (700, 600), &maps)?;
-    Ok("Confusion matrices at the default setting (counts; colour = fraction of the true regime's test wakes).".into())
+    Ok(format!(
+        "Confusion matrices at the default setting, {} (counts; colour = fraction of the true regime's test wakes).",
+        describe_evaluations(evals)
+    ))
+}
+
+/// "paper mode (protocol test wakes), field library (field test wakes)".
+fn describe_evaluations(evals: &[(&str, &Evaluation)]) -> String {
+    evals
+        .iter()
+        .map(|(name, e)| format!("{name} ({} test wakes)", e.config.test_envelope.name()))
+        .collect::<Vec<_>>()
+        .join(", ")
 }
 
 /// Figure 7: E1 and O1 at three sensor locations.
@@ -775,7 +790,7 @@ pub fn sensor_locations(
         });
         let mut spec_series = Vec::new();
         for (i, (_, x, sig, ex)) in mine.iter().enumerate() {
-            let window = to_window(&sig.samples).map_err(super::pipe("window"))?;
+            let window = to_window(&sig.samples).map_err(super::error::pipe("window"))?;
             let f = ex.fit;
             spec_series.push(Series::line(
                 format!(

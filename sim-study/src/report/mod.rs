@@ -2,52 +2,9 @@
 //! `README.md` that embeds them.
 
 pub mod contour;
+pub mod error;
 pub mod palette;
 pub mod plot;
-
-/// Why a report could not be written.
-#[derive(Debug)]
-pub enum ReportError {
-    /// Creating the directory or writing a file failed.
-    Io(std::io::Error),
-    /// plotters failed to draw or encode a figure.
-    Plot(String),
-    /// Simulation or classification of an example wake failed: what was being prepared, and why.
-    Pipeline {
-        /// The figure data being prepared.
-        what: String,
-        /// The underlying failure, if it is an error of its own.
-        source: Option<Box<dyn std::error::Error + Send + Sync>>,
-    },
-}
-
-impl std::fmt::Display for ReportError {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        match self {
-            ReportError::Io(_) => f.write_str("writing the report failed"),
-            ReportError::Plot(e) => write!(f, "drawing a figure failed: {e}"),
-            ReportError::Pipeline { what, .. } => write!(f, "preparing {what} failed"),
-        }
-    }
-}
-
-impl std::error::Error for ReportError {
-    fn source(&self) -> Option<&(dyn std::error::Error + 'static)> {
-        match self {
-            ReportError::Io(e) => Some(e),
-            ReportError::Pipeline {
-                source: Some(e), ..
-            } => Some(e.as_ref()),
-            _ => None,
-        }
-    }
-}
-
-impl From<std::io::Error> for ReportError {
-    fn from(e: std::io::Error) -> Self {
-        ReportError::Io(e)
-    }
-}
 
 pub mod examples;
 pub mod field_figures;
@@ -61,8 +18,20 @@ use classifier_core::features::{FeatureSet, extract};
 use classifier_core::knn::nearest;
 use classifier_core::library::Table;
 
-use crate::evaluation::{self, Evaluation, EvaluationConfig};
-use crate::library_build::{Entries, assemble, take_per_regime, to_window};
+pub use error::ReportError;
+
+use error::pipe;
+
+use crate::evaluation::config::EvaluationConfig;
+use crate::evaluation::model::Evaluation;
+use crate::evaluation::run::evaluate_simulated;
+use crate::evaluation::simulate::{Simulated, simulate};
+use crate::library::assembly::assemble;
+use crate::library::entries::Entries;
+use crate::progress::Progress;
+use crate::samples::counts::take_per_regime;
+use crate::samples::sample::{Sample, to_window};
+use indicatif::ProgressBar;
 use sim_physics::signal::{SensorConfig, SensorModel, Signal};
 use sim_physics::wake::WakeSpec;
 use sim_physics::wake::regime::reduced_hamiltonian;
@@ -77,8 +46,8 @@ pub struct ReportOptions {
     /// The field study (field library on the field envelope, with the SNR sweep and the
     /// rejection study); `None` to skip it.
     pub field: Option<EvaluationConfig>,
-    /// Show progress bars.
-    pub progress: bool,
+    /// Where the stages and the work inside them show progress.
+    pub progress: Progress,
 }
 
 /// One written figure.
@@ -90,18 +59,6 @@ pub struct Figure {
     pub title: String,
     /// What it shows.
     pub caption: String,
-}
-
-/// Wraps a failure while preparing `what` into a [`ReportError::Pipeline`] that keeps it as source.
-pub(crate) fn pipe<E>(what: impl std::fmt::Display) -> impl Fn(E) -> ReportError
-where
-    E: std::error::Error + Send + Sync + 'static,
-{
-    let what = what.to_string();
-    move |e| ReportError::Pipeline {
-        what: what.clone(),
-        source: Some(Box::new(e)),
-    }
 }
 
 fn describe(spec: &WakeSpec) -> String {
@@ -145,9 +102,9 @@ impl Figures {
 
 /// The evaluations of one report, with the simulations the figures draw from.
 struct Studies {
-    paper_sim: evaluation::Simulated,
+    paper_sim: Simulated,
     paper: Evaluation,
-    enhanced_sim: evaluation::Simulated,
+    enhanced_sim: Simulated,
     enhanced: Evaluation,
     field: Option<Evaluation>,
 }
@@ -199,9 +156,16 @@ fn move_into_place(staging: &Path, out: &Path) -> Result<(), ReportError> {
     Ok(())
 }
 
+/// Stages of a report: the example figures, the paper, enhanced and field studies, their
+/// figures.
+const STAGES: usize = 5;
+
 fn write_all(dir: &Path, options: &ReportOptions) -> Result<Vec<Figure>, ReportError> {
     let model = SensorModel::new(&SensorConfig::default()).map_err(pipe("sensor model"))?;
     let mut figures = Figures::default();
+    let stages = options
+        .progress
+        .stages(STAGES, "example wakes and their figures");
     let caption = figures::phase_portraits(&dir.join("phase_portraits.png"), &[-0.55, -0.803])?;
     figures.add(
         "phase_portraits.png",
@@ -211,7 +175,12 @@ fn write_all(dir: &Path, options: &ReportOptions) -> Result<Vec<Figure>, ReportE
     trajectory_figure(dir, &model, &mut figures)?;
     signal_figures(dir, &model, &mut figures)?;
     location_figure(dir, &mut figures)?;
-    let studies = run_studies(&model, options)?;
+    stages.inc(1);
+    let studies = run_studies(&model, options, &stages)?;
+    if studies.field.is_none() {
+        stages.inc(1);
+    }
+    stages.set_message("figures of the studies");
     write_evaluations(dir, &studies)?;
     library_figures(dir, &studies, options, &mut figures)?;
     knn_figure(dir, &studies, options, &mut figures)?;
@@ -220,6 +189,7 @@ fn write_all(dir: &Path, options: &ReportOptions) -> Result<Vec<Figure>, ReportE
         field_figures(dir, field, &mut figures)?;
     }
     write_readme(dir, &figures.0, &studies)?;
+    stages.finish_and_clear();
     Ok(figures.0)
 }
 
@@ -337,20 +307,24 @@ fn location_figure(dir: &Path, figures: &mut Figures) -> Result<(), ReportError>
 }
 
 /// The paper, enhanced and (if asked for) field studies; the simulation is the expensive part,
-/// each runs once.
-fn run_studies(model: &SensorModel, options: &ReportOptions) -> Result<Studies, ReportError> {
-    let paper_sim = evaluation::simulate(model, &options.paper, options.progress)
-        .map_err(pipe("paper-mode study"))?;
-    let paper = evaluation::evaluate_simulated(&paper_sim, &options.paper)
-        .map_err(pipe("paper-mode study"))?;
-    let enhanced_sim = evaluation::simulate(model, &options.enhanced, options.progress)
-        .map_err(pipe("enhanced study"))?;
-    let enhanced = evaluation::evaluate_simulated(&enhanced_sim, &options.enhanced)
-        .map_err(pipe("enhanced study"))?;
+/// each runs once. Each is a stage of `stages`.
+fn run_studies(
+    model: &SensorModel,
+    options: &ReportOptions,
+    stages: &ProgressBar,
+) -> Result<Studies, ReportError> {
+    let progress = &options.progress;
+    let study = |config: &EvaluationConfig, what: &str| {
+        stages.set_message(format!("{what}: {} test wakes", config.tests));
+        let sim = simulate(model, config, progress).map_err(pipe(what))?;
+        let eval = evaluate_simulated(&sim, config, progress).map_err(pipe(what))?;
+        stages.inc(1);
+        Ok::<_, ReportError>((sim, eval))
+    };
+    let (paper_sim, paper) = study(&options.paper, "paper-mode study")?;
+    let (enhanced_sim, enhanced) = study(&options.enhanced, "enhanced study")?;
     let field = match &options.field {
-        Some(config) => {
-            Some(evaluation::run(model, config, options.progress).map_err(pipe("field study"))?)
-        }
+        Some(config) => Some(study(config, "field study")?.1),
         None => None,
     };
     Ok(Studies {
@@ -411,7 +385,7 @@ fn knn_figure(
     let lib = assemble(&lib_samples, FeatureSet::Paper, 0.5, Entries::Drawn);
     let table = Table::from_slices(&lib.header, &lib.features, &lib.labels)
         .map_err(pipe("the kNN example's library"))?;
-    let mu_of = |s: &crate::library_build::Sample| {
+    let mu_of = |s: &Sample| {
         s.extraction
             .as_ref()
             .ok()
@@ -483,13 +457,18 @@ fn accuracy_figures(
     let (paper, enhanced, enhanced_sim) =
         (&studies.paper, &studies.enhanced, &studies.enhanced_sim);
     let evals = [("paper mode", paper), ("enhanced mode", enhanced)];
-    let caption = figures::accuracy(&dir.join("accuracy.png"), &evals)?;
+    // The field library every binary embeds, beside the paper's method.
+    let mut shipped = evals.to_vec();
+    if let Some(field) = &studies.field {
+        shipped.push(("field library", field));
+    }
+    let caption = figures::accuracy(&dir.join("accuracy.png"), &shipped)?;
     figures.add(
         "accuracy.png",
         "Accuracy over k and library size (paper figure 12)",
         caption,
     );
-    let caption = figures::confusion(&dir.join("confusion.png"), &evals)?;
+    let caption = figures::confusion(&dir.join("confusion.png"), &shipped)?;
     figures.add("confusion.png", "Confusion matrices", caption);
     let (c1, c2) = figures::separatrix_study(
         &dir.join("separatrix_accuracy.png"),

@@ -12,7 +12,7 @@ use plotters::coord::Shift;
 use plotters::coord::types::RangedCoordf64;
 use plotters::prelude::*;
 
-use super::ReportError;
+use super::error::ReportError;
 
 /// Pixel size of a one-panel figure.
 pub const SINGLE: (u32, u32) = (900, 640);

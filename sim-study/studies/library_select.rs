@@ -1,19 +1,22 @@
+//! **Question:** How should the field library's entries be split, edited, stored and learned, and when should it answer `unknown`?
+//! **Result:** docs/results.md, Field mode, "Which entries" and "Learned entries"; Answering `unknown`, "The margin 1.6".
+//!
 //! Chooses how the field library's entries are drawn and when it answers `unknown`, on
 //! validation seeds (field wakes 555, protocol wakes 556, field wakes at 5 dB 557, non-wake
 //! inputs 556; library seed 2017; none is a reported test seed or a gate seed). Every candidate
 //! is assembled as `build-library` does (i8 rows, rejection distance, envelope thresholds) and
 //! classified with the library's k; unknown answers count wrong.
 //!
-//! - the split of 2000 entries over the regimes (`library_build::FIELD_SHARES`), and larger
+//! - the split of 2000 entries over the regimes (`samples::counts::FIELD_SHARES`), and larger
 //!   libraries for reference;
-//! - Wilson editing of a larger pool (`library_build::edit_pool`);
-//! - the rejection margin and the i8 step quantile (`library_build::assemble_with`);
+//! - Wilson editing of a larger pool (`library::editing::edit_pool`);
+//! - the rejection margin and the i8 step quantile (`library::assembly::assemble_with`);
 //! - with `reject`, only: the shipped entries with the rejection distance and the O1/O2
 //!   envelope margin loosened (how many `unknown` answers were right answers lost);
 //! - with `mix`, only: libraries with protocol wakes (library seed 2017 + 500 000, so no field
 //!   draw is repeated) in place of some 2P or 2S field wakes, or on top of the shipped entries;
 //! - with `learn`, only (POOL_PER_REGIME 2000): the drawn entries learned
-//!   (`sim_study::prototypes`) on the shipped training wakes and on parts of them, with other
+//!   (`sim_study::library::prototypes`) on the shipped training wakes and on parts of them, with other
 //!   step sizes and lengths, at k = 1 and 3; with `learn 2000 --rejection`, the shipped learned
 //!   library with the rejection distance and the O1/O2 envelope margin loosened.
 //!
@@ -26,45 +29,21 @@ use classifier_core::WakeLabel;
 use classifier_core::classify::classify;
 use classifier_core::features::FeatureSet;
 use classifier_core::library::Table;
-use sim_physics::dataset::{Draw, Envelope, envelope_draws};
+use sim_physics::dataset::Envelope;
 use sim_physics::signal::{SensorConfig, SensorModel};
-use sim_study::library_build::{
-    AssembledLibrary, DEFAULT_SEED, ENVELOPE_QUANTILE, Entries, Sample, assemble_with, edit_pool,
-    extract_protocol, gated_envelope_thresholds, regime_counts, take_counts, take_per_regime,
-};
-use sim_study::nonwake::{NonWake, NonWakeKind, non_wakes};
-use sim_study::prototypes::{
+use sim_study::library::assembly::{AssembledLibrary, assemble_with};
+use sim_study::library::calibration::{ENVELOPE_QUANTILE, gated_envelope_thresholds};
+use sim_study::library::editing::edit_pool;
+use sim_study::library::entries::Entries;
+use sim_study::library::prototypes::{
     self, FIELD_EPOCHS, FIELD_RATE, Learning, TrainingExtras, field_learning, learned_entries,
 };
-
-struct Validation {
-    field: Vec<Sample>,
-    field_557: Vec<Sample>,
-    protocol: Vec<Sample>,
-    field_5db: Vec<Sample>,
-    non_wakes: Vec<NonWake>,
-}
-
-fn validation(model: &SensorModel) -> Validation {
-    let sim = |draws: &[Draw]| {
-        sim_study::library_build::simulate_and_extract(model, draws, 0, FeatureSet::Field, false)
-            .expect("validation wakes")
-    };
-    let noisy: Vec<_> = envelope_draws(Envelope::Field, 200, 557)
-        .iter()
-        .map(|d| d.with_snr(5.0))
-        .collect();
-    Validation {
-        field: sim(&envelope_draws(Envelope::Field, 200, 555)),
-        field_557: sim(&envelope_draws(Envelope::Field, 200, 557)),
-        protocol: sim(&envelope_draws(Envelope::Paper, 200, 556)),
-        field_5db: sim(&noisy),
-        non_wakes: non_wakes(model, 50, 556, FeatureSet::Field)
-            .into_iter()
-            .filter(|n| n.kind != NonWakeKind::Other2P)
-            .collect(),
-    }
-}
+use sim_study::progress::Progress;
+use sim_study::samples::counts::{regime_counts, take_counts, take_per_regime};
+use sim_study::samples::sample::Sample;
+use sim_study::samples::simulate::extract_protocol;
+use sim_study::seeds;
+use sim_study::validation::ValidationSets;
 
 /// Accuracy, unknown answers and the confusion (rows truth, columns answer, 5 = unknown).
 fn score(table: &Table<'_>, set: &[Sample]) -> (f64, usize, [[usize; 6]; 5]) {
@@ -86,13 +65,13 @@ fn score(table: &Table<'_>, set: &[Sample]) -> (f64, usize, [[usize; 6]; 5]) {
 }
 
 /// One line per candidate library.
-fn report(name: &str, lib: &AssembledLibrary, v: &Validation) {
+fn report(name: &str, lib: &AssembledLibrary, v: &ValidationSets) {
     let bytes = lib.encode().expect("encode");
     let table = Table::decode(&bytes).expect("decode");
     let (f, fu, fc) = score(&table, &v.field);
-    let (f7, f7u, _) = score(&table, &v.field_557);
+    let (f7, f7u, _) = score(&table, &v.field_second);
     let (p, pu, _) = score(&table, &v.protocol);
-    let (f5, f5u, _) = score(&table, &v.field_5db);
+    let (f5, f5u, _) = score(&table, &v.field_low_snr);
     let rejected = v
         .non_wakes
         .iter()
@@ -132,14 +111,14 @@ fn field(entries: &[Sample]) -> AssembledLibrary {
 }
 
 /// Libraries of the shipped size whose E1, O1 and O2 entries are partly protocol wakes.
-fn mix(model: &SensorModel, pool: &[Sample], v: &Validation) {
+fn mix(model: &SensorModel, pool: &[Sample], v: &ValidationSets) {
     let protocol = extract_protocol(
         model,
         Envelope::Paper,
         200,
-        DEFAULT_SEED + 500_000,
+        seeds::LIBRARY + 500_000,
         FeatureSet::Field,
-        false,
+        &Progress::HIDDEN,
     )
     .expect("protocol pool");
     // (field entries, protocol entries) per regime: protocol wakes in place of 2P field wakes,
@@ -167,7 +146,7 @@ fn learned_field(entries: &[Sample]) -> AssembledLibrary {
     assemble_with(entries, FeatureSet::Field, 0.5, 1.0, Entries::Learned)
 }
 
-fn reject(pool: &[Sample], v: &Validation) {
+fn reject(pool: &[Sample], v: &ValidationSets) {
     let entries = take_counts(pool, shipped_counts());
     let lib = field(&entries);
     let factors = [1.0f32, 1.25, 1.5, f32::INFINITY];
@@ -183,7 +162,7 @@ fn loosened(
     entries: &[Sample],
     factors: &[f32],
     margins: &[f32],
-    v: &Validation,
+    v: &ValidationSets,
 ) {
     for factor in factors {
         for &margin in margins {
@@ -197,12 +176,13 @@ fn loosened(
     }
 }
 
-/// The shipped entries learned (`sim_study::prototypes`) on the shipped training wakes and on
+/// The shipped entries learned (`sim_study::library::prototypes`) on the shipped training wakes and on
 /// parts of them, at other step sizes and lengths, answered with k = 1 (shipped) and 3. `pool`
 /// must hold 2000 wakes per regime (the field pool of a 2000-entry library).
-fn learn(model: &SensorModel, pool: &[Sample], v: &Validation) {
+fn learn(model: &SensorModel, pool: &[Sample], v: &ValidationSets) {
     let entries = take_counts(pool, shipped_counts());
-    let all = prototypes::simulate_extras(model, 2000, DEFAULT_SEED, false).expect("extras");
+    let all = prototypes::simulate_extras(model, 2000, seeds::LIBRARY, &Progress::HIDDEN)
+        .expect("extras");
     let parts = [
         (
             "field pool only",
@@ -230,7 +210,12 @@ fn learn(model: &SensorModel, pool: &[Sample], v: &Validation) {
     if std::env::args().any(|a| a == "--rejection") {
         let shipped = &parts[3].1;
         let training = shipped.for_size(pool, 2000);
-        let learned = learned_entries(&entries, &training, field_learning(DEFAULT_SEED), false);
+        let learned = learned_entries(
+            &entries,
+            &training,
+            field_learning(seeds::LIBRARY),
+            &Progress::HIDDEN,
+        );
         let lib = learned_field(&learned);
         let margins = [Entries::Drawn, Entries::Learned].map(Entries::envelope_margin);
         return loosened("shipped, ", &lib, &entries, &[1.0, 1.1, 1.2], &margins, v);
@@ -241,9 +226,14 @@ fn learn(model: &SensorModel, pool: &[Sample], v: &Validation) {
             let learning = Learning {
                 epochs,
                 rate,
-                ..field_learning(DEFAULT_SEED)
+                ..field_learning(seeds::LIBRARY)
             };
-            let lib = learned_field(&learned_entries(&entries, &training, learning, false));
+            let lib = learned_field(&learned_entries(
+                &entries,
+                &training,
+                learning,
+                &Progress::HIDDEN,
+            ));
             for k in [1u8, 3] {
                 let mut l = lib.clone();
                 l.header.default_k = k;
@@ -268,12 +258,12 @@ fn main() {
         &model,
         Envelope::Field,
         pool_per_regime,
-        DEFAULT_SEED,
+        seeds::LIBRARY,
         FeatureSet::Field,
-        false,
+        &Progress::HIDDEN,
     )
     .expect("library pool");
-    let v = validation(&model);
+    let v = ValidationSets::simulate(&model, &Progress::shown(true)).expect("validation sets");
     match study.as_deref() {
         Some("mix") => {
             report("shipped", &field(&take_counts(&pool, shipped_counts())), &v);

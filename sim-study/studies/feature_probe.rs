@@ -1,3 +1,6 @@
+//! **Question:** Would an eleventh field feature (time asymmetry, bispectrum, sidebands, envelope shape, periodicity) help?
+//! **Result:** docs/results.md, Field mode, "The field features" and "Tried before the entries were learned".
+//!
 //! Probes candidate eleventh field features on validation seeds (library seed 2017, 400 wakes
 //! per regime; field 555, field at 5 dB 557, protocol 556; none is a reported test seed): f64
 //! kNN (k = 3, no rejection) with the ten stored features and their weights plus one candidate
@@ -27,7 +30,8 @@ use rayon::prelude::*;
 use sim_physics::dataset::{Draw, Envelope, envelope_draws};
 use sim_physics::signal::{SensorConfig, SensorModel};
 use sim_study::f64_knn;
-use sim_study::library_build::to_window;
+use sim_study::samples::sample::to_window;
+use sim_study::seeds::{self, VALIDATION};
 
 const NAMES: [&str; 21] = [
     "periodicity1",
@@ -253,14 +257,23 @@ fn accuracy(lib: &[Row], val: &[Row], c: Option<usize>, w: &[f64], k: usize) -> 
 
 fn main() {
     let model = SensorModel::new(&SensorConfig::default()).expect("sensor model");
-    let lib = rows(&model, &envelope_draws(Envelope::Field, 400, 2017));
-    let val = rows(&model, &envelope_draws(Envelope::Field, 200, 555));
-    let noisy: Vec<_> = envelope_draws(Envelope::Field, 200, 557)
+    let lib = rows(
+        &model,
+        &envelope_draws(Envelope::Field, 400, seeds::LIBRARY),
+    );
+    let val = rows(
+        &model,
+        &envelope_draws(Envelope::Field, 200, VALIDATION.field),
+    );
+    let noisy: Vec<_> = envelope_draws(Envelope::Field, 200, VALIDATION.field_second)
         .iter()
         .map(|d| d.with_snr(5.0))
         .collect();
     let v5 = rows(&model, &noisy);
-    let vp = rows(&model, &envelope_draws(Envelope::Paper, 200, 556));
+    let vp = rows(
+        &model,
+        &envelope_draws(Envelope::Paper, 200, VALIDATION.protocol),
+    );
     let base: Vec<f64> = WEIGHTS.iter().map(|&x| x as f64).collect();
     let line = |name: &str, c: Option<usize>, w: &[f64]| {
         println!(

@@ -17,10 +17,13 @@ use sim_physics::signal::SensorModel;
 
 use indicatif::ProgressBar;
 
-use crate::library_build::{
-    BuildError, Entries, Sample, bar, extract_counts, field_scaling, regime_counts,
-    simulate_and_extract, take_counts, take_per_regime,
-};
+use super::entries::Entries;
+use super::storage::field_scaling;
+use crate::progress::Progress;
+use crate::samples::counts::{regime_counts, take_counts, take_per_regime};
+use crate::samples::error::BuildError;
+use crate::samples::sample::Sample;
+use crate::samples::simulate::{extract_counts, simulate_and_extract};
 
 /// How the entries are learned.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -55,6 +58,7 @@ fn scaled_rows(samples: &[Sample], scale: &[f64]) -> Vec<(u8, Vec<f64>)> {
         .collect()
 }
 
+#[cfg(test)]
 fn distance2(a: &[f64], b: &[f64]) -> f64 {
     a.iter().zip(b).map(|(x, y)| (x - y) * (x - y)).sum()
 }
@@ -64,12 +68,25 @@ fn nearest_same_and_other(rows: &[(u8, Vec<f64>)], x: &[f64], class: u8) -> [(us
     let mut best = [(usize::MAX, f64::INFINITY); 2];
     for (i, (c, row)) in rows.iter().enumerate() {
         let slot = &mut best[usize::from(*c != class)];
-        let d = distance2(x, row);
-        if d < slot.1 {
+        if let Some(d) = distance2_below(x, row, slot.1) {
             *slot = (i, d);
         }
     }
     best
+}
+
+/// [`distance2`] if it is below `bound`, else `None`. A sum of squares only grows, so the sum
+/// stops as soon as it reaches `bound`; when it does not, it is the same sum in the same order,
+/// bit for bit (the learned library does not depend on this shortcut).
+fn distance2_below(a: &[f64], b: &[f64], bound: f64) -> Option<f64> {
+    let mut sum = 0.0;
+    for (x, y) in a.iter().zip(b) {
+        sum += (x - y) * (x - y);
+        if sum >= bound {
+            return None;
+        }
+    }
+    (sum < bound).then_some(sum)
 }
 
 /// One GLVQ step on pool wake `x` of `class`: the nearest entry of its class moves towards it,
@@ -103,10 +120,10 @@ pub fn learn(
     pool: &[Sample],
     scale: &[f64],
     learning: Learning,
-    progress: bool,
+    progress: &Progress,
 ) -> Vec<Sample> {
     let mut rows = scaled_rows(entries, scale);
-    let pb = bar(learning.epochs, "learning passes", progress);
+    let pb = progress.bar(learning.epochs, "learning passes");
     learn_rows(&mut rows, &scaled_rows(pool, scale), learning, &pb);
     pb.finish_and_clear();
     write_back(entries, rows, scale)
@@ -153,18 +170,15 @@ fn write_back(entries: &[Sample], rows: Vec<(u8, Vec<f64>)>, scale: &[f64]) -> V
         .collect()
 }
 
-/// A field library's learning, as shipped: chosen with `examples/library_select.rs learn` on the
-/// validation seeds (field wakes 555, protocol wakes 556, field wakes at 5 dB 557, non-wakes
-/// 556; docs/results.md). The visiting order's seed is the library's.
+/// A field library's learning, as shipped: chosen with `studies/library_select.rs learn` on the
+/// validation seeds (docs/results.md, Field mode, "Learned entries"). The visiting order's seed
+/// is the library's.
 pub const FIELD_EPOCHS: usize = 20;
 /// First step size of a field library's learning.
 pub const FIELD_RATE: f64 = 0.2;
 /// Sigmoid steepness of a field library's learning.
 pub const FIELD_STEEPNESS: f64 = 4.0;
 
-/// Field wakes the entries are learned on, per entry: the entries' own draw continued in the
-/// same shares (the entries are its first wakes).
-pub const FIELD_POOL_FACTOR: usize = 4;
 /// Protocol wakes of each 2P regime, per 5 entries (800 for 2000 entries): the protocol is a
 /// corner of the field envelope (`h = 0.2 L`, clean windows) that the test of the protocol
 /// reads, and field draws land in it rarely.
@@ -214,7 +228,7 @@ pub fn simulate_extras(
     model: &SensorModel,
     size: usize,
     seed: u64,
-    progress: bool,
+    progress: &Progress,
 ) -> Result<TrainingExtras, BuildError> {
     let noisy = noisy_draws(size / 5, seed.wrapping_add(NOISY_SEED_OFFSET));
     Ok(TrainingExtras {
@@ -242,7 +256,7 @@ impl TrainingExtras {
     }
 }
 
-/// The field distance's factor per feature, as [`assemble`](crate::library_build::assemble)
+/// The field distance's factor per feature, as [`assemble`](super::assembly::assemble)
 /// scales a field library of `entries`.
 fn field_scale(entries: &[Sample]) -> Vec<f64> {
     let features: Vec<f32> = entries
@@ -269,12 +283,12 @@ pub fn field_learning(seed: u64) -> Learning {
 }
 
 /// `entries` learned on `training` with the field distance ([`learn`] in the coordinates
-/// [`assemble`] gives a field library of these entries): what a field library is assembled from.
+/// [`assemble`](super::assembly::assemble) gives a field library of these entries): what a field library is assembled from.
 pub fn learned_entries(
     entries: &[Sample],
     training: &[Sample],
     learning: Learning,
-    progress: bool,
+    progress: &Progress,
 ) -> Vec<Sample> {
     learn(entries, training, &field_scale(entries), learning, progress)
 }

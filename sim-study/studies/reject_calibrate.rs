@@ -1,10 +1,13 @@
+//! **Question:** Which rejection distance and envelope thresholds should the field library answer `unknown` with?
+//! **Result:** docs/results.md, Answering `unknown`.
+//!
 //! Chooses the field library's rejection rule on validation seeds (field wakes seed 555,
 //! non-wake inputs seed 556, field wakes re-noised at 5 dB seed 557; none is a reported test
 //! seed or a gate seed): builds the field library as `build-library` does, then prints what
 //! each candidate rule rejects.
 //!
 //! - the rejection distance: quantiles of the library's leave-one-out distances, times margins;
-//! - the per-class envelope thresholds (`library_build::envelope_thresholds`): quantiles of the
+//! - the per-class envelope thresholds (`library::calibration::envelope_thresholds`): quantiles of the
 //!   envelope variation of the class's library entries, times margins.
 //!
 //! `cargo run --release -p sim-study --example reject_calibrate`
@@ -12,13 +15,18 @@
 use classifier_core::classify::classify;
 use classifier_core::features::{Extraction, FeatureSet};
 use classifier_core::library::{LibraryHeader, Table};
-use sim_physics::dataset::{Envelope, envelope_draws};
+use sim_physics::dataset::Envelope;
 use sim_physics::signal::{SensorConfig, SensorModel};
-use sim_study::library_build::{
-    AssembledLibrary, BuiltLibrary, DEFAULT_SEED, ENVELOPE_QUANTILE, Entries, Sample, build_drawn,
-    envelope_thresholds, gated_envelope_thresholds, leave_one_out_distances, simulate_and_extract,
+use sim_study::library::assembly::AssembledLibrary;
+use sim_study::library::build::{BuildSpec, BuiltLibrary, build};
+use sim_study::library::calibration::{
+    ENVELOPE_QUANTILE, envelope_thresholds, gated_envelope_thresholds, leave_one_out_distances,
 };
-use sim_study::nonwake::{NonWake, NonWakeKind, non_wakes};
+use sim_study::library::entries::Entries;
+use sim_study::progress::Progress;
+use sim_study::samples::sample::Sample;
+use sim_study::seeds;
+use sim_study::validation::ValidationSets;
 
 /// Fraction of `inputs` (extractions, `None` = no features) that `header` rejects.
 fn rejected(
@@ -42,46 +50,10 @@ fn extractions(samples: &[Sample]) -> Vec<Option<&Extraction>> {
     samples.iter().map(|s| s.extraction.as_ref().ok()).collect()
 }
 
-/// The validation inputs: field wakes (555), the same envelope re-noised at 5 dB (557) and the
-/// non-wake inputs without the 2P `other` wakes (556).
-struct Validation {
-    wakes: Vec<Sample>,
-    wakes_5db: Vec<Sample>,
-    non_wakes: Vec<NonWake>,
-}
-
-impl Validation {
-    fn simulate(model: &SensorModel) -> Self {
-        let wakes = simulate_and_extract(
-            model,
-            &envelope_draws(Envelope::Field, 200, 555),
-            0,
-            FeatureSet::Field,
-            true,
-        )
-        .expect("validation wakes");
-        let noisy: Vec<_> = envelope_draws(Envelope::Field, 200, 557)
-            .iter()
-            .map(|d| d.with_snr(5.0))
-            .collect();
-        let wakes_5db =
-            simulate_and_extract(model, &noisy, 0, FeatureSet::Field, true).expect("5 dB wakes");
-        let non_wakes = non_wakes(model, 50, 556, FeatureSet::Field)
-            .into_iter()
-            .filter(|n| n.kind != NonWakeKind::Other2P)
-            .collect();
-        Validation {
-            wakes,
-            wakes_5db,
-            non_wakes,
-        }
-    }
-}
-
 /// The field library as `build-library` makes it, and the inputs its rules are judged on.
 struct Calibration<'a> {
     built: &'a BuiltLibrary,
-    validation: &'a Validation,
+    validation: &'a ValidationSets,
 }
 
 impl Calibration<'_> {
@@ -100,12 +72,12 @@ impl Calibration<'_> {
             .collect();
         println!(
             "{name}: field wakes rejected {:.3}, 5 dB wakes {:.3}, non-wakes {:.3}",
-            rejected(header, &lib.features, &lib.labels, &extractions(&v.wakes)),
+            rejected(header, &lib.features, &lib.labels, &extractions(&v.field)),
             rejected(
                 header,
                 &lib.features,
                 &lib.labels,
-                &extractions(&v.wakes_5db)
+                &extractions(&v.field_low_snr)
             ),
             rejected(header, &lib.features, &lib.labels, &nw)
         );
@@ -125,7 +97,7 @@ impl Calibration<'_> {
         let table = Table::from_slices(&distance_only, &lib.features, &lib.labels).expect("table");
         let steadiest = lib.header.min_envelope_variation;
         let v = self.validation;
-        for (name, set) in [("field", &v.wakes), ("5 dB", &v.wakes_5db)] {
+        for (name, set) in [("field", &v.field), ("5 dB", &v.field_low_snr)] {
             let (mut right, mut wrong) = (0, 0);
             for s in set.iter() {
                 let Some(c) = s
@@ -194,16 +166,14 @@ impl Calibration<'_> {
 
 fn main() {
     let model = SensorModel::new(&SensorConfig::default()).expect("sensor model");
-    let built = build_drawn(
+    let built = build(
         &model,
-        Envelope::Field,
-        400,
-        DEFAULT_SEED,
-        FeatureSet::Field,
-        true,
+        &BuildSpec::new(Envelope::Field, 400, seeds::LIBRARY, FeatureSet::Field).drawn(),
+        &Progress::shown(true),
     )
     .expect("library");
-    let validation = Validation::simulate(&model);
+    let validation =
+        ValidationSets::simulate(&model, &Progress::shown(true)).expect("validation sets");
     let calibration = Calibration {
         built: &built,
         validation: &validation,

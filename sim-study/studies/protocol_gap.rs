@@ -1,3 +1,6 @@
+//! **Question:** Where is the field library's accuracy on protocol wakes lost?
+//! **Result:** docs/results.md, Field mode, "The shipped field library on protocol wakes" and "Tried before the entries were learned".
+//!
 //! Where the field library's protocol accuracy is lost, on validation seeds (field wakes 555,
 //! field wakes at 5 dB 557, protocol wakes 556; library seed 2017 as `build-library` builds
 //! it; none is a reported test seed). Every accuracy is the f64 kNN (unquantized rows, no
@@ -19,9 +22,12 @@ use classifier_core::features::FeatureSet;
 use classifier_core::features::field::{NAMES, WEIGHTS};
 use sim_physics::dataset::{Draw, Envelope, envelope_draws};
 use sim_physics::signal::{SensorConfig, SensorModel};
-use sim_study::library_build::{
-    Sample, build_drawn, extract_protocol, simulate_and_extract, take_counts,
-};
+use sim_study::library::build::{BuildSpec, build};
+use sim_study::progress::Progress;
+use sim_study::samples::counts::take_counts;
+use sim_study::samples::sample::Sample;
+use sim_study::samples::simulate::{extract_protocol, simulate_and_extract};
+use sim_study::seeds::{self, VALIDATION};
 
 type Rows = Vec<(WakeLabel, Vec<f64>)>;
 
@@ -41,14 +47,18 @@ struct Sets {
 impl Sets {
     fn simulate() -> Self {
         let model = SensorModel::new(&SensorConfig::default()).expect("sensor model");
-        let library = build_drawn(&model, Envelope::Field, 400, 2017, FeatureSet::Field, false)
-            .expect("library")
-            .samples;
+        let library = build(
+            &model,
+            &BuildSpec::new(Envelope::Field, 400, seeds::LIBRARY, FeatureSet::Field).drawn(),
+            &Progress::HIDDEN,
+        )
+        .expect("library")
+        .samples;
         let sim = |env, seed, snr| simulated_rows(&model, env, 200, seed, snr);
         Sets {
-            field: sim(Envelope::Field, 555, None),
-            field_5db: sim(Envelope::Field, 557, Some(5.0)),
-            protocol: sim(Envelope::Paper, 556, None),
+            field: sim(Envelope::Field, VALIDATION.field, None),
+            field_5db: sim(Envelope::Field, VALIDATION.field_second, Some(5.0)),
+            protocol: sim(Envelope::Paper, VALIDATION.protocol, None),
             model,
             library,
         }
@@ -113,9 +123,9 @@ fn shares(s: &Sets) {
         &s.model,
         Envelope::Field,
         600,
-        2017,
+        seeds::LIBRARY,
         FeatureSet::Field,
-        false,
+        &Progress::HIDDEN,
     )
     .expect("pool");
     for counts in [
@@ -147,15 +157,16 @@ fn clean_copies(s: &Sets) {
             })
             .collect();
         let mut lib = rows(&s.library);
-        let copies = simulate_and_extract(&s.model, &draws, 0, FeatureSet::Field, false);
+        let copies =
+            simulate_and_extract(&s.model, &draws, 0, FeatureSet::Field, &Progress::HIDDEN);
         lib.extend(rows(&copies.expect("copies")));
         s.line(&format!("+ clean copies of {class:?}"), &lib, &shipped(), 3);
     }
 }
 
 fn distance(s: &Sets) {
-    let draws = envelope_draws(Envelope::Field, 200, 555);
-    let samples = simulate_and_extract(&s.model, &draws, 0, FeatureSet::Field, false);
+    let draws = envelope_draws(Envelope::Field, 200, VALIDATION.field);
+    let samples = simulate_and_extract(&s.model, &draws, 0, FeatureSet::Field, &Progress::HIDDEN);
     let samples = samples.expect("wakes");
     let lib = rows(&s.library);
     for (lo, hi) in [(0.1, 0.15), (0.15, 0.25), (0.25, 0.35), (0.35, 0.5)] {
@@ -185,7 +196,7 @@ fn density(s: &Sets, library_seed: u64) {
         900,
         library_seed,
         FeatureSet::Field,
-        false,
+        &Progress::HIDDEN,
     )
     .expect("pool");
     let counts = [350usize, 350, 400, 400, 500];
@@ -216,7 +227,7 @@ fn main() {
         Some("shares") => shares(&s),
         Some("clean-copies") => clean_copies(&s),
         Some("distance") => distance(&s),
-        Some("density") => density(&s, numbers.first().map_or(2017, |&x| x as u64)),
+        Some("density") => density(&s, numbers.first().map_or(seeds::LIBRARY, |&x| x as u64)),
         _ => eprintln!(
             "study: weights [FACTOR...] | k | votes | shares | clean-copies | distance | density [SEED]"
         ),

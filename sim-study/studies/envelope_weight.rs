@@ -1,3 +1,6 @@
+//! **Question:** What weight should the envelope variation have in the field distance?
+//! **Result:** docs/results.md, Field mode, "The field features".
+//!
 //! Chooses the weight of the field set's last feature, `ln_envelope_variation`, on validation
 //! seeds (field wakes 555, field wakes at 5 dB 557, protocol wakes 556; library seed 2017 with
 //! 400 wakes per regime): kNN accuracy (f64, unquantized rows, no rejection) for each weight,
@@ -8,7 +11,9 @@ use classifier_core::features::FeatureSet;
 use classifier_core::features::field::WEIGHTS;
 use sim_physics::dataset::{Envelope, envelope_draws};
 use sim_physics::signal::{SensorConfig, SensorModel};
-use sim_study::library_build::simulate_and_extract;
+use sim_study::progress::Progress;
+use sim_study::samples::simulate::simulate_and_extract;
+use sim_study::seeds::{self, VALIDATION};
 
 use sim_study::f64_knn::{rows, vote_accuracy as acc};
 
@@ -16,31 +21,31 @@ fn main() {
     let model = SensorModel::new(&SensorConfig::default()).unwrap();
     let lib = simulate_and_extract(
         &model,
-        &envelope_draws(Envelope::Field, 400, 2017),
+        &envelope_draws(Envelope::Field, 400, seeds::LIBRARY),
         0,
         FeatureSet::Field,
-        false,
+        &Progress::HIDDEN,
     )
     .unwrap();
     let val = simulate_and_extract(
         &model,
-        &envelope_draws(Envelope::Field, 200, 555),
+        &envelope_draws(Envelope::Field, 200, VALIDATION.field),
         0,
         FeatureSet::Field,
-        false,
+        &Progress::HIDDEN,
     )
     .unwrap();
-    let noisy: Vec<_> = envelope_draws(Envelope::Field, 200, 557)
+    let noisy: Vec<_> = envelope_draws(Envelope::Field, 200, VALIDATION.field_second)
         .iter()
         .map(|d| d.with_snr(5.0))
         .collect();
-    let v5 = simulate_and_extract(&model, &noisy, 0, FeatureSet::Field, false).unwrap();
+    let v5 = simulate_and_extract(&model, &noisy, 0, FeatureSet::Field, &Progress::HIDDEN).unwrap();
     let vp = simulate_and_extract(
         &model,
-        &envelope_draws(Envelope::Paper, 200, 556),
+        &envelope_draws(Envelope::Paper, 200, VALIDATION.protocol),
         0,
         FeatureSet::Field,
-        false,
+        &Progress::HIDDEN,
     )
     .unwrap();
     let (lib, val, v5, vp) = (rows(&lib), rows(&val), rows(&v5), rows(&vp));

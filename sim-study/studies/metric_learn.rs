@@ -1,3 +1,6 @@
+//! **Question:** Does a full linear metric beat the diagonal feature weights?
+//! **Result:** docs/results.md, Field mode, "Tried before the entries were learned".
+//!
 //! Whether a full linear metric beats the field set's diagonal weights: neighbourhood
 //! components analysis (Goldberger et al. 2004) learns a matrix `A` on the library's own
 //! z-scored rows (leave-one-out soft nearest neighbour over the vote classes), starting from
@@ -16,7 +19,12 @@ use rayon::prelude::*;
 use sim_physics::dataset::Envelope;
 use sim_physics::signal::{SensorConfig, SensorModel};
 use sim_study::f64_knn::{Row, VoteWeight, rows, scaled_vote_accuracy, simulated_rows};
-use sim_study::library_build::{DEFAULT_SEED, Sample, build_drawn, extract_protocol, take_counts};
+use sim_study::library::build::{BuildSpec, build};
+use sim_study::progress::Progress;
+use sim_study::samples::counts::take_counts;
+use sim_study::samples::sample::Sample;
+use sim_study::samples::simulate::extract_protocol;
+use sim_study::seeds::{self, VALIDATION};
 
 const D: usize = WEIGHTS.len();
 type Matrix = [[f64; D]; D];
@@ -133,13 +141,10 @@ fn score(a: &Matrix, lib: &[Row], sets: &[(&str, &[Row])]) -> String {
 /// The shipped library's entries, plus `protocol_per_2p` protocol wakes of each 2P regime
 /// (library seed 2017 + 500 000, as `library_select mix`).
 fn library_samples(model: &SensorModel, protocol_per_2p: usize) -> Vec<Sample> {
-    let mut entries = build_drawn(
+    let mut entries = build(
         model,
-        Envelope::Field,
-        400,
-        DEFAULT_SEED,
-        FeatureSet::Field,
-        false,
+        &BuildSpec::new(Envelope::Field, 400, seeds::LIBRARY, FeatureSet::Field).drawn(),
+        &Progress::HIDDEN,
     )
     .expect("library")
     .samples;
@@ -148,9 +153,9 @@ fn library_samples(model: &SensorModel, protocol_per_2p: usize) -> Vec<Sample> {
             model,
             Envelope::Paper,
             protocol_per_2p,
-            DEFAULT_SEED + 500_000,
+            seeds::LIBRARY + 500_000,
             FeatureSet::Field,
-            false,
+            &Progress::HIDDEN,
         )
         .expect("protocol entries");
         let n = protocol_per_2p;
@@ -172,10 +177,16 @@ fn main() {
     println!("library {} rows", library.len());
     let sim = |env, seed, snr| simulated_rows(&model, env, 200, seed, snr);
     let z = z_scored(&library, &library);
-    let field = z_scored(&library, &sim(Envelope::Field, 555, None));
-    let field_557 = z_scored(&library, &sim(Envelope::Field, 557, None));
-    let field_5db = z_scored(&library, &sim(Envelope::Field, 557, Some(5.0)));
-    let protocol = z_scored(&library, &sim(Envelope::Paper, 556, None));
+    let field = z_scored(&library, &sim(Envelope::Field, VALIDATION.field, None));
+    let field_557 = z_scored(
+        &library,
+        &sim(Envelope::Field, VALIDATION.field_second, None),
+    );
+    let field_5db = z_scored(
+        &library,
+        &sim(Envelope::Field, VALIDATION.field_second, Some(5.0)),
+    );
+    let protocol = z_scored(&library, &sim(Envelope::Paper, VALIDATION.protocol, None));
     let sets: [(&str, &[Row]); 4] = [
         ("field", &field),
         ("field 557", &field_557),

@@ -1,3 +1,6 @@
+//! **Question:** Which of the candidate descriptors make the field feature set?
+//! **Result:** docs/results.md, Field mode, "The field features".
+//!
 //! Greedy forward selection of the field feature set over classifier-core's candidate
 //! descriptors (`features::field::candidates`). Library: field envelope, seed 2017; validation:
 //! field seed 555, paper seed 556 and field at 5 dB seed 557 (none is a reported test seed).
@@ -13,7 +16,8 @@ use classifier_core::{VoteClass, WakeLabel};
 use rayon::prelude::*;
 use sim_physics::dataset::{Draw, Envelope, envelope_draws};
 use sim_physics::signal::{SensorConfig, SensorModel};
-use sim_study::library_build::to_window;
+use sim_study::samples::sample::to_window;
+use sim_study::seeds::{self, VALIDATION};
 
 struct Row {
     label: WakeLabel,
@@ -115,10 +119,19 @@ fn main() {
     let per = args.first().copied().unwrap_or(200);
     let vper = args.get(1).copied().unwrap_or(100);
     let model = SensorModel::new(&SensorConfig::default()).unwrap();
-    let lib = rows(&model, &envelope_draws(Envelope::Field, per, 2017));
-    let field = rows(&model, &envelope_draws(Envelope::Field, vper, 555));
-    let paper = rows(&model, &envelope_draws(Envelope::Paper, vper, 556));
-    let db5: Vec<Draw> = envelope_draws(Envelope::Field, vper, 557)
+    let lib = rows(
+        &model,
+        &envelope_draws(Envelope::Field, per, seeds::LIBRARY),
+    );
+    let field = rows(
+        &model,
+        &envelope_draws(Envelope::Field, vper, VALIDATION.field),
+    );
+    let paper = rows(
+        &model,
+        &envelope_draws(Envelope::Paper, vper, VALIDATION.protocol),
+    );
+    let db5: Vec<Draw> = envelope_draws(Envelope::Field, vper, VALIDATION.field_second)
         .iter()
         .map(|d| d.with_snr(5.0))
         .collect();

@@ -1,3 +1,6 @@
+//! **Question:** How far could a larger table of the same features go?
+//! **Result:** docs/results.md, Field mode, "Learned entries".
+//!
 //! How far a larger library of the same features could go: the f64 kNN (shipped weights, no
 //! rejection) with field libraries of 2000 to `MAX` entries in the shipped shares (library seed
 //! 2017, as `build-library` draws them), with and without protocol wakes of each 2P regime on
@@ -11,9 +14,10 @@ use classifier_core::features::field::WEIGHTS;
 use sim_physics::dataset::Envelope;
 use sim_physics::signal::{SensorConfig, SensorModel};
 use sim_study::f64_knn::{Row, rows, simulated_rows, vote_accuracy};
-use sim_study::library_build::{
-    DEFAULT_SEED, extract_protocol, max_count, regime_counts, take_counts,
-};
+use sim_study::progress::Progress;
+use sim_study::samples::counts::{max_count, regime_counts, take_counts};
+use sim_study::samples::simulate::extract_protocol;
+use sim_study::seeds::{self, VALIDATION};
 
 fn main() {
     let max: usize = std::env::args()
@@ -25,25 +29,25 @@ fn main() {
         &model,
         Envelope::Field,
         max_count(FeatureSet::Field, max),
-        DEFAULT_SEED,
+        seeds::LIBRARY,
         FeatureSet::Field,
-        true,
+        &Progress::shown(true),
     )
     .expect("field pool");
     let protocol_pool = extract_protocol(
         &model,
         Envelope::Paper,
         max / 10,
-        DEFAULT_SEED + 500_000,
+        seeds::LIBRARY + 500_000,
         FeatureSet::Field,
-        true,
+        &Progress::shown(true),
     )
     .expect("protocol pool");
     let sim = |env, seed| simulated_rows(&model, env, 200, seed, None);
     let sets: [(&str, Vec<Row>); 3] = [
-        ("field 555", sim(Envelope::Field, 555)),
-        ("field 557", sim(Envelope::Field, 557)),
-        ("protocol 556", sim(Envelope::Paper, 556)),
+        ("field 555", sim(Envelope::Field, VALIDATION.field)),
+        ("field 557", sim(Envelope::Field, VALIDATION.field_second)),
+        ("protocol 556", sim(Envelope::Paper, VALIDATION.protocol)),
     ];
     let weights: Vec<f64> = WEIGHTS.iter().map(|&w| f64::from(w)).collect();
     let mut size = 2000;

@@ -1,3 +1,6 @@
+//! **Question:** How far does sensor noise move the stored field features?
+//! **Result:** docs/results.md, Field mode, "The shipped field library on protocol wakes".
+//!
 //! Compares the stored field features of the same field wakes with and without their sensor
 //! noise (validation seed 555): per regime and feature, the mean and spread of the shift the
 //! noise causes, in units of the feature's spread over all these noisy wakes times its weight
@@ -11,7 +14,8 @@ use classifier_core::features::{FeatureSet, extract};
 use rayon::prelude::*;
 use sim_physics::dataset::{Draw, Envelope, envelope_draws};
 use sim_physics::signal::{SensorConfig, SensorModel};
-use sim_study::library_build::to_window;
+use sim_study::samples::sample::to_window;
+use sim_study::seeds::VALIDATION;
 
 fn features(model: &SensorModel, d: &Draw) -> Option<Vec<f64>> {
     let s = d.simulate(model).ok()?;
@@ -33,8 +37,8 @@ type Row = (WakeLabel, Option<Vec<f64>>, Option<Vec<f64>>);
 
 fn main() {
     let model = SensorModel::new(&SensorConfig::default()).expect("sensor model");
-    let field = envelope_draws(Envelope::Field, 200, 555);
-    let protocol = envelope_draws(Envelope::Paper, 200, 556);
+    let field = envelope_draws(Envelope::Field, 200, VALIDATION.field);
+    let protocol = envelope_draws(Envelope::Paper, 200, VALIDATION.protocol);
     let rows: Vec<Row> = field
         .par_iter()
         .map(|d| {
