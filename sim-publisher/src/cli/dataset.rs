@@ -76,9 +76,9 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             "--out FILE is required (or use --bench)".into(),
         ))?
     };
-    super::check_writable("--out", &out)?;
+    super::writable::check_writable("--out", &out)?;
     if let Some(csv) = &args.csv {
-        super::check_writable("--csv", csv)?;
+        super::writable::check_writable("--csv", csv)?;
     }
     let set = Dataset::build(
         &config,
