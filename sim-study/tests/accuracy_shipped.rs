@@ -4,8 +4,17 @@
 //! not the study gate's seed). A shipped library that is rebuilt worse, or a classifier change
 //! that hurts the embedded tables, fails here even if a freshly built study library still passes.
 //!
-//! Floors sit about three binomial standard deviations below the accuracy measured on 1000 test
-//! wakes (docs/results.md), so a correct build does not fail by chance at 200 test wakes.
+//! # The floors
+//! The test wakes are a fixed sample, so a gate fails "by chance" when a change that keeps a
+//! library as accurate as recorded happens to move answers on this sample. Each floor is set
+//! against the Wilson 95% interval of the accuracy recorded on the study's 1000 test wakes
+//! (docs/results.md, Field mode "Accuracy", "Answering `unknown`", Enhanced mode, Paper
+//! mode): a library at the *lower* end of that interval passes with probability 95% or more
+//! on these 200 wakes (80 non-wake inputs), so the floors tolerate the uncertainty of the
+//! recorded figure itself, not only of this sample. What they catch: a library five points
+//! worse than recorded fails the field, protocol and enhanced floors with probability between
+//! one half and three quarters, every larger drop more often; the paper floor only guards
+//! against a broken paper mode. The protocol wakes are simulated once for all three libraries.
 
 use classifier_core::classify::classify;
 use classifier_core::default_library;
@@ -91,20 +100,21 @@ fn shipped_field_library_keeps_its_accuracy_in_the_field_and_the_protocol() {
         accuracy_in(&table, FeatureSet::Field, Envelope::Field, FIELD_FLOOR_SEED);
     eprintln!("field envelope: {correct}/{total} correct, {rejected} unknown");
     assert_eq!(total, 5 * TESTS_PER_REGIME);
-    // Measured 96.6% on 1000 field test wakes (unknown answers counted wrong), 187/200 here.
+    // Lower Wilson bound of the recorded accuracy 95.3%: fails 184/200 with probability 1.4%.
     assert!(
         correct * 100 >= 92 * total,
         "field: {correct}/{total} correct"
     );
-    // Measured 0.5% of 1000 field test wakes answered unknown, 3/200 here.
+    // Upper Wilson bound of the recorded unknown rate 1.2%: more than 6 of 200 with
+    // probability 1%.
     assert!(
         rejected * 100 <= 3 * total,
         "field: {rejected}/{total} unknown"
     );
     let ((correct, total), _) = accuracy_in(&table, FeatureSet::Field, Envelope::Paper, FLOOR_SEED);
     eprintln!("protocol: {correct}/{total} correct");
-    // Measured 97.6% on 1000 protocol test wakes (`evaluate --envelope field --test-envelope
-    // paper`), 198/200 here.
+    // `evaluate --envelope field --test-envelope paper`; lower Wilson bound 96.5%: fails
+    // 188/200 with probability 2.7%.
     assert!(
         correct * 100 >= 94 * total,
         "protocol: {correct}/{total} correct"
@@ -128,9 +138,9 @@ fn shipped_field_library_answers_unknown_for_what_is_no_wake() {
         })
         .count();
     eprintln!("non-wakes: {rejected}/{} unknown", not_wakes.len());
-    // Measured 96.0% on 400 non-wake inputs (test seed) and 77/80 here; the floor leaves about
-    // two binomial standard deviations of 80 inputs (2.4 points each) below 95%. Every
-    // noise-only, drift and random-walk window and every x1000 wake must be among them.
+    // Recorded on 400 non-wake inputs of the study's test seed; lower Wilson bound 93.6%: fails
+    // 72/80 with probability 7% (80 inputs are a small sample; the kinds below are certain).
+    // Every drift and random-walk window and every x1000 wake must be among them.
     assert!(
         rejected * 100 >= 90 * not_wakes.len(),
         "{rejected}/{} unknown",
@@ -168,7 +178,7 @@ fn shipped_enhanced_library_keeps_its_accuracy() {
         set = table.feature_set()
     );
     assert_eq!(total, 5 * TESTS_PER_REGIME);
-    // Measured 98.0% on 1000 test wakes.
+    // Lower Wilson bound of the recorded 98.0%: 96.9%, fails 188/200 with probability 0.9%.
     assert!(
         correct * 100 >= 94 * total,
         "enhanced: {correct}/{total} correct"
@@ -184,7 +194,8 @@ fn shipped_paper_library_keeps_the_paper_mode_floor() {
         set = table.feature_set()
     );
     assert_eq!(total, 5 * TESTS_PER_REGIME);
-    // Measured 85.6% on 1000 test wakes (k = 5, 130 entries).
+    // k = 5, 130 entries; lower Wilson bound of the recorded accuracy 83.3%: fails 156/200
+    // with probability 2.1%.
     assert!(
         correct * 100 >= 78 * total,
         "paper: {correct}/{total} correct"

@@ -209,7 +209,10 @@ fn study_is_deterministic_and_reuses_the_library() {
     // `validate()` enforces (config_rejects_unequal_splits_and_shared_seeds).
 }
 
-/// The CI accuracy gate: a reduced enhanced-mode study (200 test wakes, 1000-entry library).
+/// The CI accuracy gate: a reduced enhanced-mode study (200 test wakes, 1000-entry library
+/// freshly built from a seed of its own). The floor 95% against the recorded 98.0% (k = 5,
+/// 1000 entries; docs/results.md, Enhanced mode): a library at the lower end of its Wilson 95%
+/// interval (96.9%) fails 190/200 with probability 4.6%, one at the recorded figure with 0.3%.
 #[test]
 fn enhanced_accuracy_stays_above_95_percent() {
     let model = SensorModel::new(&SensorConfig::default()).expect("sensor model");
