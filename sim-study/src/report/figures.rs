@@ -16,6 +16,7 @@ use super::plot::{HeatMap, Mark, Note, Series, XyPlot, write_grid, write_heatmap
 use crate::evaluation::confusion::ConfusionMatrix;
 use crate::evaluation::model::Evaluation;
 use crate::samples::sample::{Sample, to_window};
+use crate::statistics::Pct;
 use sim_physics::signal::Signal;
 use sim_physics::wake::WakeSpec;
 use sim_physics::wake::pair::GAMMA_RATIO;
@@ -650,9 +651,9 @@ fn table_map(eval: &Evaluation, title: &str) -> HeatMap {
                     let c = &t.cells[i * ns + j];
                     format!(
                         "{:.1} [{:.0},{:.0}]",
-                        100.0 * c.accuracy,
-                        100.0 * c.ci95.lo,
-                        100.0 * c.ci95.hi
+                        Pct(c.accuracy),
+                        Pct(c.ci95.lo),
+                        Pct(c.ci95.hi)
                     )
                 })
                 .collect()
