@@ -1,28 +1,63 @@
 //! Accuracy floors of the libraries the binaries actually embed (`classifier_core::default_library`),
-//! on protocol test wakes of a seed used nowhere else: not the libraries' seed (2017), not the
-//! study's test seed (2017 + 1 000 000), not the feature-selection validation seed (555), not the
-//! study gate's seed (4242). A shipped library that is rebuilt worse, or a classifier change that
-//! hurts the embedded tables, fails here even if a freshly built study library still passes.
+//! on test wakes of seeds used nowhere else (`sim_study::seeds::GATES`: not the libraries' seed,
+//! not the study's test seed, not a validation seed the features and thresholds were chosen on,
+//! not the study gate's seed). A shipped library that is rebuilt worse, or a classifier change
+//! that hurts the embedded tables, fails here even if a freshly built study library still passes.
 //!
-//! Floors sit about three binomial standard deviations below the accuracy measured on 1000 test
-//! wakes (docs/results.md), so a correct build does not fail by chance at 200 test wakes.
+//! # The floors
+//! The test wakes are a fixed sample, so a gate fails "by chance" when a change that keeps a
+//! library as accurate as recorded happens to move answers on this sample. Each floor is set
+//! against the Wilson 95% interval of the accuracy recorded on the study's 1000 test wakes
+//! (docs/results.md, Field mode "Accuracy", "Answering `unknown`", Enhanced mode, Paper
+//! mode): a library at the *lower* end of that interval passes with probability 95% or more
+//! on these 200 wakes (80 non-wake inputs), so the floors tolerate the uncertainty of the
+//! recorded figure itself, not only of this sample. What they catch: a library five points
+//! worse than recorded fails the field, protocol and enhanced floors with probability between
+//! one half and three quarters, every larger drop more often; the paper floor only guards
+//! against a broken paper mode. The protocol wakes are simulated once for all three libraries.
 
 use classifier_core::classify::classify;
 use classifier_core::default_library;
 use classifier_core::features::FeatureSet;
 use classifier_core::library::Table;
-use sim_physics::dataset::{Envelope, envelope_draws, protocol_draws};
-use sim_physics::signal::{SensorConfig, SensorModel};
-use sim_study::library_build::simulate_and_extract;
-use sim_study::nonwake::{NonWakeKind, non_wakes};
+use std::sync::{Arc, Mutex};
 
-const FLOOR_SEED: u64 = 9_001;
+use sim_physics::dataset::{Draw, Envelope, envelope_draws, protocol_draws};
+use sim_physics::signal::{SensorConfig, SensorModel};
+use sim_study::nonwake::{NonWakeKind, non_wakes};
+use sim_study::progress::Progress;
+use sim_study::samples::simulate::{SimulatedWindow, extract_windows, simulate_windows};
+use sim_study::seeds::GATES;
+
+const FLOOR_SEED: u64 = GATES.protocol;
 const TESTS_PER_REGIME: usize = 40;
 
-/// Field-envelope gate seed (used nowhere else; not 555/556, the field validation seeds).
-const FIELD_FLOOR_SEED: u64 = 9_002;
-/// Non-wake inputs of the rejection gate (not 556, the rejection validation seed).
-const NON_WAKE_FLOOR_SEED: u64 = 9_003;
+/// Field-envelope gate seed.
+const FIELD_FLOOR_SEED: u64 = GATES.field;
+/// Non-wake inputs of the rejection gate.
+const NON_WAKE_FLOOR_SEED: u64 = GATES.non_wakes;
+
+/// The draws and windows of the test wakes of `envelope` and `seed`, simulated once per test
+/// binary: the paper, enhanced and field gates read the same protocol wakes, each with its own
+/// features.
+fn test_windows(envelope: Envelope, seed: u64) -> Arc<(Vec<Draw>, Vec<SimulatedWindow>)> {
+    type Cache = Vec<((&'static str, u64), Arc<(Vec<Draw>, Vec<SimulatedWindow>)>)>;
+    static CACHE: Mutex<Cache> = Mutex::new(Vec::new());
+    let key = (envelope.name(), seed);
+    let mut cache = CACHE.lock().unwrap_or_else(|e| e.into_inner());
+    if let Some((_, w)) = cache.iter().find(|(k, _)| *k == key) {
+        return Arc::clone(w);
+    }
+    let model = SensorModel::new(&SensorConfig::default()).expect("sensor model");
+    let draws = match envelope {
+        Envelope::Paper => protocol_draws(TESTS_PER_REGIME, seed),
+        Envelope::Field => envelope_draws(envelope, TESTS_PER_REGIME, seed),
+    };
+    let windows = simulate_windows(&model, &draws, &Progress::HIDDEN).expect("simulate");
+    let entry = Arc::new((draws, windows));
+    cache.push((key, Arc::clone(&entry)));
+    entry
+}
 
 fn accuracy(table: &Table<'_>, set: FeatureSet) -> (usize, usize) {
     accuracy_in(table, set, Envelope::Paper, FLOOR_SEED).0
@@ -35,12 +70,8 @@ fn accuracy_in(
     envelope: Envelope,
     seed: u64,
 ) -> ((usize, usize), usize) {
-    let model = SensorModel::new(&SensorConfig::default()).expect("sensor model");
-    let draws = match envelope {
-        Envelope::Paper => protocol_draws(TESTS_PER_REGIME, seed),
-        Envelope::Field => envelope_draws(envelope, TESTS_PER_REGIME, seed),
-    };
-    let samples = simulate_and_extract(&model, &draws, 0, set, false).expect("simulate");
+    let (draws, windows) = &*test_windows(envelope, seed);
+    let samples = extract_windows(draws, windows, 0, set);
     let answers: Vec<_> = samples
         .iter()
         .map(|s| {
@@ -69,20 +100,21 @@ fn shipped_field_library_keeps_its_accuracy_in_the_field_and_the_protocol() {
         accuracy_in(&table, FeatureSet::Field, Envelope::Field, FIELD_FLOOR_SEED);
     eprintln!("field envelope: {correct}/{total} correct, {rejected} unknown");
     assert_eq!(total, 5 * TESTS_PER_REGIME);
-    // Measured 96.6% on 1000 field test wakes (unknown answers counted wrong), 187/200 here.
+    // Lower Wilson bound of the recorded accuracy 95.3%: fails 184/200 with probability 1.4%.
     assert!(
         correct * 100 >= 92 * total,
         "field: {correct}/{total} correct"
     );
-    // Measured 0.5% of 1000 field test wakes answered unknown, 3/200 here.
+    // Upper Wilson bound of the recorded unknown rate 1.2%: more than 6 of 200 with
+    // probability 1%.
     assert!(
         rejected * 100 <= 3 * total,
         "field: {rejected}/{total} unknown"
     );
     let ((correct, total), _) = accuracy_in(&table, FeatureSet::Field, Envelope::Paper, FLOOR_SEED);
     eprintln!("protocol: {correct}/{total} correct");
-    // Measured 97.6% on 1000 protocol test wakes (`evaluate --envelope field --test-envelope
-    // paper`), 198/200 here.
+    // `evaluate --envelope field --test-envelope paper`; lower Wilson bound 96.5%: fails
+    // 188/200 with probability 2.7%.
     assert!(
         correct * 100 >= 94 * total,
         "protocol: {correct}/{total} correct"
@@ -106,9 +138,9 @@ fn shipped_field_library_answers_unknown_for_what_is_no_wake() {
         })
         .count();
     eprintln!("non-wakes: {rejected}/{} unknown", not_wakes.len());
-    // Measured 96.0% on 400 non-wake inputs (test seed) and 77/80 here; the floor leaves about
-    // two binomial standard deviations of 80 inputs (2.4 points each) below 95%. Every
-    // noise-only, drift and random-walk window and every x1000 wake must be among them.
+    // Recorded on 400 non-wake inputs of the study's test seed; lower Wilson bound 93.6%: fails
+    // 72/80 with probability 7% (80 inputs are a small sample; the kinds below are certain).
+    // Every drift and random-walk window and every x1000 wake must be among them.
     assert!(
         rejected * 100 >= 90 * not_wakes.len(),
         "{rejected}/{} unknown",
@@ -146,7 +178,7 @@ fn shipped_enhanced_library_keeps_its_accuracy() {
         set = table.feature_set()
     );
     assert_eq!(total, 5 * TESTS_PER_REGIME);
-    // Measured 98.0% on 1000 test wakes.
+    // Lower Wilson bound of the recorded 98.0%: 96.9%, fails 188/200 with probability 0.9%.
     assert!(
         correct * 100 >= 94 * total,
         "enhanced: {correct}/{total} correct"
@@ -162,7 +194,8 @@ fn shipped_paper_library_keeps_the_paper_mode_floor() {
         set = table.feature_set()
     );
     assert_eq!(total, 5 * TESTS_PER_REGIME);
-    // Measured 85.6% on 1000 test wakes (k = 5, 130 entries).
+    // k = 5, 130 entries; lower Wilson bound of the recorded accuracy 83.3%: fails 156/200
+    // with probability 2.1%.
     assert!(
         correct * 100 >= 78 * total,
         "paper: {correct}/{total} correct"
