@@ -1,0 +1,88 @@
+"""Wake classification from an artificial lateral line, from Python.
+
+The simulator (``signal``, ``regime``, ``dataset``), the classifier (``Library``,
+``classify``) and the live pipeline (``subscribe``) of the lateral-line project, compiled from
+the same Rust code as its command-line tools: the same arguments, ranges and error messages as
+``sim-publisher`` and ``classifier``, and the same results bit for bit.
+
+Example::
+
+    import lateral_line as ll
+    u = ll.signal(wake="vk", gamma=0.4)             # U'(t), 4096 samples at dt = 0.01
+    print(ll.classify(u).label)                      # vK
+    signals, labels, params = ll.dataset(per_regime=10, seed=1)
+    records = ll.classify(signals, library=ll.Library.paper())
+    for r in ll.subscribe("lateral-line", timeout=5): # a running `inspector demo`
+        print(r.window_index, r.label, r.truth)
+"""
+
+from typing import Any, List, Tuple, Union
+
+import numpy as np
+
+from . import _native
+from ._native import (
+    DT,
+    K_MAX,
+    WINDOW_LEN,
+    Library,
+    LiveResult,
+    Record,
+    Subscription,
+    regime,
+    signal,
+    subscribe,
+)
+
+__all__ = [
+    "DT",
+    "K_MAX",
+    "WINDOW_LEN",
+    "Library",
+    "LiveResult",
+    "Record",
+    "Subscription",
+    "classify",
+    "dataset",
+    "regime",
+    "signal",
+    "subscribe",
+]
+
+
+def classify(windows: Any, library: "Library | None" = None, k: "int | None" = None,
+             sensor_x: "float | None" = None,
+             threads: "int | None" = None) -> Union[Record, List[Record]]:
+    """Classifies one window (1-D, WINDOW_LEN samples) or a batch (2-D, one window per row).
+
+    Returns a ``Record`` for one window, a list of them for a batch. ``windows`` is best a
+    C-contiguous float32 or float64 numpy array (classified without a copy); anything else is
+    converted with ``numpy.asarray(windows, dtype=float64)`` first. ``library`` defaults to
+    ``Library.default()``, ``k`` (0..=15, 0 or None: the library's k) as ``classifier file
+    --k``, ``sensor_x`` (default 0.5) must be the library's sensor position. A batch runs
+    without the GIL on all cores, or on ``threads`` threads (1: the calling thread only).
+    Raises ValueError for a window of the wrong shape, with non-finite samples, or a bad ``k``.
+    """
+    if not isinstance(windows, np.ndarray):
+        windows = np.asarray(windows, dtype=np.float64)
+    return _native.classify(windows, library=library, k=k, sensor_x=sensor_x, threads=threads)
+
+
+
+def dataset(*, envelope: "str | None" = None, per_regime: "int | None" = None,
+            seed: "int | None" = None, samples: "int | None" = None,
+            sensor_x: "float | None" = None,
+            panels: "int | None" = None) -> Tuple[np.ndarray, np.ndarray, List[dict]]:
+    """Labelled realizations of the benchmark protocol, as ``sim-publisher dataset`` draws them.
+
+    ``per_regime`` (default 36) wakes of each label vK, rvK, E1, O1, O2 drawn with ``seed``
+    (default 0) from ``envelope`` ("paper", the default, or "field"). Returns ``(signals,
+    labels, params)``: a float64 array of shape (5 * per_regime, samples), the labels as a
+    numpy array of str, and one dict per row with the wake's parameters under the keyword
+    names of ``signal`` (so ``signal(**params)`` less ``id``, ``label`` and the None values
+    gives the row again) plus ``id`` and ``label``.
+    """
+    signals, labels, params = _native.dataset(envelope=envelope, per_regime=per_regime,
+                                              seed=seed, samples=samples, sensor_x=sensor_x,
+                                              panels=panels)
+    return signals, np.asarray(labels), params
