@@ -44,6 +44,15 @@ impl Flag {
         parser(&text).map_err(|reason| self.invalid(&text, &reason))
     }
 
+    /// clap's first line for a value outside a fixed set (its next lines list the choices;
+    /// the binaries print only the first).
+    pub fn refused(self, text: &str) -> PyErr {
+        PyValueError::new_err(format!(
+            "invalid value '{text}' for '--{} <{}>'",
+            self.long, self.value_name
+        ))
+    }
+
     /// clap's line for a value its parser refused.
     pub fn invalid(self, text: &str, reason: &str) -> PyErr {
         PyValueError::new_err(format!(

@@ -193,11 +193,11 @@ pub fn classify<'py>(
     };
     let (outcomes, one) = if let Ok(array) = windows.cast::<PyArrayDyn<f32>>() {
         let view = array.readonly();
-        let (slice, one) = rows_of(view.as_slice(), view.shape())?;
+        let (slice, one) = rows_of(view.as_slice(), view.shape(), view.is_c_contiguous())?;
         (py.detach(|| run(Rows::F32(slice))), one)
     } else if let Ok(array) = windows.cast::<PyArrayDyn<f64>>() {
         let view = array.readonly();
-        let (slice, one) = rows_of(view.as_slice(), view.shape())?;
+        let (slice, one) = rows_of(view.as_slice(), view.shape(), view.is_c_contiguous())?;
         (py.detach(|| run(Rows::F64(slice))), one)
     } else {
         return Err(PyTypeError::new_err(
@@ -223,8 +223,13 @@ pub fn classify<'py>(
 }
 
 /// The samples of a C-contiguous 1-D window or 2-D batch of `WINDOW_LEN`-sample rows, and
-/// whether it was one window.
-fn rows_of<'a, T, E>(slice: Result<&'a [T], E>, shape: &[usize]) -> PyResult<(&'a [T], bool)> {
+/// whether it was one window. (`as_slice` also takes a Fortran-ordered array, whose rows are
+/// not consecutive: hence the flag.)
+fn rows_of<'a, T, E>(
+    slice: Result<&'a [T], E>,
+    shape: &[usize],
+    c_contiguous: bool,
+) -> PyResult<(&'a [T], bool)> {
     let one = match shape {
         [n] if *n == WINDOW_LEN => true,
         [_, n] if *n == WINDOW_LEN => false,
@@ -234,9 +239,8 @@ fn rows_of<'a, T, E>(slice: Result<&'a [T], E>, shape: &[usize]) -> PyResult<(&'
             )));
         }
     };
-    let slice = slice.map_err(|_| {
-        PyValueError::new_err("windows must be C-contiguous (numpy.ascontiguousarray)")
-    })?;
+    let not_c = || PyValueError::new_err("windows must be C-contiguous (numpy.ascontiguousarray)");
+    let slice = slice.ok().filter(|_| c_contiguous).ok_or_else(not_c)?;
     Ok((slice, one))
 }
 

@@ -72,7 +72,8 @@ const PER_REGIME: Flag = Flag::new("per-regime", "PER_REGIME");
 const SEED: Flag = Flag::new("seed", "SEED");
 const ENVELOPE: Flag = Flag::new("envelope", "ENVELOPE");
 
-/// A seed as clap reads a `u64`.
+/// A seed as clap reads a `u64` (Python ints of any size arrive as i128, so a negative or too
+/// large seed gets the CLI's message, not an OverflowError).
 fn parse_u64(text: &str) -> Result<u64, String> {
     text.parse::<u64>().map_err(|e| e.to_string())
 }
@@ -194,7 +195,7 @@ pub fn signal<'py>(
     panels: Option<i64>,
     h: Option<f64>,
     noise_snr: Option<f64>,
-    noise_seed: Option<i64>,
+    noise_seed: Option<i128>,
 ) -> PyResult<Bound<'py, PyArray1<f64>>> {
     // Range checks in the CLI's flag order (clap checks each value as it parses it).
     let gamma = optional(GAMMA, gamma, f64_above(0.0, limits::GAMMA_ABS_MAX))?;
@@ -284,7 +285,7 @@ fn parse_envelope(name: &str) -> PyResult<Envelope> {
     [Envelope::Paper, Envelope::Field]
         .into_iter()
         .find(|e| e.name() == name)
-        .ok_or_else(|| ENVELOPE.invalid(name, "possible values: paper, field"))
+        .ok_or_else(|| ENVELOPE.refused(name))
 }
 
 /// `per_regime` realizations of each label of the `envelope` ("paper": the benchmark protocol,
@@ -297,7 +298,7 @@ pub fn dataset<'py>(
     py: Python<'py>,
     envelope: Option<&str>,
     per_regime: Option<i64>,
-    seed: Option<i64>,
+    seed: Option<i128>,
     samples: Option<i64>,
     sensor_x: Option<f64>,
     panels: Option<i64>,
