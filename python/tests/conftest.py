@@ -55,6 +55,26 @@ class Namespace:
                                 stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
 
 
+    def files(self) -> list:
+        """This namespace's iceoryx2 files (shared memory, node and service records)."""
+        found = []
+        for root in (Path("/dev/shm"), Path("/tmp/iceoryx2")):
+            if root.is_dir():
+                found += [p for p in root.rglob(f"{self.prefix}*")]
+        return sorted(found)
+
+
 @pytest.fixture
-def namespace(request) -> Namespace:
-    return Namespace(request.node.name[:24].replace("[", "-").replace("]", ""))
+def namespace(request):
+    """A private namespace; afterwards every process and subscription of the test must have
+    removed its iceoryx2 files, except the per-domain node counter (`*.global_mgmt`), which
+    iceoryx2 keeps by design and this fixture removes."""
+    ns = Namespace(request.node.name[:24].replace("[", "-").replace("]", ""))
+    yield ns
+    import gc
+    gc.collect()  # a subscription the test dropped frees its node now
+    left = ns.files()
+    for path in left:
+        if path.is_file():
+            path.unlink()
+    assert [p for p in left if not p.name.endswith(".global_mgmt")] == []
