@@ -72,7 +72,10 @@ impl Drop for Subscription {
 /// environment's `LATERAL_LINE_IOX2_PREFIX`, else iceoryx2's): an iterator of `LiveResult`
 /// that ends after `timeout` seconds without a result (None: never) or `max_results` results.
 #[pyfunction]
-#[pyo3(signature = (namespace=None, *, timeout=Some(10.0), max_results=None, prefix=None))]
+#[pyo3(
+    signature = (namespace=None, *, timeout=Some(10.0), max_results=None, prefix=None),
+    text_signature = "(namespace=None, *, timeout=10.0, max_results=None, prefix=None)"
+)]
 pub fn subscribe(
     py: Python<'_>,
     namespace: Option<&str>,

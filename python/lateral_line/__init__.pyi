@@ -1,0 +1,292 @@
+"""Wake classification from an artificial lateral line: simulator, classifier, live pipeline.
+
+Keyword names, ranges and error messages are those of ``sim-publisher`` and ``classifier``
+(``noise_snr`` is ``--noise-snr``); results are theirs bit for bit.
+"""
+
+from os import PathLike
+from types import TracebackType
+from typing import Dict, Iterator, List, Optional, Tuple, Union
+
+import numpy as np
+import numpy.typing as npt
+
+WINDOW_LEN: int
+"""Samples in one classifier window (4096)."""
+DT: float
+"""Sampling interval of a classifier window (0.01 convective units)."""
+K_MAX: int
+"""Largest k of the kNN vote (15)."""
+
+def signal(
+    *,
+    wake: str,
+    gamma: Optional[float] = None,
+    phase: Optional[float] = None,
+    p: Optional[float] = None,
+    x0: Optional[float] = None,
+    y0: Optional[float] = None,
+    s: Optional[float] = None,
+    warmup: Optional[float] = None,
+    samples: Optional[int] = None,
+    dt: Optional[float] = None,
+    sensor_x: Optional[float] = None,
+    side: Optional[str] = None,
+    panels: Optional[int] = None,
+    h: Optional[float] = None,
+    noise_snr: Optional[float] = None,
+    noise_seed: Optional[int] = None,
+) -> npt.NDArray[np.float64]:
+    """U'(t) of one wake passing the body: the values ``sim-publisher signal`` prints.
+
+    Args:
+        wake: "vk" or "rvk" (a 2S street) or "2p".
+        gamma: 2S: the strength |Gamma| in (0, 100] (required); 2P: the strength ratio in
+            (0, 1/2] (default 3/7).
+        phase: 2S: the near-row vortex's x/L at t = 0, [-1000, 1000] (default 0).
+        p: 2P: the vertical impulse P, one of the protocol's set (0, -0.55, ..., -0.95).
+        x0: 2P: the initial X, [-pi, pi].
+        y0: 2P: the initial Y, [-10, 10].
+        s: 2P: the total strength S, (0, 10].
+        warmup: 2P: time before the window, [0, 1000] (default 0).
+        samples: samples in the window, 1..=2^20 (default 4096).
+        dt: sampling interval, (0, 1] (default 0.01).
+        sensor_x: sensor position x/c, [0, 1] (default 0.5).
+        side: sensor side, "lower" (the wake side, default) or "upper".
+        panels: panel count, even, 4..=1000 (default 40).
+        h: closest-vortex distance below the body in units of L, [0.1, 5] (default 0.2).
+        noise_snr: white sensor noise at this SNR in dB, [-40, 120] (default: none).
+        noise_seed: seed of the sensor noise (default 0).
+
+    Returns:
+        float64 array of ``samples`` values. Keywords the CLI gains later are added here
+        with defaults, so calls keep working.
+
+    Raises:
+        ValueError: a value the CLI refuses, with its message (e.g. ``invalid value '200'
+            for '--gamma <GAMMA>': 200 is outside (0, 100]``).
+        RuntimeError: the simulation failed (non-finite samples).
+    """
+
+def regime(p: float, x0: float, y0: float, *, gamma: Optional[float] = None) -> str:
+    """The 2P regime of the initial separation (x0, y0): "E1", "O1", "O2" or "other".
+
+    As ``sim-publisher regime``: ``p`` in [-1, 1], ``x0`` in [-pi, pi], ``y0`` in [-10, 10],
+    ``gamma`` the strength ratio in (0, 1/2) (default 3/7). Raises ValueError for a value the
+    CLI refuses, with its message.
+    """
+
+def dataset(
+    *,
+    envelope: Optional[str] = None,
+    per_regime: Optional[int] = None,
+    seed: Optional[int] = None,
+    samples: Optional[int] = None,
+    sensor_x: Optional[float] = None,
+    panels: Optional[int] = None,
+) -> Tuple[npt.NDArray[np.float64], npt.NDArray[np.str_], List[Dict[str, object]]]:
+    """Labelled realizations, as ``sim-publisher dataset`` draws and simulates them.
+
+    Args:
+        envelope: "paper" (the benchmark protocol, default) or "field" (wakes at any
+            distance 0.1-0.5 L, wider strengths, 15-30 dB sensor noise).
+        per_regime: wakes per label (vK, rvK, E1, O1, O2), 1..=10^4 (default 36).
+        seed: seed of the draws (default 0).
+        samples: samples per window, 1..=2^20 (default 4096).
+        sensor_x: sensor position x/c, [0, 1] (default 0.5).
+        panels: panel count, even, 4..=1000 (default 40).
+
+    Returns:
+        ``(signals, labels, params)``: float64 array (5 * per_regime, samples), the true
+        labels, and per row a dict of the wake under ``signal``'s keyword names (``wake``,
+        ``gamma``, ``phase`` or ``p``, ``x0``, ``y0``, ``s``; ``warmup``, ``h``,
+        ``noise_snr``, ``noise_seed``) plus ``id`` and ``label``: ``signal(**params)`` without
+        ``id``, ``label`` and the None values gives the row again.
+    """
+
+class Library:
+    """A classifier library: feature vectors and labels of simulated wakes."""
+
+    @staticmethod
+    def default() -> "Library":
+        """The library the binaries use when none is named (the field set)."""
+    @staticmethod
+    def paper() -> "Library":
+        """The paper's (mu, a, sigma) library."""
+    @staticmethod
+    def enhanced() -> "Library":
+        """The enhanced-feature library."""
+    @staticmethod
+    def field() -> "Library":
+        """The field-envelope library (the default)."""
+    @staticmethod
+    def load(path: Union[str, "PathLike[str]"]) -> "Library":
+        """A library file written by ``sim-publisher build-library``.
+
+        Raises OSError when it cannot be read, ValueError when it is no valid library.
+        """
+    @property
+    def feature_set(self) -> str:
+        """Feature set of the entries: "paper", "enhanced" or "field"."""
+    @property
+    def dim(self) -> int:
+        """Features per entry."""
+    @property
+    def default_k(self) -> int:
+        """The k ``classify`` uses when given none."""
+    @property
+    def sensor_x(self) -> float:
+        """Sensor position x/c the entries were simulated at."""
+    @property
+    def reject_distance(self) -> float:
+        """Nearest-entry distance beyond which a window is answered "unknown" (inf: never)."""
+    @property
+    def labels(self) -> List[str]:
+        """Labels of the entries, in table order."""
+    def __len__(self) -> int: ...
+
+class Record:
+    """The classification of one window (``classifier file``'s numbers)."""
+
+    @property
+    def label(self) -> str:
+        """"vK", "rvK", "E1", "O1", "O2" or "unknown"."""
+    @property
+    def votes(self) -> int:
+        """Neighbours that voted for the winning class (0 without a fit)."""
+    @property
+    def k(self) -> int:
+        """Neighbours consulted (0 without a fit)."""
+    @property
+    def class_votes(self) -> Dict[str, int]:
+        """Votes per class "2S", "E1", "O1", "O2" (empty without a fit)."""
+    @property
+    def distance(self) -> Optional[float]:
+        """Distance to the nearest library entry in scaled features (None without a fit)."""
+    @property
+    def nearest_index(self) -> Optional[int]:
+        """Index of the nearest library entry (None without a fit)."""
+    @property
+    def rejected(self) -> bool:
+        """The label is "unknown": no library wake is near, or no fit."""
+    @property
+    def fitted(self) -> bool:
+        """Whether the spectrum had a Gaussian fit (False: "unknown", no numbers)."""
+    @property
+    def mu(self) -> Optional[float]:
+        """Centre frequency of the Gaussian fitted to the spectrum."""
+    @property
+    def a(self) -> Optional[float]:
+        """Amplitude of the fitted Gaussian."""
+    @property
+    def sigma(self) -> Optional[float]:
+        """Width of the fitted Gaussian."""
+    @property
+    def sign_statistic(self) -> Optional[float]:
+        """Skewness of U' over the window (the vK/rvK sign rule's statistic)."""
+    @property
+    def features(self) -> Optional[List[float]]:
+        """The feature vector the kNN compared (the library's set), unscaled."""
+    @property
+    def feature_set(self) -> Optional[str]:
+        """The feature set of ``features``."""
+    def line(self, name: str) -> str:
+        """The line ``classifier file`` prints for this window under the file name ``name``."""
+
+def classify(windows: object, library: Optional[Library] = None, k: Optional[int] = None,
+             sensor_x: Optional[float] = None,
+             threads: Optional[int] = None) -> Union[Record, List[Record]]:
+    """Classifies one window (1-D, WINDOW_LEN samples at DT) or a batch (2-D, one per row).
+
+    Args:
+        windows: best a C-contiguous float32 (classified in place) or float64 (rounded to
+            float32 one window at a time) numpy array; anything else goes through
+            ``numpy.asarray(windows, dtype=float64)``.
+        library: the library to compare with (default ``Library.default()``).
+        k: neighbours, 0..=15 (None or 0: the library's k), as ``classifier file --k``.
+        sensor_x: the recording sensor's x/c (default 0.5); must be the library's.
+        threads: None: all cores without the GIL; n: a pool of n threads; 1: the calling
+            thread only.
+
+    Returns:
+        A ``Record`` for one window, a list of them for a batch.
+
+    Raises:
+        ValueError: wrong shape, not C-contiguous, non-finite samples (naming the window),
+            bad ``k``, or a library for another sensor position.
+        TypeError: an array of another dtype.
+    """
+
+class LiveResult:
+    """One window's result from a running ``classifier run``."""
+
+    @property
+    def label(self) -> Optional[str]:
+        """The answer; "unknown" when no library wake is near; None when not classified."""
+    @property
+    def truth(self) -> Optional[str]:
+        """The true label the stream sent with the samples (None if unknown)."""
+    @property
+    def status(self) -> List[str]:
+        """Status flags: "non-finite", "gap", "mixed-wakes", "classify-failed",
+        "stream-restarted", "unknown"."""
+    @property
+    def result_seq(self) -> int:
+        """Results the classifier published before this one."""
+    @property
+    def window_index(self) -> int:
+        """Index of the window in its stream."""
+    @property
+    def wake_id(self) -> int:
+        """The wake of the window's last sample."""
+    @property
+    def stream_id(self) -> int:
+        """Random per stream run (changes when the publisher restarts)."""
+    @property
+    def distance(self) -> float:
+        """Distance to the nearest library entry (NaN without a label)."""
+    @property
+    def fit(self) -> Tuple[float, float, float]:
+        """The Gaussian fitted to the spectrum, (mu, a, sigma)."""
+    @property
+    def features(self) -> List[float]:
+        """The window's feature vector."""
+    @property
+    def votes(self) -> Dict[str, int]:
+        """kNN votes per class "2S", "E1", "O1", "O2"."""
+    @property
+    def spectrum(self) -> List[float]:
+        """Single-sided amplitude spectrum over the fit band (bins 1, 2, ...)."""
+    @property
+    def latency_ns(self) -> int:
+        """Nanoseconds from the window's last sample being sent to this process taking the
+        result."""
+
+class Subscription(Iterator[LiveResult]):
+    """The results of a running pipeline, as an iterator (see ``subscribe``)."""
+
+    def __iter__(self) -> "Subscription": ...
+    def __next__(self) -> LiveResult: ...
+    def close(self) -> None:
+        """Stops the subscriber and frees its iceoryx2 resources; iteration ends."""
+    def __enter__(self) -> "Subscription": ...
+    def __exit__(self, exc_type: Optional[type], exc: Optional[BaseException],
+                 tb: Optional[TracebackType]) -> bool: ...
+    @property
+    def service(self) -> str:
+        """The iceoryx2 service read, ``NAMESPACE/results``."""
+
+def subscribe(namespace: Optional[str] = None, *, timeout: Optional[float] = 10.0,
+              max_results: Optional[int] = None,
+              prefix: Optional[str] = None) -> Subscription:
+    """Subscribes to the results of a running pipeline (``classifier run``, ``inspector demo``).
+
+    Args:
+        namespace: the pipeline's ``--services`` namespace (default "lateral-line").
+        timeout: seconds without a result after which iteration ends; None: wait until
+            Ctrl-C (KeyboardInterrupt) or ``close()``.
+        max_results: end after this many results.
+        prefix: iceoryx2 file prefix of the pipeline's domain (default: the environment's
+            ``LATERAL_LINE_IOX2_PREFIX``, else iceoryx2's). ``inspector demo`` prints the
+            prefix of its private domain ("join with LATERAL_LINE_IOX2_PREFIX=...").
+    """
