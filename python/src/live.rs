@@ -240,9 +240,8 @@ impl Subscription {
                 }
                 Err(RecvTimeoutError::Timeout) => {}
             }
-            if let Err(interrupt) = py.check_signals() {
-                return Err(interrupt);
-            }
+            // Ctrl-C: KeyboardInterrupt now, whatever the timeout.
+            py.check_signals()?;
             if deadline.is_some_and(|d| Instant::now() >= d) {
                 state.close();
                 return Ok(None);
