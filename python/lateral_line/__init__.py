@@ -12,10 +12,11 @@ Example::
     print(ll.classify(u).label)                      # vK
     signals, labels, params = ll.dataset(per_regime=10, seed=1)
     records = ll.classify(signals, library=ll.Library.paper())
-    for r in ll.subscribe("lateral-line", timeout=5): # a running `inspector demo`
+    for r in ll.subscribe(prefix=ll.demo_prefix(), timeout=5):  # a running `inspector demo`
         print(r.window_index, r.label, r.truth)
 """
 
+import os
 from typing import Any, List, Tuple, Union
 
 import numpy as np
@@ -44,6 +45,7 @@ __all__ = [
     "Subscription",
     "classify",
     "dataset",
+    "demo_prefix",
     "regime",
     "signal",
     "subscribe",
@@ -86,3 +88,34 @@ def dataset(*, envelope: "str | None" = None, per_regime: "int | None" = None,
                                               seed=seed, samples=samples, sensor_x=sensor_x,
                                               panels=panels)
     return signals, np.asarray(labels), params
+
+
+# Where iceoryx2 keeps a domain's files, and the prefix of the private domain an
+# `inspector demo` makes for itself: `iox2_lldemo<pid>_` (inspector/src/procs.rs; the test
+# test_live.py::test_subscribe_finds_a_running_demo holds this to the real demo).
+_IOX2_ROOTS = ("/dev/shm", "/tmp/iceoryx2/nodes", "/tmp/iceoryx2/services", "/tmp")
+_DEMO_PREFIX = "iox2_lldemo"
+
+
+def demo_prefix() -> str:
+    """The iceoryx2 prefix of the private domain of the ``inspector demo`` running on this
+    machine, for ``subscribe(prefix=...)`` (the demo prints it as ``join with
+    LATERAL_LINE_IOX2_PREFIX=...`` except in its terminal UI).
+
+    Raises LookupError when no demo runs, or when several do (naming their prefixes).
+    """
+    found = set()
+    for root in _IOX2_ROOTS:
+        try:
+            names = os.listdir(root)
+        except OSError:
+            continue
+        for name in names:
+            pid, sep, _ = name[len(_DEMO_PREFIX):].partition("_")
+            if name.startswith(_DEMO_PREFIX) and sep and pid.isdigit() \
+                    and os.path.exists(f"/proc/{pid}"):
+                found.add(f"{_DEMO_PREFIX}{pid}_")
+    if len(found) != 1:
+        raise LookupError("no inspector demo is running" if not found else
+                          f"several inspector demos are running: {', '.join(sorted(found))}")
+    return found.pop()

@@ -290,3 +290,10 @@ def subscribe(namespace: Optional[str] = None, *, timeout: Optional[float] = 10.
             ``LATERAL_LINE_IOX2_PREFIX``, else iceoryx2's). ``inspector demo`` prints the
             prefix of its private domain ("join with LATERAL_LINE_IOX2_PREFIX=...").
     """
+
+def demo_prefix() -> str:
+    """The iceoryx2 prefix of the private domain of the ``inspector demo`` running on this
+    machine, for ``subscribe(prefix=...)``.
+
+    Raises LookupError when no demo runs, or when several do.
+    """

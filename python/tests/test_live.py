@@ -5,6 +5,7 @@ one that would wait forever."""
 
 import os
 import signal
+import subprocess
 import threading
 import time
 
@@ -13,6 +14,7 @@ import pytest
 
 import lateral_line as ll
 
+from conftest import binary
 from test_same_as_binaries import read_u
 
 WAKES = 4
@@ -103,3 +105,30 @@ def test_bad_subscriptions_are_refused(namespace):
         ll.subscribe("")
     with pytest.raises(ValueError, match="timeout"):
         ll.subscribe(namespace.services, prefix=namespace.prefix, timeout=-1)
+
+
+def test_subscribe_finds_a_running_demo():
+    """What a notebook does: watch `inspector demo`'s stream, found by `demo_prefix`."""
+    env = {k: v for k, v in os.environ.items() if k != "LATERAL_LINE_IOX2_PREFIX"}
+    demo = subprocess.Popen([str(binary("inspector")), "demo", "--plain", "--rate", "50",
+                             "--duration", "120", "--seed", "9"],
+                            env=env, stdin=subprocess.DEVNULL, stdout=subprocess.PIPE,
+                            stderr=subprocess.PIPE, text=True)
+    try:
+        deadline = time.monotonic() + PATIENCE
+        while True:
+            try:
+                prefix = ll.demo_prefix()
+                break
+            except LookupError:
+                assert demo.poll() is None and time.monotonic() < deadline, demo.stderr.read()
+                time.sleep(0.05)
+        assert prefix == f"iox2_lldemo{demo.pid}_"
+        with ll.subscribe(prefix=prefix, timeout=PATIENCE, max_results=1) as results:
+            got = list(results)
+        assert len(got) == 1 and got[0].truth in {"vK", "rvK", "E1", "O1", "O2"}
+    finally:
+        stop(demo)
+    # The demo removed its domain: nothing to find any more.
+    with pytest.raises(LookupError, match="no inspector demo is running"):
+        ll.demo_prefix()
