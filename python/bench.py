@@ -52,14 +52,16 @@ def per_window_us(seconds: list, n: int) -> float:
 
 def time_library(batch: np.ndarray, library: "ll.Library", reps: int) -> dict:
     ll.classify(batch[:64], library=library)  # warm the pool and the caches
-    parallel, serial = [], []
+    parallel, serial, cpu, serial_cpu = [], [], [], []
     for _ in range(reps):
-        t0 = time.perf_counter()
+        t0, c0 = time.perf_counter(), time.process_time()
         ll.classify(batch, library=library)
         parallel.append(time.perf_counter() - t0)
-        t0 = time.perf_counter()
+        cpu.append(time.process_time() - c0)
+        t0, c0 = time.perf_counter(), time.process_time()
         ll.classify(batch, library=library, threads=1)
         serial.append(time.perf_counter() - t0)
+        serial_cpu.append(time.process_time() - c0)
     n = len(batch)
     batch_us, single_us = per_window_us(parallel, n), per_window_us(serial, n)
     return {
@@ -69,6 +71,10 @@ def time_library(batch: np.ndarray, library: "ll.Library", reps: int) -> dict:
         "batch_windows_per_s": 1e6 / batch_us,
         "single_core_windows_per_s": 1e6 / single_us,
         "batch_over_single_core": single_us / batch_us,
+        # CPU time of all the batch's threads: equal to single_core_us_per_window when the
+        # parallel run costs no extra work, whatever the load.
+        "batch_cpu_us_per_window": per_window_us(cpu, n),
+        "single_core_cpu_us_per_window": per_window_us(serial_cpu, n),
     }
 
 
@@ -83,6 +89,7 @@ def numpy_peer() -> "tuple[dict, dict]":
 def peer_on(peer: dict, windows: np.ndarray) -> dict:
     """The peer's whole window (spectrum, fit, kNN) on each of `windows`, per window."""
     times, failed = [], 0
+    c0 = time.process_time()
     for w in windows:
         t0 = time.perf_counter()
         try:
@@ -90,7 +97,9 @@ def peer_on(peer: dict, windows: np.ndarray) -> dict:
         except Exception:  # curve_fit gives up on some windows; the time still counts
             failed += 1
         times.append((time.perf_counter() - t0) * 1e6)
-    return {"median_us": statistics.median(times), "windows": len(windows), "fit_failed": failed}
+    cpu_us = (time.process_time() - c0) / len(windows) * 1e6
+    return {"median_us": statistics.median(times), "cpu_us_per_window": cpu_us,
+            "windows": len(windows), "fit_failed": failed}
 
 
 def main() -> None:
@@ -115,6 +124,8 @@ def main() -> None:
             "peer_window": "the peer's own window repeated, paper library (130 entries)",
             "wakes_paper / wakes_field": "100 field-envelope wakes tiled, paper library (130 "
                                          "entries) / the default field library (2000 entries)",
+            "*_cpu_us_per_window": "CPU time (all threads of the process) per window: what the "
+                                   "work costs when other processes share the cores",
         },
         "windows": len(batch),
         "reps": args.reps,
