@@ -183,22 +183,18 @@ pub fn classify<'py>(
         ),
         _ => None,
     };
-    let serial = threads == Some(1);
-    let run = |rows: Rows<'_>| -> Result<Vec<Outcome>, (usize, ClassifyError)> {
-        match (&pool, serial) {
-            (_, true) => classify_serial(&table, rows, k),
-            (Some(pool), _) => pool.install(|| classify_parallel(&table, rows, k)),
-            (None, _) => classify_parallel(&table, rows, k),
-        }
+    let threads = Threads {
+        pool,
+        serial: threads == Some(1),
     };
     let (outcomes, one) = if let Ok(array) = windows.cast::<PyArrayDyn<f32>>() {
         let view = array.readonly();
-        let (slice, one) = rows_of(view.as_slice(), view.shape(), view.is_c_contiguous())?;
-        (py.detach(|| run(Rows::F32(slice))), one)
+        let (rows, one) = rows_of(view.as_slice(), view.shape(), view.is_c_contiguous())?;
+        (py.detach(|| threads.run(&table, rows, k)), one)
     } else if let Ok(array) = windows.cast::<PyArrayDyn<f64>>() {
         let view = array.readonly();
-        let (slice, one) = rows_of(view.as_slice(), view.shape(), view.is_c_contiguous())?;
-        (py.detach(|| run(Rows::F64(slice))), one)
+        let (rows, one) = rows_of(view.as_slice(), view.shape(), view.is_c_contiguous())?;
+        (py.detach(|| threads.run(&table, rows, k)), one)
     } else {
         return Err(PyTypeError::new_err(
             "windows must be a numpy array of float32 or float64",
@@ -244,11 +240,70 @@ fn rows_of<'a, T, E>(
     Ok((slice, one))
 }
 
-/// Windows laid out row after row.
-#[derive(Clone, Copy)]
-enum Rows<'a> {
-    F32(&'a [f32]),
-    F64(&'a [f64]),
+/// Where a batch runs: a pool of its own, rayon's global pool, or the calling thread.
+struct Threads {
+    pool: Option<rayon::ThreadPool>,
+    serial: bool,
+}
+
+type Outcomes = Result<Vec<Outcome>, (usize, ClassifyError)>;
+
+impl Threads {
+    /// Classifies `rows` (consecutive windows), each with its index on failure.
+    fn run<T: Sample>(&self, table: &Table<'_>, rows: &[T], k: usize) -> Outcomes {
+        let one = |scratch: &mut Scratch, (i, w): (usize, &[T])| {
+            let window = T::window(w, &mut scratch.window);
+            outcome(classify_window_with(
+                table,
+                window,
+                &mut scratch.spectrum,
+                k,
+            ))
+            .map_err(|e| (i, e))
+        };
+        if self.serial {
+            let mut scratch = Scratch::new();
+            return rows
+                .chunks_exact(WINDOW_LEN)
+                .enumerate()
+                .map(|row| one(&mut scratch, row))
+                .collect();
+        }
+        let parallel = || {
+            rows.par_chunks_exact(WINDOW_LEN)
+                .enumerate()
+                .map_init(Scratch::new, one)
+                .collect()
+        };
+        match &self.pool {
+            Some(pool) => pool.install(parallel),
+            None => parallel(),
+        }
+    }
+}
+
+/// A sample type `classify` takes: how a row becomes the f32 window the classifier reads.
+trait Sample: Copy + Sync {
+    /// `row` (exactly `WINDOW_LEN` samples) as a window, using `buffer` if it must convert.
+    fn window<'a>(row: &'a [Self], buffer: &'a mut [f32; WINDOW_LEN]) -> &'a [f32; WINDOW_LEN];
+}
+
+impl Sample for f32 {
+    /// In place: no copy.
+    fn window<'a>(row: &'a [f32], buffer: &'a mut [f32; WINDOW_LEN]) -> &'a [f32; WINDOW_LEN] {
+        // `chunks_exact(WINDOW_LEN)` hands out exactly WINDOW_LEN samples.
+        row.try_into().unwrap_or(buffer)
+    }
+}
+
+impl Sample for f64 {
+    /// Rounded to f32, as `classifier file` parses a sample.
+    fn window<'a>(row: &'a [f64], buffer: &'a mut [f32; WINDOW_LEN]) -> &'a [f32; WINDOW_LEN] {
+        for (to, &from) in buffer.iter_mut().zip(row) {
+            *to = from as f32;
+        }
+        buffer
+    }
 }
 
 /// Per-thread buffers: the spectrum scratch and, for float64 input, the f32 window.
@@ -264,82 +319,6 @@ impl Scratch {
             window: Box::new([0.0; WINDOW_LEN]),
         }
     }
-}
-
-fn classify_serial(
-    table: &Table<'_>,
-    rows: Rows<'_>,
-    k: usize,
-) -> Result<Vec<Outcome>, (usize, ClassifyError)> {
-    let mut scratch = Scratch::new();
-    match rows {
-        Rows::F32(s) => s
-            .chunks_exact(WINDOW_LEN)
-            .enumerate()
-            .map(|(i, w)| classify_f32(table, w, &mut scratch, k).map_err(|e| (i, e)))
-            .collect(),
-        Rows::F64(s) => s
-            .chunks_exact(WINDOW_LEN)
-            .enumerate()
-            .map(|(i, w)| classify_f64(table, w, &mut scratch, k).map_err(|e| (i, e)))
-            .collect(),
-    }
-}
-
-fn classify_parallel(
-    table: &Table<'_>,
-    rows: Rows<'_>,
-    k: usize,
-) -> Result<Vec<Outcome>, (usize, ClassifyError)> {
-    match rows {
-        Rows::F32(s) => s
-            .par_chunks_exact(WINDOW_LEN)
-            .enumerate()
-            .map_init(Scratch::new, |scratch, (i, w)| {
-                classify_f32(table, w, scratch, k).map_err(|e| (i, e))
-            })
-            .collect(),
-        Rows::F64(s) => s
-            .par_chunks_exact(WINDOW_LEN)
-            .enumerate()
-            .map_init(Scratch::new, |scratch, (i, w)| {
-                classify_f64(table, w, scratch, k).map_err(|e| (i, e))
-            })
-            .collect(),
-    }
-}
-
-fn classify_f32(
-    table: &Table<'_>,
-    window: &[f32],
-    scratch: &mut Scratch,
-    k: usize,
-) -> Result<Outcome, ClassifyError> {
-    // `chunks_exact(WINDOW_LEN)` hands out exactly WINDOW_LEN samples.
-    let window: &[f32; WINDOW_LEN] = window.try_into().unwrap_or(&scratch.window);
-    outcome(classify_window_with(
-        table,
-        window,
-        &mut scratch.spectrum,
-        k,
-    ))
-}
-
-fn classify_f64(
-    table: &Table<'_>,
-    window: &[f64],
-    scratch: &mut Scratch,
-    k: usize,
-) -> Result<Outcome, ClassifyError> {
-    for (to, &from) in scratch.window.iter_mut().zip(window) {
-        *to = from as f32;
-    }
-    outcome(classify_window_with(
-        table,
-        &scratch.window,
-        &mut scratch.spectrum,
-        k,
-    ))
 }
 
 /// A window without a Gaussian fit is an answer ("unknown"), as in `classifier file`.
