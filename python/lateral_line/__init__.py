@@ -73,8 +73,8 @@ def classify(windows: Any, library: "Library | None" = None, k: "int | None" = N
 
 def dataset(*, envelope: "str | None" = None, per_regime: "int | None" = None,
             seed: "int | None" = None, samples: "int | None" = None,
-            sensor_x: "float | None" = None,
-            panels: "int | None" = None) -> Tuple[np.ndarray, np.ndarray, List[dict]]:
+            sensor_x: "float | None" = None, panels: "int | None" = None,
+            quiet: bool = False) -> Tuple[np.ndarray, np.ndarray, List[dict]]:
     """Labelled realizations of the benchmark protocol, as ``sim-publisher dataset`` draws them.
 
     ``per_regime`` (default 36) wakes of each label vK, rvK, E1, O1, O2 drawn with ``seed``
@@ -82,11 +82,12 @@ def dataset(*, envelope: "str | None" = None, per_regime: "int | None" = None,
     labels, params)``: a float64 array of shape (5 * per_regime, samples), the labels as a
     numpy array of str, and one dict per row with the wake's parameters under the keyword
     names of ``signal`` (so ``signal(**params)`` less ``id``, ``label`` and the None values
-    gives the row again) plus ``id`` and ``label``.
+    gives the row again) plus ``id`` and ``label``. Shows the CLI's progress bar on stderr
+    when it is a terminal, unless ``quiet``.
     """
     signals, labels, params = _native.dataset(envelope=envelope, per_regime=per_regime,
                                               seed=seed, samples=samples, sensor_x=sensor_x,
-                                              panels=panels)
+                                              panels=panels, quiet=quiet)
     return signals, np.asarray(labels), params
 
 

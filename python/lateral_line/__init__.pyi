@@ -84,6 +84,7 @@ def dataset(
     samples: Optional[int] = None,
     sensor_x: Optional[float] = None,
     panels: Optional[int] = None,
+    quiet: bool = False,
 ) -> Tuple[npt.NDArray[np.float64], npt.NDArray[np.str_], List[Dict[str, object]]]:
     """Labelled realizations, as ``sim-publisher dataset`` draws and simulates them.
 
@@ -95,6 +96,7 @@ def dataset(
         samples: samples per window, 1..=2^20 (default 4096).
         sensor_x: sensor position x/c, [0, 1] (default 0.5).
         panels: panel count, even, 4..=1000 (default 40).
+        quiet: hide the progress bar (shown on stderr when it is a terminal, as the CLI's).
 
     Returns:
         ``(signals, labels, params)``: float64 array (5 * per_regime, samples), the true

@@ -290,10 +290,15 @@ fn parse_envelope(name: &str) -> PyResult<Envelope> {
 
 /// `per_regime` realizations of each label of the `envelope` ("paper": the benchmark protocol,
 /// "field": the field envelope) drawn with `seed`: `(signals, labels, params)`, as
-/// `sim-publisher dataset` writes them.
+/// `sim-publisher dataset` writes them, with its progress bar on a terminal's stderr unless
+/// `quiet`.
 #[pyfunction]
-#[pyo3(signature = (*, envelope=None, per_regime=None, seed=None, samples=None, sensor_x=None, panels=None))]
-#[allow(clippy::type_complexity)] // the tuple Python receives
+#[pyo3(signature = (
+    *, envelope=None, per_regime=None, seed=None, samples=None, sensor_x=None, panels=None,
+    quiet=false
+))]
+// The tuple Python receives; one keyword per CLI flag.
+#[allow(clippy::type_complexity, clippy::too_many_arguments)]
 pub fn dataset<'py>(
     py: Python<'py>,
     envelope: Option<&str>,
@@ -302,6 +307,7 @@ pub fn dataset<'py>(
     samples: Option<i64>,
     sensor_x: Option<f64>,
     panels: Option<i64>,
+    quiet: bool,
 ) -> PyResult<(
     Bound<'py, PyArray2<f64>>,
     Vec<&'static str>,
@@ -332,7 +338,7 @@ pub fn dataset<'py>(
     })
     .map_err(bad)?;
     let set = py
-        .detach(|| Dataset::build(&config, envelope, per_regime, seed, false))
+        .detach(|| Dataset::build(&config, envelope, per_regime, seed, !quiet))
         .map_err(|e| PyRuntimeError::new_err(crate::args::chain(&e)))?;
     let rows: Vec<Vec<f64>> = set.realizations.iter().map(|r| r.samples.clone()).collect();
     let signals =
