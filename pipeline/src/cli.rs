@@ -15,14 +15,33 @@ pub fn parse_or_exit<C: clap::Parser>(program: &str) -> Result<C, ExitCode> {
             Err(ExitCode::SUCCESS)
         }
         Err(err) => {
-            let rendered = err.to_string();
-            let first = rendered.lines().next().unwrap_or("invalid arguments");
-            eprintln!(
-                "{program}: {} (see --help)",
-                first.trim_start_matches("error: ")
-            );
+            eprintln!("{program}: {} (see --help)", one_line(&err));
             Err(ExitCode::from(2))
         }
+    }
+}
+
+/// clap's error as one line: its first paragraph (the reason, e.g. the missing arguments listed
+/// below it) with the line breaks joined, and a value that holds control characters (a newline
+/// in a namespace) quoted escaped, so it cannot split the line.
+fn one_line(err: &clap::Error) -> String {
+    let mut rendered = err.to_string();
+    if let Some(clap::error::ContextValue::String(value)) =
+        err.get(clap::error::ContextKind::InvalidValue)
+        && value.chars().any(char::is_control)
+    {
+        rendered = rendered.replace(value.as_str(), &value.escape_default().to_string());
+    }
+    let reason = rendered.split("\n\n").next().unwrap_or_default();
+    let line = reason
+        .lines()
+        .map(str::trim)
+        .filter(|l| !l.is_empty())
+        .collect::<Vec<_>>()
+        .join(" ");
+    match line.trim_start_matches("error: ") {
+        "" => "invalid arguments".to_string(),
+        reason => reason.to_string(),
     }
 }
 
@@ -48,6 +67,9 @@ pub fn is_usage_error(err: &anyhow::Error) -> bool {
     err.downcast_ref::<BadArgument>().is_some()
         || err.chain().any(|cause| {
             cause.is::<BadArgument>()
+                || cause
+                    .downcast_ref::<crate::input::InputError>()
+                    .is_some_and(crate::input::InputError::is_usage_error)
                 || matches!(
                     cause.downcast_ref::<crate::service::IpcError>(),
                     Some(crate::service::IpcError::PublisherBusy(_))
@@ -82,6 +104,10 @@ pub mod limits {
     pub const MAX_DURATION_S: f64 = 1e6;
     /// Fastest `--rate`, multiples of real time (10^6 samples per second).
     pub const MAX_RATE: f64 = 1e4;
+    /// Slowest `--rate`, multiples of real time: one sample every 10^4 s (2.8 hours). The send
+    /// time of sample `s` is `s / (100 rate)` seconds; at this rate it stays far below the
+    /// longest `Duration` (about 1.8 x 10^19 s) for any stream of at most [`MAX_WAKES`] wakes.
+    pub const MIN_RATE: f64 = 1e-6;
     /// Most wakes one stream may be asked for.
     pub const MAX_WAKES: u64 = 1_000_000_000;
     /// Largest `--hop`, samples (16 windows).
@@ -91,18 +117,30 @@ pub mod limits {
     pub const MAX_PRECOMPUTED_WAKES: u64 = 100_000;
 }
 
-/// clap value parser of a `--services` namespace: not empty (slashes at its end do not count)
-/// and at most [`crate::service::ServiceNames::MAX_NAMESPACE_BYTES`], so iceoryx2 can name its services;
-/// checked here so a bad value is a one-line argument error (exit 2) instead of a failure to
-/// open a service.
+/// clap value parser of a `--services` namespace: not empty (slashes at its end do not count),
+/// at most [`crate::service::ServiceNames::MAX_NAMESPACE_BYTES`], printable ASCII only (iceoryx2
+/// refuses any byte above 127 in a service name, and a control character such as a newline
+/// would split the one-line messages that quote the namespace) and not iceoryx2's reserved
+/// `iox2://` prefix; checked here so a bad value is a one-line argument error (exit 2) instead
+/// of a failure to open a service.
 pub fn namespace(text: &str) -> Result<String, String> {
     let max = crate::service::ServiceNames::MAX_NAMESPACE_BYTES;
     if text.trim_end_matches('/').is_empty() {
         Err("the namespace is empty".into())
+    } else if let Some(c) = text.chars().find(|c| !(c.is_ascii_graphic() || *c == ' ')) {
+        Err(format!(
+            "the namespace holds {}, iceoryx2 service names take printable ASCII only",
+            c.escape_default()
+        ))
     } else if text.len() > max {
         Err(format!(
             "the namespace has {} bytes, at most {max} fit an iceoryx2 service name",
             text.len()
+        ))
+    } else if iceoryx2::prelude::ServiceName::has_iox2_prefix(text) {
+        Err(format!(
+            "the namespace starts with {:?}, which iceoryx2 reserves",
+            iceoryx2::service::service_name::INTERNAL_SERVICE_PREFIX
         ))
     } else {
         Ok(text.to_string())
@@ -197,6 +235,29 @@ mod tests {
             namespace("lateral-line/test-1"),
             Ok("lateral-line/test-1".into())
         );
+    }
+
+    #[test]
+    fn a_namespace_is_printable_ascii_that_iceoryx2_takes() {
+        // Every printable ASCII byte is a service name iceoryx2 accepts.
+        let printable: String = (b' '..=b'~').map(char::from).collect();
+        let ns = namespace(&printable).expect("printable ASCII");
+        iceoryx2::prelude::ServiceName::new(&crate::service::ServiceNames::new(&ns).samples())
+            .expect("iceoryx2 takes printable ASCII");
+        // What iceoryx2 refuses (non-ASCII, its own prefix) and what would break a line.
+        for bad in [
+            "\u{e9}",
+            "\u{1f41f} fish",
+            "a\nb",
+            "tab\there",
+            "del\u{7f}",
+            "iox2://x",
+        ] {
+            let err = namespace(bad).expect_err(bad);
+            assert!(!err.contains('\n'), "{err:?}");
+        }
+        assert!(iceoryx2::prelude::ServiceName::new("\u{e9}/samples").is_err());
+        assert!(iceoryx2::prelude::ServiceName::new("iox2://x/samples").is_err());
     }
 
     #[test]

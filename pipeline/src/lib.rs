@@ -3,7 +3,8 @@
 //! What the three host processes of the live pipeline share: the one message type of each
 //! iceoryx2 channel, how services are named and configured, the waiting and loss policy of the
 //! ports, loss accounting on sequence-numbered streams, the clock, timing percentiles, and the
-//! command-line conventions of the binaries.
+//! command-line conventions of the binaries: their bounded inputs ([`input`]) and atomic
+//! outputs ([`output`]).
 //!
 //! ```text
 //!  sim-publisher stream ──SampleBatch──▶ classifier run ──ClassificationResult──▶ inspector
@@ -17,7 +18,9 @@
 pub mod accounting;
 pub mod cli;
 pub mod clock;
+pub mod input;
 pub mod messages;
+pub mod output;
 pub mod percentiles;
 pub mod ports;
 pub mod service;
