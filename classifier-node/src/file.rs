@@ -10,11 +10,13 @@
 //! class it was voted (`classifier_core::classify`), or its spectrum has no Gaussian fit (then
 //! the numbers are `-`). A library built for another sensor position than `--sensor-x` is refused.
 //! A file that cannot be classified gets one line on stderr; the others still run and the exit
-//! code is non-zero at the end.
+//! code is non-zero at the end: 2 if a file was refused unread (a directory, or more than
+//! `pipeline::input::MAX_CSV_WINDOW_BYTES`, 1 MiB: found on a regular file's size before
+//! reading, on a device or pipe after reading that much), else 1.
 
 use std::path::{Path, PathBuf};
 
-use anyhow::{Context, bail};
+use anyhow::bail;
 use classifier_core::classify::{
     Classification, ClassifyError, UNKNOWN, check_sensor_position, classify_window,
 };
@@ -27,7 +29,8 @@ use crate::engine::{Engine, parse_set};
 
 #[derive(clap::Args)]
 pub struct Args {
-    /// Library file (default: the library embedded in the binary for --feature-set).
+    /// Library file, at most 8 MiB (default: the library embedded in the binary for
+    /// --feature-set).
     #[arg(long)]
     library: Option<PathBuf>,
     /// Feature set of the embedded library used when --library is not given.
@@ -42,7 +45,7 @@ pub struct Args {
     /// One JSON object per line instead of text.
     #[arg(long)]
     json: bool,
-    /// CSV files with header `t,u`.
+    /// CSV files with header `t,u`, at most 1 MiB each (a window is 4096 rows).
     #[arg(required = true)]
     files: Vec<PathBuf>,
 }
@@ -59,6 +62,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     let table = engine.table();
     check_sensor_position(&table, args.sensor_x)?;
     let mut failed = 0usize;
+    let mut refused = false;
     for file in &args.files {
         match classify_file(&table, file, args.k) {
             Ok(c) => println!(
@@ -71,15 +75,21 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             ),
             Err(e) => {
                 failed += 1;
+                refused |= pipeline::cli::is_usage_error(&e);
                 eprintln!("{}: {e:#}", file.display());
             }
         }
     }
     if failed > 0 {
-        bail!(
+        let summary = format!(
             "{failed} of {} files could not be classified",
             args.files.len()
         );
+        // A file refused unread (a directory, larger than a window can be) is a bad argument.
+        if refused {
+            return Err(pipeline::cli::BadArgument(summary).into());
+        }
+        bail!(summary);
     }
     Ok(())
 }
@@ -90,7 +100,11 @@ fn classify_file(
     path: &Path,
     k: usize,
 ) -> anyhow::Result<Option<Classification>> {
-    let text = std::fs::read_to_string(path).context("cannot read")?;
+    let text = pipeline::input::read_bounded_text(
+        path,
+        pipeline::input::MAX_CSV_WINDOW_BYTES,
+        "CSV window",
+    )?;
     let window = parse_csv(&text)?;
     match classify_window(table, &window, k) {
         Ok(c) => Ok(Some(c)),

@@ -39,7 +39,7 @@ use crate::engine::{Engine, parse_set};
 
 #[derive(clap::Args)]
 pub struct Args {
-    /// Library file (default: the library embedded in the binary).
+    /// Library file, at most 8 MiB (default: the library embedded in the binary).
     #[arg(long)]
     library: Option<PathBuf>,
     /// Also classify the sliding window every H samples, 1..=65536.
