@@ -20,8 +20,8 @@ pub struct Args {
     /// Stop after this many seconds, (0, 10^6] (default: until Ctrl-C / `q`).
     #[arg(long, value_parser = range::f64_above(0.0, limits::MAX_DURATION_S))]
     duration: Option<f64>,
-    /// Stream speed in multiples of real time, (0, 10^4] (default: the stream's demo rate).
-    #[arg(long, value_parser = range::f64_above(0.0, limits::MAX_RATE))]
+    /// Stream speed in multiples of real time, [10^-6, 10^4] (default: the stream's demo rate).
+    #[arg(long, value_parser = range::f64_in(limits::MIN_RATE, limits::MAX_RATE))]
     rate: Option<f64>,
     /// Seed of the wake sequence (default: random).
     #[arg(long)]

@@ -47,8 +47,8 @@ pub struct Args {
     /// 1..=65536.
     #[arg(long, default_value_t = 256, value_parser = pipeline::cli::range::int_in(1, limits::MAX_HOP))]
     hop: u64,
-    /// Stream speed in multiples of real time, (0, 10^4].
-    #[arg(long, default_value_t = 100.0, value_parser = pipeline::cli::range::f64_above(0.0, limits::MAX_RATE))]
+    /// Stream speed in multiples of real time, [10^-6, 10^4].
+    #[arg(long, default_value_t = 100.0, value_parser = pipeline::cli::range::f64_in(limits::MIN_RATE, limits::MAX_RATE))]
     rate: f64,
     /// Results to discard before measuring (start-up), 0..=10^5.
     #[arg(long, default_value_t = 20, value_parser = pipeline::cli::range::int_in(0u64, 100_000))]

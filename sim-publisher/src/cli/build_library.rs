@@ -6,7 +6,9 @@
 //! The committed default libraries in `classifier-core/data/` are each made by one such command
 //! (see `library_build::DEFAULT_LIBRARIES` and docs/results.md).
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
+
+use pipeline::output::AtomicFile;
 
 use anyhow::Context as _;
 use sim_physics::signal::{SensorConfig, SensorModel};
@@ -33,10 +35,10 @@ pub struct Args {
     /// Wake population the library is drawn from.
     #[arg(long, value_enum, default_value = "paper")]
     envelope: super::evaluate::EnvelopeArg,
-    /// Library file to write.
+    /// Library file to write; a previous file is replaced only once the new one is complete.
     #[arg(long)]
     out: PathBuf,
-    /// Also write a CSV of wake parameters, fits, features and labels.
+    /// Also write a CSV of wake parameters, fits, features and labels (replaced the same way).
     #[arg(long)]
     csv: Option<PathBuf>,
     /// No progress bars.
@@ -45,10 +47,14 @@ pub struct Args {
 }
 
 pub fn run(args: Args) -> anyhow::Result<()> {
-    super::check_writable("--out", &args.out)?;
-    if let Some(csv) = &args.csv {
-        super::check_writable("--csv", csv)?;
-    }
+    // Claimed before the simulation, so a path that cannot be written costs no work; each file
+    // replaces its destination only once complete (`pipeline::output`).
+    let out_file = AtomicFile::create("--out", &args.out)?;
+    let csv_file = args
+        .csv
+        .as_deref()
+        .map(|csv| AtomicFile::create("--csv", csv))
+        .transpose()?;
     let model = SensorModel::new(&SensorConfig::default()).context("building the sensor model")?;
     let set = args.mode.feature_set();
     let built = library_build::build(
@@ -60,10 +66,15 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         !args.quiet,
     )?;
     let bytes = built.library.encode()?;
-    std::fs::write(&args.out, &bytes).with_context(|| format!("writing {}", args.out.display()))?;
-    if let Some(csv) = &args.csv {
-        library_build::write_csv(csv, &built.samples, set)
-            .with_context(|| format!("writing {}", csv.display()))?;
+    let writing = |path: &Path| format!("writing {}", path.display());
+    std::fs::write(out_file.staging_path(), &bytes).with_context(|| writing(&args.out))?;
+    if let (Some(file), Some(csv)) = (&csv_file, &args.csv) {
+        library_build::write_csv(file.staging_path(), &built.samples, set)
+            .with_context(|| writing(csv))?;
+    }
+    out_file.commit().with_context(|| writing(&args.out))?;
+    if let (Some(file), Some(csv)) = (csv_file, &args.csv) {
+        file.commit().with_context(|| writing(csv))?;
     }
     eprintln!(
         "wrote {} ({} entries, {} features each, {} bytes)",

@@ -4,10 +4,11 @@
 
 use anyhow::Context;
 use pipeline::cli::BadArgument;
+use pipeline::output::AtomicFile;
 use sim_physics::dataset::{Dataset, benchmark};
 use sim_physics::signal::SensorConfig;
 use std::io::Write;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 use super::limits;
 
@@ -19,10 +20,11 @@ pub struct Args {
     /// RNG seed of the draws.
     #[arg(long, default_value_t = 0)]
     seed: u64,
-    /// Output file (postcard).
+    /// Output file (postcard); a previous file is replaced only once the new one is complete.
     #[arg(long)]
     out: Option<PathBuf>,
-    /// Also write a CSV `id,label,wake,gamma_abs,phase,gamma,impulse_p,x0,y0,s,warmup,u0..`.
+    /// Also write a CSV `id,label,wake,gamma_abs,phase,gamma,impulse_p,x0,y0,s,warmup,u0..`
+    /// (replaced the same way).
     #[arg(long)]
     csv: Option<PathBuf>,
     /// Samples per window, 1..=2^20.
@@ -76,10 +78,14 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             "--out FILE is required (or use --bench)".into(),
         ))?
     };
-    super::check_writable("--out", &out)?;
-    if let Some(csv) = &args.csv {
-        super::check_writable("--csv", csv)?;
-    }
+    // Claimed before the simulation, so a path that cannot be written costs no work; each file
+    // replaces its destination only once complete (`pipeline::output`).
+    let out_file = AtomicFile::create("--out", &out)?;
+    let csv_file = args
+        .csv
+        .as_deref()
+        .map(|csv| AtomicFile::create("--csv", csv))
+        .transpose()?;
     let set = Dataset::build(
         &config,
         args.envelope.into(),
@@ -87,10 +93,15 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         args.seed,
         !args.quiet,
     )?;
-    set.write(&out)
-        .with_context(|| format!("writing {}", out.display()))?;
-    if let Some(csv) = args.csv {
-        write_csv(&set, &csv).with_context(|| format!("writing {}", csv.display()))?;
+    let writing = |path: &Path| format!("writing {}", path.display());
+    let bytes = set.to_bytes()?;
+    std::fs::write(out_file.staging_path(), bytes).with_context(|| writing(&out))?;
+    if let (Some(file), Some(csv)) = (&csv_file, &args.csv) {
+        write_csv(&set, file).with_context(|| writing(csv))?;
+    }
+    out_file.commit().with_context(|| writing(&out))?;
+    if let (Some(file), Some(csv)) = (csv_file, &args.csv) {
+        file.commit().with_context(|| writing(csv))?;
     }
     eprintln!(
         "wrote {} realizations to {}",
@@ -100,9 +111,9 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     Ok(())
 }
 
-fn write_csv(set: &Dataset, path: &PathBuf) -> anyhow::Result<()> {
+fn write_csv(set: &Dataset, file: &AtomicFile) -> anyhow::Result<()> {
     use sim_physics::wake::{StreetKind, WakeSpec};
-    let mut f = std::io::BufWriter::new(std::fs::File::create(path)?);
+    let mut f = pipeline::output::buffered(file)?;
     write!(
         f,
         "id,label,wake,gamma_abs,phase,gamma,impulse_p,x0,y0,s,warmup"
@@ -137,6 +148,6 @@ fn write_csv(set: &Dataset, path: &PathBuf) -> anyhow::Result<()> {
         }
         writeln!(f)?;
     }
-    f.flush()?;
+    pipeline::output::finish(f)?;
     Ok(())
 }

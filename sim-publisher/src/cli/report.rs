@@ -2,6 +2,9 @@
 
 use std::path::PathBuf;
 
+use anyhow::Context as _;
+use pipeline::output::AtomicDir;
+
 use sim_physics::dataset::Envelope;
 use sim_study::report::{self, ReportOptions};
 
@@ -9,7 +12,9 @@ use super::evaluate::{DEFAULT_SEED, Mode, default_config};
 
 #[derive(clap::Args)]
 pub struct Args {
-    /// Directory to write the PNGs, the evaluation JSON and README.md into.
+    /// Directory to write the PNGs, the evaluation JSON and README.md into (created if missing;
+    /// other files in it are kept). Everything is drawn in a staging folder first and moved in
+    /// only when complete, so a failed run leaves a previous report as it was.
     #[arg(long)]
     out: PathBuf,
     /// Test wakes of the two accuracy studies, 5..=10^5 (multiple of 5).
@@ -24,6 +29,9 @@ pub struct Args {
 }
 
 pub fn run(args: Args) -> anyhow::Result<()> {
+    // Claimed before the minutes of computation: a path that is a file, or where no folder can
+    // be made, is refused now; the figures replace a previous report's only once all are drawn.
+    let staged = AtomicDir::create("--out", &args.out)?;
     let options = ReportOptions {
         paper: default_config(Mode::Paper, Envelope::Paper, args.tests, args.seed),
         enhanced: default_config(Mode::Enhanced, Envelope::Paper, args.tests, args.seed),
@@ -35,7 +43,10 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         )),
         progress: !args.quiet,
     };
-    let figures = report::write_report(&args.out, &options)?;
+    let figures = report::write_report(staged.staging_path(), &options)?;
+    staged
+        .commit()
+        .with_context(|| format!("moving the report into {}", args.out.display()))?;
     eprintln!(
         "wrote {} figures and README.md to {}",
         figures.len(),

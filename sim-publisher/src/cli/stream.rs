@@ -32,8 +32,8 @@ const NOISE_FRACTION: f64 = 0.02;
 
 #[derive(clap::Args)]
 pub struct Args {
-    /// Speed in multiples of real time (1 = 100 samples per second), (0, 10^4].
-    #[arg(long, default_value_t = DEFAULT_RATE, conflicts_with = "max_rate", value_parser = pipeline::cli::range::f64_above(0.0, limits::MAX_RATE))]
+    /// Speed in multiples of real time (1 = 100 samples per second), [10^-6, 10^4].
+    #[arg(long, default_value_t = DEFAULT_RATE, conflicts_with = "max_rate", value_parser = pipeline::cli::range::f64_in(limits::MIN_RATE, limits::MAX_RATE))]
     rate: f64,
     /// Send as fast as the subscribers accept (backpressure-limited).
     #[arg(long)]
@@ -143,15 +143,17 @@ fn simulate_next(
 
 fn write_csv(dir: &std::path::Path, wake_id: u64, samples: &[f32]) -> anyhow::Result<()> {
     let path = dir.join(format!("wake-{wake_id:06}.csv"));
-    let mut out = std::io::BufWriter::new(
-        std::fs::File::create(&path).with_context(|| format!("creating {}", path.display()))?,
-    );
+    // Complete or absent: a full disk or a stop mid-write leaves no truncated window.
+    let file = pipeline::output::AtomicFile::create("--dump-dir", &path)?;
+    let mut out = pipeline::output::buffered(&file)?;
     writeln!(out, "t,u")?;
     for (i, u) in samples.iter().enumerate() {
         // `{}` on f32 prints the shortest text that parses back to the same f32.
         writeln!(out, "{:.2},{}", i as f64 * f64::from(DT), u)?;
     }
-    out.flush()?;
+    pipeline::output::finish(out)?;
+    file.commit()
+        .with_context(|| format!("writing {}", path.display()))?;
     Ok(())
 }
 

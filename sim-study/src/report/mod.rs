@@ -152,51 +152,12 @@ struct Studies {
     field: Option<Evaluation>,
 }
 
-/// Writes every figure, the evaluations as JSON and `README.md` into `out`. Everything is
-/// written into a staging directory next to `out` first and moved into `out` only when all of
-/// it succeeded, so a failed run leaves a previous report untouched.
-pub fn write_report(out: &Path, options: &ReportOptions) -> Result<Vec<Figure>, ReportError> {
-    let staging = staging_dir(out)?;
-    match write_all(&staging, options) {
-        Ok(figures) => {
-            move_into_place(&staging, out)?;
-            Ok(figures)
-        }
-        Err(e) => {
-            let _ = std::fs::remove_dir_all(&staging);
-            Err(e)
-        }
-    }
-}
-
-/// A fresh directory beside `out` (same file system, so the final moves are renames).
-fn staging_dir(out: &Path) -> Result<std::path::PathBuf, ReportError> {
-    let name = out
-        .file_name()
-        .map_or("report".into(), |n| n.to_string_lossy().into_owned());
-    let parent = match out.parent() {
-        Some(p) if !p.as_os_str().is_empty() => p.to_path_buf(),
-        _ => std::path::PathBuf::from("."),
-    };
-    std::fs::create_dir_all(&parent)?;
-    let staging = parent.join(format!(".{name}.partial-{}", std::process::id()));
-    if staging.exists() {
-        std::fs::remove_dir_all(&staging)?;
-    }
-    std::fs::create_dir(&staging)?;
-    Ok(staging)
-}
-
-/// Moves every file of `staging` into `out` (replacing files of the same name) and removes
-/// `staging`.
-fn move_into_place(staging: &Path, out: &Path) -> Result<(), ReportError> {
-    std::fs::create_dir_all(out)?;
-    for entry in std::fs::read_dir(staging)? {
-        let entry = entry?;
-        std::fs::rename(entry.path(), out.join(entry.file_name()))?;
-    }
-    std::fs::remove_dir(staging)?;
-    Ok(())
+/// Writes every figure, the evaluations as JSON and `README.md` into the existing folder `dir`.
+/// The caller stages: `sim-publisher report` passes a staging folder and moves it into place only
+/// when this succeeded (`pipeline::output::AtomicDir`), so a failed run leaves a previous
+/// report untouched.
+pub fn write_report(dir: &Path, options: &ReportOptions) -> Result<Vec<Figure>, ReportError> {
+    write_all(dir, options)
 }
 
 fn write_all(dir: &Path, options: &ReportOptions) -> Result<Vec<Figure>, ReportError> {
