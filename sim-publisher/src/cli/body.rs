@@ -6,6 +6,7 @@ use sim_physics::body::PanelBody;
 use std::io::Write;
 
 #[derive(clap::Args)]
+#[command(allow_negative_numbers = true)]
 pub struct Args {
     /// Panel count, even, 4..=1000.
     #[arg(long, default_value_t = 40, value_parser = pipeline::cli::range::int_in(limits::PANELS.0, limits::PANELS.1))]
@@ -13,8 +14,8 @@ pub struct Args {
     /// Angle of attack in degrees, [-90, 90].
     #[arg(long, default_value_t = 0.0, value_parser = pipeline::cli::range::f64_in(limits::ALPHA_DEG.0, limits::ALPHA_DEG.1))]
     alpha: f64,
-    /// Thickness ratio, (0, 1] (0.20 for NACA 0020).
-    #[arg(long, default_value_t = 0.20, value_parser = pipeline::cli::range::f64_above(0.0, limits::THICKNESS_MAX))]
+    /// Thickness ratio, [10^-6, 0.999] (0.20 for NACA 0020).
+    #[arg(long, default_value_t = 0.20, value_parser = pipeline::cli::range::f64_in(limits::THICKNESS.0, limits::THICKNESS.1))]
     thickness: f64,
 }
 

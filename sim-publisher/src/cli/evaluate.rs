@@ -107,7 +107,7 @@ pub struct Args {
     sensor_x: f64,
     /// Fixed SNRs (dB), each in [-40, 120], at which the test wakes are classified again
     /// (default: 30,20,10,5,0 for the field envelope, none for the paper's).
-    #[arg(long = "snr-sweep", value_delimiter = ',', value_parser = pipeline::cli::range::f64_in(limits::SNR_DB.0, limits::SNR_DB.1))]
+    #[arg(long = "snr-sweep", allow_hyphen_values = true, value_delimiter = ',', value_parser = pipeline::cli::range::f64_in(limits::SNR_DB.0, limits::SNR_DB.1))]
     snr_sweep: Option<Vec<f64>>,
     /// Non-wake inputs per kind for the rejection study, 0..=10^4 (default: 50 in field mode,
     /// else 0).

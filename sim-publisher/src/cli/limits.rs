@@ -36,8 +36,9 @@ pub const WARMUP: (f64, f64) = (0.0, 1000.0);
 pub const DT_MAX: f64 = 1.0;
 /// Angle of attack, degrees: [-90, 90].
 pub const ALPHA_DEG: (f64, f64) = (-90.0, 90.0);
-/// Thickness ratio: (0, 1].
-pub const THICKNESS_MAX: f64 = 1.0;
+/// Thickness ratio: [10^-6, 0.999]. The body must have a thickness (thinner than about 10^-8
+/// the panel influence matrix is singular) and be thinner than its chord.
+pub const THICKNESS: (f64, f64) = (1e-6, 0.999);
 /// Closest-vortex distance below the body, h / L: [0.1, 5]. Closer than 0.1 L the near row
 /// would cross the NACA 0020 (half thickness 0.1 c at x/c = 0.3, with L = c); at 5 L the
 /// signal is about 1e-14 and beyond that it underflows.
