@@ -345,7 +345,8 @@ fn a_report_that_cannot_be_written_says_why_once() {
         "5",
         "--quiet",
     ]);
-    assert_eq!(out.status.code(), Some(1));
+    // Refused before the computation, as a bad argument.
+    assert_eq!(out.status.code(), Some(2));
     let err = String::from_utf8_lossy(&out.stderr);
     assert_eq!(err.trim_end().lines().count(), 1, "{err}");
     assert_eq!(

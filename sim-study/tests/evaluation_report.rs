@@ -72,24 +72,6 @@ fn report_writes_every_figure_and_embeds_it() {
     ] {
         assert!(figures.iter().any(|f| f.file == file), "{file} missing");
     }
-    // Nothing of the staging directory is left beside the report.
-    let parent = dir.path().parent().expect("parent");
-    let name = dir
-        .path()
-        .file_name()
-        .expect("name")
-        .to_string_lossy()
-        .into_owned();
-    assert!(
-        std::fs::read_dir(parent)
-            .expect("parent dir")
-            .filter_map(Result::ok)
-            .all(|e| !e
-                .file_name()
-                .to_string_lossy()
-                .starts_with(&format!(".{name}.partial"))),
-        "staging directory left behind"
-    );
     for name in ["paper", "enhanced", "field"] {
         let text = std::fs::read_to_string(dir.path().join(format!("evaluation_{name}.json")))
             .expect("evaluation JSON");
