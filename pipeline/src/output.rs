@@ -38,6 +38,23 @@ impl AtomicFile {
         }
         let staging = staging_name(&destination);
         remove_stale(&staging);
+        Self::claim_checked(destination, staging, bad)
+    }
+
+    /// [`Self::create`] without looking for a killed run's staging name: for many files in one
+    /// folder, which the caller swept once with [`sweep_stale`].
+    pub fn claim(flag: &str, path: &Path) -> Result<Self, BadArgument> {
+        let bad = |why: String| BadArgument(format!("{flag} {}: {why}", path.display()));
+        let staging = staging_name(path);
+        Self::claim_checked(path.to_path_buf(), staging, bad)
+    }
+
+    fn claim_checked(
+        destination: PathBuf,
+        staging: PathBuf,
+        bad: impl Fn(String) -> BadArgument,
+    ) -> Result<Self, BadArgument> {
+        let dir = parent_of(&destination);
         std::fs::OpenOptions::new()
             .write(true)
             .create_new(true)
@@ -181,17 +198,31 @@ fn remove_stale(own: &Path) {
     let Some(own_name) = own.file_name().and_then(|n| n.to_str()) else {
         return;
     };
-    let Some((prefix, _)) = own_name.rsplit_once('-') else {
-        return;
-    };
-    let Ok(entries) = std::fs::read_dir(parent_of(own)) else {
+    if let Some((prefix, _)) = own_name.rsplit_once('-') {
+        sweep(&parent_of(own), |name| name.strip_prefix(prefix));
+    }
+}
+
+/// Removes every staging name (`.NAME.partial-PID`) in `dir` whose process no longer runs: once
+/// before writing many files into one folder with [`AtomicFile::claim`].
+pub fn sweep_stale(dir: &Path) {
+    sweep(dir, |name| {
+        let rest = name.strip_prefix('.')?;
+        rest.rfind(".partial")
+            .map(|i| &rest[i + ".partial".len()..])
+    });
+}
+
+/// Removes the entries of `dir` for which `tail` gives `-PID` of a process that no longer runs.
+fn sweep(dir: &Path, tail: impl Fn(&str) -> Option<&str>) {
+    let Ok(entries) = std::fs::read_dir(dir) else {
         return;
     };
     for entry in entries.flatten() {
         let name = entry.file_name();
         let Some(pid) = name
             .to_str()
-            .and_then(|n| n.strip_prefix(prefix))
+            .and_then(&tail)
             .and_then(|rest| rest.strip_prefix('-'))
             .and_then(|pid| pid.parse::<u32>().ok())
         else {
@@ -202,13 +233,6 @@ fn remove_stale(own: &Path) {
             let _ = std::fs::remove_dir_all(&path).or_else(|_| std::fs::remove_file(&path));
         }
     }
-}
-
-/// Writes `bytes` to `path` atomically (see [`AtomicFile`]), for a content that is ready before
-/// the path is checked.
-pub fn write_atomic(flag: &str, path: &Path, bytes: &[u8]) -> anyhow::Result<()> {
-    AtomicFile::create(flag, path)?.write_all(bytes)?;
-    Ok(())
 }
 
 /// A buffered writer on an [`AtomicFile`]'s staging file.
@@ -280,6 +304,25 @@ mod tests {
         assert_eq!(std::fs::read(out.join("mine.txt")).unwrap(), b"user");
         assert_eq!(std::fs::read_dir(&out).unwrap().count(), 2);
         assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 1);
+    }
+
+    #[test]
+    fn a_folder_sweep_removes_only_dead_processes_staging_names() {
+        let dir = tempfile::tempdir().unwrap();
+        let dead = dir.path().join(".wake-000001.csv.partial-4294967295");
+        let alive = dir
+            .path()
+            .join(format!(".wake-000002.csv.partial-{}", std::process::id()));
+        let plain = dir.path().join("wake-000003.csv");
+        for path in [&dead, &alive, &plain] {
+            std::fs::write(path, b"x").unwrap();
+        }
+        sweep_stale(dir.path());
+        assert!(!dead.exists());
+        assert!(alive.exists() && plain.exists());
+        let claimed = AtomicFile::claim("--dump-dir", &dir.path().join("wake-000004.csv")).unwrap();
+        claimed.write_all(b"t,u\n").unwrap();
+        assert!(dir.path().join("wake-000004.csv").exists());
     }
 
     #[test]

@@ -144,7 +144,7 @@ fn simulate_next(
 fn write_csv(dir: &std::path::Path, wake_id: u64, samples: &[f32]) -> anyhow::Result<()> {
     let path = dir.join(format!("wake-{wake_id:06}.csv"));
     // Complete or absent: a full disk or a stop mid-write leaves no truncated window.
-    let file = pipeline::output::AtomicFile::create("--dump-dir", &path)?;
+    let file = pipeline::output::AtomicFile::claim("--dump-dir", &path)?;
     let mut out = pipeline::output::buffered(&file)?;
     writeln!(out, "t,u")?;
     for (i, u) in samples.iter().enumerate() {
@@ -168,6 +168,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     let seed = args.seed.unwrap_or_else(pipeline::run_id);
     if let Some(dir) = &args.dump_dir {
         std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
+        pipeline::output::sweep_stale(dir);
     }
     let names = ServiceNames::new(&args.services);
     let mut publisher = SamplePublisher::new(&names, pacing(&args))?;
