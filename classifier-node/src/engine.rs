@@ -7,7 +7,7 @@ use anyhow::Context;
 use classifier_core::classify::{Classification, ClassifyError, classify_window_with};
 use classifier_core::config::WINDOW_LEN;
 use classifier_core::features::FeatureSet;
-use classifier_core::library::{LoadError, OwnedLibrary};
+use classifier_core::library::OwnedLibrary;
 use classifier_core::spectrum::Spectrum;
 use classifier_core::{Table, default_library};
 
@@ -15,30 +15,6 @@ use classifier_core::{Table, default_library};
 pub fn parse_set(s: &str) -> Result<FeatureSet, String> {
     FeatureSet::parse(s)
         .ok_or_else(|| format!("unknown feature set {s:?} (paper, enhanced or field)"))
-}
-
-/// [`OwnedLibrary::load`] with the file bounded before it is read (at most
-/// [`pipeline::input::MAX_LIBRARY_BYTES`]; a device or pipe is read only that far), so no file
-/// can take more memory than a library may; errors read as `OwnedLibrary::load`'s.
-fn load_bounded(path: &Path) -> anyhow::Result<OwnedLibrary> {
-    use pipeline::input::{InputError, MAX_LIBRARY_BYTES, read_bounded};
-    let to_path = || path.to_path_buf();
-    let bytes = match read_bounded(path, MAX_LIBRARY_BYTES, "library") {
-        Ok(bytes) => bytes,
-        Err(InputError::Io(source)) => Err(LoadError::Io {
-            path: to_path(),
-            source,
-        })?,
-        Err(refused) => {
-            Err(anyhow::Error::new(refused).context(format!("--library {}", path.display())))?
-        }
-    };
-    Ok(
-        OwnedLibrary::from_bytes(&bytes).map_err(|source| LoadError::Library {
-            path: to_path(),
-            source,
-        })?,
-    )
 }
 
 /// The loaded library.
@@ -53,7 +29,7 @@ impl Engine {
     /// `--library L`, else the embedded library of `set`.
     pub fn load(path: Option<&Path>, set: FeatureSet) -> anyhow::Result<Self> {
         Ok(match path {
-            Some(path) => Engine::File(path.to_path_buf(), load_bounded(path)?),
+            Some(path) => Engine::File(path.to_path_buf(), pipeline::input::load_library(path)?),
             None => Engine::Embedded(
                 set,
                 default_library::for_set(set).with_context(|| format!("embedded {set} library"))?,

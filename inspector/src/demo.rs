@@ -32,14 +32,31 @@ pub struct Args {
     /// Also classify sliding windows every H samples, 1..=65536.
     #[arg(long, value_parser = range::int_in(1, limits::MAX_HOP))]
     hop: Option<u64>,
-    /// Library file for the classifier (default: the embedded library of `--feature-set`).
-    #[arg(long)]
+    /// Library file for the classifier, at most 8 MiB (default: the embedded library of
+    /// `--feature-set`).
+    #[arg(long, value_parser = parse_library)]
     library: Option<std::path::PathBuf>,
     /// Embedded library when `--library` is not given. The demo shows the field set (wakes at
     /// any distance, strength and noise, with `unknown`); `paper` is the paper's (mu, a, sigma)
     /// method exactly.
     #[arg(long, default_value = "field", value_parser = ["paper", "enhanced", "field"])]
     feature_set: String,
+}
+
+/// `--library`: loaded here as the classifier will load it, so a file it would refuse is a
+/// one-line argument error of the demo (exit 2) instead of a child that fails to start.
+fn parse_library(text: &str) -> Result<std::path::PathBuf, String> {
+    let path = std::path::PathBuf::from(text);
+    match pipeline::input::load_library(&path) {
+        Ok(_) => Ok(path),
+        // clap names the path already: only the causes below the line that names it.
+        Err(e) => Err(e
+            .chain()
+            .skip(1)
+            .map(ToString::to_string)
+            .collect::<Vec<_>>()
+            .join(": ")),
+    }
 }
 
 pub fn run(args: Args, names: &ServiceNames, mode: Mode) -> anyhow::Result<()> {

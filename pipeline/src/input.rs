@@ -106,6 +106,30 @@ pub fn read_bounded_text(path: &Path, max: u64, what: &'static str) -> Result<St
     })
 }
 
+/// `OwnedLibrary::load` with the file bounded before it is read (at most [`MAX_LIBRARY_BYTES`];
+/// a device or pipe is read only that far), so no file can take more memory than a library may.
+/// Read and decode errors read as `OwnedLibrary::load`'s; a refused file is an [`InputError`]
+/// under the context `--library PATH` (a usage error).
+pub fn load_library(path: &Path) -> anyhow::Result<classifier_core::library::OwnedLibrary> {
+    use classifier_core::library::{LoadError, OwnedLibrary};
+    let bytes = match read_bounded(path, MAX_LIBRARY_BYTES, "library") {
+        Ok(bytes) => bytes,
+        Err(InputError::Io(source)) => Err(LoadError::Io {
+            path: path.to_path_buf(),
+            source,
+        })?,
+        Err(refused) => {
+            Err(anyhow::Error::new(refused).context(format!("--library {}", path.display())))?
+        }
+    };
+    Ok(
+        OwnedLibrary::from_bytes(&bytes).map_err(|source| LoadError::Library {
+            path: path.to_path_buf(),
+            source,
+        })?,
+    )
+}
+
 /// Opens `path` for reading with `O_NONBLOCK` (a FIFO's open then does not wait for a writer)
 /// and clears the flag again, so reads of a pipe wait for data as usual.
 fn open_without_blocking(path: &Path) -> std::io::Result<std::fs::File> {

@@ -189,6 +189,11 @@ fn oversized_endless_and_special_files_are_refused_within_the_memory_bound() {
         out.expect(library, 2, 1);
         assert!(out.stderr.contains(says), "{out:#?}");
     }
+    for library in ["/dev/zero", sparse, good] {
+        let out = run(command("inspector", &["demo", "--library", library]));
+        out.expect("demo --library", 2, 1);
+        assert_eq!(out.stderr.matches(library).count(), 1, "{out:#?}");
+    }
     let ns = Namespace::new("limits-lib");
     let cmd = ns.command("classifier", &["run", "--library", "/dev/zero"]);
     let out = run(cmd);
