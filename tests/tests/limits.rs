@@ -250,176 +250,50 @@ fn numeric_arguments_work_at_both_ends_of_their_ranges() {
     let good = dir.path().join("good.csv");
     write_window(&good);
     let set = dir.path().join("set.bin");
-    let pi = "3.141592653589793";
-    let two_p = ["signal", "--wake", "2p", "--samples", "4"];
-    let cases: Vec<Vec<&str>> = vec![
-        vec![
-            "signal",
-            "--wake",
-            "vk",
-            "--gamma",
-            "1e-300",
-            "--samples",
-            "1",
-        ],
-        vec![
-            "signal", "--wake", "rvk", "--gamma", "100", "--phase", "-1000",
-        ],
-        vec![
-            "signal", "--wake", "vk", "--gamma", "1", "--phase", "1000", "--dt", "1e-300",
-        ],
-        vec![
-            "signal",
-            "--wake",
-            "vk",
-            "--gamma",
-            "1",
-            "--dt",
-            "1",
-            "--samples",
-            "8",
-        ],
-        vec![
-            "signal", "--wake", "vk", "--gamma", "1", "--h", "0.1", "--panels", "4",
-        ],
-        vec![
-            "signal",
-            "--wake",
-            "vk",
-            "--gamma",
-            "1",
-            "--h",
-            "5",
-            "--noise-snr",
-            "-40",
-        ],
-        vec![
-            "signal",
-            "--wake",
-            "vk",
-            "--gamma",
-            "1",
-            "--noise-snr",
-            "120",
-            "--sensor-x",
-            "0",
-        ],
-        vec![
-            "signal",
-            "--wake",
-            "vk",
-            "--gamma",
-            "1",
-            "--sensor-x",
-            "1",
-            "--side",
-            "upper",
-        ],
-        vec![
-            "signal",
-            "--wake",
-            "vk",
-            "--gamma",
-            "1",
-            "--samples",
-            "1",
-            "--panels",
-            "1000",
-        ],
-        [
-            &two_p[..],
-            &["--p", "-0.95", "--x0", pi, "--y0", "10", "--s", "10"],
-        ]
-        .concat(),
-        [
-            &two_p[..],
-            &["--p", "0", "--x0", "-3.14", "--y0", "-10", "--s", "1e-300"],
-        ]
-        .concat(),
-        [
-            &two_p[..],
-            &[
-                "--p", "-0.55", "--x0", "1", "--y0", "1", "--s", "1", "--gamma", "0.5",
-            ],
-        ]
-        .concat(),
-        [
-            &two_p[..],
-            &[
-                "--p", "-0.71", "--x0", "1", "--y0", "2", "--s", "1", "--warmup", "1000",
-            ],
-        ]
-        .concat(),
-        vec!["regime", "--p", "-1", "--x0", pi, "--y0", "10"],
-        vec![
-            "regime",
-            "--p",
-            "1",
-            "--x0",
-            "-3.141592653589793",
-            "--y0",
-            "-10",
-        ],
-        vec![
-            "body",
-            "--panels",
-            "4",
-            "--alpha",
-            "-90",
-            "--thickness",
-            "1e-6",
-        ],
-        vec![
-            "body",
-            "--panels",
-            "1000",
-            "--alpha",
-            "90",
-            "--thickness",
-            "0.999",
-        ],
-        vec![
-            "dataset",
-            "--per-regime",
-            "1",
-            "--samples",
-            "1",
-            "--panels",
-            "4",
-            "--sensor-x",
-            "1",
-            "--out",
-            s(&set),
-        ],
+    // Both ends of each range (and points inside), as a user types them.
+    let pi = std::f64::consts::PI;
+    let set = s(&set);
+    let works = [
+        "signal --wake vk --gamma 1e-300 --samples 1".to_string(),
+        "signal --wake rvk --gamma 100 --phase -1000".into(),
+        "signal --wake vk --gamma 1 --phase 1000 --dt 1e-300".into(),
+        "signal --wake vk --gamma 1 --dt 1 --samples 8".into(),
+        "signal --wake vk --gamma 1 --h 0.1 --panels 4".into(),
+        "signal --wake vk --gamma 1 --h 5 --noise-snr -40".into(),
+        "signal --wake vk --gamma 1 --noise-snr 120 --sensor-x 0".into(),
+        "signal --wake vk --gamma 1 --sensor-x 1 --side upper".into(),
+        "signal --wake vk --gamma 1 --samples 1 --panels 1000".into(),
+        format!("signal --wake 2p --samples 4 --p -0.95 --x0 {pi} --y0 10 --s 10"),
+        "signal --wake 2p --samples 4 --p 0 --x0 -3.14 --y0 -10 --s 1e-300".into(),
+        "signal --wake 2p --samples 4 --p -0.55 --x0 1 --y0 1 --s 1 --gamma 0.5".into(),
+        "signal --wake 2p --samples 4 --p -0.71 --x0 1 --y0 2 --s 1 --warmup 1000".into(),
+        format!("regime --p -1 --x0 {pi} --y0 10"),
+        format!("regime --p 1 --x0 -{pi} --y0 -10"),
+        "body --panels 4 --alpha -90 --thickness 1e-6".into(),
+        "body --panels 1000 --alpha 90 --thickness 0.999".into(),
+        format!("dataset --per-regime 1 --samples 1 --panels 4 --sensor-x 1 --out {set}"),
     ];
-    for args in &cases {
-        let out = run(command("sim-publisher", args));
-        out.expect(&format!("sim-publisher {args:?}"), 0, 1);
+    for line in &works {
+        let args: Vec<&str> = line.split_whitespace().collect();
+        run(command("sim-publisher", &args)).expect(&format!("sim-publisher {line}"), 0, 1);
     }
     // One step beyond an end: refused with one line, exit 2.
-    for args in [
-        vec!["signal", "--wake", "vk", "--gamma", "100.0001"],
-        vec![
-            "signal",
-            "--wake",
-            "vk",
-            "--gamma",
-            "1",
-            "--samples",
-            "1048577",
-        ],
-        vec!["signal", "--wake", "vk", "--gamma", "1", "--dt", "0"],
-        vec!["signal", "--wake", "vk", "--gamma", "1", "--h", "0.0999"],
-        vec!["body", "--panels", "1002"],
-        vec!["body", "--thickness", "9.9e-7"],
-        vec!["body", "--thickness", "1"],
-        vec!["body", "--alpha", "-90.01"],
-        vec!["dataset", "--per-regime", "10001", "--out", s(&set)],
-        vec!["stream", "--wakes", "0"],
-        vec!["stream", "--wakes", "1000000001"],
-    ] {
-        let out = run(command("sim-publisher", &args));
-        out.expect(&format!("sim-publisher {args:?}"), 2, 1);
+    let refused = [
+        "signal --wake vk --gamma 100.0001".to_string(),
+        "signal --wake vk --gamma 1 --samples 1048577".into(),
+        "signal --wake vk --gamma 1 --dt 0".into(),
+        "signal --wake vk --gamma 1 --h 0.0999".into(),
+        "body --panels 1002".into(),
+        "body --thickness 9.9e-7".into(),
+        "body --thickness 1".into(),
+        "body --alpha -90.01".into(),
+        format!("dataset --per-regime 10001 --out {set}"),
+        "stream --wakes 0".into(),
+        "stream --wakes 1000000001".into(),
+    ];
+    for line in &refused {
+        let args: Vec<&str> = line.split_whitespace().collect();
+        run(command("sim-publisher", &args)).expect(&format!("sim-publisher {line}"), 2, 1);
     }
     // A negative value is a value, not an unknown flag (`--snr-sweep -40` is in its range).
     let out = run(command(
