@@ -29,7 +29,7 @@ impl Engine {
     /// `--library L`, else the embedded library of `set`.
     pub fn load(path: Option<&Path>, set: FeatureSet) -> anyhow::Result<Self> {
         Ok(match path {
-            Some(path) => Engine::File(path.to_path_buf(), OwnedLibrary::load(path)?),
+            Some(path) => Engine::File(path.to_path_buf(), pipeline::input::load_library(path)?),
             None => Engine::Embedded(
                 set,
                 default_library::for_set(set).with_context(|| format!("embedded {set} library"))?,

@@ -9,4 +9,3 @@ pub mod regime;
 pub mod report;
 pub mod signal;
 pub mod stream;
-pub mod writable;
