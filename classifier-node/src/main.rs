@@ -30,6 +30,8 @@ enum Command {
 }
 
 fn main() -> std::process::ExitCode {
+    // First: a stop signal from now on is a clean stop, never lost (see `pipeline::stop`).
+    pipeline::stop::install();
     let cli: Cli = match pipeline::cli::parse_or_exit("classifier") {
         Ok(cli) => cli,
         Err(code) => return code,

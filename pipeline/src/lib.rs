@@ -3,7 +3,8 @@
 //! What the three host processes of the live pipeline share: the one message type of each
 //! iceoryx2 channel, how services are named and configured, the waiting and loss policy of the
 //! ports, loss accounting on sequence-numbered streams, the clock, timing percentiles, and the
-//! command-line conventions of the binaries.
+//! command-line conventions of the binaries; the stop signals ([`stop`]) and the healing of a
+//! domain after crashes ([`heal`]).
 //!
 //! ```text
 //!  sim-publisher stream ──SampleBatch──▶ classifier run ──ClassificationResult──▶ inspector
@@ -17,10 +18,12 @@
 pub mod accounting;
 pub mod cli;
 pub mod clock;
+pub mod heal;
 pub mod messages;
 pub mod percentiles;
 pub mod ports;
 pub mod service;
+pub mod stop;
 pub mod wait;
 
 pub use accounting::{Continuity, GapCounter, WindowCounter};
@@ -34,7 +37,7 @@ pub use ports::{
 };
 pub use service::{
     DEFAULT_NAMESPACE, DeadNodeSweep, IOX2_PREFIX_ENV, IoxService, IpcError, ServiceNames,
-    create_node, iox2_config, iox2_prefix, set_iox2_prefix, sleep, termination_requested,
-    wait_and_process,
+    create_node, iox_words, iox2_config, iox2_prefix, set_iox2_prefix, sleep,
+    termination_requested,
 };
 pub use wait::{WaitArgs, WaitKind, WaitStrategy, Waitable, Wake, wait_loop};

@@ -30,7 +30,8 @@ use iceoryx2::port::subscriber::Subscriber;
 use iceoryx2::prelude::*;
 
 use crate::messages::{ClassificationResult, SampleBatch};
-use crate::service::{IpcError, ServiceNames};
+use crate::service::{IpcError, ServiceNames, iox_words};
+use iceoryx2::service::messaging_pattern::MessagingPattern;
 
 /// Messages a subscriber buffers before the publisher has to wait (per subscriber).
 /// 1024 batches = 16 windows of samples: seconds of slack even at `--max-rate`.
@@ -45,7 +46,7 @@ pub const STALL_LIMIT: Duration = Duration::from_millis(400);
 pub const RECEIVE_DEADLINE: Duration = Duration::from_millis(500);
 
 fn service_name(name: &str) -> Result<ServiceName, IpcError> {
-    ServiceName::new(name).map_err(|e| IpcError::Service(format!("{name}: {e:?}")))
+    ServiceName::new(name).map_err(|e| IpcError::Service(format!("{name}: {}", iox_words(&e))))
 }
 
 /// Sending end of one channel: publisher plus notifier.
@@ -116,36 +117,47 @@ pub struct Receiver<T: core::fmt::Debug + ZeroCopySend + 'static> {
 }
 
 macro_rules! open_pubsub {
-    ($node:expr, $name:expr, $ty:ty) => {
-        $node
-            .service_builder(&service_name($name)?)
-            .publish_subscribe::<$ty>()
-            .enable_safe_overflow(false)
-            .subscriber_max_buffer_size(SUBSCRIBER_BUFFER)
-            .history_size(0)
-            .max_publishers(if <$ty as Channel>::SINGLE_PUBLISHER {
-                1
-            } else {
-                4
-            })
-            .max_subscribers(8)
-            .max_nodes(16)
-            .open_or_create()
-            .map_err(|e| IpcError::Service(format!("{}: {e}", $name)))?
-    };
+    ($node:expr, $name:expr, $ty:ty) => {{
+        let service_name = service_name($name)?;
+        crate::heal::open_or_heal(
+            $node,
+            &service_name,
+            MessagingPattern::PublishSubscribe,
+            || {
+                $node
+                    .service_builder(&service_name)
+                    .publish_subscribe::<$ty>()
+                    .enable_safe_overflow(false)
+                    .subscriber_max_buffer_size(SUBSCRIBER_BUFFER)
+                    .history_size(0)
+                    .max_publishers(if <$ty as Channel>::SINGLE_PUBLISHER {
+                        1
+                    } else {
+                        4
+                    })
+                    .max_subscribers(8)
+                    .max_nodes(16)
+                    .open_or_create()
+            },
+        )
+        .map_err(|e| IpcError::Service(format!("{}: {e}", $name)))?
+    }};
 }
 
 fn open_event(
     node: &Node<ipc::Service>,
     name: &str,
 ) -> Result<iceoryx2::service::port_factory::event::PortFactory<ipc::Service>, IpcError> {
-    node.service_builder(&service_name(name)?)
-        .event()
-        .max_notifiers(8)
-        .max_listeners(8)
-        .max_nodes(16)
-        .open_or_create()
-        .map_err(|e| IpcError::Service(format!("{name} (event): {e}")))
+    let service_name = service_name(name)?;
+    crate::heal::open_or_heal(node, &service_name, MessagingPattern::Event, || {
+        node.service_builder(&service_name)
+            .event()
+            .max_notifiers(8)
+            .max_listeners(8)
+            .max_nodes(16)
+            .open_or_create()
+    })
+    .map_err(|e| IpcError::Service(format!("{name} (event): {e}")))
 }
 
 /// Which channel a port belongs to; fixes the payload type per service name.
@@ -206,12 +218,12 @@ impl<T: Channel> Sender<T> {
                 PublisherCreateError::ExceedsMaxSupportedPublishers if T::SINGLE_PUBLISHER => {
                     IpcError::PublisherBusy(name.clone())
                 }
-                e => IpcError::Port(format!("publisher on {name}: {e}")),
+                e => IpcError::Port(format!("publisher on {name}: {}", iox_words(&e))),
             })?;
         let notifier = open_event(node, &name)?
             .notifier_builder()
             .create()
-            .map_err(|e| IpcError::Port(format!("notifier on {name}: {e}")))?;
+            .map_err(|e| IpcError::Port(format!("notifier on {name}: {}", iox_words(&e))))?;
         Ok(Self {
             publisher,
             notifier,
@@ -240,7 +252,7 @@ impl<T: Channel> Sender<T> {
         let sample = self
             .publisher
             .loan_uninit()
-            .map_err(|e| IpcError::Transfer(e.to_string()))?;
+            .map_err(|e| IpcError::Transfer(iox_words(&e)))?;
         self.deliver(sample.write_payload(*message))
     }
 
@@ -252,7 +264,7 @@ impl<T: Channel> Sender<T> {
         let sample = self
             .publisher
             .loan_uninit()
-            .map_err(|e| IpcError::Transfer(e.to_string()))?;
+            .map_err(|e| IpcError::Transfer(iox_words(&e)))?;
         let mut sample = sample.write_payload(T::default());
         fill(sample.payload_mut());
         self.deliver(sample)
@@ -265,10 +277,10 @@ impl<T: Channel> Sender<T> {
     ) -> Result<usize, IpcError> {
         let receivers = sample.send();
         self.settle(*receivers.as_ref().unwrap_or(&0));
-        let receivers = receivers.map_err(|e| IpcError::Transfer(e.to_string()))?;
+        let receivers = receivers.map_err(|e| IpcError::Transfer(iox_words(&e)))?;
         self.notifier
             .notify()
-            .map_err(|e| IpcError::Transfer(e.to_string()))?;
+            .map_err(|e| IpcError::Transfer(iox_words(&e)))?;
         Ok(receivers)
     }
 
@@ -277,7 +289,7 @@ impl<T: Channel> Sender<T> {
         use iceoryx2::port::update_connections::UpdateConnections;
         self.publisher
             .update_connections()
-            .map_err(|e| IpcError::Transfer(format!("{e:?}")))
+            .map_err(|e| IpcError::Transfer(iox_words(&e)))
     }
 }
 
@@ -290,11 +302,11 @@ impl<T: Channel> Receiver<T> {
             .subscriber_builder()
             .buffer_size(SUBSCRIBER_BUFFER)
             .create()
-            .map_err(|e| IpcError::Port(format!("subscriber on {name}: {e}")))?;
+            .map_err(|e| IpcError::Port(format!("subscriber on {name}: {}", iox_words(&e))))?;
         let listener = open_event(node, &name)?
             .listener_builder()
             .create()
-            .map_err(|e| IpcError::Port(format!("listener on {name}: {e}")))?;
+            .map_err(|e| IpcError::Port(format!("listener on {name}: {}", iox_words(&e))))?;
         Ok(Self {
             subscriber,
             listener,
@@ -322,7 +334,7 @@ impl<T: Channel> Receiver<T> {
         let mut handled = self.receive_all(&mut on_message)?;
         self.listener
             .try_wait(|_| {})
-            .map_err(|e| IpcError::Transfer(format!("{e:?}")))?;
+            .map_err(|e| IpcError::Transfer(iox_words(&e)))?;
         handled += self.receive_all(&mut on_message)?;
         Ok(handled)
     }
@@ -332,7 +344,7 @@ impl<T: Channel> Receiver<T> {
         while let Some(sample) = self
             .subscriber
             .receive()
-            .map_err(|e| IpcError::Transfer(e.to_string()))?
+            .map_err(|e| IpcError::Transfer(iox_words(&e)))?
         {
             on_message(sample.payload());
             handled += 1;

@@ -4,7 +4,6 @@ use core::time::Duration;
 
 use iceoryx2::config::Config;
 use iceoryx2::prelude::*;
-use iceoryx2::waitset::{WaitSetAttachmentId, WaitSetRunError, WaitSetRunResult};
 
 /// The iceoryx2 service flavour of every pipeline port (inter-process, shared memory).
 pub type IoxService = iceoryx2::service::ipc::Service;
@@ -103,8 +102,11 @@ pub fn set_iox2_prefix(prefix: &str) {
 }
 
 /// iceoryx2 configuration of every pipeline process: defaults, with the file prefix taken from
-/// [`set_iox2_prefix`] or else [`IOX2_PREFIX_ENV`] when set.
+/// [`set_iox2_prefix`] or else [`IOX2_PREFIX_ENV`] when set. Also silences iceoryx2's own log
+/// below fatal errors: its warnings (e.g. that no config file was loaded) are not the user's
+/// concern, and every failure reaches the user as the binary's one-line error.
 pub fn iox2_config() -> Config {
+    set_log_level(LogLevel::Fatal);
     let mut config = Config::default();
     let chosen = PREFIX_OVERRIDE.lock().ok().and_then(|p| p.clone());
     if let Some(prefix) = chosen.or_else(|| std::env::var(IOX2_PREFIX_ENV).ok())
@@ -120,74 +122,58 @@ pub fn iox2_prefix() -> String {
     iox2_config().global.prefix.to_string()
 }
 
-/// Creates this process's node and removes what crashed pipeline processes left behind, so a
-/// restarted publisher finds free publisher slots.
+/// Creates this process's node (with iceoryx2's signal handling off: [`crate::stop`] handles
+/// the stop signals) and removes what crashed pipeline processes left behind, so a restarted
+/// publisher finds free publisher slots.
 pub fn create_node(name: &str) -> Result<Node<ipc::Service>, IpcError> {
-    let node_name = NodeName::new(name).map_err(|e| IpcError::Node(format!("{e:?}")))?;
+    crate::stop::install();
+    let node_name = NodeName::new(name).map_err(|e| IpcError::Node(iox_words(&e)))?;
+    let config = iox2_config();
+    let lock = crate::heal::DomainLock::acquire(&config);
     let node = NodeBuilder::new()
         .name(&node_name)
-        .config(&iox2_config())
+        .config(&config)
+        .signal_handling_mode(SignalHandlingMode::Disabled)
         .create::<ipc::Service>()
-        .map_err(|e| IpcError::Node(e.to_string()))?;
-    let _ = node.try_cleanup_dead_nodes();
-    // iceoryx2 installs its SIGINT/SIGTERM handler on first use: do it now, so a Ctrl-C that
-    // arrives before the first wait is reported instead of killing the process uncleanly.
-    let _ = node.wait(Duration::ZERO);
-    forward_sighup_as_sigterm();
+        .map_err(|e| IpcError::Node(iox_words(&e)))?;
+    crate::heal::sweep_dead_nodes(&node, lock.held());
     Ok(node)
 }
 
-/// True once SIGINT or SIGTERM (or SIGHUP, forwarded as SIGTERM) arrived.
-pub fn termination_requested(node: &Node<ipc::Service>) -> bool {
-    node.wait(Duration::ZERO).is_err()
+/// True once SIGTERM, SIGINT, SIGHUP or SIGQUIT arrived ([`crate::stop::requested`]).
+pub fn termination_requested() -> bool {
+    crate::stop::requested()
 }
 
-/// Sleeps up to `timeout` through the node; false when a termination request arrived. A sleep
+/// Sleeps up to `timeout`; false when a stop was requested ([`crate::stop::sleep`]). A sleep
 /// cut short by anything else (SIGSTOP/SIGCONT makes Linux end sleeps with EINTR) is not a stop.
-pub fn sleep(node: &Node<ipc::Service>, timeout: Duration) -> bool {
-    node.wait(timeout).is_ok() || !termination_requested(node)
+pub fn sleep(timeout: Duration) -> bool {
+    crate::stop::sleep(timeout)
 }
 
-/// [`WaitSet::wait_and_process`] until `on_event` stops it or a termination request arrives.
-/// iceoryx2 reports every EINTR as [`WaitSetRunResult::Interrupt`], including the one after
-/// SIGSTOP/SIGCONT; only a real request ends the loop, so a stopped and resumed process carries on.
-pub fn wait_and_process<F>(
-    node: &Node<ipc::Service>,
-    waitset: &WaitSet<ipc::Service>,
-    mut on_event: F,
-) -> Result<WaitSetRunResult, WaitSetRunError>
-where
-    F: FnMut(WaitSetAttachmentId<ipc::Service>) -> CallbackProgression,
-{
-    loop {
-        match waitset.wait_and_process(&mut on_event)? {
-            WaitSetRunResult::Interrupt if !termination_requested(node) => continue,
-            outcome => return Ok(outcome),
+/// An iceoryx2 error in words, for a one-line message: the innermost name of its Debug form
+/// (`PublishSubscribeOpenOrCreateError::PublishSubscribeOpenError(HangsInCreation)` becomes
+/// "hangs in creation"), because iceoryx2's Display prints the Debug form.
+pub fn iox_words(error: &impl core::fmt::Debug) -> String {
+    let debug = format!("{error:?}");
+    let innermost = debug
+        .split(|c: char| !c.is_ascii_alphanumeric() && c != '_')
+        .rfind(|part| part.chars().next().is_some_and(|c| c.is_ascii_uppercase()))
+        .unwrap_or("unknown error");
+    let mut words = String::new();
+    for (i, c) in innermost.chars().enumerate() {
+        if c.is_ascii_uppercase() {
+            if i > 0 {
+                words.push(' ');
+            }
+            words.push(c.to_ascii_lowercase());
+        } else if c == '_' {
+            words.push(' ');
+        } else {
+            words.push(c);
         }
     }
-}
-
-/// Makes SIGHUP (the terminal closed) the same clean stop as SIGTERM: a thread turns it into a
-/// SIGTERM to this process, which iceoryx2's handler (installed by then) reports to every wait,
-/// so the process removes its iceoryx2 resources instead of dying with them in place.
-fn forward_sighup_as_sigterm() {
-    static ONCE: std::sync::Once = std::sync::Once::new();
-    ONCE.call_once(|| {
-        let Ok(mut signals) = signal_hook::iterator::Signals::new([signal_hook::consts::SIGHUP])
-        else {
-            return;
-        };
-        let _ = std::thread::Builder::new()
-            .name("sighup".into())
-            .spawn(move || {
-                for _ in signals.forever() {
-                    let _ = rustix::process::kill_process(
-                        rustix::process::getpid(),
-                        rustix::process::Signal::TERM,
-                    );
-                }
-            });
-    });
+    words
 }
 
 /// Removes the iceoryx2 resources of pipeline processes that died (kill -9, crash) about once
@@ -211,7 +197,8 @@ impl DeadNodeSweep {
             .is_none_or(|last| now.duration_since(last) >= Self::PERIOD)
         {
             self.last = Some(now);
-            let _ = node.try_cleanup_dead_nodes();
+            let lock = crate::heal::DomainLock::try_acquire(node.config());
+            crate::heal::sweep_dead_nodes(node, lock.held());
         }
     }
 }
@@ -225,5 +212,20 @@ mod tests {
         let names = ServiceNames::new("lateral-line/test-1/");
         assert_eq!(names.samples(), "lateral-line/test-1/samples");
         assert_eq!(names.results(), "lateral-line/test-1/results");
+    }
+
+    #[test]
+    fn iceoryx2_errors_read_as_words() {
+        use iceoryx2::service::builder::publish_subscribe::{
+            PublishSubscribeOpenError, PublishSubscribeOpenOrCreateError,
+        };
+        let e = PublishSubscribeOpenOrCreateError::PublishSubscribeOpenError(
+            PublishSubscribeOpenError::HangsInCreation,
+        );
+        assert_eq!(iox_words(&e), "hangs in creation");
+        assert_eq!(
+            iox_words(&PublishSubscribeOpenError::DoesNotSupportRequestedAmountOfPublishers),
+            "does not support requested amount of publishers"
+        );
     }
 }

@@ -11,18 +11,18 @@
 //!
 //! [`wait_loop`] hands each ready channel to the caller with the time the receiver noticed it
 //! (`woken_ns`, the end of the wait), and a tick at a fixed interval for housekeeping (silence
-//! reports, redraws, stop conditions). SIGINT/SIGTERM end the loop in every strategy.
+//! reports, redraws, stop conditions). A stop signal ([`crate::stop`]) ends the loop in every
+//! strategy: the waitset also watches the stop socket, and the flag is looked at every pass.
 
 use core::time::Duration;
 
 use iceoryx2::port::listener::Listener;
-use iceoryx2::prelude::{CallbackProgression, WaitSetBuilder, ipc};
-use iceoryx2::waitset::{WaitSet, WaitSetGuard, WaitSetRunResult};
-use iceoryx2_bb_posix::signal::SignalHandler;
+use iceoryx2::prelude::{CallbackProgression, SignalHandlingMode, WaitSetBuilder, ipc};
+use iceoryx2::waitset::{WaitSet, WaitSetGuard};
 
 use crate::clock::monotonic_ns;
 use crate::ports::{Channel, Receiver};
-use crate::service::IpcError;
+use crate::service::{IpcError, iox_words};
 
 /// Default polling window of [`WaitStrategy::Hybrid`], microseconds.
 pub const DEFAULT_SPIN_US: u64 = 200;
@@ -360,14 +360,21 @@ pub fn wait_loop(
     tick: Duration,
     mut on: impl FnMut(Wake) -> Flow,
 ) -> Result<Ended, IpcError> {
+    crate::stop::install();
     let waitset = WaitSetBuilder::new()
+        .signal_handling_mode(SignalHandlingMode::Disabled)
         .create::<ipc::Service>()
-        .map_err(|e| IpcError::Port(format!("waitset: {e:?}")))?;
+        .map_err(|e| IpcError::Port(format!("waitset: {}", iox_words(&e))))?;
     let guards = sources
         .iter()
         .map(|s| waitset.attach_notification(s.listener()))
         .collect::<Result<Vec<_>, _>>()
-        .map_err(|e| IpcError::Port(format!("waitset attachment: {e:?}")))?;
+        .map_err(|e| IpcError::Port(format!("waitset attachment: {}", iox_words(&e))))?;
+    // Attached last: the guards of the sources keep their indices.
+    let _stop_guard = crate::stop::watch()
+        .map(|watch| waitset.attach_notification(watch))
+        .transpose()
+        .map_err(|e| IpcError::Port(format!("waitset attachment: {}", iox_words(&e))))?;
     let mut state = LoopState::new(tick, sources.len());
     loop {
         let now = monotonic_ns();
@@ -416,10 +423,10 @@ impl LoopState {
     /// The termination check and the tick; `Some` when the loop ends.
     fn housekeeping(&mut self, now: u64, on: &mut impl FnMut(Wake) -> Flow) -> Option<Ended> {
         if now >= self.next_signal_check {
-            if SignalHandler::termination_requested() {
+            if crate::stop::requested() {
                 return Some(Ended::Signal);
             }
-            // A cheap check, but not on every poll.
+            // A cheap check (an atomic load), but not needed on every poll.
             self.next_signal_check = now + 1_000_000;
         }
         if now >= self.next_tick {
@@ -492,13 +499,14 @@ fn sleep_on_events(
             },
             timeout,
         )
-        .map_err(|e| IpcError::Transfer(format!("waitset: {e:?}")))?;
-    // iceoryx2 reports every EINTR as an interrupt, including the one after SIGSTOP/SIGCONT:
-    // only a real termination request ends the loop.
-    match outcome {
-        WaitSetRunResult::TerminationRequest => Ok(None),
-        WaitSetRunResult::Interrupt if SignalHandler::termination_requested() => Ok(None),
-        _ => Ok(Some(flow)),
+        .map_err(|e| IpcError::Transfer(format!("waitset: {}", iox_words(&e))))?;
+    // iceoryx2 reports every EINTR as an interrupt, including the one after SIGSTOP/SIGCONT,
+    // and the stop socket as an event of no source: only a stop request ends the loop.
+    let _ = outcome;
+    if crate::stop::requested() {
+        Ok(None)
+    } else {
+        Ok(Some(flow))
     }
 }
 

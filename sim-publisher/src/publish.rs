@@ -6,8 +6,8 @@
 //! backpressure allows). Message layout, buffer sizes and the loss policy live in
 //! [`pipeline`], shared with the receivers.
 //!
-//! Pacing sleeps through the iceoryx2 node ([`pipeline::sleep`]), which also reports
-//! SIGINT/SIGTERM/SIGHUP (but not the EINTR of SIGSTOP/SIGCONT):
+//! Pacing sleeps with [`pipeline::sleep`], which a stop signal (SIGTERM, SIGINT, SIGHUP,
+//! SIGQUIT; see [`pipeline::stop`]) ends at once, and nothing else does:
 //! a termination request ends the current wake early with [`WakeOutcome::Interrupted`] and the
 //! caller drops the publisher, which removes its iceoryx2 resources.
 
@@ -50,7 +50,7 @@ impl Pacing {
 pub enum WakeOutcome {
     /// Every sample of the wake was sent.
     Complete,
-    /// SIGINT or SIGTERM arrived; the wake was cut short.
+    /// A stop signal arrived; the wake was cut short.
     Interrupted,
 }
 
@@ -121,22 +121,14 @@ impl SamplePublisher {
         self.stats
     }
 
-    /// True once SIGINT or SIGTERM was received.
+    /// True once a stop signal was received.
     pub fn termination_requested(&self) -> bool {
-        pipeline::termination_requested(&self.node)
+        pipeline::termination_requested()
     }
 
-    /// Sleeps until `deadline` through the node, so signals interrupt the sleep.
+    /// Sleeps until `deadline`; false when a stop signal arrived (before or during the sleep).
     fn sleep_until(&self, deadline: std::time::Instant) -> bool {
-        loop {
-            let now = std::time::Instant::now();
-            if now >= deadline {
-                return !pipeline::termination_requested(&self.node);
-            }
-            if !pipeline::sleep(&self.node, deadline - now) {
-                return false;
-            }
-        }
+        pipeline::sleep(deadline.saturating_duration_since(std::time::Instant::now()))
     }
 
     /// Sends one wake: `samples` at interval `dt`, true label `truth`. Returns the wake id it
