@@ -40,5 +40,5 @@ fn main() -> std::process::ExitCode {
         Command::File(args) => file::run(args),
         Command::Run(args) => run::run(args),
     };
-    pipeline::cli::finish("classifier", outcome)
+    pipeline::cli::finish("classifier", pipeline::stop::excuse(outcome))
 }

@@ -2,7 +2,8 @@
 //!
 //! Order matters for "nothing lost": the inspector subscribes to the results first, then starts
 //! the classifier and waits for its ready line (its subscriber exists), then starts the stream.
-//! On exit — duration over, Ctrl-C, `q` in the UI, or a child dying — the stream is stopped
+//! On exit — duration over, the `--wakes` sent, a stop signal, `q` in the UI, or a child
+//! dying — the stream is stopped
 //! first, then the classifier, both with SIGTERM so they remove their iceoryx2 resources; the
 //! inspector's own resources go when it returns.
 
@@ -53,21 +54,27 @@ pub fn run(args: Args, names: &ServiceNames, mode: Mode) -> anyhow::Result<()> {
     };
     say(&domain.describe());
     let monitor = Monitor::new(names, mode == Mode::Tui, false)?;
-    let (mut classifier, ready) = Supervised::start(
+    let started = Supervised::start(
         "classifier",
         &binaries.classifier,
         &classifier_args(&args, names),
         &domain,
         None,
-    )?;
+    );
+    let Some((mut classifier, ready)) = unless_stopped(started)? else {
+        return Ok(());
+    };
     say(&ready);
-    let (mut stream, ready) = Supervised::start(
+    let started = Supervised::start(
         "sim-publisher",
         &binaries.sim_publisher,
         &stream_args(&args, names),
         &domain,
         None,
-    )?;
+    );
+    let Some((mut stream, ready)) = unless_stopped(started)? else {
+        return Ok(());
+    };
     say(&ready);
     let mut watch = StopWatch::new(args.duration.map(Duration::from_secs_f64));
     let stats = watch_with(monitor, names, mode, None, &mut || {
@@ -85,6 +92,16 @@ pub fn run(args: Args, names: &ServiceNames, mode: Mode) -> anyhow::Result<()> {
     match watch.died {
         Some(why) => anyhow::bail!("{why}"),
         None => Ok(()),
+    }
+}
+
+/// A child that could not start because a stop signal (sent to the whole process group, e.g.
+/// Ctrl-C) stopped it first is the demo's clean stop: `None`.
+fn unless_stopped<T>(started: anyhow::Result<T>) -> anyhow::Result<Option<T>> {
+    match started {
+        Ok(child) => Ok(Some(child)),
+        Err(_) if pipeline::stop::requested() => Ok(None),
+        Err(e) => Err(e),
     }
 }
 
@@ -120,11 +137,16 @@ fn stream_args(args: &Args, names: &ServiceNames) -> Vec<String> {
     stream_args
 }
 
-/// Decides when the demo ends: duration over, or a child exited.
+/// How long the demo waits for the last results once a finite stream (`--wakes`) ended: the
+/// classifier publishes a window's result as soon as its last samples arrive.
+const RESULTS_DRAIN: Duration = Duration::from_secs(1);
+
+/// Decides when the demo ends: duration over, a finite stream ended, or a child exited.
 struct StopWatch {
     started: Instant,
     duration: Option<Duration>,
-    stream_done: bool,
+    /// When the stream ended by itself (its `--wakes` were sent).
+    stream_done: Option<Instant>,
     /// Set when a child died: the demo then fails with that reason.
     died: Option<String>,
 }
@@ -134,7 +156,7 @@ impl StopWatch {
         Self {
             started: Instant::now(),
             duration,
-            stream_done: false,
+            stream_done: None,
             died: None,
         }
     }
@@ -155,16 +177,18 @@ impl StopWatch {
             }
             return Some(why);
         }
-        if !self.stream_done
-            && let Some(status) = stream.exited()
-        {
+        if let Some(done) = self.stream_done {
+            return (done.elapsed() >= RESULTS_DRAIN)
+                .then(|| "the stream's wakes were sent".into());
+        }
+        if let Some(status) = stream.exited() {
             if !status.success() {
                 let why = format!("sim-publisher exited ({status}){}", stream.tail_text());
                 self.died = Some(why.clone());
                 return Some(why);
             }
             // A finite stream (--wakes) ended: let the last results arrive, then stop.
-            self.stream_done = true;
+            self.stream_done = Some(Instant::now());
         }
         None
     }

@@ -89,5 +89,5 @@ fn main() -> std::process::ExitCode {
         Some(Command::Latency(args)) => latency::run(args, &names, cli.json),
         Some(Command::Throughput(args)) => throughput::run(args, &names, cli.json),
     };
-    pipeline::cli::finish("inspector", outcome)
+    pipeline::cli::finish("inspector", pipeline::stop::excuse(outcome))
 }

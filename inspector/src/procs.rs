@@ -150,29 +150,54 @@ impl Domain {
 
 /// File-name start of the private domains: `iox2_lldemo<inspector pid>_`.
 const DOMAIN_PREFIX: &str = "iox2_lldemo";
-const DOMAIN_ROOTS: [&str; 4] = [
+const DOMAIN_ROOTS: [&str; 5] = [
     "/dev/shm",
-    "/tmp/iceoryx2/nodes",
+    "/tmp/iceoryx2",
+    NODE_DIRS,
     "/tmp/iceoryx2/services",
     "/tmp",
 ];
 
-/// Removes every entry of the iceoryx2 locations whose file name `belongs`.
+/// iceoryx2's per-node directories (named by node id, not by prefix) hold files named with
+/// the prefix.
+const NODE_DIRS: &str = "/tmp/iceoryx2/nodes";
+
+/// Removes every entry of the iceoryx2 locations whose file name `belongs`, and such files in
+/// the per-node directories (then the directories, once empty).
 fn remove_domain_files(mut belongs: impl FnMut(&str) -> bool) {
     for root in DOMAIN_ROOTS {
         let Ok(entries) = std::fs::read_dir(root) else {
             continue;
         };
         for entry in entries.flatten() {
+            let path = entry.path();
             if belongs(&entry.file_name().to_string_lossy()) {
-                let path = entry.path();
                 let _ = if path.is_dir() {
                     std::fs::remove_dir_all(&path)
                 } else {
                     std::fs::remove_file(&path)
                 };
+            } else if root == NODE_DIRS && path.is_dir() {
+                remove_node_dir_files(&path, &mut belongs);
             }
         }
+    }
+}
+
+/// Removes the files of node directory `dir` whose name `belongs`, then `dir` if that left it
+/// empty (a directory holding other domains' files stays).
+fn remove_node_dir_files(dir: &Path, belongs: &mut impl FnMut(&str) -> bool) {
+    let Ok(entries) = std::fs::read_dir(dir) else {
+        return;
+    };
+    let mut removed = false;
+    for entry in entries.flatten() {
+        if belongs(&entry.file_name().to_string_lossy()) {
+            removed |= std::fs::remove_file(entry.path()).is_ok();
+        }
+    }
+    if removed {
+        let _ = std::fs::remove_dir(dir);
     }
 }
 

@@ -178,7 +178,9 @@ impl Channel for SampleBatch {
 }
 
 impl Channel for ClassificationResult {
-    const SINGLE_PUBLISHER: bool = false;
+    /// Two classifiers in one namespace would publish every window twice, and the inspector
+    /// count each twice: one classifier only.
+    const SINGLE_PUBLISHER: bool = true;
 
     fn service(names: &ServiceNames) -> String {
         names.results()

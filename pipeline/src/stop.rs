@@ -23,6 +23,7 @@ use std::time::Instant;
 
 use iceoryx2_bb_posix::file_descriptor::{FileDescriptor, FileDescriptorBased};
 use iceoryx2_bb_posix::file_descriptor_set::SynchronousMultiplexing;
+use iceoryx2_bb_posix::signal::{NonFatalFetchableSignal, SignalHandler};
 use signal_hook::consts::{SIGHUP, SIGINT, SIGQUIT, SIGTERM};
 
 /// The signals that ask a pipeline process to stop.
@@ -59,15 +60,23 @@ fn handlers() -> &'static Handlers {
     HANDLERS.get_or_init(|| {
         // iceoryx2 registers its handlers when its signal handler is first used: now, so that
         // it cannot replace ours later.
-        let _ = iceoryx2_bb_posix::signal::SignalHandler::last_signal();
+        let _ = SignalHandler::last_signal();
         let requested = std::sync::Arc::new(AtomicBool::new(false));
+        let watch = stop_socket();
         for signal in STOP_SIGNALS {
             let _ = signal_hook::flag::register(signal, std::sync::Arc::clone(&requested));
         }
-        Handlers {
-            requested,
-            watch: stop_socket(),
+        // A stop signal that came between iceoryx2's registration and ours went to iceoryx2's
+        // slot only: raised again, it reaches ours.
+        if let Some(
+            caught @ (NonFatalFetchableSignal::Terminate
+            | NonFatalFetchableSignal::Interrupt
+            | NonFatalFetchableSignal::TerminalQuit),
+        ) = SignalHandler::last_signal()
+        {
+            let _ = signal_hook::low_level::raise(caught as i32);
         }
+        Handlers { requested, watch }
     })
 }
 
@@ -112,6 +121,24 @@ pub fn sleep(timeout: Duration) -> bool {
             return true;
         }
         wait_readable(deadline - now);
+    }
+}
+
+/// A command's outcome with an iceoryx2 failure after a stop request counted as the clean stop
+/// it is: a stop that lands while a service is being set up can make iceoryx2 fail ("interrupt")
+/// before the process gets to look at the flag. A refused second publisher stays refused.
+pub fn excuse(outcome: anyhow::Result<()>) -> anyhow::Result<()> {
+    use crate::service::IpcError;
+    let from_the_stop = |e: &anyhow::Error| {
+        e.chain().any(|cause| {
+            cause
+                .downcast_ref::<IpcError>()
+                .is_some_and(|e| !matches!(e, IpcError::PublisherBusy(_)))
+        })
+    };
+    match outcome {
+        Err(e) if requested() && from_the_stop(&e) => Ok(()),
+        outcome => outcome,
     }
 }
 

@@ -56,5 +56,5 @@ fn main() -> std::process::ExitCode {
         Command::Report(args) => cli::report::run(args),
         Command::Stream(args) => cli::stream::run(args),
     };
-    pipeline::cli::finish("sim-publisher", outcome)
+    pipeline::cli::finish("sim-publisher", pipeline::stop::excuse(outcome))
 }
