@@ -129,22 +129,32 @@ pub fn sweep_dead_nodes(node: &Node<ipc::Service>, locked: bool) {
     let _ = node.try_cleanup_dead_nodes();
 }
 
-/// Ids of the node directories holding files of this domain (a node killed after writing its
-/// details but before its monitor token leaves one that iceoryx2 does not list).
+/// Ids of the nodes with files of this domain in the node directory: node directories holding
+/// its details, and monitor token files. A node killed before its monitor token was complete
+/// leaves files that iceoryx2 does not list.
 fn unlisted_node_dirs(config: &Config) -> Vec<u128> {
     let prefix = config.global.prefix.to_string();
     let nodes = PathBuf::from(config.global.node_dir().to_string());
     let Ok(entries) = std::fs::read_dir(&nodes) else {
         return Vec::new();
     };
-    entries
+    let mut ids: Vec<u128> = entries
         .flatten()
         .filter_map(|entry| {
-            let id = entry.file_name().to_str()?.parse::<u128>().ok()?;
+            let name = entry.file_name();
+            let name = name.to_str()?;
+            if let Some(token) = name.strip_prefix(&prefix) {
+                // `<prefix><id>.node_monitor...`
+                return token.split_once('.')?.0.parse().ok();
+            }
+            let id = name.parse::<u128>().ok()?;
             let details = entry.path().join(format!("{prefix}node.details"));
             details.exists().then_some(id)
         })
-        .collect()
+        .collect();
+    ids.sort_unstable();
+    ids.dedup();
+    ids
 }
 
 /// Removes the files of node `id` (its monitor token, and its directory's entries under this
