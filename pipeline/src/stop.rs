@@ -15,7 +15,7 @@
 //! ([`crate::service::create_node`], [`crate::wait`]).
 
 use core::time::Duration;
-use std::os::fd::{AsFd, AsRawFd, IntoRawFd};
+use std::os::fd::{AsFd, IntoRawFd};
 use std::os::unix::net::UnixStream;
 use std::sync::OnceLock;
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -62,19 +62,25 @@ fn handlers() -> &'static Handlers {
         // it cannot replace ours later.
         let _ = SignalHandler::last_signal();
         let requested = std::sync::Arc::new(AtomicBool::new(false));
-        let watch = stop_socket();
+        // The flag first: signal-hook runs a signal's actions in the order they were
+        // registered, so the flag is set before the socket becomes readable.
         for signal in STOP_SIGNALS {
             let _ = signal_hook::flag::register(signal, std::sync::Arc::clone(&requested));
         }
+        let watch = stop_socket();
         // A stop signal that came between iceoryx2's registration and ours went to iceoryx2's
-        // slot only: raised again, it reaches ours.
-        if let Some(
-            caught @ (NonFatalFetchableSignal::Terminate
-            | NonFatalFetchableSignal::Interrupt
-            | NonFatalFetchableSignal::TerminalQuit),
-        ) = SignalHandler::last_signal()
-        {
-            let _ = signal_hook::low_level::raise(caught as i32);
+        // slot only, and one that came between the flag's and the socket's set only the flag:
+        // raised again, it reaches both.
+        let missed = matches!(
+            SignalHandler::last_signal(),
+            Some(
+                NonFatalFetchableSignal::Terminate
+                    | NonFatalFetchableSignal::Interrupt
+                    | NonFatalFetchableSignal::TerminalQuit
+            )
+        );
+        if missed || requested.load(Ordering::SeqCst) {
+            let _ = signal_hook::low_level::raise(SIGTERM);
         }
         Handlers { requested, watch }
     })
@@ -120,8 +126,15 @@ pub fn sleep(timeout: Duration) -> bool {
         if now >= deadline {
             return true;
         }
-        wait_readable(deadline - now);
+        if wait_readable(deadline - now) {
+            return false;
+        }
     }
+}
+
+/// Records a stop that a waitset saw on the [`watch`] socket (the flag is set first anyway).
+pub fn seen_on_watch() {
+    handlers().requested.store(true, Ordering::SeqCst);
 }
 
 /// A command's outcome with an iceoryx2 failure after a stop request counted as the clean stop
@@ -145,14 +158,14 @@ pub fn excuse(outcome: anyhow::Result<()>) -> anyhow::Result<()> {
 /// Longest sleep without looking at the flag when the stop socket is missing.
 const FLAG_LOOK: Duration = Duration::from_millis(20);
 
-/// Waits until the stop socket is readable or `timeout` passed (or a signal interrupted).
-fn wait_readable(timeout: Duration) {
+/// Waits until the stop socket is readable or `timeout` passed (or a signal interrupted);
+/// true when it is readable (a stop was requested).
+fn wait_readable(timeout: Duration) -> bool {
     let Some(watch) = watch() else {
         std::thread::sleep(timeout.min(FLAG_LOOK));
-        return;
+        return false;
     };
     let fd = watch.readable.as_fd();
-    debug_assert!(fd.as_raw_fd() >= 0);
     let mut fds = [rustix::event::PollFd::new(
         &fd,
         rustix::event::PollFlags::IN,
@@ -162,7 +175,11 @@ fn wait_readable(timeout: Duration) {
         tv_nsec: i64::from(timeout.subsec_nanos()),
     };
     // EINTR (another signal) and timeouts both return to the caller, which looks again.
-    let _ = rustix::event::poll(&mut fds, Some(&timespec));
+    let readable = matches!(rustix::event::poll(&mut fds, Some(&timespec)), Ok(n) if n > 0);
+    if readable {
+        seen_on_watch();
+    }
+    readable
 }
 
 #[cfg(test)]

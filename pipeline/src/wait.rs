@@ -371,7 +371,7 @@ pub fn wait_loop(
         .collect::<Result<Vec<_>, _>>()
         .map_err(|e| IpcError::Port(format!("waitset attachment: {}", iox_words(&e))))?;
     // Attached last: the guards of the sources keep their indices.
-    let _stop_guard = crate::stop::watch()
+    let stop_guard = crate::stop::watch()
         .map(|watch| waitset.attach_notification(watch))
         .transpose()
         .map_err(|e| IpcError::Port(format!("waitset attachment: {}", iox_words(&e))))?;
@@ -387,7 +387,12 @@ pub fn wait_loop(
             }
             HybridStep::SleepUntil(until) => {
                 let timeout = Duration::from_nanos(until.saturating_sub(now));
-                match sleep_on_events(&waitset, &guards, &mut state.predictors, timeout, &mut on)? {
+                let waited = Waited {
+                    waitset: &waitset,
+                    guards: &guards,
+                    stop_guard: stop_guard.as_ref(),
+                };
+                match sleep_on_events(&waited, &mut state.predictors, timeout, &mut on)? {
                     Some(flow) => flow,
                     None => return Ok(Ended::Signal),
                 }
@@ -472,21 +477,32 @@ impl LoopState {
     }
 }
 
+/// The waitset of a [`wait_loop`] and its attachments.
+struct Waited<'r, 'w, 'a> {
+    waitset: &'r WaitSet<ipc::Service>,
+    guards: &'r [WaitSetGuard<'w, 'a, ipc::Service>],
+    /// The stop socket's attachment ([`crate::stop::watch`]).
+    stop_guard: Option<&'r WaitSetGuard<'w, 'a, ipc::Service>>,
+}
+
 /// Sleeps in the waitset for at most `timeout`, handing every channel with an event to `on`;
-/// `None` when a termination signal ended the sleep.
+/// `None` when a stop signal ended the sleep.
 fn sleep_on_events(
-    waitset: &WaitSet<ipc::Service>,
-    guards: &[WaitSetGuard<ipc::Service>],
+    waited: &Waited<'_, '_, '_>,
     predictors: &mut [ArrivalPredictor],
     timeout: Duration,
     on: &mut impl FnMut(Wake) -> Flow,
 ) -> Result<Option<Flow>, IpcError> {
     let mut flow = Flow::Continue;
-    let outcome = waitset
+    waited
+        .waitset
         .wait_and_process_once_with_timeout(
             |id| {
                 let woken_ns = monotonic_ns();
-                for (source, guard) in guards.iter().enumerate() {
+                if waited.stop_guard.is_some_and(|g| id.has_event_from(g)) {
+                    crate::stop::seen_on_watch();
+                }
+                for (source, guard) in waited.guards.iter().enumerate() {
                     if id.has_event_from(guard) {
                         predictors[source].observe(woken_ns);
                         flow = on(Wake::Ready { source, woken_ns });
@@ -500,9 +516,8 @@ fn sleep_on_events(
             timeout,
         )
         .map_err(|e| IpcError::Transfer(format!("waitset: {}", iox_words(&e))))?;
-    // iceoryx2 reports every EINTR as an interrupt, including the one after SIGSTOP/SIGCONT,
-    // and the stop socket as an event of no source: only a stop request ends the loop.
-    let _ = outcome;
+    // iceoryx2 reports every EINTR as an interrupt, including the one after SIGSTOP/SIGCONT:
+    // only a stop request ends the loop.
     if crate::stop::requested() {
         Ok(None)
     } else {
