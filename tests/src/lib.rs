@@ -404,3 +404,49 @@ pub fn field(line: &str, key: &str) -> u64 {
 pub fn json(line: &str) -> serde_json::Value {
     serde_json::from_str(line).unwrap_or_else(|e| panic!("not JSON ({e}): {line}"))
 }
+
+/// Whether process `pid` catches `signal` (its `SigCgt` mask in `/proc/PID/status` has it).
+/// False once the process is gone.
+pub fn catches(pid: u32, signal: rustix::process::Signal) -> bool {
+    let Ok(status) = std::fs::read_to_string(format!("/proc/{pid}/status")) else {
+        return false;
+    };
+    status
+        .lines()
+        .find_map(|l| l.strip_prefix("SigCgt:"))
+        .and_then(|mask| u64::from_str_radix(mask.trim(), 16).ok())
+        .is_some_and(|mask| mask & (1 << (signal.as_raw() - 1)) != 0)
+}
+
+/// Waits (at most [`PATIENCE`]) until `child` catches SIGHUP, which only the pipeline's own stop
+/// handlers do (iceoryx2 does not): from then on a stop signal must be a clean stop. False if
+/// the child exited first.
+pub fn wait_until_catching_stops(child: &mut Child) -> bool {
+    let started = std::time::Instant::now();
+    while started.elapsed() < PATIENCE {
+        if catches(child.id(), rustix::process::Signal::HUP) {
+            return true;
+        }
+        if child.try_wait().ok().flatten().is_some() {
+            return false;
+        }
+        std::thread::sleep(Duration::from_micros(200));
+    }
+    false
+}
+
+/// Waits for `child` to exit, killing it (and panicking) after [`PATIENCE`].
+pub fn exit_within_patience(child: &mut Child, what: &str) -> ExitStatus {
+    let started = std::time::Instant::now();
+    loop {
+        if let Some(status) = child.try_wait().expect("waiting for child") {
+            return status;
+        }
+        if started.elapsed() > PATIENCE {
+            let _ = child.kill();
+            let _ = child.wait();
+            panic!("{what}: did not exit within {PATIENCE:?}");
+        }
+        std::thread::sleep(Duration::from_millis(1));
+    }
+}
