@@ -18,7 +18,8 @@
 //!
 //! The node waits for samples as `--wait` says (default: asleep in an iceoryx2 WaitSet on the
 //! samples' event; `spin`, `hybrid`: see `pipeline::wait`), reports silence, and exits cleanly
-//! on SIGINT/SIGTERM/SIGHUP, removing its iceoryx2 resources. SIGSTOP/SIGCONT is not a stop.
+//! on SIGINT/SIGTERM/SIGHUP/SIGQUIT (`pipeline::stop`), removing its iceoryx2 resources.
+//! SIGSTOP/SIGCONT is not a stop. A second `classifier run` in the namespace is refused.
 //! Its summary counts the windows it could not classify, by reason.
 
 use std::collections::VecDeque;
