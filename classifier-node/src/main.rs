@@ -31,6 +31,8 @@ enum Command {
 }
 
 fn main() -> std::process::ExitCode {
+    // First: a stop signal from now on is a clean stop, never lost (see `pipeline::stop`).
+    pipeline::stop::install();
     let cli: Cli = match pipeline::cli::parse_or_exit("classifier") {
         Ok(cli) => cli,
         Err(code) => return code,
@@ -39,5 +41,5 @@ fn main() -> std::process::ExitCode {
         Command::File(args) => file::run(args),
         Command::Run(args) => run::run(args),
     };
-    pipeline::cli::finish("classifier", outcome)
+    pipeline::cli::finish("classifier", pipeline::stop::excuse(outcome))
 }

@@ -71,6 +71,8 @@ enum Command {
 }
 
 fn main() -> std::process::ExitCode {
+    // First: a stop signal from now on is a clean stop, never lost (see `pipeline::stop`).
+    pipeline::stop::install();
     let cli: Cli = match pipeline::cli::parse_or_exit("inspector") {
         Ok(cli) => cli,
         Err(code) => return code,
@@ -89,5 +91,5 @@ fn main() -> std::process::ExitCode {
         Some(Command::Latency(args)) => latency::run(args, &names, cli.json),
         Some(Command::Throughput(args)) => throughput::run(args, &names, cli.json),
     };
-    pipeline::cli::finish("inspector", outcome)
+    pipeline::cli::finish("inspector", pipeline::stop::excuse(outcome))
 }

@@ -11,18 +11,18 @@
 //!
 //! [`wait_loop`] hands each ready channel to the caller with the time the receiver noticed it
 //! (`woken_ns`, the end of the wait), and a tick at a fixed interval for housekeeping (silence
-//! reports, redraws, stop conditions). SIGINT/SIGTERM end the loop in every strategy.
+//! reports, redraws, stop conditions). A stop signal ([`crate::stop`]) ends the loop in every
+//! strategy: the waitset also watches the stop socket, and the flag is looked at every pass.
 
 use core::time::Duration;
 
 use iceoryx2::port::listener::Listener;
-use iceoryx2::prelude::{CallbackProgression, WaitSetBuilder, ipc};
-use iceoryx2::waitset::{WaitSet, WaitSetGuard, WaitSetRunResult};
-use iceoryx2_bb_posix::signal::SignalHandler;
+use iceoryx2::prelude::{CallbackProgression, SignalHandlingMode, WaitSetBuilder, ipc};
+use iceoryx2::waitset::{WaitSet, WaitSetGuard};
 
 use crate::clock::monotonic_ns;
 use crate::ports::{Channel, Receiver};
-use crate::service::IpcError;
+use crate::service::{IpcError, iox_words};
 
 /// Default polling window of [`WaitStrategy::Hybrid`], microseconds.
 pub const DEFAULT_SPIN_US: u64 = 200;
@@ -360,14 +360,21 @@ pub fn wait_loop(
     tick: Duration,
     mut on: impl FnMut(Wake) -> Flow,
 ) -> Result<Ended, IpcError> {
+    crate::stop::install();
     let waitset = WaitSetBuilder::new()
+        .signal_handling_mode(SignalHandlingMode::Disabled)
         .create::<ipc::Service>()
-        .map_err(|e| IpcError::Port(format!("waitset: {e:?}")))?;
+        .map_err(|e| IpcError::Port(format!("waitset: {}", iox_words(&e))))?;
     let guards = sources
         .iter()
         .map(|s| waitset.attach_notification(s.listener()))
         .collect::<Result<Vec<_>, _>>()
-        .map_err(|e| IpcError::Port(format!("waitset attachment: {e:?}")))?;
+        .map_err(|e| IpcError::Port(format!("waitset attachment: {}", iox_words(&e))))?;
+    // Attached last: the guards of the sources keep their indices.
+    let stop_guard = crate::stop::watch()
+        .map(|watch| waitset.attach_notification(watch))
+        .transpose()
+        .map_err(|e| IpcError::Port(format!("waitset attachment: {}", iox_words(&e))))?;
     let mut state = LoopState::new(tick, sources.len());
     loop {
         let now = monotonic_ns();
@@ -380,7 +387,12 @@ pub fn wait_loop(
             }
             HybridStep::SleepUntil(until) => {
                 let timeout = Duration::from_nanos(until.saturating_sub(now));
-                match sleep_on_events(&waitset, &guards, &mut state.predictors, timeout, &mut on)? {
+                let waited = Waited {
+                    waitset: &waitset,
+                    guards: &guards,
+                    stop_guard: stop_guard.as_ref(),
+                };
+                match sleep_on_events(&waited, &mut state.predictors, timeout, &mut on)? {
                     Some(flow) => flow,
                     None => return Ok(Ended::Signal),
                 }
@@ -416,10 +428,10 @@ impl LoopState {
     /// The termination check and the tick; `Some` when the loop ends.
     fn housekeeping(&mut self, now: u64, on: &mut impl FnMut(Wake) -> Flow) -> Option<Ended> {
         if now >= self.next_signal_check {
-            if SignalHandler::termination_requested() {
+            if crate::stop::requested() {
                 return Some(Ended::Signal);
             }
-            // A cheap check, but not on every poll.
+            // A cheap check (an atomic load), but not needed on every poll.
             self.next_signal_check = now + 1_000_000;
         }
         if now >= self.next_tick {
@@ -465,21 +477,32 @@ impl LoopState {
     }
 }
 
+/// The waitset of a [`wait_loop`] and its attachments.
+struct Waited<'r, 'w, 'a> {
+    waitset: &'r WaitSet<ipc::Service>,
+    guards: &'r [WaitSetGuard<'w, 'a, ipc::Service>],
+    /// The stop socket's attachment ([`crate::stop::watch`]).
+    stop_guard: Option<&'r WaitSetGuard<'w, 'a, ipc::Service>>,
+}
+
 /// Sleeps in the waitset for at most `timeout`, handing every channel with an event to `on`;
-/// `None` when a termination signal ended the sleep.
+/// `None` when a stop signal ended the sleep.
 fn sleep_on_events(
-    waitset: &WaitSet<ipc::Service>,
-    guards: &[WaitSetGuard<ipc::Service>],
+    waited: &Waited<'_, '_, '_>,
     predictors: &mut [ArrivalPredictor],
     timeout: Duration,
     on: &mut impl FnMut(Wake) -> Flow,
 ) -> Result<Option<Flow>, IpcError> {
     let mut flow = Flow::Continue;
-    let outcome = waitset
+    waited
+        .waitset
         .wait_and_process_once_with_timeout(
             |id| {
                 let woken_ns = monotonic_ns();
-                for (source, guard) in guards.iter().enumerate() {
+                if waited.stop_guard.is_some_and(|g| id.has_event_from(g)) {
+                    crate::stop::seen_on_watch();
+                }
+                for (source, guard) in waited.guards.iter().enumerate() {
                     if id.has_event_from(guard) {
                         predictors[source].observe(woken_ns);
                         flow = on(Wake::Ready { source, woken_ns });
@@ -492,13 +515,13 @@ fn sleep_on_events(
             },
             timeout,
         )
-        .map_err(|e| IpcError::Transfer(format!("waitset: {e:?}")))?;
+        .map_err(|e| IpcError::Transfer(format!("waitset: {}", iox_words(&e))))?;
     // iceoryx2 reports every EINTR as an interrupt, including the one after SIGSTOP/SIGCONT:
-    // only a real termination request ends the loop.
-    match outcome {
-        WaitSetRunResult::TerminationRequest => Ok(None),
-        WaitSetRunResult::Interrupt if SignalHandler::termination_requested() => Ok(None),
-        _ => Ok(Some(flow)),
+    // only a stop request ends the loop.
+    if crate::stop::requested() {
+        Ok(None)
+    } else {
+        Ok(Some(flow))
     }
 }
 

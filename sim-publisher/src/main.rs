@@ -40,6 +40,8 @@ enum Command {
 }
 
 fn main() -> std::process::ExitCode {
+    // First: a stop signal from now on is a clean stop, never lost (see `pipeline::stop`).
+    pipeline::stop::install();
     let cli: Cli = match pipeline::cli::parse_or_exit("sim-publisher") {
         Ok(cli) => cli,
         Err(code) => return code,
@@ -54,5 +56,5 @@ fn main() -> std::process::ExitCode {
         Command::Report(args) => cli::report::run(args),
         Command::Stream(args) => cli::stream::run(args),
     };
-    pipeline::cli::finish("sim-publisher", outcome)
+    pipeline::cli::finish("sim-publisher", pipeline::stop::excuse(outcome))
 }
