@@ -287,22 +287,7 @@ impl SensorModel {
         let sensor = body.sensor_panel(c.sensor_x, c.side);
         let panels = &body.geometry().panels;
         let n = panels.len();
-        let ps = &panels[sensor];
-        let g: Vec<f64> = (0..n)
-            .map(|p| {
-                let own = if p == sensor {
-                    ps.sheet_sign() / (2.0 * ps.length)
-                } else {
-                    0.0
-                };
-                dot(body.influence(sensor, p), ps.tangent) + own
-            })
-            .collect();
-        let w = body.solve_transpose(&g);
-        let mut w_u: Vec<f64> = (0..n).map(|i| -w[i] * panels[i].normal.re).collect();
-        let mut w_v: Vec<f64> = (0..n).map(|i| -w[i] * panels[i].normal.im).collect();
-        w_u[sensor] += ps.tangent.re;
-        w_v[sensor] += ps.tangent.im;
+        let (w_u, w_v) = sensor_weights(&body, sensor);
         let k = 2.0 * PI / c.strip_period;
         // Pad to whole SIMD chunks with weightless points (numerator 0, denominator 2 + 2 eps).
         let mut chunks = vec![PointChunk::PADDING; n.div_ceil(LANES)];
@@ -481,135 +466,26 @@ impl SensorModel {
         known_label: Option<Option<WakeLabel>>,
         h_over_l: f64,
     ) -> Result<RecordedSignal, SignalError> {
-        spec.validate()?;
-        if !(warmup.is_finite() && warmup >= 0.0) {
-            return Err(SignalError::Warmup(warmup));
-        }
-        let h = h_over_l * self.config.strip_period;
-        let mut run = match *spec {
-            WakeSpec::TwoS {
-                kind,
-                gamma_abs,
-                phase,
-            } => self.run_two_s(kind, gamma_abs, phase, h, record),
-            WakeSpec::TwoP {
-                gamma,
-                impulse_p,
-                x0,
-                y0,
-                strength_s,
-            } => self.run_two_p(
-                TwoPStart {
-                    gamma,
-                    impulse_p,
-                    x0,
-                    y0,
-                    strength_s,
-                },
-                h,
-                warmup,
-                record,
-            )?,
-        };
-        run.signal.label = known_label.unwrap_or_else(|| spec.truth_label());
-        Ok(run)
-    }
-
-    /// A 2S street translating rigidly, its closest vortex `h` below the body (label unset).
-    fn run_two_s(
-        &self,
-        kind: StreetKind,
-        gamma_abs: f64,
-        phase: f64,
-        h: f64,
-        record: bool,
-    ) -> RecordedSignal {
         let c = &self.config;
-        let l = c.strip_period;
         let mut samples = Vec::with_capacity(c.samples);
         let mut positions = Vec::new();
         let mut strengths = Vec::new();
-        for i in 0..c.samples {
-            let v = street_vortices(kind, gamma_abs, phase, h, l, i as f64 * c.dt);
-            samples.push(self.u_prime(&v));
+        let walk = walk_wake(c, spec, warmup, h_over_l, false, &mut |v, _| {
+            samples.push(self.u_prime(v));
             if record {
                 positions.extend(v.iter().map(|v| v.z));
+            }
+            if strengths.is_empty() {
                 strengths = v.iter().map(|v| v.gamma).collect();
             }
-        }
-        if strengths.is_empty() {
-            strengths = street_vortices(kind, gamma_abs, phase, h, l, 0.0)
-                .iter()
-                .map(|v| v.gamma)
-                .collect();
-        }
-        RecordedSignal {
-            signal: Signal {
-                samples,
-                dt: c.dt,
-                label: None,
-                energy_drift: 0.0,
-                substeps: 0,
-            },
-            trajectory: Trajectory {
-                strengths,
-                positions,
-            },
-        }
-    }
-
-    /// A 2P wake integrated in its reduced form, placed so that its highest vortex over the
-    /// window is `h` below the body (label unset).
-    fn run_two_p(
-        &self,
-        start: TwoPStart,
-        h: f64,
-        warmup: f64,
-        record: bool,
-    ) -> Result<RecordedSignal, SignalError> {
-        let c = &self.config;
-        let l = c.strip_period;
-        let TwoPStart {
-            gamma,
-            impulse_p,
-            x0,
-            y0,
-            strength_s,
-        } = start;
-        let run = integrate_two_p(
-            gamma, impulse_p, x0, y0, strength_s, l, warmup, c.dt, c.samples,
-        )?;
-        // Placement: glide axis at y = 0, so the highest vortex is max |y_1|, |y_2|.
-        let top = run
-            .states
-            .iter()
-            .map(|z| z[0].im.abs().max(z[1].im.abs()))
-            .fold(f64::MIN, f64::max);
-        let shift = -h - top;
-        let strengths = vec![
-            gamma * strength_s,
-            (1.0 - gamma) * strength_s,
-            -gamma * strength_s,
-            -(1.0 - gamma) * strength_s,
-        ];
-        let mut samples = Vec::with_capacity(c.samples);
-        let mut positions = Vec::new();
-        for (i, z) in run.states.iter().enumerate() {
-            let offset = C64::new(warmup + i as f64 * c.dt, shift);
-            let mut v = pair::vortices_of(*z, gamma, strength_s, l);
-            v.iter_mut().for_each(|v| v.z += offset);
-            samples.push(self.u_prime(&v));
-            if record {
-                positions.extend(v.iter().map(|v| v.z));
-            }
-        }
+        })?;
         Ok(RecordedSignal {
             signal: Signal {
                 samples,
                 dt: c.dt,
-                label: None,
-                energy_drift: run.drift,
-                substeps: run.substeps,
+                label: known_label.unwrap_or_else(|| spec.truth_label()),
+                energy_drift: walk.energy_drift,
+                substeps: walk.substeps,
             },
             trajectory: Trajectory {
                 strengths,
@@ -617,6 +493,176 @@ impl SensorModel {
             },
         })
     }
+}
+
+/// What [`walk_wake`] reports besides the instants it visits.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Walk {
+    /// See [`Signal::energy_drift`].
+    pub energy_drift: f64,
+    /// See [`Signal::substeps`].
+    pub substeps: u32,
+}
+
+/// Walks one wake over the window of `config`: calls `visit(vortices, velocities)` at every
+/// sample instant, in order, with the wake placed in its own frame (travelling along +x, the
+/// closest vortex `h_over_l` L below the chord line, conventions §5-6). `velocities` (the
+/// body-frame velocity of each vortex: `U_inf` plus its induced velocity) is filled only when
+/// `with_velocity` is set, and is empty otherwise. `warmup` applies to 2P.
+///
+/// This is the one place wakes are advanced and placed: the single sensor and the array both
+/// read their instants from it, so they see the same vortices bit for bit.
+pub fn walk_wake(
+    config: &SensorConfig,
+    spec: &WakeSpec,
+    warmup: f64,
+    h_over_l: f64,
+    with_velocity: bool,
+    visit: &mut dyn FnMut(&[Vortex], &[C64]),
+) -> Result<Walk, SignalError> {
+    spec.validate()?;
+    if !(warmup.is_finite() && warmup >= 0.0) {
+        return Err(SignalError::Warmup(warmup));
+    }
+    let h = h_over_l * config.strip_period;
+    match *spec {
+        WakeSpec::TwoS {
+            kind,
+            gamma_abs,
+            phase,
+        } => Ok(walk_two_s(
+            config,
+            kind,
+            gamma_abs,
+            phase,
+            h,
+            with_velocity,
+            visit,
+        )),
+        WakeSpec::TwoP {
+            gamma,
+            impulse_p,
+            x0,
+            y0,
+            strength_s,
+        } => walk_two_p(
+            config,
+            TwoPStart {
+                gamma,
+                impulse_p,
+                x0,
+                y0,
+                strength_s,
+            },
+            h,
+            warmup,
+            with_velocity,
+            visit,
+        ),
+    }
+}
+
+/// A 2S street translating rigidly, its closest vortex `h` below the body.
+fn walk_two_s(
+    c: &SensorConfig,
+    kind: StreetKind,
+    gamma_abs: f64,
+    phase: f64,
+    h: f64,
+    with_velocity: bool,
+    visit: &mut dyn FnMut(&[Vortex], &[C64]),
+) -> Walk {
+    let l = c.strip_period;
+    // Both rows move with U_inf + drift.
+    let u = C64::new(
+        1.0 + crate::wake::street::drift_speed(kind, gamma_abs, l),
+        0.0,
+    );
+    let velocities = if with_velocity {
+        vec![u; 2]
+    } else {
+        Vec::new()
+    };
+    for i in 0..c.samples {
+        let v = street_vortices(kind, gamma_abs, phase, h, l, i as f64 * c.dt);
+        visit(&v, &velocities);
+    }
+    Walk {
+        energy_drift: 0.0,
+        substeps: 0,
+    }
+}
+
+/// A 2P wake integrated in its reduced form, placed so that its highest vortex over the window
+/// is `h` below the body.
+fn walk_two_p(
+    c: &SensorConfig,
+    start: TwoPStart,
+    h: f64,
+    warmup: f64,
+    with_velocity: bool,
+    visit: &mut dyn FnMut(&[Vortex], &[C64]),
+) -> Result<Walk, SignalError> {
+    let l = c.strip_period;
+    let TwoPStart {
+        gamma,
+        impulse_p,
+        x0,
+        y0,
+        strength_s,
+    } = start;
+    let run = integrate_two_p(
+        gamma, impulse_p, x0, y0, strength_s, l, warmup, c.dt, c.samples,
+    )?;
+    // Placement: glide axis at y = 0, so the highest vortex is max |y_1|, |y_2|.
+    let top = run
+        .states
+        .iter()
+        .map(|z| z[0].im.abs().max(z[1].im.abs()))
+        .fold(f64::MIN, f64::max);
+    let shift = -h - top;
+    let mut velocities = Vec::new();
+    for (i, z) in run.states.iter().enumerate() {
+        let offset = C64::new(warmup + i as f64 * c.dt, shift);
+        let mut v = pair::vortices_of(*z, gamma, strength_s, l);
+        v.iter_mut().for_each(|v| v.z += offset);
+        if with_velocity {
+            // The glide symmetry carries over to the velocities: w_3 = conj(w_1), w_4 = conj(w_2).
+            let (w1, w2) = pair::glide_velocity(z[0], z[1], gamma, strength_s, l);
+            let one = C64::new(1.0, 0.0);
+            velocities = vec![one + w1, one + w2, one + w1.conj(), one + w2.conj()];
+        }
+        visit(&v, &velocities);
+    }
+    Ok(Walk {
+        energy_drift: run.drift,
+        substeps: run.substeps,
+    })
+}
+
+/// The weights `(W_u, W_v)` of the U' functional of the collocation point `sensor`:
+/// `U' = sum_c W_u[c] u_c + W_v[c] v_c` over the body-frame wake velocity at the collocation
+/// points (one adjoint solve `A^T w = g`, see the module documentation).
+pub fn sensor_weights(body: &PanelBody, sensor: usize) -> (Vec<f64>, Vec<f64>) {
+    let panels = &body.geometry().panels;
+    let n = panels.len();
+    let ps = &panels[sensor];
+    let g: Vec<f64> = (0..n)
+        .map(|p| {
+            let own = if p == sensor {
+                ps.sheet_sign() / (2.0 * ps.length)
+            } else {
+                0.0
+            };
+            dot(body.influence(sensor, p), ps.tangent) + own
+        })
+        .collect();
+    let w = body.solve_transpose(&g);
+    let mut w_u: Vec<f64> = (0..n).map(|i| -w[i] * panels[i].normal.re).collect();
+    let mut w_v: Vec<f64> = (0..n).map(|i| -w[i] * panels[i].normal.im).collect();
+    w_u[sensor] += ps.tangent.re;
+    w_v[sensor] += ps.tangent.im;
+    (w_u, w_v)
 }
 
 /// The parameters of a 2P wake's reduced problem ([`WakeSpec::TwoP`]'s fields).
