@@ -16,8 +16,11 @@
 //! - [`signal`]: U' is the fluid-side tangential speed at one collocation point minus its
 //!   freestream value; being linear in the wake velocity, it is a precomputed functional
 //!   ([`signal::SensorModel`]), cheap enough to simulate thousands of wakes.
+//! - [`array`]: the wake on either side and yawed, arrays of velocity and canal-pressure
+//!   channels on both flanks (the default lateral line), the array envelope.
 //! - [`dataset`]: the seeded benchmark protocol (labelled draws, parallel generation, file format).
 
+pub mod array;
 pub mod body;
 pub mod dataset;
 pub mod signal;
