@@ -417,6 +417,28 @@ pub struct BenchReport {
     pub functional_speedup: f64,
     /// Largest relative energy drift over the 2P windows.
     pub max_energy_drift: f64,
+    /// The default lateral line against the single sensor on the array envelope's wakes.
+    pub array: ArrayBench,
+}
+
+/// The default lateral line's cost against one sensor's, side by side in one run: the same
+/// array-envelope wakes (5 x per_regime), each simulated serially once by the single sensor
+/// (U' at x/c = 0.5, the paper geometry's placement) and once by the lateral line (its own side
+/// and yaw, the model built per wake), interleaved so both see the same machine load.
+#[derive(Clone, Debug, Serialize)]
+pub struct ArrayBench {
+    /// Channels of the lateral line.
+    pub channels: usize,
+    /// Wakes timed.
+    pub wakes: usize,
+    /// Single sensor, all wakes, seconds.
+    pub single_seconds: f64,
+    /// Lateral line (model construction included), all wakes, seconds.
+    pub array_seconds: f64,
+    /// array / single: the cost of a lateral-line window in single-sensor windows.
+    pub ratio: f64,
+    /// The same ratio over the 2S wakes only (no integration to share).
+    pub ratio_2s: f64,
 }
 
 /// Times the making of `5 per_regime` labelled realizations (the paper's set is
@@ -432,6 +454,7 @@ pub fn benchmark(
     let serial = time_serial(&model, &parallel.draws)?;
     let (functional_ns_per_sample, direct_ns_per_sample) = time_sensor_functional(&model, config);
     let total_seconds = parallel.draw_seconds + parallel.simulate_seconds;
+    let array = time_array(&model, per_regime, seed)?;
     let simulate_serial_seconds = serial.two_s_seconds + serial.two_p_seconds;
     let samples = config.samples;
     Ok(BenchReport {
@@ -450,6 +473,62 @@ pub fn benchmark(
         direct_ns_per_sample,
         functional_speedup: direct_ns_per_sample / functional_ns_per_sample,
         max_energy_drift: serial.max_energy_drift,
+        array,
+    })
+}
+
+/// See [`ArrayBench`].
+fn time_array(
+    model: &SensorModel,
+    per_regime: usize,
+    seed: u64,
+) -> Result<ArrayBench, SignalError> {
+    use crate::array::envelope::array_draws;
+    use crate::array::{ArrayError, ArrayModel, ChannelList};
+    use std::time::Instant;
+    let config = model.config();
+    let list = ChannelList::lateral_line();
+    let draws = array_draws(per_regime, seed, config.strip_period);
+    let unwrap = |e: ArrayError| match e {
+        ArrayError::Signal(s) => s,
+        _ => SignalError::Config,
+    };
+    let (mut single, mut array, mut single_2s, mut array_2s) = (0.0, 0.0, 0.0, 0.0);
+    for d in &draws {
+        let t0 = Instant::now();
+        let s = model.simulate_placed(
+            &d.draw.spec,
+            d.draw.warmup,
+            Some(d.draw.label),
+            d.h_over_l(),
+        )?;
+        let t1 = Instant::now();
+        let m = ArrayModel::new(config, d.geometry, &list).map_err(unwrap)?;
+        let a = m
+            .simulate(
+                &d.draw.spec,
+                d.draw.warmup,
+                Some(d.draw.label),
+                d.h_over_l(),
+            )
+            .map_err(unwrap)?;
+        let t2 = Instant::now();
+        std::hint::black_box((s, a));
+        let (ts, ta) = ((t1 - t0).as_secs_f64(), (t2 - t1).as_secs_f64());
+        single += ts;
+        array += ta;
+        if matches!(d.draw.spec, WakeSpec::TwoS { .. }) {
+            single_2s += ts;
+            array_2s += ta;
+        }
+    }
+    Ok(ArrayBench {
+        channels: list.len(),
+        wakes: draws.len(),
+        single_seconds: single,
+        array_seconds: array,
+        ratio: array / single,
+        ratio_2s: array_2s / single_2s,
     })
 }
 

@@ -74,6 +74,33 @@ impl Default for SensorConfig {
     }
 }
 
+impl SensorConfig {
+    /// Checks the window, the sensor position, L, h and epsilon (the body's own checks come
+    /// when it is built).
+    pub fn validate(&self) -> Result<(), SignalError> {
+        let c = self;
+        if c.samples == 0 {
+            return Err(SignalError::NoSamples);
+        }
+        if !(c.dt.is_finite() && c.dt > 0.0) {
+            return Err(SignalError::Dt(c.dt));
+        }
+        if !(c.sensor_x.is_finite() && (0.0..=1.0).contains(&c.sensor_x)) {
+            return Err(SignalError::SensorX(c.sensor_x));
+        }
+        if !(c.strip_period.is_finite()
+            && c.strip_period > 0.0
+            && c.h_over_l.is_finite()
+            && c.h_over_l > 0.0
+            && c.epsilon.is_finite()
+            && c.epsilon >= 0.0)
+        {
+            return Err(SignalError::Config);
+        }
+        Ok(())
+    }
+}
+
 /// Why a signal cannot be made.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum SignalError {
@@ -265,24 +292,7 @@ impl SensorModel {
     /// Builds and factors the body and the sensor functional.
     pub fn new(config: &SensorConfig) -> Result<Self, SignalError> {
         let c = *config;
-        if c.samples == 0 {
-            return Err(SignalError::NoSamples);
-        }
-        if !(c.dt.is_finite() && c.dt > 0.0) {
-            return Err(SignalError::Dt(c.dt));
-        }
-        if !(c.sensor_x.is_finite() && (0.0..=1.0).contains(&c.sensor_x)) {
-            return Err(SignalError::SensorX(c.sensor_x));
-        }
-        if !(c.strip_period.is_finite()
-            && c.strip_period > 0.0
-            && c.h_over_l.is_finite()
-            && c.h_over_l > 0.0
-            && c.epsilon.is_finite()
-            && c.epsilon >= 0.0)
-        {
-            return Err(SignalError::Config);
-        }
+        c.validate()?;
         let body = PanelBody::naca(c.thickness, c.panels)?;
         let sensor = body.sensor_panel(c.sensor_x, c.side);
         let panels = &body.geometry().panels;
@@ -628,7 +638,7 @@ fn walk_two_p(
         v.iter_mut().for_each(|v| v.z += offset);
         if with_velocity {
             // The glide symmetry carries over to the velocities: w_3 = conj(w_1), w_4 = conj(w_2).
-            let (w1, w2) = pair::glide_velocity(z[0], z[1], gamma, strength_s, l);
+            let [w1, w2] = run.velocities[i];
             let one = C64::new(1.0, 0.0);
             velocities = vec![one + w1, one + w2, one + w1.conj(), one + w2.conj()];
         }
@@ -700,6 +710,9 @@ pub fn add_sensor_noise(samples: &mut [f64], snr_db: f64, seed: u64) {
 pub struct TwoPRun {
     /// `(z_1, z_2)` at `t = warmup + i dt` after the start, fluid frame.
     pub states: Vec<[C64; 2]>,
+    /// Their fluid-frame velocities at the same instants (the first RK4 stage of the next
+    /// step; the last one evaluated).
+    pub velocities: Vec<[C64; 2]>,
     /// Max relative energy drift (see [`Signal::energy_drift`]).
     pub drift: f64,
     /// Largest number of sub-steps per interval.
@@ -779,13 +792,22 @@ impl PairIntegration {
         let mut drift = 0.0f64;
         // Warm-up in intervals of at most dt.
         let n_warm = (warmup / dt).ceil() as usize;
+        let mut k1 = [C64::new(0.0, 0.0); 2];
         for _ in 0..n_warm {
-            max_sub = max_sub.max(self.advance(&mut z, warmup / n_warm as f64, c_h, &mut steps)?);
+            max_sub = max_sub.max(self.advance(
+                &mut z,
+                warmup / n_warm as f64,
+                c_h,
+                &mut steps,
+                &mut k1,
+            )?);
         }
         let mut states = Vec::with_capacity(samples);
+        let mut velocities = Vec::with_capacity(samples);
         for i in 0..samples {
             if i > 0 {
-                max_sub = max_sub.max(self.advance(&mut z, dt, c_h, &mut steps)?);
+                max_sub = max_sub.max(self.advance(&mut z, dt, c_h, &mut steps, &mut k1)?);
+                velocities.push(k1);
             }
             states.push(z);
             if i % 8 == 0 || i + 1 == samples {
@@ -794,21 +816,25 @@ impl PairIntegration {
                 drift = drift.max(e);
             }
         }
+        let (w1, w2) = pair::glide_velocity(z[0], z[1], self.gamma, self.s, self.l);
+        velocities.push([w1, w2]);
         Ok(TwoPRun {
             states,
+            velocities,
             drift,
             substeps: max_sub,
         })
     }
 
     /// Advances `z` by `span` in equal RK4 sub-steps of at most `c_h d_min^2 / S`; returns how
-    /// many it took.
+    /// many it took, and in `k1` the velocities at the start.
     fn advance(
         &self,
         z: &mut [C64; 2],
         span: f64,
         c_h: f64,
         steps: &mut u64,
+        k1: &mut [C64; 2],
     ) -> Result<u32, SignalError> {
         if span <= 0.0 {
             return Ok(0);
@@ -821,7 +847,8 @@ impl PairIntegration {
             return Err(SignalError::StepBudget);
         }
         let h = span / n_sub as f64;
-        for _ in 0..n_sub {
+        *k1 = pair::glide_rk4_step_k1(z, self.gamma, self.s, self.l, h);
+        for _ in 1..n_sub {
             pair::glide_rk4_step(z, self.gamma, self.s, self.l, h);
         }
         *steps += n_sub;

@@ -89,6 +89,54 @@ pub struct ArraySignal {
 /// A weight per collocation point (`W_u + i W_v`, in the wake frame).
 type Weights = Vec<C64>;
 
+/// Points per chunk: the kernel and the functionals run over fixed-size chunks, which the
+/// compiler vectorises (padding points carry zero weight).
+const LANES: usize = 8;
+
+/// A per-point quantity in chunks.
+type Lanes = Vec<[f64; LANES]>;
+
+/// Weights split into chunked real and imaginary parts.
+#[derive(Clone, Debug)]
+struct Packed {
+    wu: Lanes,
+    wv: Lanes,
+}
+
+impl Packed {
+    fn of(w: &Weights) -> Self {
+        let chunks = w.len().div_ceil(LANES);
+        let mut wu = vec![[0.0; LANES]; chunks];
+        let mut wv = vec![[0.0; LANES]; chunks];
+        for (i, x) in w.iter().enumerate() {
+            wu[i / LANES][i % LANES] = x.re;
+            wv[i / LANES][i % LANES] = x.im;
+        }
+        Self { wu, wv }
+    }
+
+    /// `sum_c W_u[c] a[c] + W_v[c] b[c]`.
+    #[inline]
+    fn apply(&self, a: &Lanes, b: &Lanes) -> f64 {
+        let mut acc = [0.0f64; LANES];
+        for (((wu, wv), a), b) in self.wu.iter().zip(&self.wv).zip(a).zip(b) {
+            for j in 0..LANES {
+                acc[j] += wu[j] * a[j] + wv[j] * b[j];
+            }
+        }
+        acc.iter().sum()
+    }
+}
+
+/// Wake-frame collocation points' terms in chunks: cos, sin of `k x_c`, `exp(+-k y_c) / 2`.
+#[derive(Clone, Copy, Debug)]
+struct PointChunk {
+    cos_x: [f64; LANES],
+    sin_x: [f64; LANES],
+    exp_y: [f64; LANES],
+    exp_my: [f64; LANES],
+}
+
 /// What one output column is made of.
 #[derive(Clone, Copy, Debug)]
 enum Output {
@@ -102,7 +150,7 @@ enum Output {
 #[derive(Clone, Debug)]
 struct VelocityFunctional {
     panel: usize,
-    weights: Weights,
+    weights: Packed,
     freestream: f64,
     /// Today's single-sensor functional, for the paper geometry (bit for bit).
     exact: Option<SensorModel>,
@@ -111,10 +159,10 @@ struct VelocityFunctional {
 /// Wake velocity and its time derivative at every collocation point of one instant.
 #[derive(Clone, Debug, Default)]
 pub struct Scratch {
-    u: Vec<f64>,
-    v: Vec<f64>,
-    du: Vec<f64>,
-    dv: Vec<f64>,
+    u: Lanes,
+    v: Lanes,
+    du: Lanes,
+    dv: Lanes,
     velocity: Vec<f64>,
 }
 
@@ -126,12 +174,9 @@ pub struct ArrayModel {
     geometry: Geometry,
     list: ChannelList,
     body: PanelBody,
-    cos_x: Vec<f64>,
-    sin_x: Vec<f64>,
-    exp_y: Vec<f64>,
-    exp_my: Vec<f64>,
+    points: Vec<PointChunk>,
     velocity: Vec<VelocityFunctional>,
-    potential: Vec<Weights>,
+    potential: Vec<Packed>,
     outputs: Vec<Output>,
 }
 
@@ -142,8 +187,7 @@ impl ArrayModel {
         geometry: Geometry,
         list: &ChannelList,
     ) -> Result<Self, ArrayError> {
-        // SensorModel::new checks the window, L, h and epsilon.
-        SensorModel::new(config)?;
+        config.validate()?;
         let body = PanelBody::naca(config.thickness, config.panels)?;
         Self::build(config, body, geometry, list, true)
     }
@@ -194,10 +238,7 @@ impl ArrayModel {
             config: *config,
             geometry,
             list: list.clone(),
-            cos_x: wake_points.iter().map(|z| (k * z.re).cos()).collect(),
-            sin_x: wake_points.iter().map(|z| (k * z.re).sin()).collect(),
-            exp_y: wake_points.iter().map(|z| (k * z.im).exp()).collect(),
-            exp_my: wake_points.iter().map(|z| (-k * z.im).exp()).collect(),
+            points: pack_points(&wake_points, k),
             body,
             velocity: Vec::new(),
             potential: Vec::new(),
@@ -212,7 +253,7 @@ impl ArrayModel {
                 return Ok::<usize, ArrayError>(i);
             }
             let body_w = body_weights(&model.body, panel);
-            let weights = rotate(&body_w, rot_back, geometry.yaw_deg == 0.0);
+            let weights = Packed::of(&rotate(&body_w, rot_back, geometry.yaw_deg == 0.0));
             let exact = if naca && geometry.is_paper() {
                 Some(SensorModel::new(&SensorConfig {
                     sensor_x: x,
@@ -247,9 +288,11 @@ impl ArrayModel {
                     let i = velocity_of(&mut model, pi, x1, side)?;
                     let j = velocity_of(&mut model, pj, x2, side)?;
                     let d = potential_weights(&model.body, pi, pj, &body_weights);
-                    model
-                        .potential
-                        .push(rotate(&d, rot_back, geometry.yaw_deg == 0.0));
+                    model.potential.push(Packed::of(&rotate(
+                        &d,
+                        rot_back,
+                        geometry.yaw_deg == 0.0,
+                    )));
                     Output::Pressure {
                         i,
                         j,
@@ -259,7 +302,7 @@ impl ArrayModel {
             };
             model.outputs.push(output);
         }
-        debug_assert_eq!(model.cos_x.len(), n);
+        debug_assert_eq!(model.points.len(), n.div_ceil(LANES));
         Ok(model)
     }
 
@@ -312,23 +355,16 @@ impl ArrayModel {
         self.accumulate(vortices, velocities, rate, scratch);
         let mut velocity = std::mem::take(&mut scratch.velocity);
         let s = &*scratch;
-        let apply = |w: &Weights, u: &[f64], v: &[f64]| -> f64 {
-            let mut acc = 0.0;
-            for c in 0..w.len() {
-                acc += w[c].re * u[c] + w[c].im * v[c];
-            }
-            acc
-        };
         velocity.clear();
         velocity.extend(self.velocity.iter().map(|f| match &f.exact {
             Some(m) => m.u_prime(vortices),
-            None => apply(&f.weights, &s.u, &s.v),
+            None => f.weights.apply(&s.u, &s.v),
         }));
         for (slot, output) in out.iter_mut().zip(&self.outputs) {
             *slot = match *output {
                 Output::Velocity(i) => velocity[i],
                 Output::Pressure { i, j, phi } => {
-                    let dphi = apply(&self.potential[phi], &s.du, &s.dv);
+                    let dphi = self.potential[phi].apply(&s.du, &s.dv);
                     let (ui, uj) = (velocity[i], velocity[j]);
                     let (fi, fj) = (self.velocity[i].freestream, self.velocity[j].freestream);
                     -2.0 * dphi - (uj * (2.0 * fj + uj) - ui * (2.0 * fi + ui))
@@ -341,10 +377,10 @@ impl ArrayModel {
     /// Wake velocity (and, with `rate`, its time derivative) at the collocation points, in the
     /// wake frame.
     fn accumulate(&self, vortices: &[Vortex], velocities: &[C64], rate: bool, s: &mut Scratch) {
-        let n = self.cos_x.len();
+        let chunks = self.points.len();
         for buf in [&mut s.u, &mut s.v, &mut s.du, &mut s.dv] {
             buf.clear();
-            buf.resize(n, 0.0);
+            buf.resize(chunks, [0.0; LANES]);
         }
         let l = self.config.strip_period;
         let k = 2.0 * PI / l;
@@ -357,14 +393,17 @@ impl ArrayModel {
             let ep = (-k * z.im).exp();
             let em = 1.0 / ep;
             if !rate {
-                for j in 0..n {
-                    let sin_dx = self.sin_x[j] * ca - self.cos_x[j] * sa;
-                    let cos_dx = self.cos_x[j] * ca + self.sin_x[j] * sa;
-                    let e_plus = self.exp_y[j] * ep;
-                    let e_minus = self.exp_my[j] * em;
-                    let gi = g / (0.5 * (e_plus + e_minus) - cos_dx + eps);
-                    s.u[j] -= gi * 0.5 * (e_plus - e_minus);
-                    s.v[j] += gi * sin_dx;
+                for ((p, u), v) in self.points.iter().zip(&mut s.u).zip(&mut s.v) {
+                    for j in 0..LANES {
+                        let sin_dx = p.sin_x[j] * ca - p.cos_x[j] * sa;
+                        let cos_dx = p.cos_x[j] * ca + p.sin_x[j] * sa;
+                        // Half exponentials: cosh and sinh of k (y_c - y_v).
+                        let e_plus = p.exp_y[j] * ep;
+                        let e_minus = p.exp_my[j] * em;
+                        let gi = g / (e_plus + e_minus - cos_dx + eps);
+                        u[j] -= gi * (e_plus - e_minus);
+                        v[j] += gi * sin_dx;
+                    }
                 }
                 continue;
             }
@@ -375,21 +414,44 @@ impl ArrayModel {
             };
             // d(dx)/dt, d(dy)/dt of the kernel's scaled offsets k (z_c - z_v).
             let (ddx, ddy) = (-k * w.re, -k * w.im);
-            for j in 0..n {
-                let sin_dx = self.sin_x[j] * ca - self.cos_x[j] * sa;
-                let cos_dx = self.cos_x[j] * ca + self.sin_x[j] * sa;
-                let e_plus = self.exp_y[j] * ep;
-                let e_minus = self.exp_my[j] * em;
-                let sh = 0.5 * (e_plus - e_minus);
-                let ch = 0.5 * (e_plus + e_minus);
-                let inv = 1.0 / (ch - cos_dx + eps);
-                let gi = g * inv;
-                s.u[j] -= gi * sh;
-                s.v[j] += gi * sin_dx;
-                // dD/dt / D, D = cosh dy - cos dx + eps.
-                let q = (sh * ddy + sin_dx * ddx) * inv;
-                s.du[j] -= gi * (ch * ddy - sh * q);
-                s.dv[j] += gi * (cos_dx * ddx - sin_dx * q);
+            let rows = s.u.iter_mut().zip(&mut s.v).zip(&mut s.du).zip(&mut s.dv);
+            if ddy == 0.0 {
+                // A 2S street: every vortex moves along the strip, so d(dy)/dt = 0.
+                for (p, (((u, v), du), dv)) in self.points.iter().zip(rows) {
+                    for j in 0..LANES {
+                        let sin_dx = p.sin_x[j] * ca - p.cos_x[j] * sa;
+                        let cos_dx = p.cos_x[j] * ca + p.sin_x[j] * sa;
+                        let e_plus = p.exp_y[j] * ep;
+                        let e_minus = p.exp_my[j] * em;
+                        let sh = e_plus - e_minus;
+                        let inv = 1.0 / (e_plus + e_minus - cos_dx + eps);
+                        let gi = g * inv;
+                        u[j] -= gi * sh;
+                        v[j] += gi * sin_dx;
+                        let q = sin_dx * ddx * inv;
+                        du[j] += gi * sh * q;
+                        dv[j] += gi * (cos_dx * ddx - sin_dx * q);
+                    }
+                }
+                continue;
+            }
+            for (p, (((u, v), du), dv)) in self.points.iter().zip(rows) {
+                for j in 0..LANES {
+                    let sin_dx = p.sin_x[j] * ca - p.cos_x[j] * sa;
+                    let cos_dx = p.cos_x[j] * ca + p.sin_x[j] * sa;
+                    let e_plus = p.exp_y[j] * ep;
+                    let e_minus = p.exp_my[j] * em;
+                    let sh = e_plus - e_minus;
+                    let ch = e_plus + e_minus;
+                    let inv = 1.0 / (ch - cos_dx + eps);
+                    let gi = g * inv;
+                    u[j] -= gi * sh;
+                    v[j] += gi * sin_dx;
+                    // dD/dt / D, D = cosh dy - cos dx + eps.
+                    let q = (sh * ddy + sin_dx * ddx) * inv;
+                    du[j] -= gi * (ch * ddy - sh * q);
+                    dv[j] += gi * (cos_dx * ddx - sin_dx * q);
+                }
             }
         }
     }
@@ -470,6 +532,27 @@ pub fn std_dev(x: &[f64]) -> f64 {
     let n = x.len() as f64;
     let mean = x.iter().sum::<f64>() / n;
     (x.iter().map(|v| (v - mean) * (v - mean)).sum::<f64>() / n).sqrt()
+}
+
+/// The wake-frame collocation points' terms, padded to whole chunks with weightless points
+/// (their kernel denominator is `1 + eps`, never 0).
+fn pack_points(points: &[C64], k: f64) -> Vec<PointChunk> {
+    let pad = PointChunk {
+        cos_x: [0.0; LANES],
+        sin_x: [0.0; LANES],
+        exp_y: [0.5; LANES],
+        exp_my: [0.5; LANES],
+    };
+    let mut out = vec![pad; points.len().div_ceil(LANES)];
+    for (i, z) in points.iter().enumerate() {
+        let c = &mut out[i / LANES];
+        let j = i % LANES;
+        c.cos_x[j] = (k * z.re).cos();
+        c.sin_x[j] = (k * z.re).sin();
+        c.exp_y[j] = 0.5 * (k * z.im).exp();
+        c.exp_my[j] = 0.5 * (-k * z.im).exp();
+    }
+    out
 }
 
 /// Weights in the wake frame: `W e^{-i beta}` (none at zero yaw, so nothing changes there).

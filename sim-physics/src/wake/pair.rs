@@ -78,12 +78,20 @@ pub fn glide_velocity(z1: C64, z2: C64, gamma: f64, s: f64, l: f64) -> (C64, C64
 /// One RK4 step of `(z_1, z_2)` in the fluid frame.
 #[inline]
 pub fn glide_rk4_step(z: &mut [C64; 2], gamma: f64, s: f64, l: f64, h: f64) {
+    glide_rk4_step_k1(z, gamma, s, l, h);
+}
+
+/// [`glide_rk4_step`], returning its first stage: the velocities of vortices 1 and 2 at the
+/// step's start (what the array's exact dPhi/dt needs at every sample, for free).
+#[inline]
+pub fn glide_rk4_step_k1(z: &mut [C64; 2], gamma: f64, s: f64, l: f64, h: f64) -> [C64; 2] {
     let (a1, a2) = glide_velocity(z[0], z[1], gamma, s, l);
     let (b1, b2) = glide_velocity(z[0] + a1 * (h / 2.0), z[1] + a2 * (h / 2.0), gamma, s, l);
     let (c1, c2) = glide_velocity(z[0] + b1 * (h / 2.0), z[1] + b2 * (h / 2.0), gamma, s, l);
     let (d1, d2) = glide_velocity(z[0] + c1 * h, z[1] + c2 * h, gamma, s, l);
     z[0] += (a1 + b1 * 2.0 + c1 * 2.0 + d1) * (h / 6.0);
     z[1] += (a2 + b2 * 2.0 + c2 * 2.0 + d2) * (h / 6.0);
+    [a1, a2]
 }
 
 /// Strip Hamiltonian of the glide-symmetric 2P state (same value as
