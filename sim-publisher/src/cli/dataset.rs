@@ -1,10 +1,14 @@
-//! `sim-publisher dataset --per-regime N --seed S [--envelope paper|field] --out FILE [--csv FILE]`: labelled
-//! realizations of the benchmark protocol (format: `sim_physics::dataset`, magic `LLDSET01` +
-//! postcard). `--bench` instead times the paper-size set and prints JSON.
+//! `sim-publisher dataset --per-regime N --seed S [--envelope paper|field|array] [--channels LIST]
+//! --out FILE [--csv FILE]`: labelled realizations of the benchmark protocol (format:
+//! `sim_physics::dataset`, magic `LLDSET02` + postcard) or, with `--envelope array`, of the
+//! array envelope for a channel list (`sim_physics::array::envelope`, `LLDSET03`). `--bench`
+//! instead times the paper-size set (and the lateral line against one sensor) and prints JSON.
 
 use anyhow::Context;
 use pipeline::cli::BadArgument;
-use sim_physics::dataset::{Dataset, benchmark};
+use sim_physics::array::envelope::ArrayDataset;
+use sim_physics::array::{ArrayModel, ChannelList, Geometry};
+use sim_physics::dataset::{Dataset, Envelope, benchmark};
 use sim_physics::signal::SensorConfig;
 use std::io::Write;
 use std::path::PathBuf;
@@ -37,12 +41,28 @@ pub struct Args {
     /// Time the paper-size set (180 x 4096) and print JSON instead of writing a file.
     #[arg(long)]
     bench: bool,
-    /// Wake population: the paper's protocol or the field envelope.
+    /// Wake population: the paper's protocol, the field envelope, or the array envelope (h in
+    /// [0.1, 1] L, yaw in [-20, 20] degrees, either side, a 10-40 dB noise floor).
     #[arg(long, value_enum, default_value = "paper")]
-    envelope: super::evaluate::EnvelopeArg,
+    envelope: DatasetEnvelope,
+    /// With --envelope array: the channels, lateral-line (default) or a list of u:X:SIDE and
+    /// p:X1:X2:SIDE.
+    #[arg(long)]
+    channels: Option<String>,
     /// Hide the progress bar.
     #[arg(long)]
     quiet: bool,
+}
+
+/// `--envelope` of `dataset`: the single-sensor populations and the array envelope.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub enum DatasetEnvelope {
+    /// The benchmark protocol.
+    Paper,
+    /// The field envelope.
+    Field,
+    /// The array envelope (channel lists, side and yaw).
+    Array,
 }
 
 pub fn run(args: Args) -> anyhow::Result<()> {
@@ -76,17 +96,43 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             "--out FILE is required (or use --bench)".into(),
         ))?
     };
+    let list = match (args.envelope, &args.channels) {
+        (DatasetEnvelope::Array, text) => Some(
+            ChannelList::parse(text.as_deref().unwrap_or("lateral-line"))
+                .map_err(|e| BadArgument(format!("--channels: {e}")))?,
+        ),
+        (_, Some(_)) => Err(BadArgument(
+            "--channels needs --envelope array (the single-sensor sets have one channel)".into(),
+        ))?,
+        (_, None) => None,
+    };
     super::check_writable("--out", &out)?;
     if let Some(csv) = &args.csv {
         super::check_writable("--csv", csv)?;
     }
-    let set = Dataset::build(
-        &config,
-        args.envelope.into(),
-        args.per_regime,
-        args.seed,
-        !args.quiet,
-    )?;
+    if let Some(list) = list {
+        // Pores that coincide are refused before any simulation.
+        ArrayModel::new(&config, Geometry::paper(), &list)
+            .map_err(|e| BadArgument(format!("--channels: {e}")))?;
+        let set = ArrayDataset::build(&config, &list, args.per_regime, args.seed, !args.quiet)?;
+        set.write(&out)
+            .with_context(|| format!("writing {}", out.display()))?;
+        if let Some(csv) = args.csv {
+            write_array_csv(&set, &csv).with_context(|| format!("writing {}", csv.display()))?;
+        }
+        eprintln!(
+            "wrote {} realizations x {} channels to {}",
+            set.realizations.len(),
+            set.channels.len(),
+            out.display()
+        );
+        return Ok(());
+    }
+    let envelope = match args.envelope {
+        DatasetEnvelope::Field => Envelope::Field,
+        _ => Envelope::Paper,
+    };
+    let set = Dataset::build(&config, envelope, args.per_regime, args.seed, !args.quiet)?;
     set.write(&out)
         .with_context(|| format!("writing {}", out.display()))?;
     if let Some(csv) = args.csv {
@@ -100,8 +146,65 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     Ok(())
 }
 
-fn write_csv(set: &Dataset, path: &PathBuf) -> anyhow::Result<()> {
+/// The wake's parameters as the CSV columns `wake,gamma_abs,phase,gamma,impulse_p,x0,y0,s`.
+fn spec_columns(spec: &sim_physics::wake::WakeSpec) -> String {
     use sim_physics::wake::{StreetKind, WakeSpec};
+    match *spec {
+        WakeSpec::TwoS {
+            kind,
+            gamma_abs,
+            phase,
+        } => {
+            let k = if kind == StreetKind::Vk { "vk" } else { "rvk" };
+            format!("{k},{gamma_abs},{phase},,,,,")
+        }
+        WakeSpec::TwoP {
+            gamma,
+            impulse_p,
+            x0,
+            y0,
+            strength_s,
+        } => format!("2p,,,{gamma},{impulse_p},{x0},{y0},{strength_s}"),
+    }
+}
+
+/// One row per realization and channel:
+/// `id,label,wake,...,warmup,h,side,yaw,snr_db,channel,v0..`.
+fn write_array_csv(set: &ArrayDataset, path: &PathBuf) -> anyhow::Result<()> {
+    let mut f = std::io::BufWriter::new(std::fs::File::create(path)?);
+    write!(
+        f,
+        "id,label,wake,gamma_abs,phase,gamma,impulse_p,x0,y0,s,warmup,h,side,yaw,snr_db,channel"
+    )?;
+    for i in 0..set.config.samples {
+        write!(f, ",v{i}")?;
+    }
+    writeln!(f)?;
+    for r in &set.realizations {
+        let snr = r.noise.map_or(String::new(), |n| n.snr_db.to_string());
+        for (name, samples) in set.channels.names.iter().zip(&r.channels) {
+            write!(
+                f,
+                "{},{},{},{},{},{},{},{snr},{name}",
+                r.id,
+                r.label,
+                spec_columns(&r.spec),
+                r.warmup,
+                r.h_over_l,
+                r.geometry.side.name(),
+                r.geometry.yaw_deg
+            )?;
+            for v in samples {
+                write!(f, ",{v}")?;
+            }
+            writeln!(f)?;
+        }
+    }
+    f.flush()?;
+    Ok(())
+}
+
+fn write_csv(set: &Dataset, path: &PathBuf) -> anyhow::Result<()> {
     let mut f = std::io::BufWriter::new(std::fs::File::create(path)?);
     write!(
         f,
@@ -112,25 +215,7 @@ fn write_csv(set: &Dataset, path: &PathBuf) -> anyhow::Result<()> {
     }
     writeln!(f)?;
     for r in &set.realizations {
-        let params = match r.spec {
-            WakeSpec::TwoS {
-                kind,
-                gamma_abs,
-                phase,
-            } => {
-                let k = if kind == StreetKind::Vk { "vk" } else { "rvk" };
-                format!("{k},{gamma_abs},{phase},,,,,")
-            }
-            WakeSpec::TwoP {
-                gamma,
-                impulse_p,
-                x0,
-                y0,
-                strength_s,
-            } => {
-                format!("2p,,,{gamma},{impulse_p},{x0},{y0},{strength_s}")
-            }
-        };
+        let params = spec_columns(&r.spec);
         write!(f, "{},{},{params},{}", r.id, r.label, r.warmup)?;
         for u in &r.samples {
             write!(f, ",{u}")?;

@@ -4,7 +4,11 @@
 //! sim-publisher signal --wake vk|rvk --gamma G --phase PH [--samples N] [--dt DT] [--sensor-x XC] [--panels P]
 //!                      [--h H] [--noise-snr DB [--noise-seed S]]
 //! sim-publisher signal --wake 2p --p P --x0 X --y0 Y --s S [--warmup T] [--gamma RATIO] [...]
+//! sim-publisher signal ... [--yaw DEG] [--side below|above] [--channels LIST|lateral-line]
 //! ```
+//! With `--channels` the CSV is `t,<channel>,...`, the names as given (conventions §10), and
+//! `--noise-snr` is the sensor floor against the reference wake, per channel. Without it the
+//! output is the single sensor's `t,u`; `--side lower|upper` then still picks its surface.
 //! For 2S, `--gamma` is the strength `|Gamma|` (the sign follows from vk/rvk) and `--phase` the
 //! near-row vortex's x/L at t = 0. For 2p, `--gamma` is the ratio `Gamma_1/S` (default 3/7) and
 //! vortex 2 is at x = 0 at the start of the warm-up.
@@ -12,6 +16,9 @@
 use pipeline::cli::BadArgument;
 
 use super::limits;
+use sim_physics::array::geometry::YAW_MAX_DEG;
+use sim_physics::array::noise::{add_floor_noise, floor_sigma};
+use sim_physics::array::{ArrayError, ArrayModel, Channel, ChannelList, Geometry, WakeSide};
 use sim_physics::body::Side;
 use sim_physics::signal::{SensorConfig, SensorModel, add_sensor_noise};
 use sim_physics::wake::pair::GAMMA_RATIO;
@@ -54,9 +61,18 @@ pub struct Args {
     /// Sensor position x/c, [0, 1].
     #[arg(long = "sensor-x", default_value_t = 0.5, value_parser = pipeline::cli::range::f64_in(0.0, 1.0))]
     sensor_x: f64,
-    /// Sensor side: lower (wake side) or upper.
-    #[arg(long, default_value = "lower")]
+    /// The wake's side of the chord line: below (default) or above (its mirror). Without
+    /// --channels, lower or upper instead put the single sensor on that surface (wake below).
+    #[arg(long, default_value = "below")]
     side: String,
+    /// Yaw of the wake about the mid-chord point, degrees counter-clockwise, [-45, 45]
+    /// (the wake must stay clear of the body: h >= 0.1 + 0.5 |sin yaw| chords).
+    #[arg(long, default_value_t = 0.0, value_parser = pipeline::cli::range::f64_in(-YAW_MAX_DEG, YAW_MAX_DEG))]
+    yaw: f64,
+    /// Channels: lateral-line or a comma-separated list of u:X:SIDE (velocity at x/c = X) and
+    /// p:X1:X2:SIDE (canal pressure from pore X1 to X2), X in [0, 1], SIDE lower|upper.
+    #[arg(long)]
+    channels: Option<String>,
     /// Panel count, even, 4..=1000.
     #[arg(long, default_value_t = 40, value_parser = pipeline::cli::range::int_in(limits::PANELS.0, limits::PANELS.1))]
     panels: usize,
@@ -64,8 +80,8 @@ pub struct Args {
     /// closer, the near row would cross the body).
     #[arg(long = "h", default_value_t = 0.2, value_parser = pipeline::cli::range::f64_in(limits::H_OVER_L.0, limits::H_OVER_L.1))]
     h: f64,
-    /// White sensor noise at this SNR (dB) against the window's U' standard deviation,
-    /// [-40, 120].
+    /// White sensor noise at this SNR (dB), [-40, 120]: against the window's U' standard
+    /// deviation; with --channels, a floor against each channel's reference-wake deviation.
     #[arg(long = "noise-snr", value_parser = pipeline::cli::range::f64_in(limits::SNR_DB.0, limits::SNR_DB.1))]
     noise_snr: Option<f64>,
     /// Seed of the sensor noise.
@@ -123,19 +139,120 @@ fn spec_of(args: &Args) -> anyhow::Result<WakeSpec> {
     Ok(spec)
 }
 
+/// `--side`: the wake's side, or (legacy, single sensor) the sensor's surface.
+fn parse_wake_side(side: &str, channels: bool) -> anyhow::Result<(WakeSide, Option<Side>)> {
+    let lower = side.to_ascii_lowercase();
+    if let Some(w) = WakeSide::parse(&lower) {
+        return Ok((w, None));
+    }
+    if !channels && (lower == "lower" || lower == "upper") {
+        return Ok((WakeSide::Below, Some(parse_side(&lower)?)));
+    }
+    Err(BadArgument(format!(
+        "unknown side '{side}' (expected below or above{})",
+        if channels {
+            ""
+        } else {
+            ", or lower|upper for the single sensor"
+        }
+    )))?
+}
+
+/// An array error the user caused (geometry, pores) is a bad argument.
+fn array_error(e: ArrayError) -> anyhow::Error {
+    match e {
+        ArrayError::Geometry(_) | ArrayError::SamePore(_) | ArrayError::NoChannels => {
+            BadArgument(e.to_string()).into()
+        }
+        other => other.into(),
+    }
+}
+
 pub fn run(args: Args) -> anyhow::Result<()> {
     let spec = spec_of(&args)?;
     limits::even_panels(args.panels)?;
+    let (wake_side, sensor_side) = parse_wake_side(&args.side, args.channels.is_some())?;
+    let geometry = Geometry {
+        side: wake_side,
+        yaw_deg: args.yaw,
+    };
+    if args.channels.is_none() && geometry.is_paper() {
+        return run_single(&args, &spec, sensor_side.unwrap_or(Side::Lower));
+    }
+    // Without --channels the one column is the sensor on the wake's side.
+    let (header, list) = match &args.channels {
+        Some(text) => {
+            let list = ChannelList::parse(text).map_err(|e| BadArgument(e.to_string()))?;
+            (list.names.join(","), list)
+        }
+        None => {
+            let side = sensor_side.unwrap_or(match wake_side {
+                WakeSide::Below => Side::Lower,
+                WakeSide::Above => Side::Upper,
+            });
+            let list = ChannelList::of(&[Channel::Velocity {
+                x: args.sensor_x,
+                side,
+            }]);
+            ("u".to_string(), list)
+        }
+    };
+    let config = SensorConfig {
+        samples: args.samples,
+        dt: args.dt,
+        panels: args.panels,
+        ..SensorConfig::default()
+    };
+    let model = ArrayModel::new(&config, geometry, &list).map_err(array_error)?;
+    let mut signal = model
+        .simulate(&spec, args.warmup, spec.truth_label(), args.h)
+        .map_err(array_error)?;
+    if let Some(snr) = args.noise_snr {
+        if args.channels.is_some() {
+            let reference = model.reference_std().map_err(array_error)?;
+            add_floor_noise(
+                &mut signal.channels,
+                &floor_sigma(&reference, snr),
+                args.noise_seed,
+            );
+        } else {
+            add_sensor_noise(&mut signal.channels[0], snr, args.noise_seed);
+        }
+    }
+    for (c, ch) in signal.channels.iter().enumerate() {
+        if let Some(i) = ch.iter().position(|u| !u.is_finite()) {
+            anyhow::bail!(
+                "the simulation gave a non-finite {} at t = {} (sample {i}); nothing was printed",
+                list.names[c],
+                i as f64 * config.dt
+            );
+        }
+    }
+    let mut out = std::io::BufWriter::new(std::io::stdout().lock());
+    writeln!(out, "t,{header}")?;
+    for i in 0..config.samples {
+        write!(out, "{}", i as f64 * config.dt)?;
+        for ch in &signal.channels {
+            write!(out, ",{}", ch[i])?;
+        }
+        writeln!(out)?;
+    }
+    out.flush()?;
+    Ok(())
+}
+
+/// Today's single sensor, wake below without yaw: `t,u`.
+fn run_single(args: &Args, spec: &WakeSpec, side: Side) -> anyhow::Result<()> {
     let config = SensorConfig {
         samples: args.samples,
         dt: args.dt,
         sensor_x: args.sensor_x,
-        side: parse_side(&args.side)?,
+        side,
         panels: args.panels,
         ..SensorConfig::default()
     };
     let model = SensorModel::new(&config)?;
-    let mut signal = model.simulate_placed(&spec, args.warmup, spec.truth_label(), args.h)?;
+    let mut signal = model.simulate_placed(spec, args.warmup, spec.truth_label(), args.h)?;
     if let Some(snr) = args.noise_snr {
         add_sensor_noise(&mut signal.samples, snr, args.noise_seed);
     }
