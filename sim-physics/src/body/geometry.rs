@@ -79,16 +79,39 @@ impl BodyGeometry {
         if !(thickness.is_finite() && thickness > 0.0 && thickness < 1.0) {
             return Err(BodyError::Thickness(thickness));
         }
+        Ok(Self::symmetric(
+            panels,
+            |x| naca_half_thickness(x, thickness),
+            thickness,
+        ))
+    }
+
+    /// The circle of diameter 1 through the leading and trailing edges (centre `(0.5, 0)`), with
+    /// the NACA's node layout: the body of the cylinder oracle.
+    pub fn circle(panels: usize) -> Result<Self, BodyError> {
+        if panels < 4 || !panels.is_multiple_of(2) {
+            return Err(BodyError::PanelCount(panels));
+        }
+        Ok(Self::symmetric(
+            panels,
+            |x| (x * (1.0 - x)).max(0.0).sqrt(),
+            1.0,
+        ))
+    }
+
+    /// A body symmetric about the chord line with half thickness `half_thickness(x)`, cosine
+    /// spaced, nodes and panels in the order documented on [`BodyGeometry`].
+    fn symmetric(panels: usize, half_thickness: impl Fn(f64) -> f64, thickness: f64) -> Self {
         let half = panels / 2;
         let x_of = |i: usize| (1.0 - (PI * i as f64 / half as f64).cos()) / 2.0;
         let mut nodes = Vec::with_capacity(panels + 1);
         for i in (0..=half).rev() {
             let x = x_of(i);
-            nodes.push(C64::new(x, -naca_half_thickness(x, thickness)));
+            nodes.push(C64::new(x, -half_thickness(x)));
         }
         for i in 1..=half {
             let x = x_of(i);
-            nodes.push(C64::new(x, naca_half_thickness(x, thickness)));
+            nodes.push(C64::new(x, half_thickness(x)));
         }
         // Exact closure at the trailing edge and the leading edge.
         nodes[0] = C64::new(1.0, 0.0);
@@ -119,10 +142,10 @@ impl BodyGeometry {
                 }
             })
             .collect();
-        Ok(Self {
+        Self {
             nodes,
             panels,
             thickness,
-        })
+        }
     }
 }
