@@ -1,6 +1,7 @@
 //! The paper's figures as PNG (plotters), written by `sim-publisher report --out DIR` with a
 //! `README.md` that embeds them.
 
+pub mod array;
 pub mod contour;
 pub mod palette;
 pub mod plot;
@@ -211,6 +212,9 @@ fn write_all(dir: &Path, options: &ReportOptions) -> Result<Vec<Figure>, ReportE
     trajectory_figure(dir, &model, &mut figures)?;
     signal_figures(dir, &model, &mut figures)?;
     location_figure(dir, &mut figures)?;
+    for (file, title, caption) in array::figures(dir)? {
+        figures.add(&file, &title, caption);
+    }
     let studies = run_studies(&model, options)?;
     write_evaluations(dir, &studies)?;
     library_figures(dir, &studies, options, &mut figures)?;
