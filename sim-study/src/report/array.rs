@@ -50,11 +50,11 @@ pub fn figures(dir: &Path) -> Result<Vec<ArrayFigure>, ReportError> {
             regime_colour(WakeLabel::O1),
         ),
     ];
-    let mut out = Vec::new();
-    out.push(geometry_figure(dir, &cases)?);
-    out.push(traces_figure(dir, &cases[1])?);
-    out.push(decay_figure(dir, &o1)?);
-    Ok(out)
+    Ok(vec![
+        geometry_figure(dir, &cases)?,
+        traces_figure(dir, &cases[1])?,
+        decay_figure(dir, &o1)?,
+    ])
 }
 
 type Case<'a> = (&'a str, WakeSpec, Geometry, f64, RGBColor);
