@@ -30,9 +30,13 @@ pub struct Args {
     /// Feature set.
     #[arg(long, value_enum, default_value = "paper")]
     mode: Mode,
-    /// Wake population the library is drawn from.
+    /// Wake population the library is drawn from (array: with --channels u:X:SIDE, one
+    /// velocity channel on the array envelope's wakes, entries as drawn).
     #[arg(long, value_enum, default_value = "paper")]
     envelope: super::evaluate::EnvelopeArg,
+    /// With --envelope array: the one velocity channel u:X:SIDE the library is made for.
+    #[arg(long)]
+    channels: Option<String>,
     /// Library file to write.
     #[arg(long)]
     out: PathBuf,
@@ -49,16 +53,25 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     if let Some(csv) = &args.csv {
         super::check_writable("--csv", csv)?;
     }
-    let model = SensorModel::new(&SensorConfig::default()).context("building the sensor model")?;
     let set = args.mode.feature_set();
-    let built = library_build::build(
-        &model,
-        args.envelope.into(),
-        args.per_regime,
-        args.seed,
-        set,
-        !args.quiet,
-    )?;
+    let built = if args.envelope == super::evaluate::EnvelopeArg::Array {
+        let list = super::array_library::single_channel(args.channels.as_deref())?;
+        super::array_library::build(&list, args.per_regime, args.seed, set)?
+    } else {
+        pipeline::cli::require(args.channels.is_none(), || {
+            "--channels needs --envelope array".into()
+        })?;
+        let model =
+            SensorModel::new(&SensorConfig::default()).context("building the sensor model")?;
+        library_build::build(
+            &model,
+            args.envelope.into(),
+            args.per_regime,
+            args.seed,
+            set,
+            !args.quiet,
+        )?
+    };
     let bytes = built.library.encode()?;
     std::fs::write(&args.out, &bytes).with_context(|| format!("writing {}", args.out.display()))?;
     if let Some(csv) = &args.csv {

@@ -13,6 +13,7 @@ use sim_physics::signal::SensorConfig;
 use std::io::Write;
 use std::path::PathBuf;
 
+use super::evaluate::EnvelopeArg;
 use super::limits;
 
 #[derive(clap::Args)]
@@ -44,7 +45,7 @@ pub struct Args {
     /// Wake population: the paper's protocol, the field envelope, or the array envelope (h in
     /// [0.1, 1] L, yaw in [-20, 20] degrees, either side, a 10-40 dB noise floor).
     #[arg(long, value_enum, default_value = "paper")]
-    envelope: DatasetEnvelope,
+    envelope: super::evaluate::EnvelopeArg,
     /// With --envelope array: the channels, lateral-line (default) or a list of u:X:SIDE and
     /// p:X1:X2:SIDE.
     #[arg(long)]
@@ -52,17 +53,6 @@ pub struct Args {
     /// Hide the progress bar.
     #[arg(long)]
     quiet: bool,
-}
-
-/// `--envelope` of `dataset`: the single-sensor populations and the array envelope.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
-pub enum DatasetEnvelope {
-    /// The benchmark protocol.
-    Paper,
-    /// The field envelope.
-    Field,
-    /// The array envelope (channel lists, side and yaw).
-    Array,
 }
 
 pub fn run(args: Args) -> anyhow::Result<()> {
@@ -97,7 +87,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         ))?
     };
     let list = match (args.envelope, &args.channels) {
-        (DatasetEnvelope::Array, text) => Some(
+        (EnvelopeArg::Array, text) => Some(
             ChannelList::parse(text.as_deref().unwrap_or("lateral-line"))
                 .map_err(|e| BadArgument(format!("--channels: {e}")))?,
         ),
@@ -128,10 +118,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         );
         return Ok(());
     }
-    let envelope = match args.envelope {
-        DatasetEnvelope::Field => Envelope::Field,
-        _ => Envelope::Paper,
-    };
+    let envelope: Envelope = args.envelope.into();
     let set = Dataset::build(&config, envelope, args.per_regime, args.seed, !args.quiet)?;
     set.write(&out)
         .with_context(|| format!("writing {}", out.display()))?;

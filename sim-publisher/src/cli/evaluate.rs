@@ -55,13 +55,18 @@ pub enum EnvelopeArg {
     Paper,
     /// The field envelope (h in [0.1, 0.5] L, wider strengths, 15-30 dB sensor noise).
     Field,
+    /// The array envelope (either side, yaw in [-20, 20] degrees, h in [0.1, 1] L, a 10-40 dB
+    /// noise floor; with --channels): dataset and build-library only so far.
+    Array,
 }
 
 impl From<EnvelopeArg> for Envelope {
+    /// The single-sensor envelopes. `Array` has no single-sensor population: the commands that
+    /// take it branch before converting, and `evaluate` refuses it.
     fn from(e: EnvelopeArg) -> Self {
         match e {
             EnvelopeArg::Paper => Envelope::Paper,
-            EnvelopeArg::Field => Envelope::Field,
+            EnvelopeArg::Field | EnvelopeArg::Array => Envelope::Field,
         }
     }
 }
@@ -160,6 +165,14 @@ pub fn with_test_envelope(
 }
 
 pub fn run(args: Args) -> anyhow::Result<()> {
+    pipeline::cli::require(
+        args.envelope != EnvelopeArg::Array && args.test_envelope != Some(EnvelopeArg::Array),
+        || {
+            "evaluate --envelope array: array libraries: not yet (build-library --envelope array \
+            --channels u:X:SIDE writes the single-channel baseline)"
+                .into()
+        },
+    )?;
     let envelope = args.envelope.into();
     let test_envelope = args.test_envelope.map_or(envelope, Envelope::from);
     let mut config = with_test_envelope(args.mode, envelope, test_envelope, args.tests, args.seed);

@@ -1,5 +1,6 @@
 //! One module per subcommand. Each exposes `Args` (clap) and `run(Args) -> anyhow::Result<()>`.
 
+pub mod array_library;
 pub mod body;
 pub mod build_library;
 pub mod dataset;
