@@ -132,3 +132,40 @@ fn dataset_array_envelope_writes_channels_and_geometry() {
     let bad = run(&["dataset", "--channels", "lateral-line", "--out", p]);
     assert_eq!(bad.status.code(), Some(2));
 }
+
+#[test]
+fn array_libraries_take_one_velocity_channel_and_evaluate_refuses_array() {
+    let dir = tempfile::tempdir().unwrap();
+    let lib = dir.path().join("a.lib");
+    let l = lib.to_str().unwrap();
+    let base = [
+        "build-library",
+        "--envelope",
+        "array",
+        "--per-regime",
+        "4",
+        "--out",
+        l,
+        "--quiet",
+    ];
+    let mut ok = base.to_vec();
+    ok.extend(["--channels", "u:0.5:upper"]);
+    stdout(&ok);
+    assert!(std::fs::metadata(&lib).unwrap().len() > 100);
+    for extra in [&["--channels", "lateral-line"][..], &[]] {
+        let mut args = base.to_vec();
+        args.extend(extra);
+        let out = run(&args);
+        assert_eq!(out.status.code(), Some(2), "{extra:?}");
+        assert_eq!(
+            String::from_utf8_lossy(&out.stderr)
+                .trim_end()
+                .lines()
+                .count(),
+            1
+        );
+    }
+    let out = run(&["evaluate", "--envelope", "array"]);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("not yet"));
+}
