@@ -349,24 +349,12 @@ impl Dataset {
 
     /// Encodes as magic + postcard.
     pub fn to_bytes(&self) -> Result<Vec<u8>, DatasetError> {
-        let mut out = DATASET_MAGIC.to_vec();
-        out.extend(postcard::to_stdvec(self).map_err(DatasetError::Decode)?);
-        Ok(out)
+        encode_file(&DATASET_MAGIC, self)
     }
 
     /// Decodes [`Self::to_bytes`] output.
     pub fn from_bytes(bytes: &[u8]) -> Result<Self, DatasetError> {
-        let body = bytes
-            .strip_prefix(&DATASET_MAGIC[..])
-            .ok_or(DatasetError::Magic)?;
-        let (set, rest) =
-            postcard::take_from_bytes::<Dataset>(body).map_err(DatasetError::Decode)?;
-        if !rest.is_empty() {
-            return Err(DatasetError::Decode(
-                postcard::Error::DeserializeBadEncoding,
-            ));
-        }
-        Ok(set)
+        decode_file(&DATASET_MAGIC, bytes)
     }
 
     /// Writes the file.
@@ -378,6 +366,31 @@ impl Dataset {
     pub fn read(path: &Path) -> Result<Self, DatasetError> {
         Self::from_bytes(&std::fs::read(path).map_err(DatasetError::Io)?)
     }
+}
+
+/// `magic` followed by the postcard encoding of `value` (the dataset file formats).
+pub(crate) fn encode_file<T: Serialize>(
+    magic: &[u8; 8],
+    value: &T,
+) -> Result<Vec<u8>, DatasetError> {
+    let mut out = magic.to_vec();
+    out.extend(postcard::to_stdvec(value).map_err(DatasetError::Decode)?);
+    Ok(out)
+}
+
+/// Decodes [`encode_file`] output: the magic, one value, nothing after it.
+pub(crate) fn decode_file<T: serde::de::DeserializeOwned>(
+    magic: &[u8; 8],
+    bytes: &[u8],
+) -> Result<T, DatasetError> {
+    let body = bytes.strip_prefix(&magic[..]).ok_or(DatasetError::Magic)?;
+    let (value, rest) = postcard::take_from_bytes::<T>(body).map_err(DatasetError::Decode)?;
+    if !rest.is_empty() {
+        return Err(DatasetError::Decode(
+            postcard::Error::DeserializeBadEncoding,
+        ));
+    }
+    Ok(value)
 }
 
 /// Repetitions of the timed phases in [`benchmark`] (the minimum is reported).

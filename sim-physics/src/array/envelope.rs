@@ -17,7 +17,8 @@ use super::geometry::{Geometry, REACH_MARGIN, WakeSide};
 use super::model::{ArrayError, ArrayModel};
 use super::noise::{add_floor_noise, floor_sigma};
 use crate::dataset::{
-    DATASET_MAGIC, Dataset, DatasetError, Draw, Envelope, Noise, draw_wake_in, label_rng, uniform,
+    DATASET_MAGIC, Dataset, DatasetError, Draw, Envelope, Noise, decode_file, draw_wake_in,
+    encode_file, label_rng, uniform,
 };
 use crate::signal::SensorConfig;
 use crate::wake::WakeSpec;
@@ -249,9 +250,7 @@ impl ArrayDataset {
 
     /// Encodes as magic + postcard.
     pub fn to_bytes(&self) -> Result<Vec<u8>, DatasetError> {
-        let mut out = ARRAY_DATASET_MAGIC.to_vec();
-        out.extend(postcard::to_stdvec(self).map_err(DatasetError::Decode)?);
-        Ok(out)
+        encode_file(&ARRAY_DATASET_MAGIC, self)
     }
 
     /// Decodes [`Self::to_bytes`] output, or a single-sensor file ([`DATASET_MAGIC`]).
@@ -259,16 +258,7 @@ impl ArrayDataset {
         if bytes.starts_with(&DATASET_MAGIC) {
             return Dataset::from_bytes(bytes).map(Self::from_single);
         }
-        let body = bytes
-            .strip_prefix(&ARRAY_DATASET_MAGIC[..])
-            .ok_or(DatasetError::Magic)?;
-        let (set, rest) = postcard::take_from_bytes::<Self>(body).map_err(DatasetError::Decode)?;
-        if !rest.is_empty() {
-            return Err(DatasetError::Decode(
-                postcard::Error::DeserializeBadEncoding,
-            ));
-        }
-        Ok(set)
+        decode_file(&ARRAY_DATASET_MAGIC, bytes)
     }
 
     /// Writes the file.
