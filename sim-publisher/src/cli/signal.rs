@@ -76,8 +76,9 @@ pub struct Args {
     /// Panel count, even, 4..=1000.
     #[arg(long, default_value_t = 40, value_parser = pipeline::cli::range::int_in(limits::PANELS.0, limits::PANELS.1))]
     panels: usize,
-    /// Closest-vortex distance below the body, in units of L, [0.1, 5] (the protocol's 0.2;
-    /// closer, the near row would cross the body).
+    /// Closest-vortex distance from the chord line in the wake's own frame (below, before
+    /// --side and --yaw), in units of L, [0.1, 5] (the protocol's 0.2; closer, the near row
+    /// would cross the body).
     #[arg(long = "h", default_value_t = 0.2, value_parser = pipeline::cli::range::f64_in(limits::H_OVER_L.0, limits::H_OVER_L.1))]
     h: f64,
     /// White sensor noise at this SNR (dB), [-40, 120]: against the window's U' standard
