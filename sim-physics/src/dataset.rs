@@ -437,7 +437,8 @@ pub struct BenchReport {
 /// The default lateral line's cost against one sensor's, side by side in one run: the same
 /// array-envelope wakes (5 x per_regime), each simulated serially once by the single sensor
 /// (U' at x/c = 0.5, the paper geometry's placement) and once by the lateral line (its own side
-/// and yaw, the model built per wake), interleaved so both see the same machine load.
+/// and yaw, the model built per wake), interleaved so both see the same machine load; each
+/// wake's time is the best of three.
 #[derive(Clone, Debug, Serialize)]
 pub struct ArrayBench {
     /// Channels of the lateral line.
@@ -508,26 +509,32 @@ fn time_array(
     };
     let (mut single, mut array, mut single_2s, mut array_2s) = (0.0, 0.0, 0.0, 0.0);
     for d in &draws {
-        let t0 = Instant::now();
-        let s = model.simulate_placed(
-            &d.draw.spec,
-            d.draw.warmup,
-            Some(d.draw.label),
-            d.h_over_l(),
-        )?;
-        let t1 = Instant::now();
-        let m = ArrayModel::new(config, d.geometry, &list).map_err(unwrap)?;
-        let a = m
-            .simulate(
+        // Best of three per wake and side: the machine is shared, the minimum is the least
+        // disturbed run.
+        let (mut ts, mut ta) = (f64::INFINITY, f64::INFINITY);
+        for _ in 0..BENCH_REPEATS {
+            let t0 = Instant::now();
+            let s = model.simulate_placed(
                 &d.draw.spec,
                 d.draw.warmup,
                 Some(d.draw.label),
                 d.h_over_l(),
-            )
-            .map_err(unwrap)?;
-        let t2 = Instant::now();
-        std::hint::black_box((s, a));
-        let (ts, ta) = ((t1 - t0).as_secs_f64(), (t2 - t1).as_secs_f64());
+            )?;
+            let t1 = Instant::now();
+            let m = ArrayModel::new(config, d.geometry, &list).map_err(unwrap)?;
+            let a = m
+                .simulate(
+                    &d.draw.spec,
+                    d.draw.warmup,
+                    Some(d.draw.label),
+                    d.h_over_l(),
+                )
+                .map_err(unwrap)?;
+            let t2 = Instant::now();
+            std::hint::black_box((s, a));
+            ts = ts.min((t1 - t0).as_secs_f64());
+            ta = ta.min((t2 - t1).as_secs_f64());
+        }
         single += ts;
         array += ta;
         if matches!(d.draw.spec, WakeSpec::TwoS { .. }) {
