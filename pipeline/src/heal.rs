@@ -209,7 +209,7 @@ fn is_stale(error: &impl core::fmt::Debug) -> bool {
 
 /// Opens (or creates) service `name` with `open`, holding the [`DomainLock`]; a service left
 /// half-made by a dead process is removed and `open` tried again, up to [`HEAL_ATTEMPTS`] times.
-/// The error is in words ([`crate::service::iox_words`]).
+/// The error is in words ([`crate::ipc_error::iox_words`]).
 pub fn open_or_heal<T, E: core::fmt::Debug>(
     node: &Node<ipc::Service>,
     name: &ServiceName,
@@ -226,7 +226,7 @@ pub fn open_or_heal<T, E: core::fmt::Debug>(
                 remove_half_made(node, name, pattern);
                 std::thread::sleep(Duration::from_millis(attempt as u64));
             }
-            Err(e) => return Err(crate::service::iox_words(&e)),
+            Err(e) => return Err(crate::ipc_error::iox_words(&e)),
         }
     }
 }

@@ -21,6 +21,7 @@ pub mod cli;
 pub mod clock;
 pub mod heal;
 pub mod input;
+pub mod ipc_error;
 pub mod messages;
 pub mod output;
 pub mod percentiles;

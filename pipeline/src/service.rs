@@ -5,6 +5,8 @@ use core::time::Duration;
 use iceoryx2::config::Config;
 use iceoryx2::prelude::*;
 
+pub use crate::ipc_error::{IpcError, iox_words};
+
 /// The iceoryx2 service flavour of every pipeline port (inter-process, shared memory).
 pub type IoxService = iceoryx2::service::ipc::Service;
 
@@ -59,37 +61,6 @@ impl Default for ServiceNames {
         Self::new(DEFAULT_NAMESPACE)
     }
 }
-
-/// Errors of setting up or using a channel; each wraps iceoryx2's own error text.
-#[derive(Debug, Clone, PartialEq, Eq)]
-pub enum IpcError {
-    /// The node could not be created.
-    Node(String),
-    /// A service could not be opened or created (mismatching settings, bad name, ...).
-    Service(String),
-    /// A port (publisher, subscriber, notifier, listener) could not be created.
-    Port(String),
-    /// Sending or receiving failed.
-    Transfer(String),
-    /// The channel (named here) takes one publisher and already has one.
-    PublisherBusy(String),
-}
-
-impl core::fmt::Display for IpcError {
-    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
-        match self {
-            IpcError::Node(e) => write!(f, "cannot create iceoryx2 node: {e}"),
-            IpcError::Service(e) => write!(f, "cannot open iceoryx2 service: {e}"),
-            IpcError::Port(e) => write!(f, "cannot create iceoryx2 port: {e}"),
-            IpcError::Transfer(e) => write!(f, "iceoryx2 transfer failed: {e}"),
-            IpcError::PublisherBusy(name) => {
-                write!(f, "another publisher is already streaming on {name}")
-            }
-        }
-    }
-}
-
-impl core::error::Error for IpcError {}
 
 static PREFIX_OVERRIDE: std::sync::Mutex<Option<String>> = std::sync::Mutex::new(None);
 
@@ -149,31 +120,6 @@ pub fn termination_requested() -> bool {
 /// cut short by anything else (SIGSTOP/SIGCONT makes Linux end sleeps with EINTR) is not a stop.
 pub fn sleep(timeout: Duration) -> bool {
     crate::stop::sleep(timeout)
-}
-
-/// An iceoryx2 error in words, for a one-line message: the innermost name of its Debug form
-/// (`PublishSubscribeOpenOrCreateError::PublishSubscribeOpenError(HangsInCreation)` becomes
-/// "hangs in creation"), because iceoryx2's Display prints the Debug form.
-pub fn iox_words(error: &impl core::fmt::Debug) -> String {
-    let debug = format!("{error:?}");
-    let innermost = debug
-        .split(|c: char| !c.is_ascii_alphanumeric() && c != '_')
-        .rfind(|part| part.chars().next().is_some_and(|c| c.is_ascii_uppercase()))
-        .unwrap_or("unknown error");
-    let mut words = String::new();
-    for (i, c) in innermost.chars().enumerate() {
-        if c.is_ascii_uppercase() {
-            if i > 0 {
-                words.push(' ');
-            }
-            words.push(c.to_ascii_lowercase());
-        } else if c == '_' {
-            words.push(' ');
-        } else {
-            words.push(c);
-        }
-    }
-    words
 }
 
 /// Removes the iceoryx2 resources of pipeline processes that died (kill -9, crash) about once

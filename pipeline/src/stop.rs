@@ -141,7 +141,7 @@ pub fn seen_on_watch() {
 /// it is: a stop that lands while a service is being set up can make iceoryx2 fail ("interrupt")
 /// before the process gets to look at the flag. A refused second publisher stays refused.
 pub fn excuse(outcome: anyhow::Result<()>) -> anyhow::Result<()> {
-    use crate::service::IpcError;
+    use crate::ipc_error::IpcError;
     let from_the_stop = |e: &anyhow::Error| {
         e.chain().any(|cause| {
             cause

@@ -5,7 +5,7 @@
 //! draw (with labels) and simulate the set on the rayon pool, a one-thread peer run, and the
 //! precomputed sensor functional against a direct panel solve.
 
-use sim_physics::dataset::benchmark;
+use sim_physics::bench::benchmark;
 use sim_physics::signal::SensorConfig;
 
 fn main() {

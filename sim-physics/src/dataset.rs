@@ -142,7 +142,7 @@ pub fn draw_wake<R: Rng + ?Sized>(label: WakeLabel, rng: &mut R) -> (WakeSpec, f
     draw_wake_in(Envelope::Paper, label, rng)
 }
 
-fn uniform<R: Rng + ?Sized>(rng: &mut R, (lo, hi): (f64, f64)) -> f64 {
+pub(crate) fn uniform<R: Rng + ?Sized>(rng: &mut R, (lo, hi): (f64, f64)) -> f64 {
     lo + (hi - lo) * rng.random::<f64>()
 }
 
@@ -349,24 +349,12 @@ impl Dataset {
 
     /// Encodes as magic + postcard.
     pub fn to_bytes(&self) -> Result<Vec<u8>, DatasetError> {
-        let mut out = DATASET_MAGIC.to_vec();
-        out.extend(postcard::to_stdvec(self).map_err(DatasetError::Decode)?);
-        Ok(out)
+        encode_file(&DATASET_MAGIC, self)
     }
 
     /// Decodes [`Self::to_bytes`] output.
     pub fn from_bytes(bytes: &[u8]) -> Result<Self, DatasetError> {
-        let body = bytes
-            .strip_prefix(&DATASET_MAGIC[..])
-            .ok_or(DatasetError::Magic)?;
-        let (set, rest) =
-            postcard::take_from_bytes::<Dataset>(body).map_err(DatasetError::Decode)?;
-        if !rest.is_empty() {
-            return Err(DatasetError::Decode(
-                postcard::Error::DeserializeBadEncoding,
-            ));
-        }
-        Ok(set)
+        decode_file(&DATASET_MAGIC, bytes)
     }
 
     /// Writes the file.
@@ -380,162 +368,27 @@ impl Dataset {
     }
 }
 
-/// Repetitions of the timed phases in [`benchmark`] (the minimum is reported).
-const BENCH_REPEATS: usize = 3;
-
-/// Timing of the paper-size set (see [`benchmark`]; times are the best of three runs, the
-/// serial peer and the per-sample timings are single runs).
-#[derive(Clone, Debug, Serialize)]
-pub struct BenchReport {
-    /// Realizations simulated (5 x per_regime).
-    pub realizations: usize,
-    /// Samples per realization.
-    pub samples: usize,
-    /// Worker threads of the parallel run.
-    pub threads: usize,
-    /// Protocol draws including the rejection-sampled 2P labels (serial), seconds.
-    pub draw_seconds: f64,
-    /// Simulation of all realizations in parallel, seconds.
-    pub simulate_seconds: f64,
-    /// Draws + parallel simulation: the time to make the labelled set, seconds.
-    pub total_seconds: f64,
-    /// The same simulation on one thread (peer measurement), seconds.
-    pub simulate_serial_seconds: f64,
-    /// Parallel speed-up, serial / parallel.
-    pub parallel_speedup: f64,
-    /// U' samples produced per second (parallel, labels included).
-    pub samples_per_second: f64,
-    /// Serial time of the 2S share of the set, seconds.
-    pub serial_2s_seconds: f64,
-    /// Serial time of the 2P share of the set, seconds.
-    pub serial_2p_seconds: f64,
-    /// Time of one U' evaluation through the precomputed functional (4 vortices), nanoseconds.
-    pub functional_ns_per_sample: f64,
-    /// Time of one U' evaluation by a direct panel solve (4 vortices), nanoseconds.
-    pub direct_ns_per_sample: f64,
-    /// direct / functional.
-    pub functional_speedup: f64,
-    /// Largest relative energy drift over the 2P windows.
-    pub max_energy_drift: f64,
+/// `magic` followed by the postcard encoding of `value` (the dataset file formats).
+pub(crate) fn encode_file<T: Serialize>(
+    magic: &[u8; 8],
+    value: &T,
+) -> Result<Vec<u8>, DatasetError> {
+    let mut out = magic.to_vec();
+    out.extend(postcard::to_stdvec(value).map_err(DatasetError::Decode)?);
+    Ok(out)
 }
 
-/// Times the making of `5 per_regime` labelled realizations (the paper's set is
-/// `per_regime = 36`: 180 x 4096 samples), with peer measurements in the same run: one thread
-/// versus the rayon pool, and the precomputed sensor functional versus a direct panel solve.
-pub fn benchmark(
-    config: &SensorConfig,
-    per_regime: usize,
-    seed: u64,
-) -> Result<BenchReport, SignalError> {
-    let model = SensorModel::new(config)?;
-    let parallel = time_parallel(&model, per_regime, seed)?;
-    let serial = time_serial(&model, &parallel.draws)?;
-    let (functional_ns_per_sample, direct_ns_per_sample) = time_sensor_functional(&model, config);
-    let total_seconds = parallel.draw_seconds + parallel.simulate_seconds;
-    let simulate_serial_seconds = serial.two_s_seconds + serial.two_p_seconds;
-    let samples = config.samples;
-    Ok(BenchReport {
-        realizations: parallel.realizations,
-        samples,
-        threads: rayon::current_num_threads(),
-        draw_seconds: parallel.draw_seconds,
-        simulate_seconds: parallel.simulate_seconds,
-        total_seconds,
-        simulate_serial_seconds,
-        parallel_speedup: simulate_serial_seconds / parallel.simulate_seconds,
-        samples_per_second: (parallel.realizations * samples) as f64 / total_seconds,
-        serial_2s_seconds: serial.two_s_seconds,
-        serial_2p_seconds: serial.two_p_seconds,
-        functional_ns_per_sample,
-        direct_ns_per_sample,
-        functional_speedup: direct_ns_per_sample / functional_ns_per_sample,
-        max_energy_drift: serial.max_energy_drift,
-    })
-}
-
-/// Best-of-three times of drawing and simulating (rayon pool) the labelled set.
-struct ParallelTimes {
-    draws: Vec<Draw>,
-    realizations: usize,
-    draw_seconds: f64,
-    simulate_seconds: f64,
-}
-
-fn time_parallel(
-    model: &SensorModel,
-    per_regime: usize,
-    seed: u64,
-) -> Result<ParallelTimes, SignalError> {
-    use std::time::Instant;
-    // Best of three: the machine is shared, the minimum is the least disturbed run.
-    let mut times = ParallelTimes {
-        draws: Vec::new(),
-        realizations: 0,
-        draw_seconds: f64::INFINITY,
-        simulate_seconds: f64::INFINITY,
-    };
-    for _ in 0..BENCH_REPEATS {
-        let t0 = Instant::now();
-        times.draws = protocol_draws(per_regime, seed);
-        times.draw_seconds = times.draw_seconds.min(t0.elapsed().as_secs_f64());
-        let t1 = Instant::now();
-        times.realizations = generate(model, &times.draws, false)?.len();
-        times.simulate_seconds = times.simulate_seconds.min(t1.elapsed().as_secs_f64());
+/// Decodes [`encode_file`] output: the magic, one value, nothing after it.
+pub(crate) fn decode_file<T: serde::de::DeserializeOwned>(
+    magic: &[u8; 8],
+    bytes: &[u8],
+) -> Result<T, DatasetError> {
+    let body = bytes.strip_prefix(&magic[..]).ok_or(DatasetError::Magic)?;
+    let (value, rest) = postcard::take_from_bytes::<T>(body).map_err(DatasetError::Decode)?;
+    if !rest.is_empty() {
+        return Err(DatasetError::Decode(
+            postcard::Error::DeserializeBadEncoding,
+        ));
     }
-    Ok(times)
-}
-
-/// The serial peer run, split by wake type, with the largest 2P energy drift.
-struct SerialTimes {
-    two_s_seconds: f64,
-    two_p_seconds: f64,
-    max_energy_drift: f64,
-}
-
-fn time_serial(model: &SensorModel, draws: &[Draw]) -> Result<SerialTimes, SignalError> {
-    let mut times = SerialTimes {
-        two_s_seconds: 0.0,
-        two_p_seconds: 0.0,
-        max_energy_drift: 0.0,
-    };
-    for d in draws {
-        let t = std::time::Instant::now();
-        let s = d.simulate(model)?;
-        let e = t.elapsed().as_secs_f64();
-        match d.spec {
-            WakeSpec::TwoS { .. } => times.two_s_seconds += e,
-            WakeSpec::TwoP { .. } => times.two_p_seconds += e,
-        }
-        times.max_energy_drift = times.max_energy_drift.max(s.energy_drift);
-    }
-    Ok(times)
-}
-
-/// One U' evaluation through the precomputed functional and by a direct panel solve, on the
-/// same instants: `(functional, direct)` nanoseconds.
-fn time_sensor_functional(model: &SensorModel, config: &SensorConfig) -> (f64, f64) {
-    use std::time::Instant;
-    let vortices =
-        crate::wake::pair::base_vortices(GAMMA_RATIO, -0.803, 0.3, 0.5, 0.8, config.strip_period);
-    let placed = |i: usize| {
-        let mut v = vortices;
-        v.iter_mut()
-            .for_each(|v| v.z += crate::wake::C64::new(0.001 * i as f64, -1.0));
-        v
-    };
-    let reps = 20_000;
-    let t2 = Instant::now();
-    let mut sink = 0.0;
-    for i in 0..reps {
-        sink += model.u_prime(&placed(i));
-    }
-    let functional_ns = t2.elapsed().as_secs_f64() / reps as f64 * 1e9;
-    let reps_direct = 2_000;
-    let t3 = Instant::now();
-    for i in 0..reps_direct {
-        sink -= model.u_prime_direct(&placed(i));
-    }
-    let direct_ns = t3.elapsed().as_secs_f64() / reps_direct as f64 * 1e9;
-    std::hint::black_box(sink);
-    (functional_ns, direct_ns)
+    Ok(value)
 }

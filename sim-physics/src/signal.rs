@@ -74,6 +74,33 @@ impl Default for SensorConfig {
     }
 }
 
+impl SensorConfig {
+    /// Checks the window, the sensor position, L, h and epsilon (the body's own checks come
+    /// when it is built).
+    pub fn validate(&self) -> Result<(), SignalError> {
+        let c = self;
+        if c.samples == 0 {
+            return Err(SignalError::NoSamples);
+        }
+        if !(c.dt.is_finite() && c.dt > 0.0) {
+            return Err(SignalError::Dt(c.dt));
+        }
+        if !(c.sensor_x.is_finite() && (0.0..=1.0).contains(&c.sensor_x)) {
+            return Err(SignalError::SensorX(c.sensor_x));
+        }
+        if !(c.strip_period.is_finite()
+            && c.strip_period > 0.0
+            && c.h_over_l.is_finite()
+            && c.h_over_l > 0.0
+            && c.epsilon.is_finite()
+            && c.epsilon >= 0.0)
+        {
+            return Err(SignalError::Config);
+        }
+        Ok(())
+    }
+}
+
 /// Why a signal cannot be made.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum SignalError {
@@ -265,44 +292,12 @@ impl SensorModel {
     /// Builds and factors the body and the sensor functional.
     pub fn new(config: &SensorConfig) -> Result<Self, SignalError> {
         let c = *config;
-        if c.samples == 0 {
-            return Err(SignalError::NoSamples);
-        }
-        if !(c.dt.is_finite() && c.dt > 0.0) {
-            return Err(SignalError::Dt(c.dt));
-        }
-        if !(c.sensor_x.is_finite() && (0.0..=1.0).contains(&c.sensor_x)) {
-            return Err(SignalError::SensorX(c.sensor_x));
-        }
-        if !(c.strip_period.is_finite()
-            && c.strip_period > 0.0
-            && c.h_over_l.is_finite()
-            && c.h_over_l > 0.0
-            && c.epsilon.is_finite()
-            && c.epsilon >= 0.0)
-        {
-            return Err(SignalError::Config);
-        }
+        c.validate()?;
         let body = PanelBody::naca(c.thickness, c.panels)?;
         let sensor = body.sensor_panel(c.sensor_x, c.side);
         let panels = &body.geometry().panels;
         let n = panels.len();
-        let ps = &panels[sensor];
-        let g: Vec<f64> = (0..n)
-            .map(|p| {
-                let own = if p == sensor {
-                    ps.sheet_sign() / (2.0 * ps.length)
-                } else {
-                    0.0
-                };
-                dot(body.influence(sensor, p), ps.tangent) + own
-            })
-            .collect();
-        let w = body.solve_transpose(&g);
-        let mut w_u: Vec<f64> = (0..n).map(|i| -w[i] * panels[i].normal.re).collect();
-        let mut w_v: Vec<f64> = (0..n).map(|i| -w[i] * panels[i].normal.im).collect();
-        w_u[sensor] += ps.tangent.re;
-        w_v[sensor] += ps.tangent.im;
+        let (w_u, w_v) = sensor_weights(&body, sensor);
         let k = 2.0 * PI / c.strip_period;
         // Pad to whole SIMD chunks with weightless points (numerator 0, denominator 2 + 2 eps).
         let mut chunks = vec![PointChunk::PADDING; n.div_ceil(LANES)];
@@ -481,135 +476,26 @@ impl SensorModel {
         known_label: Option<Option<WakeLabel>>,
         h_over_l: f64,
     ) -> Result<RecordedSignal, SignalError> {
-        spec.validate()?;
-        if !(warmup.is_finite() && warmup >= 0.0) {
-            return Err(SignalError::Warmup(warmup));
-        }
-        let h = h_over_l * self.config.strip_period;
-        let mut run = match *spec {
-            WakeSpec::TwoS {
-                kind,
-                gamma_abs,
-                phase,
-            } => self.run_two_s(kind, gamma_abs, phase, h, record),
-            WakeSpec::TwoP {
-                gamma,
-                impulse_p,
-                x0,
-                y0,
-                strength_s,
-            } => self.run_two_p(
-                TwoPStart {
-                    gamma,
-                    impulse_p,
-                    x0,
-                    y0,
-                    strength_s,
-                },
-                h,
-                warmup,
-                record,
-            )?,
-        };
-        run.signal.label = known_label.unwrap_or_else(|| spec.truth_label());
-        Ok(run)
-    }
-
-    /// A 2S street translating rigidly, its closest vortex `h` below the body (label unset).
-    fn run_two_s(
-        &self,
-        kind: StreetKind,
-        gamma_abs: f64,
-        phase: f64,
-        h: f64,
-        record: bool,
-    ) -> RecordedSignal {
         let c = &self.config;
-        let l = c.strip_period;
         let mut samples = Vec::with_capacity(c.samples);
         let mut positions = Vec::new();
         let mut strengths = Vec::new();
-        for i in 0..c.samples {
-            let v = street_vortices(kind, gamma_abs, phase, h, l, i as f64 * c.dt);
-            samples.push(self.u_prime(&v));
+        let walk = walk_wake(c, spec, warmup, h_over_l, false, &mut |v, _| {
+            samples.push(self.u_prime(v));
             if record {
                 positions.extend(v.iter().map(|v| v.z));
+            }
+            if strengths.is_empty() {
                 strengths = v.iter().map(|v| v.gamma).collect();
             }
-        }
-        if strengths.is_empty() {
-            strengths = street_vortices(kind, gamma_abs, phase, h, l, 0.0)
-                .iter()
-                .map(|v| v.gamma)
-                .collect();
-        }
-        RecordedSignal {
-            signal: Signal {
-                samples,
-                dt: c.dt,
-                label: None,
-                energy_drift: 0.0,
-                substeps: 0,
-            },
-            trajectory: Trajectory {
-                strengths,
-                positions,
-            },
-        }
-    }
-
-    /// A 2P wake integrated in its reduced form, placed so that its highest vortex over the
-    /// window is `h` below the body (label unset).
-    fn run_two_p(
-        &self,
-        start: TwoPStart,
-        h: f64,
-        warmup: f64,
-        record: bool,
-    ) -> Result<RecordedSignal, SignalError> {
-        let c = &self.config;
-        let l = c.strip_period;
-        let TwoPStart {
-            gamma,
-            impulse_p,
-            x0,
-            y0,
-            strength_s,
-        } = start;
-        let run = integrate_two_p(
-            gamma, impulse_p, x0, y0, strength_s, l, warmup, c.dt, c.samples,
-        )?;
-        // Placement: glide axis at y = 0, so the highest vortex is max |y_1|, |y_2|.
-        let top = run
-            .states
-            .iter()
-            .map(|z| z[0].im.abs().max(z[1].im.abs()))
-            .fold(f64::MIN, f64::max);
-        let shift = -h - top;
-        let strengths = vec![
-            gamma * strength_s,
-            (1.0 - gamma) * strength_s,
-            -gamma * strength_s,
-            -(1.0 - gamma) * strength_s,
-        ];
-        let mut samples = Vec::with_capacity(c.samples);
-        let mut positions = Vec::new();
-        for (i, z) in run.states.iter().enumerate() {
-            let offset = C64::new(warmup + i as f64 * c.dt, shift);
-            let mut v = pair::vortices_of(*z, gamma, strength_s, l);
-            v.iter_mut().for_each(|v| v.z += offset);
-            samples.push(self.u_prime(&v));
-            if record {
-                positions.extend(v.iter().map(|v| v.z));
-            }
-        }
+        })?;
         Ok(RecordedSignal {
             signal: Signal {
                 samples,
                 dt: c.dt,
-                label: None,
-                energy_drift: run.drift,
-                substeps: run.substeps,
+                label: known_label.unwrap_or_else(|| spec.truth_label()),
+                energy_drift: walk.energy_drift,
+                substeps: walk.substeps,
             },
             trajectory: Trajectory {
                 strengths,
@@ -617,6 +503,176 @@ impl SensorModel {
             },
         })
     }
+}
+
+/// What [`walk_wake`] reports besides the instants it visits.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Walk {
+    /// See [`Signal::energy_drift`].
+    pub energy_drift: f64,
+    /// See [`Signal::substeps`].
+    pub substeps: u32,
+}
+
+/// Walks one wake over the window of `config`: calls `visit(vortices, velocities)` at every
+/// sample instant, in order, with the wake placed in its own frame (travelling along +x, the
+/// closest vortex `h_over_l` L below the chord line, conventions §5-6). `velocities` (the
+/// body-frame velocity of each vortex: `U_inf` plus its induced velocity) is filled only when
+/// `with_velocity` is set, and is empty otherwise. `warmup` applies to 2P.
+///
+/// This is the one place wakes are advanced and placed: the single sensor and the array both
+/// read their instants from it, so they see the same vortices bit for bit.
+pub fn walk_wake(
+    config: &SensorConfig,
+    spec: &WakeSpec,
+    warmup: f64,
+    h_over_l: f64,
+    with_velocity: bool,
+    visit: &mut dyn FnMut(&[Vortex], &[C64]),
+) -> Result<Walk, SignalError> {
+    spec.validate()?;
+    if !(warmup.is_finite() && warmup >= 0.0) {
+        return Err(SignalError::Warmup(warmup));
+    }
+    let h = h_over_l * config.strip_period;
+    match *spec {
+        WakeSpec::TwoS {
+            kind,
+            gamma_abs,
+            phase,
+        } => Ok(walk_two_s(
+            config,
+            kind,
+            gamma_abs,
+            phase,
+            h,
+            with_velocity,
+            visit,
+        )),
+        WakeSpec::TwoP {
+            gamma,
+            impulse_p,
+            x0,
+            y0,
+            strength_s,
+        } => walk_two_p(
+            config,
+            TwoPStart {
+                gamma,
+                impulse_p,
+                x0,
+                y0,
+                strength_s,
+            },
+            h,
+            warmup,
+            with_velocity,
+            visit,
+        ),
+    }
+}
+
+/// A 2S street translating rigidly, its closest vortex `h` below the body.
+fn walk_two_s(
+    c: &SensorConfig,
+    kind: StreetKind,
+    gamma_abs: f64,
+    phase: f64,
+    h: f64,
+    with_velocity: bool,
+    visit: &mut dyn FnMut(&[Vortex], &[C64]),
+) -> Walk {
+    let l = c.strip_period;
+    // Both rows move with U_inf + drift.
+    let u = C64::new(
+        1.0 + crate::wake::street::drift_speed(kind, gamma_abs, l),
+        0.0,
+    );
+    let velocities = if with_velocity {
+        vec![u; 2]
+    } else {
+        Vec::new()
+    };
+    for i in 0..c.samples {
+        let v = street_vortices(kind, gamma_abs, phase, h, l, i as f64 * c.dt);
+        visit(&v, &velocities);
+    }
+    Walk {
+        energy_drift: 0.0,
+        substeps: 0,
+    }
+}
+
+/// A 2P wake integrated in its reduced form, placed so that its highest vortex over the window
+/// is `h` below the body.
+fn walk_two_p(
+    c: &SensorConfig,
+    start: TwoPStart,
+    h: f64,
+    warmup: f64,
+    with_velocity: bool,
+    visit: &mut dyn FnMut(&[Vortex], &[C64]),
+) -> Result<Walk, SignalError> {
+    let l = c.strip_period;
+    let TwoPStart {
+        gamma,
+        impulse_p,
+        x0,
+        y0,
+        strength_s,
+    } = start;
+    let run = integrate_two_p(
+        gamma, impulse_p, x0, y0, strength_s, l, warmup, c.dt, c.samples,
+    )?;
+    // Placement: glide axis at y = 0, so the highest vortex is max |y_1|, |y_2|.
+    let top = run
+        .states
+        .iter()
+        .map(|z| z[0].im.abs().max(z[1].im.abs()))
+        .fold(f64::MIN, f64::max);
+    let shift = -h - top;
+    let mut velocities = Vec::new();
+    for (i, z) in run.states.iter().enumerate() {
+        let offset = C64::new(warmup + i as f64 * c.dt, shift);
+        let mut v = pair::vortices_of(*z, gamma, strength_s, l);
+        v.iter_mut().for_each(|v| v.z += offset);
+        if with_velocity {
+            // The glide symmetry carries over to the velocities: w_3 = conj(w_1), w_4 = conj(w_2).
+            let [w1, w2] = run.velocities[i];
+            let one = C64::new(1.0, 0.0);
+            velocities = vec![one + w1, one + w2, one + w1.conj(), one + w2.conj()];
+        }
+        visit(&v, &velocities);
+    }
+    Ok(Walk {
+        energy_drift: run.drift,
+        substeps: run.substeps,
+    })
+}
+
+/// The weights `(W_u, W_v)` of the U' functional of the collocation point `sensor`:
+/// `U' = sum_c W_u[c] u_c + W_v[c] v_c` over the body-frame wake velocity at the collocation
+/// points (one adjoint solve `A^T w = g`, see the module documentation).
+pub fn sensor_weights(body: &PanelBody, sensor: usize) -> (Vec<f64>, Vec<f64>) {
+    let panels = &body.geometry().panels;
+    let n = panels.len();
+    let ps = &panels[sensor];
+    let g: Vec<f64> = (0..n)
+        .map(|p| {
+            let own = if p == sensor {
+                ps.sheet_sign() / (2.0 * ps.length)
+            } else {
+                0.0
+            };
+            dot(body.influence(sensor, p), ps.tangent) + own
+        })
+        .collect();
+    let w = body.solve_transpose(&g);
+    let mut w_u: Vec<f64> = (0..n).map(|i| -w[i] * panels[i].normal.re).collect();
+    let mut w_v: Vec<f64> = (0..n).map(|i| -w[i] * panels[i].normal.im).collect();
+    w_u[sensor] += ps.tangent.re;
+    w_v[sensor] += ps.tangent.im;
+    (w_u, w_v)
 }
 
 /// The parameters of a 2P wake's reduced problem ([`WakeSpec::TwoP`]'s fields).
@@ -654,6 +710,9 @@ pub fn add_sensor_noise(samples: &mut [f64], snr_db: f64, seed: u64) {
 pub struct TwoPRun {
     /// `(z_1, z_2)` at `t = warmup + i dt` after the start, fluid frame.
     pub states: Vec<[C64; 2]>,
+    /// Their fluid-frame velocities at the same instants (the first RK4 stage of the next
+    /// step; the last one evaluated).
+    pub velocities: Vec<[C64; 2]>,
     /// Max relative energy drift (see [`Signal::energy_drift`]).
     pub drift: f64,
     /// Largest number of sub-steps per interval.
@@ -733,13 +792,22 @@ impl PairIntegration {
         let mut drift = 0.0f64;
         // Warm-up in intervals of at most dt.
         let n_warm = (warmup / dt).ceil() as usize;
+        let mut k1 = [C64::new(0.0, 0.0); 2];
         for _ in 0..n_warm {
-            max_sub = max_sub.max(self.advance(&mut z, warmup / n_warm as f64, c_h, &mut steps)?);
+            max_sub = max_sub.max(self.advance(
+                &mut z,
+                warmup / n_warm as f64,
+                c_h,
+                &mut steps,
+                &mut k1,
+            )?);
         }
         let mut states = Vec::with_capacity(samples);
+        let mut velocities = Vec::with_capacity(samples);
         for i in 0..samples {
             if i > 0 {
-                max_sub = max_sub.max(self.advance(&mut z, dt, c_h, &mut steps)?);
+                max_sub = max_sub.max(self.advance(&mut z, dt, c_h, &mut steps, &mut k1)?);
+                velocities.push(k1);
             }
             states.push(z);
             if i % 8 == 0 || i + 1 == samples {
@@ -748,21 +816,25 @@ impl PairIntegration {
                 drift = drift.max(e);
             }
         }
+        let (w1, w2) = pair::glide_velocity(z[0], z[1], self.gamma, self.s, self.l);
+        velocities.push([w1, w2]);
         Ok(TwoPRun {
             states,
+            velocities,
             drift,
             substeps: max_sub,
         })
     }
 
     /// Advances `z` by `span` in equal RK4 sub-steps of at most `c_h d_min^2 / S`; returns how
-    /// many it took.
+    /// many it took, and in `k1` the velocities at the start.
     fn advance(
         &self,
         z: &mut [C64; 2],
         span: f64,
         c_h: f64,
         steps: &mut u64,
+        k1: &mut [C64; 2],
     ) -> Result<u32, SignalError> {
         if span <= 0.0 {
             return Ok(0);
@@ -775,7 +847,8 @@ impl PairIntegration {
             return Err(SignalError::StepBudget);
         }
         let h = span / n_sub as f64;
-        for _ in 0..n_sub {
+        *k1 = pair::glide_rk4_step_k1(z, self.gamma, self.s, self.l, h);
+        for _ in 1..n_sub {
             pair::glide_rk4_step(z, self.gamma, self.s, self.l, h);
         }
         *steps += n_sub;

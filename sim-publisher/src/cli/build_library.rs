@@ -34,9 +34,13 @@ pub struct Args {
     /// Feature set.
     #[arg(long, value_enum, default_value = "paper")]
     mode: Mode,
-    /// Wake population the library is drawn from.
+    /// Wake population the library is drawn from (array: with --channels u:X:SIDE, one
+    /// velocity channel on the array envelope's wakes, entries as drawn).
     #[arg(long, value_enum, default_value = "paper")]
     envelope: super::evaluate::EnvelopeArg,
+    /// With --envelope array: the one velocity channel u:X:SIDE the library is made for.
+    #[arg(long)]
+    channels: Option<String>,
     /// Library file to write; a previous file is replaced only once the new one is complete.
     #[arg(long)]
     out: PathBuf,
@@ -57,10 +61,19 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         .as_deref()
         .map(|csv| AtomicFile::create("--csv", csv))
         .transpose()?;
-    let model = SensorModel::new(&SensorConfig::default()).context("building the sensor model")?;
     let set = args.mode.feature_set();
-    let spec = BuildSpec::new(args.envelope.into(), args.per_regime, args.seed, set);
-    let built = build(&model, &spec, &Progress::shown(!args.quiet))?;
+    let built = if args.envelope == super::evaluate::EnvelopeArg::Array {
+        let list = super::array_library::single_channel(args.channels.as_deref())?;
+        super::array_library::build(&list, args.per_regime, args.seed, set)?
+    } else {
+        pipeline::cli::require(args.channels.is_none(), || {
+            "--channels needs --envelope array".into()
+        })?;
+        let model =
+            SensorModel::new(&SensorConfig::default()).context("building the sensor model")?;
+        let spec = BuildSpec::new(args.envelope.into(), args.per_regime, args.seed, set);
+        build(&model, &spec, &Progress::shown(!args.quiet))?
+    };
     let bytes = built.library.encode()?;
     let writing = |path: &Path| format!("writing {}", path.display());
     std::fs::write(out_file.staging_path(), &bytes).with_context(|| writing(&args.out))?;

@@ -1,15 +1,21 @@
-//! `sim-publisher dataset --per-regime N --seed S [--envelope paper|field] --out FILE [--csv FILE]`: labelled
-//! realizations of the benchmark protocol (format: `sim_physics::dataset`, magic `LLDSET01` +
-//! postcard). `--bench` instead times the paper-size set and prints JSON.
+//! `sim-publisher dataset --per-regime N --seed S [--envelope paper|field|array] [--channels LIST]
+//! --out FILE [--csv FILE]`: labelled realizations of the benchmark protocol (format:
+//! `sim_physics::dataset`, magic `LLDSET02` + postcard) or, with `--envelope array`, of the
+//! array envelope for a channel list (`sim_physics::array::envelope`, `LLDSET03`). `--bench`
+//! instead times the paper-size set (and the lateral line against one sensor) and prints JSON.
 
 use anyhow::Context;
 use pipeline::cli::BadArgument;
 use pipeline::output::AtomicFile;
-use sim_physics::dataset::{Dataset, benchmark};
+use sim_physics::array::envelope::ArrayDataset;
+use sim_physics::array::{ArrayModel, ChannelList, Geometry};
+use sim_physics::bench::benchmark;
+use sim_physics::dataset::{Dataset, Envelope};
 use sim_physics::signal::SensorConfig;
 use std::io::Write;
 use std::path::{Path, PathBuf};
 
+use super::evaluate::EnvelopeArg;
 use super::limits;
 
 #[derive(clap::Args)]
@@ -39,9 +45,14 @@ pub struct Args {
     /// Time the paper-size set (180 x 4096) and print JSON instead of writing a file.
     #[arg(long)]
     bench: bool,
-    /// Wake population: the paper's protocol or the field envelope.
+    /// Wake population: the paper's protocol, the field envelope, or the array envelope (h in
+    /// [0.1, 1] L, yaw in [-20, 20] degrees, either side, a 10-40 dB noise floor).
     #[arg(long, value_enum, default_value = "paper")]
     envelope: super::evaluate::EnvelopeArg,
+    /// With --envelope array: the channels, lateral-line (default) or a list of u:X:SIDE and
+    /// p:X1:X2:SIDE.
+    #[arg(long)]
+    channels: Option<String>,
     /// Hide the progress bar.
     #[arg(long)]
     quiet: bool,
@@ -78,6 +89,16 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             "--out FILE is required (or use --bench)".into(),
         ))?
     };
+    let list = match (args.envelope, &args.channels) {
+        (EnvelopeArg::Array, text) => Some(
+            ChannelList::parse(text.as_deref().unwrap_or("lateral-line"))
+                .map_err(|e| BadArgument(format!("--channels: {e}")))?,
+        ),
+        (_, Some(_)) => Err(BadArgument(
+            "--channels needs --envelope array (the single-sensor sets have one channel)".into(),
+        ))?,
+        (_, None) => None,
+    };
     // Claimed before the simulation, so a path that cannot be written costs no work; each file
     // replaces its destination only once complete (`pipeline::output`).
     let out_file = AtomicFile::create("--out", &out)?;
@@ -86,14 +107,31 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         .as_deref()
         .map(|csv| AtomicFile::create("--csv", csv))
         .transpose()?;
-    let set = Dataset::build(
-        &config,
-        args.envelope.into(),
-        args.per_regime,
-        args.seed,
-        !args.quiet,
-    )?;
     let writing = |path: &Path| format!("writing {}", path.display());
+    if let Some(list) = list {
+        // Pores that coincide are refused before any simulation.
+        ArrayModel::new(&config, Geometry::paper(), &list)
+            .map_err(|e| BadArgument(format!("--channels: {e}")))?;
+        let set = ArrayDataset::build(&config, &list, args.per_regime, args.seed, !args.quiet)?;
+        set.write(out_file.staging_path())
+            .with_context(|| writing(&out))?;
+        if let (Some(file), Some(csv)) = (&csv_file, &args.csv) {
+            write_array_csv(&set, file).with_context(|| writing(csv))?;
+        }
+        out_file.commit().with_context(|| writing(&out))?;
+        if let (Some(file), Some(csv)) = (csv_file, &args.csv) {
+            file.commit().with_context(|| writing(csv))?;
+        }
+        eprintln!(
+            "wrote {} realizations x {} channels to {}",
+            set.realizations.len(),
+            set.channels.len(),
+            out.display()
+        );
+        return Ok(());
+    }
+    let envelope: Envelope = args.envelope.into();
+    let set = Dataset::build(&config, envelope, args.per_regime, args.seed, !args.quiet)?;
     let bytes = set.to_bytes()?;
     std::fs::write(out_file.staging_path(), bytes).with_context(|| writing(&out))?;
     if let (Some(file), Some(csv)) = (&csv_file, &args.csv) {
@@ -111,8 +149,65 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     Ok(())
 }
 
-fn write_csv(set: &Dataset, file: &AtomicFile) -> anyhow::Result<()> {
+/// The wake's parameters as the CSV columns `wake,gamma_abs,phase,gamma,impulse_p,x0,y0,s`.
+fn spec_columns(spec: &sim_physics::wake::WakeSpec) -> String {
     use sim_physics::wake::{StreetKind, WakeSpec};
+    match *spec {
+        WakeSpec::TwoS {
+            kind,
+            gamma_abs,
+            phase,
+        } => {
+            let k = if kind == StreetKind::Vk { "vk" } else { "rvk" };
+            format!("{k},{gamma_abs},{phase},,,,,")
+        }
+        WakeSpec::TwoP {
+            gamma,
+            impulse_p,
+            x0,
+            y0,
+            strength_s,
+        } => format!("2p,,,{gamma},{impulse_p},{x0},{y0},{strength_s}"),
+    }
+}
+
+/// One row per realization and channel:
+/// `id,label,wake,...,warmup,h,side,yaw,snr_db,channel,v0..`.
+fn write_array_csv(set: &ArrayDataset, file: &AtomicFile) -> anyhow::Result<()> {
+    let mut f = pipeline::output::buffered(file)?;
+    write!(
+        f,
+        "id,label,wake,gamma_abs,phase,gamma,impulse_p,x0,y0,s,warmup,h,side,yaw,snr_db,channel"
+    )?;
+    for i in 0..set.config.samples {
+        write!(f, ",v{i}")?;
+    }
+    writeln!(f)?;
+    for r in &set.realizations {
+        let snr = r.noise.map_or(String::new(), |n| n.snr_db.to_string());
+        for (name, samples) in set.channels.names.iter().zip(&r.channels) {
+            write!(
+                f,
+                "{},{},{},{},{},{},{},{snr},{name}",
+                r.id,
+                r.label,
+                spec_columns(&r.spec),
+                r.warmup,
+                r.h_over_l,
+                r.geometry.side.name(),
+                r.geometry.yaw_deg
+            )?;
+            for v in samples {
+                write!(f, ",{v}")?;
+            }
+            writeln!(f)?;
+        }
+    }
+    pipeline::output::finish(f)?;
+    Ok(())
+}
+
+fn write_csv(set: &Dataset, file: &AtomicFile) -> anyhow::Result<()> {
     let mut f = pipeline::output::buffered(file)?;
     write!(
         f,
@@ -123,25 +218,7 @@ fn write_csv(set: &Dataset, file: &AtomicFile) -> anyhow::Result<()> {
     }
     writeln!(f)?;
     for r in &set.realizations {
-        let params = match r.spec {
-            WakeSpec::TwoS {
-                kind,
-                gamma_abs,
-                phase,
-            } => {
-                let k = if kind == StreetKind::Vk { "vk" } else { "rvk" };
-                format!("{k},{gamma_abs},{phase},,,,,")
-            }
-            WakeSpec::TwoP {
-                gamma,
-                impulse_p,
-                x0,
-                y0,
-                strength_s,
-            } => {
-                format!("2p,,,{gamma},{impulse_p},{x0},{y0},{strength_s}")
-            }
-        };
+        let params = spec_columns(&r.spec);
         write!(f, "{},{},{params},{}", r.id, r.label, r.warmup)?;
         for u in &r.samples {
             write!(f, ",{u}")?;

@@ -1,6 +1,7 @@
 //! The paper's figures as PNG (plotters), written by `sim-publisher report --out DIR` with a
 //! `README.md` that embeds them.
 
+pub mod array;
 pub mod contour;
 pub mod error;
 pub mod palette;
@@ -136,6 +137,9 @@ fn write_all(dir: &Path, options: &ReportOptions) -> Result<Vec<Figure>, ReportE
     trajectory_figure(dir, &model, &mut figures)?;
     signal_figures(dir, &model, &mut figures)?;
     location_figure(dir, &mut figures)?;
+    for (file, title, caption) in array::figures(dir)? {
+        figures.add(&file, &title, caption);
+    }
     stages.inc(1);
     let studies = run_studies(&model, options, &stages)?;
     if studies.field.is_none() {
