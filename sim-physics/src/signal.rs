@@ -121,6 +121,9 @@ pub enum SignalError {
     /// The 2P integration would need more than 2e8 RK4 steps (a window far longer than dt
     /// allows, or a pair so close that its rotation cannot be resolved in that budget).
     StepBudget,
+    /// Two vortices of the 2P pair start at the same point (a singular point of the reduced
+    /// Hamiltonian, e.g. X0 = Y0 = 0), where the wake's velocity is undefined.
+    VorticesMeet,
     /// RK4 sub-stepping could not keep the energy drift below 1e-8 within the step budget
     /// (a pair passing extremely close).
     EnergyDrift {
@@ -143,6 +146,9 @@ impl std::fmt::Display for SignalError {
             }
             SignalError::StepBudget => {
                 write!(f, "the 2P integration would exceed {STEP_BUDGET} RK4 steps")
+            }
+            SignalError::VorticesMeet => {
+                write!(f, "two vortices of the 2P wake start at the same point")
             }
             SignalError::EnergyDrift { drift } => {
                 write!(
@@ -746,6 +752,17 @@ pub fn integrate_two_p(
         return Err(SignalError::StepBudget);
     }
     let start = pair::base_positions(gamma, impulse_p, x0, y0, l);
+    // A pair that starts too close would spend the whole budget before failing (minutes of
+    // RK4 steps, or NaN ones where two vortices coincide): estimate the first attempt's cost
+    // from the first sub-step and refuse it at once.
+    let d0 = pair::min_separation(start, l);
+    if !(d0.is_finite() && d0 > 0.0) {
+        return Err(SignalError::VorticesMeet);
+    }
+    let per_interval = (dt / (0.5 * d0 * d0 / s)).ceil().max(1.0);
+    if per_interval * ((warmup / dt).ceil() + samples as f64) > STEP_BUDGET as f64 {
+        return Err(SignalError::StepBudget);
+    }
     let walk = PairIntegration {
         gamma,
         s,

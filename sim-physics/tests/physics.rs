@@ -610,6 +610,27 @@ fn simulation_is_deterministic_and_rejects_bad_input() {
         model.simulate(&spec, 1e300),
         Err(sim_physics::signal::SignalError::StepBudget)
     );
+    // Vortices 1 and 2 meet at X = Y = 0, vortices 1 and 4 at (pi/2, -P/(1 - 2 gamma)): refused
+    // at once, where the integration used to run its whole budget on NaN states.
+    use sim_physics::signal::SignalError;
+    let p = -0.55;
+    let meets_4 = -p / (1.0 - 2.0 * 3.0 / 7.0);
+    for (x0, y0) in [
+        (0.0, 0.0),
+        (std::f64::consts::PI, 0.0),
+        (std::f64::consts::FRAC_PI_2, meets_4),
+    ] {
+        assert_eq!(
+            model.simulate(&WakeSpec::two_p(p, x0, y0, 1.0), 0.0),
+            Err(SignalError::VorticesMeet),
+            "({x0}, {y0})"
+        );
+    }
+    // A pair so close that its first sub-step already predicts more than the budget.
+    assert_eq!(
+        model.simulate(&WakeSpec::two_p(p, 1e-3, 0.0, 1.0), 0.0),
+        Err(SignalError::StepBudget)
+    );
     assert!(
         model
             .simulate(&WakeSpec::two_s(StreetKind::Vk, 0.0, 0.0), 0.0)
