@@ -7,10 +7,10 @@ use std::path::Path;
 use classifier_core::WakeLabel;
 use plotters::prelude::{RGBColor, SeriesLabelPosition};
 
+use super::error::{ReportError, pipe};
+use super::examples::example_spec;
 use super::palette::{HIGHLIGHT, OTHER, regime_colour};
 use super::plot::{Mark, Series, XyPlot, write_grid};
-use super::{ReportError, pipe};
-use crate::report::examples::example_spec;
 use sim_physics::array::model::std_dev;
 use sim_physics::array::{ArrayModel, Channel, ChannelList, Geometry, WakeSide};
 use sim_physics::body::Side;
