@@ -44,11 +44,10 @@ impl Flag {
         parser(&text).map_err(|reason| self.invalid(&text, &reason))
     }
 
-    /// clap's first line for a value outside a fixed set (its next lines list the choices;
-    /// the binaries print only the first).
-    pub fn refused(self, text: &str) -> PyErr {
+    /// clap's one line for a value outside a fixed set, with the choices the binary offers.
+    pub fn refused_among(self, text: &str, choices: &str) -> PyErr {
         PyValueError::new_err(format!(
-            "invalid value '{text}' for '--{} <{}>'",
+            "invalid value '{text}' for '--{} <{}>' [possible values: {choices}]",
             self.long, self.value_name
         ))
     }

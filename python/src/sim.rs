@@ -41,7 +41,9 @@ mod cli_text {
         format!("unknown wake '{wake}' (expected vk, rvk or 2p)")
     }
     pub fn unknown_side(side: &str) -> String {
-        format!("unknown side '{side}' (expected lower or upper)")
+        format!(
+            "unknown side '{side}' (expected below or above, or lower|upper for the single sensor)"
+        )
     }
     pub fn non_finite(t: f64, i: usize) -> String {
         format!("the simulation gave a non-finite U' at t = {t} (sample {i}); nothing was printed")
@@ -282,10 +284,15 @@ pub fn regime(p: f64, x0: f64, y0: f64, gamma: Option<f64>) -> PyResult<&'static
 }
 
 fn parse_envelope(name: &str) -> PyResult<Envelope> {
+    if name == "array" {
+        return Err(PyValueError::new_err(
+            "envelope 'array': array datasets are not available from Python yet",
+        ));
+    }
     [Envelope::Paper, Envelope::Field]
         .into_iter()
         .find(|e| e.name() == name)
-        .ok_or_else(|| ENVELOPE.refused(name))
+        .ok_or_else(|| ENVELOPE.refused_among(name, "paper, field, array"))
 }
 
 /// `per_regime` realizations of each label of the `envelope` ("paper": the benchmark protocol,
