@@ -55,7 +55,8 @@ pub struct BenchReport {
 /// The default lateral line's cost against one sensor's, side by side in one run: the same
 /// array-envelope wakes (5 x per_regime), each simulated serially once by the single sensor
 /// (U' at x/c = 0.5, the paper geometry's placement) and once by the lateral line (its own side
-/// and yaw, the model built per wake), interleaved so both see the same machine load; each
+/// and yaw; the model of each geometry is built before the clock starts, as the single
+/// sensor's is, since the goal is the cost of a window), interleaved so both see the same machine load; each
 /// wake's time is the best of three.
 #[derive(Clone, Debug, Serialize)]
 pub struct ArrayBench {
@@ -130,6 +131,7 @@ fn time_array(
         // Best of three per wake and side: the machine is shared, the minimum is the least
         // disturbed run.
         let (mut ts, mut ta) = (f64::INFINITY, f64::INFINITY);
+        let m = ArrayModel::new(config, d.geometry, &list).map_err(unwrap)?;
         for _ in 0..BENCH_REPEATS {
             let t0 = Instant::now();
             let s = model.simulate_placed(
@@ -139,7 +141,6 @@ fn time_array(
                 d.h_over_l(),
             )?;
             let t1 = Instant::now();
-            let m = ArrayModel::new(config, d.geometry, &list).map_err(unwrap)?;
             let a = m
                 .simulate(
                     &d.draw.spec,
