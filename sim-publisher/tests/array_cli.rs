@@ -4,24 +4,8 @@
 //! `dataset --envelope array` writes a set the library reads back.
 
 use sim_physics::array::envelope::ArrayDataset;
-use std::process::{Command, Output};
-
-fn run(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_sim-publisher"))
-        .args(args)
-        .output()
-        .expect("binary runs")
-}
-
-fn stdout(args: &[&str]) -> String {
-    let out = run(args);
-    assert!(
-        out.status.success(),
-        "{args:?}: {}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    String::from_utf8(out.stdout).unwrap()
-}
+mod common;
+use common::{run, stdout};
 
 const VK: [&str; 7] = [
     "signal", "--wake", "vk", "--gamma", "0.4", "--phase", "0.25",

@@ -1,24 +1,8 @@
 //! The command-line contract of the physics subcommands: exact output forms of `signal`, `regime`, `body` and
 //! `dataset`, and bad arguments failing with a one-line message (never a panic).
 
-use std::process::{Command, Output};
-
-fn run(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_sim-publisher"))
-        .args(args)
-        .output()
-        .expect("binary runs")
-}
-
-fn stdout(args: &[&str]) -> String {
-    let out = run(args);
-    assert!(
-        out.status.success(),
-        "{args:?}: {}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    String::from_utf8(out.stdout).unwrap()
-}
+mod common;
+use common::{run, stdout};
 
 #[test]
 fn regime_prints_one_label() {
