@@ -1,11 +1,13 @@
 //! Healing an iceoryx2 domain after crashes: whatever a killed pipeline process left behind is
 //! removed or reused by the next one to start, so no crash blocks a later run.
 //!
-//! Three kinds of leftovers, three remedies (see docs/pipeline.md, "Cleanup"):
+//! Four kinds of leftovers, four remedies (see docs/pipeline.md, "Cleanup"):
 //! - a dead node with all its files: iceoryx2's own dead-node cleanup removes it and its ports;
 //! - a node killed while it was being created (no details file yet): iceoryx2 cannot clean it
 //!   (it then looks for it under the default file prefix and warns), so its files are removed
 //!   here by name;
+//! - an event listener killed while it was being created: its management storage is never
+//!   finished nor registered, so it and its socket are removed here by name;
 //! - a service killed while it was being created: its static config stays "in creation" for
 //!   good and every open fails with "hangs in creation". Pipeline processes create and open
 //!   services only while holding [`DomainLock`]; whoever holds it and still finds a service in
@@ -125,8 +127,84 @@ pub fn sweep_dead_nodes(node: &Node<ipc::Service>, locked: bool) {
         for id in half_made {
             remove_node_files(config, id);
         }
+        remove_half_made_listeners(config);
     }
     let _ = node.try_cleanup_dead_nodes();
+}
+
+/// Where POSIX shared memory, and so iceoryx2's dynamic storages, live on Linux.
+const SHM_DIR: &str = "/dev/shm";
+
+/// Suffix of an event listener's management storage; its socket is `<prefix><id>.event` in the
+/// iceoryx2 root.
+const LISTENER_MGMT_SUFFIX: &str = ".event_mgmt";
+
+/// Removes event listeners killed while being created: their management storage was never
+/// finished and never registered with the service, so no dead-node cleanup knows them. A
+/// listener's socket still bound by a live process keeps both.
+fn remove_half_made_listeners(config: &Config) {
+    let prefix = config.global.prefix.to_string();
+    let root = PathBuf::from(config.global.root_path().to_string());
+    let Ok(entries) = std::fs::read_dir(SHM_DIR) else {
+        return;
+    };
+    for entry in entries.flatten() {
+        let name = entry.file_name().to_string_lossy().to_string();
+        let Some(stem) = name
+            .strip_prefix(&prefix)
+            .and_then(|rest| rest.strip_suffix(LISTENER_MGMT_SUFFIX))
+        else {
+            continue;
+        };
+        let mgmt = entry.path();
+        if !is_storage_in_creation(&mgmt) || is_young(&mgmt) {
+            continue;
+        }
+        // `<service hash>_<listener id>`
+        let Some((_, id)) = stem.rsplit_once('_') else {
+            continue;
+        };
+        let socket = root.join(format!("{prefix}{id}.event"));
+        match socket_is_bound(&socket) {
+            Some(true) => continue,
+            Some(false) => {
+                let _ = std::fs::remove_file(&socket);
+            }
+            None => {}
+        }
+        let _ = std::fs::remove_file(&mgmt);
+    }
+}
+
+/// Whether a dynamic storage is still as iceoryx2 creates it (owner write only) rather than
+/// finished (owner read and write).
+fn is_storage_in_creation(file: &Path) -> bool {
+    use std::os::unix::fs::PermissionsExt;
+    std::fs::metadata(file).is_ok_and(|m| m.permissions().mode() & 0o777 == 0o200)
+}
+
+/// Whether the unix datagram socket at `path` has a live owner (`None`: no socket there).
+fn socket_is_bound(path: &Path) -> Option<bool> {
+    use std::os::unix::fs::FileTypeExt;
+    let is_socket = std::fs::symlink_metadata(path).is_ok_and(|m| m.file_type().is_socket());
+    if !is_socket {
+        return None;
+    }
+    let probe = std::os::unix::net::UnixDatagram::unbound().ok()?;
+    Some(probe.connect(path).map_or_else(
+        |e| e.kind() != std::io::ErrorKind::ConnectionRefused,
+        |()| true,
+    ))
+}
+
+/// Whether `path` changed within [`ABANDONED_AFTER`] (or cannot be read): too young to be the
+/// remains of a dead process.
+fn is_young(path: &Path) -> bool {
+    std::fs::metadata(path)
+        .and_then(|m| m.modified())
+        .map_or(true, |t| {
+            t.elapsed().map_or(true, |age| age < ABANDONED_AFTER)
+        })
 }
 
 /// Ids of the nodes with files of this domain in the node directory: node directories holding
@@ -178,14 +256,7 @@ fn remove_node_files(config: &Config, id: u128) {
                 .map(|entry| entry.path())
         })
         .collect();
-    let young = |path: &PathBuf| {
-        std::fs::metadata(path)
-            .and_then(|m| m.modified())
-            .map_or(true, |t| {
-                t.elapsed().map_or(true, |age| age < ABANDONED_AFTER)
-            })
-    };
-    if files.iter().any(young) {
+    if files.iter().any(|file| is_young(file)) {
         return;
     }
     for file in files {

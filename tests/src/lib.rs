@@ -30,6 +30,9 @@ use std::time::Duration;
 /// Upper bound for anything a test waits for (only hit when something hangs).
 pub const PATIENCE: Duration = Duration::from_secs(240);
 
+/// How long the stderr of an exited process is read for lines still in the pipe.
+const STDERR_LINGER: Duration = Duration::from_secs(5);
+
 /// Directory holding the three binaries (built on first use if missing).
 pub fn bin_dir() -> &'static Path {
     static DIR: OnceLock<PathBuf> = OnceLock::new();
@@ -374,7 +377,11 @@ impl Proc {
                         return line;
                     }
                 }
-                Err(e) => panic!("{}: waiting for stderr line: {e:?}", self.name),
+                Err(e) => panic!(
+                    "{}: waiting for stderr line: {e:?}; stderr so far:\n{}",
+                    self.name,
+                    self.stderr_text()
+                ),
             }
         }
     }
@@ -398,8 +405,21 @@ impl Proc {
             }
         }
         let status = child.wait().expect("waiting for child");
-        self.drain_stderr();
+        self.drain_stderr_to_end();
         status
+    }
+
+    /// After the exit: the reader thread may not have passed on the last stderr lines yet, so
+    /// read until the pipe closes (bounded: a child of the process may still hold it open).
+    fn drain_stderr_to_end(&self) {
+        let mut lines = self.err_lines.lock().expect("stderr lines");
+        let until = std::time::Instant::now() + STDERR_LINGER;
+        while let Some(left) = until.checked_duration_since(std::time::Instant::now()) {
+            match self.stderr.recv_timeout(left) {
+                Ok(line) => lines.push(line),
+                Err(_) => break,
+            }
+        }
     }
 
     /// Sends SIGTERM, then waits for the exit.
