@@ -19,10 +19,13 @@
 //! - [`array`]: the wake on either side and yawed, arrays of velocity and canal-pressure
 //!   channels on both flanks (the default lateral line), the array envelope.
 //! - [`dataset`]: the seeded benchmark protocol (labelled draws, parallel generation, file format).
+//! - [`signal_args`]: one signal as the command line asks for it (wake, side, channels),
+//!   checked with its one-line messages and simulated, for every front end alike.
 
 pub mod array;
 pub mod bench;
 pub mod body;
 pub mod dataset;
 pub mod signal;
+pub mod signal_args;
 pub mod wake;

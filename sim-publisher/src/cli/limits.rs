@@ -4,7 +4,6 @@
 //! simulation time grows with samples x panels).
 
 use pipeline::cli::BadArgument;
-use sim_physics::wake::pair::IMPULSE_SET;
 
 /// Panels of the body: 4..=1000 (and even).
 pub const PANELS: (usize, usize) = (4, 1000);
@@ -54,12 +53,4 @@ pub fn even_panels(panels: usize) -> Result<(), BadArgument> {
     pipeline::cli::require(panels.is_multiple_of(2), || {
         format!("--panels {panels}: the panel count must be even")
     })
-}
-
-/// `--p` of a signal must be one of the protocol's impulses (what the libraries were built from).
-pub fn impulse_in_set(impulse_p: f64) -> Result<(), BadArgument> {
-    pipeline::cli::require(
-        IMPULSE_SET.iter().any(|&p| (p - impulse_p).abs() <= 1e-9),
-        || format!("--p {impulse_p}: the impulse must be one of {IMPULSE_SET:?}"),
-    )
 }

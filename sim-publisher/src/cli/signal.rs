@@ -17,12 +17,7 @@ use pipeline::cli::BadArgument;
 
 use super::limits;
 use sim_physics::array::geometry::YAW_MAX_DEG;
-use sim_physics::array::noise::{add_floor_noise, floor_sigma};
-use sim_physics::array::{ArrayError, ArrayModel, Channel, ChannelList, Geometry, WakeSide};
-use sim_physics::body::Side;
-use sim_physics::signal::{SensorConfig, SensorModel, add_sensor_noise};
-use sim_physics::wake::pair::GAMMA_RATIO;
-use sim_physics::wake::{StreetKind, WakeSpec};
+use sim_physics::signal_args::{ArgError, SignalArgs, WakeArgs};
 use std::io::Write;
 
 #[derive(clap::Args)]
@@ -90,183 +85,52 @@ pub struct Args {
     noise_seed: u64,
 }
 
-/// Parses `lower`/`upper`.
-pub fn parse_side(side: &str) -> anyhow::Result<Side> {
-    match side.to_ascii_lowercase().as_str() {
-        "lower" => Ok(Side::Lower),
-        "upper" => Ok(Side::Upper),
-        other => Err(BadArgument(format!(
-            "unknown side '{other}' (expected lower or upper)"
-        )))?,
-    }
-}
-
-fn spec_of(args: &Args) -> anyhow::Result<WakeSpec> {
-    let need = |v: Option<f64>, name: &str| {
-        v.ok_or_else(|| BadArgument(format!("--wake 2p needs --{name}")))
-    };
-    let spec = match args.wake.to_ascii_lowercase().as_str() {
-        "vk" | "rvk" => {
-            let kind = if args.wake.eq_ignore_ascii_case("vk") {
-                StreetKind::Vk
-            } else {
-                StreetKind::Rvk
-            };
-            let gamma = args.gamma.ok_or_else(|| {
-                BadArgument("--wake vk|rvk needs --gamma (the strength |Gamma|)".into())
-            })?;
-            WakeSpec::two_s(kind, gamma, args.phase)
-        }
-        "2p" => {
-            let gamma = args.gamma.unwrap_or(GAMMA_RATIO);
-            pipeline::cli::require(gamma > 0.0 && gamma <= 0.5, || {
-                format!("--gamma {gamma}: the strength ratio must be in (0, 1/2]")
-            })?;
-            let impulse_p = need(args.impulse_p, "p")?;
-            limits::impulse_in_set(impulse_p)?;
-            WakeSpec::TwoP {
-                gamma,
-                impulse_p,
-                x0: need(args.x0, "x0")?,
-                y0: need(args.y0, "y0")?,
-                strength_s: need(args.strength_s, "s")?,
-            }
-        }
-        other => Err(BadArgument(format!(
-            "unknown wake '{other}' (expected vk, rvk or 2p)"
-        )))?,
-    };
-    spec.validate().map_err(|e| BadArgument(e.to_string()))?;
-    Ok(spec)
-}
-
-/// `--side`: the wake's side, or (legacy, single sensor) the sensor's surface.
-fn parse_wake_side(side: &str, channels: bool) -> anyhow::Result<(WakeSide, Option<Side>)> {
-    let lower = side.to_ascii_lowercase();
-    if let Some(w) = WakeSide::parse(&lower) {
-        return Ok((w, None));
-    }
-    if !channels && (lower == "lower" || lower == "upper") {
-        return Ok((WakeSide::Below, Some(parse_side(&lower)?)));
-    }
-    Err(BadArgument(format!(
-        "unknown side '{side}' (expected below or above{})",
-        if channels {
-            ""
-        } else {
-            ", or lower|upper for the single sensor"
-        }
-    )))?
-}
-
-/// An array error the user caused (geometry, pores) is a bad argument.
-fn array_error(e: ArrayError) -> anyhow::Error {
+/// The checks and the simulation are `sim_physics::signal_args`'s, shared with the Python
+/// module; a bad argument is its one line with exit 2.
+fn arg_error(e: ArgError) -> anyhow::Error {
     match e {
-        ArrayError::Geometry(_) | ArrayError::SamePore(_) | ArrayError::NoChannels => {
-            BadArgument(e.to_string()).into()
-        }
+        ArgError::Bad(line) => BadArgument(line).into(),
         other => other.into(),
     }
 }
 
 pub fn run(args: Args) -> anyhow::Result<()> {
-    let spec = spec_of(&args)?;
-    limits::even_panels(args.panels)?;
-    let (wake_side, sensor_side) = parse_wake_side(&args.side, args.channels.is_some())?;
-    let geometry = Geometry {
-        side: wake_side,
-        yaw_deg: args.yaw,
-    };
-    if args.channels.is_none() && geometry.is_paper() {
-        return run_single(&args, &spec, sensor_side.unwrap_or(Side::Lower));
+    let spec = WakeArgs {
+        wake: &args.wake,
+        gamma: args.gamma,
+        phase: args.phase,
+        impulse_p: args.impulse_p,
+        x0: args.x0,
+        y0: args.y0,
+        strength_s: args.strength_s,
     }
-    // Without --channels the one column is the sensor on the wake's side.
-    let (header, list) = match &args.channels {
-        Some(text) => {
-            let list = ChannelList::parse(text).map_err(|e| BadArgument(e.to_string()))?;
-            (list.names.join(","), list)
-        }
-        None => {
-            let side = sensor_side.unwrap_or(match wake_side {
-                WakeSide::Below => Side::Lower,
-                WakeSide::Above => Side::Upper,
-            });
-            let list = ChannelList::of(&[Channel::Velocity {
-                x: args.sensor_x,
-                side,
-            }]);
-            ("u".to_string(), list)
-        }
-    };
-    let config = SensorConfig {
+    .spec()
+    .map_err(arg_error)?;
+    limits::even_panels(args.panels)?;
+    let signal = SignalArgs {
+        spec,
+        warmup: args.warmup,
         samples: args.samples,
         dt: args.dt,
+        sensor_x: args.sensor_x,
         panels: args.panels,
-        ..SensorConfig::default()
-    };
-    let model = ArrayModel::new(&config, geometry, &list).map_err(array_error)?;
-    let mut signal = model
-        .simulate(&spec, args.warmup, spec.truth_label(), args.h)
-        .map_err(array_error)?;
-    if let Some(snr) = args.noise_snr {
-        if args.channels.is_some() {
-            let reference = model.reference_std().map_err(array_error)?;
-            add_floor_noise(
-                &mut signal.channels,
-                &floor_sigma(&reference, snr),
-                args.noise_seed,
-            );
-        } else {
-            add_sensor_noise(&mut signal.channels[0], snr, args.noise_seed);
-        }
+        h_over_l: args.h,
+        side: &args.side,
+        yaw_deg: args.yaw,
+        channels: args.channels.as_deref(),
+        noise_snr: args.noise_snr,
+        noise_seed: args.noise_seed,
     }
-    for (c, ch) in signal.channels.iter().enumerate() {
-        if let Some(i) = ch.iter().position(|u| !u.is_finite()) {
-            anyhow::bail!(
-                "the simulation gave a non-finite {} at t = {} (sample {i}); nothing was printed",
-                list.names[c],
-                i as f64 * config.dt
-            );
-        }
-    }
+    .simulate()
+    .map_err(arg_error)?;
     let mut out = std::io::BufWriter::new(std::io::stdout().lock());
-    writeln!(out, "t,{header}")?;
-    for i in 0..config.samples {
-        write!(out, "{}", i as f64 * config.dt)?;
+    writeln!(out, "t,{}", signal.names.join(","))?;
+    for i in 0..args.samples {
+        write!(out, "{}", i as f64 * args.dt)?;
         for ch in &signal.channels {
             write!(out, ",{}", ch[i])?;
         }
         writeln!(out)?;
-    }
-    out.flush()?;
-    Ok(())
-}
-
-/// Today's single sensor, wake below without yaw: `t,u`.
-fn run_single(args: &Args, spec: &WakeSpec, side: Side) -> anyhow::Result<()> {
-    let config = SensorConfig {
-        samples: args.samples,
-        dt: args.dt,
-        sensor_x: args.sensor_x,
-        side,
-        panels: args.panels,
-        ..SensorConfig::default()
-    };
-    let model = SensorModel::new(&config)?;
-    let mut signal = model.simulate_placed(spec, args.warmup, spec.truth_label(), args.h)?;
-    if let Some(snr) = args.noise_snr {
-        add_sensor_noise(&mut signal.samples, snr, args.noise_seed);
-    }
-    if let Some(i) = signal.samples.iter().position(|u| !u.is_finite()) {
-        anyhow::bail!(
-            "the simulation gave a non-finite U' at t = {} (sample {i}); nothing was printed",
-            i as f64 * config.dt
-        );
-    }
-    let mut out = std::io::BufWriter::new(std::io::stdout().lock());
-    writeln!(out, "t,u")?;
-    for (i, u) in signal.samples.iter().enumerate() {
-        writeln!(out, "{},{u}", i as f64 * config.dt)?;
     }
     out.flush()?;
     Ok(())
