@@ -1,6 +1,6 @@
 """Wake classification from an artificial lateral line, from Python.
 
-The simulator (``signal``, ``regime``, ``dataset``), the classifier (``Library``,
+The simulator (``signal``, ``channel_names``, ``regime``, ``dataset``), the classifier (``Library``,
 ``classify``) and the live pipeline (``subscribe``) of the lateral-line project, compiled from
 the same Rust code as its command-line tools: the same arguments, ranges and error messages as
 ``sim-publisher`` and ``classifier``, and the same results bit for bit.
@@ -9,6 +9,8 @@ Example::
 
     import lateral_line as ll
     u = ll.signal(wake="vk", gamma=0.4)             # U'(t), 4096 samples at dt = 0.01
+    x = ll.signal(wake="vk", gamma=0.4, yaw=10, side="above", channels="lateral-line")
+    names = ll.channel_names("lateral-line")        # x[:, c] is channel names[c]
     print(ll.classify(u).label)                      # vK
     signals, labels, params = ll.dataset(per_regime=10, seed=1)
     records = ll.classify(signals, library=ll.Library.paper())
@@ -30,6 +32,7 @@ from ._native import (
     LiveResult,
     Record,
     Subscription,
+    channel_names,
     regime,
     signal,
     subscribe,
@@ -43,6 +46,7 @@ __all__ = [
     "LiveResult",
     "Record",
     "Subscription",
+    "channel_names",
     "classify",
     "dataset",
     "demo_prefix",
@@ -74,20 +78,23 @@ def classify(windows: Any, library: "Library | None" = None, k: "int | None" = N
 def dataset(*, envelope: "str | None" = None, per_regime: "int | None" = None,
             seed: "int | None" = None, samples: "int | None" = None,
             sensor_x: "float | None" = None, panels: "int | None" = None,
+            channels: "str | None" = None,
             quiet: bool = False) -> Tuple[np.ndarray, np.ndarray, List[dict]]:
     """Labelled realizations of the benchmark protocol, as ``sim-publisher dataset`` draws them.
 
     ``per_regime`` (default 36) wakes of each label vK, rvK, E1, O1, O2 drawn with ``seed``
-    (default 0) from ``envelope`` ("paper", the default, or "field"). Returns ``(signals,
-    labels, params)``: a float64 array of shape (5 * per_regime, samples), the labels as a
-    numpy array of str, and one dict per row with the wake's parameters under the keyword
+    (default 0) from ``envelope`` ("paper", the default, "field", or "array": either side,
+    yawed, far, with the sensor noise floor, measured on ``channels``, default
+    "lateral-line"). Returns ``(signals, labels, params)``: a float64 array of shape
+    (5 * per_regime, samples), or (5 * per_regime, samples, channels) for "array", the labels
+    as a numpy array of str, and one dict per row with the wake's parameters under the keyword
     names of ``signal`` (so ``signal(**params)`` less ``id``, ``label`` and the None values
     gives the row again) plus ``id`` and ``label``. Shows the CLI's progress bar on stderr
     when it is a terminal, unless ``quiet``.
     """
     signals, labels, params = _native.dataset(envelope=envelope, per_regime=per_regime,
                                               seed=seed, samples=samples, sensor_x=sensor_x,
-                                              panels=panels, quiet=quiet)
+                                              panels=panels, channels=channels, quiet=quiet)
     return signals, np.asarray(labels), params
 
 

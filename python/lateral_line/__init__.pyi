@@ -32,12 +32,19 @@ def signal(
     dt: Optional[float] = None,
     sensor_x: Optional[float] = None,
     side: Optional[str] = None,
+    yaw: Optional[float] = None,
+    channels: Optional[str] = None,
     panels: Optional[int] = None,
     h: Optional[float] = None,
     noise_snr: Optional[float] = None,
     noise_seed: Optional[int] = None,
 ) -> npt.NDArray[np.float64]:
-    """U'(t) of one wake passing the body: the values ``sim-publisher signal`` prints.
+    """One wake passing the body: the values ``sim-publisher signal`` prints.
+
+    Without ``channels``, U'(t) of the single sensor; with ``channels``, every channel of an
+    array: velocity ``u:X:SIDE`` (U' at x/c = X on SIDE, lower or upper) and canal pressure
+    ``p:X1:X2:SIDE`` (Cp' between the pores X1 and X2), or "lateral-line" (the default line:
+    u at 0.2, 0.5, 0.8 and the canals between them, on both flanks).
 
     Args:
         wake: "vk" or "rvk" (a 2S street) or "2p".
@@ -51,21 +58,41 @@ def signal(
         warmup: 2P: time before the window, [0, 1000] (default 0).
         samples: samples in the window, 1..=2^20 (default 4096).
         dt: sampling interval, (0, 1] (default 0.01).
-        sensor_x: sensor position x/c, [0, 1] (default 0.5).
-        side: sensor side, "lower" (the wake side, default) or "upper".
+        sensor_x: the single sensor's position x/c, [0, 1] (default 0.5; unused with
+            ``channels``).
+        side: the wake's side of the chord line, "below" (default) or "above" (its mirror);
+            without ``channels``, "lower" or "upper" instead put the single sensor on that
+            surface (wake below). Without them the sensor is on the wake's side.
+        yaw: the wake's yaw about the mid-chord point, degrees counter-clockwise, [-45, 45]
+            (default 0; the wake must stay clear of the body: h >= 0.1 + 0.5 |sin yaw| chords).
+        channels: a comma-separated channel list or "lateral-line" (default: the single
+            sensor). Column names: ``channel_names(channels)``.
         panels: panel count, even, 4..=1000 (default 40).
-        h: closest-vortex distance below the body in units of L, [0.1, 5] (default 0.2).
-        noise_snr: white sensor noise at this SNR in dB, [-40, 120] (default: none).
+        h: closest-vortex distance from the chord line in the wake's own frame (before
+            ``side`` and ``yaw``), in units of L, [0.1, 5] (default 0.2).
+        noise_snr: sensor noise at this SNR in dB, [-40, 120] (default: none). Without
+            ``channels``, white noise against the window's U' standard deviation; with them,
+            the sensor floor: per channel, independent, against that channel's deviation for
+            the reference wake (a vK street of |Gamma| = 0.4 at h = 0.2 L on its side).
         noise_seed: seed of the sensor noise (default 0).
 
     Returns:
-        float64 array of ``samples`` values. Keywords the CLI gains later are added here
-        with defaults, so calls keep working.
+        float64 array: ``samples`` values without ``channels``; with them, shape
+        (samples, channels), column c the channel ``channel_names(channels)[c]``. Keywords
+        the CLI gains later are added here with defaults, so calls keep working.
 
     Raises:
         ValueError: a value the CLI refuses, with its message (e.g. ``invalid value '200'
-            for '--gamma <GAMMA>': 200 is outside (0, 100]``).
+            for '--gamma <GAMMA>': 200 is outside (0, 100]``, an unknown side, a channel
+            whose two pores are the same point, a wake that reaches the body).
         RuntimeError: the simulation failed (non-finite samples).
+    """
+
+def channel_names(channels: str) -> List[str]:
+    """The column names of ``signal(channels=channels)``, in column order: the channels as
+    written, or the default line's for "lateral-line".
+
+    Raises ValueError for a list the CLI refuses, with its message.
     """
 
 def regime(p: float, x0: float, y0: float, *, gamma: Optional[float] = None) -> str:
@@ -84,26 +111,33 @@ def dataset(
     samples: Optional[int] = None,
     sensor_x: Optional[float] = None,
     panels: Optional[int] = None,
+    channels: Optional[str] = None,
     quiet: bool = False,
 ) -> Tuple[npt.NDArray[np.float64], npt.NDArray[np.str_], List[Dict[str, object]]]:
     """Labelled realizations, as ``sim-publisher dataset`` draws and simulates them.
 
     Args:
-        envelope: "paper" (the benchmark protocol, default) or "field" (wakes at any
-            distance 0.1-0.5 L, wider strengths, 15-30 dB sensor noise).
+        envelope: "paper" (the benchmark protocol, default), "field" (wakes at any
+            distance 0.1-0.5 L, wider strengths, 15-30 dB sensor noise) or "array" (h in
+            [0.1, 1] L, yaw in [-20, 20] degrees, either side, a 10-40 dB sensor floor,
+            measured on ``channels``).
         per_regime: wakes per label (vK, rvK, E1, O1, O2), 1..=10^4 (default 36).
         seed: seed of the draws (default 0).
         samples: samples per window, 1..=2^20 (default 4096).
         sensor_x: sensor position x/c, [0, 1] (default 0.5).
         panels: panel count, even, 4..=1000 (default 40).
+        channels: "array" only: a channel list or "lateral-line" (the default), as
+            ``signal``'s.
         quiet: hide the progress bar (shown on stderr when it is a terminal, as the CLI's).
 
     Returns:
-        ``(signals, labels, params)``: float64 array (5 * per_regime, samples), the true
-        labels, and per row a dict of the wake under ``signal``'s keyword names (``wake``,
-        ``gamma``, ``phase`` or ``p``, ``x0``, ``y0``, ``s``; ``warmup``, ``h``,
-        ``noise_snr``, ``noise_seed``) plus ``id`` and ``label``: ``signal(**params)`` without
-        ``id``, ``label`` and the None values gives the row again.
+        ``(signals, labels, params)``: float64 array (5 * per_regime, samples), for "array"
+        (5 * per_regime, samples, channels), the true labels, and per row a dict of the wake
+        under ``signal``'s keyword names (``wake``, ``gamma``, ``phase`` or ``p``, ``x0``,
+        ``y0``, ``s``; ``warmup``, ``h``, ``noise_snr``, ``noise_seed``; for "array" also
+        ``side``, ``yaw`` and ``channels``) plus ``id`` and ``label``: ``signal(**params)``
+        without ``id``, ``label`` and the None values gives the row again (with the set's
+        ``samples`` and ``panels``).
     """
 
 class Library:

@@ -23,6 +23,7 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(sim::signal, m)?)?;
     m.add_function(wrap_pyfunction!(sim::regime, m)?)?;
     m.add_function(wrap_pyfunction!(sim::dataset, m)?)?;
+    m.add_function(wrap_pyfunction!(sim::channel_names, m)?)?;
     m.add_class::<library::Library>()?;
     m.add_class::<classify::Record>()?;
     m.add_function(wrap_pyfunction!(classify::classify, m)?)?;

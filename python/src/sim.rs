@@ -1,21 +1,30 @@
-//! The simulator: `signal` (one wake's U'(t), as `sim-publisher signal`), `regime` (as
-//! `sim-publisher regime`) and `dataset` (as `sim-publisher dataset`), with the same keyword
-//! names as the flags (`noise_snr` for `--noise-snr`), ranges and messages (see [`crate::args`]).
+//! The simulator: `signal` (one wake's U'(t), or the channels of an array, as
+//! `sim-publisher signal`), `channel_names`, `regime` (as `sim-publisher regime`) and `dataset`
+//! (as `sim-publisher dataset`, the array envelope included), with the same keyword names as the
+//! flags (`noise_snr` for `--noise-snr`), ranges and messages (see [`crate::args`]). The wake,
+//! side and channel checks and the simulation of `signal` are `sim_physics::signal_args`, the
+//! very code the binary runs.
 //!
 //! Keyword arguments are optional with the CLI's defaults (the sensor's come from
 //! `SensorConfig::default()`, which the CLI's defaults are), so a new flag of the CLI becomes
 //! one more keyword here without breaking a caller.
 
-use numpy::{PyArray1, PyArray2};
+use classifier_core::WakeLabel;
+use numpy::ndarray::{Array2, Array3};
+use numpy::{IntoPyArray, PyArray1, PyArray2};
 use pyo3::exceptions::{PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
 use pipeline::cli::range::{f64_above, f64_in, int_in};
 use pipeline::cli::{BadArgument, require};
-use sim_physics::body::Side;
-use sim_physics::dataset::{Dataset, Envelope, Realization};
-use sim_physics::signal::{SensorConfig, SensorModel, add_sensor_noise};
+use sim_physics::array::channel::LATERAL_LINE_NAME;
+use sim_physics::array::envelope::ArrayDataset;
+use sim_physics::array::geometry::YAW_MAX_DEG;
+use sim_physics::array::{ArrayModel, ChannelList, Geometry};
+use sim_physics::dataset::{Dataset, Envelope};
+use sim_physics::signal::SensorConfig;
+use sim_physics::signal_args::{ArgError, SignalArgs, WakeArgs};
 use sim_physics::wake::pair::GAMMA_RATIO;
 use sim_physics::wake::regime::RegimeClassifier;
 use sim_physics::wake::{StreetKind, WakeSpec};
@@ -25,34 +34,23 @@ use crate::args::{Flag, bad, limits};
 /// The messages of checks that live in sim-publisher's subcommands themselves (not in a
 /// library), spelled as there; python/tests/test_errors.py holds them to the binary's.
 mod cli_text {
-    pub fn needs_gamma() -> String {
-        "--wake vk|rvk needs --gamma (the strength |Gamma|)".into()
-    }
-    pub fn needs(name: &str) -> String {
-        format!("--wake 2p needs --{name}")
-    }
     pub fn gamma_ratio(gamma: f64) -> String {
         format!("--gamma {gamma}: the strength ratio must be in (0, 1/2]")
     }
     pub fn gamma_singular() -> String {
         "--gamma 0.5: the (1,4) singular point is at infinity; the regimes need gamma < 1/2".into()
     }
-    pub fn unknown_wake(wake: &str) -> String {
-        format!("unknown wake '{wake}' (expected vk, rvk or 2p)")
-    }
-    pub fn unknown_side(side: &str) -> String {
-        format!(
-            "unknown side '{side}' (expected below or above, or lower|upper for the single sensor)"
-        )
-    }
-    pub fn non_finite(t: f64, i: usize) -> String {
-        format!("the simulation gave a non-finite U' at t = {t} (sample {i}); nothing was printed")
-    }
     pub fn too_many_samples(per_regime: usize, samples: usize, total: usize, max: usize) -> String {
         format!(
             "--per-regime {per_regime} x 5 regimes x --samples {samples} = {total} samples, more \
              than {max} (512 MiB)"
         )
+    }
+    pub fn channels(e: &dyn std::fmt::Display) -> String {
+        format!("--channels: {e}")
+    }
+    pub fn channels_need_array() -> String {
+        "--channels needs --envelope array (the single-sensor sets have one channel)".into()
     }
 }
 
@@ -73,6 +71,7 @@ const NOISE_SEED: Flag = Flag::new("noise-seed", "NOISE_SEED");
 const PER_REGIME: Flag = Flag::new("per-regime", "PER_REGIME");
 const SEED: Flag = Flag::new("seed", "SEED");
 const ENVELOPE: Flag = Flag::new("envelope", "ENVELOPE");
+const YAW: Flag = Flag::new("yaw", "YAW");
 
 /// A seed as clap reads a `u64` (Python ints of any size arrive as i128, so a negative or too
 /// large seed gets the CLI's message, not an OverflowError).
@@ -114,70 +113,14 @@ fn sensor_config(
     })
 }
 
-/// The 2S or 2P wake of `signal`'s keywords, checked as `sim-publisher signal` checks them.
-struct WakeArgs<'a> {
-    wake: &'a str,
-    gamma: Option<f64>,
-    phase: f64,
-    impulse_p: Option<f64>,
-    x0: Option<f64>,
-    y0: Option<f64>,
-    strength_s: Option<f64>,
-}
-
-impl WakeArgs<'_> {
-    fn spec(&self) -> PyResult<WakeSpec> {
-        let need =
-            |v: Option<f64>, name: &str| v.ok_or_else(|| bad(BadArgument(cli_text::needs(name))));
-        let spec = match self.wake.to_ascii_lowercase().as_str() {
-            "vk" | "rvk" => {
-                let kind = if self.wake.eq_ignore_ascii_case("vk") {
-                    StreetKind::Vk
-                } else {
-                    StreetKind::Rvk
-                };
-                let gamma = self
-                    .gamma
-                    .ok_or_else(|| bad(BadArgument(cli_text::needs_gamma())))?;
-                WakeSpec::two_s(kind, gamma, self.phase)
-            }
-            "2p" => {
-                let gamma = self.gamma.unwrap_or(GAMMA_RATIO);
-                require(gamma > 0.0 && gamma <= 0.5, || cli_text::gamma_ratio(gamma))
-                    .map_err(bad)?;
-                let impulse_p = need(self.impulse_p, "p")?;
-                limits::impulse_in_set(impulse_p).map_err(bad)?;
-                WakeSpec::TwoP {
-                    gamma,
-                    impulse_p,
-                    x0: need(self.x0, "x0")?,
-                    y0: need(self.y0, "y0")?,
-                    strength_s: need(self.strength_s, "s")?,
-                }
-            }
-            other => return Err(bad(BadArgument(cli_text::unknown_wake(other)))),
-        };
-        spec.validate()
-            .map_err(|e| PyValueError::new_err(e.to_string()))?;
-        Ok(spec)
-    }
-}
-
-fn parse_side(side: &str) -> PyResult<Side> {
-    match side.to_ascii_lowercase().as_str() {
-        "lower" => Ok(Side::Lower),
-        "upper" => Ok(Side::Upper),
-        other => Err(bad(BadArgument(cli_text::unknown_side(other)))),
-    }
-}
-
-/// U'(t) of one wake passing the body, `samples` values at interval `dt` (float64, the values
-/// `sim-publisher signal` prints for the same arguments).
+/// One wake passing the body, `samples` values at interval `dt` (float64, the values
+/// `sim-publisher signal` prints for the same arguments): U'(t) as a 1-D array without
+/// `channels`, else a 2-D array, one column per channel (`channel_names(channels)`).
 #[pyfunction]
 #[pyo3(signature = (
     *, wake, gamma=None, phase=None, p=None, x0=None, y0=None, s=None, warmup=None,
-    samples=None, dt=None, sensor_x=None, side=None, panels=None, h=None, noise_snr=None,
-    noise_seed=None
+    samples=None, dt=None, sensor_x=None, side=None, yaw=None, channels=None, panels=None,
+    h=None, noise_snr=None, noise_seed=None
 ))]
 #[allow(clippy::too_many_arguments)] // one keyword per CLI flag
 pub fn signal<'py>(
@@ -194,11 +137,13 @@ pub fn signal<'py>(
     dt: Option<f64>,
     sensor_x: Option<f64>,
     side: Option<&str>,
+    yaw: Option<f64>,
+    channels: Option<&str>,
     panels: Option<i64>,
     h: Option<f64>,
     noise_snr: Option<f64>,
     noise_seed: Option<i128>,
-) -> PyResult<Bound<'py, PyArray1<f64>>> {
+) -> PyResult<Bound<'py, PyAny>> {
     // Range checks in the CLI's flag order (clap checks each value as it parses it).
     let gamma = optional(GAMMA, gamma, f64_above(0.0, limits::GAMMA_ABS_MAX))?;
     let phase = optional(PHASE, phase, f64_in(limits::PHASE.0, limits::PHASE.1))?.unwrap_or(0.0);
@@ -208,10 +153,9 @@ pub fn signal<'py>(
     let strength_s = optional(STRENGTH_S, s, f64_above(0.0, limits::STRENGTH_S_MAX))?;
     let warmup =
         optional(WARMUP, warmup, f64_in(limits::WARMUP.0, limits::WARMUP.1))?.unwrap_or(0.0);
-    let mut config = sensor_config(samples, sensor_x, panels)?;
-    if let Some(dt) = optional(DT, dt, f64_above(0.0, limits::DT_MAX))? {
-        config.dt = dt;
-    }
+    let config = sensor_config(samples, sensor_x, panels)?;
+    let dt = optional(DT, dt, f64_above(0.0, limits::DT_MAX))?.unwrap_or(config.dt);
+    let yaw = optional(YAW, yaw, f64_in(-YAW_MAX_DEG, YAW_MAX_DEG))?.unwrap_or(0.0);
     let h =
         optional(H, h, f64_in(limits::H_OVER_L.0, limits::H_OVER_L.1))?.unwrap_or(config.h_over_l);
     let noise_snr = optional(
@@ -232,39 +176,61 @@ pub fn signal<'py>(
         y0,
         strength_s,
     }
-    .spec()?;
+    .spec()
+    .map_err(arg_error)?;
     limits::even_panels(config.panels).map_err(bad)?;
-    if let Some(side) = side {
-        config.side = parse_side(side)?;
+    let args = SignalArgs {
+        spec,
+        warmup,
+        samples: config.samples,
+        dt,
+        sensor_x: config.sensor_x,
+        panels: config.panels,
+        h_over_l: h,
+        side: side.unwrap_or("below"),
+        yaw_deg: yaw,
+        channels,
+        noise_snr,
+        noise_seed,
+    };
+    let columns = py.detach(|| args.simulate()).map_err(arg_error)?;
+    if channels.is_none() {
+        let [u] = <[Vec<f64>; 1]>::try_from(columns.channels)
+            .map_err(|_| PyRuntimeError::new_err("one column expected without channels"))?;
+        return Ok(PyArray1::from_vec(py, u).into_any());
     }
-    let samples = py.detach(|| simulate(&config, &spec, warmup, h, noise_snr, noise_seed))?;
-    Ok(PyArray1::from_vec(py, samples))
+    Ok(sample_major(py, &columns.channels, config.samples)?.into_any())
 }
 
-/// What `sim-publisher signal` computes once its arguments are checked.
-fn simulate(
-    config: &SensorConfig,
-    spec: &WakeSpec,
-    warmup: f64,
-    h: f64,
-    noise_snr: Option<f64>,
-    noise_seed: u64,
-) -> PyResult<Vec<f64>> {
-    let failed = |e: &dyn std::error::Error| PyRuntimeError::new_err(crate::args::chain(e));
-    let model = SensorModel::new(config).map_err(|e| failed(&e))?;
-    let mut signal = model
-        .simulate_placed(spec, warmup, spec.truth_label(), h)
-        .map_err(|e| failed(&e))?;
-    if let Some(snr) = noise_snr {
-        add_sensor_noise(&mut signal.samples, snr, noise_seed);
+/// A bad argument is a ValueError with the binary's line, a failed simulation a RuntimeError.
+fn arg_error(e: ArgError) -> PyErr {
+    match e {
+        ArgError::Bad(line) => PyValueError::new_err(line),
+        other => PyRuntimeError::new_err(crate::args::chain(&other)),
     }
-    if let Some(i) = signal.samples.iter().position(|u| !u.is_finite()) {
-        return Err(PyRuntimeError::new_err(cli_text::non_finite(
-            i as f64 * config.dt,
-            i,
-        )));
-    }
-    Ok(signal.samples)
+}
+
+/// Channel-major columns as a `(samples, channels)` array.
+fn sample_major<'py>(
+    py: Python<'py>,
+    channels: &[Vec<f64>],
+    samples: usize,
+) -> PyResult<Bound<'py, PyArray2<f64>>> {
+    let flat = (0..samples)
+        .flat_map(|i| channels.iter().map(move |ch| ch[i]))
+        .collect();
+    let array = Array2::from_shape_vec((samples, channels.len()), flat)
+        .map_err(|e| PyRuntimeError::new_err(e.to_string()))?;
+    Ok(array.into_pyarray(py))
+}
+
+/// The column names `signal(channels=...)` gives for `channels`, in column order: the names as
+/// written, the default lateral line's for "lateral-line".
+#[pyfunction]
+pub fn channel_names(channels: &str) -> PyResult<Vec<String>> {
+    ChannelList::parse(channels)
+        .map(|list| list.names)
+        .map_err(|e| PyValueError::new_err(e.to_string()))
 }
 
 /// The 2P regime (`E1`, `O1`, `O2` or `other`) of the initial separation `(x0, y0)` at impulse
@@ -283,29 +249,41 @@ pub fn regime(p: f64, x0: f64, y0: f64, gamma: Option<f64>) -> PyResult<&'static
     Ok(classifier.classify(x0, y0).regime.name())
 }
 
-fn parse_envelope(name: &str) -> PyResult<Envelope> {
+/// The `envelope` keyword: one of the single-sensor protocols, or the array envelope.
+#[derive(Clone, Copy)]
+enum EnvelopeChoice {
+    Single(Envelope),
+    Array,
+}
+
+fn parse_envelope(name: &str) -> PyResult<EnvelopeChoice> {
     if name == "array" {
-        return Err(PyValueError::new_err(
-            "envelope 'array': array datasets are not available from Python yet",
-        ));
+        return Ok(EnvelopeChoice::Array);
     }
     [Envelope::Paper, Envelope::Field]
         .into_iter()
         .find(|e| e.name() == name)
+        .map(EnvelopeChoice::Single)
         .ok_or_else(|| ENVELOPE.refused_among(name, "paper, field, array"))
 }
 
+/// What `dataset` returns: the signals, the labels and each row's parameters.
+type DatasetTuple<'py> = (
+    Bound<'py, PyAny>,
+    Vec<&'static str>,
+    Vec<Bound<'py, PyDict>>,
+);
+
 /// `per_regime` realizations of each label of the `envelope` ("paper": the benchmark protocol,
-/// "field": the field envelope) drawn with `seed`: `(signals, labels, params)`, as
-/// `sim-publisher dataset` writes them, with its progress bar on a terminal's stderr unless
-/// `quiet`.
+/// "field": the field envelope, "array": the array envelope over `channels`) drawn with
+/// `seed`: `(signals, labels, params)`, as `sim-publisher dataset` writes them, with its
+/// progress bar on a terminal's stderr unless `quiet`.
 #[pyfunction]
 #[pyo3(signature = (
     *, envelope=None, per_regime=None, seed=None, samples=None, sensor_x=None, panels=None,
-    quiet=false
+    channels=None, quiet=false
 ))]
-// The tuple Python receives; one keyword per CLI flag.
-#[allow(clippy::type_complexity, clippy::too_many_arguments)]
+#[allow(clippy::too_many_arguments)] // one keyword per CLI flag
 pub fn dataset<'py>(
     py: Python<'py>,
     envelope: Option<&str>,
@@ -314,12 +292,9 @@ pub fn dataset<'py>(
     samples: Option<i64>,
     sensor_x: Option<f64>,
     panels: Option<i64>,
+    channels: Option<&str>,
     quiet: bool,
-) -> PyResult<(
-    Bound<'py, PyArray2<f64>>,
-    Vec<&'static str>,
-    Vec<Bound<'py, PyDict>>,
-)> {
+) -> PyResult<DatasetTuple<'py>> {
     let per_regime = per_regime
         .map(|n| PER_REGIME.parse(n, int_in(limits::PER_REGIME.0, limits::PER_REGIME.1)))
         .transpose()?
@@ -332,7 +307,7 @@ pub fn dataset<'py>(
     let envelope = envelope
         .map(parse_envelope)
         .transpose()?
-        .unwrap_or_default();
+        .unwrap_or(EnvelopeChoice::Single(Envelope::default()));
     limits::even_panels(config.panels).map_err(bad)?;
     let total = per_regime.saturating_mul(5).saturating_mul(config.samples);
     require(total <= limits::DATASET_SAMPLES_MAX, || {
@@ -344,6 +319,15 @@ pub fn dataset<'py>(
         )
     })
     .map_err(bad)?;
+    let envelope = match (envelope, channels) {
+        (EnvelopeChoice::Array, text) => {
+            let list = ChannelList::parse(text.unwrap_or(LATERAL_LINE_NAME))
+                .map_err(|e| bad(BadArgument(cli_text::channels(&e))))?;
+            return array_dataset(py, &config, &list, per_regime, seed, quiet);
+        }
+        (_, Some(_)) => return Err(bad(BadArgument(cli_text::channels_need_array()))),
+        (EnvelopeChoice::Single(envelope), None) => envelope,
+    };
     let set = py
         .detach(|| Dataset::build(&config, envelope, per_regime, seed, !quiet))
         .map_err(|e| PyRuntimeError::new_err(crate::args::chain(&e)))?;
@@ -354,22 +338,73 @@ pub fn dataset<'py>(
     let params = set
         .realizations
         .iter()
-        .map(|r| params_of(py, r, &config))
+        .map(|r| {
+            let d = wake_params(py, r.id, r.label, &r.spec, r.warmup)?;
+            d.set_item("h", r.h_over_l.unwrap_or(config.h_over_l))?;
+            d.set_item("noise_snr", r.noise.map(|n| n.snr_db))?;
+            d.set_item("noise_seed", r.noise.map(|n| n.seed))?;
+            Ok(d)
+        })
         .collect::<PyResult<_>>()?;
-    Ok((signals, labels, params))
+    Ok((signals.into_any(), labels, params))
 }
 
-/// The parameters of one realization, named as the columns of `sim-publisher dataset --csv`
-/// plus the distance and noise the field envelope draws.
-fn params_of<'py>(
+/// The array envelope's set over `list`: signals `(realizations, samples, channels)`, each row
+/// what `signal(**params)` gives.
+fn array_dataset<'py>(
     py: Python<'py>,
-    r: &Realization,
     config: &SensorConfig,
+    list: &ChannelList,
+    per_regime: usize,
+    seed: u64,
+    quiet: bool,
+) -> PyResult<DatasetTuple<'py>> {
+    // Pores that coincide are refused before any simulation, as the CLI does.
+    ArrayModel::new(config, Geometry::paper(), list)
+        .map_err(|e| bad(BadArgument(cli_text::channels(&e))))?;
+    let set = py
+        .detach(|| ArrayDataset::build(config, list, per_regime, seed, !quiet))
+        .map_err(|e| PyRuntimeError::new_err(crate::args::chain(&e)))?;
+    let (n, m, samples) = (set.realizations.len(), list.len(), config.samples);
+    let mut flat = Vec::with_capacity(n * samples * m);
+    for r in &set.realizations {
+        flat.extend((0..samples).flat_map(|i| r.channels.iter().map(move |ch| ch[i])));
+    }
+    let signals = Array3::from_shape_vec((n, samples, m), flat)
+        .map_err(|e| PyRuntimeError::new_err(e.to_string()))?
+        .into_pyarray(py);
+    let labels = set.realizations.iter().map(|r| r.label.name()).collect();
+    let names = list.names.join(",");
+    let params = set
+        .realizations
+        .iter()
+        .map(|r| {
+            let d = wake_params(py, r.id, r.label, &r.spec, r.warmup)?;
+            d.set_item("h", r.h_over_l)?;
+            d.set_item("side", r.geometry.side.name())?;
+            d.set_item("yaw", r.geometry.yaw_deg)?;
+            d.set_item("channels", &names)?;
+            d.set_item("noise_snr", r.noise.map(|n| n.snr_db))?;
+            d.set_item("noise_seed", r.noise.map(|n| n.seed))?;
+            Ok(d)
+        })
+        .collect::<PyResult<_>>()?;
+    Ok((signals.into_any(), labels, params))
+}
+
+/// The wake of one realization under `signal`'s keyword names (the columns of
+/// `sim-publisher dataset --csv`), with its id, label and warm-up.
+fn wake_params<'py>(
+    py: Python<'py>,
+    id: u32,
+    label: WakeLabel,
+    spec: &WakeSpec,
+    warmup: f64,
 ) -> PyResult<Bound<'py, PyDict>> {
     let d = PyDict::new(py);
-    d.set_item("id", r.id)?;
-    d.set_item("label", r.label.name())?;
-    match r.spec {
+    d.set_item("id", id)?;
+    d.set_item("label", label.name())?;
+    match *spec {
         WakeSpec::TwoS {
             kind,
             gamma_abs,
@@ -394,9 +429,6 @@ fn params_of<'py>(
             d.set_item("s", strength_s)?;
         }
     }
-    d.set_item("warmup", r.warmup)?;
-    d.set_item("h", r.h_over_l.unwrap_or(config.h_over_l))?;
-    d.set_item("noise_snr", r.noise.map(|n| n.snr_db))?;
-    d.set_item("noise_seed", r.noise.map(|n| n.seed))?;
+    d.set_item("warmup", warmup)?;
     Ok(d)
 }

@@ -39,6 +39,17 @@ SIGNAL_CASES = [
     ({**VK, "noise_snr": 200.0}, ["--wake", "vk", "--gamma", "0.4", "--noise-snr", "200"]),
     ({**VK, "noise_snr": float("nan")}, ["--wake", "vk", "--gamma", "0.4", "--noise-snr", "NaN"]),
     ({**VK, "noise_snr": 20.0, "noise_seed": -1}, ["--wake", "vk", "--gamma", "0.4", "--noise-snr", "20", "--noise-seed", "-1"]),
+    # Arrays: the yaw's range, the wake's side, the channels, a wake that reaches the body.
+    ({**VK, "yaw": 50.0}, ["--wake", "vk", "--gamma", "0.4", "--yaw", "50"]),
+    ({**VK, "side": "Upper", "channels": "lateral-line"}, ["--wake", "vk", "--gamma", "0.4", "--side", "Upper", "--channels", "lateral-line"]),
+    ({**VK, "side": "Middle"}, ["--wake", "vk", "--gamma", "0.4", "--side", "Middle"]),
+    ({**VK, "channels": "u:0.2:left"}, ["--wake", "vk", "--gamma", "0.4", "--channels", "u:0.2:left"]),
+    ({**VK, "channels": "u:1.2:lower"}, ["--wake", "vk", "--gamma", "0.4", "--channels", "u:1.2:lower"]),
+    ({**VK, "channels": "v:0.2"}, ["--wake", "vk", "--gamma", "0.4", "--channels", "v:0.2"]),
+    ({**VK, "channels": ""}, ["--wake", "vk", "--gamma", "0.4", "--channels", ""]),
+    ({**VK, "channels": "p:0.5:0.51:lower"}, ["--wake", "vk", "--gamma", "0.4", "--channels", "p:0.5:0.51:lower"]),
+    ({**VK, "yaw": 30.0, "channels": "lateral-line"}, ["--wake", "vk", "--gamma", "0.4", "--yaw", "30", "--channels", "lateral-line"]),
+    ({**VK, "yaw": -30.0, "h": 0.25}, ["--wake", "vk", "--gamma", "0.4", "--yaw", "-30", "--h", "0.25"]),
 ]
 
 REGIME_CASES = [
@@ -56,6 +67,10 @@ DATASET_CASES = [
     ({"panels": 42 + 1}, ["--panels", "43"]),
     ({"seed": -1}, ["--seed=-1"]),
     ({"per_regime": 10000, "samples": 1 << 20}, ["--per-regime", "10000", "--samples", "1048576"]),
+    ({"channels": "lateral-line"}, ["--channels", "lateral-line"]),
+    ({"envelope": "field", "channels": "u:0.5:lower"}, ["--envelope", "field", "--channels", "u:0.5:lower"]),
+    ({"envelope": "array", "channels": "u:0.5:middle"}, ["--envelope", "array", "--channels", "u:0.5:middle"]),
+    ({"envelope": "array", "channels": "p:0.3:0.3:upper"}, ["--envelope", "array", "--channels", "p:0.3:0.3:upper"]),
 ]
 
 

@@ -36,7 +36,7 @@ def test_every_public_name_is_in_the_stub():
 
 
 def test_functions_take_the_stubs_parameters():
-    for name in ("signal", "regime", "dataset", "classify", "subscribe"):
+    for name in ("signal", "channel_names", "regime", "dataset", "classify", "subscribe"):
         assert runtime_params(getattr(ll, name)) == stub_params(DEFS[name]), name
 
 
