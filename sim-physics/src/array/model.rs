@@ -156,7 +156,22 @@ struct VelocityFunctional {
     exact: Option<SensorModel>,
 }
 
-/// Wake velocity and its time derivative at every collocation point of one instant.
+/// One vortex's own terms of the kernel at one instant (mirrored, in the wake frame): its
+/// strength over `2 L`, `sin` and `cos` of `k x_v`, `exp(-+k y_v)` and the rates of the
+/// scaled offsets (`-k w`, zero without `rate`).
+#[derive(Clone, Copy, Debug)]
+struct Source {
+    g: f64,
+    sa: f64,
+    ca: f64,
+    ep: f64,
+    em: f64,
+    ddx: f64,
+    ddy: f64,
+}
+
+/// Wake velocity and its time derivative at every collocation point of one instant, and the
+/// buffers they are made with (kept between instants: nothing is allocated per sample).
 #[derive(Clone, Debug, Default)]
 pub struct Scratch {
     u: Lanes,
@@ -164,6 +179,7 @@ pub struct Scratch {
     du: Lanes,
     dv: Lanes,
     velocity: Vec<f64>,
+    sources: Vec<Source>,
 }
 
 /// A body, a geometry and a channel list, with all functionals precomputed. `Sync`: one model
@@ -376,24 +392,62 @@ impl ArrayModel {
 
     /// Wake velocity (and, with `rate`, its time derivative) at the collocation points, in the
     /// wake frame.
+    ///
+    /// Each chunk of points sums over the vortices with its sums in registers, and each vortex's
+    /// own terms (its phase, exponentials and motion) are computed once per instant, not once per
+    /// chunk: every sum sees the same operations in the same order as one vortex after another
+    /// over all points, so the result is that bit for bit, at a fraction of the loads and stores.
     fn accumulate(&self, vortices: &[Vortex], velocities: &[C64], rate: bool, s: &mut Scratch) {
+        let l = self.config.strip_period;
+        let k = 2.0 * PI / l;
+        let eps = self.config.epsilon;
+        let above = self.geometry.side == WakeSide::Above;
+        s.sources.clear();
+        s.sources.extend(vortices.iter().enumerate().map(|(a, v)| {
+            let z = self.geometry.mirror(v.z);
+            let (sa, ca) = (k * z.re).sin_cos();
+            let ep = (-k * z.im).exp();
+            // d(dx)/dt, d(dy)/dt of the kernel's scaled offsets k (z_c - z_v).
+            let (ddx, ddy) = if rate {
+                let w = if above {
+                    velocities[a].conj()
+                } else {
+                    velocities[a]
+                };
+                (-k * w.re, -k * w.im)
+            } else {
+                (0.0, 0.0)
+            };
+            Source {
+                g: self.geometry.mirror_gamma(v.gamma) / (2.0 * l),
+                sa,
+                ca,
+                ep,
+                em: 1.0 / ep,
+                ddx,
+                ddy,
+            }
+        }));
         let chunks = self.points.len();
         for buf in [&mut s.u, &mut s.v, &mut s.du, &mut s.dv] {
             buf.clear();
             buf.resize(chunks, [0.0; LANES]);
         }
-        let l = self.config.strip_period;
-        let k = 2.0 * PI / l;
-        let eps = self.config.epsilon;
-        let above = self.geometry.side == WakeSide::Above;
-        for (a, v) in vortices.iter().enumerate() {
-            let z = self.geometry.mirror(v.z);
-            let g = self.geometry.mirror_gamma(v.gamma) / (2.0 * l);
-            let (sa, ca) = (k * z.re).sin_cos();
-            let ep = (-k * z.im).exp();
-            let em = 1.0 / ep;
-            if !rate {
-                for ((p, u), v) in self.points.iter().zip(&mut s.u).zip(&mut s.v) {
+        let rows = s.u.iter_mut().zip(&mut s.v).zip(&mut s.du).zip(&mut s.dv);
+        for (p, (((u_out, v_out), du_out), dv_out)) in self.points.iter().zip(rows) {
+            let (mut u, mut v) = ([0.0f64; LANES], [0.0f64; LANES]);
+            let (mut du, mut dv) = ([0.0f64; LANES], [0.0f64; LANES]);
+            for src in &s.sources {
+                let Source {
+                    g,
+                    sa,
+                    ca,
+                    ep,
+                    em,
+                    ddx,
+                    ddy,
+                } = *src;
+                if !rate {
                     for j in 0..LANES {
                         let sin_dx = p.sin_x[j] * ca - p.cos_x[j] * sa;
                         let cos_dx = p.cos_x[j] * ca + p.sin_x[j] * sa;
@@ -404,20 +458,8 @@ impl ArrayModel {
                         u[j] -= gi * (e_plus - e_minus);
                         v[j] += gi * sin_dx;
                     }
-                }
-                continue;
-            }
-            let w = if above {
-                velocities[a].conj()
-            } else {
-                velocities[a]
-            };
-            // d(dx)/dt, d(dy)/dt of the kernel's scaled offsets k (z_c - z_v).
-            let (ddx, ddy) = (-k * w.re, -k * w.im);
-            let rows = s.u.iter_mut().zip(&mut s.v).zip(&mut s.du).zip(&mut s.dv);
-            if ddy == 0.0 {
-                // A 2S street: every vortex moves along the strip, so d(dy)/dt = 0.
-                for (p, (((u, v), du), dv)) in self.points.iter().zip(rows) {
+                } else if ddy == 0.0 {
+                    // A 2S street: every vortex moves along the strip, so d(dy)/dt = 0.
                     for j in 0..LANES {
                         let sin_dx = p.sin_x[j] * ca - p.cos_x[j] * sa;
                         let cos_dx = p.cos_x[j] * ca + p.sin_x[j] * sa;
@@ -432,27 +474,26 @@ impl ArrayModel {
                         du[j] += gi * sh * q;
                         dv[j] += gi * (cos_dx * ddx - sin_dx * q);
                     }
-                }
-                continue;
-            }
-            for (p, (((u, v), du), dv)) in self.points.iter().zip(rows) {
-                for j in 0..LANES {
-                    let sin_dx = p.sin_x[j] * ca - p.cos_x[j] * sa;
-                    let cos_dx = p.cos_x[j] * ca + p.sin_x[j] * sa;
-                    let e_plus = p.exp_y[j] * ep;
-                    let e_minus = p.exp_my[j] * em;
-                    let sh = e_plus - e_minus;
-                    let ch = e_plus + e_minus;
-                    let inv = 1.0 / (ch - cos_dx + eps);
-                    let gi = g * inv;
-                    u[j] -= gi * sh;
-                    v[j] += gi * sin_dx;
-                    // dD/dt / D, D = cosh dy - cos dx + eps.
-                    let q = (sh * ddy + sin_dx * ddx) * inv;
-                    du[j] -= gi * (ch * ddy - sh * q);
-                    dv[j] += gi * (cos_dx * ddx - sin_dx * q);
+                } else {
+                    for j in 0..LANES {
+                        let sin_dx = p.sin_x[j] * ca - p.cos_x[j] * sa;
+                        let cos_dx = p.cos_x[j] * ca + p.sin_x[j] * sa;
+                        let e_plus = p.exp_y[j] * ep;
+                        let e_minus = p.exp_my[j] * em;
+                        let sh = e_plus - e_minus;
+                        let ch = e_plus + e_minus;
+                        let inv = 1.0 / (ch - cos_dx + eps);
+                        let gi = g * inv;
+                        u[j] -= gi * sh;
+                        v[j] += gi * sin_dx;
+                        // dD/dt / D, D = cosh dy - cos dx + eps.
+                        let q = (sh * ddy + sin_dx * ddx) * inv;
+                        du[j] -= gi * (ch * ddy - sh * q);
+                        dv[j] += gi * (cos_dx * ddx - sin_dx * q);
+                    }
                 }
             }
+            (*u_out, *v_out, *du_out, *dv_out) = (u, v, du, dv);
         }
     }
 
