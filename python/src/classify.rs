@@ -3,9 +3,10 @@
 //! firmware run, so the results are theirs bit for bit.
 //!
 //! float32 rows are classified in place (no copy); float64 rows are rounded to f32 one window
-//! at a time into a per-thread buffer, which is what the f32 spectrum needs anyway. A batch
-//! runs without the GIL on rayon's pool (all cores) or a pool of `threads`; `threads=1`
-//! classifies on the calling thread, the single-core rate python/bench.py compares with.
+//! at a time into a scratch buffer, which is what the f32 spectrum needs anyway. A batch runs
+//! without the GIL on rayon's pool (all cores) or a pool of `threads`, in jobs of [`BLOCK`]
+//! consecutive windows; `threads=1` classifies on the calling thread, the single-core rate
+//! python/bench.py compares with (the same loop as one job's).
 
 use classifier_core::classify::{
     Classification, ClassifyError, check_sensor_position, classify_window_with,
@@ -248,6 +249,12 @@ struct Threads {
 
 type Outcomes = Result<Vec<Outcome>, (usize, ClassifyError)>;
 
+/// Windows per parallel job: each job classifies its windows in a row with one scratch, so a
+/// batch costs one scratch per job and the pool schedules jobs, not windows (with one job per
+/// window a short classification paid a measurable share for both); small enough that the
+/// jobs still balance two cores when another process takes one of them for a while.
+const BLOCK: usize = 32;
+
 impl Threads {
     /// Classifies `rows` (consecutive windows), each with its index on failure.
     fn run<T: Sample>(&self, table: &Table<'_>, rows: &[T], k: usize) -> Outcomes {
@@ -261,24 +268,31 @@ impl Threads {
             ))
             .map_err(|e| (i, e))
         };
+        // Windows `first..` of `block`, in order, on one thread.
+        let serial = |scratch: &mut Scratch, first: usize, block: &[T], out: &mut [Outcome]| {
+            for (j, (w, slot)) in block.chunks_exact(WINDOW_LEN).zip(out).enumerate() {
+                *slot = one(scratch, (first + j, w))?;
+            }
+            Ok(())
+        };
+        let mut outcomes = vec![None; rows.len() / WINDOW_LEN];
         if self.serial {
-            let mut scratch = Scratch::new();
-            return rows
-                .chunks_exact(WINDOW_LEN)
-                .enumerate()
-                .map(|row| one(&mut scratch, row))
-                .collect();
+            serial(&mut Scratch::new(), 0, rows, &mut outcomes)?;
+            return Ok(outcomes);
         }
-        let parallel = || {
-            rows.par_chunks_exact(WINDOW_LEN)
+        let parallel = |outcomes: &mut [Outcome]| {
+            rows.par_chunks(BLOCK * WINDOW_LEN)
+                .zip(outcomes.par_chunks_mut(BLOCK))
                 .enumerate()
-                .map_init(Scratch::new, one)
-                .collect()
+                .try_for_each_init(Scratch::new, |scratch, (b, (block, out))| {
+                    serial(scratch, b * BLOCK, block, out)
+                })
         };
         match &self.pool {
-            Some(pool) => pool.install(parallel),
-            None => parallel(),
-        }
+            Some(pool) => pool.install(|| parallel(&mut outcomes)),
+            None => parallel(&mut outcomes),
+        }?;
+        Ok(outcomes)
     }
 }
 
