@@ -137,6 +137,21 @@ struct PointChunk {
     exp_my: [f64; LANES],
 }
 
+impl PointChunk {
+    /// Point j's offsets from vortex `src` as the kernel needs them: `sin` and `cos` of
+    /// `k (x_c - x_v)`, and the half exponentials `exp(+-k (y_c - y_v)) / 2`, whose sum and
+    /// difference are the cosh and sinh of `k (y_c - y_v)`.
+    #[inline(always)]
+    fn offsets(&self, j: usize, src: &Source) -> (f64, f64, f64, f64) {
+        (
+            self.sin_x[j] * src.ca - self.cos_x[j] * src.sa,
+            self.cos_x[j] * src.ca + self.sin_x[j] * src.sa,
+            self.exp_y[j] * src.ep,
+            self.exp_my[j] * src.em,
+        )
+    }
+}
+
 /// What one output column is made of.
 #[derive(Clone, Copy, Debug)]
 enum Output {
@@ -438,22 +453,10 @@ impl ArrayModel {
             let (mut u, mut v) = ([0.0f64; LANES], [0.0f64; LANES]);
             let (mut du, mut dv) = ([0.0f64; LANES], [0.0f64; LANES]);
             for src in &s.sources {
-                let Source {
-                    g,
-                    sa,
-                    ca,
-                    ep,
-                    em,
-                    ddx,
-                    ddy,
-                } = *src;
+                let Source { g, ddx, ddy, .. } = *src;
                 if !rate {
                     for j in 0..LANES {
-                        let sin_dx = p.sin_x[j] * ca - p.cos_x[j] * sa;
-                        let cos_dx = p.cos_x[j] * ca + p.sin_x[j] * sa;
-                        // Half exponentials: cosh and sinh of k (y_c - y_v).
-                        let e_plus = p.exp_y[j] * ep;
-                        let e_minus = p.exp_my[j] * em;
+                        let (sin_dx, cos_dx, e_plus, e_minus) = p.offsets(j, src);
                         let gi = g / (e_plus + e_minus - cos_dx + eps);
                         u[j] -= gi * (e_plus - e_minus);
                         v[j] += gi * sin_dx;
@@ -461,10 +464,7 @@ impl ArrayModel {
                 } else if ddy == 0.0 {
                     // A 2S street: every vortex moves along the strip, so d(dy)/dt = 0.
                     for j in 0..LANES {
-                        let sin_dx = p.sin_x[j] * ca - p.cos_x[j] * sa;
-                        let cos_dx = p.cos_x[j] * ca + p.sin_x[j] * sa;
-                        let e_plus = p.exp_y[j] * ep;
-                        let e_minus = p.exp_my[j] * em;
+                        let (sin_dx, cos_dx, e_plus, e_minus) = p.offsets(j, src);
                         let sh = e_plus - e_minus;
                         let inv = 1.0 / (e_plus + e_minus - cos_dx + eps);
                         let gi = g * inv;
@@ -476,10 +476,7 @@ impl ArrayModel {
                     }
                 } else {
                     for j in 0..LANES {
-                        let sin_dx = p.sin_x[j] * ca - p.cos_x[j] * sa;
-                        let cos_dx = p.cos_x[j] * ca + p.sin_x[j] * sa;
-                        let e_plus = p.exp_y[j] * ep;
-                        let e_minus = p.exp_my[j] * em;
+                        let (sin_dx, cos_dx, e_plus, e_minus) = p.offsets(j, src);
                         let sh = e_plus - e_minus;
                         let ch = e_plus + e_minus;
                         let inv = 1.0 / (ch - cos_dx + eps);
