@@ -22,7 +22,7 @@ use sim_physics::array::channel::LATERAL_LINE_NAME;
 use sim_physics::array::envelope::ArrayDataset;
 use sim_physics::array::geometry::YAW_MAX_DEG;
 use sim_physics::array::{ArrayModel, ChannelList, Geometry};
-use sim_physics::dataset::{Dataset, Envelope};
+use sim_physics::dataset::{Dataset, Envelope, Noise};
 use sim_physics::signal::SensorConfig;
 use sim_physics::signal_args::{ArgError, SignalArgs, WakeArgs};
 use sim_physics::wake::pair::GAMMA_RATIO;
@@ -216,12 +216,16 @@ fn sample_major<'py>(
     channels: &[Vec<f64>],
     samples: usize,
 ) -> PyResult<Bound<'py, PyArray2<f64>>> {
-    let flat = (0..samples)
-        .flat_map(|i| channels.iter().map(move |ch| ch[i]))
-        .collect();
-    let array = Array2::from_shape_vec((samples, channels.len()), flat)
+    let array = Array2::from_shape_vec((samples, channels.len()), interleaved(channels, samples))
         .map_err(|e| PyRuntimeError::new_err(e.to_string()))?;
     Ok(array.into_pyarray(py))
+}
+
+/// Channel-major columns sample by sample: `[c0[0], c1[0], ..., c0[1], ...]`.
+fn interleaved(channels: &[Vec<f64>], samples: usize) -> Vec<f64> {
+    (0..samples)
+        .flat_map(|i| channels.iter().map(move |ch| ch[i]))
+        .collect()
 }
 
 /// The column names `signal(channels=...)` gives for `channels`, in column order: the names as
@@ -339,11 +343,8 @@ pub fn dataset<'py>(
         .realizations
         .iter()
         .map(|r| {
-            let d = wake_params(py, r.id, r.label, &r.spec, r.warmup)?;
-            d.set_item("h", r.h_over_l.unwrap_or(config.h_over_l))?;
-            d.set_item("noise_snr", r.noise.map(|n| n.snr_db))?;
-            d.set_item("noise_seed", r.noise.map(|n| n.seed))?;
-            Ok(d)
+            let h = r.h_over_l.unwrap_or(config.h_over_l);
+            wake_params(py, r.id, r.label, &r.spec, r.warmup, h, r.noise)
         })
         .collect::<PyResult<_>>()?;
     Ok((signals.into_any(), labels, params))
@@ -366,10 +367,11 @@ fn array_dataset<'py>(
         .detach(|| ArrayDataset::build(config, list, per_regime, seed, !quiet))
         .map_err(|e| PyRuntimeError::new_err(crate::args::chain(&e)))?;
     let (n, m, samples) = (set.realizations.len(), list.len(), config.samples);
-    let mut flat = Vec::with_capacity(n * samples * m);
-    for r in &set.realizations {
-        flat.extend((0..samples).flat_map(|i| r.channels.iter().map(move |ch| ch[i])));
-    }
+    let flat = set
+        .realizations
+        .iter()
+        .flat_map(|r| interleaved(&r.channels, samples))
+        .collect();
     let signals = Array3::from_shape_vec((n, samples, m), flat)
         .map_err(|e| PyRuntimeError::new_err(e.to_string()))?
         .into_pyarray(py);
@@ -379,13 +381,10 @@ fn array_dataset<'py>(
         .realizations
         .iter()
         .map(|r| {
-            let d = wake_params(py, r.id, r.label, &r.spec, r.warmup)?;
-            d.set_item("h", r.h_over_l)?;
+            let d = wake_params(py, r.id, r.label, &r.spec, r.warmup, r.h_over_l, r.noise)?;
             d.set_item("side", r.geometry.side.name())?;
             d.set_item("yaw", r.geometry.yaw_deg)?;
             d.set_item("channels", &names)?;
-            d.set_item("noise_snr", r.noise.map(|n| n.snr_db))?;
-            d.set_item("noise_seed", r.noise.map(|n| n.seed))?;
             Ok(d)
         })
         .collect::<PyResult<_>>()?;
@@ -393,13 +392,15 @@ fn array_dataset<'py>(
 }
 
 /// The wake of one realization under `signal`'s keyword names (the columns of
-/// `sim-publisher dataset --csv`), with its id, label and warm-up.
+/// `sim-publisher dataset --csv`), with its id, label, warm-up, distance and noise.
 fn wake_params<'py>(
     py: Python<'py>,
     id: u32,
     label: WakeLabel,
     spec: &WakeSpec,
     warmup: f64,
+    h_over_l: f64,
+    noise: Option<Noise>,
 ) -> PyResult<Bound<'py, PyDict>> {
     let d = PyDict::new(py);
     d.set_item("id", id)?;
@@ -430,5 +431,8 @@ fn wake_params<'py>(
         }
     }
     d.set_item("warmup", warmup)?;
+    d.set_item("h", h_over_l)?;
+    d.set_item("noise_snr", noise.map(|n| n.snr_db))?;
+    d.set_item("noise_seed", noise.map(|n| n.seed))?;
     Ok(d)
 }
