@@ -723,6 +723,8 @@ pub struct TwoPRun {
     pub drift: f64,
     /// Largest number of sub-steps per interval.
     pub substeps: u32,
+    /// RK4 steps this run took.
+    pub steps: u64,
 }
 
 /// Total RK4 step budget of one 2P simulation (guards against pathological close passes).
@@ -772,12 +774,22 @@ pub fn integrate_two_p(
     };
     let mut c_h = 0.5;
     let mut best = f64::INFINITY;
+    // The budget bounds all attempts together: each halving of the sub-step about doubles the
+    // next attempt's steps, so an attempt that cannot fit what is left is refused before it runs
+    // (a close pass used to spend the budget once per attempt, minutes in all).
+    let mut left = STEP_BUDGET;
+    let mut last_steps = 0u64;
     for _attempt in 0..8 {
-        let run = walk.attempt(c_h, warmup, dt, samples)?;
+        if 2 * last_steps > left {
+            return Err(SignalError::StepBudget);
+        }
+        let run = walk.attempt(c_h, warmup, dt, samples, left)?;
         if run.drift < ENERGY_TOLERANCE {
             return Ok(run);
         }
         best = best.min(run.drift);
+        last_steps = run.steps;
+        left -= run.steps;
         c_h /= 2.0;
     }
     Err(SignalError::EnergyDrift { drift: best })
@@ -801,6 +813,7 @@ impl PairIntegration {
         warmup: f64,
         dt: f64,
         samples: usize,
+        budget: u64,
     ) -> Result<TwoPRun, SignalError> {
         let scale = self.h0.abs().max(self.s * self.s / (2.0 * PI));
         let mut z = self.start;
@@ -815,7 +828,7 @@ impl PairIntegration {
                 &mut z,
                 warmup / n_warm as f64,
                 c_h,
-                &mut steps,
+                (&mut steps, budget),
                 &mut k1,
             )?);
         }
@@ -823,7 +836,8 @@ impl PairIntegration {
         let mut velocities = Vec::with_capacity(samples);
         for i in 0..samples {
             if i > 0 {
-                max_sub = max_sub.max(self.advance(&mut z, dt, c_h, &mut steps, &mut k1)?);
+                max_sub =
+                    max_sub.max(self.advance(&mut z, dt, c_h, (&mut steps, budget), &mut k1)?);
                 velocities.push(k1);
             }
             states.push(z);
@@ -840,17 +854,19 @@ impl PairIntegration {
             velocities,
             drift,
             substeps: max_sub,
+            steps,
         })
     }
 
     /// Advances `z` by `span` in equal RK4 sub-steps of at most `c_h d_min^2 / S`; returns how
-    /// many it took, and in `k1` the velocities at the start.
+    /// many it took, and in `k1` the velocities at the start. `(steps, budget)`: the steps taken
+    /// so far and how many this attempt may take.
     fn advance(
         &self,
         z: &mut [C64; 2],
         span: f64,
         c_h: f64,
-        steps: &mut u64,
+        (steps, budget): (&mut u64, u64),
         k1: &mut [C64; 2],
     ) -> Result<u32, SignalError> {
         if span <= 0.0 {
@@ -860,7 +876,7 @@ impl PairIntegration {
         let h_max = c_h * d * d / self.s;
         let n_sub = (span / h_max).ceil().clamp(1.0, STEP_BUDGET as f64) as u64;
         // Refining the sub-step only adds steps, so running out of budget is final.
-        if *steps + n_sub > STEP_BUDGET {
+        if *steps + n_sub > budget {
             return Err(SignalError::StepBudget);
         }
         let h = span / n_sub as f64;

@@ -628,7 +628,7 @@ fn simulation_is_deterministic_and_rejects_bad_input() {
     }
     // A pair so close that its first sub-step already predicts more than the budget.
     assert_eq!(
-        model.simulate(&WakeSpec::two_p(p, 1e-3, 0.0, 1.0), 0.0),
+        model.simulate(&WakeSpec::two_p(p, 1e-5, 0.0, 1.0), 0.0),
         Err(SignalError::StepBudget)
     );
     assert!(
