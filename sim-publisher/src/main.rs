@@ -7,6 +7,7 @@ use clap::{Parser, Subcommand};
 
 mod cli;
 mod publish;
+mod scenario;
 
 #[derive(Parser)]
 #[command(
@@ -35,7 +36,7 @@ enum Command {
     Evaluate(cli::evaluate::Args),
     /// Write the paper's figures as PNG with a README.
     Report(cli::report::Args),
-    /// Stream random protocol wakes over iceoryx2.
+    /// Stream random protocol wakes (or a scenario's timeline) over iceoryx2.
     Stream(cli::stream::Args),
 }
 

@@ -1,4 +1,8 @@
-//! `sim-publisher stream [--rate R | --max-rate] [--wakes N] [--seed S] [--noise-free]`
+//! `sim-publisher stream [--rate R | --max-rate] [--wakes N | --scenario FILE] [--seed S] [--noise-free]`
+//!
+//! With `--scenario` the stream plays a timeline instead (docs/scenarios.md): each segment is
+//! one wake id of the stream, as long as the file says (whole batches), so windows may span two
+//! segments; the segment's label is the truth of its samples.
 //!
 //! Streams random benchmark-protocol wakes (conventions §7) over iceoryx2, one window
 //! (`WINDOW_LEN` samples) per wake, so windows aligned to sequence numbers hold exactly one wake.
@@ -39,9 +43,12 @@ pub struct Args {
     #[arg(long)]
     max_rate: bool,
     /// Number of wakes to send, then exit, 1..=10^9 (default: until SIGINT/SIGTERM/SIGHUP).
-    #[arg(long, value_parser = pipeline::cli::range::int_in(1, limits::MAX_WAKES))]
+    #[arg(long, conflicts_with = "scenario", value_parser = pipeline::cli::range::int_in(1, limits::MAX_WAKES))]
     wakes: Option<u64>,
-    /// Seed of the wake sequence (default: from the clock).
+    /// Play this scenario file (TOML, docs/scenarios.md) once, then exit.
+    #[arg(long)]
+    scenario: Option<PathBuf>,
+    /// Seed of the wake sequence (default: from the clock; with --scenario, the file's seed).
     #[arg(long)]
     seed: Option<u64>,
     /// Send the simulated U' without sensor noise.
@@ -71,6 +78,30 @@ struct Wake {
     truth: Option<WakeLabel>,
     samples: Vec<f32>,
     description: String,
+}
+
+/// Where the wakes come from: random protocol wakes, or a scenario's segments.
+enum Source {
+    Random(Box<WakeSource>, Option<u64>),
+    Scenario(Box<crate::scenario::Player>),
+}
+
+impl Source {
+    /// The next wake; `None` when there are no more.
+    fn next(&mut self, made: u64) -> Option<anyhow::Result<Wake>> {
+        match self {
+            Source::Random(source, wakes) => {
+                wakes.is_none_or(|n| made < n).then(|| source.next_wake())
+            }
+            Source::Scenario(player) => player.next_segment().map(|played| {
+                played.map(|p| Wake {
+                    truth: p.truth,
+                    samples: p.samples,
+                    description: p.description,
+                })
+            }),
+        }
+    }
 }
 
 /// Draws and simulates wakes in a fixed order for one seed.
@@ -165,7 +196,16 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             limits::MAX_PRECOMPUTED_WAKES
         )
     })?;
-    let seed = args.seed.unwrap_or_else(pipeline::run_id);
+    // Checked whole before anything is opened: a bad file publishes nothing.
+    let scenario = args
+        .scenario
+        .as_deref()
+        .map(crate::scenario::load)
+        .transpose()?;
+    let seed = args
+        .seed
+        .or(scenario.as_ref().map(|s| s.seed))
+        .unwrap_or_else(pipeline::run_id);
     if let Some(dir) = &args.dump_dir {
         std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
         pipeline::output::sweep_stale(dir);
@@ -173,7 +213,17 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     let names = ServiceNames::new(&args.services);
     let mut publisher = SamplePublisher::new(&names, pacing(&args))?;
     print_start(&args, &names, &publisher, seed);
-    let (rx, generator) = spawn_generator(seed, args.wakes, args.noise_free);
+    let source = match scenario {
+        Some(scenario) => Ok(Source::Scenario(Box::new(crate::scenario::Player::new(
+            scenario,
+            seed,
+            args.noise_free,
+        )))),
+        None => {
+            WakeSource::new(seed, args.noise_free).map(|s| Source::Random(Box::new(s), args.wakes))
+        }
+    };
+    let (rx, generator) = spawn_generator(source);
     let mut feed = WakeFeed {
         rx,
         ready: std::collections::VecDeque::new(),
@@ -226,16 +276,14 @@ fn print_start(args: &Args, names: &ServiceNames, publisher: &SamplePublisher, s
 /// Simulation runs ahead in its own thread; the channel bound keeps memory small and the order
 /// (hence reproducibility) fixed.
 fn spawn_generator(
-    seed: u64,
-    wakes: Option<u64>,
-    noise_free: bool,
+    source: anyhow::Result<Source>,
 ) -> (
     mpsc::Receiver<anyhow::Result<Wake>>,
     std::thread::JoinHandle<()>,
 ) {
     let (tx, rx) = mpsc::sync_channel::<anyhow::Result<Wake>>(2);
     let generator = std::thread::spawn(move || {
-        let mut source = match WakeSource::new(seed, noise_free) {
+        let mut source = match source {
             Ok(source) => source,
             Err(e) => {
                 let _ = tx.send(Err(e));
@@ -243,8 +291,7 @@ fn spawn_generator(
             }
         };
         let mut made = 0u64;
-        while wakes.is_none_or(|n| made < n) {
-            let wake = source.next_wake();
+        while let Some(wake) = source.next(made) {
             let failed = wake.is_err();
             if tx.send(wake).is_err() || failed {
                 break;
