@@ -7,6 +7,7 @@ use clap::{Parser, Subcommand};
 
 mod cli;
 mod publish;
+mod replay;
 mod scenario;
 
 #[derive(Parser)]
@@ -38,6 +39,8 @@ enum Command {
     Report(cli::report::Args),
     /// Stream random protocol wakes (or a scenario's timeline) over iceoryx2.
     Stream(cli::stream::Args),
+    /// Publish a recorded signal (CSV, NPY or WAV) over iceoryx2.
+    Replay(replay::Args),
 }
 
 fn main() -> std::process::ExitCode {
@@ -56,6 +59,7 @@ fn main() -> std::process::ExitCode {
         Command::Evaluate(args) => cli::evaluate::run(args),
         Command::Report(args) => cli::report::run(args),
         Command::Stream(args) => cli::stream::run(args),
+        Command::Replay(args) => replay::run(args),
     };
     pipeline::cli::finish("sim-publisher", pipeline::stop::excuse(outcome))
 }

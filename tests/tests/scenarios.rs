@@ -3,8 +3,15 @@
 //! - `bad_scenario_files_are_refused_in_one_line_and_publish_nothing`: malformed, incomplete,
 //!   out-of-range, endless and missing scenario files exit 2 with one stderr line, and the refused
 //!   publisher never created a service (no iceoryx2 file of its namespace exists).
+//! - `a_replayed_signal_classifies_as_classifier_file`: `sim-publisher signal` output replayed
+//!   through `classifier run` gives the label and the bit-identical features of `classifier
+//!   file` on the same CSV.
+//! - `bad_recordings_are_refused_in_one_line_and_publish_nothing`: malformed CSV, a foreign
+//!   sample interval (without `--resample`), an unknown channel, an unknown format, `/dev/zero`.
 
-use lateral_line_tests::{Namespace, assert_clean};
+use lateral_line_tests::{
+    Namespace, Proc, assert_clean, bin, json, json_results, start_classifier, start_inspector,
+};
 
 fn write(dir: &std::path::Path, name: &str, text: &str) -> String {
     let path = dir.join(name);
@@ -52,4 +59,92 @@ fn bad_scenario_files_are_refused_in_one_line_and_publish_nothing() {
         assert!(out.stdout.is_empty(), "{file}: published something");
         assert_clean(&ns);
     }
+}
+
+#[test]
+fn a_replayed_signal_classifies_as_classifier_file() {
+    let dir = tempfile::tempdir().expect("tempdir");
+    let csv = dir.path().join("o2.csv");
+    let signal = std::process::Command::new(bin("sim-publisher"))
+        .args([
+            "signal", "--wake", "2p", "--p", "-0.803", "--x0", "0.3", "--y0", "0.3",
+        ])
+        .args(["--s", "0.8", "--noise-snr", "20", "--noise-seed", "5"])
+        .output()
+        .expect("sim-publisher signal");
+    assert!(signal.status.success());
+    std::fs::write(&csv, &signal.stdout).expect("write csv");
+    let csv = csv.display().to_string();
+
+    let ns = Namespace::new("replay");
+    let mut classifier = start_classifier(&ns, &["--quiet"]);
+    let mut inspector = start_inspector(&ns, &["--json", "--results", "1"]);
+    Proc::spawn(
+        "sim-publisher",
+        ns.command("sim-publisher", &["replay", &csv, "--max-rate"]),
+    )
+    .wait_ok();
+    inspector.wait_ok();
+    classifier.terminate_ok();
+    let live = json_results(&inspector);
+    assert_eq!(live.len(), 1, "{live:?}");
+
+    let offline = std::process::Command::new(bin("classifier"))
+        .args(["file", "--json", &csv])
+        .output()
+        .expect("classifier file");
+    assert!(offline.status.success());
+    let offline = json(String::from_utf8_lossy(&offline.stdout).trim());
+    assert!(live[0]["label"].is_string(), "{}", live[0]);
+    assert_eq!(
+        live[0]["label"], offline["label"],
+        "{} vs {offline}",
+        live[0]
+    );
+    assert_eq!(
+        live[0]["features"], offline["features"],
+        "{} vs {offline}",
+        live[0]
+    );
+    assert_clean(&ns);
+}
+
+#[test]
+fn bad_recordings_are_refused_in_one_line_and_publish_nothing() {
+    let dir = tempfile::tempdir().expect("tempdir");
+    let cases = [
+        (write(dir.path(), "text.csv", "t,u\n0,1\n0.01,x\n"), vec![]),
+        (write(dir.path(), "slow.csv", "t,u\n0,1\n0.02,2\n"), vec![]),
+        (
+            write(dir.path(), "two.csv", "t,a,b\n0,1,2\n0.01,2,3\n"),
+            vec!["--channels", "c"],
+        ),
+        (
+            write(dir.path(), "two2.csv", "t,a,b\n0,1,2\n0.01,2,3\n"),
+            vec!["--channels", "a,b"],
+        ),
+        (write(dir.path(), "x.mp3", "ID3"), vec![]),
+        (write(dir.path(), "bad.npy", "NUMPY"), vec![]),
+        (write(dir.path(), "bad.wav", "RIFF"), vec![]),
+    ];
+    let zero = std::path::Path::new("/dev/zero");
+    for (file, extra) in cases.iter().map(|(f, e)| (f.as_str(), e.clone())) {
+        let ns = Namespace::new("bad-recording");
+        let mut args = vec!["replay", file, "--max-rate"];
+        args.extend(extra);
+        let out = ns.command("sim-publisher", &args).output().expect("replay");
+        let stderr = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{file}: {stderr}");
+        assert_eq!(stderr.lines().count(), 1, "{file}: {stderr}");
+        assert!(out.stdout.is_empty(), "{file}: published something");
+        assert_clean(&ns);
+    }
+    // /dev/zero has no extension: refused before a byte is read.
+    let ns = Namespace::new("bad-recording");
+    let out = ns
+        .command("sim-publisher", &["replay", &zero.display().to_string()])
+        .output()
+        .expect("replay");
+    assert_eq!(out.status.code(), Some(2));
+    assert_clean(&ns);
 }
