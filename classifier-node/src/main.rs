@@ -9,6 +9,7 @@ mod assembler;
 mod engine;
 mod file;
 mod run;
+mod track;
 mod warm;
 
 #[derive(Parser)]

@@ -21,6 +21,10 @@
 //! on SIGINT/SIGTERM/SIGHUP/SIGQUIT (`pipeline::stop`), removing its iceoryx2 resources.
 //! SIGSTOP/SIGCONT is not a stop. A second `classifier run` in the namespace is refused.
 //! Its summary counts the windows it could not classify, by reason.
+//!
+//! Beside every result it publishes a [`TrackState`] on `NS/track` (see [`crate::track`]): the
+//! current regime fused over the windows so far, and change events, each also printed as one
+//! `change` line. A publisher restart starts a fresh track.
 
 use std::path::PathBuf;
 use std::time::{Duration, Instant};
@@ -31,11 +35,12 @@ use classifier_core::spectrum::Spectrum;
 use pipeline::wait::{Ended, Flow, Wake};
 use pipeline::{
     ClassificationResult, DEFAULT_NAMESPACE, DeadNodeSweep, NO_LABEL, RECEIVE_DEADLINE, Receiver,
-    SampleBatch, Sender, ServiceNames, status,
+    SampleBatch, Sender, ServiceNames, TrackState, status,
 };
 
 use crate::assembler::{Assembler, DueWindow};
 use crate::engine::{Engine, parse_set};
+use crate::track::{Answer, TrackModel, Tracker};
 
 #[derive(clap::Args)]
 pub struct Args {
@@ -93,6 +98,79 @@ struct ResultPublisher {
     woken_ns: u64,
     /// One-way hop of the latest batch that closed no window (the inspector's baseline).
     batch_hop_ns: u64,
+    track: TrackPublisher,
+}
+
+/// The tracker of the current stream and its port.
+struct TrackPublisher {
+    sender: Sender<TrackState>,
+    tracker: Tracker,
+    stream_id: Option<u64>,
+    published: u64,
+    /// Truth of the latest batch and the sequence number where it began.
+    truth: Option<(u64, u8, u64)>,
+}
+
+impl TrackPublisher {
+    /// Remembers where the truth changed (segments are whole batches, so this is exact).
+    fn note_truth(&mut self, batch: &SampleBatch) {
+        match self.truth {
+            Some((stream, truth, _)) if stream == batch.stream_id && truth == batch.truth => {}
+            _ => self.truth = Some((batch.stream_id, batch.truth, batch.first_seq)),
+        }
+    }
+
+    /// Feeds one published window to the tracker and publishes the state; a change line unless
+    /// `quiet`.
+    fn follow(
+        &mut self,
+        result: &ClassificationResult,
+        node_id: u64,
+        quiet: bool,
+    ) -> Result<(), pipeline::IpcError> {
+        if self.stream_id != Some(result.stream_id) || result.status & status::STREAM_RESTARTED != 0
+        {
+            self.tracker = Tracker::new(TrackModel::default());
+            self.stream_id = Some(result.stream_id);
+        }
+        // A failed fit on whole samples is evidence too: no wake the library could know.
+        let answer = if result.status & (status::GAP | status::NON_FINITE) != 0 {
+            Answer::Nothing
+        } else {
+            Answer::Regime(result.label())
+        };
+        let step = self.tracker.push(answer, result.window_last_seq);
+        let (tracker, track_seq) = (&self.tracker, self.published);
+        let truth_since = self
+            .truth
+            .filter(|(stream, _, _)| *stream == result.stream_id)
+            .map_or(u64::MAX, |(_, _, since)| since);
+        let mut state = TrackState::empty();
+        tracker.fill(&step, &mut state);
+        state.track_seq = track_seq;
+        state.node_id = node_id;
+        state.stream_id = result.stream_id;
+        state.window_last_seq = result.window_last_seq;
+        state.window_index = result.window_index;
+        state.truth = result.truth;
+        state.truth_since_seq = truth_since;
+        self.sender.send(&state)?;
+        self.published += 1;
+        if let (Some(since), false) = (step.change, quiet) {
+            println!(
+                "change seq={} to {} from {} at seq={since} confidence={:.3}",
+                result.window_last_seq,
+                label_name(state.regime),
+                label_name(state.previous),
+                state.confidence
+            );
+        }
+        Ok(())
+    }
+}
+
+fn label_name(byte: u8) -> &'static str {
+    classifier_core::WakeLabel::from_u8(byte).map_or("unknown", classifier_core::WakeLabel::name)
 }
 
 impl ResultPublisher {
@@ -102,6 +180,7 @@ impl ResultPublisher {
         let (result_seq, node_id) = (self.published, self.node_id);
         let (woken_ns, batch_hop_ns) = (self.woken_ns, self.batch_hop_ns);
         let mut status = window.status;
+        let mut copy = ClassificationResult::empty();
         let sent = self.results.send_with(|result| {
             classify_into(engine, k, scratch, window, result);
             status = result.status;
@@ -112,8 +191,13 @@ impl ResultPublisher {
             result.woken_ns = woken_ns;
             result.batch_hop_ns = batch_hop_ns;
             result.result_sent_ns = pipeline::monotonic_ns();
+            copy = *result;
         });
         if let Err(e) = sent {
+            self.failure.get_or_insert(e.into());
+        }
+        // After the result: tracking adds nothing to the window's latency.
+        if let Err(e) = self.track.follow(&copy, node_id, self.quiet) {
             self.failure.get_or_insert(e.into());
         }
         self.count(status);
@@ -231,6 +315,7 @@ impl NodeLoop<'_> {
             let received_ns = pipeline::monotonic_ns();
             out.woken_ns = pipeline::wait::noticed_ns(woken_ns, batch.sent_ns, received_ns);
             let published_before = out.published;
+            out.track.note_truth(batch);
             assembler.push(batch, received_ns, |window| {
                 out.publish(&window, batch.stream_id)
             });
@@ -283,11 +368,13 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     let node = pipeline::create_node("ll-classifier")?;
     let samples: Receiver<SampleBatch> = Receiver::open(&node, &names)?;
     let results: Sender<ClassificationResult> = Sender::open(&node, &names)?;
+    let track: Sender<TrackState> = Sender::open(&node, &names)?;
     let node_id = pipeline::run_id();
     println!(
-        "classifying {} -> {} (node {node_id:016x}, library {}, {})",
+        "classifying {} -> {}, {} (node {node_id:016x}, library {}, {})",
         names.samples(),
         names.results(),
+        names.track(),
         engine.describe(),
         match args.hop {
             Some(h) => format!("hop {h}"),
@@ -312,6 +399,13 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             failure: None,
             woken_ns: 0,
             batch_hop_ns: 0,
+            track: TrackPublisher {
+                sender: track,
+                tracker: Tracker::new(TrackModel::default()),
+                stream_id: None,
+                published: 0,
+                truth: None,
+            },
         },
         silent_since: None,
         last_samples: Instant::now(),

@@ -7,6 +7,7 @@
 //!   `sim-publisher stream` (embedded default library), show the results, stop both on exit.
 //! - `inspector latency [--windows N] [--hop H] [--json]`: the three processes pinned to two
 //!   cores; per-window latency percentiles against the raw iceoryx2 one-way latency.
+//! - `inspector track [--scenarios FILE...] [--json]`: the tracking benchmark ([`track`]).
 //!
 //! Module map: [`monitor`] receives and keeps statistics, [`output`] prints `--plain`/`--json`
 //! lines, [`tui`] draws the terminal UI, [`procs`] finds/builds and supervises the other two
@@ -21,6 +22,7 @@ mod output;
 mod procs;
 mod stats;
 mod throughput;
+mod track;
 mod tui;
 mod watch;
 
@@ -68,6 +70,8 @@ enum Command {
     Latency(latency::Args),
     /// Throughput benchmark: the stream at --max-rate through the classifier (hop 4096).
     Throughput(throughput::Args),
+    /// Tracking benchmark: seeded scenarios through the pipeline, change delays and accuracy.
+    Track(track::Args),
 }
 
 fn main() -> std::process::ExitCode {
@@ -90,6 +94,7 @@ fn main() -> std::process::ExitCode {
         Some(Command::Demo(args)) => demo::run(args, &names, mode),
         Some(Command::Latency(args)) => latency::run(args, &names, cli.json),
         Some(Command::Throughput(args)) => throughput::run(args, &names, cli.json),
+        Some(Command::Track(args)) => track::run(args, &names, cli.json),
     };
     pipeline::cli::finish("inspector", pipeline::stop::excuse(outcome))
 }

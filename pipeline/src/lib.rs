@@ -33,7 +33,8 @@ pub mod wait;
 pub use accounting::{Continuity, GapCounter, WindowCounter};
 pub use clock::{monotonic_ns, run_id};
 pub use messages::{
-    BATCH_CAPACITY, ClassificationResult, NO_LABEL, SPECTRUM_BINS, SampleBatch, status,
+    BATCH_CAPACITY, ClassificationResult, NO_LABEL, SPECTRUM_BINS, SampleBatch, TRACK_STATES,
+    TRACK_UNKNOWN, TrackState, status,
 };
 pub use percentiles::Percentiles;
 pub use ports::{

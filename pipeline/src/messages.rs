@@ -1,5 +1,5 @@
 //! The one message type of each channel: [`SampleBatch`] on the sample stream,
-//! [`ClassificationResult`] on the results.
+//! [`ClassificationResult`] on the results, [`TrackState`] on the track.
 //!
 //! Sequence numbers count samples, not batches, from 0 at each publisher start; `stream_id`
 //! changes when a publisher restarts, which lets a receiver tell "publisher came back" from
@@ -219,6 +219,77 @@ impl ClassificationResult {
     /// True label, if known.
     pub fn truth(&self) -> Option<WakeLabel> {
         WakeLabel::from_u8(self.truth)
+    }
+}
+
+/// Regimes a [`TrackState`] weighs: the five labels ([`WakeLabel`] bytes 0..=4) and unknown.
+pub const TRACK_STATES: usize = 6;
+
+/// Index of "unknown" (no wake the library knows) in [`TrackState::posterior`].
+pub const TRACK_UNKNOWN: usize = 5;
+
+/// The tracker's view after one window (`NS/track`, one per classified window, beside its
+/// [`ClassificationResult`]): evidence fused over consecutive windows into a current regime,
+/// and the change events.
+#[derive(Debug, Clone, Copy, ZeroCopySend)]
+#[repr(C)]
+#[type_name("lateral_line::TrackState")]
+pub struct TrackState {
+    /// States published by this classifier run so far, from 0.
+    pub track_seq: u64,
+    /// `node_id` of the classifier (as in its results).
+    pub node_id: u64,
+    /// `stream_id` of the samples.
+    pub stream_id: u64,
+    /// Last sample of the window this state follows.
+    pub window_last_seq: u64,
+    /// `window_index` of that window.
+    pub window_index: u64,
+    /// Estimated sequence number at which the current regime began (the change time).
+    pub since_seq: u64,
+    /// Change events so far in this stream.
+    pub changes: u64,
+    /// Sequence number where the truth last changed ([`u64::MAX`]: not since the stream began).
+    pub truth_since_seq: u64,
+    /// Posterior probability of each regime ([`WakeLabel`] byte order, then unknown).
+    pub posterior: [f32; TRACK_STATES],
+    /// Posterior of the current regime.
+    pub confidence: f32,
+    /// Current regime: [`WakeLabel`] byte, or [`NO_LABEL`] for unknown.
+    pub regime: u8,
+    /// Regime before the latest change ([`WakeLabel`] byte or [`NO_LABEL`]).
+    pub previous: u8,
+    /// 1 when this window declared a change (to `regime`, estimated at `since_seq`).
+    pub changed: u8,
+    /// True label of the window's last sample ([`NO_LABEL`] if none).
+    pub truth: u8,
+}
+
+impl TrackState {
+    /// A state with everything zero and no regime.
+    pub const fn empty() -> Self {
+        Self {
+            track_seq: 0,
+            node_id: 0,
+            stream_id: 0,
+            window_last_seq: 0,
+            window_index: 0,
+            since_seq: 0,
+            changes: 0,
+            truth_since_seq: u64::MAX,
+            posterior: [0.0; TRACK_STATES],
+            confidence: 0.0,
+            regime: NO_LABEL,
+            previous: NO_LABEL,
+            changed: 0,
+            truth: NO_LABEL,
+        }
+    }
+}
+
+impl Default for TrackState {
+    fn default() -> Self {
+        Self::empty()
     }
 }
 

@@ -187,6 +187,15 @@ impl Channel for ClassificationResult {
     }
 }
 
+impl Channel for crate::messages::TrackState {
+    /// Published by the one classifier, next to its results.
+    const SINGLE_PUBLISHER: bool = true;
+
+    fn service(names: &ServiceNames) -> String {
+        names.track()
+    }
+}
+
 /// What a [`Sender`] has given up on so far.
 #[derive(Debug, Default, Clone, Copy, PartialEq, Eq)]
 pub struct SendStats {

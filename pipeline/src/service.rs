@@ -26,6 +26,8 @@ pub struct ServiceNames {
 
 const SAMPLES_SUFFIX: &str = "/samples";
 const RESULTS_SUFFIX: &str = "/results";
+/// Shorter than the others: the namespace bound above still holds.
+const TRACK_SUFFIX: &str = "/track";
 
 impl ServiceNames {
     /// Longest namespace, bytes, whose service names iceoryx2 can still hold: its service-name
@@ -53,6 +55,11 @@ impl ServiceNames {
     /// `NS/results`: the classification results.
     pub fn results(&self) -> String {
         format!("{}{RESULTS_SUFFIX}", self.namespace)
+    }
+
+    /// `NS/track`: the tracker's regime and change events.
+    pub fn track(&self) -> String {
+        format!("{}{TRACK_SUFFIX}", self.namespace)
     }
 }
 

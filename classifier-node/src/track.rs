@@ -1,0 +1,249 @@
+//! Tracking: the per-window answers fused over consecutive (overlapping) windows into a current
+//! regime, its confidence and change events (docs/pipeline.md, "Tracking").
+//!
+//! A hidden Markov model over the six regimes (vK, rvK, E1, O1, O2, unknown), filtered forward:
+//! between windows the regime stays with probability `stay` or jumps to any other one; a
+//! window's answer is the emission, right with probability `hit` and otherwise any of the other
+//! five. The current regime changes when another regime's posterior passes one half: with the
+//! defaults, three agreeing windows after a confident regime, so a lone wrong window (or two)
+//! never makes a change. Windows without an answer (gap, non-finite, failed fit) carry no
+//! evidence. The change is dated at the start of the run of windows that carried it back half a
+//! window: a window answers the new regime once about half of it holds the new wake.
+
+use classifier_core::WakeLabel;
+use classifier_core::config::WINDOW_LEN;
+use pipeline::{NO_LABEL, TRACK_STATES, TRACK_UNKNOWN, TrackState};
+
+/// The model's two numbers.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct TrackModel {
+    /// Probability that the regime is the same at the next window.
+    pub stay: f64,
+    /// Probability that a window answers its regime.
+    pub hit: f64,
+}
+
+impl Default for TrackModel {
+    fn default() -> Self {
+        Self {
+            stay: 0.999,
+            hit: 0.8,
+        }
+    }
+}
+
+/// One window's answer as the tracker sees it.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Answer {
+    /// A label, or `None` for unknown.
+    Regime(Option<WakeLabel>),
+    /// No answer (the window could not be classified): no evidence.
+    Nothing,
+}
+
+fn state_of(regime: Option<WakeLabel>) -> usize {
+    regime.map_or(TRACK_UNKNOWN, |l| usize::from(l.to_u8()))
+}
+
+fn byte_of(state: usize) -> u8 {
+    if state == TRACK_UNKNOWN {
+        NO_LABEL
+    } else {
+        state as u8
+    }
+}
+
+/// What one window did to the track.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Step {
+    /// The current regime's state index (label byte order, then unknown).
+    pub regime: usize,
+    /// Its posterior.
+    pub confidence: f64,
+    /// `Some(estimated change seq)` when this window changed the regime.
+    pub change: Option<u64>,
+}
+
+/// The forward filter of one stream.
+#[derive(Debug, Clone)]
+pub struct Tracker {
+    model: TrackModel,
+    posterior: [f64; TRACK_STATES],
+    regime: usize,
+    previous: usize,
+    since_seq: u64,
+    changes: u64,
+    /// The latest answer and the last sample of the first window of its current run.
+    run: Option<(usize, u64)>,
+}
+
+impl Tracker {
+    /// A tracker that starts certain of "no wake known" (before the stream there is none).
+    pub fn new(model: TrackModel) -> Self {
+        let mut posterior = [0.0; TRACK_STATES];
+        posterior[TRACK_UNKNOWN] = 1.0;
+        Self {
+            model,
+            posterior,
+            regime: TRACK_UNKNOWN,
+            previous: TRACK_UNKNOWN,
+            since_seq: 0,
+            changes: 0,
+            run: None,
+        }
+    }
+
+    /// Posterior of each state.
+    #[cfg(test)]
+    pub fn posterior(&self) -> &[f64; TRACK_STATES] {
+        &self.posterior
+    }
+
+    /// Feeds the window ending at `last_seq`.
+    pub fn push(&mut self, answer: Answer, last_seq: u64) -> Step {
+        if let Answer::Regime(regime) = answer {
+            let seen = state_of(regime);
+            self.run = match self.run {
+                Some((s, start)) if s == seen => Some((s, start)),
+                _ => Some((seen, last_seq)),
+            };
+            self.update(seen);
+        }
+        let change = self.decide(last_seq);
+        Step {
+            regime: self.regime,
+            confidence: self.posterior[self.regime],
+            change,
+        }
+    }
+
+    fn update(&mut self, seen: usize) {
+        let TrackModel { stay, hit } = self.model;
+        let others = (TRACK_STATES - 1) as f64;
+        let jump = (1.0 - stay) / others;
+        let miss = (1.0 - hit) / others;
+        let mut next = [0.0; TRACK_STATES];
+        let mut total = 0.0;
+        for (j, p) in next.iter_mut().enumerate() {
+            let prior: f64 = self
+                .posterior
+                .iter()
+                .enumerate()
+                .map(|(i, q)| q * if i == j { stay } else { jump })
+                .sum();
+            *p = prior * if j == seen { hit } else { miss };
+            total += *p;
+        }
+        if total > 0.0 && total.is_finite() {
+            self.posterior = next.map(|p| p / total);
+        }
+    }
+
+    fn decide(&mut self, last_seq: u64) -> Option<u64> {
+        let (best, p) =
+            self.posterior
+                .iter()
+                .copied()
+                .enumerate()
+                .fold(
+                    (self.regime, 0.0),
+                    |acc, (i, p)| if p > acc.1 { (i, p) } else { acc },
+                );
+        if best == self.regime || p <= 0.5 {
+            return None;
+        }
+        let run_start = match self.run {
+            Some((s, start)) if s == best => start,
+            _ => last_seq,
+        };
+        let half = (WINDOW_LEN / 2) as u64;
+        let since = (run_start + 1).saturating_sub(half).max(self.since_seq);
+        self.previous = self.regime;
+        self.regime = best;
+        self.since_seq = since;
+        self.changes += 1;
+        Some(since)
+    }
+
+    /// Fills the tracker's part of `state` (the caller sets ids and truth).
+    pub fn fill(&self, step: &Step, state: &mut TrackState) {
+        state.posterior = self.posterior.map(|p| p as f32);
+        state.confidence = step.confidence as f32;
+        state.regime = byte_of(self.regime);
+        state.previous = byte_of(self.previous);
+        state.changed = u8::from(step.change.is_some());
+        state.since_seq = self.since_seq;
+        state.changes = self.changes;
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const N: u64 = WINDOW_LEN as u64;
+
+    fn feed(
+        t: &mut Tracker,
+        label: Option<WakeLabel>,
+        times: usize,
+        first: u64,
+        hop: u64,
+    ) -> Vec<Step> {
+        (0..times as u64)
+            .map(|i| t.push(Answer::Regime(label), first + i * hop))
+            .collect()
+    }
+
+    #[test]
+    fn one_update_is_bayes_rule() {
+        // From certainty of unknown, one vK answer: prior (stay, jump...), times (miss, hit).
+        let model = TrackModel::default();
+        let mut t = Tracker::new(model);
+        t.push(Answer::Regime(Some(WakeLabel::Vk)), 0);
+        let jump = (1.0 - model.stay) / 5.0;
+        let miss = (1.0 - model.hit) / 5.0;
+        let vk = jump * model.hit;
+        let unknown = model.stay * miss;
+        let other = jump * miss;
+        let total = vk + unknown + 4.0 * other;
+        let p = t.posterior();
+        assert!((p[0] - vk / total).abs() < 1e-15);
+        assert!((p[TRACK_UNKNOWN] - unknown / total).abs() < 1e-15);
+        assert!((p[2] - other / total).abs() < 1e-15);
+    }
+
+    #[test]
+    fn a_change_takes_three_agreeing_windows_and_is_dated_half_a_window_back() {
+        let hop = 256;
+        let mut t = Tracker::new(TrackModel::default());
+        let steps = feed(&mut t, Some(WakeLabel::O1), 20, N - 1, hop);
+        // Odds of O1 against unknown grow by hit / miss = 20 per window from (1 - stay) / 5
+        // / stay = 2e-4: 2e-4 * 20^2 = 0.08, 2e-4 * 20^3 = 1.6: the third window changes.
+        let first = steps.iter().position(|s| s.change.is_some()).unwrap();
+        assert_eq!(first, 2);
+        assert_eq!(steps[2].change, Some(N - N / 2));
+        assert!(
+            steps[3..]
+                .iter()
+                .all(|s| s.change.is_none() && s.regime == 3)
+        );
+        // Two wrong windows in a confident run change nothing; the run goes on.
+        let wrong = feed(&mut t, Some(WakeLabel::E1), 2, 30 * N, hop);
+        assert!(wrong.iter().all(|s| s.change.is_none() && s.regime == 3));
+        let back = feed(&mut t, Some(WakeLabel::O1), 3, 31 * N, hop);
+        assert!(back.iter().all(|s| s.change.is_none()));
+        assert_eq!(t.changes, 1);
+    }
+
+    #[test]
+    fn windows_without_an_answer_carry_no_evidence() {
+        let mut t = Tracker::new(TrackModel::default());
+        feed(&mut t, Some(WakeLabel::Vk), 10, N - 1, 512);
+        let before = *t.posterior();
+        let step = t.push(Answer::Nothing, 20 * N);
+        assert_eq!(*t.posterior(), before);
+        assert_eq!(step.regime, 0);
+        assert!(step.change.is_none());
+    }
+}

@@ -1,0 +1,390 @@
+//! `inspector track [--scenarios FILE...] [--seeds N] [--seed-base S] [--hop H] [--json]`: how
+//! well the classifier's tracker follows wakes that change (docs/results.md, "Tracking").
+//!
+//! Starts `classifier run --hop H` and plays every scenario with every seed through
+//! `sim-publisher stream --scenario --max-rate`, the real pipeline, collecting the node's
+//! [`TrackState`]s. Each stream is scored against the truth that travels with its samples:
+//! - delay of a true change (a segment whose label differs from the one before): from its first
+//!   sample to the end of the first window whose state changes to the new regime, in windows;
+//!   a change never detected before the next one counts as missed (and as an infinite delay in
+//!   the percentiles);
+//! - steady accuracy: states of windows wholly inside a segment of at least two windows, from
+//!   one window after its start on, whose regime is the truth (unknown for no wake);
+//! - false changes: change events other than the first detection of a true change, per 1000
+//!   windows of steady stretches;
+//! - the delay to `unknown` when a wake ends.
+//!
+//! The default scenario is `scenarios/field-random.toml` (random field-envelope wakes of three
+//! windows and no-wake gaps), seeds 9001 to 9010 (the tracker's numbers were chosen on seeds
+//! 7001-7005, which no figure uses).
+
+use std::collections::BTreeMap;
+use std::path::PathBuf;
+use std::time::{Duration, Instant};
+
+use anyhow::Context;
+use classifier_core::config::WINDOW_LEN;
+use pipeline::{NO_LABEL, Receiver, ServiceNames, TrackState};
+use serde_json::json;
+
+use crate::procs::{Domain, Supervised, ensure_binaries, start_classifier};
+
+/// The default scenario, shipped with the project.
+const FIELD_RANDOM: &str = include_str!("../../scenarios/field-random.toml");
+
+/// Seeds of the reported figures (the tracker was tuned on 7001-7005).
+const SEED_BASE: u64 = 9001;
+
+#[derive(clap::Args)]
+pub struct Args {
+    /// Scenario files (default: the shipped field-random timeline).
+    #[arg(long, num_args = 1..)]
+    scenarios: Vec<PathBuf>,
+    /// Seeds per scenario, 1..=1000.
+    #[arg(long, default_value_t = 10, value_parser = pipeline::cli::range::int_in(1u64, 1000))]
+    seeds: u64,
+    /// First seed.
+    #[arg(long, default_value_t = SEED_BASE)]
+    seed_base: u64,
+    /// Classify a window every H samples, 1..=4096.
+    #[arg(long, default_value_t = 256, value_parser = pipeline::cli::range::int_in(1u64, 4096))]
+    hop: u64,
+}
+
+const N: f64 = WINDOW_LEN as f64;
+
+/// The figures of one or many streams.
+#[derive(Debug, Default, Clone, PartialEq)]
+pub struct Score {
+    /// Delays of the true changes, windows (`f64::INFINITY`: missed).
+    pub delays: Vec<f64>,
+    /// Delays of the changes to no wake, windows.
+    pub unknown_delays: Vec<f64>,
+    /// Steady windows and those right.
+    pub steady: u64,
+    pub steady_right: u64,
+    /// Change events that detected no true change, and those inside steady stretches.
+    pub false_changes: u64,
+    pub steady_false_changes: u64,
+    /// States scored.
+    pub windows: u64,
+}
+
+/// One segment of the truth: `[start, end)` in samples, its label byte.
+#[derive(Debug, Clone, Copy)]
+struct Truth {
+    start: u64,
+    end: u64,
+    label: u8,
+}
+
+fn segments(states: &[TrackState]) -> Vec<Truth> {
+    let mut out: Vec<Truth> = Vec::new();
+    for s in states {
+        if s.truth_since_seq == u64::MAX {
+            continue;
+        }
+        match out.last_mut() {
+            Some(t) if t.start == s.truth_since_seq => t.end = s.window_last_seq + 1,
+            _ => out.push(Truth {
+                start: s.truth_since_seq,
+                end: s.window_last_seq + 1,
+                label: s.truth,
+            }),
+        }
+    }
+    // A segment ends where the next begins.
+    for i in 1..out.len() {
+        out[i - 1].end = out[i].start;
+    }
+    out
+}
+
+/// Scores one stream's states (in window order).
+pub fn score(states: &[TrackState]) -> Score {
+    let truth = segments(states);
+    let mut score = Score {
+        windows: states.len() as u64,
+        ..Score::default()
+    };
+    for t in truth.iter().skip(1) {
+        let delay = states
+            .iter()
+            .filter(|s| s.window_last_seq >= t.start && s.window_last_seq < t.end)
+            .find(|s| s.changed == 1 && s.regime == t.label)
+            .map(|s| (s.window_last_seq + 1 - t.start) as f64 / N);
+        let delay = delay.unwrap_or(f64::INFINITY);
+        score.delays.push(delay);
+        if t.label == NO_LABEL {
+            score.unknown_delays.push(delay);
+        }
+    }
+    for s in states {
+        let first = (s.window_last_seq + 1).saturating_sub(WINDOW_LEN as u64);
+        let Some((i, t)) = truth
+            .iter()
+            .enumerate()
+            .find(|(_, t)| t.start <= s.window_last_seq && s.window_last_seq < t.end)
+        else {
+            continue;
+        };
+        let steady = t.end - t.start >= 2 * WINDOW_LEN as u64
+            && first >= t.start + if i == 0 { 0 } else { WINDOW_LEN as u64 };
+        if steady {
+            score.steady += 1;
+            score.steady_right += u64::from(s.regime == t.label);
+        }
+        if s.changed == 1 {
+            let detection = s.regime == t.label && {
+                // The first change to the true regime in this segment.
+                !states.iter().any(|o| {
+                    o.window_last_seq >= t.start
+                        && o.window_last_seq < s.window_last_seq
+                        && o.changed == 1
+                        && o.regime == t.label
+                })
+            };
+            if !detection {
+                score.false_changes += 1;
+                score.steady_false_changes += u64::from(steady);
+            }
+        }
+    }
+    score
+}
+
+impl Score {
+    fn add(&mut self, other: Score) {
+        self.delays.extend(other.delays);
+        self.unknown_delays.extend(other.unknown_delays);
+        self.steady += other.steady;
+        self.steady_right += other.steady_right;
+        self.false_changes += other.false_changes;
+        self.steady_false_changes += other.steady_false_changes;
+        self.windows += other.windows;
+    }
+}
+
+/// The `q` quantile (nearest rank) of `values`; `None` when empty.
+fn quantile(values: &[f64], q: f64) -> Option<f64> {
+    let mut v = values.to_vec();
+    v.sort_by(f64::total_cmp);
+    let rank = ((q * v.len() as f64).ceil() as usize).clamp(1, v.len().max(1));
+    v.get(rank - 1).copied()
+}
+
+fn finite_or_null(v: Option<f64>) -> serde_json::Value {
+    match v {
+        Some(x) if x.is_finite() => json!(x),
+        Some(_) => json!("missed"),
+        None => serde_json::Value::Null,
+    }
+}
+
+/// The one JSON object of the benchmark.
+pub fn report(score: &Score, hop: u64, streams: u64) -> serde_json::Value {
+    let missed = score.delays.iter().filter(|d| !d.is_finite()).count();
+    let steady_accuracy = score.steady_right as f64 / score.steady.max(1) as f64;
+    json!({
+        "hop": hop,
+        "streams": streams,
+        "windows": score.windows,
+        "changes": score.delays.len(),
+        "missed_changes": missed,
+        "delay_median_windows": finite_or_null(quantile(&score.delays, 0.5)),
+        "delay_p95_windows": finite_or_null(quantile(&score.delays, 0.95)),
+        "to_unknown_changes": score.unknown_delays.len(),
+        "to_unknown_delay_median_windows": finite_or_null(quantile(&score.unknown_delays, 0.5)),
+        "to_unknown_delay_max_windows": finite_or_null(quantile(&score.unknown_delays, 1.0)),
+        "steady_windows": score.steady,
+        "steady_accuracy": steady_accuracy,
+        "false_changes": score.false_changes,
+        "false_changes_per_1000_windows": 1000.0 * score.steady_false_changes as f64 / score.steady.max(1) as f64,
+        "all_false_changes_per_1000_windows": 1000.0 * score.false_changes as f64 / score.windows.max(1) as f64,
+    })
+}
+
+pub fn run(args: Args, names: &ServiceNames, as_json: bool) -> anyhow::Result<()> {
+    let binaries = ensure_binaries()?;
+    let domain = Domain::new();
+    let scratch = tempfile_dir()?;
+    let scenarios = if args.scenarios.is_empty() {
+        let path = scratch.join("field-random.toml");
+        std::fs::write(&path, FIELD_RANDOM).context("writing the default scenario")?;
+        vec![path]
+    } else {
+        args.scenarios.clone()
+    };
+    let node = pipeline::create_node("ll-track")?;
+    let track: Receiver<TrackState> = Receiver::open(&node, names)?;
+    let hop = ["--hop".to_string(), args.hop.to_string()];
+    let mut classifier = start_classifier(&binaries, &domain, names, &hop, None)?;
+    let mut streams: BTreeMap<u64, Vec<TrackState>> = BTreeMap::new();
+    let mut total = Score::default();
+    for scenario in &scenarios {
+        for seed in args.seed_base..args.seed_base + args.seeds {
+            let stream_args: Vec<String> = [
+                "stream",
+                "--quiet",
+                "--max-rate",
+                "--services",
+                &names.namespace,
+                "--seed",
+                &seed.to_string(),
+                "--scenario",
+                &scenario.display().to_string(),
+            ]
+            .iter()
+            .map(|s| s.to_string())
+            .collect();
+            let (mut stream, _) = Supervised::start(
+                "sim-publisher",
+                &binaries.sim_publisher,
+                &stream_args,
+                &domain,
+                None,
+            )?;
+            collect(&track, &mut stream, &mut streams)?;
+            if let Some(status) = classifier.exited() {
+                anyhow::bail!(
+                    "the classifier exited early ({status}){}",
+                    classifier.tail_text()
+                );
+            }
+            if pipeline::termination_requested() {
+                break;
+            }
+            for (_, states) in std::mem::take(&mut streams) {
+                let s = score(&states);
+                if !as_json {
+                    eprintln!(
+                        "{} seed {seed}: {} windows, {} changes",
+                        scenario.display(),
+                        states.len(),
+                        s.delays.len()
+                    );
+                }
+                total.add(s);
+            }
+        }
+    }
+    classifier.stop();
+    let _ = std::fs::remove_dir_all(&scratch);
+    let streams = scenarios.len() as u64 * args.seeds;
+    let report = report(&total, args.hop, streams);
+    if as_json {
+        println!("{report}");
+    } else {
+        println!("{}", serde_json::to_string_pretty(&report).context("json")?);
+    }
+    Ok(())
+}
+
+/// Receives the states of one stream until it ended and the node went quiet.
+fn collect(
+    track: &Receiver<TrackState>,
+    stream: &mut Supervised,
+    into: &mut BTreeMap<u64, Vec<TrackState>>,
+) -> anyhow::Result<()> {
+    let mut quiet_since: Option<Instant> = None;
+    loop {
+        let got = track.drain(|s| into.entry(s.stream_id).or_default().push(*s))?;
+        if got > 0 {
+            quiet_since = None;
+        }
+        if stream.exited().is_some() {
+            let since = *quiet_since.get_or_insert_with(Instant::now);
+            if since.elapsed() > Duration::from_millis(500) {
+                return Ok(());
+            }
+        }
+        if pipeline::termination_requested() {
+            return Ok(());
+        }
+        std::thread::sleep(Duration::from_millis(2));
+    }
+}
+
+fn tempfile_dir() -> anyhow::Result<PathBuf> {
+    let dir = std::env::temp_dir().join(format!("inspector-track-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).with_context(|| format!("creating {}", dir.display()))?;
+    Ok(dir)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const W: u64 = WINDOW_LEN as u64;
+
+    /// States every `hop` samples over a truth of `(start, label)` segments; the tracker's
+    /// regime follows `regime(last_seq)` and a change is flagged where it differs.
+    fn states(
+        truth: &[(u64, u8)],
+        end: u64,
+        hop: u64,
+        regime: impl Fn(u64) -> u8,
+    ) -> Vec<TrackState> {
+        let mut out = Vec::new();
+        let mut current = NO_LABEL;
+        let mut last = hop * (W / hop) - 1;
+        while last < end {
+            let (since, label) = *truth.iter().rev().find(|(s, _)| *s <= last).unwrap();
+            let r = regime(last);
+            let mut s = TrackState::empty();
+            s.window_last_seq = last;
+            s.truth_since_seq = since;
+            s.truth = label;
+            s.regime = r;
+            s.changed = u8::from(r != current);
+            current = r;
+            out.push(s);
+            last += hop;
+        }
+        out
+    }
+
+    #[test]
+    fn a_tracker_that_follows_half_a_window_late_scores_half_a_window() {
+        // vK for 4 windows, then O1 for 4 windows, then no wake for 2.
+        let truth = [(0, 0u8), (4 * W, 3u8), (8 * W, NO_LABEL)];
+        let follow = |last: u64| {
+            let lagged = (last + 1).saturating_sub(W / 2);
+            truth.iter().rev().find(|(s, _)| *s <= lagged).unwrap().1
+        };
+        let s = score(&states(&truth, 10 * W, 256, follow));
+        assert_eq!(s.delays, [0.5, 0.5]);
+        assert_eq!(s.unknown_delays, [0.5]);
+        assert_eq!(s.steady_right, s.steady);
+        // The first acquisition (vK at the stream start) is no false change; nothing is.
+        assert_eq!(s.false_changes, 0);
+        // Steady: windows wholly inside a segment, from one window after its start (the first
+        // segment from its start), 16 states a window: vK last_seq W-1..=4W-1: 49 states; O1
+        // 6W-1..=8W-1: 33; no wake 10W-1: 1.
+        assert_eq!(s.steady, 49 + 33 + 1);
+    }
+
+    #[test]
+    fn a_missed_change_and_a_flicker_are_counted() {
+        let truth = [(0, 0u8), (4 * W, 3u8)];
+        // Never sees O1; flickers to E1 for one state in the middle of the vK segment.
+        let flicker = |last: u64| if last == 3 * W - 1 { 2 } else { 0 };
+        let s = score(&states(&truth, 8 * W, 256, flicker));
+        assert_eq!(s.delays, [f64::INFINITY]);
+        // To E1 and back to vK (the acquisition at the start is the segment's detection).
+        assert_eq!(s.false_changes, 2);
+        assert_eq!(s.steady_false_changes, 2);
+        assert!(s.steady_right < s.steady);
+        let r = report(&s, 256, 1);
+        assert_eq!(r["delay_median_windows"], "missed");
+        assert_eq!(r["missed_changes"], 1);
+    }
+
+    #[test]
+    fn quantiles_are_nearest_rank() {
+        let v = [4.0, 1.0, 3.0, 2.0];
+        assert_eq!(quantile(&v, 0.5), Some(2.0));
+        assert_eq!(quantile(&v, 0.95), Some(4.0));
+        assert_eq!(quantile(&[], 0.5), None);
+    }
+}
