@@ -68,6 +68,12 @@ pub struct Args {
     /// one JSON line (the warm peer of the live classification time), 0..=100000; 0: off.
     #[arg(long, default_value_t = 0, value_parser = pipeline::cli::range::int_in(0usize, 100_000))]
     warm_bench: usize,
+    /// Tracker: probability that the regime stays from one window to the next, [0.5, 1).
+    #[arg(long, default_value_t = TrackModel::default().stay, value_parser = pipeline::cli::range::f64_in(0.5, 0.999_999_999))]
+    track_stay: f64,
+    /// Tracker: probability that a window answers its regime, [0.2, 1).
+    #[arg(long, default_value_t = TrackModel::default().hit, value_parser = pipeline::cli::range::f64_in(0.2, 0.999_999))]
+    track_hit: f64,
 }
 
 /// How long the samples may stay silent before the node says so (and then again every period).
@@ -104,6 +110,7 @@ struct ResultPublisher {
 /// The tracker of the current stream and its port.
 struct TrackPublisher {
     sender: Sender<TrackState>,
+    model: TrackModel,
     tracker: Tracker,
     stream_id: Option<u64>,
     published: u64,
@@ -130,7 +137,7 @@ impl TrackPublisher {
     ) -> Result<(), pipeline::IpcError> {
         if self.stream_id != Some(result.stream_id) || result.status & status::STREAM_RESTARTED != 0
         {
-            self.tracker = Tracker::new(TrackModel::default());
+            self.tracker = Tracker::new(self.model);
             self.stream_id = Some(result.stream_id);
         }
         // A failed fit on whole samples is evidence too: no wake the library could know.
@@ -401,6 +408,10 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             batch_hop_ns: 0,
             track: TrackPublisher {
                 sender: track,
+                model: TrackModel {
+                    stay: args.track_stay,
+                    hit: args.track_hit,
+                },
                 tracker: Tracker::new(TrackModel::default()),
                 stream_id: None,
                 published: 0,

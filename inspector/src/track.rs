@@ -49,6 +49,12 @@ pub struct Args {
     /// Classify a window every H samples, 1..=4096.
     #[arg(long, default_value_t = 256, value_parser = pipeline::cli::range::int_in(1u64, 4096))]
     hop: u64,
+    /// Passed to `classifier run --track-stay` (default: the node's).
+    #[arg(long)]
+    stay: Option<f64>,
+    /// Passed to `classifier run --track-hit` (default: the node's).
+    #[arg(long)]
+    hit: Option<f64>,
 }
 
 const N: f64 = WINDOW_LEN as f64;
@@ -204,6 +210,53 @@ pub fn report(score: &Score, hop: u64, streams: u64) -> serde_json::Value {
     })
 }
 
+/// The `--plain` line of a change event.
+pub fn change_line(s: &TrackState) -> String {
+    let name = |b: u8| classifier_core::WakeLabel::from_u8(b).map_or("unknown", |l| l.name());
+    format!(
+        "change seq={} to {} from {} at seq={} confidence={:.3} truth={} truth_since={}",
+        s.window_last_seq,
+        name(s.regime),
+        name(s.previous),
+        s.since_seq,
+        s.confidence,
+        name(s.truth),
+        if s.truth_since_seq == u64::MAX {
+            "-".to_string()
+        } else {
+            s.truth_since_seq.to_string()
+        }
+    )
+}
+
+/// The track subscription of `inspector --plain`.
+pub struct TrackWatch {
+    _node: iceoryx2::prelude::Node<pipeline::IoxService>,
+    receiver: Receiver<TrackState>,
+}
+
+impl TrackWatch {
+    /// Subscribes to `NS/track`.
+    pub fn open(names: &ServiceNames) -> anyhow::Result<Self> {
+        let node = pipeline::create_node("ll-inspector-track")?;
+        let receiver = Receiver::open(&node, names)?;
+        Ok(Self {
+            _node: node,
+            receiver,
+        })
+    }
+
+    /// Prints a line for every change event received so far.
+    pub fn print_changes(&self) -> anyhow::Result<()> {
+        self.receiver.drain(|s| {
+            if s.changed == 1 {
+                println!("{}", change_line(s));
+            }
+        })?;
+        Ok(())
+    }
+}
+
 pub fn run(args: Args, names: &ServiceNames, as_json: bool) -> anyhow::Result<()> {
     let binaries = ensure_binaries()?;
     let domain = Domain::new();
@@ -217,8 +270,13 @@ pub fn run(args: Args, names: &ServiceNames, as_json: bool) -> anyhow::Result<()
     };
     let node = pipeline::create_node("ll-track")?;
     let track: Receiver<TrackState> = Receiver::open(&node, names)?;
-    let hop = ["--hop".to_string(), args.hop.to_string()];
-    let mut classifier = start_classifier(&binaries, &domain, names, &hop, None)?;
+    let mut extra = vec!["--hop".to_string(), args.hop.to_string()];
+    for (flag, value) in [("--track-stay", args.stay), ("--track-hit", args.hit)] {
+        if let Some(v) = value {
+            extra.extend([flag.to_string(), v.to_string()]);
+        }
+    }
+    let mut classifier = start_classifier(&binaries, &domain, names, &extra, None)?;
     let mut streams: BTreeMap<u64, Vec<TrackState>> = BTreeMap::new();
     let mut total = Score::default();
     for scenario in &scenarios {

@@ -35,10 +35,23 @@ pub fn watch_with(
         return Ok(monitor.stats);
     }
     // Ready line (stderr, so stdout stays one line per result): the subscriber exists now.
+    // `--plain` also prints one line per change event of the node's tracker.
+    let track = match mode {
+        Mode::Plain => Some(crate::track::TrackWatch::open(names)?),
+        _ => None,
+    };
+    let print_changes = || match &track {
+        Some(t) => t.print_changes(),
+        None => Ok(()),
+    };
     eprintln!("inspector: watching {}", names.results());
     let mut reason = None;
+    let mut failure = None;
     monitor.run(Duration::from_millis(100), |stats, event| match event {
         Event::Result(result, receipt) => {
+            if let Err(e) = print_changes() {
+                failure.get_or_insert(e);
+            }
             crate::output::print_result(mode, result, receipt.latency_ns, stats);
             if max_results.is_some_and(|n| stats.results >= n) {
                 Flow::Stop
@@ -47,6 +60,7 @@ pub fn watch_with(
             }
         }
         Event::Tick => match stop_reason() {
+            _ if failure.is_some() => Flow::Stop,
             Some(why) => {
                 reason = Some(why);
                 Flow::Stop
@@ -54,6 +68,14 @@ pub fn watch_with(
             None => Flow::Continue,
         },
     })?;
+    // The state of the last window follows its result.
+    if track.is_some() {
+        std::thread::sleep(Duration::from_millis(50));
+        print_changes()?;
+    }
+    if let Some(e) = failure {
+        return Err(e);
+    }
     if let Some(why) = reason {
         eprintln!("inspector: {why}");
     }

@@ -8,6 +8,11 @@
 //!   file` on the same CSV.
 //! - `bad_recordings_are_refused_in_one_line_and_publish_nothing`: malformed CSV, a foreign
 //!   sample interval (without `--resample`), an unknown channel, an unknown format, `/dev/zero`.
+//! - `a_scenario_s_changes_are_tracked_and_printed_once_each`: `scenarios/gait-change.toml`
+//!   (vK, O1, no wake) through `classifier run --hop 256`: the node's and `inspector --plain`'s
+//!   change lines agree, the true changes are detected within the measured delays
+//!   (docs/results.md, "Tracking"), the wake's end as unknown within one window.
+//! - `the_track_benchmark_prints_one_json_object`: `inspector track` on the same scenario.
 
 use lateral_line_tests::{
     Namespace, Proc, assert_clean, bin, json, json_results, start_classifier, start_inspector,
@@ -146,5 +151,105 @@ fn bad_recordings_are_refused_in_one_line_and_publish_nothing() {
         .output()
         .expect("replay");
     assert_eq!(out.status.code(), Some(2));
+    assert_clean(&ns);
+}
+
+const WINDOW: u64 = 4096;
+
+fn scenario(name: &str) -> String {
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
+    root.join("scenarios").join(name).display().to_string()
+}
+
+/// `(window_last_seq, to)` of a `change seq=S to X ...` line.
+fn change(line: &str) -> (u64, String) {
+    let mut words = line.split_whitespace();
+    let seq = words
+        .nth(1)
+        .and_then(|w| w.strip_prefix("seq="))
+        .and_then(|n| n.parse().ok())
+        .unwrap_or_else(|| panic!("bad change line {line}"));
+    (seq, words.nth(1).unwrap_or_default().to_string())
+}
+
+#[test]
+fn a_scenario_s_changes_are_tracked_and_printed_once_each() {
+    let ns = Namespace::new("track");
+    let mut classifier = start_classifier(&ns, &["--hop", "256"]);
+    // 32768 samples: windows end at 4095, 4351, ..., 32767.
+    let windows = (32768 - WINDOW) / 256 + 1;
+    let mut inspector = start_inspector(&ns, &["--plain", "--results", &windows.to_string()]);
+    let file = scenario("gait-change.toml");
+    Proc::spawn(
+        "sim-publisher",
+        ns.command(
+            "sim-publisher",
+            &["stream", "--max-rate", "--scenario", &file],
+        ),
+    )
+    .wait_ok();
+    inspector.wait_ok();
+    classifier.terminate_ok();
+    let changes = |p: &Proc| -> Vec<(u64, String)> {
+        p.out_lines
+            .iter()
+            .filter(|l| l.starts_with("change "))
+            .map(|l| change(l))
+            .collect()
+    };
+    let node = changes(&classifier);
+    assert_eq!(node, changes(&inspector), "{:#?}", inspector.out_lines);
+    // True changes: vK from 0, O1 from 12288, no wake from 24576.
+    let detected = |from: u64, to: &str| {
+        node.iter()
+            .find(|(seq, label)| *seq >= from && label == to)
+            .map(|(seq, _)| (seq + 1 - from) as f64 / WINDOW as f64)
+            .unwrap_or_else(|| panic!("no change to {to} after {from}: {node:?}"))
+    };
+    assert!(detected(0, "vK") <= 1.25, "{node:?}");
+    assert!(detected(12288, "O1") <= 1.25, "{node:?}");
+    assert!(detected(24576, "unknown") <= 1.0, "{node:?}");
+    assert_eq!(
+        node.last().map(|c| c.1.as_str()),
+        Some("unknown"),
+        "{node:?}"
+    );
+    assert_clean(&ns);
+}
+
+#[test]
+fn the_track_benchmark_prints_one_json_object() {
+    let ns = Namespace::new("track-bench");
+    let file = scenario("gait-change.toml");
+    let out = ns
+        .command(
+            "inspector",
+            &["track", "--json", "--seeds", "1", "--scenarios", &file],
+        )
+        .output()
+        .expect("inspector track");
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let text = String::from_utf8_lossy(&out.stdout);
+    let report = json(text.trim());
+    // Two true changes after the first segment: to O1, to no wake.
+    assert_eq!(report["changes"], 2, "{report}");
+    assert_eq!(report["missed_changes"], 0, "{report}");
+    assert_eq!(report["to_unknown_changes"], 1, "{report}");
+    let unknown = report["to_unknown_delay_max_windows"]
+        .as_f64()
+        .expect("a delay");
+    assert!(unknown <= 1.0, "{report}");
+    for key in [
+        "delay_median_windows",
+        "delay_p95_windows",
+        "steady_accuracy",
+        "false_changes_per_1000_windows",
+    ] {
+        assert!(report[key].is_number(), "{key}: {report}");
+    }
     assert_clean(&ns);
 }
