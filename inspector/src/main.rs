@@ -22,6 +22,7 @@ mod output;
 mod procs;
 mod stats;
 mod throughput;
+mod timeline;
 mod track;
 mod tui;
 mod watch;

@@ -246,6 +246,12 @@ impl TrackWatch {
         })
     }
 
+    /// Hands every state received so far to `on_state`.
+    pub fn drain(&self, on_state: impl FnMut(&TrackState)) -> anyhow::Result<()> {
+        self.receiver.drain(on_state)?;
+        Ok(())
+    }
+
     /// Prints a line for every change event received so far.
     pub fn print_changes(&self) -> anyhow::Result<()> {
         self.receiver.drain(|s| {

@@ -33,6 +33,9 @@ pub fn run(
     max_results: Option<u64>,
     stop_reason: &mut dyn FnMut() -> Option<String>,
 ) -> anyhow::Result<()> {
+    // The tracker's states, for the timeline (the node publishes them beside its results).
+    let track = crate::track::TrackWatch::open(names)?;
+    let mut timeline = crate::timeline::Timeline::default();
     let mut terminal = ratatui::try_init()?;
     let mut reason = None;
     let mut draw_error = None;
@@ -61,7 +64,11 @@ pub fn run(
                 return Flow::Stop;
             }
         }
-        if let Err(e) = draw(&mut terminal, stats, names) {
+        if let Err(e) = track.drain(|s| timeline.push(s)) {
+            reason = Some(format!("the track subscription failed: {e}"));
+            return Flow::Stop;
+        }
+        if let Err(e) = draw(&mut terminal, stats, names, &timeline) {
             draw_error = Some(e);
             return Flow::Stop;
         }
@@ -81,19 +88,26 @@ fn draw(
     terminal: &mut DefaultTerminal,
     stats: &Stats,
     names: &ServiceNames,
+    timeline: &crate::timeline::Timeline,
 ) -> std::io::Result<()> {
     terminal
-        .draw(|frame| render(frame, stats, names))
+        .draw(|frame| render(frame, stats, names, timeline))
         .map(|_| ())
 }
 
-fn render(frame: &mut Frame, stats: &Stats, names: &ServiceNames) {
+fn render(
+    frame: &mut Frame,
+    stats: &Stats,
+    names: &ServiceNames,
+    timeline: &crate::timeline::Timeline,
+) {
     let rows = Layout::default()
         .direction(Direction::Vertical)
         .constraints([
             Constraint::Length(3),
-            Constraint::Percentage(50),
+            Constraint::Percentage(45),
             Constraint::Min(9),
+            Constraint::Length(6),
             Constraint::Length(1),
         ])
         .split(frame.area());
@@ -110,9 +124,10 @@ fn render(frame: &mut Frame, stats: &Stats, names: &ServiceNames) {
         .split(rows[2]);
     render_latest(frame, bottom[0], stats);
     render_confusion(frame, bottom[1], stats);
+    crate::timeline::render(frame, rows[3], timeline);
     frame.render_widget(
         Paragraph::new("q / Esc / Ctrl-C: quit").style(Style::default().fg(Color::DarkGray)),
-        rows[3],
+        rows[4],
     );
 }
 
@@ -383,9 +398,20 @@ mod tests {
         for i in 0..WINDOW_LEN {
             stats.trace.push_back((i as f32 * 0.05).sin());
         }
-        let mut terminal = Terminal::new(TestBackend::new(140, 40)).expect("terminal");
+        let mut timeline = crate::timeline::Timeline::default();
+        let mut change = pipeline::TrackState::empty();
+        change.regime = WakeLabel::O2.to_u8();
+        change.truth = WakeLabel::O2.to_u8();
+        change.changed = 1;
+        change.confidence = 0.75;
+        change.since_seq = 2048;
+        change.changes = 1;
+        timeline.push(&change);
+        let mut terminal = Terminal::new(TestBackend::new(140, 46)).expect("terminal");
         let names = ServiceNames::new("lateral-line");
-        terminal.draw(|f| render(f, &stats, &names)).expect("draw");
+        terminal
+            .draw(|f| render(f, &stats, &names, &timeline))
+            .expect("draw");
         let screen: String = terminal
             .backend()
             .buffer()
@@ -402,6 +428,11 @@ mod tests {
             "fit mu=1.00",
             // The spectrum's legend says which curve is which.
             "Gaussian fit",
+            // The timeline: regime and truth columns, the change marked, the current regime.
+            "regime  2",
+            "truth   2",
+            "changes ^",
+            "current O2 (confidence 0.75) since seq 2048; 1 changes",
         ] {
             assert!(screen.contains(needle), "{needle:?} missing from\n{screen}");
         }
