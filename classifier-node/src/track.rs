@@ -5,8 +5,9 @@
 //! between windows the regime stays with probability `stay` or jumps to any other one; a
 //! window's answer is the emission, right with probability `hit` and otherwise any of the other
 //! five. The current regime changes when another regime's posterior passes one half: with the
-//! defaults, three agreeing windows after a confident regime, so a lone wrong window (or two)
-//! never makes a change. Windows without an answer (gap, non-finite, failed fit) carry no
+//! defaults, five agreeing windows after a confident regime, so a short run of wrong windows
+//! never makes a change. The defaults were chosen with `inspector track` on validation seeds
+//! (docs/results.md, "Tracking"), for `--hop 64`. Windows without an answer (gap, non-finite, failed fit) carry no
 //! evidence. The change is dated at the start of the run of windows that carried it back half a
 //! window: a window answers the new regime once about half of it holds the new wake.
 
@@ -26,7 +27,7 @@ pub struct TrackModel {
 impl Default for TrackModel {
     fn default() -> Self {
         Self {
-            stay: 0.999,
+            stay: 0.99999,
             hit: 0.8,
         }
     }
@@ -214,22 +215,22 @@ mod tests {
     }
 
     #[test]
-    fn a_change_takes_three_agreeing_windows_and_is_dated_half_a_window_back() {
-        let hop = 256;
+    fn a_change_takes_five_agreeing_windows_and_is_dated_half_a_window_back() {
+        let hop = 64;
         let mut t = Tracker::new(TrackModel::default());
         let steps = feed(&mut t, Some(WakeLabel::O1), 20, N - 1, hop);
         // Odds of O1 against unknown grow by hit / miss = 20 per window from (1 - stay) / 5
-        // / stay = 2e-4: 2e-4 * 20^2 = 0.08, 2e-4 * 20^3 = 1.6: the third window changes.
+        // / stay = 2e-6: 2e-6 * 20^4 = 0.32, 2e-6 * 20^5 = 6.4: the fifth window changes.
         let first = steps.iter().position(|s| s.change.is_some()).unwrap();
-        assert_eq!(first, 2);
-        assert_eq!(steps[2].change, Some(N - N / 2));
+        assert_eq!(first, 4);
+        assert_eq!(steps[4].change, Some(N - N / 2));
         assert!(
-            steps[3..]
+            steps[5..]
                 .iter()
                 .all(|s| s.change.is_none() && s.regime == 3)
         );
-        // Two wrong windows in a confident run change nothing; the run goes on.
-        let wrong = feed(&mut t, Some(WakeLabel::E1), 2, 30 * N, hop);
+        // Four wrong windows in a confident run change nothing; the run goes on.
+        let wrong = feed(&mut t, Some(WakeLabel::E1), 4, 30 * N, hop);
         assert!(wrong.iter().all(|s| s.change.is_none() && s.regime == 3));
         let back = feed(&mut t, Some(WakeLabel::O1), 3, 31 * N, hop);
         assert!(back.iter().all(|s| s.change.is_none()));

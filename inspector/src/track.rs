@@ -47,7 +47,7 @@ pub struct Args {
     #[arg(long, default_value_t = SEED_BASE)]
     seed_base: u64,
     /// Classify a window every H samples, 1..=4096.
-    #[arg(long, default_value_t = 256, value_parser = pipeline::cli::range::int_in(1u64, 4096))]
+    #[arg(long, default_value_t = 64, value_parser = pipeline::cli::range::int_in(1u64, 4096))]
     hop: u64,
     /// Passed to `classifier run --track-stay` (default: the node's).
     #[arg(long)]
@@ -206,6 +206,10 @@ pub fn report(score: &Score, hop: u64, streams: u64) -> serde_json::Value {
         "steady_accuracy": steady_accuracy,
         "false_changes": score.false_changes,
         "false_changes_per_1000_windows": 1000.0 * score.steady_false_changes as f64 / score.steady.max(1) as f64,
+        // The same events per 1000 window lengths (4096 samples) of steady stretches: the rate
+        // in time, whatever the hop.
+        "false_changes_per_1000_window_lengths": 1000.0 * score.steady_false_changes as f64
+            / (score.steady as f64 * hop as f64 / N).max(1e-9),
         "all_false_changes_per_1000_windows": 1000.0 * score.false_changes as f64 / score.windows.max(1) as f64,
     })
 }

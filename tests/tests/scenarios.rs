@@ -9,7 +9,7 @@
 //! - `bad_recordings_are_refused_in_one_line_and_publish_nothing`: malformed CSV, a foreign
 //!   sample interval (without `--resample`), an unknown channel, an unknown format, `/dev/zero`.
 //! - `a_scenario_s_changes_are_tracked_and_printed_once_each`: `scenarios/gait-change.toml`
-//!   (vK, O1, no wake) through `classifier run --hop 256`: the node's and `inspector --plain`'s
+//!   (vK, O1, no wake) through `classifier run --hop 64`: the node's and `inspector --plain`'s
 //!   change lines agree, the true changes are detected within the measured delays
 //!   (docs/results.md, "Tracking"), the wake's end as unknown within one window.
 //! - `the_track_benchmark_prints_one_json_object`: `inspector track` on the same scenario.
@@ -175,9 +175,9 @@ fn change(line: &str) -> (u64, String) {
 #[test]
 fn a_scenario_s_changes_are_tracked_and_printed_once_each() {
     let ns = Namespace::new("track");
-    let mut classifier = start_classifier(&ns, &["--hop", "256"]);
-    // 32768 samples: windows end at 4095, 4351, ..., 32767.
-    let windows = (32768 - WINDOW) / 256 + 1;
+    let mut classifier = start_classifier(&ns, &["--hop", "64"]);
+    // 32768 samples: windows end at 4095, 4159, ..., 32767.
+    let windows = (32768 - WINDOW) / 64 + 1;
     let mut inspector = start_inspector(&ns, &["--plain", "--results", &windows.to_string()]);
     let file = scenario("gait-change.toml");
     Proc::spawn(
