@@ -7,7 +7,8 @@
 //! - delay of a true change (a segment whose label differs from the one before): from its first
 //!   sample to the end of the first window whose state changes to the new regime, in windows;
 //!   a change never detected before the next one counts as missed (and as an infinite delay in
-//!   the percentiles);
+//!   the percentiles); a tracker that already shows the new regime when it begins (it never
+//!   took up the one before) scores 0;
 //! - steady accuracy: states of windows wholly inside a segment of at least two windows, from
 //!   one window after its start on, whose regime is the truth (unknown for no wake);
 //! - false changes: change events other than the first detection of a true change, per 1000
@@ -114,11 +115,20 @@ pub fn score(states: &[TrackState]) -> Score {
         ..Score::default()
     };
     for t in truth.iter().skip(1) {
-        let delay = states
-            .iter()
-            .filter(|s| s.window_last_seq >= t.start && s.window_last_seq < t.end)
+        let inside = || {
+            states
+                .iter()
+                .filter(|s| s.window_last_seq >= t.start && s.window_last_seq < t.end)
+        };
+        // A tracker already on the new regime when it begins (it never took up the one before)
+        // has nothing to change: no delay.
+        let already = inside()
+            .next()
+            .is_some_and(|s| s.changed == 0 && s.regime == t.label);
+        let delay = inside()
             .find(|s| s.changed == 1 && s.regime == t.label)
-            .map(|s| (s.window_last_seq + 1 - t.start) as f64 / N);
+            .map(|s| (s.window_last_seq + 1 - t.start) as f64 / N)
+            .or(already.then_some(0.0));
         let delay = delay.unwrap_or(f64::INFINITY);
         score.delays.push(delay);
         if t.label == NO_LABEL {
@@ -439,6 +449,9 @@ mod tests {
         let flicker = |last: u64| if last == 3 * W - 1 { 2 } else { 0 };
         let s = score(&states(&truth, 8 * W, 256, flicker));
         assert_eq!(s.delays, [f64::INFINITY]);
+        // A tracker stuck on O1 from the start is "on time" for the change to O1.
+        let stuck = score(&states(&truth, 8 * W, 256, |_| 3));
+        assert_eq!(stuck.delays, [0.0]);
         // To E1 and back to vK (the acquisition at the start is the segment's detection).
         assert_eq!(s.false_changes, 2);
         assert_eq!(s.steady_false_changes, 2);
