@@ -20,7 +20,8 @@ const DEFAULT_RATE: f64 = 1.0;
 
 #[derive(clap::Args)]
 pub struct Args {
-    /// Recording: CSV `t,<channel>...` (as `signal` writes), NPY or WAV, at most 24 MiB.
+    /// Recording: CSV `t,<channel>...` (as `signal` writes), NPY or WAV, at most 8 MiB and 2^21
+    /// values.
     file: PathBuf,
     /// Speed in multiples of real time (1 = 100 samples per second), [10^-6, 10^4].
     #[arg(long, default_value_t = DEFAULT_RATE, conflicts_with = "max_rate", value_parser = pipeline::cli::range::f64_in(limits::MIN_RATE, limits::MAX_RATE))]
@@ -93,7 +94,7 @@ fn samples_of(args: &Args) -> anyhow::Result<Vec<f32>> {
     let samples = if same_interval(dt) {
         channel.clone()
     } else if args.resample {
-        read::resample(channel, dt, f64::from(DT))
+        read::resample(channel, dt, f64::from(DT)).map_err(wrap)?
     } else {
         Err(wrap(BadArgument(format!(
             "sample interval {dt} is not the classifier's {DT} (--resample to resample)"

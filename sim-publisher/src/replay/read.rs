@@ -5,9 +5,19 @@ use std::path::Path;
 
 use pipeline::cli::BadArgument;
 
-/// Largest recording file, bytes: decoded it holds at most this many bytes of f32 per channel,
-/// so memory stays far under the pipeline's 64 MiB bound whatever file is given.
-pub const MAX_RECORDING_BYTES: u64 = 24 << 20;
+/// Largest recording file, bytes.
+pub const MAX_RECORDING_BYTES: u64 = 8 << 20;
+
+/// Most values a recording may decode to, all columns together (time included), and most
+/// samples a resampled channel may have: 2^21 (5.8 hours at dt = 0.01). With the file's bytes
+/// this keeps a replay under the pipeline's 64 MiB whatever file is given.
+pub const MAX_RECORDING_VALUES: usize = 1 << 21;
+
+fn too_many(values: usize) -> BadArgument {
+    bad(format!(
+        "{values} values, more than the {MAX_RECORDING_VALUES} a recording may hold"
+    ))
+}
 
 /// A decoded recording.
 #[derive(Debug, Clone, PartialEq)]
@@ -65,6 +75,9 @@ pub fn csv(text: &str) -> Result<Recording, BadArgument> {
     let mut times = Vec::new();
     let mut channels = vec![Vec::new(); names.len() - 1];
     for (i, line) in lines {
+        if (times.len() + 1) * names.len() > MAX_RECORDING_VALUES {
+            return Err(too_many((times.len() + 1) * names.len()));
+        }
         let mut fields = line.split(',');
         let row = i + 1;
         let mut value = |what: &str| -> Result<f64, BadArgument> {
@@ -160,6 +173,9 @@ pub fn npy(bytes: &[u8]) -> Result<Recording, BadArgument> {
         [n, c] if *c >= 2 => (*n, *c),
         _ => return Err(bad("NPY shape must be (n,) or (n, 1 + channels)")),
     };
+    if rows.saturating_mul(cols) > MAX_RECORDING_VALUES {
+        return Err(too_many(rows.saturating_mul(cols)));
+    }
     let count = rows
         .checked_mul(cols)
         .filter(|c| c.checked_mul(size) == Some(data.len()))
@@ -255,6 +271,9 @@ pub fn wav(bytes: &[u8]) -> Result<Recording, BadArgument> {
     if data.len() % frame != 0 {
         return Err(bad("WAV data is not a whole number of frames"));
     }
+    if data.len() / size > MAX_RECORDING_VALUES {
+        return Err(too_many(data.len() / size));
+    }
     let mut channels = vec![Vec::with_capacity(data.len() / frame); channel_count];
     for f in data.chunks_exact(frame) {
         for (c, s) in channels.iter_mut().zip(f.chunks_exact(size)) {
@@ -275,11 +294,17 @@ pub fn wav(bytes: &[u8]) -> Result<Recording, BadArgument> {
     })
 }
 
-/// Linear interpolation of `samples` at interval `from` onto interval `to`, over the same span.
-pub fn resample(samples: &[f64], from: f64, to: f64) -> Vec<f64> {
+/// Linear interpolation of `samples` at interval `from` onto interval `to`, over the same span;
+/// refused when that would be more than [`MAX_RECORDING_VALUES`] samples.
+pub fn resample(samples: &[f64], from: f64, to: f64) -> Result<Vec<f64>, BadArgument> {
     let span = (samples.len().saturating_sub(1)) as f64 * from;
-    let n = (span / to + 1e-9).floor() as usize + 1;
-    (0..n)
+    let n = (span / to + 1e-9).floor() + 1.0;
+    if !(n.is_finite() && n <= MAX_RECORDING_VALUES as f64) || samples.is_empty() {
+        return Err(bad(format!(
+            "resampled to {to} the recording would have {n:.0} samples, more than {MAX_RECORDING_VALUES}"
+        )));
+    }
+    Ok((0..n as usize)
         .map(|i| {
             let x = i as f64 * to / from;
             let j = (x.floor() as usize).min(samples.len() - 1);
@@ -289,7 +314,7 @@ pub fn resample(samples: &[f64], from: f64, to: f64) -> Vec<f64> {
                 None => samples[j],
             }
         })
-        .collect()
+        .collect())
 }
 
 #[cfg(test)]
@@ -402,10 +427,22 @@ mod tests {
     #[test]
     fn resampling_a_line_stays_on_the_line() {
         let line: Vec<f64> = (0..11).map(|i| 2.0 * i as f64 * 0.02).collect();
-        let r = resample(&line, 0.02, 0.01);
+        let r = resample(&line, 0.02, 0.01).unwrap();
         assert_eq!(r.len(), 21);
         for (i, v) in r.iter().enumerate() {
             assert!((v - 2.0 * i as f64 * 0.01).abs() < 1e-12, "{i}: {v}");
         }
+        // 2^21 samples at dt 1 would be 2^21 * 100 at dt 0.01: refused, not allocated.
+        assert!(resample(&vec![0.0; 1 << 21], 1.0, 0.01).is_err());
+    }
+
+    #[test]
+    fn recordings_past_the_value_bound_are_refused_before_decoding() {
+        // A WAV whose data chunk claims 2^22 16-bit samples (the bytes are there, all zero).
+        let data = vec![0u8; 2 << 22];
+        let err = wav(&wav_bytes(1, 16, 100, 1, &data)).unwrap_err().0;
+        assert!(err.contains("more than the 2097152"), "{err}");
+        let header = npy_bytes("<f4", "(4194304,)", &[]);
+        assert!(npy(&header).unwrap_err().0.contains("more than"));
     }
 }
