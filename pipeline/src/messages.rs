@@ -5,10 +5,12 @@
 //! changes when a publisher restarts, which lets a receiver tell "publisher came back" from
 //! "samples were lost".
 //!
-//! Window alignment: the stream sends every wake for a whole number of windows
+//! Window alignment: the random stream sends every wake for a whole number of windows
 //! ([`WINDOW_LEN`] samples each, a multiple of [`BATCH_CAPACITY`]), so a window
 //! `[j N, (j + 1) N)` aligned to sequence numbers contains exactly one wake and batches never
-//! straddle a wake change. With `--hop H` the node also classifies the sliding windows ending at
+//! straddle a wake change. A scenario's segments (docs/scenarios.md) are whole batches but any
+//! number of them, so its aligned windows may span two segments too (flagged
+//! [`status::MIXED_WAKES`]). With `--hop H` the node also classifies the sliding windows ending at
 //! every sequence number `s` with `(s + 1) % H == 0`; those may straddle two wakes and are flagged
 //! [`status::MIXED_WAKES`].
 
