@@ -1,0 +1,255 @@
+//! Scenarios and recordings with the real binaries.
+//!
+//! - `bad_scenario_files_are_refused_in_one_line_and_publish_nothing`: malformed, incomplete,
+//!   out-of-range, endless and missing scenario files exit 2 with one stderr line, and the refused
+//!   publisher never created a service (no iceoryx2 file of its namespace exists).
+//! - `a_replayed_signal_classifies_as_classifier_file`: `sim-publisher signal` output replayed
+//!   through `classifier run` gives the label and the bit-identical features of `classifier
+//!   file` on the same CSV.
+//! - `bad_recordings_are_refused_in_one_line_and_publish_nothing`: malformed CSV, a foreign
+//!   sample interval (without `--resample`), an unknown channel, an unknown format, `/dev/zero`.
+//! - `a_scenario_s_changes_are_tracked_and_printed_once_each`: `scenarios/gait-change.toml`
+//!   (vK, O1, no wake) through `classifier run --hop 64`: the node's and `inspector --plain`'s
+//!   change lines agree, the true changes are detected within the measured delays
+//!   (docs/results.md, "Tracking"), the wake's end as unknown within one window.
+//! - `the_track_benchmark_prints_one_json_object`: `inspector track` on the same scenario.
+
+use lateral_line_tests::{
+    Namespace, Proc, assert_clean, bin, json, json_results, start_classifier, start_inspector,
+};
+
+fn write(dir: &std::path::Path, name: &str, text: &str) -> String {
+    let path = dir.join(name);
+    std::fs::write(&path, text).expect("write scenario");
+    path.display().to_string()
+}
+
+#[test]
+fn bad_scenario_files_are_refused_in_one_line_and_publish_nothing() {
+    let dir = tempfile::tempdir().expect("tempdir");
+    let files = [
+        write(dir.path(), "toml.toml", "[[segment]\nwake = \"vk\""),
+        write(dir.path(), "empty.toml", "seed = 1\n"),
+        write(
+            dir.path(),
+            "missing.toml",
+            "[[segment]]\nwake = \"vk\"\nduration = 10",
+        ),
+        write(
+            dir.path(),
+            "range.toml",
+            "[[segment]]\nwake = \"2p\"\np = -0.803\nx0 = 9\ny0 = 0\ns = 1\nduration = 10",
+        ),
+        write(
+            dir.path(),
+            "kind.toml",
+            "[[segment]]\nwake = \"shark\"\nduration = 10",
+        ),
+        "/dev/zero".to_string(),
+        dir.path().join("absent.toml").display().to_string(),
+    ];
+    for file in &files {
+        let ns = Namespace::new("bad-scenario");
+        let out = ns
+            .command(
+                "sim-publisher",
+                &["stream", "--max-rate", "--scenario", file],
+            )
+            .output()
+            .expect("sim-publisher");
+        let stderr = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{file}: {stderr}");
+        assert_eq!(stderr.lines().count(), 1, "{file}: {stderr}");
+        assert!(stderr.contains("--scenario"), "{file}: {stderr}");
+        assert!(out.stdout.is_empty(), "{file}: published something");
+        assert_clean(&ns);
+    }
+}
+
+#[test]
+fn a_replayed_signal_classifies_as_classifier_file() {
+    let dir = tempfile::tempdir().expect("tempdir");
+    let csv = dir.path().join("o2.csv");
+    let signal = std::process::Command::new(bin("sim-publisher"))
+        .args([
+            "signal", "--wake", "2p", "--p", "-0.803", "--x0", "0.3", "--y0", "0.3",
+        ])
+        .args(["--s", "0.8", "--noise-snr", "20", "--noise-seed", "5"])
+        .output()
+        .expect("sim-publisher signal");
+    assert!(signal.status.success());
+    std::fs::write(&csv, &signal.stdout).expect("write csv");
+    let csv = csv.display().to_string();
+
+    let ns = Namespace::new("replay");
+    let mut classifier = start_classifier(&ns, &["--quiet"]);
+    let mut inspector = start_inspector(&ns, &["--json", "--results", "1"]);
+    Proc::spawn(
+        "sim-publisher",
+        ns.command("sim-publisher", &["replay", &csv, "--max-rate"]),
+    )
+    .wait_ok();
+    inspector.wait_ok();
+    classifier.terminate_ok();
+    let live = json_results(&inspector);
+    assert_eq!(live.len(), 1, "{live:?}");
+
+    let offline = std::process::Command::new(bin("classifier"))
+        .args(["file", "--json", &csv])
+        .output()
+        .expect("classifier file");
+    assert!(offline.status.success());
+    let offline = json(String::from_utf8_lossy(&offline.stdout).trim());
+    assert!(live[0]["label"].is_string(), "{}", live[0]);
+    assert_eq!(
+        live[0]["label"], offline["label"],
+        "{} vs {offline}",
+        live[0]
+    );
+    assert_eq!(
+        live[0]["features"], offline["features"],
+        "{} vs {offline}",
+        live[0]
+    );
+    assert_clean(&ns);
+}
+
+#[test]
+fn bad_recordings_are_refused_in_one_line_and_publish_nothing() {
+    let dir = tempfile::tempdir().expect("tempdir");
+    let cases = [
+        (write(dir.path(), "text.csv", "t,u\n0,1\n0.01,x\n"), vec![]),
+        (write(dir.path(), "slow.csv", "t,u\n0,1\n0.02,2\n"), vec![]),
+        (
+            write(dir.path(), "two.csv", "t,a,b\n0,1,2\n0.01,2,3\n"),
+            vec!["--channels", "c"],
+        ),
+        (
+            write(dir.path(), "two2.csv", "t,a,b\n0,1,2\n0.01,2,3\n"),
+            vec!["--channels", "a,b"],
+        ),
+        (write(dir.path(), "x.mp3", "ID3"), vec![]),
+        (write(dir.path(), "bad.npy", "NUMPY"), vec![]),
+        (write(dir.path(), "bad.wav", "RIFF"), vec![]),
+    ];
+    let zero = std::path::Path::new("/dev/zero");
+    for (file, extra) in cases.iter().map(|(f, e)| (f.as_str(), e.clone())) {
+        let ns = Namespace::new("bad-recording");
+        let mut args = vec!["replay", file, "--max-rate"];
+        args.extend(extra);
+        let out = ns.command("sim-publisher", &args).output().expect("replay");
+        let stderr = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{file}: {stderr}");
+        assert_eq!(stderr.lines().count(), 1, "{file}: {stderr}");
+        assert!(out.stdout.is_empty(), "{file}: published something");
+        assert_clean(&ns);
+    }
+    // /dev/zero has no extension: refused before a byte is read.
+    let ns = Namespace::new("bad-recording");
+    let out = ns
+        .command("sim-publisher", &["replay", &zero.display().to_string()])
+        .output()
+        .expect("replay");
+    assert_eq!(out.status.code(), Some(2));
+    assert_clean(&ns);
+}
+
+const WINDOW: u64 = 4096;
+
+fn scenario(name: &str) -> String {
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
+    root.join("scenarios").join(name).display().to_string()
+}
+
+/// `(window_last_seq, to)` of a `change seq=S to X ...` line.
+fn change(line: &str) -> (u64, String) {
+    let mut words = line.split_whitespace();
+    let seq = words
+        .nth(1)
+        .and_then(|w| w.strip_prefix("seq="))
+        .and_then(|n| n.parse().ok())
+        .unwrap_or_else(|| panic!("bad change line {line}"));
+    (seq, words.nth(1).unwrap_or_default().to_string())
+}
+
+#[test]
+fn a_scenario_s_changes_are_tracked_and_printed_once_each() {
+    let ns = Namespace::new("track");
+    let mut classifier = start_classifier(&ns, &["--hop", "64"]);
+    // 32768 samples: windows end at 4095, 4159, ..., 32767.
+    let windows = (32768 - WINDOW) / 64 + 1;
+    let mut inspector = start_inspector(&ns, &["--plain", "--results", &windows.to_string()]);
+    let file = scenario("gait-change.toml");
+    Proc::spawn(
+        "sim-publisher",
+        ns.command(
+            "sim-publisher",
+            &["stream", "--max-rate", "--scenario", &file],
+        ),
+    )
+    .wait_ok();
+    inspector.wait_ok();
+    classifier.terminate_ok();
+    let changes = |p: &Proc| -> Vec<(u64, String)> {
+        p.out_lines
+            .iter()
+            .filter(|l| l.starts_with("change "))
+            .map(|l| change(l))
+            .collect()
+    };
+    let node = changes(&classifier);
+    assert_eq!(node, changes(&inspector), "{:#?}", inspector.out_lines);
+    // True changes: vK from 0, O1 from 12288, no wake from 24576.
+    let detected = |from: u64, to: &str| {
+        node.iter()
+            .find(|(seq, label)| *seq >= from && label == to)
+            .map(|(seq, _)| (seq + 1 - from) as f64 / WINDOW as f64)
+            .unwrap_or_else(|| panic!("no change to {to} after {from}: {node:?}"))
+    };
+    assert!(detected(0, "vK") <= 1.25, "{node:?}");
+    assert!(detected(12288, "O1") <= 1.25, "{node:?}");
+    assert!(detected(24576, "unknown") <= 1.0, "{node:?}");
+    assert_eq!(
+        node.last().map(|c| c.1.as_str()),
+        Some("unknown"),
+        "{node:?}"
+    );
+    assert_clean(&ns);
+}
+
+#[test]
+fn the_track_benchmark_prints_one_json_object() {
+    let ns = Namespace::new("track-bench");
+    let file = scenario("gait-change.toml");
+    let out = ns
+        .command(
+            "inspector",
+            &["track", "--json", "--seeds", "1", "--scenarios", &file],
+        )
+        .output()
+        .expect("inspector track");
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let text = String::from_utf8_lossy(&out.stdout);
+    let report = json(text.trim());
+    // Two true changes after the first segment: to O1, to no wake.
+    assert_eq!(report["changes"], 2, "{report}");
+    assert_eq!(report["missed_changes"], 0, "{report}");
+    assert_eq!(report["to_unknown_changes"], 1, "{report}");
+    let unknown = report["to_unknown_delay_max_windows"]
+        .as_f64()
+        .expect("a delay");
+    assert!(unknown <= 1.0, "{report}");
+    for key in [
+        "delay_median_windows",
+        "delay_p95_windows",
+        "steady_accuracy",
+        "false_changes_per_1000_windows",
+    ] {
+        assert!(report[key].is_number(), "{key}: {report}");
+    }
+    assert_clean(&ns);
+}
