@@ -52,19 +52,33 @@ impl CpuSnapshot {
 mod tests {
     use super::*;
 
+    /// This process's CPU seconds from the kernel's own clock, an oracle independent of
+    /// `/proc` parsing and of the machine's load.
+    fn process_cpu_seconds() -> f64 {
+        let t = rustix::time::clock_gettime(rustix::time::ClockId::ProcessCPUTime);
+        t.tv_sec as f64 + t.tv_nsec as f64 * 1e-9
+    }
+
     #[test]
-    fn a_busy_thread_shows_about_one_cpu_second_per_wall_second() {
+    fn the_cpu_seconds_per_wall_second_are_the_kernels_cpu_clock_over_wall_time() {
         let pid = std::process::id();
         let before = CpuSnapshot::take(&[pid]);
-        let start = Instant::now();
+        let cpu_before = process_cpu_seconds();
+        // Spin for 300 ms of CPU, not of wall time, so a loaded machine only stretches it.
         let mut x = 0u64;
-        while start.elapsed().as_millis() < 300 {
+        while process_cpu_seconds() - cpu_before < 0.3 {
             x = std::hint::black_box(x.wrapping_add(1));
         }
-        let used = CpuSnapshot::take(&[pid]).per_wall_second(&before)[0].unwrap();
-        // One spinning thread: at most one core (tick granularity 10 ms over 300 ms), and at
-        // least a fifth of it even on a loaded machine.
-        assert!((0.2..=1.1).contains(&used), "{used}");
+        let cpu = process_cpu_seconds() - cpu_before;
+        let after = CpuSnapshot::take(&[pid]);
+        let wall = after.at.duration_since(before.at).as_secs_f64();
+        let used = after.per_wall_second(&before)[0].unwrap();
+        // `/proc` counts whole ticks (10 ms), once at each end; other test threads may add a
+        // little more.
+        assert!(
+            used * wall >= cpu - 0.03 && used * wall <= cpu + 0.1,
+            "{used} CPU s/s over {wall} s, kernel clock {cpu} s"
+        );
     }
 
     #[test]
