@@ -29,7 +29,22 @@ pub const FIT_MAX_ITER: usize = 100;
 /// Relative tolerance of a frequency or sample interval read from a file against `DT`.
 pub const DT_TOLERANCE: f32 = 1e-4;
 
+/// Most channels of an array window (the default lateral line's 10): sizes every per-channel
+/// buffer of [`crate::array`].
+pub const ARRAY_MAX_CHANNELS: usize = 10;
+/// Samples averaged into one block before the array's cross-channel demodulation: the wake
+/// band ends near `F_MAX`, far below the block rate's Nyquist frequency `1 / (2 * 8 * DT)`.
+pub const ARRAY_DECIMATION: usize = 8;
+/// Blocks of one decimated array channel.
+pub const ARRAY_BLOCKS: usize = WINDOW_LEN / ARRAY_DECIMATION;
+/// Largest array feature vector: the lead channel's field set (10) plus two amplitudes per
+/// channel and two phase components per consecutive pair.
+pub const ARRAY_MAX_FEATURES: usize = 10 + 4 * ARRAY_MAX_CHANNELS - 2;
+/// Longest channel name an array library stores (`p:0.25:0.75:lower` is 17 bytes).
+pub const ARRAY_CHANNEL_NAME_LEN: usize = 24;
+
 const _: () = assert!(WINDOW_LEN.is_power_of_two());
+const _: () = assert!(WINDOW_LEN.is_multiple_of(ARRAY_DECIMATION));
 const _: () = assert!(K_MAX > 0 && K_MAX <= u8::MAX as usize);
 const _: () = assert!(PAPER_DIM <= MAX_FEATURES);
 // FIT_BINS is written out for readability; this keeps it equal to floor(F_MAX * N * DT).

@@ -63,6 +63,7 @@
 #![deny(unsafe_code)]
 #![warn(missing_docs)]
 
+pub mod array;
 pub mod classify;
 pub mod config;
 pub mod confusion;

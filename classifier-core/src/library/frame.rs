@@ -11,10 +11,16 @@ pub const MAGIC: [u8; 4] = *b"LLWK";
 pub const FORMAT_VERSION: u8 = 3;
 /// Bytes before the postcard payload: magic, version, payload length.
 pub const PREAMBLE_LEN: usize = 9;
-pub(super) const CRC: crc::Crc<u32> = crc::Crc::<u32>::new(&crc::CRC_32_ISO_HDLC);
+pub(crate) const CRC: crc::Crc<u32> = crc::Crc::<u32>::new(&crc::CRC_32_ISO_HDLC);
 
 /// The payload of a library file whose magic, version, length and CRC are right.
 pub(super) fn checked_frame(bytes: &[u8]) -> Result<&[u8], LibraryError> {
+    checked_frame_of(bytes, FORMAT_VERSION)
+}
+
+/// [`checked_frame`] for a file of format `version` (the array library's frame is the same;
+/// see [`crate::array`]).
+pub(crate) fn checked_frame_of(bytes: &[u8], version: u8) -> Result<&[u8], LibraryError> {
     let got = bytes.len();
     let magic_len = got.min(MAGIC.len());
     if bytes[..magic_len] != MAGIC[..magic_len] {
@@ -26,10 +32,10 @@ pub(super) fn checked_frame(bytes: &[u8]) -> Result<&[u8], LibraryError> {
             got,
         });
     }
-    if bytes[4] != FORMAT_VERSION {
+    if bytes[4] != version {
         return Err(LibraryError::UnsupportedVersion {
             found: bytes[4],
-            supported: FORMAT_VERSION,
+            supported: version,
         });
     }
     let payload_len = u32::from_le_bytes([bytes[5], bytes[6], bytes[7], bytes[8]]) as usize;

@@ -49,6 +49,9 @@ mod write;
 #[cfg(any(test, feature = "std"))]
 pub use error::LoadError;
 pub use error::{EncodeError, LibraryError, TableError};
+#[cfg(any(test, feature = "std"))]
+pub(crate) use frame::CRC;
+pub(crate) use frame::checked_frame_of;
 pub use frame::{FORMAT_VERSION, MAGIC, PREAMBLE_LEN};
 pub use header::{
     DEFAULT_SENSOR_X, LibraryHeader, SENSOR_X_TOLERANCE, Scaling, Storage, StreetRule,

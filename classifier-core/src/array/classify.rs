@@ -1,0 +1,112 @@
+//! One array window to an answer: features, the k nearest entries, a majority vote over the
+//! five labels (ties to the nearest neighbour's label), `unknown` when the vote is split or
+//! the window is far from every entry, and side, h, yaw and strength from the neighbours that
+//! voted the answer.
+
+use super::estimate::{Estimate, estimate};
+use super::features::{ArrayFeatureError, ArrayFeatures, ArrayScratch, array_features};
+use super::header::WakeSide;
+use super::knn::{ArrayNeighbour, nearest_masked};
+use super::table::ArrayTable;
+use crate::config::{K_MAX, WINDOW_LEN};
+use crate::label::WakeLabel;
+
+/// What an array window is, where, and how sure.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ArrayClassification {
+    /// The answer; `None`: unknown.
+    pub label: Option<WakeLabel>,
+    /// The label the vote chose (answered or not).
+    pub voted: WakeLabel,
+    /// Neighbours that voted it.
+    pub votes: u8,
+    /// Neighbours consulted.
+    pub k: u8,
+    /// Distance to the nearest neighbour.
+    pub distance: f32,
+    /// The side most of the voters are on.
+    pub side: WakeSide,
+    /// h / L.
+    pub h: Estimate,
+    /// Yaw, degrees.
+    pub yaw: Estimate,
+    /// `|Gamma|` (2S) or `S` (2P).
+    pub strength: Estimate,
+    /// The window's features (lead channel, faults).
+    pub features: ArrayFeatures,
+}
+
+impl ArrayClassification {
+    /// The answer's name, `unknown` for none.
+    pub fn answer_name(&self) -> &'static str {
+        self.label.map_or("unknown", WakeLabel::name)
+    }
+}
+
+/// Classifies one window (`windows[c]`: channel c of the table's list).
+pub fn classify_array(
+    table: &ArrayTable<'_>,
+    windows: &[[f32; WINDOW_LEN]],
+    scratch: &mut ArrayScratch,
+) -> Result<ArrayClassification, ArrayFeatureError> {
+    let features = array_features(&table.header().channels, windows, scratch)?;
+    Ok(decide(table, features))
+}
+
+/// The decision for features already extracted (the evaluation reuses them).
+pub fn decide(table: &ArrayTable<'_>, features: ArrayFeatures) -> ArrayClassification {
+    let header = table.header();
+    let mut neighbours = [ArrayNeighbour {
+        index: 0,
+        distance: 0.0,
+    }; K_MAX];
+    let found = nearest_masked(table, &features, header.k as usize, &mut neighbours);
+    let neighbours = &neighbours[..found];
+    let mut counts = [0u8; WakeLabel::ALL.len()];
+    let mut targets = [None; K_MAX];
+    for (slot, n) in targets.iter_mut().zip(neighbours) {
+        *slot = table.target(n.index);
+        if let Some(t) = slot {
+            counts[t.label as usize] += 1;
+        }
+    }
+    let nearest_label = targets[0].map_or(WakeLabel::Vk, |t| t.label);
+    let mut voted = nearest_label;
+    for label in WakeLabel::ALL {
+        let (c, best) = (counts[label as usize], counts[voted as usize]);
+        if c > best {
+            voted = label;
+        }
+    }
+    let votes = counts[voted as usize];
+    let distance = neighbours.first().map_or(f32::INFINITY, |n| n.distance);
+    let answered = votes >= header.min_votes && distance <= header.reject_distance;
+    let mut h = [0.0f32; K_MAX];
+    let mut yaw = [0.0f32; K_MAX];
+    let mut strength = [0.0f32; K_MAX];
+    let (mut m, mut above) = (0usize, 0usize);
+    for t in targets.iter().flatten().filter(|t| t.label == voted) {
+        h[m] = t.h;
+        yaw[m] = t.yaw_deg;
+        strength[m] = t.strength;
+        above += usize::from(t.side == WakeSide::Above);
+        m += 1;
+    }
+    let [wh, wy, ws] = header.widen;
+    ArrayClassification {
+        label: answered.then_some(voted),
+        voted,
+        votes,
+        k: found as u8,
+        distance,
+        side: if 2 * above > m {
+            WakeSide::Above
+        } else {
+            WakeSide::Below
+        },
+        h: estimate(&h[..m], wh),
+        yaw: estimate(&yaw[..m], wy),
+        strength: estimate(&strength[..m], ws),
+        features,
+    }
+}

@@ -1,0 +1,211 @@
+//! The array feature vector of one window of C channels.
+//!
+//! - **Regime**: the field feature set ([`crate::features::field`]) of the *lead* channel, the
+//!   healthy velocity channel loudest against its own scale (the one nearest the wake). Its
+//!   shape descriptors are mirror-invariant (|skewness|), so a wake above read on the upper
+//!   flank looks like one below read on the lower.
+//! - **Where and how strong**: per channel, `ln` of the amplitude of the fundamental and of
+//!   the second harmonic in units of the channel's scale. The n-th harmonic decays as
+//!   `exp(-2 pi n h / L)`, so their difference measures h, their level then the strength;
+//!   the flank that hears more is the side; the gradient along the body the yaw.
+//! - **Travel**: per consecutive channel pair, the unit cross product `A_c conj(A_c+1) / |.|`
+//!   of the fundamentals (cos and sin of the phase lag, which wrap without a jump): the lag
+//!   along a flank is the wake's travel over the pores' spacing, which yaw changes.
+//!
+//! A faulty channel ([`super::health`]) marks its features invalid; the kNN leaves them out.
+
+use super::demod::{Demodulator, Phasor, modulus};
+use super::header::{ArrayChannel, array_dim};
+use super::health::{Fault, inspect};
+use crate::config::{ARRAY_MAX_CHANNELS, ARRAY_MAX_FEATURES, WINDOW_LEN};
+use crate::features::field::FIELD_DIM;
+use crate::features::{FeatureError, FeatureSet, extract_with};
+use crate::spectrum::Spectrum;
+
+/// Smallest amplitude ratio the logarithms see (a silent channel's `ln` stays finite).
+const AMPLITUDE_FLOOR: f32 = 1e-6;
+
+/// The scratch of an array window: one spectrum (the lead channel's) and the demodulator's
+/// phasors, about 24 KiB; a firmware keeps it in a static.
+#[derive(Clone, Debug, Default)]
+pub struct ArrayScratch {
+    pub(super) spectrum: Spectrum,
+    pub(super) demod: Demodulator,
+}
+
+impl ArrayScratch {
+    /// Zeroed scratch.
+    pub const fn new() -> Self {
+        ArrayScratch {
+            spectrum: Spectrum::new(),
+            demod: Demodulator::new(),
+        }
+    }
+}
+
+/// The features of one window with which of them are usable, the lead channel and every
+/// channel's fault.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ArrayFeatures {
+    /// `values[..dim]`.
+    pub values: [f32; ARRAY_MAX_FEATURES],
+    /// `valid[j]`: feature j does not depend on a faulty channel.
+    pub valid: [bool; ARRAY_MAX_FEATURES],
+    /// Feature-vector length ([`array_dim`]).
+    pub dim: usize,
+    /// The channel the regime features were read from.
+    pub lead: usize,
+    /// Per channel (`..channels`), why it was left out.
+    pub faults: [Option<Fault>; ARRAY_MAX_CHANNELS],
+    /// Channels of the window.
+    pub channels: usize,
+    /// The lead's passing frequency, at which the channels were demodulated.
+    pub fundamental: f32,
+}
+
+impl ArrayFeatures {
+    /// The usable features.
+    pub fn as_slice(&self) -> &[f32] {
+        &self.values[..self.dim.min(ARRAY_MAX_FEATURES)]
+    }
+}
+
+/// Why a window has no array features.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum ArrayFeatureError {
+    /// The window has another number of channels than the library (or none, or too many).
+    ChannelCount {
+        /// The library's.
+        expected: usize,
+        /// The window's.
+        got: usize,
+    },
+    /// Every channel is faulty.
+    NoHealthyChannel,
+    /// The lead channel has no field features.
+    Lead(FeatureError),
+}
+
+impl core::fmt::Display for ArrayFeatureError {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        match self {
+            ArrayFeatureError::ChannelCount { expected, got } => {
+                write!(f, "window has {got} channels, the array library {expected}")
+            }
+            ArrayFeatureError::NoHealthyChannel => f.write_str("every channel is faulty"),
+            ArrayFeatureError::Lead(_) => f.write_str("no features on the lead channel"),
+        }
+    }
+}
+
+impl core::error::Error for ArrayFeatureError {
+    fn source(&self) -> Option<&(dyn core::error::Error + 'static)> {
+        match self {
+            ArrayFeatureError::Lead(e) => Some(e),
+            _ => None,
+        }
+    }
+}
+
+/// The features of `windows` (one per channel of `channels`, same order).
+pub fn array_features(
+    channels: &[ArrayChannel],
+    windows: &[[f32; WINDOW_LEN]],
+    scratch: &mut ArrayScratch,
+) -> Result<ArrayFeatures, ArrayFeatureError> {
+    let c = channels.len();
+    if windows.len() != c || c == 0 || c > ARRAY_MAX_CHANNELS {
+        return Err(ArrayFeatureError::ChannelCount {
+            expected: c,
+            got: windows.len(),
+        });
+    }
+    let mut means = [0.0f32; ARRAY_MAX_CHANNELS];
+    let mut faults = [None; ARRAY_MAX_CHANNELS];
+    let mut lead: Option<(usize, bool, f32)> = None;
+    for (i, (ch, w)) in channels.iter().zip(windows).enumerate() {
+        let stats = inspect(w, ch.scale);
+        means[i] = stats.mean;
+        faults[i] = stats.fault;
+        if stats.fault.is_some() {
+            continue;
+        }
+        let loudness = stats.std / ch.scale;
+        let better = match lead {
+            None => true,
+            Some((_, velocity, best)) => {
+                (ch.velocity && !velocity) || (ch.velocity == velocity && loudness > best)
+            }
+        };
+        if better {
+            lead = Some((i, ch.velocity, loudness));
+        }
+    }
+    let (lead, _, _) = lead.ok_or(ArrayFeatureError::NoHealthyChannel)?;
+    let extraction = extract_with(&windows[lead], &mut scratch.spectrum, FeatureSet::Field)
+        .map_err(ArrayFeatureError::Lead)?;
+    let mut out = ArrayFeatures {
+        values: [0.0; ARRAY_MAX_FEATURES],
+        valid: [false; ARRAY_MAX_FEATURES],
+        dim: array_dim(c),
+        lead,
+        faults,
+        channels: c,
+        fundamental: extraction.fundamental,
+    };
+    for (j, &x) in extraction
+        .features
+        .as_slice()
+        .iter()
+        .enumerate()
+        .take(FIELD_DIM)
+    {
+        out.values[j] = x;
+        out.valid[j] = true;
+    }
+    scratch.demod.tune(extraction.fundamental);
+    let mut one = [[0.0f32; 2]; ARRAY_MAX_CHANNELS];
+    for (i, (ch, w)) in channels.iter().zip(windows).enumerate() {
+        if faults[i].is_some() {
+            continue;
+        }
+        let (a, b) = scratch.demod.amplitudes(w, means[i]);
+        one[i] = a;
+        out.values[FIELD_DIM + i] = log_ratio(modulus(a), ch.scale);
+        out.values[FIELD_DIM + c + i] = log_ratio(modulus(b), ch.scale);
+        out.valid[FIELD_DIM + i] = true;
+        out.valid[FIELD_DIM + c + i] = true;
+    }
+    for i in 0..c.saturating_sub(1) {
+        if faults[i].is_some() || faults[i + 1].is_some() {
+            continue;
+        }
+        let [re, im] = unit_cross(one[i], one[i + 1]);
+        let j = FIELD_DIM + 2 * c + 2 * i;
+        out.values[j] = re;
+        out.values[j + 1] = im;
+        out.valid[j] = true;
+        out.valid[j + 1] = true;
+    }
+    Ok(out)
+}
+
+fn log_ratio(amplitude: f32, scale: f32) -> f32 {
+    let r = amplitude / scale;
+    libm::logf(if r.is_finite() && r > AMPLITUDE_FLOOR {
+        r
+    } else {
+        AMPLITUDE_FLOOR
+    })
+}
+
+/// `a conj(b) / |a conj(b)|`, or 0 when either is 0.
+fn unit_cross(a: Phasor, b: Phasor) -> Phasor {
+    let z = [a[0] * b[0] + a[1] * b[1], a[1] * b[0] - a[0] * b[1]];
+    let m = modulus(z);
+    if m > 0.0 && m.is_finite() {
+        [z[0] / m, z[1] / m]
+    } else {
+        [0.0, 0.0]
+    }
+}

@@ -1,0 +1,219 @@
+//! What an array library was built for (its channels, in column order, with their scales)
+//! and the rules it answers with (k, when to say `unknown`, how wide its intervals are).
+
+use serde::{Deserialize, Serialize};
+
+use crate::config::{
+    ARRAY_CHANNEL_NAME_LEN, ARRAY_DECIMATION, ARRAY_MAX_CHANNELS, ARRAY_MAX_FEATURES, DT,
+    DT_TOLERANCE, K_MAX, WINDOW_LEN,
+};
+use crate::features::field::FIELD_DIM;
+use crate::label::WakeLabel;
+use crate::library::LibraryError;
+
+/// One channel of the library's array.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct ArrayChannel {
+    /// The channel's name as the simulator and the CSV header write it (`u:0.5:lower`).
+    pub name: heapless::String<ARRAY_CHANNEL_NAME_LEN>,
+    /// A velocity channel (`u:`), else a canal pressure channel (`p:`): the regime features
+    /// are read from a velocity channel when one is healthy.
+    pub velocity: bool,
+    /// The channel's standard deviation for the reference wake (conventions §10): amplitudes
+    /// are measured in it, so channels of different kinds compare, and a dead channel is one
+    /// far below it.
+    pub scale: f32,
+}
+
+/// Which side of the body a wake passes.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[repr(u8)]
+pub enum WakeSide {
+    /// Below the chord line (the lower flank's side).
+    Below = 0,
+    /// Above it.
+    Above = 1,
+}
+
+impl WakeSide {
+    /// `below` or `above`.
+    pub const fn name(self) -> &'static str {
+        match self {
+            WakeSide::Below => "below",
+            WakeSide::Above => "above",
+        }
+    }
+
+    /// Inverse of `self as u8`.
+    pub const fn from_u8(byte: u8) -> Option<Self> {
+        match byte {
+            0 => Some(WakeSide::Below),
+            1 => Some(WakeSide::Above),
+            _ => None,
+        }
+    }
+}
+
+/// What an entry of the table is: the truth the kNN estimates are read from.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ArrayTarget {
+    /// Regime.
+    pub label: WakeLabel,
+    /// Side.
+    pub side: WakeSide,
+    /// Closest-vortex distance h / L.
+    pub h: f32,
+    /// Yaw, degrees.
+    pub yaw_deg: f32,
+    /// `|Gamma|` of a 2S street, `S` of a 2P wake.
+    pub strength: f32,
+}
+
+/// Bytes of one stored [`ArrayTarget`]: label, side, then h, yaw, strength as f32 LE.
+pub const TARGET_BYTES: usize = 14;
+
+impl ArrayTarget {
+    #[cfg(any(test, feature = "std"))]
+    pub(super) fn to_bytes(self) -> [u8; TARGET_BYTES] {
+        let mut b = [0u8; TARGET_BYTES];
+        b[0] = self.label.to_u8();
+        b[1] = self.side as u8;
+        b[2..6].copy_from_slice(&self.h.to_le_bytes());
+        b[6..10].copy_from_slice(&self.yaw_deg.to_le_bytes());
+        b[10..14].copy_from_slice(&self.strength.to_le_bytes());
+        b
+    }
+
+    pub(super) fn from_bytes(b: &[u8]) -> Option<Self> {
+        let f = |i: usize| {
+            let x =
+                f32::from_le_bytes([*b.get(i)?, *b.get(i + 1)?, *b.get(i + 2)?, *b.get(i + 3)?]);
+            x.is_finite().then_some(x)
+        };
+        Some(ArrayTarget {
+            label: WakeLabel::from_u8(*b.first()?)?,
+            side: WakeSide::from_u8(*b.get(1)?)?,
+            h: f(2)?,
+            yaw_deg: f(6)?,
+            strength: f(10)?,
+        })
+    }
+}
+
+/// Feature-vector length for `channels` channels: the lead channel's field set, `ln` of the
+/// fundamental's and the second harmonic's amplitude per channel, and the unit cross
+/// product (2 values) of each consecutive pair's fundamentals.
+pub const fn array_dim(channels: usize) -> usize {
+    FIELD_DIM + 2 * channels + 2 * channels.saturating_sub(1)
+}
+
+const _: () = assert!(array_dim(ARRAY_MAX_CHANNELS) <= ARRAY_MAX_FEATURES);
+
+/// An array library's header.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct ArrayHeader {
+    /// Window length `N` of every channel.
+    pub window_len: u32,
+    /// Sample interval.
+    pub dt: f32,
+    /// Block length of the demodulation ([`ARRAY_DECIMATION`]).
+    pub decimation: u8,
+    /// The channels, in the column order a window gives them.
+    pub channels: heapless::Vec<ArrayChannel, ARRAY_MAX_CHANNELS>,
+    /// Per-feature centre (library mean).
+    pub center: heapless::Vec<f32, ARRAY_MAX_FEATURES>,
+    /// Per-feature distance weight (1/std times the feature group's weight).
+    pub scale: heapless::Vec<f32, ARRAY_MAX_FEATURES>,
+    /// Neighbours consulted.
+    pub k: u8,
+    /// Fewest votes of the winning label for an answer; fewer: `unknown`.
+    pub min_votes: u8,
+    /// Nearest distance beyond which the answer is `unknown`.
+    pub reject_distance: f32,
+    /// Interval widening of h, yaw and strength: the interval is the neighbours' range about
+    /// their median scaled by this (calibrated on validation wakes for 90% coverage).
+    pub widen: [f32; 3],
+}
+
+impl ArrayHeader {
+    /// A header for `channels` with unit scaling, `k` neighbours, no rejection and the raw
+    /// neighbour range as intervals.
+    pub fn new(channels: heapless::Vec<ArrayChannel, ARRAY_MAX_CHANNELS>, k: u8) -> Self {
+        let dim = array_dim(channels.len());
+        let mut center = heapless::Vec::new();
+        let mut scale = heapless::Vec::new();
+        for _ in 0..dim.min(ARRAY_MAX_FEATURES) {
+            let _ = center.push(0.0);
+            let _ = scale.push(1.0);
+        }
+        ArrayHeader {
+            window_len: WINDOW_LEN as u32,
+            dt: DT,
+            decimation: ARRAY_DECIMATION as u8,
+            channels,
+            center,
+            scale,
+            k,
+            min_votes: 1,
+            reject_distance: f32::INFINITY,
+            widen: [1.0; 3],
+        }
+    }
+
+    /// Feature-vector length.
+    pub fn dim(&self) -> usize {
+        array_dim(self.channels.len())
+    }
+
+    /// Whether this header can be used by this build.
+    pub(super) fn check(&self) -> Result<(), LibraryError> {
+        if self.window_len != WINDOW_LEN as u32 {
+            return Err(LibraryError::WindowLenMismatch {
+                expected: WINDOW_LEN as u32,
+                found: self.window_len,
+            });
+        }
+        if self.dt.is_nan() || (self.dt - DT).abs() > DT_TOLERANCE * DT {
+            return Err(LibraryError::DtMismatch {
+                expected: DT,
+                found: self.dt,
+            });
+        }
+        let dim = self.dim();
+        let channels_ok = !self.channels.is_empty()
+            && self
+                .channels
+                .iter()
+                .all(|c| c.scale.is_finite() && c.scale > 0.0 && !c.name.is_empty());
+        let scaling_ok = self.center.len() == dim
+            && self.scale.len() == dim
+            && self.center.iter().all(|c| c.is_finite())
+            && self.scale.iter().all(|s| s.is_finite() && *s > 0.0);
+        let rules_ok = self.decimation as usize == ARRAY_DECIMATION
+            && (1..=K_MAX).contains(&(self.k as usize))
+            && (1..=self.k).contains(&self.min_votes)
+            && self.reject_distance > 0.0
+            && self.widen.iter().all(|w| w.is_finite() && *w >= 0.0);
+        if !channels_ok {
+            return Err(LibraryError::Inconsistent(
+                "array channels missing or unscaled",
+            ));
+        }
+        if !scaling_ok {
+            return Err(LibraryError::Inconsistent(
+                "array scaling does not match the channels",
+            ));
+        }
+        if !rules_ok {
+            return Err(LibraryError::Inconsistent(
+                "array k, votes, rejection or widening out of range",
+            ));
+        }
+        Ok(())
+    }
+
+    /// The index of the channel named `name`.
+    pub fn channel_index(&self, name: &str) -> Option<usize> {
+        self.channels.iter().position(|c| c.name.as_str() == name)
+    }
+}

@@ -1,0 +1,39 @@
+//! Array mode: a window of C channels of a lateral line (up to
+//! [`ARRAY_MAX_CHANNELS`](crate::config::ARRAY_MAX_CHANNELS)) to a regime label or `unknown`,
+//! with the wake's side, distance h, yaw and strength, each with a nominal 90% interval.
+//!
+//! One concept per file, each importing only those before it:
+//! - [`health`]: dead, stuck (non-finite) and saturated channels, named and left out;
+//! - [`demod`]: every channel's fundamental and second harmonic on decimated blocks;
+//! - [`header`]: the channels a library was built for, its rules, and an entry's truth;
+//! - [`table`]: the library file (format version [`ARRAY_FORMAT_VERSION`], the single-sensor
+//!   frame), validated once and read in place;
+//! - [`features`]: the array feature vector (the lead channel's field features, per-channel
+//!   amplitudes, cross-channel phase lags);
+//! - [`knn`]: the nearest entries over the features the window has;
+//! - [`estimate`]: median and widened range of the neighbours' values;
+//! - [`classify`](mod@classify): the vote, `unknown`, and the estimates.
+//!
+//! The single-sensor path ([`crate::classify`]) is unchanged: an array library is a different
+//! format version, so neither reader takes the other's file.
+
+pub mod classify;
+pub mod demod;
+pub mod estimate;
+pub mod features;
+pub mod header;
+pub mod health;
+pub mod knn;
+pub mod table;
+
+pub use classify::{ArrayClassification, classify_array, decide};
+pub use estimate::Estimate;
+pub use features::{ArrayFeatureError, ArrayFeatures, ArrayScratch, array_features};
+pub use header::{ArrayChannel, ArrayHeader, ArrayTarget, TARGET_BYTES, WakeSide, array_dim};
+pub use health::Fault;
+#[cfg(any(test, feature = "std"))]
+pub use table::encode_array;
+pub use table::{ARRAY_FORMAT_VERSION, ArrayTable};
+
+#[cfg(test)]
+mod tests;

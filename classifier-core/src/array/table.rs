@@ -1,0 +1,181 @@
+//! The array library file: the single-sensor frame (magic, version, length, CRC-32; see
+//! [`crate::library`]) with format version [`ARRAY_FORMAT_VERSION`] around
+//! `postcard(ArrayPayload { header: ArrayHeader, entries: u32,
+//!                          features: bytes (entry-major f32 LE, dim per entry),
+//!                          targets: bytes (TARGET_BYTES per entry) })`.
+//! Decoding validates everything once and borrows the bytes (read in place from flash).
+
+use serde::Deserialize;
+#[cfg(any(test, feature = "std"))]
+use serde::Serialize;
+
+use super::header::{ArrayHeader, ArrayTarget, TARGET_BYTES};
+use crate::library::{LibraryError, checked_frame_of};
+
+/// The format version of array libraries (single-sensor libraries are
+/// [`crate::library::FORMAT_VERSION`]).
+pub const ARRAY_FORMAT_VERSION: u8 = 4;
+
+#[derive(Deserialize)]
+struct PayloadRef<'a> {
+    header: ArrayHeader,
+    entries: u32,
+    #[serde(borrow)]
+    features: &'a [u8],
+    #[serde(borrow)]
+    targets: &'a [u8],
+}
+
+/// A validated array library, borrowing its file's bytes.
+#[derive(Clone, Debug)]
+pub struct ArrayTable<'a> {
+    header: ArrayHeader,
+    len: usize,
+    features: &'a [u8],
+    targets: &'a [u8],
+}
+
+impl<'a> ArrayTable<'a> {
+    /// Checks and reads an array library file.
+    pub fn decode(bytes: &'a [u8]) -> Result<Self, LibraryError> {
+        let payload = checked_frame_of(bytes, ARRAY_FORMAT_VERSION)?;
+        let p: PayloadRef<'a> =
+            postcard::from_bytes(payload).map_err(|_| LibraryError::Malformed)?;
+        p.header.check()?;
+        let len = p.entries as usize;
+        let dim = p.header.dim();
+        if len == 0 {
+            return Err(LibraryError::Inconsistent("array library has no entries"));
+        }
+        if len.checked_mul(dim * 4) != Some(p.features.len()) {
+            return Err(LibraryError::Inconsistent(
+                "feature array length differs from entries x dim",
+            ));
+        }
+        if len.checked_mul(TARGET_BYTES) != Some(p.targets.len()) {
+            return Err(LibraryError::Inconsistent(
+                "target array length differs from entries",
+            ));
+        }
+        if let Some(index) = p
+            .features
+            .chunks_exact(4)
+            .position(|b| !f32::from_le_bytes([b[0], b[1], b[2], b[3]]).is_finite())
+        {
+            return Err(LibraryError::NonFiniteFeature { index });
+        }
+        if let Some(index) = p
+            .targets
+            .chunks_exact(TARGET_BYTES)
+            .position(|b| ArrayTarget::from_bytes(b).is_none())
+        {
+            return Err(LibraryError::InvalidLabel {
+                index,
+                byte: p.targets[index * TARGET_BYTES],
+            });
+        }
+        Ok(ArrayTable {
+            header: p.header,
+            len,
+            features: p.features,
+            targets: p.targets,
+        })
+    }
+
+    /// The header.
+    pub fn header(&self) -> &ArrayHeader {
+        &self.header
+    }
+
+    /// Entries.
+    pub fn len(&self) -> usize {
+        self.len
+    }
+
+    /// Always false (a decoded table has entries).
+    pub fn is_empty(&self) -> bool {
+        self.len == 0
+    }
+
+    /// The stored features of entry `i`, as little-endian bytes (`4 * dim`).
+    pub(super) fn row_bytes(&self, i: usize) -> &'a [u8] {
+        let n = self.header.dim() * 4;
+        self.features.get(i * n..(i + 1) * n).unwrap_or(&[])
+    }
+
+    /// Feature `j` of entry `i` (0 outside the table).
+    pub fn feature(&self, i: usize, j: usize) -> f32 {
+        let row = self.row_bytes(i);
+        match row.get(4 * j..4 * j + 4) {
+            Some(b) => f32::from_le_bytes([b[0], b[1], b[2], b[3]]),
+            None => 0.0,
+        }
+    }
+
+    /// The truth of entry `i` (validated at decoding; `None` outside the table).
+    pub fn target(&self, i: usize) -> Option<ArrayTarget> {
+        self.targets
+            .get(i * TARGET_BYTES..(i + 1) * TARGET_BYTES)
+            .and_then(ArrayTarget::from_bytes)
+    }
+}
+
+#[cfg(any(test, feature = "std"))]
+#[derive(Serialize)]
+struct PayloadOut<'a> {
+    header: &'a ArrayHeader,
+    entries: u32,
+    features: serde_bytes_like::Bytes<'a>,
+    targets: serde_bytes_like::Bytes<'a>,
+}
+
+#[cfg(any(test, feature = "std"))]
+mod serde_bytes_like {
+    use serde::ser::SerializeSeq;
+
+    /// A byte sequence written as postcard `bytes` (varint length, raw bytes), the form
+    /// `&[u8]` is read back in.
+    pub(super) struct Bytes<'a>(pub(super) &'a [u8]);
+
+    impl serde::Serialize for Bytes<'_> {
+        fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+            let mut seq = s.serialize_seq(Some(self.0.len()))?;
+            for b in self.0 {
+                seq.serialize_element(b)?;
+            }
+            seq.end()
+        }
+    }
+}
+
+/// Encodes an array library: `features` entry-major (`header.dim()` per entry), one target
+/// per entry. The result is checked by decoding it, so what is written is what is read.
+#[cfg(any(test, feature = "std"))]
+pub fn encode_array(
+    header: &ArrayHeader,
+    features: &[f32],
+    targets: &[ArrayTarget],
+) -> Result<Vec<u8>, LibraryError> {
+    let feature_bytes: Vec<u8> = features.iter().flat_map(|x| x.to_le_bytes()).collect();
+    let target_bytes: Vec<u8> = targets.iter().flat_map(|t| t.to_bytes()).collect();
+    let payload = PayloadOut {
+        header,
+        entries: u32::try_from(targets.len())
+            .map_err(|_| LibraryError::Inconsistent("too many entries"))?,
+        features: serde_bytes_like::Bytes(&feature_bytes),
+        targets: serde_bytes_like::Bytes(&target_bytes),
+    };
+    // Header (< 1 KiB: 10 names, 2 x 48 floats), 4 varints and the two byte arrays.
+    let mut buf = vec![0u8; feature_bytes.len() + target_bytes.len() + 4096];
+    let body = postcard::to_slice(&payload, &mut buf).map_err(|_| LibraryError::Malformed)?;
+    let len = u32::try_from(body.len()).map_err(|_| LibraryError::Malformed)?;
+    let mut out = Vec::with_capacity(body.len() + 13);
+    out.extend_from_slice(&crate::library::MAGIC);
+    out.push(ARRAY_FORMAT_VERSION);
+    out.extend_from_slice(&len.to_le_bytes());
+    out.extend_from_slice(body);
+    let crc = crate::library::CRC.checksum(&out);
+    out.extend_from_slice(&crc.to_le_bytes());
+    ArrayTable::decode(&out)?;
+    Ok(out)
+}
