@@ -12,6 +12,7 @@
 //!    entries learned on a larger pool (prototypes), and what `build-library` makes (build).
 //! 5. [`evaluation`]: accuracy of a library on test wakes it never saw (the model, and its
 //!    rendering as text).
+//! 5. [`array`]: the lateral-line classifier's library and evaluation (its own seeds).
 //! 6. [`report`]: the figures of `sim-publisher report`.
 //!
 //! The studies that chose features, weights and thresholds are in `sim-study/studies/`
@@ -29,5 +30,7 @@ pub mod validation;
 pub mod library;
 
 pub mod evaluation;
+
+pub mod array;
 
 pub mod report;

@@ -19,7 +19,7 @@ use super::header::{ArrayChannel, array_dim};
 use super::health::{Fault, inspect};
 use crate::config::{ARRAY_MAX_CHANNELS, ARRAY_MAX_FEATURES, WINDOW_LEN};
 use crate::features::field::FIELD_DIM;
-use crate::features::{FeatureError, FeatureSet, extract_with};
+use crate::features::{FeatureError, FeatureSet, extract_with, fundamental};
 use crate::spectrum::Spectrum;
 
 /// Smallest amplitude ratio the logarithms see (a silent channel's `ln` stays finite).
@@ -142,8 +142,14 @@ pub fn array_features(
         }
     }
     let (lead, _, _) = lead.ok_or(ArrayFeatureError::NoHealthyChannel)?;
-    let extraction = extract_with(&windows[lead], &mut scratch.spectrum, FeatureSet::Field)
-        .map_err(ArrayFeatureError::Lead)?;
+    // A far wake under the noise floor can fail the lead's Gaussian fit; its spectrum still
+    // gives the passing frequency, and the cross-channel features are still there.
+    let extraction = match extract_with(&windows[lead], &mut scratch.spectrum, FeatureSet::Field) {
+        Ok(e) => Some(e),
+        Err(FeatureError::Fit(_)) => None,
+        Err(e) => return Err(ArrayFeatureError::Lead(e)),
+    };
+    let f0 = extraction.map_or_else(|| fundamental(&scratch.spectrum), |e| e.fundamental);
     let mut out = ArrayFeatures {
         values: [0.0; ARRAY_MAX_FEATURES],
         valid: [false; ARRAY_MAX_FEATURES],
@@ -151,19 +157,15 @@ pub fn array_features(
         lead,
         faults,
         channels: c,
-        fundamental: extraction.fundamental,
+        fundamental: f0,
     };
-    for (j, &x) in extraction
-        .features
-        .as_slice()
-        .iter()
-        .enumerate()
-        .take(FIELD_DIM)
-    {
-        out.values[j] = x;
-        out.valid[j] = true;
+    if let Some(e) = extraction {
+        for (j, &x) in e.features.as_slice().iter().enumerate().take(FIELD_DIM) {
+            out.values[j] = x;
+            out.valid[j] = true;
+        }
     }
-    scratch.demod.tune(extraction.fundamental);
+    scratch.demod.tune(f0);
     let mut one = [[0.0f32; 2]; ARRAY_MAX_CHANNELS];
     for (i, (ch, w)) in channels.iter().zip(windows).enumerate() {
         if faults[i].is_some() {

@@ -1,0 +1,270 @@
+//! The array library: entries are the array envelope's draws as drawn (their features and
+//! truth), standardized per feature with a weight per feature group; then the `unknown`
+//! rule (fewest votes, largest nearest distance) and the interval widths are calibrated on
+//! validation wakes, so the test wakes of [`super::evaluate`] judge choices made elsewhere.
+
+use classifier_core::array::{
+    ArrayChannel, ArrayFeatures, ArrayHeader, ArrayTable, ArrayTarget, decide, encode_array,
+};
+use classifier_core::config::{ARRAY_MAX_CHANNELS, K_MAX};
+use classifier_core::features::field::FIELD_DIM;
+use classifier_core::library::LibraryError;
+use sim_physics::array::ChannelList;
+use sim_physics::signal::SensorConfig;
+
+use super::wakes::{ArrayStudyError, ArrayWake, features, library_channels, simulate};
+use crate::progress::Progress;
+
+/// What to build.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ArrayLibraryConfig {
+    /// Library draws per label.
+    pub per_regime: usize,
+    /// Validation draws per label.
+    pub validation_per_regime: usize,
+    /// Seed of the library draws.
+    pub seed: u64,
+    /// Seed of the validation draws.
+    pub validation_seed: u64,
+    /// Neighbours.
+    pub k: u8,
+    /// Distance weights of the regime (field), amplitude and phase feature groups.
+    pub weights: [f32; 3],
+    /// Accuracy of answered validation wakes the `unknown` rule must reach.
+    pub answered_accuracy: f64,
+    /// Coverage the intervals are widened to on validation wakes.
+    pub coverage: f64,
+}
+
+impl Default for ArrayLibraryConfig {
+    fn default() -> Self {
+        ArrayLibraryConfig {
+            per_regime: 600,
+            validation_per_regime: 150,
+            seed: super::seeds::LIBRARY,
+            validation_seed: super::seeds::VALIDATION,
+            k: 11,
+            weights: [3.0, 1.0, 0.5],
+            answered_accuracy: 0.98,
+            coverage: 0.90,
+        }
+    }
+}
+
+/// The library file and what its calibration saw on the validation wakes.
+#[derive(Clone, Debug)]
+pub struct BuiltArray {
+    /// The encoded library.
+    pub bytes: Vec<u8>,
+    /// Entries.
+    pub entries: usize,
+    /// Validation wakes with features.
+    pub validation: usize,
+    /// Of them answered, and right among the answered.
+    pub answered: usize,
+    /// Right among the answered.
+    pub right: usize,
+}
+
+/// Builds and calibrates the array library of `list`.
+pub fn build_array_library(
+    config: &SensorConfig,
+    list: &ChannelList,
+    cfg: &ArrayLibraryConfig,
+    progress: &Progress,
+) -> Result<BuiltArray, ArrayStudyError> {
+    let channels = library_channels(config, list)?;
+    let wakes = simulate(config, list, cfg.per_regime, cfg.seed, progress)?;
+    let (feats, targets) = entries(&channels, &wakes);
+    let mut header = ArrayHeader::new(channels.clone(), cfg.k.clamp(1, K_MAX as u8));
+    standardize(&mut header, &feats, cfg.weights);
+    let library = |h: &ArrayHeader| {
+        encode_array(h, &feats, &targets).map_err(|e| ArrayStudyError::Channels(library_error(e)))
+    };
+    let draft = library(&header)?;
+    let validation = simulate(
+        config,
+        list,
+        cfg.validation_per_regime,
+        cfg.validation_seed,
+        progress,
+    )?;
+    let vfeats: Vec<(ArrayFeatures, ArrayTarget)> = features(&channels, &validation)
+        .into_iter()
+        .zip(&validation)
+        .filter_map(|(f, w)| f.ok().map(|f| (f, w.target)))
+        .collect();
+    let table =
+        ArrayTable::decode(&draft).map_err(|e| ArrayStudyError::Channels(library_error(e)))?;
+    calibrate(&mut header, &table, &vfeats, cfg);
+    let table =
+        ArrayTable::decode(&draft).map_err(|e| ArrayStudyError::Channels(library_error(e)))?;
+    let (answered, right) = score_rule(&header, &table, &vfeats);
+    Ok(BuiltArray {
+        bytes: library(&header)?,
+        entries: targets.len(),
+        validation: vfeats.len(),
+        answered,
+        right,
+    })
+}
+
+fn library_error(e: LibraryError) -> String {
+    format!("array library not encodable: {e}")
+}
+
+/// Entry-major features and truths of the wakes with every feature.
+pub fn entries(
+    channels: &heapless::Vec<ArrayChannel, ARRAY_MAX_CHANNELS>,
+    wakes: &[ArrayWake],
+) -> (Vec<f32>, Vec<ArrayTarget>) {
+    let mut feats = Vec::new();
+    let mut targets = Vec::new();
+    for (f, w) in features(channels, wakes).into_iter().zip(wakes) {
+        // Entries carry every feature (a wake whose lead fit failed is a query, not an entry).
+        if let Ok(f) = f.as_ref().map_err(|_| ()).and_then(|f| {
+            if f.valid[..f.dim].iter().all(|v| *v) {
+                Ok(f)
+            } else {
+                Err(())
+            }
+        }) {
+            feats.extend_from_slice(f.as_slice());
+            targets.push(w.target);
+        }
+    }
+    (feats, targets)
+}
+
+/// Centre = mean, scale = group weight / std per feature.
+fn standardize(header: &mut ArrayHeader, feats: &[f32], weights: [f32; 3]) {
+    let dim = header.dim();
+    let c = header.channels.len();
+    let n = (feats.len() / dim.max(1)).max(1);
+    for j in 0..dim {
+        let col = feats.chunks_exact(dim).map(|r| r[j] as f64);
+        let mean = col.clone().sum::<f64>() / n as f64;
+        let var = col.map(|x| (x - mean) * (x - mean)).sum::<f64>() / n as f64;
+        let std = var.sqrt();
+        let w = if j < FIELD_DIM {
+            weights[0]
+        } else if j < FIELD_DIM + 2 * c {
+            weights[1]
+        } else {
+            weights[2]
+        };
+        header.center[j] = mean as f32;
+        header.scale[j] = if std > 1e-12 && std.is_finite() {
+            (w as f64 / std) as f32
+        } else {
+            1.0
+        };
+    }
+}
+
+/// Answered and right among them, on `wakes`, with `header`'s rule.
+fn score_rule(
+    header: &ArrayHeader,
+    table: &ArrayTable<'_>,
+    wakes: &[(ArrayFeatures, ArrayTarget)],
+) -> (usize, usize) {
+    let mut answered = 0;
+    let mut right = 0;
+    for (f, t) in wakes {
+        let r = decide(table, *f);
+        if r.votes >= header.min_votes && r.distance <= header.reject_distance {
+            answered += 1;
+            right += usize::from(r.voted == t.label);
+        }
+    }
+    (answered, right)
+}
+
+/// Chooses `min_votes` and `reject_distance` (the most answers whose accuracy reaches
+/// `cfg.answered_accuracy`, else the most accurate rule) and the widening of each interval
+/// (the `cfg.coverage` quantile of the factor each right answer needs to cover its truth).
+fn calibrate(
+    header: &mut ArrayHeader,
+    table: &ArrayTable<'_>,
+    wakes: &[(ArrayFeatures, ArrayTarget)],
+    cfg: &ArrayLibraryConfig,
+) {
+    let decided: Vec<_> = wakes.iter().map(|(f, t)| (decide(table, *f), *t)).collect();
+    let k = header.k;
+    let mut distances: Vec<f32> = decided.iter().map(|(r, _)| r.distance).collect();
+    distances.sort_by(f32::total_cmp);
+    let quantile = |q: f64| {
+        let i = ((distances.len() as f64 - 1.0) * q).round() as usize;
+        distances.get(i).copied().unwrap_or(f32::INFINITY)
+    };
+    let radii = [0.8, 0.9, 0.95, 0.97, 0.98, 0.99, 0.995, 1.0].map(quantile);
+    let mut best: Option<(bool, usize, f64, u8, f32)> = None;
+    for votes in k.div_ceil(2)..=k {
+        for &radius in radii.iter().chain([f32::INFINITY].iter()) {
+            let (mut answered, mut right) = (0usize, 0usize);
+            for (r, t) in &decided {
+                if r.votes >= votes && r.distance <= radius {
+                    answered += 1;
+                    right += usize::from(r.voted == t.label);
+                }
+            }
+            let accuracy = crate::statistics::ratio(right, answered);
+            let ok = accuracy >= cfg.answered_accuracy;
+            let key = (ok, if ok { answered } else { 0 }, accuracy, votes, radius);
+            let better = match best {
+                None => true,
+                Some((bok, bans, bacc, _, _)) => {
+                    (ok, key.1) > (bok, bans) || ((ok, key.1) == (bok, bans) && accuracy > bacc)
+                }
+            };
+            if better {
+                best = Some(key);
+            }
+        }
+    }
+    if let Some((_, _, _, votes, radius)) = best {
+        header.min_votes = votes;
+        header.reject_distance = radius;
+    }
+    // Widening: the factor that makes [med - w (med - min), med + w (max - med)] reach the
+    // truth, per right answer; its coverage quantile.
+    let mut needs: [Vec<f64>; 3] = [Vec::new(), Vec::new(), Vec::new()];
+    for (r, t) in &decided {
+        let answered = r.votes >= header.min_votes && r.distance <= header.reject_distance;
+        if !answered || r.voted != t.label {
+            continue;
+        }
+        for (need, (e, truth)) in
+            needs
+                .iter_mut()
+                .zip([(r.h, t.h), (r.yaw, t.yaw_deg), (r.strength, t.strength)])
+        {
+            let (med, lo, hi) = (e.value as f64, e.lo as f64, e.hi as f64);
+            let truth = truth as f64;
+            let w = if truth >= med {
+                if truth == med {
+                    0.0
+                } else if hi > med {
+                    (truth - med) / (hi - med)
+                } else {
+                    f64::INFINITY
+                }
+            } else if lo < med {
+                (med - truth) / (med - lo)
+            } else {
+                f64::INFINITY
+            };
+            need.push(w);
+        }
+    }
+    for (slot, mut need) in header.widen.iter_mut().zip(needs) {
+        need.sort_by(f64::total_cmp);
+        let i = ((need.len() as f64 - 1.0) * cfg.coverage).ceil() as usize;
+        let w = need.get(i).copied().unwrap_or(1.0);
+        *slot = if w.is_finite() {
+            w.min(100.0) as f32
+        } else {
+            100.0
+        };
+    }
+}
