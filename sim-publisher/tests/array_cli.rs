@@ -118,7 +118,7 @@ fn dataset_array_envelope_writes_channels_and_geometry() {
 }
 
 #[test]
-fn array_libraries_take_one_velocity_channel_and_evaluate_refuses_array() {
+fn array_libraries_take_one_velocity_channel_evaluated_on_that_channel() {
     let dir = tempfile::tempdir().unwrap();
     let lib = dir.path().join("a.lib");
     let l = lib.to_str().unwrap();
@@ -149,7 +149,90 @@ fn array_libraries_take_one_velocity_channel_and_evaluate_refuses_array() {
             1
         );
     }
-    let out = run(&["evaluate", "--envelope", "array"]);
+    // evaluate --envelope array with a single-sensor library evaluates it on its channel (the
+    // baseline), which it must be told.
+    let out = run(&[
+        "evaluate",
+        "--envelope",
+        "array",
+        "--library",
+        l,
+        "--tests",
+        "10",
+        "--quiet",
+    ]);
     assert_eq!(out.status.code(), Some(2));
-    assert!(String::from_utf8_lossy(&out.stderr).contains("not yet"));
+    assert_eq!(
+        String::from_utf8_lossy(&out.stderr)
+            .trim_end()
+            .lines()
+            .count(),
+        1
+    );
+    let table = stdout(&[
+        "evaluate",
+        "--envelope",
+        "array",
+        "--library",
+        l,
+        "--channels",
+        "u:0.5:upper",
+        "--tests",
+        "10",
+        "--quiet",
+    ]);
+    assert!(
+        table.starts_with("array envelope, 10 test wakes"),
+        "{table}"
+    );
+}
+
+/// `build-library --mode array` writes an array library (format version 4) that
+/// `evaluate --envelope array --library` reads; a single-sensor reader refuses it.
+#[test]
+fn array_mode_libraries_build_and_evaluate() {
+    let dir = tempfile::tempdir().unwrap();
+    let lib = dir.path().join("ll.lib");
+    let l = lib.to_str().unwrap();
+    stdout(&[
+        "build-library",
+        "--mode",
+        "array",
+        "--per-regime",
+        "8",
+        "--out",
+        l,
+        "--quiet",
+    ]);
+    let bytes = std::fs::read(&lib).unwrap();
+    assert_eq!(&bytes[..5], b"LLWK\x04");
+    let table = classifier_core::array::ArrayTable::decode(&bytes).unwrap();
+    assert_eq!(table.header().channels.len(), 10);
+    assert!(classifier_core::library::Table::decode(&bytes).is_err());
+    let json = stdout(&[
+        "evaluate",
+        "--envelope",
+        "array",
+        "--library",
+        l,
+        "--tests",
+        "10",
+        "--json",
+        "--quiet",
+    ]);
+    let v: serde_json::Value = serde_json::from_str(&json).unwrap();
+    assert_eq!(v["wakes"], 10);
+    assert!(v["answered"].as_u64().unwrap() <= 10);
+    let out = run(&[
+        "build-library",
+        "--mode",
+        "array",
+        "--channels",
+        "u:0.5:lower,u:0.1:lower,u:0.2:lower,u:0.3:lower,u:0.4:lower,u:0.6:lower,u:0.7:lower,u:0.8:lower,u:0.9:lower,u:0.5:upper,u:0.2:upper",
+        "--per-regime",
+        "8",
+        "--out",
+        l,
+    ]);
+    assert_eq!(out.status.code(), Some(2), "11 channels are refused");
 }

@@ -12,12 +12,14 @@
 //!   amplitudes, cross-channel phase lags);
 //! - [`knn`]: the nearest entries over the features the window has;
 //! - [`estimate`]: median and widened range of the neighbours' values;
-//! - [`classify`](mod@classify): the vote, `unknown`, and the estimates.
+//! - [`classify`](mod@classify): the vote, `unknown`, and the estimates;
+//! - [`default`]: the committed library of the default lateral line.
 //!
 //! The single-sensor path ([`crate::classify`]) is unchanged: an array library is a different
 //! format version, so neither reader takes the other's file.
 
 pub mod classify;
+pub mod default;
 pub mod demod;
 pub mod estimate;
 pub mod features;

@@ -1,10 +1,11 @@
 //! `build-library --envelope array --channels u:X:SIDE`: a single-sensor library drawn from the
-//! array envelope (conventions §10), the baseline an array classifier is measured against.
+//! array envelope (conventions §10), the baseline an array classifier is measured against;
+//! `build-library --mode array` and `evaluate --envelope array`: the array classifier's.
 //!
 //! Each array draw (side, yaw, h up to 1 L, the noise floor) is simulated for the one velocity
 //! channel, features are extracted as the classifier does, and the entries are assembled as
-//! drawn (k = 3, never learned). Lists of several channels are refused: array libraries, whose
-//! entries carry features of many channels, are not built yet.
+//! drawn (k = 3, never learned). Lists of several channels are refused there: they are
+//! `--mode array`'s.
 
 use pipeline::cli::BadArgument;
 use sim_physics::array::envelope::{ArrayDraw, array_draws};
@@ -16,8 +17,13 @@ use sim_study::library::build::BuiltLibrary;
 use sim_study::library::entries::Entries;
 use sim_study::samples::sample::{Failure, Sample, to_window};
 
+use classifier_core::array::ArrayTable;
 use classifier_core::features::{FeatureSet, extract};
 use rayon::prelude::*;
+use sim_study::array::build::{ArrayLibraryConfig, build_array_library};
+use sim_study::array::evaluate::{render, summarize};
+use sim_study::array::wakes::simulate;
+use sim_study::progress::Progress;
 
 /// Parses `--channels` for a library: exactly one velocity channel.
 pub fn single_channel(text: Option<&str>) -> anyhow::Result<ChannelList> {
@@ -28,7 +34,7 @@ pub fn single_channel(text: Option<&str>) -> anyhow::Result<ChannelList> {
     match list.channels.as_slice() {
         [Channel::Velocity { .. }] => Ok(list),
         _ => Err(BadArgument(format!(
-            "--channels {text}: array libraries: not yet (one velocity channel u:X:SIDE only)"
+            "--channels {text}: one velocity channel u:X:SIDE (several: build-library --mode array)"
         )))?,
     }
 }
@@ -101,4 +107,180 @@ fn sample(
         noise: d.draw.noise,
         extraction,
     }
+}
+
+/// `build-library --mode array`: the array library of `channels` (default lateral-line),
+/// calibrated on the array study's validation wakes.
+pub fn build_array(
+    channels: Option<&str>,
+    per_regime: usize,
+    seed: u64,
+    out_file: pipeline::output::AtomicFile,
+    out: &std::path::Path,
+    quiet: bool,
+) -> anyhow::Result<()> {
+    use anyhow::Context as _;
+    let list = array_channels(channels)?;
+    let cfg = ArrayLibraryConfig {
+        per_regime,
+        validation_per_regime: (per_regime / 4).max(20),
+        seed,
+        ..ArrayLibraryConfig::default()
+    };
+    let built = build_array_library(
+        &SensorConfig::default(),
+        &list,
+        &cfg,
+        &Progress::shown(!quiet),
+    )?;
+    let writing = || format!("writing {}", out.display());
+    std::fs::write(out_file.staging_path(), &built.bytes).with_context(writing)?;
+    out_file.commit().with_context(writing)?;
+    eprintln!(
+        "wrote {} ({} entries, {} channels, {} bytes); validation: {} of {} answered, {} right",
+        out.display(),
+        built.entries,
+        list.len(),
+        built.bytes.len(),
+        built.answered,
+        built.validation,
+        built.right
+    );
+    Ok(())
+}
+
+/// `--channels` of an array library: any list of at most 10 (default lateral-line).
+fn array_channels(text: Option<&str>) -> anyhow::Result<ChannelList> {
+    let list = ChannelList::parse(text.unwrap_or(sim_physics::array::channel::LATERAL_LINE_NAME))
+        .map_err(|e| BadArgument(format!("--channels: {e}")))?;
+    pipeline::cli::require(
+        list.len() <= classifier_core::config::ARRAY_MAX_CHANNELS,
+        || {
+            format!(
+                "--channels: {} channels, an array library holds at most {}",
+                list.len(),
+                classifier_core::config::ARRAY_MAX_CHANNELS
+            )
+        },
+    )?;
+    Ok(list)
+}
+
+/// What `evaluate --envelope array` was asked.
+pub struct EvaluateArgs<'a> {
+    /// The library (default: the committed array library).
+    pub library: Option<&'a std::path::Path>,
+    /// A single-sensor library's channel.
+    pub channels: Option<&'a str>,
+    /// Test wakes (a multiple of 5).
+    pub tests: usize,
+    /// Test seed (default: the array study's).
+    pub test_seed: Option<u64>,
+    /// JSON summary instead of the table.
+    pub json: bool,
+    /// No progress bars.
+    pub quiet: bool,
+}
+
+/// `evaluate --envelope array`: an array library on the array study's test wakes, with the
+/// committed field library on `u:0.5:lower` of the same wakes as the baseline; or a
+/// single-sensor library on its one channel.
+pub fn evaluate(args: &EvaluateArgs<'_>) -> anyhow::Result<()> {
+    use anyhow::Context as _;
+    let bytes = match args.library {
+        Some(path) => {
+            std::fs::read(path).with_context(|| format!("reading --library {}", path.display()))?
+        }
+        None => classifier_core::array::default::LATERAL_LINE.to_vec(),
+    };
+    let progress = Progress::shown(!args.quiet);
+    let per_regime = args.tests.div_ceil(5);
+    let seed = args.test_seed.unwrap_or(sim_study::array::seeds::TEST);
+    let config = SensorConfig::default();
+    if bytes.get(4) == Some(&classifier_core::library::FORMAT_VERSION) {
+        return evaluate_single(&bytes, args, per_regime, seed, &progress);
+    }
+    pipeline::cli::require(args.channels.is_none(), || {
+        "--channels: an array library names its own channels".into()
+    })?;
+    let table = ArrayTable::decode(&bytes).map_err(|e| BadArgument(format!("--library: {e}")))?;
+    let names: Vec<&str> = table
+        .header()
+        .channels
+        .iter()
+        .map(|c| c.name.as_str())
+        .collect();
+    let list = ChannelList::parse(&names.join(","))?;
+    let wakes = simulate(&config, &list, per_regime, seed, &progress)?;
+    let field = classifier_core::default_library::field()?;
+    let baseline = list.names.iter().position(|n| n == "u:0.5:lower");
+    let outcomes =
+        sim_study::array::evaluate::evaluate(&table, &wakes, baseline.map(|c| (&field, c)), true);
+    if args.json {
+        println!(
+            "{}",
+            serde_json::to_string_pretty(&summary_json(&summarize(&outcomes)))?
+        );
+    } else {
+        print!("{}", render(&outcomes, "field u:0.5:lower %"));
+    }
+    Ok(())
+}
+
+fn evaluate_single(
+    bytes: &[u8],
+    args: &EvaluateArgs<'_>,
+    per_regime: usize,
+    seed: u64,
+    progress: &Progress,
+) -> anyhow::Result<()> {
+    let table = classifier_core::library::Table::decode(bytes)
+        .map_err(|e| BadArgument(format!("--library: {e}")))?;
+    let list = single_channel(args.channels)?;
+    let wakes = simulate(&SensorConfig::default(), &list, per_regime, seed, progress)?;
+    let outcomes: Vec<_> = wakes
+        .par_iter()
+        .map(|w| {
+            let answer = classifier_core::classify::classify_window(&table, &w.windows[0], 0)
+                .ok()
+                .and_then(|c| c.answer());
+            sim_study::array::evaluate::WakeOutcome {
+                target: w.target,
+                snr_db: w.snr_db,
+                array: None,
+                dead: None,
+                baseline: answer,
+            }
+        })
+        .collect();
+    let s = summarize(&outcomes);
+    if args.json {
+        println!("{}", serde_json::to_string_pretty(&summary_json(&s))?);
+    } else {
+        print!("{}", render(&outcomes, &format!("{} %", list.names[0])));
+    }
+    Ok(())
+}
+
+fn summary_json(s: &sim_study::array::evaluate::ArraySummary) -> serde_json::Value {
+    serde_json::json!({
+        "wakes": s.wakes,
+        "answered": s.answered,
+        "right": s.right,
+        "far_wakes": s.far.0,
+        "far_answered": s.far.1,
+        "loud_wakes": s.loud.0,
+        "loud_right": s.loud.1,
+        "side_right": s.side_right,
+        "h_error_median": s.h_error.0,
+        "h_error_p90": s.h_error.1,
+        "yaw_error_median_deg": s.yaw_error,
+        "strength_rel_error_median": s.strength_error,
+        "coverage_h": s.coverage[0],
+        "coverage_yaw": s.coverage[1],
+        "coverage_strength": s.coverage[2],
+        "dead_wakes": s.dead.0,
+        "dead_right": s.dead.1,
+        "baseline_right": s.baseline_right,
+    })
 }

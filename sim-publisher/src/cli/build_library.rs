@@ -2,6 +2,7 @@
 //!
 //! ```text
 //! sim-publisher build-library --per-regime N --seed S --mode paper|enhanced --out FILE [--csv FILE]
+//! sim-publisher build-library --mode array [--channels LIST] --per-regime N --out FILE
 //! ```
 //! The committed default libraries in `classifier-core/data/` are each made by one such command
 //! (see `sim_study::library::build::DEFAULT_LIBRARIES` and docs/results.md).
@@ -28,9 +29,9 @@ pub struct Args {
     /// grows with N^2.
     #[arg(long, value_parser = pipeline::cli::range::int_in(super::limits::PER_REGIME.0, super::limits::PER_REGIME.1))]
     per_regime: usize,
-    /// Protocol seed.
-    #[arg(long, default_value_t = seeds::LIBRARY)]
-    seed: u64,
+    /// Protocol seed (default: 2017, the committed libraries'; 3017 with --mode array).
+    #[arg(long)]
+    seed: Option<u64>,
     /// Feature set.
     #[arg(long, value_enum, default_value = "paper")]
     mode: Mode,
@@ -38,7 +39,8 @@ pub struct Args {
     /// velocity channel on the array envelope's wakes, entries as drawn).
     #[arg(long, value_enum, default_value = "paper")]
     envelope: super::evaluate::EnvelopeArg,
-    /// With --envelope array: the one velocity channel u:X:SIDE the library is made for.
+    /// With --envelope array: the one velocity channel u:X:SIDE the library is made for; with
+    /// --mode array: the array's channels (default lateral-line, at most 10).
     #[arg(long)]
     channels: Option<String>,
     /// Library file to write; a previous file is replaced only once the new one is complete.
@@ -61,17 +63,29 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         .as_deref()
         .map(|csv| AtomicFile::create("--csv", csv))
         .transpose()?;
+    if args.mode == Mode::Array {
+        pipeline::cli::require(args.csv.is_none(), || "--csv: not for --mode array".into())?;
+        return super::array_library::build_array(
+            args.channels.as_deref(),
+            args.per_regime,
+            args.seed.unwrap_or(sim_study::array::seeds::LIBRARY),
+            out_file,
+            &args.out,
+            args.quiet,
+        );
+    }
+    let seed = args.seed.unwrap_or(seeds::LIBRARY);
     let set = args.mode.feature_set();
     let built = if args.envelope == super::evaluate::EnvelopeArg::Array {
         let list = super::array_library::single_channel(args.channels.as_deref())?;
-        super::array_library::build(&list, args.per_regime, args.seed, set)?
+        super::array_library::build(&list, args.per_regime, seed, set)?
     } else {
         pipeline::cli::require(args.channels.is_none(), || {
             "--channels needs --envelope array".into()
         })?;
         let model =
             SensorModel::new(&SensorConfig::default()).context("building the sensor model")?;
-        let spec = BuildSpec::new(args.envelope.into(), args.per_regime, args.seed, set);
+        let spec = BuildSpec::new(args.envelope.into(), args.per_regime, seed, set);
         build(&model, &spec, &Progress::shown(!args.quiet))?
     };
     let bytes = built.library.encode()?;

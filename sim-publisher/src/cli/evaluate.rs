@@ -28,6 +28,10 @@ pub enum Mode {
     Enhanced,
     /// classifier-core's field feature set: weighted, quantized, with rejection.
     Field,
+    /// The lateral-line array classifier (classifier-core's `array`: the lead channel's field
+    /// features and cross-channel amplitudes and phases); `build-library` with the array
+    /// envelope's draws and --channels (default lateral-line).
+    Array,
 }
 
 impl Mode {
@@ -36,7 +40,7 @@ impl Mode {
         match self {
             Mode::Paper => FeatureSet::Paper,
             Mode::Enhanced => FeatureSet::Enhanced,
-            Mode::Field => FeatureSet::Field,
+            Mode::Field | Mode::Array => FeatureSet::Field,
         }
     }
 
@@ -45,7 +49,7 @@ impl Mode {
         match self {
             Mode::Paper => vec![25, 50, 75, 100, 130],
             Mode::Enhanced => vec![50, 130, 250, 500, 1000],
-            Mode::Field => vec![250, 500, 1000, 2000],
+            Mode::Field | Mode::Array => vec![250, 500, 1000, 2000],
         }
     }
 }
@@ -58,7 +62,7 @@ pub enum EnvelopeArg {
     /// The field envelope (h in [0.1, 0.5] L, wider strengths, 15-30 dB sensor noise).
     Field,
     /// The array envelope (either side, yaw in [-20, 20] degrees, h in [0.1, 1] L, a 10-40 dB
-    /// noise floor; with --channels): dataset and build-library only so far.
+    /// noise floor; with --channels).
     Array,
 }
 
@@ -120,6 +124,14 @@ pub struct Args {
     /// else 0).
     #[arg(long = "non-wakes", value_parser = pipeline::cli::range::int_in(limits::NON_WAKES.0, limits::NON_WAKES.1))]
     non_wakes: Option<usize>,
+    /// With --envelope array: the library to evaluate (default: the committed array library),
+    /// an array library or a single-sensor library (evaluated on the one channel of
+    /// --channels: the baseline).
+    #[arg(long)]
+    library: Option<std::path::PathBuf>,
+    /// With --envelope array and a single-sensor --library: its channel u:X:SIDE.
+    #[arg(long)]
+    channels: Option<String>,
     /// Print one JSON document instead of the text tables.
     #[arg(long)]
     json: bool,
@@ -167,11 +179,23 @@ pub fn with_test_envelope(
 }
 
 pub fn run(args: Args) -> anyhow::Result<()> {
+    if args.envelope == EnvelopeArg::Array {
+        return super::array_library::evaluate(&super::array_library::EvaluateArgs {
+            library: args.library.as_deref(),
+            channels: args.channels.as_deref(),
+            tests: args.tests,
+            test_seed: args.test_seed,
+            json: args.json,
+            quiet: args.quiet,
+        });
+    }
     pipeline::cli::require(
-        args.envelope != EnvelopeArg::Array && args.test_envelope != Some(EnvelopeArg::Array),
+        args.test_envelope != Some(EnvelopeArg::Array)
+            && args.mode != Mode::Array
+            && args.library.is_none()
+            && args.channels.is_none(),
         || {
-            "evaluate --envelope array: array libraries: not yet (build-library --envelope array \
-            --channels u:X:SIDE writes the single-channel baseline)"
+            "--test-envelope array, --mode array, --library and --channels need --envelope array"
                 .into()
         },
     )?;

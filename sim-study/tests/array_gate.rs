@@ -1,0 +1,59 @@
+//! Gate of the committed lateral-line array library (classifier-core/data/array/lateral_line.lib: a folder of its own, so the firmware tests, which run every single-sensor library of data/, do not take it)
+//! on the array study's TEST seed (never the library's or the validation seed it was
+//! calibrated on): 40 wakes per label (200), simulated once and reused for every check.
+//!
+//! The thresholds guard what the library measured on 1000 test wakes (docs/results.md,
+//! "Array classifier"), with room for 200 wakes' sampling error; they are below the issue's
+//! goals, which this library does not reach. In particular: a wrong answer is rarer than an
+//! unknown, the baseline is the field library on u:0.5:lower of the same wakes, and one dead
+//! channel never makes a window fail.
+
+use classifier_core::array::default::lateral_line;
+use sim_physics::array::ChannelList;
+use sim_physics::signal::SensorConfig;
+use sim_study::array::evaluate::{evaluate, summarize};
+use sim_study::array::seeds;
+use sim_study::array::wakes::simulate;
+use sim_study::progress::Progress;
+use sim_study::statistics::wilson_interval;
+
+#[test]
+fn committed_array_library_on_test_wakes() {
+    let table = lateral_line().unwrap();
+    let names: Vec<&str> = table
+        .header()
+        .channels
+        .iter()
+        .map(|c| c.name.as_str())
+        .collect();
+    let list = ChannelList::parse(&names.join(",")).unwrap();
+    assert_eq!(list.len(), 10);
+    let wakes = simulate(
+        &SensorConfig::default(),
+        &list,
+        40,
+        seeds::TEST,
+        &Progress::shown(false),
+    )
+    .unwrap();
+    let field = classifier_core::default_library::field().unwrap();
+    let baseline = list.names.iter().position(|n| n == "u:0.5:lower").unwrap();
+    let outcomes = evaluate(&table, &wakes, Some((&field, baseline)), true);
+    let s = summarize(&outcomes);
+    eprintln!("{s:?}");
+    assert_eq!(s.wakes, 200);
+    // Of the answered, right: measured 100% of 82 on 1000 wakes. A Wilson upper bound below
+    // 90% here would mean the rule answers wrongly far more often than it did.
+    assert!(s.answered >= 4, "{s:?}");
+    assert!(wilson_interval(s.right, s.answered).hi >= 0.9, "{s:?}");
+    // Side right on the answered: measured 98.8%.
+    assert!(s.side_right as f64 >= 0.85 * s.right as f64, "{s:?}");
+    // h: measured median 0.034 L.
+    assert!(s.h_error.0 <= 0.07, "{s:?}");
+    // One channel dead (channel id mod 10 zeroed): every window still classified, answered
+    // and right about as often as intact (measured 9.6% vs 8.2% right of all).
+    assert_eq!(s.dead.0, 200);
+    assert!(s.dead.1 + 10 >= s.right / 2, "{s:?}");
+    // The baseline runs on the same wakes (measured 34.6% right of all).
+    assert!(s.baseline_right >= 40, "{s:?}");
+}
