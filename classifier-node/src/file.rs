@@ -45,7 +45,12 @@ pub struct Args {
     /// One JSON object per line instead of text.
     #[arg(long)]
     json: bool,
-    /// CSV files with header `t,u`, at most 1 MiB each (a window is 4096 rows).
+    /// Multi-channel CSVs (`t,<channel>,...`, from `sim-publisher signal --channels`) against
+    /// an array library (--library, default: the embedded lateral-line library).
+    #[arg(long)]
+    array: bool,
+    /// CSV files with header `t,u`, at most 1 MiB each (a window is 4096 rows); with --array,
+    /// `t,<channel>,...`, at most 4 MiB.
     #[arg(required = true)]
     files: Vec<PathBuf>,
 }
@@ -58,6 +63,9 @@ fn parse_sensor_x(s: &str) -> Result<f32, String> {
 }
 
 pub fn run(args: Args) -> anyhow::Result<()> {
+    if args.array {
+        return crate::array_file::run(args.library.as_deref(), args.json, &args.files);
+    }
     let engine = Engine::load(args.library.as_deref(), args.feature_set)?;
     let table = engine.table();
     check_sensor_position(&table, args.sensor_x)?;

@@ -1,10 +1,12 @@
 //! `classifier`: the host-side classifier node.
 //!
-//! - `classifier file [--library L] [--json] FILE...` classifies CSV windows offline.
+//! - `classifier file [--library L] [--json] FILE...` classifies CSV windows offline
+//!   (`--array`: multi-channel windows of a lateral line).
 //! - `classifier run [--library L] [--hop H]` subscribes to the live sample stream over iceoryx2.
 
 use clap::{Parser, Subcommand};
 
+mod array_file;
 mod assembler;
 mod engine;
 mod file;
