@@ -9,36 +9,16 @@
 //! channel never makes a window fail.
 
 use classifier_core::array::default::lateral_line;
-use sim_physics::array::ChannelList;
-use sim_physics::signal::SensorConfig;
-use sim_study::array::evaluate::{evaluate, summarize};
+use sim_study::array::evaluate::{on_test_wakes, summarize};
 use sim_study::array::seeds;
-use sim_study::array::wakes::simulate;
 use sim_study::progress::Progress;
 use sim_study::statistics::wilson_interval;
 
 #[test]
 fn committed_array_library_on_test_wakes() {
     let table = lateral_line().unwrap();
-    let names: Vec<&str> = table
-        .header()
-        .channels
-        .iter()
-        .map(|c| c.name.as_str())
-        .collect();
-    let list = ChannelList::parse(&names.join(",")).unwrap();
-    assert_eq!(list.len(), 10);
-    let wakes = simulate(
-        &SensorConfig::default(),
-        &list,
-        40,
-        seeds::TEST,
-        &Progress::shown(false),
-    )
-    .unwrap();
-    let field = classifier_core::default_library::field().unwrap();
-    let baseline = list.names.iter().position(|n| n == "u:0.5:lower").unwrap();
-    let outcomes = evaluate(&table, &wakes, Some((&field, baseline)), true);
+    assert_eq!(table.header().channels.len(), 10);
+    let outcomes = on_test_wakes(&table, 40, seeds::TEST, &Progress::shown(false)).unwrap();
     let s = summarize(&outcomes);
     eprintln!("{s:?}");
     assert_eq!(s.wakes, 200);

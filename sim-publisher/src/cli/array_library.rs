@@ -196,7 +196,6 @@ pub fn evaluate(args: &EvaluateArgs<'_>) -> anyhow::Result<()> {
     let progress = Progress::shown(!args.quiet);
     let per_regime = args.tests.div_ceil(5);
     let seed = args.test_seed.unwrap_or(sim_study::array::seeds::TEST);
-    let config = SensorConfig::default();
     if bytes.get(4) == Some(&classifier_core::library::FORMAT_VERSION) {
         return evaluate_single(&bytes, args, per_regime, seed, &progress);
     }
@@ -204,18 +203,7 @@ pub fn evaluate(args: &EvaluateArgs<'_>) -> anyhow::Result<()> {
         "--channels: an array library names its own channels".into()
     })?;
     let table = ArrayTable::decode(&bytes).map_err(|e| BadArgument(format!("--library: {e}")))?;
-    let names: Vec<&str> = table
-        .header()
-        .channels
-        .iter()
-        .map(|c| c.name.as_str())
-        .collect();
-    let list = ChannelList::parse(&names.join(","))?;
-    let wakes = simulate(&config, &list, per_regime, seed, &progress)?;
-    let field = classifier_core::default_library::field()?;
-    let baseline = list.names.iter().position(|n| n == "u:0.5:lower");
-    let outcomes =
-        sim_study::array::evaluate::evaluate(&table, &wakes, baseline.map(|c| (&field, c)), true);
+    let outcomes = sim_study::array::evaluate::on_test_wakes(&table, per_regime, seed, &progress)?;
     if args.json {
         println!(
             "{}",

@@ -286,3 +286,28 @@ pub fn render(outcomes: &[WakeOutcome], baseline_name: &str) -> String {
     }
     out
 }
+
+/// `table` on `per_regime` wakes per label of `seed`, simulated for its own channels, with
+/// the committed field library on `u:0.5:lower` as the baseline when the list has it, and one
+/// channel dead per wake.
+pub fn on_test_wakes(
+    table: &ArrayTable<'_>,
+    per_regime: usize,
+    seed: u64,
+    progress: &crate::progress::Progress,
+) -> Result<Vec<WakeOutcome>, super::wakes::ArrayStudyError> {
+    let names: Vec<&str> = table
+        .header()
+        .channels
+        .iter()
+        .map(|c| c.name.as_str())
+        .collect();
+    let list = sim_physics::array::ChannelList::parse(&names.join(","))
+        .map_err(|e| super::wakes::ArrayStudyError::Channels(e.to_string()))?;
+    let config = sim_physics::signal::SensorConfig::default();
+    let wakes = super::wakes::simulate(&config, &list, per_regime, seed, progress)?;
+    let field = classifier_core::default_library::field()
+        .map_err(|e| super::wakes::ArrayStudyError::Channels(e.to_string()))?;
+    let baseline = list.names.iter().position(|n| n == "u:0.5:lower");
+    Ok(evaluate(table, &wakes, baseline.map(|c| (&field, c)), true))
+}
