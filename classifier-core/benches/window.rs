@@ -6,6 +6,9 @@
 //! peaks at f = 0.87 with harmonics, plus noise), which is what the fit sees in practice; the
 //! library has 130 entries (the paper's largest) and 1000 (a larger study).
 //!
+//! The group `field window vs lateral-line window` times one array window of the default lateral
+//! line (10 channels, the shipped array library) beside the shipped field library's window.
+//!
 //! Run: `cargo bench -p classifier-core --bench window`.
 
 use std::hint::black_box;
@@ -120,6 +123,29 @@ fn bench(c: &mut Criterion) {
             |b| b.iter(|| classify_window(&table, black_box(&w), 0).unwrap()),
         );
     }
+    // The cost goal: a lateral-line window (10 channels, the shipped array library)
+    // against the single-sensor field window, side by side in one group.
+    let mut g = c.benchmark_group("field window vs lateral-line window");
+    let field = classifier_core::default_library::field().unwrap();
+    g.bench_function("field (shipped library)", |b| {
+        b.iter(|| classify_window(&field, black_box(&w), 0).unwrap())
+    });
+    let array = classifier_core::array::default::lateral_line().unwrap();
+    let channels: Vec<[f32; WINDOW_LEN]> = (0..array.header().channels.len())
+        .map(|c| {
+            let shift = 7 * c;
+            let gain = 1.0 / (1.0 + c as f32);
+            core::array::from_fn(|i| gain * w[(i + shift) % WINDOW_LEN])
+        })
+        .collect();
+    let mut scratch = Box::new(classifier_core::array::ArrayScratch::new());
+    g.bench_function("lateral line (10 channels, shipped array library)", |b| {
+        b.iter(|| {
+            classifier_core::array::classify_array(&array, black_box(&channels), &mut scratch)
+                .unwrap()
+        })
+    });
+    g.finish();
 }
 
 criterion_group!(benches, bench);
