@@ -2,7 +2,7 @@
 //! array envelope's draws (conventions §10) and evaluated on test wakes it never saw, beside
 //! the single-sensor field library on the same wakes.
 //!
-//! Files, each importing only those before it: [`wakes`] (draws simulated, clean and noisy,
+//! Files, each importing only those before it: [`seeds`] (its own seeds), [`wakes`] (draws simulated, clean and noisy,
 //! with their matched-filter SNR and array features), [`build`] (the library: standardized
 //! features, then `unknown` rules and interval widths calibrated on validation wakes) and
 //! [`evaluate`] (accuracy, localization and coverage with Wilson intervals and bins, and its
@@ -10,17 +10,8 @@
 
 pub mod build;
 pub mod evaluate;
+pub mod seeds;
 pub mod wakes;
-
-/// Seeds of the array study, apart from every family of [`crate::seeds`].
-pub mod seeds {
-    /// The array library's draws (the committed default library).
-    pub const LIBRARY: u64 = 3_017;
-    /// The validation wakes the `unknown` rules and interval widths are calibrated on.
-    pub const VALIDATION: u64 = 3_555;
-    /// The test wakes of `evaluate --envelope array` and of the gate test.
-    pub const TEST: u64 = 3_901;
-}
 
 #[cfg(test)]
 mod tests {

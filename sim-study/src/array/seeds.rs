@@ -1,0 +1,8 @@
+//! Seeds of the array study, apart from every family of [`crate::seeds`].
+
+/// The array library's draws (the committed default library).
+pub const LIBRARY: u64 = 3_017;
+/// The validation wakes the `unknown` rules and interval widths are calibrated on.
+pub const VALIDATION: u64 = 3_555;
+/// The test wakes of `evaluate --envelope array` and of the gate test.
+pub const TEST: u64 = 3_901;
