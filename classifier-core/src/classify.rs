@@ -24,11 +24,16 @@
 //! wake the library knows; so is a window whose amplitude is steadier over the window
 //! ([`Extraction::envelope_variation`]) than the header's `min_envelope_variation` of the class
 //! it was voted (a 2P wake's pairs keep moving while they pass; a chirp voted O1 has one
-//! amplitude throughout). Either way the classification is marked [`Classification::rejected`]
-//! and its answer ([`Classification::answer`]) is `None` (`unknown`).
+//! amplitude throughout); so is a window that is periodic but no street
+//! ([`periodicity::is_periodic_non_street`]: a tone without a 2nd or 3rd harmonic above the
+//! noise, or a harmonic series whose harmonics are out of the phase a street locks them to;
+//! field libraries only, since the other sets measure no harmonics; the phase test only for a
+//! library of the mid-chord sensor). Whichever rule it is, the classification is marked
+//! [`Classification::rejected`] and its answer ([`Classification::answer`]) is `None`
+//! (`unknown`).
 
 use crate::config::WINDOW_LEN;
-use crate::features::{Extraction, FeatureError, FeatureSet, extract, extract_with};
+use crate::features::{Extraction, FeatureError, FeatureSet, extract, extract_with, periodicity};
 use crate::knn::{KnnError, nearest, vote};
 use crate::label::{VoteClass, WakeLabel};
 use crate::library::{LibraryHeader, SENSOR_X_TOLERANCE, StreetRule, Table};
@@ -245,7 +250,11 @@ fn is_rejected(
         .get(class as usize)
         .copied()
         .unwrap_or(0.0);
-    nearest_distance > header.reject_distance || extraction.envelope_variation < steadiest
+    let street_phases =
+        (header.sensor_x - periodicity::STREET_PHASE_SENSOR_X).abs() <= SENSOR_X_TOLERANCE;
+    nearest_distance > header.reject_distance
+        || extraction.envelope_variation < steadiest
+        || periodicity::is_periodic_non_street(&extraction.harmonics, street_phases)
 }
 
 /// Extracts the table's feature set from `window` and classifies it: [`classify_window_with`]
@@ -294,6 +303,7 @@ mod tests {
             sign_statistic: sign,
             fundamental: v[0],
             envelope_variation: 0.5,
+            harmonics: Default::default(),
         }
     }
 

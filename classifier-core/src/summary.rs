@@ -113,6 +113,7 @@ mod tests {
                 sign_statistic: -0.5,
                 fundamental: 0.87,
                 envelope_variation: 0.1,
+                harmonics: Default::default(),
             },
             rejected: false,
         }

@@ -94,10 +94,28 @@ fn report(set: FeatureSet) -> String {
             match extract(w, set) {
                 Ok(e) => {
                     let c = classify(&table, &e, 3).unwrap();
+                    // The harmonics only where they are measured (zeros elsewhere).
+                    let h = e.harmonics;
+                    let harmonics = match set {
+                        FeatureSet::Field => format!(
+                            " harmonics={}",
+                            bits(&[
+                                h.line_fraction,
+                                h.fundamental_fraction,
+                                h.snr[0],
+                                h.snr[1],
+                                h.phase[0][0],
+                                h.phase[0][1],
+                                h.phase[1][0],
+                                h.phase[1][1],
+                            ])
+                        ),
+                        FeatureSet::Paper | FeatureSet::Enhanced => String::new(),
+                    };
                     writeln!(
                         s,
                         "{set} {i} label={} votes={} nearest={} dist={} fit={} sign={} features={} \
-                         envelope={} rejected={}",
+                         envelope={}{harmonics} rejected={}",
                         c.label,
                         c.votes,
                         c.nearest_index,

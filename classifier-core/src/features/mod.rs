@@ -8,6 +8,7 @@
 pub mod enhanced;
 pub mod field;
 mod moments;
+pub mod periodicity;
 
 pub(crate) use moments::moments_about;
 pub use moments::{Moments, moments, sign_statistic};
@@ -162,6 +163,9 @@ pub struct Extraction {
     /// How much the amplitude changes over the window ([`field::envelope_variation`]; field set
     /// only, 0 for the others): the field library's rejection rule reads it.
     pub envelope_variation: f32,
+    /// The fundamental's 2nd and 3rd harmonics ([`periodicity::harmonics`]; field set only,
+    /// zeros for the others): the field library's periodic-input rule reads them.
+    pub harmonics: periodicity::Harmonics,
 }
 
 /// Why a window yields no features.
@@ -258,12 +262,20 @@ fn from_parts(
             stats, spectrum, &fit, noise, envelope,
         )),
     };
+    let fundamental = fundamental(spectrum);
+    let harmonics = match set {
+        FeatureSet::Field => {
+            periodicity::harmonics(window, spectrum, fundamental, noise, stats.std * stats.std)
+        }
+        FeatureSet::Paper | FeatureSet::Enhanced => periodicity::Harmonics::default(),
+    };
     Ok(Extraction {
         features,
         fit,
         sign_statistic: stats.skewness,
-        fundamental: fundamental(spectrum),
+        fundamental,
         envelope_variation: envelope.variation,
+        harmonics,
     })
 }
 

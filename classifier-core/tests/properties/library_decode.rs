@@ -197,6 +197,7 @@ fn check_table(table: &Table<'_>) {
                 fundamental: sign,
                 // Steady, varying, no envelope and NaN: the envelope gate must not misbehave.
                 envelope_variation: sign,
+                harmonics: Default::default(),
             };
             for k in [0, 1, K_MAX] {
                 match classify(table, &ex, k) {

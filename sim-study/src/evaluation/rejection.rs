@@ -57,14 +57,14 @@ pub struct RejectionStudy {
 }
 
 /// An input's distance for the ROC over the rejection distance: its nearest-neighbour distance,
-/// or infinity when it is unknown at any distance (no features, or an amplitude steadier than
-/// the envelope threshold of its class).
+/// or infinity when it is unknown at any distance (no features, or rejected by a rule other
+/// than the distance: an amplitude steadier than the envelope threshold of its class, or a
+/// periodic input that is no street).
 fn roc_distance(table: &Table<'_>, c: Option<&Classification>) -> f32 {
     let Some(c) = c else {
         return f32::INFINITY;
     };
-    let steadiest = table.header().min_envelope_variation[c.class as usize];
-    if c.extraction.envelope_variation < steadiest {
+    if c.rejected && c.nearest_distance <= table.header().reject_distance {
         f32::INFINITY
     } else {
         c.nearest_distance

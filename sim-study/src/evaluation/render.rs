@@ -283,7 +283,7 @@ impl Display for RejectionStudy {
         };
         writeln!(
             f,
-            "unknown (nearest distance > {:.3}{gate}): test wakes {}/{} = {:.1}%; non-wake inputs {}/{} = {:.1}%",
+            "unknown (nearest distance > {:.3}{gate}, or periodic but no street): test wakes {}/{} = {:.1}%; non-wake inputs {}/{} = {:.1}%",
             self.reject_distance,
             self.wakes_rejected,
             self.wakes,

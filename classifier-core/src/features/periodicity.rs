@@ -1,0 +1,334 @@
+//! What a window's first three harmonics say about whether it is a street at all: the
+//! statistics the field library's periodic-input rule reads ([`crate::classify`], "Unknown").
+//!
+//! Physics: a point-vortex street passing the sensor is periodic, and its harmonics are locked
+//! to each other. Its U' is a train of peaks of one shape (the near row's vortices passing,
+//! the far row's half a period later), so the phase of the n-th harmonic relative to n times
+//! the fundamental's, `psi_n = arg C_n - n arg C_1`, is fixed by the geometry (the body and the
+//! sensor's position on it), not by when the window starts; a vK and an rvK street differ by
+//! pi in `psi_2` (all harmonics change sign), not at all in `psi_3`. Its second harmonic is
+//! also never missing: the n-th harmonic of a row at distance d from the sensor decays like
+//! `exp(-2 pi n d / L)`, about 8% of the fundamental at the field envelope's farthest h. A pure
+//! tone has no harmonic above the noise, and a harmonic series of independent sources (a pump,
+//! the body's own vibration) has harmonics of any phase.
+//!
+//! How: the fundamental's frequency is refined between bins from the rectangular spectrum's
+//! two tallest bins at [`crate::features::fundamental`] (a Dirichlet kernel's neighbour ratio),
+//! then the window (mean removed) is summed in blocks of [`BLOCK`] samples (the band below
+//! 12.5 U/c keeps its signal-to-noise ratio; the block sum's droop is corrected where
+//! amplitudes are compared), Hann-weighted, and three Goertzel recursions give the complex
+//! amplitudes `C_1, C_2, C_3` at the fundamental and its harmonics, referred to the window's
+//! centre. No allocation, no panics, finite outputs; about 30 instructions per block.
+
+use crate::config::{DT, WINDOW_LEN};
+use crate::spectrum::Spectrum;
+
+/// Samples summed into one block before the harmonics are measured.
+pub const BLOCK: usize = 4;
+
+/// Blocks per window.
+const BLOCKS: usize = WINDOW_LEN / BLOCK;
+
+const _: () = assert!(BLOCKS * BLOCK == WINDOW_LEN && BLOCKS > 2);
+
+/// Sum of the Hann weights `1/2 - cos(2 pi (j + 1/2) / BLOCKS) / 2` over the blocks.
+const HANN_SUM: f32 = BLOCKS as f32 / 2.0;
+
+/// Sum of their squares (3/8 per block).
+const HANN_SQUARES: f32 = BLOCKS as f32 * 3.0 / 8.0;
+
+/// Harmonics measured: the fundamental, the 2nd and the 3rd.
+const ORDERS: usize = 3;
+
+/// What the harmonics of one window are.
+#[derive(Clone, Copy, Debug, Default, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct Harmonics {
+    /// Power in the fundamental and its 2nd and 3rd harmonics over the window's variance with
+    /// the white noise removed: about 1 for a tone or a harmonic series, less for a street
+    /// close to the sensor (more harmonics) or a 2P wake (its pairs move, its lines spread).
+    pub line_fraction: f32,
+    /// The fundamental's share alone, on the same scale.
+    pub fundamental_fraction: f32,
+    /// Amplitude of the 2nd and the 3rd harmonic over the standard deviation white noise of the
+    /// window's level gives the estimate: below ~4 the line may be noise alone.
+    pub snr: [f32; 2],
+    /// `(cos, sin)` of `psi_2` and `psi_3` (see the module docs); `(0, 0)` where a harmonic has
+    /// no amplitude.
+    pub phase: [[f32; 2]; 2],
+}
+
+/// The harmonics of `window` (mean `mean`, rectangular amplitude spectrum `spectrum`) at the
+/// passing frequency `fundamental` (U/c), with white noise of variance `noise` per sample and a
+/// variance of `variance`. All zero when there is no fundamental to measure at.
+pub fn harmonics(
+    window: &[f32; WINDOW_LEN],
+    spectrum: &Spectrum,
+    fundamental: f32,
+    noise: f32,
+    variance: f32,
+) -> Harmonics {
+    let Some(f1) = refined_frequency(spectrum, fundamental) else {
+        return Harmonics::default();
+    };
+    let c = amplitudes(window, spectrum.mean(), f1);
+    let mag = c.map(|(re, im)| libm::sqrtf(re * re + im * im));
+    // Noise: each block sums BLOCK samples of variance `noise`; the real part of a Hann-weighted
+    // sum of them has half the weighted variance.
+    let noise_level = libm::sqrtf(0.5 * HANN_SQUARES * BLOCK as f32 * noise);
+    let snr = |m: f32| finite(m / noise_level);
+    // A line of amplitude A reads |C_n| = A D(n f1) BLOCK HANN_SUM / 2 (D: the block sum's
+    // droop); its power is A^2 / 2.
+    let signal = (variance - noise).max(f32::MIN_POSITIVE);
+    let mut power = [0.0f32; ORDERS];
+    for (n, p) in power.iter_mut().enumerate() {
+        let a = 2.0 * mag[n] / (block_droop((n + 1) as f32 * f1) * BLOCK as f32 * HANN_SUM);
+        *p = finite(0.5 * a * a / signal);
+    }
+    let unit = |n: usize| {
+        if mag[n] > 0.0 {
+            (c[n].0 / mag[n], c[n].1 / mag[n])
+        } else {
+            (0.0, 0.0)
+        }
+    };
+    let u1 = unit(0);
+    let conj1 = (u1.0, -u1.1);
+    let conj2 = mul(conj1, conj1);
+    let psi2 = mul(unit(1), conj2);
+    let psi3 = mul(unit(2), mul(conj2, conj1));
+    Harmonics {
+        line_fraction: power[0] + power[1] + power[2],
+        fundamental_fraction: power[0],
+        snr: [snr(mag[1]), snr(mag[2])],
+        phase: [
+            [finite(psi2.0), finite(psi2.1)],
+            [finite(psi3.0), finite(psi3.1)],
+        ],
+    }
+}
+
+fn finite(x: f32) -> f32 {
+    if x.is_finite() { x } else { 0.0 }
+}
+
+fn mul(a: (f32, f32), b: (f32, f32)) -> (f32, f32) {
+    (a.0 * b.0 - a.1 * b.1, a.0 * b.1 + a.1 * b.0)
+}
+
+/// The frequency of the line at `fundamental` between bins: for a line of frequency
+/// `(k + delta) df` the rectangular spectrum's bins `k` and `k + 1` stand in the ratio
+/// `(1 - delta) : delta`. `None` without a bin on either side.
+fn refined_frequency(spectrum: &Spectrum, fundamental: f32) -> Option<f32> {
+    let df = spectrum.df();
+    let centre = fundamental / df;
+    if !(centre.is_finite() && centre >= 1.0) {
+        return None;
+    }
+    let k = libm::roundf(centre) as usize;
+    let amp = spectrum.amplitudes();
+    let (&left, &peak, &right) = (amp.get(k - 1)?, amp.get(k)?, amp.get(k + 1)?);
+    let delta = if right > left {
+        right / (peak + right)
+    } else {
+        -left / (peak + left)
+    };
+    let f = (k as f32 + finite(delta)) * df;
+    (f > 0.0).then_some(f)
+}
+
+/// Gain of a sum of [`BLOCK`] consecutive samples at frequency `f`, relative to `BLOCK`.
+fn block_droop(f: f32) -> f32 {
+    let x = core::f32::consts::PI * f * DT;
+    let d = libm::sinf(BLOCK as f32 * x) / (BLOCK as f32 * libm::sinf(x));
+    if d.is_finite() && d > 0.0 { d } else { 1.0 }
+}
+
+/// `C_n`, n = 1..3: the Hann-weighted block sums of `window - mean` at `n f1`, each referred to
+/// the window's centre (Goertzel recursions, one pass).
+fn amplitudes(window: &[f32; WINDOW_LEN], mean: f32, f1: f32) -> [(f32, f32); ORDERS] {
+    let step = 2.0 * core::f32::consts::PI * f1 * (BLOCK as f32 * DT);
+    let coeff: [f32; ORDERS] = core::array::from_fn(|n| 2.0 * libm::cosf((n + 1) as f32 * step));
+    // The Hann weight's cosine, advanced by rotation: cos and sin of 2 pi (j + 1/2) / BLOCKS.
+    let turn = 2.0 * core::f32::consts::PI / BLOCKS as f32;
+    let (rot_c, rot_s) = (libm::cosf(turn), libm::sinf(turn));
+    let (mut hc, mut hs) = (libm::cosf(0.5 * turn), libm::sinf(0.5 * turn));
+    let offset = BLOCK as f32 * mean;
+    let mut s1 = [0.0f32; ORDERS];
+    let mut s2 = [0.0f32; ORDERS];
+    for block in window.chunks_exact(BLOCK) {
+        let mut sum = 0.0f32;
+        for &x in block {
+            sum += x;
+        }
+        let y = (0.5 - 0.5 * hc) * (sum - offset);
+        (hc, hs) = (hc * rot_c - hs * rot_s, hs * rot_c + hc * rot_s);
+        for n in 0..ORDERS {
+            let s = y + coeff[n] * s1[n] - s2[n];
+            s2[n] = s1[n];
+            s1[n] = s;
+        }
+    }
+    // After the last block, s1 - e^{-i theta} s2 = e^{i theta (M - 1)} sum_j y_j e^{-i theta j};
+    // the centre lies at block (M - 1) / 2, so C = e^{-i theta (M - 1) / 2} (s1 - e^{-i theta} s2).
+    core::array::from_fn(|n| {
+        let theta = (n + 1) as f32 * step;
+        let (c, s) = (libm::cosf(theta), libm::sinf(theta));
+        let tail = (s1[n] - c * s2[n], s * s2[n]);
+        let half = 0.5 * (BLOCKS - 1) as f32 * theta;
+        mul(tail, (libm::cosf(half), -libm::sinf(half)))
+    })
+}
+
+/// Share of the window's power in its fundamental above which a window without a 2nd or 3rd
+/// harmonic above the noise is a tone (chosen on the validation seeds, sim-study
+/// `studies/periodic_reject.rs`; docs/results.md, Answering `unknown`).
+pub const TONE_FRACTION: f32 = 0.97;
+
+/// Signal-to-noise ratio ([`Harmonics::snr`]) below which a harmonic counts as absent, and
+/// from which on its phase is tested: one threshold, so no harmonic falls between the tests.
+pub const HARMONIC_SNR: f32 = 4.5;
+
+/// Share of the power in the three lines above which a window is tested for the street's
+/// phases: a harmonic series. Less periodic windows (2P wakes, streets close to the sensor)
+/// are left to the library.
+pub const SERIES_FRACTION: f32 = 0.97;
+
+/// `psi_2` (mod pi) and `psi_3` of a 2S street seen from the mid-chord sensor: the medians of
+/// the validation streets (1% to 99%: 0.35 to 0.44 and 0.07 to 1.06, the wider spread where
+/// the 3rd harmonic is weak).
+pub const STREET_PHASE: [f32; 2] = [0.40, 0.52];
+
+/// The sensor position (x/c) [`STREET_PHASE`] was measured at; elsewhere the body turns the
+/// harmonics' phases by other angles and the phase test is off.
+pub const STREET_PHASE_SENSOR_X: f32 = 0.5;
+
+/// How far (radians) `psi_2` and `psi_3` may stray from [`STREET_PHASE`] with no noise; a
+/// harmonic of signal-to-noise ratio `snr` may stray [`PHASE_NOISE`]` / snr` further (its
+/// phase error has a standard deviation of about `1 / snr`).
+pub const PHASE_TOLERANCE: [f32; 2] = [0.35, 0.3];
+
+/// See [`PHASE_TOLERANCE`].
+pub const PHASE_NOISE: f32 = 3.0;
+
+/// The periodic-input rule: `true` for a window that is periodic but no street, a tone (the
+/// fundamental holds nearly all the power, no 2nd or 3rd harmonic above the noise) or a
+/// harmonic series whose 2nd or 3rd harmonic is clearly present but out of the street's phase.
+/// `street_phases`: whether [`STREET_PHASE`] holds for the sensor (see
+/// [`STREET_PHASE_SENSOR_X`]); without it only tones are told.
+pub fn is_periodic_non_street(h: &Harmonics, street_phases: bool) -> bool {
+    let absent = h.snr.iter().all(|&s| s < HARMONIC_SNR);
+    if h.fundamental_fraction >= TONE_FRACTION && absent {
+        return true;
+    }
+    if !street_phases || h.line_fraction < SERIES_FRACTION {
+        return false;
+    }
+    (0..2).any(|n| {
+        let snr = h.snr[n];
+        let tolerance = PHASE_TOLERANCE[n] + PHASE_NOISE / snr.max(f32::MIN_POSITIVE);
+        let (c, s) = (libm::cosf(STREET_PHASE[n]), libm::sinf(STREET_PHASE[n]));
+        let cos_off = h.phase[n][0] * c + h.phase[n][1] * s;
+        // psi_2 of an rvK street is a vK's plus pi: only its distance to the line counts.
+        let aligned = if n == 0 {
+            libm::fabsf(cos_off)
+        } else {
+            cos_off
+        };
+        let limit = if n == 0 {
+            core::f32::consts::FRAC_PI_2
+        } else {
+            core::f32::consts::PI
+        };
+        snr >= HARMONIC_SNR && tolerance < limit && aligned < libm::cosf(tolerance)
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::spectrum::Taper;
+
+    /// `sum_n a_n cos(2 pi n f t' + phi_n)` with `t'` measured from the window's centre.
+    fn series(f: f32, parts: &[(f32, f32)]) -> [f32; WINDOW_LEN] {
+        let centre = 0.5 * (WINDOW_LEN - 1) as f32 * DT;
+        core::array::from_fn(|i| {
+            let t = i as f32 * DT - centre;
+            parts
+                .iter()
+                .enumerate()
+                .map(|(n, &(a, ph))| {
+                    a * libm::cosf(2.0 * core::f32::consts::PI * (n + 1) as f32 * f * t + ph)
+                })
+                .sum()
+        })
+    }
+
+    fn of(w: &[f32; WINDOW_LEN], noise: f32) -> Harmonics {
+        let sp = Spectrum::compute(w, Taper::Rectangular).unwrap();
+        let m = crate::features::moments(&w[..]);
+        let f = crate::features::fundamental(&sp);
+        harmonics(w, &sp, f, noise, m.std * m.std)
+    }
+
+    fn angle(p: [f32; 2]) -> f32 {
+        libm::atan2f(p[1], p[0])
+    }
+
+    #[test]
+    fn a_harmonic_series_gives_its_phases_and_power() {
+        // Off the bin grid (41.37 bins), phases relative to the centre: psi_2 = 0.9 - 2 * 0.3,
+        // psi_3 = -1.2 - 3 * 0.3.
+        let f = 41.37 * crate::spectrum::bin_width();
+        let w = series(f, &[(1.0, 0.3), (0.5, 0.9), (0.25, -1.2)]);
+        let h = of(&w, 0.0);
+        assert!((angle(h.phase[0]) - 0.3).abs() < 0.01, "{h:?}");
+        assert!((angle(h.phase[1]) - (-1.2 - 0.9)).abs() < 0.01, "{h:?}");
+        assert!((h.line_fraction - 1.0).abs() < 0.01, "{h:?}");
+        let share = 1.0 / (1.0 + 0.25 + 0.0625);
+        assert!((h.fundamental_fraction - share).abs() < 0.01, "{h:?}");
+        // A time shift moves every phase by n omega tau: psi_n does not move.
+        let shifted = series(f, &[(1.0, 1.3), (0.5, 2.9), (0.25, 1.8)]);
+        let g = of(&shifted, 0.0);
+        for n in 0..2 {
+            assert!(
+                (angle(g.phase[n]) - angle(h.phase[n])).abs() < 0.01,
+                "{g:?}"
+            );
+        }
+    }
+
+    #[test]
+    fn the_snr_of_a_harmonic_is_its_amplitude_over_the_noise_of_the_estimate() {
+        // A 2nd harmonic of amplitude 0.01 at noise variance 1e-4 (std 0.01): |C_2| =
+        // 0.01 D(2f) 4 512 / 2, the noise level sqrt(768 * 1e-4), so snr = 10.24 D / sqrt(0.0768).
+        let f = 30.5 * crate::spectrum::bin_width();
+        let w = series(f, &[(1.0, 0.0), (0.01, 0.0)]);
+        let h = of(&w, 1e-4);
+        let expect = 10.24 * block_droop(2.0 * f) / libm::sqrtf(0.0768);
+        assert!((h.snr[0] / expect - 1.0).abs() < 0.02, "{h:?} {expect}");
+        // A pure tone has no 2nd or 3rd harmonic: its phases carry no amplitude's weight.
+        let tone = of(&series(f, &[(1.0, 0.4)]), 1e-4);
+        assert!(tone.snr[0] < 0.1 && tone.snr[1] < 0.1, "{tone:?}");
+        assert!((tone.fundamental_fraction - 1.0).abs() < 0.01, "{tone:?}");
+    }
+
+    #[test]
+    fn degenerate_windows_give_zeros_not_nan() {
+        let zero = [0.0f32; WINDOW_LEN];
+        assert_eq!(of(&zero, 0.0), Harmonics::default());
+        let huge = series(1.0, &[(1e18, 0.0), (1e17, 0.0)]);
+        let h = of(&huge, 0.0);
+        assert!(
+            [
+                h.line_fraction,
+                h.snr[0],
+                h.snr[1],
+                h.phase[0][0],
+                h.phase[1][1]
+            ]
+            .iter()
+            .all(|x| x.is_finite()),
+            "{h:?}"
+        );
+    }
+}
