@@ -1,5 +1,6 @@
 //! Inputs that are no wake of the library, for the rejection study: what a sensor records when
-//! no street passes (its own noise, a drifting baseline), interference (tones, chirps, steps),
+//! no street passes (its own noise, a drifting baseline), interference (tones, harmonic series
+//! as from a pump or the body's own vibration, chirps, steps),
 //! faults (a gain a thousand times too high), and 2P wakes of the `other` regime, which are
 //! wakes but of none of the five regimes the library holds; the classifier answers all of them
 //! `unknown` when it can.
@@ -39,13 +40,19 @@ pub enum NonWakeKind {
     Spikes,
     /// A 2P wake of the `other` regime (conventions §6), field envelope.
     Other2P,
+    /// A fundamental at a wake-like frequency with its 2nd and 3rd harmonics, each of a random
+    /// amplitude and phase, with a little noise: periodic like a street, but its harmonics
+    /// keep no phase relation to the fundamental. Declared last so that the other kinds keep
+    /// their seeds (a kind's inputs are drawn from a stream numbered by its discriminant).
+    Harmonics,
 }
 
 impl NonWakeKind {
     /// Every kind, in report order.
-    pub const ALL: [NonWakeKind; 9] = [
+    pub const ALL: [NonWakeKind; 10] = [
         NonWakeKind::Noise,
         NonWakeKind::Tone,
+        NonWakeKind::Harmonics,
         NonWakeKind::Chirp,
         NonWakeKind::Drift,
         NonWakeKind::RandomWalk,
@@ -67,6 +74,7 @@ impl NonWakeKind {
             NonWakeKind::Square => "square wave",
             NonWakeKind::Spikes => "spikes",
             NonWakeKind::Other2P => "2P other",
+            NonWakeKind::Harmonics => "harmonics",
         }
     }
 }
@@ -94,6 +102,29 @@ fn synthetic(kind: NonWakeKind, n: usize, dt: f64, rng: &mut ChaCha8Rng) -> Vec<
         NonWakeKind::Tone => {
             let (f, ph) = (rng.random_range(0.3..3.0), rng.random_range(0.0..tau));
             (0..n).map(|i| amp * (tau * f * t(i) + ph).sin()).collect()
+        }
+        NonWakeKind::Harmonics => {
+            let f = rng.random_range(0.3..3.0);
+            // Harmonic amplitudes log-uniform from 3% to 100% of the fundamental's.
+            let parts: [(f64, f64); 3] = core::array::from_fn(|h| {
+                let a = if h == 0 {
+                    1.0
+                } else {
+                    10f64.powf(rng.random_range(-1.5..0.0))
+                };
+                (a, rng.random_range(0.0..tau))
+            });
+            (0..n)
+                .map(|i| {
+                    let w = tau * f * t(i);
+                    let x: f64 = parts
+                        .iter()
+                        .enumerate()
+                        .map(|(h, &(a, ph))| a * ((h + 1) as f64 * w + ph).sin())
+                        .sum();
+                    amp * x
+                })
+                .collect()
         }
         NonWakeKind::Chirp => {
             let (f0, f1) = (rng.random_range(0.2..1.0), rng.random_range(1.5..4.0));
@@ -176,8 +207,9 @@ fn other_draw(rng: &mut ChaCha8Rng) -> Option<Draw> {
     None
 }
 
-/// The samples of input `i` of `kind` (seeded by `seed`, `kind` and `i`).
-fn samples_of(
+/// The samples of input `i` of `kind` (seeded by `seed`, `kind` and `i`), as [`non_wakes`]
+/// extracts them.
+pub fn samples_of(
     model: &SensorModel,
     kind: NonWakeKind,
     i: usize,

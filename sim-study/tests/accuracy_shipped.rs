@@ -18,14 +18,16 @@
 
 use classifier_core::classify::classify;
 use classifier_core::default_library;
-use classifier_core::features::FeatureSet;
+use classifier_core::features::periodicity::is_periodic_non_street;
+use classifier_core::features::{FeatureSet, extract};
 use classifier_core::library::Table;
 use std::sync::{Arc, Mutex};
 
 use sim_physics::dataset::{Draw, Envelope, envelope_draws, protocol_draws};
 use sim_physics::signal::{SensorConfig, SensorModel};
-use sim_study::nonwake::{NonWakeKind, non_wakes};
+use sim_study::nonwake::{NonWakeKind, non_wakes, samples_of};
 use sim_study::progress::Progress;
+use sim_study::samples::sample::to_window;
 use sim_study::samples::simulate::{SimulatedWindow, extract_windows, simulate_windows};
 use sim_study::seeds::GATES;
 
@@ -167,6 +169,56 @@ fn shipped_field_library_answers_unknown_for_what_is_no_wake() {
             of.len()
         );
     }
+}
+
+/// Tones and harmonic series of the gate: the periodic inputs a swimming body's own motion or a
+/// pump produce, which no library distance can tell from a far street.
+const PERIODIC_PER_KIND: usize = 150;
+
+#[test]
+fn shipped_field_library_answers_unknown_for_tones_and_harmonic_series() {
+    let table = default_library::field().expect("embedded field library");
+    let model = SensorModel::new(&SensorConfig::default()).expect("sensor model");
+    for kind in [NonWakeKind::Tone, NonWakeKind::Harmonics] {
+        let rejected = (0..PERIODIC_PER_KIND)
+            .filter(|&i| {
+                let x = samples_of(&model, kind, i, NON_WAKE_FLOOR_SEED).expect("samples");
+                let w = to_window(&x).expect("window");
+                extract(&w, FeatureSet::Field)
+                    .map_or(true, |e| classify(&table, &e, 0).is_ok_and(|c| c.rejected))
+            })
+            .count();
+        eprintln!("{}: {rejected}/{PERIODIC_PER_KIND} unknown", kind.name());
+        // Goal 95%. Validation (seed 556, 200 of each): tones 100%, harmonic series 99.0%; at a
+        // true rate of 98%, 143 or more of 150 are rejected with probability 97%.
+        assert!(
+            rejected * 100 >= 95 * PERIODIC_PER_KIND,
+            "{}: {rejected}/{PERIODIC_PER_KIND} unknown",
+            kind.name()
+        );
+    }
+    // The price: field wakes the periodic rule answers `unknown`, goal at most 1% (the field
+    // gate above bounds the unknown answers of all rules together; the whole rate is measured
+    // on 1000 test wakes by `evaluate`, docs/results.md).
+    let (draws, windows) = &*test_windows(Envelope::Field, FIELD_FLOOR_SEED);
+    let samples = extract_windows(draws, windows, 0, FeatureSet::Field);
+    let periodic = samples
+        .iter()
+        .filter(|s| {
+            s.extraction
+                .as_ref()
+                .is_ok_and(|e| is_periodic_non_street(&e.harmonics, true))
+        })
+        .count();
+    eprintln!(
+        "field envelope: {periodic}/{} periodic non-streets",
+        samples.len()
+    );
+    assert!(
+        periodic * 100 <= samples.len(),
+        "field: {periodic}/{} periodic non-streets",
+        samples.len()
+    );
 }
 
 #[test]

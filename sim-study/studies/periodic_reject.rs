@@ -1,0 +1,133 @@
+//! **Question:** Which window statistic tells a street from a pure tone or a harmonic series
+//! whose harmonics have random phases, and at which thresholds?
+//! **Result:** docs/results.md, Answering `unknown`, "Periodic inputs".
+//!
+//! On the validation seeds (field wakes 555, field wakes 557 re-noised at 5 dB, protocol wakes
+//! 556, non-wake inputs 556; 200 tones and 200 harmonic series): writes every input's
+//! [`classifier_core::features::periodicity::Harmonics`], what the shipped field library votes
+//! and whether it rejects it, to `periodic.csv` (argument 1, default `/tmp/periodic.csv`), for
+//! the rule's thresholds to be chosen from; prints what the shipped rule rejects of each set.
+//!
+//! `cargo run --release -p sim-study --example periodic_reject [-- OUT.csv]`
+
+use classifier_core::classify::classify;
+use classifier_core::default_library;
+use classifier_core::features::{Extraction, FeatureSet, extract};
+use rayon::prelude::*;
+use sim_physics::dataset::{Envelope, envelope_draws, protocol_draws};
+use sim_physics::signal::{SensorConfig, SensorModel};
+use sim_study::nonwake::{NonWakeKind, samples_of};
+use sim_study::progress::Progress;
+use sim_study::samples::sample::to_window;
+use sim_study::samples::simulate::simulate_windows;
+use sim_study::seeds::VALIDATION;
+use sim_study::validation::{LOW_SNR_DB, PER_REGIME};
+
+/// Periodic inputs of each kind.
+const PER_KIND: usize = 200;
+
+/// One input: its set, what it truly is, and its extraction (`None`: no features).
+struct Input {
+    set: &'static str,
+    truth: String,
+    extraction: Option<Extraction>,
+}
+
+fn wakes(model: &SensorModel, set: &'static str, envelope: Envelope, seed: u64) -> Vec<Input> {
+    let mut draws = match envelope {
+        Envelope::Paper => protocol_draws(PER_REGIME, seed),
+        Envelope::Field => envelope_draws(envelope, PER_REGIME, seed),
+    };
+    if set.contains("5 dB") {
+        draws = draws.iter().map(|d| d.with_snr(LOW_SNR_DB)).collect();
+    }
+    let windows = simulate_windows(model, &draws, &Progress::shown(true)).expect("windows");
+    draws
+        .iter()
+        .zip(&windows)
+        .map(|(d, w)| Input {
+            set,
+            truth: d.label.name().into(),
+            extraction: w
+                .as_ref()
+                .ok()
+                .and_then(|w| extract(w, FeatureSet::Field).ok()),
+        })
+        .collect()
+}
+
+fn periodic(model: &SensorModel, kind: NonWakeKind) -> Vec<Input> {
+    (0..PER_KIND)
+        .into_par_iter()
+        .map(|i| Input {
+            set: kind.name(),
+            truth: kind.name().into(),
+            extraction: samples_of(model, kind, i, VALIDATION.non_wakes)
+                .ok()
+                .and_then(|x| to_window(&x).ok())
+                .and_then(|w| extract(&w, FeatureSet::Field).ok()),
+        })
+        .collect()
+}
+
+fn main() {
+    let out = std::env::args()
+        .nth(1)
+        .unwrap_or_else(|| "/tmp/periodic.csv".into());
+    let model = SensorModel::new(&SensorConfig::default()).expect("sensor model");
+    let table = default_library::field().expect("field library");
+    let mut inputs = wakes(&model, "field 555", Envelope::Field, VALIDATION.field);
+    inputs.extend(wakes(
+        &model,
+        "field 557 5 dB",
+        Envelope::Field,
+        VALIDATION.field_second,
+    ));
+    inputs.extend(wakes(
+        &model,
+        "protocol 556",
+        Envelope::Paper,
+        VALIDATION.protocol,
+    ));
+    inputs.extend(periodic(&model, NonWakeKind::Tone));
+    inputs.extend(periodic(&model, NonWakeKind::Harmonics));
+    let mut csv = String::from(
+        "set,truth,class,answer,rejected,nearest,line_fraction,fundamental_fraction,snr2,snr3,psi2,psi3\n",
+    );
+    let mut tally: Vec<(&str, usize, usize)> = vec![];
+    for i in &inputs {
+        let c = i
+            .extraction
+            .as_ref()
+            .and_then(|e| classify(&table, e, 0).ok());
+        let rejected = c.is_none_or(|c| c.rejected);
+        match tally.iter_mut().find(|t| t.0 == i.set) {
+            Some(t) => (t.1, t.2) = (t.1 + rejected as usize, t.2 + 1),
+            None => tally.push((i.set, rejected as usize, 1)),
+        }
+        let Some((c, e)) = c.zip(i.extraction.as_ref()) else {
+            continue;
+        };
+        let h = e.harmonics;
+        let angle = |p: [f32; 2]| libm::atan2f(p[1], p[0]);
+        csv += &format!(
+            "{},{},{:?},{},{},{},{},{},{},{},{},{}\n",
+            i.set,
+            i.truth,
+            c.class,
+            c.answer_name(),
+            c.rejected,
+            c.nearest_distance,
+            h.line_fraction,
+            h.fundamental_fraction,
+            h.snr[0],
+            h.snr[1],
+            angle(h.phase[0]),
+            angle(h.phase[1])
+        );
+    }
+    std::fs::write(&out, csv).expect("write the csv");
+    for (set, rejected, total) in tally {
+        println!("{set}: {rejected}/{total} unknown");
+    }
+}
