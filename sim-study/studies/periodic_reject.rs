@@ -92,7 +92,7 @@ fn main() {
     inputs.extend(periodic(&model, NonWakeKind::Tone));
     inputs.extend(periodic(&model, NonWakeKind::Harmonics));
     let mut csv = String::from(
-        "set,truth,class,answer,rejected,nearest,line_fraction,fundamental_fraction,snr2,snr3,psi2,psi3\n",
+        "set,truth,class,answer,library_rejects,nearest,line_fraction,fundamental_fraction,snr2,snr3,psi2,psi3\n",
     );
     let mut tally: Vec<(&str, usize, usize)> = vec![];
     for i in &inputs {
@@ -109,6 +109,11 @@ fn main() {
             continue;
         };
         let h = e.harmonics;
+        // Rejected by the library's own rules (distance, envelope), whatever the periodic rule
+        // says: the thresholds below are chosen for what those let through.
+        let header = table.header();
+        let by_library = c.nearest_distance > header.reject_distance
+            || e.envelope_variation < header.min_envelope_variation[c.class as usize];
         let angle = |p: [f32; 2]| libm::atan2f(p[1], p[0]);
         csv += &format!(
             "{},{},{:?},{},{},{},{},{},{},{},{},{}\n",
@@ -116,7 +121,7 @@ fn main() {
             i.truth,
             c.class,
             c.answer_name(),
-            c.rejected,
+            by_library,
             c.nearest_distance,
             h.line_fraction,
             h.fundamental_fraction,

@@ -15,16 +15,17 @@
 //! How: the fundamental's frequency is refined between bins from the rectangular spectrum's
 //! two tallest bins at [`crate::features::fundamental`] (a Dirichlet kernel's neighbour ratio),
 //! then the window (mean removed) is summed in blocks of [`BLOCK`] samples (the band below
-//! 12.5 U/c keeps its signal-to-noise ratio; the block sum's droop is corrected where
-//! amplitudes are compared), Hann-weighted, and three Goertzel recursions give the complex
-//! amplitudes `C_1, C_2, C_3` at the fundamental and its harmonics, referred to the window's
-//! centre. No allocation, no panics, finite outputs; about 30 instructions per block.
+//! 6.25 U/c, where a street's first three harmonics lie, keeps its signal-to-noise ratio; the
+//! block sum's droop is corrected where amplitudes are compared), Hann-weighted, and three
+//! Goertzel recursions give the complex amplitudes `C_1, C_2, C_3` at the fundamental and its
+//! harmonics. No allocation, no panics, no libm trigonometry (its tables do not fit the
+//! firmware's flash), finite outputs.
 
 use crate::config::{DT, WINDOW_LEN};
 use crate::spectrum::Spectrum;
 
 /// Samples summed into one block before the harmonics are measured.
-pub const BLOCK: usize = 4;
+pub const BLOCK: usize = 8;
 
 /// Blocks per window.
 const BLOCKS: usize = WINDOW_LEN / BLOCK;
@@ -60,6 +61,7 @@ pub struct Harmonics {
 /// The harmonics of `window` (mean `mean`, rectangular amplitude spectrum `spectrum`) at the
 /// passing frequency `fundamental` (U/c), with white noise of variance `noise` per sample and a
 /// variance of `variance`. All zero when there is no fundamental to measure at.
+#[inline(never)] // one copy in flash for every extraction path
 pub fn harmonics(
     window: &[f32; WINDOW_LEN],
     spectrum: &Spectrum,
@@ -139,43 +141,64 @@ fn refined_frequency(spectrum: &Spectrum, fundamental: f32) -> Option<f32> {
 /// Gain of a sum of [`BLOCK`] consecutive samples at frequency `f`, relative to `BLOCK`.
 fn block_droop(f: f32) -> f32 {
     let x = core::f32::consts::PI * f * DT;
-    let d = libm::sinf(BLOCK as f32 * x) / (BLOCK as f32 * libm::sinf(x));
+    let d = sin_cos(BLOCK as f32 * x).0 / (BLOCK as f32 * sin_cos(x).0);
     if d.is_finite() && d > 0.0 { d } else { 1.0 }
 }
 
-/// `C_n`, n = 1..3: the Hann-weighted block sums of `window - mean` at `n f1`, each referred to
-/// the window's centre (Goertzel recursions, one pass).
+/// `(sin x, cos x)` for `|x| <= 4` (Taylor series to x^15; error below 1e-7 for `|x| <= 2`,
+/// 2e-4 at 4), without libm's
+/// argument reduction and its tables, which the firmware image has no room for; larger `|x|`
+/// is clamped (every caller stays within: harmonic steps up to 2.6 rad, block droops up to
+/// 3.8 rad, tolerances below pi).
+#[inline(never)] // one copy in flash for its seven callers
+pub(crate) fn sin_cos(x: f32) -> (f32, f32) {
+    let x = x.clamp(-4.0, 4.0);
+    let x2 = x * x;
+    // Horner from the highest term: sin = x (1 - x^2/(2*3) (1 - x^2/(4*5) (...))).
+    let (mut s, mut c) = (1.0f32, 1.0f32);
+    let mut k = 7;
+    while k > 0 {
+        let n = (2 * k) as f32;
+        s = 1.0 - x2 / (n * (n + 1.0)) * s;
+        c = 1.0 - x2 / ((n - 1.0) * n) * c;
+        k -= 1;
+    }
+    (x * s, c)
+}
+
+/// `C_n`, n = 1..3: the Hann-weighted block sums of `window - mean` at `n f1`, all referred to
+/// the last block (Goertzel recursions, one pass). `psi_n` does not depend on the reference:
+/// moving it by `tau` turns `C_n` by `n omega tau`, and `C_1^n` by the same.
 fn amplitudes(window: &[f32; WINDOW_LEN], mean: f32, f1: f32) -> [(f32, f32); ORDERS] {
-    let step = 2.0 * core::f32::consts::PI * f1 * (BLOCK as f32 * DT);
-    let coeff: [f32; ORDERS] = core::array::from_fn(|n| 2.0 * libm::cosf((n + 1) as f32 * step));
-    // The Hann weight's cosine, advanced by rotation: cos and sin of 2 pi (j + 1/2) / BLOCKS.
-    let turn = 2.0 * core::f32::consts::PI / BLOCKS as f32;
-    let (rot_c, rot_s) = (libm::cosf(turn), libm::sinf(turn));
-    let (mut hc, mut hs) = (libm::cosf(0.5 * turn), libm::sinf(0.5 * turn));
+    let (s1, c1) = sin_cos(2.0 * core::f32::consts::PI * f1 * (BLOCK as f32 * DT));
+    let first = (c1, -s1);
+    let second = mul(first, first);
+    let turns = [first, second, mul(second, first)];
+    let coeff = turns.map(|t| 2.0 * t.0);
+    // The Hann weight's cosine cos(2 pi (j + 1/2) / BLOCKS) by the Chebyshev recurrence.
+    let (_, half) = sin_cos(core::f32::consts::PI / BLOCKS as f32);
+    let twice = 2.0 * (2.0 * half * half - 1.0);
+    let (mut hc, mut hc_prev) = (half, half);
     let offset = BLOCK as f32 * mean;
-    let mut s1 = [0.0f32; ORDERS];
-    let mut s2 = [0.0f32; ORDERS];
+    let mut g1 = [0.0f32; ORDERS];
+    let mut g2 = [0.0f32; ORDERS];
     for block in window.chunks_exact(BLOCK) {
         let mut sum = 0.0f32;
         for &x in block {
             sum += x;
         }
         let y = (0.5 - 0.5 * hc) * (sum - offset);
-        (hc, hs) = (hc * rot_c - hs * rot_s, hs * rot_c + hc * rot_s);
+        (hc, hc_prev) = (twice * hc - hc_prev, hc);
         for n in 0..ORDERS {
-            let s = y + coeff[n] * s1[n] - s2[n];
-            s2[n] = s1[n];
-            s1[n] = s;
+            let g = y + coeff[n] * g1[n] - g2[n];
+            g2[n] = g1[n];
+            g1[n] = g;
         }
     }
-    // After the last block, s1 - e^{-i theta} s2 = e^{i theta (M - 1)} sum_j y_j e^{-i theta j};
-    // the centre lies at block (M - 1) / 2, so C = e^{-i theta (M - 1) / 2} (s1 - e^{-i theta} s2).
+    // After the last block, g1 - e^{-i theta} g2 = sum_j y_j e^{i theta (M - 1 - j)}.
     core::array::from_fn(|n| {
-        let theta = (n + 1) as f32 * step;
-        let (c, s) = (libm::cosf(theta), libm::sinf(theta));
-        let tail = (s1[n] - c * s2[n], s * s2[n]);
-        let half = 0.5 * (BLOCKS - 1) as f32 * theta;
-        mul(tail, (libm::cosf(half), -libm::sinf(half)))
+        let t = turns[n];
+        (g1[n] - t.0 * g2[n], -t.1 * g2[n])
     })
 }
 
@@ -215,6 +238,7 @@ pub const PHASE_NOISE: f32 = 3.0;
 /// harmonic series whose 2nd or 3rd harmonic is clearly present but out of the street's phase.
 /// `street_phases`: whether [`STREET_PHASE`] holds for the sensor (see
 /// [`STREET_PHASE_SENSOR_X`]); without it only tones are told.
+#[inline(never)] // one copy in flash for every classify path
 pub fn is_periodic_non_street(h: &Harmonics, street_phases: bool) -> bool {
     let absent = h.snr.iter().all(|&s| s < HARMONIC_SNR);
     if h.fundamental_fraction >= TONE_FRACTION && absent {
@@ -226,7 +250,7 @@ pub fn is_periodic_non_street(h: &Harmonics, street_phases: bool) -> bool {
     (0..2).any(|n| {
         let snr = h.snr[n];
         let tolerance = PHASE_TOLERANCE[n] + PHASE_NOISE / snr.max(f32::MIN_POSITIVE);
-        let (c, s) = (libm::cosf(STREET_PHASE[n]), libm::sinf(STREET_PHASE[n]));
+        let (s, c) = sin_cos(STREET_PHASE[n]);
         let cos_off = h.phase[n][0] * c + h.phase[n][1] * s;
         // psi_2 of an rvK street is a vK's plus pi: only its distance to the line counts.
         let aligned = if n == 0 {
@@ -239,7 +263,7 @@ pub fn is_periodic_non_street(h: &Harmonics, street_phases: bool) -> bool {
         } else {
             core::f32::consts::PI
         };
-        snr >= HARMONIC_SNR && tolerance < limit && aligned < libm::cosf(tolerance)
+        snr >= HARMONIC_SNR && tolerance < limit && aligned < sin_cos(tolerance).1
     })
 }
 
@@ -310,6 +334,18 @@ mod tests {
         let tone = of(&series(f, &[(1.0, 0.4)]), 1e-4);
         assert!(tone.snr[0] < 0.1 && tone.snr[1] < 0.1, "{tone:?}");
         assert!((tone.fundamental_fraction - 1.0).abs() < 0.01, "{tone:?}");
+    }
+
+    #[test]
+    fn the_series_sine_and_cosine_match_libm() {
+        for i in -400..=400 {
+            let x = i as f32 / 100.0;
+            let (s, c) = sin_cos(x);
+            let tol = if x.abs() <= 2.0 { 1e-6 } else { 3e-4 };
+            assert!((s - libm::sinf(x)).abs() < tol, "sin {x}: {s}");
+            assert!((c - libm::cosf(x)).abs() < tol, "cos {x}: {c}");
+        }
+        assert_eq!(sin_cos(9.0), sin_cos(4.0));
     }
 
     #[test]
