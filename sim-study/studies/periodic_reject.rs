@@ -6,12 +6,14 @@
 //! 556, non-wake inputs 556; 200 tones and 200 harmonic series): writes every input's
 //! [`classifier_core::features::periodicity::Harmonics`], what the shipped field library votes
 //! and whether it rejects it, to `periodic.csv` (argument 1, default `/tmp/periodic.csv`), for
-//! the rule's thresholds to be chosen from; prints what the shipped rule rejects of each set.
+//! plots; prints what the shipped rule rejects of each set, then what each candidate rule
+//! rejects on top of the library's own rules (the table of docs/results.md).
 //!
 //! `cargo run --release -p sim-study --example periodic_reject [-- OUT.csv]`
 
 use classifier_core::classify::classify;
 use classifier_core::default_library;
+use classifier_core::features::periodicity::{PeriodicRule, SHIPPED};
 use classifier_core::features::{Extraction, FeatureSet, extract};
 use rayon::prelude::*;
 use sim_physics::dataset::{Envelope, envelope_draws, protocol_draws};
@@ -134,5 +136,83 @@ fn main() {
     std::fs::write(&out, csv).expect("write the csv");
     for (set, rejected, total) in tally {
         println!("{set}: {rejected}/{total} unknown");
+    }
+    candidates(&table, &inputs);
+}
+
+/// The candidates of docs/results.md's table: for each, periodic inputs rejected (by any rule)
+/// and wakes the candidate rejects that the library's own rules answer.
+fn candidates(table: &classifier_core::Table<'_>, inputs: &[Input]) {
+    let header = table.header();
+    let verdicts: Vec<(
+        &Input,
+        Option<(bool, classifier_core::features::periodicity::Harmonics)>,
+    )> = inputs
+        .iter()
+        .map(|i| {
+            let v = i.extraction.as_ref().and_then(|e| {
+                let c = classify(table, e, 0).ok()?;
+                let by_library = c.nearest_distance > header.reject_distance
+                    || e.envelope_variation < header.min_envelope_variation[c.class as usize];
+                Some((by_library, e.harmonics))
+            });
+            (i, v)
+        })
+        .collect();
+    let rules: [(&str, PeriodicRule); 4] = [
+        ("shipped", SHIPPED),
+        (
+            "tone fraction 0.99",
+            PeriodicRule {
+                tone_fraction: 0.99,
+                ..SHIPPED
+            },
+        ),
+        (
+            "series fraction 0.98",
+            PeriodicRule {
+                series_fraction: 0.98,
+                ..SHIPPED
+            },
+        ),
+        (
+            "phase tolerance 0.25 (psi_2)",
+            PeriodicRule {
+                phase_tolerance: [0.25, SHIPPED.phase_tolerance[1]],
+                ..SHIPPED
+            },
+        ),
+    ];
+    let sets = [
+        "tone",
+        "harmonics",
+        "field 555",
+        "field 557 5 dB",
+        "protocol 556",
+    ];
+    for (name, rule) in rules {
+        let cells: Vec<String> = sets
+            .iter()
+            .map(|&set| {
+                let of: Vec<_> = verdicts.iter().filter(|(i, _)| i.set == set).collect();
+                let periodic = set == "tone" || set == "harmonics";
+                let n = of
+                    .iter()
+                    .filter(|(_, v)| match v {
+                        None => periodic,
+                        Some((library, h)) => {
+                            let by_rule = rule.rejects(h, true);
+                            if periodic {
+                                *library || by_rule
+                            } else {
+                                !*library && by_rule
+                            }
+                        }
+                    })
+                    .count();
+                format!("{set} {n}/{}", of.len())
+            })
+            .collect();
+        println!("{name}: {}", cells.join(", "));
     }
 }

@@ -202,69 +202,86 @@ fn amplitudes(window: &[f32; WINDOW_LEN], mean: f32, f1: f32) -> [(f32, f32); OR
     })
 }
 
-/// Share of the window's power in its fundamental above which a window without a 2nd or 3rd
-/// harmonic above the noise is a tone (chosen on the validation seeds, sim-study
-/// `studies/periodic_reject.rs`; docs/results.md, Answering `unknown`).
-pub const TONE_FRACTION: f32 = 0.97;
+/// The thresholds of the periodic-input rule; [`SHIPPED`] is the classifier's, other values are
+/// for the study that chose it (sim-study `studies/periodic_reject.rs`, validation seeds;
+/// docs/results.md, Answering `unknown`, "Periodic inputs").
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct PeriodicRule {
+    /// Share of the power in the fundamental from which a window without a 2nd or 3rd harmonic
+    /// above the noise is a tone.
+    pub tone_fraction: f32,
+    /// Signal-to-noise ratio ([`Harmonics::snr`]) below which a harmonic counts as absent and
+    /// from which on its phase is tested: one threshold, so no harmonic falls between the tests.
+    pub harmonic_snr: f32,
+    /// Share of the power in the three lines from which a window is tested for the street's
+    /// phases: a harmonic series. Less periodic windows (2P wakes, streets close to the sensor)
+    /// are left to the library.
+    pub series_fraction: f32,
+    /// `psi_2` (mod pi) and `psi_3` of a 2S street seen from the mid-chord sensor.
+    pub street_phase: [f32; 2],
+    /// How far (radians) `psi_2` and `psi_3` may stray from `street_phase` with no noise; a
+    /// harmonic of signal-to-noise ratio `snr` may stray `phase_noise / snr` further (its phase
+    /// error has a standard deviation of about `1 / snr`).
+    pub phase_tolerance: [f32; 2],
+    /// See `phase_tolerance`.
+    pub phase_noise: f32,
+}
 
-/// Signal-to-noise ratio ([`Harmonics::snr`]) below which a harmonic counts as absent, and
-/// from which on its phase is tested: one threshold, so no harmonic falls between the tests.
-pub const HARMONIC_SNR: f32 = 4.5;
+/// The classifier's rule. The street phases are the medians of the 399 validation streets (1%
+/// to 99%: `psi_2` 0.36 to 0.45, `psi_3` 0.00 to 1.20, the wider spread where the 3rd
+/// harmonic is weak).
+pub const SHIPPED: PeriodicRule = PeriodicRule {
+    tone_fraction: 0.97,
+    harmonic_snr: 4.5,
+    series_fraction: 0.97,
+    street_phase: [0.40, 0.52],
+    phase_tolerance: [0.35, 0.3],
+    phase_noise: 3.0,
+};
 
-/// Share of the power in the three lines above which a window is tested for the street's
-/// phases: a harmonic series. Less periodic windows (2P wakes, streets close to the sensor)
-/// are left to the library.
-pub const SERIES_FRACTION: f32 = 0.97;
-
-/// `psi_2` (mod pi) and `psi_3` of a 2S street seen from the mid-chord sensor: the medians of
-/// the validation streets (1% to 99%: 0.35 to 0.44 and 0.07 to 1.06, the wider spread where
-/// the 3rd harmonic is weak).
-pub const STREET_PHASE: [f32; 2] = [0.40, 0.52];
-
-/// The sensor position (x/c) [`STREET_PHASE`] was measured at; elsewhere the body turns the
+/// The sensor position (x/c) the street phases were measured at; elsewhere the body turns the
 /// harmonics' phases by other angles and the phase test is off.
 pub const STREET_PHASE_SENSOR_X: f32 = 0.5;
 
-/// How far (radians) `psi_2` and `psi_3` may stray from [`STREET_PHASE`] with no noise; a
-/// harmonic of signal-to-noise ratio `snr` may stray [`PHASE_NOISE`]` / snr` further (its
-/// phase error has a standard deviation of about `1 / snr`).
-pub const PHASE_TOLERANCE: [f32; 2] = [0.35, 0.3];
-
-/// See [`PHASE_TOLERANCE`].
-pub const PHASE_NOISE: f32 = 3.0;
-
-/// The periodic-input rule: `true` for a window that is periodic but no street, a tone (the
-/// fundamental holds nearly all the power, no 2nd or 3rd harmonic above the noise) or a
-/// harmonic series whose 2nd or 3rd harmonic is clearly present but out of the street's phase.
-/// `street_phases`: whether [`STREET_PHASE`] holds for the sensor (see
-/// [`STREET_PHASE_SENSOR_X`]); without it only tones are told.
+/// [`SHIPPED`]`.rejects(h, street_phases)`: the rule `classify` applies.
 #[inline(never)] // one copy in flash for every classify path
 pub fn is_periodic_non_street(h: &Harmonics, street_phases: bool) -> bool {
-    let absent = h.snr.iter().all(|&s| s < HARMONIC_SNR);
-    if h.fundamental_fraction >= TONE_FRACTION && absent {
-        return true;
+    SHIPPED.rejects(h, street_phases)
+}
+
+impl PeriodicRule {
+    /// `true` for a window that is periodic but no street: a tone (the fundamental holds nearly
+    /// all the power, no 2nd or 3rd harmonic above the noise) or a harmonic series whose 2nd or
+    /// 3rd harmonic is clearly present but out of the street's phase. `street_phases`: whether
+    /// the street phases hold for the sensor (see [`STREET_PHASE_SENSOR_X`]); without it only
+    /// tones are told.
+    pub fn rejects(&self, h: &Harmonics, street_phases: bool) -> bool {
+        let absent = h.snr.iter().all(|&s| s < self.harmonic_snr);
+        if h.fundamental_fraction >= self.tone_fraction && absent {
+            return true;
+        }
+        if !street_phases || h.line_fraction < self.series_fraction {
+            return false;
+        }
+        (0..2).any(|n| {
+            let snr = h.snr[n];
+            let tolerance = self.phase_tolerance[n] + self.phase_noise / snr.max(f32::MIN_POSITIVE);
+            let (s, c) = sin_cos(self.street_phase[n]);
+            let cos_off = h.phase[n][0] * c + h.phase[n][1] * s;
+            // psi_2 of an rvK street is a vK's plus pi: only its distance to the line counts.
+            let aligned = if n == 0 {
+                libm::fabsf(cos_off)
+            } else {
+                cos_off
+            };
+            let limit = if n == 0 {
+                core::f32::consts::FRAC_PI_2
+            } else {
+                core::f32::consts::PI
+            };
+            snr >= self.harmonic_snr && tolerance < limit && aligned < sin_cos(tolerance).1
+        })
     }
-    if !street_phases || h.line_fraction < SERIES_FRACTION {
-        return false;
-    }
-    (0..2).any(|n| {
-        let snr = h.snr[n];
-        let tolerance = PHASE_TOLERANCE[n] + PHASE_NOISE / snr.max(f32::MIN_POSITIVE);
-        let (s, c) = sin_cos(STREET_PHASE[n]);
-        let cos_off = h.phase[n][0] * c + h.phase[n][1] * s;
-        // psi_2 of an rvK street is a vK's plus pi: only its distance to the line counts.
-        let aligned = if n == 0 {
-            libm::fabsf(cos_off)
-        } else {
-            cos_off
-        };
-        let limit = if n == 0 {
-            core::f32::consts::FRAC_PI_2
-        } else {
-            core::f32::consts::PI
-        };
-        snr >= HARMONIC_SNR && tolerance < limit && aligned < sin_cos(tolerance).1
-    })
 }
 
 #[cfg(test)]
@@ -334,6 +351,68 @@ mod tests {
         let tone = of(&series(f, &[(1.0, 0.4)]), 1e-4);
         assert!(tone.snr[0] < 0.1 && tone.snr[1] < 0.1, "{tone:?}");
         assert!((tone.fundamental_fraction - 1.0).abs() < 0.01, "{tone:?}");
+    }
+
+    #[test]
+    fn the_rule_tells_tones_and_unlocked_series_from_streets() {
+        let at = |psi: f32| [libm::cosf(psi), libm::sinf(psi)];
+        let street = Harmonics {
+            line_fraction: 0.99,
+            fundamental_fraction: 0.98,
+            snr: [50.0, 20.0],
+            phase: [at(0.40), at(0.52)],
+        };
+        assert!(!is_periodic_non_street(&street, true));
+        // rvK: psi_2 turned by pi is the same street.
+        let rvk = Harmonics {
+            phase: [at(0.40 - core::f32::consts::PI), at(0.52)],
+            ..street
+        };
+        assert!(!is_periodic_non_street(&rvk, true));
+        // psi_2 off by 0.5 rad, beyond 0.35 + 3/50; by 0.38, within 0.35 + 3/50 = 0.41.
+        let off = Harmonics {
+            phase: [at(0.90), at(0.52)],
+            ..street
+        };
+        assert!(is_periodic_non_street(&off, true));
+        let near = Harmonics {
+            phase: [at(0.78), at(0.52)],
+            ..street
+        };
+        assert!(!is_periodic_non_street(&near, true));
+        // Off in psi_3 by 1 rad, beyond 0.3 + 3/20; a weak 3rd harmonic (snr 4) is not tested.
+        let off3 = Harmonics {
+            phase: [at(0.40), at(1.52)],
+            ..street
+        };
+        assert!(is_periodic_non_street(&off3, true));
+        let weak3 = Harmonics {
+            snr: [50.0, 4.0],
+            ..off3
+        };
+        assert!(!is_periodic_non_street(&weak3, true));
+        // Elsewhere on the body the phases are not tested; a window whose lines hold 90% of the
+        // power is no series.
+        assert!(!is_periodic_non_street(&off, false));
+        let spread = Harmonics {
+            line_fraction: 0.9,
+            ..off
+        };
+        assert!(!is_periodic_non_street(&spread, true));
+        // A tone: no harmonic above the noise, at any sensor; not with 10% of the power elsewhere.
+        let tone = Harmonics {
+            line_fraction: 0.99,
+            fundamental_fraction: 0.99,
+            snr: [2.0, 3.0],
+            phase: [at(2.0), at(-1.0)],
+        };
+        assert!(is_periodic_non_street(&tone, true) && is_periodic_non_street(&tone, false));
+        let wide = Harmonics {
+            fundamental_fraction: 0.9,
+            ..tone
+        };
+        assert!(!is_periodic_non_street(&wide, true));
+        assert!(!is_periodic_non_street(&Harmonics::default(), true));
     }
 
     #[test]
