@@ -344,17 +344,24 @@ impl Supervised {
         }
     }
 
-    /// The child's stderr tail, formatted for an error message.
+    /// The child's stderr tail, formatted for a one-line error message: its lines joined by
+    /// " | " (a child's own error is one line, so this usually quotes it whole).
     pub fn tail_text(&self) -> String {
         let tail = self
             .stderr_tail
             .lock()
-            .map(|t| t.join("\n"))
+            .map(|t| {
+                t.iter()
+                    .map(|line| line.trim())
+                    .filter(|line| !line.is_empty())
+                    .collect::<Vec<_>>()
+                    .join(" | ")
+            })
             .unwrap_or_default();
         if tail.is_empty() {
             String::new()
         } else {
-            format!(":\n{tail}")
+            format!(": {tail}")
         }
     }
 
