@@ -144,6 +144,22 @@ pub fn generate_array(
     out
 }
 
+/// One draw's channels before any noise (what a matched filter would see).
+pub fn clean_channels(
+    config: &SensorConfig,
+    list: &ChannelList,
+    d: &ArrayDraw,
+) -> Result<Vec<Vec<f64>>, ArrayError> {
+    let model = ArrayModel::new(config, d.geometry, list)?;
+    let signal = model.simulate(
+        &d.draw.spec,
+        d.draw.warmup,
+        Some(d.draw.label),
+        d.h_over_l(),
+    )?;
+    Ok(signal.channels)
+}
+
 /// One draw's channels with its floor noise (`reference`: [`ArrayModel::reference_std`]).
 pub fn simulate_draw(
     config: &SensorConfig,
@@ -151,16 +167,10 @@ pub fn simulate_draw(
     d: &ArrayDraw,
     reference: &[f64],
 ) -> Result<ArrayRealization, ArrayError> {
-    let model = ArrayModel::new(config, d.geometry, list)?;
-    let mut signal = model.simulate(
-        &d.draw.spec,
-        d.draw.warmup,
-        Some(d.draw.label),
-        d.h_over_l(),
-    )?;
+    let mut channels = clean_channels(config, list, d)?;
     if let Some(noise) = d.draw.noise {
         add_floor_noise(
-            &mut signal.channels,
+            &mut channels,
             &floor_sigma(reference, noise.snr_db),
             noise.seed,
         );
@@ -173,7 +183,7 @@ pub fn simulate_draw(
         h_over_l: d.h_over_l(),
         geometry: d.geometry,
         noise: d.draw.noise,
-        channels: signal.channels,
+        channels,
     })
 }
 

@@ -9,7 +9,7 @@ use classifier_core::array::{
 };
 use classifier_core::config::{ARRAY_CHANNEL_NAME_LEN, ARRAY_MAX_CHANNELS, WINDOW_LEN};
 use rayon::prelude::*;
-use sim_physics::array::envelope::{ArrayDraw, array_draws};
+use sim_physics::array::envelope::{ArrayDraw, array_draws, clean_channels};
 use sim_physics::array::noise::{add_floor_noise, floor_sigma, matched_filter_snr_db};
 use sim_physics::array::{ArrayError, ArrayModel, Channel, ChannelList, Geometry};
 use sim_physics::signal::SensorConfig;
@@ -136,22 +136,16 @@ fn one(
     d: &ArrayDraw,
     reference: &[f64],
 ) -> Result<ArrayWake, ArrayError> {
-    let model = ArrayModel::new(config, d.geometry, list)?;
-    let mut signal = model.simulate(
-        &d.draw.spec,
-        d.draw.warmup,
-        Some(d.draw.label),
-        d.h_over_l(),
-    )?;
+    // The clean channels first: the matched-filter SNR is measured on them.
+    let mut channels = clean_channels(config, list, d)?;
     let (snr_db, seed) = d
         .draw
         .noise
         .map_or((f64::INFINITY, 0), |n| (n.snr_db, n.seed));
     let sigma = floor_sigma(reference, snr_db);
-    let mf = matched_filter_snr_db(&signal.channels, &sigma);
-    add_floor_noise(&mut signal.channels, &sigma, seed);
-    let windows = signal
-        .channels
+    let mf = matched_filter_snr_db(&channels, &sigma);
+    add_floor_noise(&mut channels, &sigma, seed);
+    let windows = channels
         .iter()
         .map(|c| {
             let mut w = [0.0f32; WINDOW_LEN];
