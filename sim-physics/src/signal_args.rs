@@ -124,8 +124,7 @@ impl WakeArgs<'_> {
                     )));
                 }
                 let impulse_p = need(self.impulse_p, "p")?;
-                // The libraries were built from these impulses only.
-                if !IMPULSE_SET.iter().any(|&p| (p - impulse_p).abs() <= 1e-9) {
+                if !crate::wake::pair::impulse_in_set(impulse_p) {
                     return Err(bad(format!(
                         "--p {impulse_p}: the impulse must be one of {IMPULSE_SET:?}"
                     )));

@@ -15,6 +15,12 @@ pub const GAMMA_RATIO: f64 = 3.0 / 7.0;
 /// The vertical impulses `P` of the benchmark protocol (conventions §6).
 pub const IMPULSE_SET: [f64; 8] = [0.0, -0.55, -0.605, -0.71, -0.803, -0.85, -0.9, -0.95];
 
+/// Whether `p` is one of [`IMPULSE_SET`] (to 1e-9, so a value written out and read back in
+/// decimal still counts): the libraries were built from these impulses only.
+pub fn impulse_in_set(p: f64) -> bool {
+    IMPULSE_SET.iter().any(|&q| (q - p).abs() <= 1e-9)
+}
+
 /// Base positions `(z_1, z_2)` from the separation `Z = X + iY = pi (z_1 - z_2)/L` and the
 /// impulse `P = (2 pi / L)(gamma y_1 + (1 - gamma) y_2)`, with `x_2 = 0` (glide axis `y = 0`).
 pub fn base_positions(gamma: f64, impulse_p: f64, x0: f64, y0: f64, l: f64) -> [C64; 2] {

@@ -247,7 +247,7 @@ fn wake_of(s: &SegmentText) -> Result<SegmentWake, BadArgument> {
         "2p" => {
             allowed(s, &kind, &["p", "x0", "y0", "s", "warmup"])?;
             let p = need(s.p, &kind, "p")?;
-            pipeline::cli::require(IMPULSE_SET.contains(&p), || {
+            pipeline::cli::require(sim_physics::wake::pair::impulse_in_set(p), || {
                 format!("p = {p}: expected one of {IMPULSE_SET:?}")
             })?;
             let x0 = check_in(need(s.x0, &kind, "x0")?, limits::X0, "x0")?;
