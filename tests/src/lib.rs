@@ -317,10 +317,22 @@ impl Proc {
         }
     }
 
+    /// Moves the stderr lines read so far into `err_lines`.
     fn drain_stderr(&self) {
+        self.drain_stderr_for(Duration::ZERO);
+    }
+
+    /// Moves stderr lines into `err_lines` until the pipe closes or `linger` has passed (zero:
+    /// only the lines already read).
+    fn drain_stderr_for(&self, linger: Duration) {
         let mut lines = self.err_lines.lock().expect("stderr lines");
-        while let Ok(line) = self.stderr.try_recv() {
-            lines.push(line);
+        let until = std::time::Instant::now() + linger;
+        loop {
+            let left = until.saturating_duration_since(std::time::Instant::now());
+            match self.stderr.recv_timeout(left) {
+                Ok(line) => lines.push(line),
+                Err(_) => break,
+            }
         }
     }
 
@@ -405,21 +417,10 @@ impl Proc {
             }
         }
         let status = child.wait().expect("waiting for child");
-        self.drain_stderr_to_end();
+        // The reader thread may not have passed on the last lines yet: read until the pipe
+        // closes (bounded: a child of the process may still hold it open).
+        self.drain_stderr_for(STDERR_LINGER);
         status
-    }
-
-    /// After the exit: the reader thread may not have passed on the last stderr lines yet, so
-    /// read until the pipe closes (bounded: a child of the process may still hold it open).
-    fn drain_stderr_to_end(&self) {
-        let mut lines = self.err_lines.lock().expect("stderr lines");
-        let until = std::time::Instant::now() + STDERR_LINGER;
-        while let Some(left) = until.checked_duration_since(std::time::Instant::now()) {
-            match self.stderr.recv_timeout(left) {
-                Ok(line) => lines.push(line),
-                Err(_) => break,
-            }
-        }
     }
 
     /// Sends SIGTERM, then waits for the exit.
