@@ -10,6 +10,7 @@ mod array_file;
 mod assembler;
 mod engine;
 mod file;
+mod quiet;
 mod run;
 mod track;
 mod warm;

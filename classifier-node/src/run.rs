@@ -30,7 +30,7 @@ use std::path::PathBuf;
 use std::time::{Duration, Instant};
 
 use anyhow::Context;
-use classifier_core::config::F_MAX;
+use classifier_core::config::{F_MAX, WINDOW_LEN};
 use classifier_core::spectrum::Spectrum;
 use pipeline::wait::{Ended, Flow, Wake};
 use pipeline::{
@@ -132,6 +132,7 @@ impl TrackPublisher {
     fn follow(
         &mut self,
         result: &ClassificationResult,
+        samples: Option<&[f32; WINDOW_LEN]>,
         node_id: u64,
         quiet: bool,
     ) -> Result<(), pipeline::IpcError> {
@@ -141,12 +142,16 @@ impl TrackPublisher {
             self.stream_id = Some(result.stream_id);
         }
         // A failed fit on whole samples is evidence too: no wake the library could know.
-        let answer = if result.status & (status::GAP | status::NON_FINITE) != 0 {
-            Answer::Nothing
-        } else {
+        let whole = result.status & (status::GAP | status::NON_FINITE) == 0;
+        let answer = if whole {
             Answer::Regime(result.label())
+        } else {
+            Answer::Nothing
         };
-        let step = self.tracker.push(answer, result.window_last_seq);
+        let newest_quiet = samples.filter(|_| whole).map(crate::quiet::is_quiet);
+        let step = self
+            .tracker
+            .push(answer, newest_quiet, result.window_last_seq);
         let (tracker, track_seq) = (&self.tracker, self.published);
         let truth_since = self
             .truth
@@ -204,7 +209,10 @@ impl ResultPublisher {
             self.failure.get_or_insert(e.into());
         }
         // After the result: tracking adds nothing to the window's latency.
-        if let Err(e) = self.track.follow(&copy, node_id, self.quiet) {
+        if let Err(e) = self
+            .track
+            .follow(&copy, window.samples, node_id, self.quiet)
+        {
             self.failure.get_or_insert(e.into());
         }
         self.count(status);

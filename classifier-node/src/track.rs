@@ -7,13 +7,36 @@
 //! five. The current regime changes when another regime's posterior passes one half: with the
 //! defaults, five agreeing windows after a confident regime, so a short run of wrong windows
 //! never makes a change. The defaults were chosen with `inspector track` on validation seeds
-//! (docs/results.md, "Tracking"), for `--hop 64`. Windows without an answer (gap, non-finite, failed fit) carry no
-//! evidence. The change is dated at the start of the run of windows that carried it back half a
-//! window: a window answers the new regime once about half of it holds the new wake.
+//! (docs/results.md, "Tracking"), for `--hop 64`. Windows without an answer (gap, non-finite,
+//! failed fit) carry no evidence. The change is dated at the start of the run of windows that
+//! carried it back half a window: a window answers the new regime once about half of it holds
+//! the new wake.
+//!
+//! Beside the answers, the newest samples of every window ([`crate::quiet`]): a window answers
+//! a wake that went quiet only once most of it is quiet, but its newest samples are noise a
+//! fraction of a window after the wake ended. So the regime becomes unknown as soon as they have
+//! been noise for [`QUIET_HOLD`] samples after a 2S street or an O2 wake (steady amplitude), and
+//! for [`QUIET_HOLD_2P`] after an E1 or O1 wake, whose pairs pass the sensor far away for whole
+//! stretches (lulls of up to 1.6 windows on validation seeds); the change is dated where the
+//! quiet began. While the samples stay quiet the regime stays unknown, whatever the windows
+//! answer (white noise is sometimes voted O1). And while a wake is in sight (the newest samples
+//! are not noise), a window answered `unknown` is no evidence against the current wake: the
+//! library could not name this window of it (its envelope gate answers some steady O1 and O2
+//! windows `unknown`), not that the wake ended.
 
 use classifier_core::WakeLabel;
 use classifier_core::config::WINDOW_LEN;
 use pipeline::{NO_LABEL, TRACK_STATES, TRACK_UNKNOWN, TrackState};
+
+use crate::quiet::QUIET_SPAN;
+
+/// Quiet samples after which a 2S street or an O2 wake has ended: the first quiet span.
+pub const QUIET_HOLD: u64 = QUIET_SPAN as u64;
+
+/// Quiet samples after which an E1 or O1 wake has ended: 0.9 window (chosen on validation seeds
+/// with the to-unknown delay goal of one window: shorter holds cut into the lulls of far pairs
+/// and made false changes).
+pub const QUIET_HOLD_2P: u64 = WINDOW_LEN as u64 * 9 / 10;
 
 /// The model's two numbers.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -76,6 +99,8 @@ pub struct Tracker {
     changes: u64,
     /// The latest answer and the last sample of the first window of its current run.
     run: Option<(usize, u64)>,
+    /// First sample of the current quiet stretch of newest samples, while they are quiet.
+    quiet_since: Option<u64>,
 }
 
 impl Tracker {
@@ -91,6 +116,7 @@ impl Tracker {
             since_seq: 0,
             changes: 0,
             run: None,
+            quiet_since: None,
         }
     }
 
@@ -100,22 +126,69 @@ impl Tracker {
         &self.posterior
     }
 
-    /// Feeds the window ending at `last_seq`.
-    pub fn push(&mut self, answer: Answer, last_seq: u64) -> Step {
+    /// Feeds the window ending at `last_seq`; `quiet` says whether its newest samples are only
+    /// noise ([`crate::quiet::is_quiet`]), `None` when it has no whole samples.
+    pub fn push(&mut self, answer: Answer, quiet: Option<bool>, last_seq: u64) -> Step {
+        match quiet {
+            Some(true) => {
+                let since = *self
+                    .quiet_since
+                    .get_or_insert((last_seq + 1).saturating_sub(QUIET_SPAN as u64));
+                if self.regime != TRACK_UNKNOWN && last_seq + 1 - since >= self.quiet_hold() {
+                    return self.went_quiet(since);
+                }
+                if self.regime == TRACK_UNKNOWN {
+                    self.update(TRACK_UNKNOWN);
+                    return self.step(None);
+                }
+            }
+            Some(false) => self.quiet_since = None,
+            None => {}
+        }
         if let Answer::Regime(regime) = answer {
             let seen = state_of(regime);
-            self.run = match self.run {
-                Some((s, start)) if s == seen => Some((s, start)),
-                _ => Some((seen, last_seq)),
-            };
-            self.update(seen);
+            let wake_in_sight = quiet == Some(false) && self.regime != TRACK_UNKNOWN;
+            if !(seen == TRACK_UNKNOWN && wake_in_sight) {
+                self.run = match self.run {
+                    Some((s, start)) if s == seen => Some((s, start)),
+                    _ => Some((seen, last_seq)),
+                };
+                self.update(seen);
+            }
         }
         let change = self.decide(last_seq);
+        self.step(change)
+    }
+
+    fn step(&self, change: Option<u64>) -> Step {
         Step {
             regime: self.regime,
             confidence: self.posterior[self.regime],
             change,
         }
+    }
+
+    /// How long the newest samples must be quiet before the current wake has ended.
+    fn quiet_hold(&self) -> u64 {
+        let two_p = [WakeLabel::E1, WakeLabel::O1].map(|l| state_of(Some(l)));
+        if two_p.contains(&self.regime) {
+            QUIET_HOLD_2P
+        } else {
+            QUIET_HOLD
+        }
+    }
+
+    /// The wake ended at `since`: certain of unknown from here.
+    fn went_quiet(&mut self, since: u64) -> Step {
+        let since = since.max(self.since_seq);
+        self.posterior = [0.0; TRACK_STATES];
+        self.posterior[TRACK_UNKNOWN] = 1.0;
+        self.run = None;
+        self.previous = self.regime;
+        self.regime = TRACK_UNKNOWN;
+        self.since_seq = since;
+        self.changes += 1;
+        self.step(Some(since))
     }
 
     fn update(&mut self, seen: usize) {
@@ -184,6 +257,7 @@ mod tests {
 
     const N: u64 = WINDOW_LEN as u64;
 
+    /// `times` windows answering `label`, a wake in sight (newest samples not quiet).
     fn feed(
         t: &mut Tracker,
         label: Option<WakeLabel>,
@@ -191,8 +265,19 @@ mod tests {
         first: u64,
         hop: u64,
     ) -> Vec<Step> {
+        feed_quiet(t, label, false, times, first, hop)
+    }
+
+    fn feed_quiet(
+        t: &mut Tracker,
+        label: Option<WakeLabel>,
+        quiet: bool,
+        times: usize,
+        first: u64,
+        hop: u64,
+    ) -> Vec<Step> {
         (0..times as u64)
-            .map(|i| t.push(Answer::Regime(label), first + i * hop))
+            .map(|i| t.push(Answer::Regime(label), Some(quiet), first + i * hop))
             .collect()
     }
 
@@ -201,7 +286,7 @@ mod tests {
         // From certainty of unknown, one vK answer: prior (stay, jump...), times (miss, hit).
         let model = TrackModel::default();
         let mut t = Tracker::new(model);
-        t.push(Answer::Regime(Some(WakeLabel::Vk)), 0);
+        t.push(Answer::Regime(Some(WakeLabel::Vk)), None, 0);
         let jump = (1.0 - model.stay) / 5.0;
         let miss = (1.0 - model.hit) / 5.0;
         let vk = jump * model.hit;
@@ -242,9 +327,67 @@ mod tests {
         let mut t = Tracker::new(TrackModel::default());
         feed(&mut t, Some(WakeLabel::Vk), 10, N - 1, 512);
         let before = *t.posterior();
-        let step = t.push(Answer::Nothing, 20 * N);
+        let step = t.push(Answer::Nothing, None, 20 * N);
         assert_eq!(*t.posterior(), before);
         assert_eq!(step.regime, 0);
         assert!(step.change.is_none());
+    }
+
+    #[test]
+    fn a_street_that_goes_quiet_is_unknown_at_once_dated_where_the_quiet_began() {
+        let hop = 64;
+        let mut t = Tracker::new(TrackModel::default());
+        feed(&mut t, Some(WakeLabel::Vk), 40, N - 1, hop);
+        assert_eq!(t.regime, 0);
+        // The first window whose newest QUIET_SPAN samples are noise, still answered vK.
+        let last = N - 1 + 40 * hop;
+        let quiet = feed_quiet(&mut t, Some(WakeLabel::Vk), true, 1, last, hop);
+        assert_eq!(quiet[0].regime, TRACK_UNKNOWN);
+        assert_eq!(quiet[0].change, Some(last + 1 - QUIET_SPAN as u64));
+        assert_eq!(t.posterior()[TRACK_UNKNOWN], 1.0);
+        // Noise voted O1 while the samples stay quiet changes nothing.
+        let voted = feed_quiet(&mut t, Some(WakeLabel::O1), true, 30, last + hop, hop);
+        assert!(
+            voted
+                .iter()
+                .all(|s| s.change.is_none() && s.regime == TRACK_UNKNOWN)
+        );
+    }
+
+    #[test]
+    fn an_o1_lull_shorter_than_its_hold_is_no_change_and_a_longer_one_is() {
+        let hop = 64;
+        let mut t = Tracker::new(TrackModel::default());
+        feed(&mut t, Some(WakeLabel::O1), 40, N - 1, hop);
+        let mut last = N - 1 + 40 * hop;
+        // Quiet for half a window (the windows still answer O1), then the pairs come back.
+        let lull = feed_quiet(&mut t, Some(WakeLabel::O1), true, 32, last, hop);
+        assert!(lull.iter().all(|s| s.change.is_none() && s.regime == 3));
+        last += 32 * hop;
+        feed(&mut t, Some(WakeLabel::O1), 10, last, hop);
+        last += 10 * hop;
+        // Now quiet for good: unknown once QUIET_HOLD_2P samples are quiet, dated where the
+        // quiet began.
+        let began = last + 1 - QUIET_SPAN as u64;
+        let steps = feed_quiet(&mut t, Some(WakeLabel::O1), true, 64, last, hop);
+        let first = steps.iter().position(|s| s.change.is_some()).unwrap();
+        let at = last + first as u64 * hop;
+        assert!(at + 1 - began >= QUIET_HOLD_2P && at + 1 - hop - began < QUIET_HOLD_2P);
+        assert_eq!(steps[first].change, Some(began));
+        assert_eq!(steps[first].regime, TRACK_UNKNOWN);
+        assert_eq!(t.changes, 2);
+    }
+
+    #[test]
+    fn unknown_answers_with_a_wake_in_sight_carry_no_evidence() {
+        let mut t = Tracker::new(TrackModel::default());
+        feed(&mut t, Some(WakeLabel::O2), 20, N - 1, 64);
+        let before = *t.posterior();
+        let steps = feed(&mut t, None, 100, 2 * N, 64);
+        assert_eq!(*t.posterior(), before);
+        assert!(steps.iter().all(|s| s.change.is_none() && s.regime == 4));
+        // Without samples to look at (quiet unknown), an unknown answer is evidence as before.
+        t.push(Answer::Regime(None), None, 4 * N);
+        assert!(t.posterior()[TRACK_UNKNOWN] > before[TRACK_UNKNOWN]);
     }
 }
