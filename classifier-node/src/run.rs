@@ -40,7 +40,7 @@ use pipeline::{
 
 use crate::assembler::{Assembler, DueWindow};
 use crate::engine::{Engine, parse_set};
-use crate::track::{Answer, TrackModel, Tracker};
+use crate::track::{Answer, Seen, TrackModel, Tracker};
 
 #[derive(clap::Args)]
 pub struct Args {
@@ -111,6 +111,8 @@ struct ResultPublisher {
 struct TrackPublisher {
     sender: Sender<TrackState>,
     model: TrackModel,
+    /// The library's kNN scale of each feature (the tracker's distances).
+    scale: Vec<f32>,
     tracker: Tracker,
     stream_id: Option<u64>,
     published: u64,
@@ -138,7 +140,7 @@ impl TrackPublisher {
     ) -> Result<(), pipeline::IpcError> {
         if self.stream_id != Some(result.stream_id) || result.status & status::STREAM_RESTARTED != 0
         {
-            self.tracker = Tracker::new(self.model);
+            self.tracker = Tracker::new(self.model, &self.scale);
             self.stream_id = Some(result.stream_id);
         }
         // A failed fit on whole samples is evidence too: no wake the library could know.
@@ -148,10 +150,14 @@ impl TrackPublisher {
         } else {
             Answer::Nothing
         };
-        let newest_quiet = samples.filter(|_| whole).map(crate::quiet::is_quiet);
-        let step = self
-            .tracker
-            .push(answer, newest_quiet, result.window_last_seq);
+        let count = usize::from(result.feature_count).min(result.features.len());
+        let features = &result.features[..count];
+        let step = self.tracker.push(Seen {
+            answer,
+            quiet: samples.filter(|_| whole).map(crate::quiet::is_quiet),
+            features: (count > 0).then_some(features),
+            last_seq: result.window_last_seq,
+        });
         let (tracker, track_seq) = (&self.tracker, self.published);
         let truth_since = self
             .truth
@@ -379,6 +385,7 @@ impl NodeLoop<'_> {
 pub fn run(args: Args) -> anyhow::Result<()> {
     let engine =
         Engine::load(args.library.as_deref(), args.feature_set).context("loading the library")?;
+    let scale = engine.table().header().scaling.scale.to_vec();
     let names = ServiceNames::new(&args.services);
     let node = pipeline::create_node("ll-classifier")?;
     let samples: Receiver<SampleBatch> = Receiver::open(&node, &names)?;
@@ -420,7 +427,8 @@ pub fn run(args: Args) -> anyhow::Result<()> {
                     stay: args.track_stay,
                     hit: args.track_hit,
                 },
-                tracker: Tracker::new(TrackModel::default()),
+                tracker: Tracker::new(TrackModel::default(), &scale),
+                scale,
                 stream_id: None,
                 published: 0,
                 truth: None,

@@ -23,12 +23,29 @@
 //! are not noise), a window answered `unknown` is no evidence against the current wake: the
 //! library could not name this window of it (its envelope gate answers some steady O1 and O2
 //! windows `unknown`), not that the wake ended.
+//!
+//! Overlapping windows of one wake answer a wrong label in long runs (an O2 wake near the E1
+//! separatrix answers E1 for a tenth of a window or more), so no number of agreeing windows
+//! tells such a run from a change. What does is the wake itself: a window of a new wake has
+//! features unlike those of the window one window length before it, which holds none of the
+//! same samples, while a wrong run of one wake does not. So a change from one wake to another
+//! waits until the window's features are at least [`CHANGE_DISTANCE`] (in the library's kNN
+//! metric) from those of the latest window that ended a window length or more before.
 
 use classifier_core::WakeLabel;
 use classifier_core::config::WINDOW_LEN;
+use std::collections::VecDeque;
+
+use classifier_core::config::MAX_FEATURES;
 use pipeline::{NO_LABEL, TRACK_STATES, TRACK_UNKNOWN, TrackState};
 
 use crate::quiet::QUIET_SPAN;
+
+/// Smallest kNN distance between a window's features and those of the window a window length
+/// before it for a change from one wake to another (chosen on validation seeds for the field
+/// library, whose nearest-entry distances are mostly 0.3-1.1 and whose rejection distance is
+/// 3.3).
+pub const CHANGE_DISTANCE: f32 = 2.0;
 
 /// Quiet samples after which a 2S street or an O2 wake has ended: the first quiet span.
 pub const QUIET_HOLD: u64 = QUIET_SPAN as u64;
@@ -54,6 +71,20 @@ impl Default for TrackModel {
             hit: 0.8,
         }
     }
+}
+
+/// One window as the tracker sees it.
+#[derive(Debug, Clone, Copy)]
+pub struct Seen<'a> {
+    /// Its answer.
+    pub answer: Answer,
+    /// Whether its newest samples are only noise ([`crate::quiet::is_quiet`]); `None` without
+    /// whole samples.
+    pub quiet: Option<bool>,
+    /// Its feature vector, when it has one.
+    pub features: Option<&'a [f32]>,
+    /// Its last sample.
+    pub last_seq: u64,
 }
 
 /// One window's answer as the tracker sees it.
@@ -101,11 +132,17 @@ pub struct Tracker {
     run: Option<(usize, u64)>,
     /// First sample of the current quiet stretch of newest samples, while they are quiet.
     quiet_since: Option<u64>,
+    /// The library's kNN scale of each feature.
+    scale: Vec<f32>,
+    /// Recent windows' last samples and features, oldest first: the first one ended a window
+    /// length or more before the newest (once the stream is that long).
+    recent: VecDeque<(u64, [f32; MAX_FEATURES])>,
 }
 
 impl Tracker {
-    /// A tracker that starts certain of "no wake known" (before the stream there is none).
-    pub fn new(model: TrackModel) -> Self {
+    /// A tracker that starts certain of "no wake known" (before the stream there is none);
+    /// `scale` is the library's kNN scale of each feature.
+    pub fn new(model: TrackModel, scale: &[f32]) -> Self {
         let mut posterior = [0.0; TRACK_STATES];
         posterior[TRACK_UNKNOWN] = 1.0;
         Self {
@@ -117,6 +154,8 @@ impl Tracker {
             changes: 0,
             run: None,
             quiet_since: None,
+            scale: scale.to_vec(),
+            recent: VecDeque::new(),
         }
     }
 
@@ -126,9 +165,15 @@ impl Tracker {
         &self.posterior
     }
 
-    /// Feeds the window ending at `last_seq`; `quiet` says whether its newest samples are only
-    /// noise ([`crate::quiet::is_quiet`]), `None` when it has no whole samples.
-    pub fn push(&mut self, answer: Answer, quiet: Option<bool>, last_seq: u64) -> Step {
+    /// Feeds the next window.
+    pub fn push(&mut self, seen: Seen<'_>) -> Step {
+        let Seen {
+            answer,
+            quiet,
+            features,
+            last_seq,
+        } = seen;
+        let same_wake = features.is_some_and(|f| self.like_a_window_before(f, last_seq));
         match quiet {
             Some(true) => {
                 let since = *self
@@ -156,8 +201,34 @@ impl Tracker {
                 self.update(seen);
             }
         }
-        let change = self.decide(last_seq);
+        let change = self.decide(last_seq, same_wake);
         self.step(change)
+    }
+
+    /// Whether `features` are within [`CHANGE_DISTANCE`] of the window a window length before;
+    /// remembers them.
+    fn like_a_window_before(&mut self, features: &[f32], last_seq: u64) -> bool {
+        let n = features.len().min(MAX_FEATURES);
+        if !features.iter().all(|x| x.is_finite()) {
+            return false;
+        }
+        let mut stored = [f32::NAN; MAX_FEATURES];
+        stored[..n].copy_from_slice(&features[..n]);
+        let len = WINDOW_LEN as u64;
+        while self
+            .recent
+            .get(1)
+            .is_some_and(|(s, _)| s.saturating_add(len) <= last_seq)
+        {
+            self.recent.pop_front();
+        }
+        let before = self
+            .recent
+            .front()
+            .filter(|(s, _)| s.saturating_add(len) <= last_seq)
+            .map(|(_, f)| distance(&self.scale, &f[..n], features));
+        self.recent.push_back((last_seq, stored));
+        before.is_some_and(|d| d < CHANGE_DISTANCE)
     }
 
     fn step(&self, change: Option<u64>) -> Step {
@@ -213,7 +284,7 @@ impl Tracker {
         }
     }
 
-    fn decide(&mut self, last_seq: u64) -> Option<u64> {
+    fn decide(&mut self, last_seq: u64, same_wake: bool) -> Option<u64> {
         let (best, p) =
             self.posterior
                 .iter()
@@ -224,6 +295,9 @@ impl Tracker {
                     |acc, (i, p)| if p > acc.1 { (i, p) } else { acc },
                 );
         if best == self.regime || p <= 0.5 {
+            return None;
+        }
+        if same_wake && best != TRACK_UNKNOWN && self.regime != TRACK_UNKNOWN {
             return None;
         }
         let run_start = match self.run {
@@ -251,11 +325,41 @@ impl Tracker {
     }
 }
 
+/// The kNN distance between two feature vectors (`scale` as the library's); infinite when their
+/// lengths differ from it.
+fn distance(scale: &[f32], a: &[f32], b: &[f32]) -> f32 {
+    if a.len() != b.len() || a.len() != scale.len() {
+        return f32::INFINITY;
+    }
+    let sum: f32 = scale
+        .iter()
+        .zip(a.iter().zip(b))
+        .map(|(s, (x, y))| (s * (x - y)).powi(2))
+        .sum();
+    sum.sqrt()
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
 
     const N: u64 = WINDOW_LEN as u64;
+
+    /// The field library's dimension, every feature of unit scale.
+    const SCALE: [f32; 10] = [1.0; 10];
+
+    fn tracker() -> Tracker {
+        Tracker::new(TrackModel::default(), &SCALE)
+    }
+
+    fn seen(answer: Answer, quiet: Option<bool>, last_seq: u64) -> Seen<'static> {
+        Seen {
+            answer,
+            quiet,
+            features: None,
+            last_seq,
+        }
+    }
 
     /// `times` windows answering `label`, a wake in sight (newest samples not quiet).
     fn feed(
@@ -277,7 +381,7 @@ mod tests {
         hop: u64,
     ) -> Vec<Step> {
         (0..times as u64)
-            .map(|i| t.push(Answer::Regime(label), Some(quiet), first + i * hop))
+            .map(|i| t.push(seen(Answer::Regime(label), Some(quiet), first + i * hop)))
             .collect()
     }
 
@@ -285,8 +389,8 @@ mod tests {
     fn one_update_is_bayes_rule() {
         // From certainty of unknown, one vK answer: prior (stay, jump...), times (miss, hit).
         let model = TrackModel::default();
-        let mut t = Tracker::new(model);
-        t.push(Answer::Regime(Some(WakeLabel::Vk)), None, 0);
+        let mut t = Tracker::new(model, &SCALE);
+        t.push(seen(Answer::Regime(Some(WakeLabel::Vk)), None, 0));
         let jump = (1.0 - model.stay) / 5.0;
         let miss = (1.0 - model.hit) / 5.0;
         let vk = jump * model.hit;
@@ -302,7 +406,7 @@ mod tests {
     #[test]
     fn a_change_takes_five_agreeing_windows_and_is_dated_half_a_window_back() {
         let hop = 64;
-        let mut t = Tracker::new(TrackModel::default());
+        let mut t = tracker();
         let steps = feed(&mut t, Some(WakeLabel::O1), 20, N - 1, hop);
         // Odds of O1 against unknown grow by hit / miss = 20 per window from (1 - stay) / 5
         // / stay = 2e-6: 2e-6 * 20^4 = 0.32, 2e-6 * 20^5 = 6.4: the fifth window changes.
@@ -324,10 +428,10 @@ mod tests {
 
     #[test]
     fn windows_without_an_answer_carry_no_evidence() {
-        let mut t = Tracker::new(TrackModel::default());
+        let mut t = tracker();
         feed(&mut t, Some(WakeLabel::Vk), 10, N - 1, 512);
         let before = *t.posterior();
-        let step = t.push(Answer::Nothing, None, 20 * N);
+        let step = t.push(seen(Answer::Nothing, None, 20 * N));
         assert_eq!(*t.posterior(), before);
         assert_eq!(step.regime, 0);
         assert!(step.change.is_none());
@@ -336,7 +440,7 @@ mod tests {
     #[test]
     fn a_street_that_goes_quiet_is_unknown_at_once_dated_where_the_quiet_began() {
         let hop = 64;
-        let mut t = Tracker::new(TrackModel::default());
+        let mut t = tracker();
         feed(&mut t, Some(WakeLabel::Vk), 40, N - 1, hop);
         assert_eq!(t.regime, 0);
         // The first window whose newest QUIET_SPAN samples are noise, still answered vK.
@@ -357,7 +461,7 @@ mod tests {
     #[test]
     fn an_o1_lull_shorter_than_its_hold_is_no_change_and_a_longer_one_is() {
         let hop = 64;
-        let mut t = Tracker::new(TrackModel::default());
+        let mut t = tracker();
         feed(&mut t, Some(WakeLabel::O1), 40, N - 1, hop);
         let mut last = N - 1 + 40 * hop;
         // Quiet for half a window (the windows still answer O1), then the pairs come back.
@@ -380,14 +484,54 @@ mod tests {
 
     #[test]
     fn unknown_answers_with_a_wake_in_sight_carry_no_evidence() {
-        let mut t = Tracker::new(TrackModel::default());
+        let mut t = tracker();
         feed(&mut t, Some(WakeLabel::O2), 20, N - 1, 64);
         let before = *t.posterior();
         let steps = feed(&mut t, None, 100, 2 * N, 64);
         assert_eq!(*t.posterior(), before);
         assert!(steps.iter().all(|s| s.change.is_none() && s.regime == 4));
         // Without samples to look at (quiet unknown), an unknown answer is evidence as before.
-        t.push(Answer::Regime(None), None, 4 * N);
+        t.push(seen(Answer::Regime(None), None, 4 * N));
         assert!(t.posterior()[TRACK_UNKNOWN] > before[TRACK_UNKNOWN]);
+    }
+
+    #[test]
+    fn a_wrong_run_of_one_wake_changes_nothing_until_the_features_move() {
+        let hop = 64;
+        let mut t = tracker();
+        let o2 = [0.5f32; 10];
+        let push = |t: &mut Tracker, label, features: &[f32; 10], last| {
+            t.push(Seen {
+                answer: Answer::Regime(Some(label)),
+                quiet: Some(false),
+                features: Some(features),
+                last_seq: last,
+            })
+        };
+        let mut last = N - 1;
+        for _ in 0..3 * N / hop {
+            push(&mut t, WakeLabel::O2, &o2, last);
+            last += hop;
+        }
+        assert_eq!(t.regime, 4);
+        // The same wake answered E1 for half a window: its features stay within CHANGE_DISTANCE
+        // of the O2 windows a window length before (1.9 / sqrt(10) apart in each of ten
+        // unit-scale features).
+        let near = o2.map(|x| x + 1.9 / 10f32.sqrt());
+        for _ in 0..N / hop / 2 {
+            assert!(push(&mut t, WakeLabel::E1, &near, last).change.is_none());
+            last += hop;
+        }
+        assert_eq!(t.regime, 4);
+        // A window farther from the one a window length before: the change the answers carried.
+        let far = o2.map(|x| x + 2.1 / 10f32.sqrt());
+        let step = push(&mut t, WakeLabel::E1, &far, last);
+        assert!(step.change.is_some());
+        assert_eq!(step.regime, 2);
+        assert_eq!(
+            distance(&SCALE, &o2, &far),
+            (10.0f32 * (2.1f32 / 10f32.sqrt()).powi(2)).sqrt()
+        );
+        assert_eq!(distance(&SCALE, &o2, &o2[..9]), f32::INFINITY);
     }
 }
