@@ -12,6 +12,9 @@
 //!   (vK, O1, no wake) through `classifier run --hop 64`: the node's and `inspector --plain`'s
 //!   change lines agree, the true changes are detected within the measured delays
 //!   (docs/results.md, "Tracking"), the wake's end as unknown within one window.
+//! - `a_wake_that_turns_away_is_unknown_from_the_newest_samples`: `scenarios/turn-away.toml`
+//!   (O2, no wake, vK): unknown within a quarter window of the wake's end (the quiet test of the
+//!   newest 512 samples, not the windows), held through the quiet whatever the windows answer.
 //! - `the_track_benchmark_prints_one_json_object`: `inspector track` on the same scenario.
 
 use lateral_line_tests::{
@@ -214,6 +217,56 @@ fn a_scenario_s_changes_are_tracked_and_printed_once_each() {
         Some("unknown"),
         "{node:?}"
     );
+    assert_clean(&ns);
+}
+
+#[test]
+fn a_wake_that_turns_away_is_unknown_from_the_newest_samples() {
+    let ns = Namespace::new("turn-away");
+    let mut classifier = start_classifier(&ns, &["--hop", "64"]);
+    let file = scenario("turn-away.toml");
+    Proc::spawn(
+        "sim-publisher",
+        ns.command(
+            "sim-publisher",
+            &["stream", "--max-rate", "--scenario", &file],
+        ),
+    )
+    .wait_ok();
+    // 32768 samples: the last window ends at 32767.
+    classifier.wait_line(|l| l.starts_with("window seq=28672..=32767 "));
+    classifier.terminate_ok();
+    let node: Vec<(u64, String)> = classifier
+        .out_lines
+        .iter()
+        .filter(|l| l.starts_with("change "))
+        .map(|l| change(l))
+        .collect();
+    // O2 from 0, no wake from 12288, vK from 20480.
+    let (o2_end, vk_start) = (12288, 20480);
+    let before: Vec<&str> = node
+        .iter()
+        .filter(|(seq, _)| *seq < o2_end)
+        .map(|(_, to)| to.as_str())
+        .collect();
+    assert_eq!(before, ["O2"], "{node:?}");
+    let (ended, to) = node
+        .iter()
+        .find(|(seq, _)| *seq >= o2_end)
+        .unwrap_or_else(|| panic!("no change after the wake: {node:?}"));
+    assert_eq!(to, "unknown", "{node:?}");
+    // A window answers the end only once about half of it is quiet; the newest samples do
+    // within their own 512 (1/8 window).
+    assert!(
+        (ended + 1 - o2_end) as f64 / WINDOW as f64 <= 0.25,
+        "{node:?}"
+    );
+    assert!(
+        node.iter()
+            .all(|(seq, _)| *seq <= *ended || *seq >= vk_start),
+        "{node:?}"
+    );
+    assert_eq!(node.last().map(|c| c.1.as_str()), Some("vK"), "{node:?}");
     assert_clean(&ns);
 }
 
