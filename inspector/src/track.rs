@@ -17,7 +17,7 @@
 //!
 //! The default scenario is `scenarios/field-random.toml` (random field-envelope wakes of three
 //! windows and no-wake gaps), seeds 9001 to 9010 (the tracker's numbers were chosen on seeds
-//! 7001-7005, which no figure uses).
+//! 7001-7010, which no figure uses).
 
 use std::collections::BTreeMap;
 use std::path::PathBuf;
@@ -33,7 +33,7 @@ use crate::procs::{Domain, Supervised, ensure_binaries, start_classifier};
 /// The default scenario, shipped with the project.
 const FIELD_RANDOM: &str = include_str!("../../scenarios/field-random.toml");
 
-/// Seeds of the reported figures (the tracker was tuned on 7001-7005).
+/// Seeds of the reported figures (the tracker was tuned on 7001-7010).
 const SEED_BASE: u64 = 9001;
 
 #[derive(clap::Args)]
