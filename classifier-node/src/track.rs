@@ -32,11 +32,10 @@
 //! waits until the window's features are at least [`CHANGE_DISTANCE`] (in the library's kNN
 //! metric) from those of the latest window that ended a window length or more before.
 
-use classifier_core::WakeLabel;
-use classifier_core::config::WINDOW_LEN;
 use std::collections::VecDeque;
 
-use classifier_core::config::MAX_FEATURES;
+use classifier_core::WakeLabel;
+use classifier_core::config::{MAX_FEATURES, WINDOW_LEN};
 use pipeline::{NO_LABEL, TRACK_STATES, TRACK_UNKNOWN, TrackState};
 
 use crate::quiet::QUIET_SPAN;
@@ -176,10 +175,11 @@ impl Tracker {
         let same_wake = features.is_some_and(|f| self.like_a_window_before(f, last_seq));
         match quiet {
             Some(true) => {
+                let end = last_seq.saturating_add(1);
                 let since = *self
                     .quiet_since
-                    .get_or_insert((last_seq + 1).saturating_sub(QUIET_SPAN as u64));
-                if self.regime != TRACK_UNKNOWN && last_seq + 1 - since >= self.quiet_hold() {
+                    .get_or_insert(end.saturating_sub(QUIET_SPAN as u64));
+                if self.regime != TRACK_UNKNOWN && end.saturating_sub(since) >= self.quiet_hold() {
                     return self.went_quiet(since);
                 }
                 if self.regime == TRACK_UNKNOWN {
