@@ -30,7 +30,7 @@ use std::path::PathBuf;
 use std::time::{Duration, Instant};
 
 use anyhow::Context;
-use classifier_core::config::F_MAX;
+use classifier_core::config::{F_MAX, WINDOW_LEN};
 use classifier_core::spectrum::Spectrum;
 use pipeline::wait::{Ended, Flow, Wake};
 use pipeline::{
@@ -40,7 +40,7 @@ use pipeline::{
 
 use crate::assembler::{Assembler, DueWindow};
 use crate::engine::{Engine, parse_set};
-use crate::track::{Answer, TrackModel, Tracker};
+use crate::track::{Answer, Seen, TrackModel, Tracker};
 
 #[derive(clap::Args)]
 pub struct Args {
@@ -111,6 +111,8 @@ struct ResultPublisher {
 struct TrackPublisher {
     sender: Sender<TrackState>,
     model: TrackModel,
+    /// The library's kNN scale of each feature (the tracker's distances).
+    scale: Vec<f32>,
     tracker: Tracker,
     stream_id: Option<u64>,
     published: u64,
@@ -132,21 +134,30 @@ impl TrackPublisher {
     fn follow(
         &mut self,
         result: &ClassificationResult,
+        samples: Option<&[f32; WINDOW_LEN]>,
         node_id: u64,
         quiet: bool,
     ) -> Result<(), pipeline::IpcError> {
         if self.stream_id != Some(result.stream_id) || result.status & status::STREAM_RESTARTED != 0
         {
-            self.tracker = Tracker::new(self.model);
+            self.tracker = Tracker::new(self.model, &self.scale);
             self.stream_id = Some(result.stream_id);
         }
         // A failed fit on whole samples is evidence too: no wake the library could know.
-        let answer = if result.status & (status::GAP | status::NON_FINITE) != 0 {
-            Answer::Nothing
-        } else {
+        let whole = result.status & (status::GAP | status::NON_FINITE) == 0;
+        let answer = if whole {
             Answer::Regime(result.label())
+        } else {
+            Answer::Nothing
         };
-        let step = self.tracker.push(answer, result.window_last_seq);
+        let count = usize::from(result.feature_count).min(result.features.len());
+        let features = &result.features[..count];
+        let step = self.tracker.push(Seen {
+            answer,
+            quiet: samples.filter(|_| whole).map(crate::quiet::is_quiet),
+            features: (count > 0).then_some(features),
+            last_seq: result.window_last_seq,
+        });
         let (tracker, track_seq) = (&self.tracker, self.published);
         let truth_since = self
             .truth
@@ -204,7 +215,10 @@ impl ResultPublisher {
             self.failure.get_or_insert(e.into());
         }
         // After the result: tracking adds nothing to the window's latency.
-        if let Err(e) = self.track.follow(&copy, node_id, self.quiet) {
+        if let Err(e) = self
+            .track
+            .follow(&copy, window.samples, node_id, self.quiet)
+        {
             self.failure.get_or_insert(e.into());
         }
         self.count(status);
@@ -371,6 +385,7 @@ impl NodeLoop<'_> {
 pub fn run(args: Args) -> anyhow::Result<()> {
     let engine =
         Engine::load(args.library.as_deref(), args.feature_set).context("loading the library")?;
+    let scale = engine.table().header().scaling.scale.to_vec();
     let names = ServiceNames::new(&args.services);
     let node = pipeline::create_node("ll-classifier")?;
     let samples: Receiver<SampleBatch> = Receiver::open(&node, &names)?;
@@ -412,7 +427,8 @@ pub fn run(args: Args) -> anyhow::Result<()> {
                     stay: args.track_stay,
                     hit: args.track_hit,
                 },
-                tracker: Tracker::new(TrackModel::default()),
+                tracker: Tracker::new(TrackModel::default(), &scale),
+                scale,
                 stream_id: None,
                 published: 0,
                 truth: None,

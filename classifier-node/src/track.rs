@@ -7,13 +7,52 @@
 //! five. The current regime changes when another regime's posterior passes one half: with the
 //! defaults, five agreeing windows after a confident regime, so a short run of wrong windows
 //! never makes a change. The defaults were chosen with `inspector track` on validation seeds
-//! (docs/results.md, "Tracking"), for `--hop 64`. Windows without an answer (gap, non-finite, failed fit) carry no
-//! evidence. The change is dated at the start of the run of windows that carried it back half a
-//! window: a window answers the new regime once about half of it holds the new wake.
+//! (docs/results.md, "Tracking"), for `--hop 64`. Windows without an answer (gap, non-finite,
+//! failed fit) carry no evidence. The change is dated at the start of the run of windows that
+//! carried it back half a window: a window answers the new regime once about half of it holds
+//! the new wake.
+//!
+//! Beside the answers, the newest samples of every window ([`crate::quiet`]): a window answers
+//! a wake that went quiet only once most of it is quiet, but its newest samples are noise a
+//! fraction of a window after the wake ended. So the regime becomes unknown as soon as they have
+//! been noise for [`QUIET_HOLD`] samples after a 2S street or an O2 wake (steady amplitude), and
+//! for [`QUIET_HOLD_2P`] after an E1 or O1 wake, whose pairs pass the sensor far away for whole
+//! stretches (lulls of up to 1.6 windows on validation seeds); the change is dated where the
+//! quiet began. While the samples stay quiet the regime stays unknown, whatever the windows
+//! answer (white noise is sometimes voted O1). And while a wake is in sight (the newest samples
+//! are not noise), a window answered `unknown` is no evidence against the current wake: the
+//! library could not name this window of it (its envelope gate answers some steady O1 and O2
+//! windows `unknown`), not that the wake ended.
+//!
+//! Overlapping windows of one wake answer a wrong label in long runs (an O2 wake near the E1
+//! separatrix answers E1 for a tenth of a window or more), so no number of agreeing windows
+//! tells such a run from a change. What does is the wake itself: a window of a new wake has
+//! features unlike those of the window one window length before it, which holds none of the
+//! same samples, while a wrong run of one wake does not. So a change from one wake to another
+//! waits until the window's features are at least [`CHANGE_DISTANCE`] (in the library's kNN
+//! metric) from those of the latest window that ended a window length or more before.
+
+use std::collections::VecDeque;
 
 use classifier_core::WakeLabel;
-use classifier_core::config::WINDOW_LEN;
+use classifier_core::config::{MAX_FEATURES, WINDOW_LEN};
 use pipeline::{NO_LABEL, TRACK_STATES, TRACK_UNKNOWN, TrackState};
+
+use crate::quiet::QUIET_SPAN;
+
+/// Smallest kNN distance between a window's features and those of the window a window length
+/// before it for a change from one wake to another (chosen on validation seeds for the field
+/// library, whose nearest-entry distances are mostly 0.3-1.1 and whose rejection distance is
+/// 3.3).
+pub const CHANGE_DISTANCE: f32 = 2.0;
+
+/// Quiet samples after which a 2S street or an O2 wake has ended: the first quiet span.
+pub const QUIET_HOLD: u64 = QUIET_SPAN as u64;
+
+/// Quiet samples after which an E1 or O1 wake has ended: 0.9 window (chosen on validation seeds
+/// with the to-unknown delay goal of one window: shorter holds cut into the lulls of far pairs
+/// and made false changes).
+pub const QUIET_HOLD_2P: u64 = WINDOW_LEN as u64 * 9 / 10;
 
 /// The model's two numbers.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -31,6 +70,20 @@ impl Default for TrackModel {
             hit: 0.8,
         }
     }
+}
+
+/// One window as the tracker sees it.
+#[derive(Debug, Clone, Copy)]
+pub struct Seen<'a> {
+    /// Its answer.
+    pub answer: Answer,
+    /// Whether its newest samples are only noise ([`crate::quiet::is_quiet`]); `None` without
+    /// whole samples.
+    pub quiet: Option<bool>,
+    /// Its feature vector, when it has one.
+    pub features: Option<&'a [f32]>,
+    /// Its last sample.
+    pub last_seq: u64,
 }
 
 /// One window's answer as the tracker sees it.
@@ -76,11 +129,19 @@ pub struct Tracker {
     changes: u64,
     /// The latest answer and the last sample of the first window of its current run.
     run: Option<(usize, u64)>,
+    /// First sample of the current quiet stretch of newest samples, while they are quiet.
+    quiet_since: Option<u64>,
+    /// The library's kNN scale of each feature.
+    scale: Vec<f32>,
+    /// Recent windows' last samples and features, oldest first: the first one ended a window
+    /// length or more before the newest (once the stream is that long).
+    recent: VecDeque<(u64, [f32; MAX_FEATURES])>,
 }
 
 impl Tracker {
-    /// A tracker that starts certain of "no wake known" (before the stream there is none).
-    pub fn new(model: TrackModel) -> Self {
+    /// A tracker that starts certain of "no wake known" (before the stream there is none);
+    /// `scale` is the library's kNN scale of each feature.
+    pub fn new(model: TrackModel, scale: &[f32]) -> Self {
         let mut posterior = [0.0; TRACK_STATES];
         posterior[TRACK_UNKNOWN] = 1.0;
         Self {
@@ -91,6 +152,9 @@ impl Tracker {
             since_seq: 0,
             changes: 0,
             run: None,
+            quiet_since: None,
+            scale: scale.to_vec(),
+            recent: VecDeque::new(),
         }
     }
 
@@ -100,22 +164,102 @@ impl Tracker {
         &self.posterior
     }
 
-    /// Feeds the window ending at `last_seq`.
-    pub fn push(&mut self, answer: Answer, last_seq: u64) -> Step {
+    /// Feeds the next window.
+    pub fn push(&mut self, seen: Seen<'_>) -> Step {
+        let Seen {
+            answer,
+            quiet,
+            features,
+            last_seq,
+        } = seen;
+        let same_wake = features.is_some_and(|f| self.like_a_window_before(f, last_seq));
+        match quiet {
+            Some(true) => {
+                let end = last_seq.saturating_add(1);
+                let since = *self
+                    .quiet_since
+                    .get_or_insert(end.saturating_sub(QUIET_SPAN as u64));
+                if self.regime != TRACK_UNKNOWN && end.saturating_sub(since) >= self.quiet_hold() {
+                    return self.went_quiet(since);
+                }
+                if self.regime == TRACK_UNKNOWN {
+                    self.update(TRACK_UNKNOWN);
+                    return self.step(None);
+                }
+            }
+            Some(false) => self.quiet_since = None,
+            None => {}
+        }
         if let Answer::Regime(regime) = answer {
             let seen = state_of(regime);
-            self.run = match self.run {
-                Some((s, start)) if s == seen => Some((s, start)),
-                _ => Some((seen, last_seq)),
-            };
-            self.update(seen);
+            let wake_in_sight = quiet == Some(false) && self.regime != TRACK_UNKNOWN;
+            if !(seen == TRACK_UNKNOWN && wake_in_sight) {
+                self.run = match self.run {
+                    Some((s, start)) if s == seen => Some((s, start)),
+                    _ => Some((seen, last_seq)),
+                };
+                self.update(seen);
+            }
         }
-        let change = self.decide(last_seq);
+        let change = self.decide(last_seq, same_wake);
+        self.step(change)
+    }
+
+    /// Whether `features` are within [`CHANGE_DISTANCE`] of the window a window length before;
+    /// remembers them.
+    fn like_a_window_before(&mut self, features: &[f32], last_seq: u64) -> bool {
+        let n = features.len().min(MAX_FEATURES);
+        if !features.iter().all(|x| x.is_finite()) {
+            return false;
+        }
+        let mut stored = [f32::NAN; MAX_FEATURES];
+        stored[..n].copy_from_slice(&features[..n]);
+        let len = WINDOW_LEN as u64;
+        while self
+            .recent
+            .get(1)
+            .is_some_and(|(s, _)| s.saturating_add(len) <= last_seq)
+        {
+            self.recent.pop_front();
+        }
+        let before = self
+            .recent
+            .front()
+            .filter(|(s, _)| s.saturating_add(len) <= last_seq)
+            .map(|(_, f)| distance(&self.scale, &f[..n], features));
+        self.recent.push_back((last_seq, stored));
+        before.is_some_and(|d| d < CHANGE_DISTANCE)
+    }
+
+    fn step(&self, change: Option<u64>) -> Step {
         Step {
             regime: self.regime,
             confidence: self.posterior[self.regime],
             change,
         }
+    }
+
+    /// How long the newest samples must be quiet before the current wake has ended.
+    fn quiet_hold(&self) -> u64 {
+        let two_p = [WakeLabel::E1, WakeLabel::O1].map(|l| state_of(Some(l)));
+        if two_p.contains(&self.regime) {
+            QUIET_HOLD_2P
+        } else {
+            QUIET_HOLD
+        }
+    }
+
+    /// The wake ended at `since`: certain of unknown from here.
+    fn went_quiet(&mut self, since: u64) -> Step {
+        let since = since.max(self.since_seq);
+        self.posterior = [0.0; TRACK_STATES];
+        self.posterior[TRACK_UNKNOWN] = 1.0;
+        self.run = None;
+        self.previous = self.regime;
+        self.regime = TRACK_UNKNOWN;
+        self.since_seq = since;
+        self.changes += 1;
+        self.step(Some(since))
     }
 
     fn update(&mut self, seen: usize) {
@@ -140,7 +284,7 @@ impl Tracker {
         }
     }
 
-    fn decide(&mut self, last_seq: u64) -> Option<u64> {
+    fn decide(&mut self, last_seq: u64, same_wake: bool) -> Option<u64> {
         let (best, p) =
             self.posterior
                 .iter()
@@ -151,6 +295,9 @@ impl Tracker {
                     |acc, (i, p)| if p > acc.1 { (i, p) } else { acc },
                 );
         if best == self.regime || p <= 0.5 {
+            return None;
+        }
+        if same_wake && best != TRACK_UNKNOWN && self.regime != TRACK_UNKNOWN {
             return None;
         }
         let run_start = match self.run {
@@ -178,12 +325,43 @@ impl Tracker {
     }
 }
 
+/// The kNN distance between two feature vectors (`scale` as the library's); infinite when their
+/// lengths differ from it.
+fn distance(scale: &[f32], a: &[f32], b: &[f32]) -> f32 {
+    if a.len() != b.len() || a.len() != scale.len() {
+        return f32::INFINITY;
+    }
+    let sum: f32 = scale
+        .iter()
+        .zip(a.iter().zip(b))
+        .map(|(s, (x, y))| (s * (x - y)).powi(2))
+        .sum();
+    sum.sqrt()
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
 
     const N: u64 = WINDOW_LEN as u64;
 
+    /// The field library's dimension, every feature of unit scale.
+    const SCALE: [f32; 10] = [1.0; 10];
+
+    fn tracker() -> Tracker {
+        Tracker::new(TrackModel::default(), &SCALE)
+    }
+
+    fn seen(answer: Answer, quiet: Option<bool>, last_seq: u64) -> Seen<'static> {
+        Seen {
+            answer,
+            quiet,
+            features: None,
+            last_seq,
+        }
+    }
+
+    /// `times` windows answering `label`, a wake in sight (newest samples not quiet).
     fn feed(
         t: &mut Tracker,
         label: Option<WakeLabel>,
@@ -191,8 +369,19 @@ mod tests {
         first: u64,
         hop: u64,
     ) -> Vec<Step> {
+        feed_quiet(t, label, false, times, first, hop)
+    }
+
+    fn feed_quiet(
+        t: &mut Tracker,
+        label: Option<WakeLabel>,
+        quiet: bool,
+        times: usize,
+        first: u64,
+        hop: u64,
+    ) -> Vec<Step> {
         (0..times as u64)
-            .map(|i| t.push(Answer::Regime(label), first + i * hop))
+            .map(|i| t.push(seen(Answer::Regime(label), Some(quiet), first + i * hop)))
             .collect()
     }
 
@@ -200,8 +389,8 @@ mod tests {
     fn one_update_is_bayes_rule() {
         // From certainty of unknown, one vK answer: prior (stay, jump...), times (miss, hit).
         let model = TrackModel::default();
-        let mut t = Tracker::new(model);
-        t.push(Answer::Regime(Some(WakeLabel::Vk)), 0);
+        let mut t = Tracker::new(model, &SCALE);
+        t.push(seen(Answer::Regime(Some(WakeLabel::Vk)), None, 0));
         let jump = (1.0 - model.stay) / 5.0;
         let miss = (1.0 - model.hit) / 5.0;
         let vk = jump * model.hit;
@@ -217,7 +406,7 @@ mod tests {
     #[test]
     fn a_change_takes_five_agreeing_windows_and_is_dated_half_a_window_back() {
         let hop = 64;
-        let mut t = Tracker::new(TrackModel::default());
+        let mut t = tracker();
         let steps = feed(&mut t, Some(WakeLabel::O1), 20, N - 1, hop);
         // Odds of O1 against unknown grow by hit / miss = 20 per window from (1 - stay) / 5
         // / stay = 2e-6: 2e-6 * 20^4 = 0.32, 2e-6 * 20^5 = 6.4: the fifth window changes.
@@ -239,12 +428,110 @@ mod tests {
 
     #[test]
     fn windows_without_an_answer_carry_no_evidence() {
-        let mut t = Tracker::new(TrackModel::default());
+        let mut t = tracker();
         feed(&mut t, Some(WakeLabel::Vk), 10, N - 1, 512);
         let before = *t.posterior();
-        let step = t.push(Answer::Nothing, 20 * N);
+        let step = t.push(seen(Answer::Nothing, None, 20 * N));
         assert_eq!(*t.posterior(), before);
         assert_eq!(step.regime, 0);
         assert!(step.change.is_none());
+    }
+
+    #[test]
+    fn a_street_that_goes_quiet_is_unknown_at_once_dated_where_the_quiet_began() {
+        let hop = 64;
+        let mut t = tracker();
+        feed(&mut t, Some(WakeLabel::Vk), 40, N - 1, hop);
+        assert_eq!(t.regime, 0);
+        // The first window whose newest QUIET_SPAN samples are noise, still answered vK.
+        let last = N - 1 + 40 * hop;
+        let quiet = feed_quiet(&mut t, Some(WakeLabel::Vk), true, 1, last, hop);
+        assert_eq!(quiet[0].regime, TRACK_UNKNOWN);
+        assert_eq!(quiet[0].change, Some(last + 1 - QUIET_SPAN as u64));
+        assert_eq!(t.posterior()[TRACK_UNKNOWN], 1.0);
+        // Noise voted O1 while the samples stay quiet changes nothing.
+        let voted = feed_quiet(&mut t, Some(WakeLabel::O1), true, 30, last + hop, hop);
+        assert!(
+            voted
+                .iter()
+                .all(|s| s.change.is_none() && s.regime == TRACK_UNKNOWN)
+        );
+    }
+
+    #[test]
+    fn an_o1_lull_shorter_than_its_hold_is_no_change_and_a_longer_one_is() {
+        let hop = 64;
+        let mut t = tracker();
+        feed(&mut t, Some(WakeLabel::O1), 40, N - 1, hop);
+        let mut last = N - 1 + 40 * hop;
+        // Quiet for half a window (the windows still answer O1), then the pairs come back.
+        let lull = feed_quiet(&mut t, Some(WakeLabel::O1), true, 32, last, hop);
+        assert!(lull.iter().all(|s| s.change.is_none() && s.regime == 3));
+        last += 32 * hop;
+        feed(&mut t, Some(WakeLabel::O1), 10, last, hop);
+        last += 10 * hop;
+        // Now quiet for good: unknown once QUIET_HOLD_2P samples are quiet, dated where the
+        // quiet began.
+        let began = last + 1 - QUIET_SPAN as u64;
+        let steps = feed_quiet(&mut t, Some(WakeLabel::O1), true, 64, last, hop);
+        let first = steps.iter().position(|s| s.change.is_some()).unwrap();
+        let at = last + first as u64 * hop;
+        assert!(at + 1 - began >= QUIET_HOLD_2P && at + 1 - hop - began < QUIET_HOLD_2P);
+        assert_eq!(steps[first].change, Some(began));
+        assert_eq!(steps[first].regime, TRACK_UNKNOWN);
+        assert_eq!(t.changes, 2);
+    }
+
+    #[test]
+    fn unknown_answers_with_a_wake_in_sight_carry_no_evidence() {
+        let mut t = tracker();
+        feed(&mut t, Some(WakeLabel::O2), 20, N - 1, 64);
+        let before = *t.posterior();
+        let steps = feed(&mut t, None, 100, 2 * N, 64);
+        assert_eq!(*t.posterior(), before);
+        assert!(steps.iter().all(|s| s.change.is_none() && s.regime == 4));
+        // Without samples to look at (quiet unknown), an unknown answer is evidence as before.
+        t.push(seen(Answer::Regime(None), None, 4 * N));
+        assert!(t.posterior()[TRACK_UNKNOWN] > before[TRACK_UNKNOWN]);
+    }
+
+    #[test]
+    fn a_wrong_run_of_one_wake_changes_nothing_until_the_features_move() {
+        let hop = 64;
+        let mut t = tracker();
+        let o2 = [0.5f32; 10];
+        let push = |t: &mut Tracker, label, features: &[f32; 10], last| {
+            t.push(Seen {
+                answer: Answer::Regime(Some(label)),
+                quiet: Some(false),
+                features: Some(features),
+                last_seq: last,
+            })
+        };
+        let mut last = N - 1;
+        for _ in 0..3 * N / hop {
+            push(&mut t, WakeLabel::O2, &o2, last);
+            last += hop;
+        }
+        assert_eq!(t.regime, 4);
+        // The same wake answered E1 for half a window: its features stay within CHANGE_DISTANCE
+        // of the O2 windows a window length before (1.9 / sqrt(10) apart in each of ten
+        // unit-scale features).
+        let near = o2.map(|x| x + 1.9 / 10f32.sqrt());
+        for _ in 0..N / hop / 2 {
+            assert!(push(&mut t, WakeLabel::E1, &near, last).change.is_none());
+            last += hop;
+        }
+        assert_eq!(t.regime, 4);
+        // A window farther from the one a window length before: the change the answers carried.
+        let far = o2.map(|x| x + 2.1 / 10f32.sqrt());
+        let step = push(&mut t, WakeLabel::E1, &far, last);
+        assert!(step.change.is_some());
+        assert_eq!(step.regime, 2);
+        assert_eq!(
+            distance(&SCALE, &o2, &far),
+            (10.0f32 * (2.1f32 / 10f32.sqrt()).powi(2)).sqrt()
+        );
+        assert_eq!(distance(&SCALE, &o2, &o2[..9]), f32::INFINITY);
     }
 }
