@@ -12,6 +12,7 @@ Example::
     x = ll.signal(wake="vk", gamma=0.4, yaw=10, side="above", channels="lateral-line")
     names = ll.channel_names("lateral-line")        # x[:, c] is channel names[c]
     print(ll.classify(u).label)                      # vK
+    print(ll.classify_array(x).line("x"))            # label, side, h, yaw, strength
     signals, labels, params = ll.dataset(per_regime=10, seed=1)
     records = ll.classify(signals, library=ll.Library.paper())
     for r in ll.subscribe(prefix=ll.demo_prefix(), timeout=5):  # a running `inspector demo`
@@ -25,6 +26,7 @@ import numpy as np
 
 from . import _native
 from ._native import (
+    ArrayRecord,
     DT,
     K_MAX,
     WINDOW_LEN,
@@ -39,6 +41,7 @@ from ._native import (
 )
 
 __all__ = [
+    "ArrayRecord",
     "DT",
     "K_MAX",
     "WINDOW_LEN",
@@ -48,6 +51,7 @@ __all__ = [
     "Subscription",
     "channel_names",
     "classify",
+    "classify_array",
     "dataset",
     "demo_prefix",
     "regime",
@@ -73,6 +77,25 @@ def classify(windows: Any, library: "Library | None" = None, k: "int | None" = N
         windows = np.asarray(windows, dtype=np.float64)
     return _native.classify(windows, library=library, k=k, sensor_x=sensor_x, threads=threads)
 
+
+def classify_array(windows: Any, library: "Library | None" = None,
+                   channels: "str | List[str] | None" = None) -> Union[ArrayRecord, List[ArrayRecord]]:
+    """Classifies and locates the wake in one window of a lateral line, or in a batch.
+
+    One window is 2-D: ``(WINDOW_LEN, channels)`` as ``signal(channels=...)`` gives it, or
+    ``(channels, WINDOW_LEN)``; a batch adds a leading axis (``dataset(envelope="array")``
+    gives ``(n, WINDOW_LEN, channels)``). Returns an ``ArrayRecord`` for one window, a list
+    for a batch: the answers of ``classifier file --array`` for the same samples (rounded to
+    float32). ``library`` defaults to ``Library.lateral_line()`` and must be an array library;
+    ``channels`` names the columns (a comma-separated str, "lateral-line", or a list), matched
+    to the library's channels by name; without it the columns are the library's
+    (``library.channels``) in its order. Raises ValueError for a single-sensor library, other
+    channels than the library's, or a window of the wrong shape. A faulty channel (constant,
+    NaN/Inf, clipped) is left out and named in ``faults``.
+    """
+    if not isinstance(windows, np.ndarray):
+        windows = np.asarray(windows, dtype=np.float64)
+    return _native.classify_array(windows, library=library, channels=channels)
 
 
 def dataset(*, envelope: "str | None" = None, per_regime: "int | None" = None,

@@ -156,23 +156,36 @@ class Library:
     def field() -> "Library":
         """The field-envelope library (the default)."""
     @staticmethod
+    def lateral_line() -> "Library":
+        """The array library of the default lateral line (``classify_array``'s default, the
+        one ``classifier file --array`` uses when none is named)."""
+    @staticmethod
     def load(path: Union[str, "PathLike[str]"]) -> "Library":
-        """A library file written by ``sim-publisher build-library``.
+        """A library file written by ``sim-publisher build-library``: single-sensor (for
+        ``classify``) or ``--mode array`` (for ``classify_array``), told by its format version.
 
         Raises OSError when it cannot be read, ValueError when it is no valid library.
         """
     @property
+    def is_array(self) -> bool:
+        """Whether this is an array library (``classify_array``) rather than a single-sensor
+        one (``classify``); each function refuses the other kind in one line."""
+    @property
+    def channels(self) -> List[str]:
+        """An array library's channels in its column order (empty for a single sensor)."""
+    @property
     def feature_set(self) -> str:
-        """Feature set of the entries: "paper", "enhanced" or "field"."""
+        """Feature set of the entries: "paper", "enhanced", "field" or "array"."""
     @property
     def dim(self) -> int:
         """Features per entry."""
     @property
     def default_k(self) -> int:
-        """The k ``classify`` uses when given none."""
+        """The k ``classify`` (or ``classify_array``) uses when given none."""
     @property
     def sensor_x(self) -> float:
-        """Sensor position x/c the entries were simulated at."""
+        """Sensor position x/c the entries were simulated at (ValueError for an array
+        library, whose channels name their positions)."""
     @property
     def reject_distance(self) -> float:
         """Nearest-entry distance beyond which a window is answered "unknown" (inf: never)."""
@@ -251,6 +264,88 @@ def classify(windows: object, library: Optional[Library] = None, k: Optional[int
         ValueError: wrong shape, not C-contiguous, non-finite samples (naming the window),
             bad ``k``, or a library for another sensor position.
         TypeError: an array of another dtype.
+    """
+
+class ArrayRecord:
+    """The answer for one window of a lateral line (``classifier file --array``'s fields).
+
+    A window without features (every channel faulty, or no spectrum fit on the lead channel,
+    which ``classifier file --array`` reports as a failed file) is "unknown" with ``fitted``
+    False, ``error`` saying why, and None for every number.
+    """
+
+    @property
+    def label(self) -> str:
+        """"vK", "rvK", "E1", "O1", "O2" or "unknown"."""
+    @property
+    def voted(self) -> Optional[str]:
+        """The label the vote chose, answered or not (None without features)."""
+    @property
+    def fitted(self) -> bool:
+        """Whether the window had features."""
+    @property
+    def error(self) -> Optional[str]:
+        """Why the window has no features (None when it has)."""
+    @property
+    def votes(self) -> int:
+        """Neighbours that voted the label (0 without features)."""
+    @property
+    def k(self) -> int:
+        """Neighbours consulted (0 without features)."""
+    @property
+    def dist(self) -> Optional[float]:
+        """Distance to the nearest library entry, scaled features."""
+    @property
+    def side(self) -> Optional[str]:
+        """"below" or "above" the body."""
+    @property
+    def h(self) -> Optional[float]:
+        """Distance h / L of the wake's centre line from the body's."""
+    @property
+    def h_interval(self) -> Optional[Tuple[float, float]]:
+        """Nominal 90% interval of ``h``, (lo, hi)."""
+    @property
+    def yaw(self) -> Optional[float]:
+        """Yaw of the wake to the body, degrees."""
+    @property
+    def yaw_interval(self) -> Optional[Tuple[float, float]]:
+        """Nominal 90% interval of ``yaw``."""
+    @property
+    def strength(self) -> Optional[float]:
+        """|Gamma| of a 2S street (vK, rvK), S of a 2P wake (E1, O1, O2)."""
+    @property
+    def strength_interval(self) -> Optional[Tuple[float, float]]:
+        """Nominal 90% interval of ``strength``."""
+    @property
+    def faults(self) -> Dict[str, str]:
+        """Channels left out, by name: "dead", "stuck" (NaN/Inf) or "saturated"."""
+    @property
+    def lead(self) -> Optional[str]:
+        """The channel the regime features were read from."""
+    def line(self, name: str) -> str:
+        """The line ``classifier file --array`` prints for this window under the file name
+        ``name`` (for a window without features, the line it prints on stderr)."""
+
+def classify_array(windows: object, library: Optional[Library] = None,
+                   channels: Union[str, List[str], None] = None) -> Union[ArrayRecord, List[ArrayRecord]]:
+    """Classifies and locates the wake in one window of a lateral line, or in a batch.
+
+    Args:
+        windows: one window, ``(WINDOW_LEN, channels)`` as ``signal(channels=...)`` gives it
+            or ``(channels, WINDOW_LEN)``; a batch adds a leading axis (``dataset(envelope=
+            "array")`` gives ``(n, WINDOW_LEN, channels)``). float32 or float64 (rounded to
+            float32, as the CLI parses a sample); anything else goes through
+            ``numpy.asarray(windows, dtype=float64)``.
+        library: an array library (default ``Library.lateral_line()``).
+        channels: the columns' names (comma-separated str, "lateral-line", or a list),
+            matched to the library's by name in any order; None: ``library.channels`` in order.
+
+    Returns:
+        An ``ArrayRecord`` for one window, a list of them for a batch (all cores, no GIL).
+
+    Raises:
+        ValueError: a single-sensor library, other channels than the library's, a wrong shape.
+        TypeError: an array of another dtype, ``channels`` not str or list of str.
     """
 
 class LiveResult:

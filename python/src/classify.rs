@@ -171,7 +171,7 @@ pub fn classify<'py>(
         Some(l) => l,
         None => Bound::new(py, Library::default_library()?)?,
     };
-    let table = library.get().table();
+    let table = library.get().table()?;
     check_sensor_position(&table, sensor_x.unwrap_or(DEFAULT_SENSOR_X))
         .map_err(|e| PyValueError::new_err(chain(&e)))?;
     let pool = match threads {

@@ -6,13 +6,17 @@
 //! - [`args`]: the command line's argument checks applied to keyword arguments, so a bad value
 //!   raises the line `sim-publisher` or `classifier` prints for it;
 //! - [`sim`]: `signal`, `regime`, `dataset` (sim-physics);
-//! - [`library`]: `Library`, the embedded or a loaded classifier library;
+//! - [`library`]: `Library`, the embedded or a loaded classifier library (single-sensor or
+//!   array);
 //! - [`classify`]: `classify` over one window or a batch (classifier-core, rayon, no GIL);
+//! - [`array`]: `classify_array` over the windows of a lateral line (classifier-core's array
+//!   mode, as `classifier file --array`);
 //! - [`live`]: `subscribe`, the results of a running pipeline (pipeline's message type).
 
 use pyo3::prelude::*;
 
 mod args;
+mod array;
 mod classify;
 mod library;
 mod live;
@@ -27,6 +31,8 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<library::Library>()?;
     m.add_class::<classify::Record>()?;
     m.add_function(wrap_pyfunction!(classify::classify, m)?)?;
+    m.add_class::<array::ArrayRecord>()?;
+    m.add_function(wrap_pyfunction!(array::classify_array, m)?)?;
     m.add_class::<live::Subscription>()?;
     m.add_class::<live::LiveResult>()?;
     m.add_function(wrap_pyfunction!(live::subscribe, m)?)?;

@@ -36,12 +36,13 @@ def test_every_public_name_is_in_the_stub():
 
 
 def test_functions_take_the_stubs_parameters():
-    for name in ("signal", "channel_names", "regime", "dataset", "classify", "subscribe"):
+    for name in ("signal", "channel_names", "regime", "dataset", "classify", "classify_array",
+                 "subscribe"):
         assert runtime_params(getattr(ll, name)) == stub_params(DEFS[name]), name
 
 
 def test_classes_have_the_stubs_members():
-    for name in ("Library", "Record", "LiveResult", "Subscription"):
+    for name in ("Library", "Record", "ArrayRecord", "LiveResult", "Subscription"):
         members = {n.name for n in DEFS[name].body if isinstance(n, ast.FunctionDef)}
         public = {m for m in dir(getattr(ll, name)) if not m.startswith("_")}
         assert public == {m for m in members if not m.startswith("_")}, name
