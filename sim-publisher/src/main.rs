@@ -37,6 +37,8 @@ enum Command {
     Evaluate(cli::evaluate::Args),
     /// Write the paper's figures as PNG with a README.
     Report(cli::report::Args),
+    /// How many sensors, which kind and where: accuracy and localization on the array envelope.
+    Sensors(cli::sensors::Args),
     /// Stream random protocol wakes (or a scenario's timeline) over iceoryx2.
     Stream(cli::stream::Args),
     /// Publish a recorded signal (CSV, NPY or WAV) over iceoryx2.
@@ -58,6 +60,7 @@ fn main() -> std::process::ExitCode {
         Command::BuildLibrary(args) => cli::build_library::run(args),
         Command::Evaluate(args) => cli::evaluate::run(args),
         Command::Report(args) => cli::report::run(args),
+        Command::Sensors(args) => cli::sensors::run(args),
         Command::Stream(args) => cli::stream::run(args),
         Command::Replay(args) => replay::run(args),
     };

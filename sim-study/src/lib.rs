@@ -13,7 +13,8 @@
 //! 5. [`evaluation`]: accuracy of a library on test wakes it never saw (the model, and its
 //!    rendering as text).
 //! 5. [`array`]: the lateral-line classifier's library and evaluation (its own seeds).
-//! 6. [`report`]: the figures of `sim-publisher report`.
+//! 6. [`sensors`]: how many sensors, which kind and where (`sim-publisher sensors`).
+//! 7. [`report`]: the figures of `sim-publisher report` (and of `sensors`).
 //!
 //! The studies that chose features, weights and thresholds are in `sim-study/studies/`
 //! (index: `studies/README.md`); `examples/` teach the API.
@@ -32,5 +33,7 @@ pub mod library;
 pub mod evaluation;
 
 pub mod array;
+
+pub mod sensors;
 
 pub mod report;

@@ -8,5 +8,6 @@ pub mod evaluate;
 pub mod limits;
 pub mod regime;
 pub mod report;
+pub mod sensors;
 pub mod signal;
 pub mod stream;

@@ -6,6 +6,7 @@ pub mod contour;
 pub mod error;
 pub mod palette;
 pub mod plot;
+pub mod sensors;
 
 pub mod examples;
 pub mod field_figures;
