@@ -288,6 +288,10 @@ fn numeric_arguments_work_at_both_ends_of_their_ranges() {
         "body --thickness 1".into(),
         "body --alpha -90.01".into(),
         format!("dataset --per-regime 10001 --out {set}"),
+        format!("sensors --per-regime 3 --out {set}"),
+        format!("sensors --per-regime 1001 --out {set}"),
+        format!("sensors --tests 4 --out {set}"),
+        format!("sensors --tests 5001 --out {set}"),
         "stream --wakes 0".into(),
         "stream --wakes 1000000001".into(),
     ];
@@ -479,6 +483,7 @@ fn unusable_output_paths_are_refused_before_any_work() {
     let (file_s, missing_s, dir_s) = (s(&file), s(&missing), s(dir.path()));
     for args in [
         vec!["report", "--out", file_s],
+        vec!["sensors", "--out", file_s],
         vec!["dataset", "--out", dir_s],
         vec!["dataset", "--out", missing_s],
         vec!["build-library", "--per-regime", "1", "--out", dir_s],
