@@ -12,11 +12,17 @@
 //!            └──────────────────SampleBatch (display, latency baseline)─────────────▲
 //! ```
 //!
+//! A lateral line (many channels) streams [`array::ArrayBatch`]es on `NS/array` instead, its
+//! channel list announced once per stream on `NS/layout`; the classifier answers each window
+//! with the same [`messages::ClassificationResult`] and, just before it, an
+//! [`array::ArrayEstimate`] on `NS/wake` (where the wake is).
+//!
 //! Timestamps are `CLOCK_MONOTONIC` nanoseconds ([`clock::monotonic_ns`]), comparable between
 //! processes on one machine: the latency of a window is "result received" minus
 //! [`messages::ClassificationResult::last_sample_sent_ns`].
 
 pub mod accounting;
+pub mod array;
 pub mod cli;
 pub mod clock;
 pub mod heal;
@@ -31,6 +37,10 @@ pub mod stop;
 pub mod wait;
 
 pub use accounting::{Continuity, GapCounter, WindowCounter};
+pub use array::{
+    ARRAY_BATCH_FRAMES, ArrayBatch, ArrayEstimate, ArrayLayout, Interval, LayoutError, NO_SIDE,
+    layout_id,
+};
 pub use clock::{monotonic_ns, run_id};
 pub use messages::{
     BATCH_CAPACITY, ClassificationResult, NO_LABEL, SPECTRUM_BINS, SampleBatch, TRACK_STATES,

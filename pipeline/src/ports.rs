@@ -129,7 +129,7 @@ macro_rules! open_pubsub {
                     .publish_subscribe::<$ty>()
                     .enable_safe_overflow(false)
                     .subscriber_max_buffer_size(SUBSCRIBER_BUFFER)
-                    .history_size(0)
+                    .history_size(<$ty as Channel>::HISTORY)
                     .max_publishers(if <$ty as Channel>::SINGLE_PUBLISHER {
                         1
                     } else {
@@ -164,6 +164,8 @@ fn open_event(
 pub trait Channel: core::fmt::Debug + ZeroCopySend + Copy + 'static {
     /// At most one publisher: a second one is refused at start ([`IpcError::PublisherBusy`]).
     const SINGLE_PUBLISHER: bool;
+    /// Messages kept for a subscriber that connects later (0: it gets only what follows).
+    const HISTORY: usize = 0;
     /// The service name of this channel under `names`.
     fn service(names: &ServiceNames) -> String;
 }
@@ -193,6 +195,35 @@ impl Channel for crate::messages::TrackState {
 
     fn service(names: &ServiceNames) -> String {
         names.track()
+    }
+}
+
+impl Channel for crate::array::ArrayBatch {
+    /// As the single-sensor stream: one publisher, or batches would look like restarts.
+    const SINGLE_PUBLISHER: bool = true;
+
+    fn service(names: &ServiceNames) -> String {
+        names.array()
+    }
+}
+
+impl Channel for crate::array::ArrayLayout {
+    /// Written by the one array publisher.
+    const SINGLE_PUBLISHER: bool = true;
+    /// The current stream's layout, for a consumer that joins after it was announced.
+    const HISTORY: usize = 1;
+
+    fn service(names: &ServiceNames) -> String {
+        names.layout()
+    }
+}
+
+impl Channel for crate::array::ArrayEstimate {
+    /// Published by the one classifier, next to its results.
+    const SINGLE_PUBLISHER: bool = true;
+
+    fn service(names: &ServiceNames) -> String {
+        names.wake()
     }
 }
 
@@ -348,6 +379,12 @@ impl<T: Channel> Receiver<T> {
             .map_err(|e| IpcError::Transfer(iox_words(&e)))?;
         handled += self.receive_all(&mut on_message)?;
         Ok(handled)
+    }
+
+    /// Hands every buffered message to `on_message` without touching the notifications: for a
+    /// channel read beside another one it is published with (no system call on that path).
+    pub fn take(&self, mut on_message: impl FnMut(&T)) -> Result<usize, IpcError> {
+        self.receive_all(&mut on_message)
     }
 
     fn receive_all(&self, on_message: &mut impl FnMut(&T)) -> Result<usize, IpcError> {

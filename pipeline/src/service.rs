@@ -28,6 +28,16 @@ const SAMPLES_SUFFIX: &str = "/samples";
 const RESULTS_SUFFIX: &str = "/results";
 /// Shorter than the others: the namespace bound above still holds.
 const TRACK_SUFFIX: &str = "/track";
+const ARRAY_SUFFIX: &str = "/array";
+const LAYOUT_SUFFIX: &str = "/layout";
+const WAKE_SUFFIX: &str = "/wake";
+const _: () = assert!(
+    ARRAY_SUFFIX.len() <= SAMPLES_SUFFIX.len()
+        && LAYOUT_SUFFIX.len() <= SAMPLES_SUFFIX.len()
+        && WAKE_SUFFIX.len() <= SAMPLES_SUFFIX.len()
+        && TRACK_SUFFIX.len() <= SAMPLES_SUFFIX.len(),
+    "the namespace bound assumes /samples is the longest suffix"
+);
 
 impl ServiceNames {
     /// Longest namespace, bytes, whose service names iceoryx2 can still hold: its service-name
@@ -60,6 +70,21 @@ impl ServiceNames {
     /// `NS/track`: the tracker's regime and change events.
     pub fn track(&self) -> String {
         format!("{}{TRACK_SUFFIX}", self.namespace)
+    }
+
+    /// `NS/array`: the frames of a lateral line (many channels).
+    pub fn array(&self) -> String {
+        format!("{}{ARRAY_SUFFIX}", self.namespace)
+    }
+
+    /// `NS/layout`: the channel list of the array stream, announced once per stream.
+    pub fn layout(&self) -> String {
+        format!("{}{LAYOUT_SUFFIX}", self.namespace)
+    }
+
+    /// `NS/wake`: where the wake of each array window is (side, distance, yaw, strength).
+    pub fn wake(&self) -> String {
+        format!("{}{WAKE_SUFFIX}", self.namespace)
     }
 }
 
