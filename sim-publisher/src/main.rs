@@ -7,6 +7,7 @@ use clap::{Parser, Subcommand};
 
 mod cli;
 mod publish;
+mod publish_array;
 mod replay;
 mod scenario;
 

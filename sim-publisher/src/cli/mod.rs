@@ -10,3 +10,4 @@ pub mod regime;
 pub mod report;
 pub mod signal;
 pub mod stream;
+pub mod stream_array;

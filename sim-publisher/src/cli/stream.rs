@@ -1,4 +1,11 @@
 //! `sim-publisher stream [--rate R | --max-rate] [--wakes N | --scenario FILE] [--seed S] [--noise-free]`
+//! `sim-publisher stream --channels LIST|lateral-line --envelope array [...]`
+//!
+//! With `--envelope array` (and `--channels`, default the lateral line) the stream is a lateral
+//! line on `NS/array` instead: wakes of the array envelope, every channel of each frame in one
+//! batch, the channel list announced once on `NS/layout` ([`super::stream_array`]);
+//! `--nan-every` then hits the first channel, `--dump-dir` writes `t,<channels>` CSV for
+//! `classifier file --array`.
 //!
 //! With `--scenario` the stream plays a timeline instead (docs/scenarios.md): each segment is
 //! one wake id of the stream, as long as the file says (whole batches), so windows may span two
@@ -15,10 +22,14 @@ use std::io::Write;
 use std::path::PathBuf;
 use std::sync::mpsc;
 
+use super::evaluate::EnvelopeArg;
+use super::stream_array::{ArrayWakeSource, channel_list, write_array_csv};
 use crate::publish::{Pacing, SamplePublisher, WakeOutcome};
+use crate::publish_array::{ArrayPublisher, ArrayTruth};
 use anyhow::Context;
 use classifier_core::WakeLabel;
 use classifier_core::config::{DT, WINDOW_LEN};
+use pipeline::cli::BadArgument;
 use pipeline::cli::limits;
 use pipeline::{DEFAULT_NAMESPACE, ServiceNames};
 use rand::SeedableRng;
@@ -71,19 +82,31 @@ pub struct Args {
     /// Print only the final summary.
     #[arg(long)]
     quiet: bool,
+    /// Wake population: paper (the benchmark protocol, one sensor) or array (a lateral line of
+    /// --channels on NS/array; the array envelope).
+    #[arg(long, value_enum, default_value = "paper")]
+    envelope: EnvelopeArg,
+    /// With --envelope array: lateral-line (default) or a comma-separated list of u:X:SIDE and
+    /// p:X1:X2:SIDE channels, at most 10.
+    #[arg(long, conflicts_with = "scenario")]
+    channels: Option<String>,
 }
 
 /// One simulated wake, ready to send.
 struct Wake {
     truth: Option<WakeLabel>,
+    /// U', or for an array wake its interleaved frames.
     samples: Vec<f32>,
     description: String,
+    /// An array wake's truth (side, h, yaw, strength).
+    array: Option<ArrayTruth>,
 }
 
 /// Where the wakes come from: random protocol wakes, or a scenario's segments.
 enum Source {
     Random(Box<WakeSource>, Option<u64>),
     Scenario(Box<crate::scenario::Player>),
+    Array(Box<ArrayWakeSource>, Option<u64>),
 }
 
 impl Source {
@@ -98,6 +121,15 @@ impl Source {
                     truth: p.truth,
                     samples: p.samples,
                     description: p.description,
+                    array: None,
+                })
+            }),
+            Source::Array(source, wakes) => wakes.is_none_or(|n| made < n).then(|| {
+                source.next_wake().map(|w| Wake {
+                    truth: WakeLabel::from_u8(w.truth.label),
+                    samples: w.frames,
+                    description: w.description,
+                    array: Some(w.truth),
                 })
             }),
         }
@@ -139,6 +171,7 @@ impl WakeSource {
             truth,
             samples,
             description,
+            array: None,
         })
     }
 }
@@ -210,16 +243,25 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
         pipeline::output::sweep_stale(dir);
     }
+    let list = array_channels(&args)?;
     let names = ServiceNames::new(&args.services);
-    let mut publisher = SamplePublisher::new(&names, pacing(&args))?;
+    let mut publisher = match &list {
+        Some(list) => Out::Array(
+            Box::new(ArrayPublisher::new(&names, &list.names, pacing(&args))?),
+            list.names.clone(),
+        ),
+        None => Out::Single(Box::new(SamplePublisher::new(&names, pacing(&args))?)),
+    };
     print_start(&args, &names, &publisher, seed);
-    let source = match scenario {
-        Some(scenario) => Ok(Source::Scenario(Box::new(crate::scenario::Player::new(
+    let source = match (scenario, list) {
+        (Some(scenario), _) => Ok(Source::Scenario(Box::new(crate::scenario::Player::new(
             scenario,
             seed,
             args.noise_free,
         )))),
-        None => {
+        (None, Some(list)) => ArrayWakeSource::new(list, seed, args.noise_free)
+            .map(|s| Source::Array(Box::new(s), args.wakes)),
+        (None, None) => {
             WakeSource::new(seed, args.noise_free).map(|s| Source::Random(Box::new(s), args.wakes))
         }
     };
@@ -247,6 +289,70 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     Ok(())
 }
 
+/// `--envelope array` and its `--channels` (default the lateral line); `None`: one sensor.
+fn array_channels(args: &Args) -> anyhow::Result<Option<sim_physics::array::ChannelList>> {
+    match (args.envelope, &args.channels) {
+        (EnvelopeArg::Array, channels) => channel_list(channels.as_deref()).map(Some),
+        (_, Some(_)) => Err(BadArgument(
+            "--channels needs --envelope array (a lateral line streams the array envelope)".into(),
+        )
+        .into()),
+        (EnvelopeArg::Field, None) => Err(BadArgument(
+            "--envelope field: the stream draws the paper protocol (one sensor) or the array \
+             envelope (--envelope array)"
+                .into(),
+        )
+        .into()),
+        (EnvelopeArg::Paper, None) => Ok(None),
+    }
+}
+
+/// The sending end: one sensor on `NS/samples`, or a lateral line on `NS/array`.
+enum Out {
+    Single(Box<SamplePublisher>),
+    /// The publisher and its channel names.
+    Array(Box<ArrayPublisher>, Vec<String>),
+}
+
+impl Out {
+    fn stream_id(&self) -> u64 {
+        match self {
+            Out::Single(p) => p.stream_id(),
+            Out::Array(p, _) => p.stream_id(),
+        }
+    }
+
+    fn next_seq(&self) -> u64 {
+        match self {
+            Out::Single(p) => p.next_seq(),
+            Out::Array(p, _) => p.next_seq(),
+        }
+    }
+
+    fn stats(&self) -> crate::publish::PublishStats {
+        match self {
+            Out::Single(p) => p.stats(),
+            Out::Array(p, _) => p.stats(),
+        }
+    }
+
+    fn termination_requested(&self) -> bool {
+        pipeline::termination_requested()
+    }
+
+    /// Sends one wake; returns its id and whether it went out whole.
+    fn publish(&mut self, wake: &Wake) -> Result<(u64, WakeOutcome), pipeline::IpcError> {
+        match self {
+            Out::Single(p) => p.publish_wake(&wake.samples, f64::from(DT), wake.truth),
+            Out::Array(p, _) => p.publish_wake(
+                &wake.samples,
+                f64::from(DT),
+                wake.array.unwrap_or(ArrayTruth::NONE),
+            ),
+        }
+    }
+}
+
 fn pacing(args: &Args) -> Pacing {
     if args.max_rate {
         Pacing::Max
@@ -255,15 +361,24 @@ fn pacing(args: &Args) -> Pacing {
     }
 }
 
-fn print_start(args: &Args, names: &ServiceNames, publisher: &SamplePublisher, seed: u64) {
+fn print_start(args: &Args, names: &ServiceNames, publisher: &Out, seed: u64) {
     let rate_text = if args.max_rate {
         "max rate".to_string()
     } else {
         format!("{} x real time", args.rate)
     };
+    let service = match publisher {
+        Out::Single(_) => names.samples(),
+        Out::Array(_, channels) => format!(
+            "{} ({} channels {}, layout on {})",
+            names.array(),
+            channels.len(),
+            channels.join(","),
+            names.layout()
+        ),
+    };
     println!(
-        "streaming on {} (stream {:016x}, seed {seed}, {rate_text}, {})",
-        names.samples(),
+        "streaming on {service} (stream {:016x}, seed {seed}, {rate_text}, {})",
         publisher.stream_id(),
         if args.noise_free {
             "noise-free"
@@ -314,7 +429,7 @@ struct WakeFeed {
 impl WakeFeed {
     /// Simulates everything first, so sending is not interleaved with simulation bursts (the
     /// latency benchmark shares the publisher's core with another process).
-    fn precompute(&mut self, publisher: &SamplePublisher) -> anyhow::Result<()> {
+    fn precompute(&mut self, publisher: &Out) -> anyhow::Result<()> {
         while let Some(wake) = self.receive(publisher)? {
             self.ready.push_back(wake);
         }
@@ -322,7 +437,7 @@ impl WakeFeed {
     }
 
     /// The next wake to send; `None` when done or interrupted.
-    fn next(&mut self, publisher: &SamplePublisher) -> anyhow::Result<Option<Wake>> {
+    fn next(&mut self, publisher: &Out) -> anyhow::Result<Option<Wake>> {
         if let Some(wake) = self.ready.pop_front() {
             return Ok(Some(wake));
         }
@@ -333,7 +448,7 @@ impl WakeFeed {
     }
 
     /// Waits for the next simulated wake without missing a termination request.
-    fn receive(&mut self, publisher: &SamplePublisher) -> anyhow::Result<Option<Wake>> {
+    fn receive(&mut self, publisher: &Out) -> anyhow::Result<Option<Wake>> {
         loop {
             match self.rx.recv_timeout(std::time::Duration::from_millis(100)) {
                 Ok(wake) => return wake.map(Some),
@@ -350,18 +465,20 @@ impl WakeFeed {
 }
 
 /// Sends one wake (with `--nan-every` faults injected), dumps and reports it.
-fn send_wake(
-    args: &Args,
-    publisher: &mut SamplePublisher,
-    wake: &mut Wake,
-) -> anyhow::Result<WakeOutcome> {
+fn send_wake(args: &Args, publisher: &mut Out, wake: &mut Wake) -> anyhow::Result<WakeOutcome> {
     let first_seq = publisher.next_seq();
+    let channels = match publisher {
+        Out::Single(_) => 1,
+        Out::Array(_, names) => names.len(),
+    };
     if let Some(every) = args.nan_every {
-        inject_nans(&mut wake.samples, first_seq, every);
+        inject_nans(&mut wake.samples, channels, first_seq, every);
     }
-    let (wake_id, outcome) = publisher.publish_wake(&wake.samples, f64::from(DT), wake.truth)?;
-    if let Some(dir) = &args.dump_dir {
-        write_csv(dir, wake_id, &wake.samples)?;
+    let (wake_id, outcome) = publisher.publish(wake)?;
+    match (&args.dump_dir, &*publisher) {
+        (Some(dir), Out::Single(_)) => write_csv(dir, wake_id, &wake.samples)?,
+        (Some(dir), Out::Array(_, names)) => write_array_csv(dir, wake_id, names, &wake.samples)?,
+        (None, _) => {}
     }
     if !args.quiet {
         println!(
@@ -380,11 +497,12 @@ fn send_wake(
     Ok(outcome)
 }
 
-/// NaN at every sequence number `s` with `(s + 1) % every == 0`.
-fn inject_nans(samples: &mut [f32], first_seq: u64, every: u64) {
-    for (i, u) in samples.iter_mut().enumerate() {
+/// NaN at every sequence number `s` with `(s + 1) % every == 0` (in the first of `channels`
+/// interleaved channels).
+fn inject_nans(samples: &mut [f32], channels: usize, first_seq: u64, every: u64) {
+    for (i, frame) in samples.chunks_mut(channels.max(1)).enumerate() {
         if first_seq.saturating_add(i as u64 + 1).is_multiple_of(every) {
-            *u = f32::NAN;
+            frame[0] = f32::NAN;
         }
     }
 }
