@@ -249,7 +249,7 @@ impl Assembler {
 
 /// Windows (ending at multiples of `hop`, starting at or after `joined_at`) that hold the sample
 /// `last` but end after it: begun, never finished.
-fn windows_in_progress(last: u64, joined_at: u64, hop: u64) -> u64 {
+pub(crate) fn windows_in_progress(last: u64, joined_at: u64, hop: u64) -> u64 {
     let n = WINDOW_LEN as u64;
     // Window ends `e` with `last + 1 < e <= last + N` and `e >= joined_at + N`.
     let low = last.saturating_add(1).max(joined_at.saturating_add(n - 1));

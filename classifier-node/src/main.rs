@@ -6,6 +6,7 @@
 
 use clap::{Parser, Subcommand};
 
+mod array_assembler;
 mod array_file;
 mod assembler;
 mod engine;

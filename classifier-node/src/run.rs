@@ -22,6 +22,10 @@
 //! SIGSTOP/SIGCONT is not a stop. A second `classifier run` in the namespace is refused.
 //! Its summary counts the windows it could not classify, by reason.
 //!
+//! A lateral line (`NS/array`, see [`array`]) is classified with the array library into the
+//! same results, each preceded by its [`pipeline::ArrayEstimate`] on `NS/wake`; `--array-library`
+//! chooses the library (default: the committed lateral-line library).
+//!
 //! Beside every result it publishes a [`TrackState`] on `NS/track` (see [`crate::track`]): the
 //! current regime fused over the windows so far, and change events, each also printed as one
 //! `change` line. A publisher restart starts a fresh track.
@@ -42,6 +46,8 @@ use crate::assembler::{Assembler, DueWindow};
 use crate::engine::{Engine, parse_set};
 use crate::track::{Answer, TrackModel, Tracker};
 
+mod array;
+
 #[derive(clap::Args)]
 pub struct Args {
     /// Library file, at most 8 MiB (default: the library embedded in the binary).
@@ -50,6 +56,10 @@ pub struct Args {
     /// Also classify the sliding window every H samples, 1..=65536.
     #[arg(long, value_parser = pipeline::cli::range::int_in(1, pipeline::cli::limits::MAX_HOP))]
     hop: Option<u64>,
+    /// Array library for a lateral-line stream (`NS/array`), at most 8 MiB (default: the
+    /// embedded library of the default lateral line).
+    #[arg(long)]
+    array_library: Option<PathBuf>,
     /// Feature set of the embedded library used when --library is not given.
     #[arg(long, default_value = "field", value_parser = parse_set)]
     feature_set: classifier_core::features::FeatureSet,
@@ -278,6 +288,8 @@ struct NodeLoop<'a> {
     node: &'a iceoryx2::prelude::Node<pipeline::IoxService>,
     sweep: DeadNodeSweep,
     samples: &'a Receiver<SampleBatch>,
+    array_batches: &'a Receiver<pipeline::ArrayBatch>,
+    array: array::ArrayPath,
     assembler: Assembler,
     out: ResultPublisher,
     silent_since: Option<Instant>,
@@ -293,10 +305,15 @@ impl NodeLoop<'_> {
             self.sweep.tick(self.node);
         }
         match wake {
-            Wake::Ready { woken_ns, .. } => {
+            Wake::Ready { source, woken_ns } => {
                 self.silent_since = None;
                 self.last_samples = Instant::now();
-                self.on_samples(woken_ns);
+                if source == 1 {
+                    self.array
+                        .on_batches(self.array_batches, &mut self.out, woken_ns);
+                } else {
+                    self.on_samples(woken_ns);
+                }
             }
             Wake::Tick if self.last_samples.elapsed() >= RECEIVE_DEADLINE => self.on_silence(),
             Wake::Tick => {}
@@ -347,10 +364,25 @@ impl NodeLoop<'_> {
     fn summary(&self, outcome: Ended) -> String {
         let u = self.out.unclassified;
         let sent = self.out.results.stats();
+        let array = &self.array;
+        let array_text = if array.windows_published + array.dropped_frames > 0 {
+            format!(
+                "array: {} windows, lost {} frames, {} restarts, cut by a restart {}, \
+                 {} streams refused ({} frames dropped); ",
+                array.windows_published,
+                array.lost(),
+                array.restarts(),
+                array.cut_by_restart(),
+                array.refused_streams,
+                array.dropped_frames
+            )
+        } else {
+            String::new()
+        };
         format!(
             "published {} results ({} without label); lost {} samples, {} stream restarts; \
              unclassified windows: gap {}, non-finite {}, fit failed {}, cut by a restart {}; \
-             {} result deliveries discarded for stalled subscribers; {}",
+             {} result deliveries discarded for stalled subscribers; {array_text}{}",
             self.out.published,
             self.out.invalid,
             self.assembler.lost(),
@@ -376,13 +408,18 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     let samples: Receiver<SampleBatch> = Receiver::open(&node, &names)?;
     let results: Sender<ClassificationResult> = Sender::open(&node, &names)?;
     let track: Sender<TrackState> = Sender::open(&node, &names)?;
+    let array_batches: Receiver<pipeline::ArrayBatch> = Receiver::open(&node, &names)?;
+    let array = array::ArrayPath::open(&node, &names, args.array_library.as_deref(), args.hop)?;
     let node_id = pipeline::run_id();
     println!(
-        "classifying {} -> {}, {} (node {node_id:016x}, library {}, {})",
+        "classifying {} and {} -> {}, {}, {} (node {node_id:016x}, library {}, {}, {})",
         names.samples(),
+        names.array(),
         names.results(),
+        names.wake(),
         names.track(),
         engine.describe(),
+        array.describe(),
         match args.hop {
             Some(h) => format!("hop {h}"),
             None => "aligned windows".to_string(),
@@ -392,6 +429,8 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         node: &node,
         sweep: DeadNodeSweep::default(),
         samples: &samples,
+        array_batches: &array_batches,
+        array,
         assembler: Assembler::new(args.hop),
         out: ResultPublisher {
             engine,
@@ -423,7 +462,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     };
     let outcome = pipeline::wait_loop(
         args.wait.strategy(),
-        &[&samples],
+        &[&samples, &array_batches],
         RECEIVE_DEADLINE,
         |wake| state.on_wake(wake),
     )?;
