@@ -15,6 +15,8 @@
 
 use clap::{Parser, Subcommand};
 
+mod array_stats;
+mod array_view;
 mod demo;
 mod latency;
 mod monitor;

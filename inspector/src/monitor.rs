@@ -10,8 +10,8 @@ use iceoryx2::prelude::Node;
 /// The callbacks' verdict and the loop's end are the wait loop's own types, not copies.
 pub use pipeline::wait::{Ended as Exit, Flow};
 use pipeline::{
-    ClassificationResult, DeadNodeSweep, IoxService, Receiver, SampleBatch, ServiceNames,
-    WaitStrategy, Waitable, Wake, wait_loop,
+    ArrayBatch, ArrayEstimate, ArrayLayout, ClassificationResult, DeadNodeSweep, IoxService,
+    Receiver, SampleBatch, ServiceNames, WaitStrategy, Waitable, Wake, wait_loop,
 };
 
 use crate::stats::Stats;
@@ -40,6 +40,11 @@ pub struct Monitor {
     node: Node<IoxService>,
     results: Receiver<ClassificationResult>,
     samples: Option<Receiver<SampleBatch>>,
+    /// A lateral line's frames (display), beside `samples`.
+    array_samples: Option<Receiver<ArrayBatch>>,
+    /// Where each array window's wake is (read just before its result).
+    estimates: Receiver<ArrayEstimate>,
+    layouts: Receiver<ArrayLayout>,
     wait: WaitStrategy,
     /// Statistics so far.
     pub stats: Stats,
@@ -59,10 +64,20 @@ impl Monitor {
         } else {
             None
         };
+        let array_samples = if with_samples {
+            Some(Receiver::open(&node, names)?)
+        } else {
+            None
+        };
+        let estimates = Receiver::open(&node, names)?;
+        let layouts = Receiver::open(&node, names)?;
         Ok(Self {
             node,
             results,
             samples,
+            array_samples,
+            estimates,
+            layouts,
             wait: WaitStrategy::Event,
             stats: Stats::new(keep_all_latencies),
         })
@@ -84,12 +99,18 @@ impl Monitor {
             node,
             results,
             samples,
+            array_samples,
+            estimates,
+            layouts,
             stats,
             wait,
             ..
         } = self;
         let mut sources: Vec<&dyn Waitable> = vec![&*results];
         if let Some(s) = samples.as_ref() {
+            sources.push(s);
+        }
+        if let Some(s) = array_samples.as_ref() {
             sources.push(s);
         }
         let mut failure = None;
@@ -106,6 +127,9 @@ impl Monitor {
                     woken_ns,
                 } => results.drain(|result| {
                     let received_ns = pipeline::monotonic_ns();
+                    // Published before the result: here by now. Errors surface on the results.
+                    let _ = layouts.take(|l| stats.array.record_layout(l));
+                    let _ = estimates.take(|e| stats.array.record_estimate(e));
                     let latency_ns = stats.record_result(result, received_ns);
                     let receipt = Receipt {
                         latency_ns,
@@ -120,8 +144,11 @@ impl Monitor {
                         stop = true;
                     }
                 }),
-                Wake::Ready { .. } => samples.as_ref().map_or(Ok(0), |samples| {
+                Wake::Ready { source: 1, .. } => samples.as_ref().map_or(Ok(0), |samples| {
                     samples.drain(|batch| stats.record_batch(batch, pipeline::monotonic_ns()))
+                }),
+                Wake::Ready { .. } => array_samples.as_ref().map_or(Ok(0), |array| {
+                    array.drain(|batch| stats.record_array_batch(batch, pipeline::monotonic_ns()))
                 }),
                 Wake::Tick => {
                     stop |= on(stats, Event::Tick) == Flow::Stop;

@@ -8,8 +8,12 @@ use pipeline::{ClassificationResult, status};
 use serde_json::json;
 
 use crate::Mode;
+use crate::array_stats::ArrayStats;
 use crate::stats::{Stats, label_name};
+use classifier_core::array::WakeSide;
+use pipeline::ArrayEstimate;
 use pipeline::Percentiles;
+use pipeline::array::side_name;
 
 /// The JSON object of one result.
 pub fn result_json(
@@ -45,6 +49,73 @@ pub fn result_json(
     })
 }
 
+/// The `array` object of an array window's result: the vote, where the wake is (each estimate
+/// with its interval), the channel faults, and the truth the stream carried (null when none).
+pub fn array_json(e: &ArrayEstimate, array: &ArrayStats) -> serde_json::Value {
+    let finite = |x: f32| x.is_finite().then_some(x);
+    let interval = |i: pipeline::Interval| json!([finite(i.lo), finite(i.hi)]);
+    json!({
+        "voted": classifier_core::WakeLabel::from_u8(e.voted).map(|l| l.name()),
+        "votes": e.votes,
+        "k": e.k,
+        "dist": finite(e.distance),
+        "side": WakeSide::from_u8(e.side).map(WakeSide::name),
+        "h": finite(e.h.value),
+        "h_interval": interval(e.h),
+        "yaw": finite(e.yaw.value),
+        "yaw_interval": interval(e.yaw),
+        "strength": finite(e.strength.value),
+        "strength_interval": interval(e.strength),
+        "channels": e.channels,
+        "lead": array.lead_name(e),
+        "faults": array.fault_names(e),
+        "truth": {
+            "side": WakeSide::from_u8(e.truth_side).map(WakeSide::name),
+            "h": finite(e.truth_h),
+            "yaw": finite(e.truth_yaw),
+            "strength": finite(e.truth_strength),
+        },
+    })
+}
+
+/// The `--plain` words of an array window: ` side=S h=H [LO,HI] yaw=Y [LO,HI] strength=G
+/// [LO,HI] voted=L` (the label the vote chose, answered or not), then ` true: side=S h=H yaw=Y strength=G` and ` faults=...` when
+/// known.
+pub fn array_words(e: &ArrayEstimate, array: &ArrayStats) -> String {
+    let num = |x: f32, digits: usize| {
+        if x.is_finite() {
+            format!("{x:.digits$}")
+        } else {
+            "-".to_string()
+        }
+    };
+    let est = |i: pipeline::Interval, d: usize| {
+        format!("{} [{},{}]", num(i.value, d), num(i.lo, d), num(i.hi, d))
+    };
+    let mut words = format!(
+        " side={} h={} yaw={} strength={} voted={}",
+        side_name(e.side),
+        est(e.h, 3),
+        est(e.yaw, 1),
+        est(e.strength, 3),
+        label_name(e.voted),
+    );
+    if e.truth_side != pipeline::NO_SIDE || e.truth_h.is_finite() {
+        words.push_str(&format!(
+            " true: side={} h={} yaw={} strength={}",
+            side_name(e.truth_side),
+            num(e.truth_h, 3),
+            num(e.truth_yaw, 1),
+            num(e.truth_strength, 3)
+        ));
+    }
+    let faults = array.fault_names(e);
+    if !faults.is_empty() {
+        words.push_str(&format!(" faults={}", faults.join(",")));
+    }
+    words
+}
+
 /// The answer's name: the label, `unknown` for a rejected window, `None` for no answer.
 fn answer_name(result: &ClassificationResult) -> Option<&'static str> {
     if result.status & status::UNKNOWN != 0 {
@@ -55,10 +126,20 @@ fn answer_name(result: &ClassificationResult) -> Option<&'static str> {
 }
 
 /// The `--plain` line of one result.
-pub fn result_line(result: &ClassificationResult, latency_ns: u64) -> String {
+/// An array window's votes are out of its estimate's `k` (its result holds only the winner's).
+pub fn result_line(
+    result: &ClassificationResult,
+    latency_ns: u64,
+    estimate: Option<&ArrayEstimate>,
+) -> String {
     let flags: Vec<_> = status::names(result.status).collect();
-    let votes = result.votes.iter().copied().max().unwrap_or(0);
-    let k: u32 = result.votes.iter().map(|&v| u32::from(v)).sum();
+    let (votes, k) = match estimate {
+        Some(e) => (e.votes, u32::from(e.k)),
+        None => (
+            result.votes.iter().copied().max().unwrap_or(0),
+            result.votes.iter().map(|&v| u32::from(v)).sum(),
+        ),
+    };
     let dist = if result.nearest_distance.is_finite() {
         format!("{:.3}", result.nearest_distance)
     } else {
@@ -84,13 +165,19 @@ pub fn result_line(result: &ClassificationResult, latency_ns: u64) -> String {
 /// Prints one result in `mode` (nothing for the TUI).
 pub fn print_result(mode: Mode, result: &ClassificationResult, latency_ns: u64, stats: &Stats) {
     let mut out = std::io::stdout().lock();
+    let estimate = stats.array.last.as_ref();
     let _ = match mode {
-        Mode::Plain => writeln!(out, "{}", result_line(result, latency_ns)),
-        Mode::Json => writeln!(
-            out,
-            "{}",
-            result_json(result, latency_ns, stats.window_gaps.lost)
-        ),
+        Mode::Plain => {
+            let array = estimate.map_or(String::new(), |e| array_words(e, &stats.array));
+            writeln!(out, "{}{array}", result_line(result, latency_ns, estimate))
+        }
+        Mode::Json => {
+            let mut value = result_json(result, latency_ns, stats.window_gaps.lost);
+            if let (Some(e), Some(object)) = (estimate, value.as_object_mut()) {
+                object.insert("array".into(), array_json(e, &stats.array));
+            }
+            writeln!(out, "{value}")
+        }
         Mode::Tui => Ok(()),
     };
     let _ = out.flush();

@@ -49,6 +49,8 @@ pub struct Stats {
     pub trace: VecDeque<f32>,
     /// Sample batches received (display/baseline subscriber).
     pub batches: u64,
+    /// Layouts, estimates and frames of a lateral line.
+    pub array: crate::array_stats::ArrayStats,
 }
 
 impl Stats {
@@ -70,6 +72,7 @@ impl Stats {
             last: None,
             trace: VecDeque::with_capacity(TRACE_LEN),
             batches: 0,
+            array: Default::default(),
         }
     }
 
@@ -81,6 +84,7 @@ impl Stats {
         self.window_gaps
             .observe(result.stream_id, result.window_index);
         self.classifier_lost = result.lost_samples;
+        self.array.match_result(result);
         let latency = now_ns.saturating_sub(result.last_sample_sent_ns);
         if !self.keep_all_latencies && self.latencies_ns.len() >= RECENT_LATENCIES {
             self.latencies_ns.remove(0);
@@ -116,6 +120,17 @@ impl Stats {
             }
             self.trace.push_back(u);
         }
+    }
+
+    /// Accounts one array batch (display, baseline, gaps seen here).
+    pub(crate) fn record_array_batch(&mut self, batch: &pipeline::ArrayBatch, now_ns: u64) {
+        self.batches += 1;
+        self.sample_gaps
+            .observe(batch.stream_id, batch.first_seq, batch.frame_count() as u64);
+        if self.keep_all_latencies {
+            self.baseline_ns.push(now_ns.saturating_sub(batch.sent_ns));
+        }
+        self.array.record_batch(batch);
     }
 
     /// Accuracy over the scored results, if any.

@@ -1,4 +1,5 @@
-//! The terminal UI (ratatui): live U' trace, latest spectrum with its fitted Gaussian,
+//! The terminal UI (ratatui): live U' trace, latest spectrum with its fitted Gaussian (for a
+//! lateral line instead: its channels and the body with the wake, [`crate::array_view`]),
 //! predicted vs true regime, running accuracy and confusion counts, latency percentiles, gaps.
 //!
 //! Event loop: the monitor's WaitSet wakes on results, samples and a 50 ms tick; on each tick the
@@ -116,8 +117,14 @@ fn render(
         .direction(Direction::Horizontal)
         .constraints([Constraint::Percentage(55), Constraint::Percentage(45)])
         .split(rows[1]);
-    render_trace(frame, charts[0], stats);
-    render_spectrum(frame, charts[1], stats);
+    // A lateral line: its channels and where the wake is, instead of one trace and spectrum.
+    if stats.array.frames_stream.is_some() {
+        crate::array_view::render_heat(frame, charts[0], stats);
+        crate::array_view::render_body(frame, charts[1], stats);
+    } else {
+        render_trace(frame, charts[0], stats);
+        render_spectrum(frame, charts[1], stats);
+    }
     let bottom = Layout::default()
         .direction(Direction::Horizontal)
         .constraints([Constraint::Percentage(55), Constraint::Percentage(45)])
