@@ -1,4 +1,7 @@
-//! `inspector demo [--plain] [--duration SECS]`: the whole pipeline from one command.
+//! `inspector demo [--plain] [--duration SECS] [--channels LIST|lateral-line]`: the whole
+//! pipeline from one command. With `--channels` the stream is a lateral line (the array
+//! envelope) and the classifier answers with the array library: the terminal UI then shows the
+//! channels as a heat map and the body with the estimated wake next to the true one.
 //!
 //! Order matters for "nothing lost": the inspector subscribes to the results first, then starts
 //! the classifier and waits for its ready line (its subscriber exists), then starts the stream.
@@ -43,6 +46,13 @@ pub struct Args {
     /// method exactly.
     #[arg(long, default_value = "field", value_parser = ["paper", "enhanced", "field"])]
     feature_set: String,
+    /// Stream a lateral line: `lateral-line` (the committed array library's channels) or a
+    /// list of u:X:SIDE and p:X1:X2:SIDE channels (then give --array-library for them).
+    #[arg(long)]
+    channels: Option<String>,
+    /// Array library for the classifier, for a --channels list other than the lateral line.
+    #[arg(long, requires = "channels")]
+    array_library: Option<std::path::PathBuf>,
 }
 
 /// `--library`: loaded here as the classifier will load it, so a file it would refuse is a
@@ -136,6 +146,9 @@ fn classifier_args(args: &Args, names: &ServiceNames) -> Vec<String> {
         }
         None => classifier_args.extend(["--feature-set".to_string(), args.feature_set.clone()]),
     }
+    if let Some(library) = &args.array_library {
+        classifier_args.extend(["--array-library".to_string(), library.display().to_string()]);
+    }
     classifier_args
 }
 
@@ -151,6 +164,9 @@ fn stream_args(args: &Args, names: &ServiceNames) -> Vec<String> {
     }
     if let Some(wakes) = args.wakes {
         stream_args.extend(["--wakes".to_string(), wakes.to_string()]);
+    }
+    if let Some(channels) = &args.channels {
+        stream_args.extend(["--envelope", "array", "--channels", channels].map(String::from));
     }
     stream_args
 }

@@ -40,8 +40,13 @@ use report::RunReport;
 use stages::Breakdown;
 use warm::WarmPeer;
 
-#[derive(clap::Args)]
+#[derive(clap::Args, Clone)]
 pub struct Args {
+    /// Measure a lateral line (`lateral-line` or a list of u:X:SIDE / p:X1:X2:SIDE channels)
+    /// streamed with the array envelope, then the single sensor with the same settings, and
+    /// report both and the array's classification stage against the single sensor's.
+    #[arg(long)]
+    channels: Option<String>,
     /// Windows (results) to measure, 1..=10^6 (with --warmup and --hop: at most 10^5 wakes of
     /// stream, which are simulated before sending).
     #[arg(long, default_value_t = 1000, value_parser = pipeline::cli::range::int_in(1u64, 1_000_000))]
@@ -109,16 +114,29 @@ pub fn run(args: Args, names: &ServiceNames, as_json: bool) -> anyhow::Result<()
         let placement = args
             .cores
             .unwrap_or_else(|| Placement::default_for(wait.kind));
-        if !as_json {
-            eprintln!(
-                "inspector: measuring {} windows, wait {} (hop {}, rate {} x real time)",
-                args.windows,
-                wait.describe(),
-                args.hop,
-                args.rate
-            );
+        // With --channels: the array run, then its single-sensor peer under the same load.
+        let mut runs = vec![args.clone()];
+        if args.channels.is_some() {
+            runs.push(Args {
+                channels: None,
+                ..args.clone()
+            });
         }
-        reports.push(measure(&args, wait, placement, &cores, &binaries, names)?);
+        for run in runs {
+            if !as_json {
+                eprintln!(
+                    "inspector: measuring {} windows, wait {} (hop {}, rate {} x real time, {})",
+                    run.windows,
+                    wait.describe(),
+                    run.hop,
+                    run.rate,
+                    run.channels
+                        .as_deref()
+                        .map_or("one sensor".to_string(), |c| format!("channels {c}"))
+                );
+            }
+            reports.push(measure(&run, wait, placement, &cores, &binaries, names)?);
+        }
     }
     report::print(&reports, as_json)
 }
@@ -223,6 +241,7 @@ impl<'a> Measurement<'a> {
             _ => vec![None; 3],
         };
         RunReport {
+            channels: args.channels.clone(),
             wait,
             placement,
             hop: args.hop,
@@ -425,6 +444,11 @@ fn start_pipeline(
         stream_wakes(args).to_string(),
         "--precompute".into(),
     ];
+    let mut stream_args = stream_args;
+    if let Some(channels) = &args.channels {
+        stream_args.extend(["--envelope".into(), "array".into()]);
+        stream_args.extend(["--channels".into(), channels.clone()]);
+    }
     let (stream, _) = Supervised::start(
         "sim-publisher",
         &binaries.sim_publisher,

@@ -5,6 +5,9 @@
 //! limit), pinned like `inspector latency`, and measures at the consumer's end: windows per
 //! second between the first and the last result, and so samples per second end to end. The
 //! publisher's own send rate comes from its summary line. Nothing may be lost (checked).
+//!
+//! `--channels LIST|lateral-line`: a lateral line (array envelope, array classifier) first,
+//! then the single sensor with as many wakes, and the array's rate against the single sensor's.
 
 use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant};
@@ -16,19 +19,52 @@ use serde_json::json;
 
 use crate::monitor::{Event, Flow, Monitor};
 use crate::procs::{Binaries, Domain, Supervised, ensure_binaries, start_classifier};
-use crate::stats::Stats;
 
 #[derive(clap::Args)]
 pub struct Args {
-    /// Wakes (= windows) to stream, 2..=10^5 (all simulated before the first sample).
-    #[arg(long, default_value_t = 2000, value_parser = clap::value_parser!(u64).range(2..=pipeline::cli::limits::MAX_PRECOMPUTED_WAKES))]
-    wakes: u64,
+    /// Wakes (= windows) to stream, 2..=10^5 (all simulated before the first sample; default
+    /// 2000, with --channels 200).
+    #[arg(long, value_parser = clap::value_parser!(u64).range(2..=pipeline::cli::limits::MAX_PRECOMPUTED_WAKES))]
+    wakes: Option<u64>,
+    /// Stream a lateral line (`lateral-line` or a channel list), then the single sensor.
+    #[arg(long)]
+    channels: Option<String>,
     #[command(flatten)]
     wait: WaitArgs,
 }
 
+/// One measured pass: the channels streamed (`None`: one sensor) and what came out.
+struct Pass {
+    channels: Option<String>,
+    windows: u64,
+    windows_per_s: f64,
+    lost_samples: u64,
+    lost_results: u64,
+    publisher: String,
+}
+
 pub fn run(args: Args, names: &ServiceNames, as_json: bool) -> anyhow::Result<()> {
     let binaries = ensure_binaries()?;
+    let wakes = args
+        .wakes
+        .unwrap_or(if args.channels.is_some() { 200 } else { 2000 });
+    let mut passes = Vec::new();
+    for channels in [args.channels.clone(), None]
+        .into_iter()
+        .take(1 + usize::from(args.channels.is_some()))
+    {
+        passes.push(measure(&args, wakes, channels, &binaries, names)?);
+    }
+    print_report(&args, &passes, as_json)
+}
+
+fn measure(
+    args: &Args,
+    wakes: u64,
+    channels: Option<String>,
+    binaries: &Binaries,
+    names: &ServiceNames,
+) -> anyhow::Result<Pass> {
     let cores = core_affinity::get_core_ids().unwrap_or_default();
     let pin = |i: usize| {
         cores
@@ -45,13 +81,20 @@ pub fn run(args: Args, names: &ServiceNames, as_json: bool) -> anyhow::Result<()
     let mut monitor = Monitor::new(names, false, false)?.with_wait(inspector_wait.strategy());
     pin(1);
     // Aligned windows (hop 4096), waiting as asked.
-    let mut classifier = start_classifier(&binaries, &domain, names, &args.wait.to_args(), None)?;
+    let mut classifier = start_classifier(binaries, &domain, names, &args.wait.to_args(), None)?;
     pin(0);
     let summary = Arc::new(Mutex::new(String::new()));
-    let mut stream = start_stream(&args, names, &binaries, &domain, Arc::clone(&summary))?;
+    let mut stream = start_stream(
+        wakes,
+        channels.as_deref(),
+        names,
+        binaries,
+        &domain,
+        Arc::clone(&summary),
+    )?;
     let mut timing = Timing::new();
     monitor.run(Duration::from_millis(200), |stats, event| match event {
-        Event::Result(..) => timing.on_result(stats.results, args.wakes),
+        Event::Result(..) => timing.on_result(stats.results, wakes),
         Event::Tick => timing.on_tick(stats.results, &mut classifier),
     })?;
     wait_for_exit(&mut stream, Duration::from_secs(10));
@@ -60,19 +103,28 @@ pub fn run(args: Args, names: &ServiceNames, as_json: bool) -> anyhow::Result<()
     if let Some(why) = timing.failure {
         anyhow::bail!("{why}{}{}", classifier.tail_text(), stream.tail_text());
     }
-    let publisher_line = summary.lock().map(|s| s.clone()).unwrap_or_default();
-    print_report(&args, &monitor.stats, &timing, &publisher_line, as_json)
+    let publisher = summary.lock().map(|s| s.clone()).unwrap_or_default();
+    let stats = &monitor.stats;
+    Ok(Pass {
+        channels,
+        windows: stats.results,
+        windows_per_s: (stats.results.saturating_sub(1)) as f64 / timing.seconds().max(1e-9),
+        lost_samples: stats.classifier_lost,
+        lost_results: stats.result_gaps.lost,
+        publisher,
+    })
 }
 
 /// The stream at full speed, precomputed; its last line (the summary) goes to `summary`.
 fn start_stream(
-    args: &Args,
+    wakes: u64,
+    channels: Option<&str>,
     names: &ServiceNames,
     binaries: &Binaries,
     domain: &Domain,
     summary: Arc<Mutex<String>>,
 ) -> anyhow::Result<Supervised> {
-    let stream_args: Vec<String> = [
+    let mut stream_args: Vec<String> = [
         "stream",
         "--quiet",
         "--max-rate",
@@ -82,11 +134,14 @@ fn start_stream(
         "--services",
         &names.namespace,
         "--wakes",
-        &args.wakes.to_string(),
+        &wakes.to_string(),
     ]
     .iter()
     .map(|s| s.to_string())
     .collect();
+    if let Some(channels) = channels {
+        stream_args.extend(["--envelope", "array", "--channels", channels].map(String::from));
+    }
     let (stream, _) = Supervised::start(
         "sim-publisher",
         &binaries.sim_publisher,
@@ -158,38 +213,58 @@ impl Timing {
     }
 }
 
-/// End-to-end rates and losses, as JSON or two lines.
-fn print_report(
-    args: &Args,
-    stats: &Stats,
-    timing: &Timing,
-    publisher_line: &str,
-    as_json: bool,
-) -> anyhow::Result<()> {
-    let seconds = timing.seconds();
-    let windows_per_s = (stats.results.saturating_sub(1)) as f64 / seconds.max(1e-9);
-    let samples_per_s = windows_per_s * WINDOW_LEN as f64;
-    let lost = stats.classifier_lost + stats.result_gaps.lost;
-    if as_json {
-        let report = json!({
+/// End-to-end rates and losses, as JSON or two lines per pass (and the array's rate against
+/// the single sensor's).
+fn print_report(args: &Args, passes: &[Pass], as_json: bool) -> anyhow::Result<()> {
+    let json_of = |p: &Pass| {
+        let samples_per_s = p.windows_per_s * WINDOW_LEN as f64;
+        json!({
+            "channels": p.channels,
             "wait": args.wait.kind.name(),
-            "windows": stats.results,
+            "windows": p.windows,
             "hop": WINDOW_LEN,
-            "end_to_end_windows_per_s": windows_per_s,
+            "end_to_end_windows_per_s": p.windows_per_s,
             "end_to_end_samples_per_s": samples_per_s,
-            "publisher": publisher_line,
-            "lost_samples": stats.classifier_lost,
-            "lost_results": stats.result_gaps.lost,
-            "goal_5m_samples_per_s_met": samples_per_s >= 5e6 && lost == 0,
-        });
+            "publisher": p.publisher,
+            "lost_samples": p.lost_samples,
+            "lost_results": p.lost_results,
+            "goal_5m_samples_per_s_met": samples_per_s >= 5e6
+                && p.lost_samples + p.lost_results == 0,
+        })
+    };
+    let ratio = match passes {
+        [array, single] => Some(array.windows_per_s / single.windows_per_s.max(1e-9)),
+        _ => None,
+    };
+    if as_json {
+        let report = match passes {
+            [one] => json_of(one),
+            many => json!({
+                "runs": many.iter().map(json_of).collect::<Vec<_>>(),
+                "array_over_single_windows_per_s": ratio,
+            }),
+        };
         println!("{}", serde_json::to_string_pretty(&report).context("json")?);
-    } else {
+        return Ok(());
+    }
+    for p in passes {
+        let what = p
+            .channels
+            .as_deref()
+            .map_or("one sensor".to_string(), |c| format!("channels {c}"));
         println!(
-            "{} windows end to end in {seconds:.3} s: {windows_per_s:.0} windows/s, \
-             {samples_per_s:.0} samples/s; lost samples {}, lost results {}",
-            stats.results, stats.classifier_lost, stats.result_gaps.lost
+            "{what}: {} windows end to end: {:.0} windows/s, {:.0} frames/s; lost samples {}, \
+             lost results {}",
+            p.windows,
+            p.windows_per_s,
+            p.windows_per_s * WINDOW_LEN as f64,
+            p.lost_samples,
+            p.lost_results
         );
-        println!("sim-publisher: {publisher_line}");
+        println!("sim-publisher: {}", p.publisher);
+    }
+    if let Some(ratio) = ratio {
+        println!("array windows/s over single-sensor windows/s: {ratio:.3}");
     }
     Ok(())
 }

@@ -15,6 +15,8 @@ const PROCESSES: [&str; 3] = ["classifier", "sim-publisher", "inspector"];
 /// The results of one run (one wait strategy).
 #[derive(Debug)]
 pub struct RunReport {
+    /// The lateral line's channels (`None`: the single sensor).
+    pub channels: Option<String>,
     pub wait: WaitArgs,
     /// `None` when running unpinned.
     pub placement: Option<Placement>,
@@ -135,6 +137,7 @@ impl RunReport {
         window["mean_us"] = json!(self.window_mean_ns / 1e3);
         let spin_us = (self.wait.kind == WaitKind::Hybrid).then_some(self.wait.spin_us);
         json!({
+            "channels": self.channels,
             "wait": self.wait.kind.name(),
             "spin_us": spin_us,
             "placement": placement,
@@ -196,6 +199,15 @@ pub fn print(reports: &[RunReport], as_json: bool) -> anyhow::Result<()> {
             [one] => one.to_json(),
             many => json!({
                 "runs": many.iter().map(RunReport::to_json).collect::<Vec<_>>(),
+                "array_vs_single": array_vs_single(many)
+                    .iter()
+                    .map(|(wait, array, single)| json!({
+                        "wait": wait,
+                        "array_classification_p50_us": us(*array),
+                        "single_classification_p50_us": us(*single),
+                        "ratio": *array as f64 / (*single).max(1) as f64,
+                    }))
+                    .collect::<Vec<_>>(),
             }),
         };
         println!("{}", serde_json::to_string_pretty(&value).context("json")?);
@@ -207,11 +219,45 @@ pub fn print(reports: &[RunReport], as_json: bool) -> anyhow::Result<()> {
     if reports.len() > 1 {
         print_comparison(reports);
     }
+    for (wait, array, single) in array_vs_single(reports) {
+        println!(
+            "classification stage p50, wait {wait}: array {:.1} us, single sensor {:.1} us \
+             ({:.2} times)",
+            us(array),
+            us(single),
+            array as f64 / single.max(1) as f64
+        );
+    }
     Ok(())
 }
 
+/// Per wait strategy with both runs: the array run's classification stage p50 and the single
+/// sensor's (ns), measured back to back in this run.
+fn array_vs_single(reports: &[RunReport]) -> Vec<(String, u64, u64)> {
+    reports
+        .iter()
+        .filter(|r| r.channels.is_some())
+        .filter_map(|a| {
+            let single = reports
+                .iter()
+                .find(|s| s.channels.is_none() && s.wait.describe() == a.wait.describe())?;
+            Some((
+                a.wait.describe(),
+                a.stage_p50(CLASSIFICATION),
+                single.stage_p50(CLASSIFICATION),
+            ))
+        })
+        .collect()
+}
+
 fn print_run(r: &RunReport) {
-    println!("\nwait {}", r.wait.describe());
+    println!(
+        "\nwait {}, {}",
+        r.wait.describe(),
+        r.channels
+            .as_deref()
+            .map_or("one sensor".to_string(), |c| format!("channels {c}"))
+    );
     println!(
         "{:<36} {:>7} {:>9} {:>9} {:>9} {:>9} {:>9}",
         "", "count", "p50 us", "p99 us", "p99.9 us", "max us", "mean us"
@@ -277,7 +323,12 @@ fn print_run(r: &RunReport) {
 fn print_comparison(reports: &[RunReport]) {
     print!("\n{:<34}", "");
     for r in reports {
-        print!(" {:>12}", r.wait.describe());
+        let what = if r.channels.is_some() {
+            "array"
+        } else {
+            "1 sensor"
+        };
+        print!(" {:>12}", format!("{} {what}", r.wait.describe()));
     }
     println!();
     let row = |name: &str, value: &dyn Fn(&RunReport) -> String| {
