@@ -4,11 +4,12 @@
 //! voted the answer.
 
 use super::estimate::{Estimate, estimate};
-use super::features::{ArrayFeatureError, ArrayFeatures, ArrayScratch, array_features};
+use super::features::{ArrayFeatureError, ArrayFeatures, ArrayScratch, window_features};
 use super::header::WakeSide;
 use super::knn::{ArrayNeighbour, nearest_masked};
 use super::table::ArrayTable;
-use crate::config::{K_MAX, WINDOW_LEN};
+use super::window::ArrayWindow;
+use crate::config::K_MAX;
 use crate::label::WakeLabel;
 
 /// What an array window is, where, and how sure.
@@ -43,13 +44,26 @@ impl ArrayClassification {
     }
 }
 
-/// Classifies one window (`windows[c]`: channel c of the table's list).
-pub fn classify_array(
+/// Classifies a full array window whose channels are the table's, in order.
+pub fn classify_array_window(
     table: &ArrayTable<'_>,
-    windows: &[[f32; WINDOW_LEN]],
+    window: &ArrayWindow,
     scratch: &mut ArrayScratch,
 ) -> Result<ArrayClassification, ArrayFeatureError> {
-    let features = array_features(&table.header().channels, windows, scratch)?;
+    let features = window_features(&table.header().channels, window, scratch)?;
+    Ok(decide(table, features))
+}
+
+/// Classifies one window given as full-rate channels (`windows[c]`: channel c of the
+/// table's list), fed through an [`ArrayWindow`] on the heap: the host's form of
+/// [`classify_array_window`], with the same bits.
+#[cfg(any(test, feature = "std"))]
+pub fn classify_array(
+    table: &ArrayTable<'_>,
+    windows: &[[f32; crate::config::WINDOW_LEN]],
+    scratch: &mut ArrayScratch,
+) -> Result<ArrayClassification, ArrayFeatureError> {
+    let features = super::features::array_features(&table.header().channels, windows, scratch)?;
     Ok(decide(table, features))
 }
 

@@ -2,13 +2,12 @@
 //! channels: the cross-channel part of the array features needs phases and amplitudes at two
 //! known frequencies only, not whole spectra.
 //!
-//! Each channel is averaged over blocks of [`ARRAY_DECIMATION`] samples (the wake band ends
-//! far below the block rate's Nyquist frequency), then correlated with Hann-weighted phasors
-//! of the block centres. The phasors are computed once per window ([`Demodulator::tune`]) and
-//! shared by every channel, so a channel costs one pass over its samples and
+//! Each channel's block averages of [`ARRAY_DECIMATION`] samples ([`super::window`]) are
+//! correlated with Hann-weighted phasors of the block centres. The phasors are computed once
+//! per window ([`Demodulator::tune`]) and shared by every channel, so a channel costs
 //! `4 * ARRAY_BLOCKS` multiply-adds.
 
-use crate::config::{ARRAY_BLOCKS, ARRAY_DECIMATION, DT, WINDOW_LEN};
+use crate::config::{ARRAY_BLOCKS, ARRAY_DECIMATION, DT};
 
 /// A complex amplitude `(re, im)`, single-sided: a cosine of amplitude `a` at the tuned
 /// frequency gives modulus `a` (up to the block average's small attenuation, the same for
@@ -20,7 +19,7 @@ pub type Phasor = [f32; 2];
 pub struct Demodulator {
     one: [Phasor; ARRAY_BLOCKS],
     two: [Phasor; ARRAY_BLOCKS],
-    /// `2 / (ARRAY_DECIMATION * sum of the Hann weights)`.
+    /// `2 / (sum of the Hann weights)`.
     norm: f32,
 }
 
@@ -56,21 +55,18 @@ impl Demodulator {
             self.two[b] = [w * (c * c - s * s), w * 2.0 * s * c];
         }
         self.norm = if weight_sum > 0.0 {
-            2.0 / (ARRAY_DECIMATION as f32 * weight_sum)
+            2.0 / weight_sum
         } else {
             0.0
         };
     }
 
-    /// The complex amplitudes of `samples` (mean `mean` removed) at `f0` and `2 f0`.
-    pub fn amplitudes(&self, samples: &[f32; WINDOW_LEN], mean: f32) -> (Phasor, Phasor) {
+    /// The complex amplitudes of the block averages `blocks` (mean `mean` removed) at `f0`
+    /// and `2 f0`.
+    pub fn amplitudes(&self, blocks: &[f32; ARRAY_BLOCKS], mean: f32) -> (Phasor, Phasor) {
         let (mut a, mut b) = ([0.0f32; 2], [0.0f32; 2]);
-        for ((block, one), two) in samples
-            .chunks_exact(ARRAY_DECIMATION)
-            .zip(&self.one)
-            .zip(&self.two)
-        {
-            let x = block.iter().sum::<f32>() - ARRAY_DECIMATION as f32 * mean;
+        for ((&x, one), two) in blocks.iter().zip(&self.one).zip(&self.two) {
+            let x = x - mean;
             a[0] += x * one[0];
             a[1] += x * one[1];
             b[0] += x * two[0];
@@ -89,6 +85,7 @@ pub fn modulus(z: Phasor) -> f32 {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::config::WINDOW_LEN;
 
     /// Oracle: a sum of two cosines with known amplitudes and phases. The block average
     /// attenuates a line at f by sinc(f D dt) / sinc(f dt) (D = 8: 0.4% at f = 1).
@@ -101,10 +98,16 @@ mod tests {
             let t = n as f32 * DT;
             0.3 + a1 * libm::cosf(tau * f0 * t + p1) + a2 * libm::cosf(2.0 * tau * f0 * t + p2)
         });
-        let mean = x.iter().sum::<f32>() / WINDOW_LEN as f32;
+        let blocks: [f32; ARRAY_BLOCKS] = core::array::from_fn(|b| {
+            x[b * ARRAY_DECIMATION..(b + 1) * ARRAY_DECIMATION]
+                .iter()
+                .sum::<f32>()
+                / ARRAY_DECIMATION as f32
+        });
+        let mean = blocks.iter().sum::<f32>() / ARRAY_BLOCKS as f32;
         let mut d = Demodulator::new();
         d.tune(f0);
-        let (one, two) = d.amplitudes(&x, mean);
+        let (one, two) = d.amplitudes(&blocks, mean);
         let attenuation = |f: f32| {
             let s = |y: f32| libm::sinf(core::f32::consts::PI * y) / (core::f32::consts::PI * y);
             s(f * ARRAY_DECIMATION as f32 * DT) / s(f * DT)

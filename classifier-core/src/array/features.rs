@@ -1,6 +1,7 @@
 //! The array feature vector of one window of C channels.
 //!
-//! - **Regime**: the field feature set ([`crate::features::field`]) of the *lead* channel, the
+//! - **Regime**: the field feature set ([`super::lead`], from the decimated series) of the
+//!   *lead* channel, the
 //!   healthy velocity channel loudest against its own scale (the one nearest the wake). Its
 //!   shape descriptors are mirror-invariant (|skewness|), so a wake above read on the upper
 //!   flank looks like one below read on the lower.
@@ -13,31 +14,41 @@
 //!   along a flank is the wake's travel over the pores' spacing, which yaw changes.
 //!
 //! A faulty channel ([`super::health`]) marks its features invalid; the kNN leaves them out.
+//! Everything is read from an [`ArrayWindow`]: decimated channels, never full-rate ones.
 
 use super::demod::{Demodulator, Phasor, modulus};
 use super::header::{ArrayChannel, array_dim};
 use super::health::{Fault, inspect};
-use crate::config::{ARRAY_MAX_CHANNELS, ARRAY_MAX_FEATURES, WINDOW_LEN};
+use super::lead::lead_features;
+use super::spectrum::BlockSpectrum;
+use super::window::ArrayWindow;
+use crate::config::{ARRAY_BLOCKS, ARRAY_MAX_CHANNELS, ARRAY_MAX_FEATURES};
 use crate::features::field::FIELD_DIM;
-use crate::features::{FeatureError, FeatureSet, extract_with, fundamental};
-use crate::spectrum::Spectrum;
 
 /// Smallest amplitude ratio the logarithms see (a silent channel's `ln` stays finite).
 const AMPLITUDE_FLOOR: f32 = 1e-6;
 
-/// The scratch of an array window: one spectrum (the lead channel's) and the demodulator's
-/// phasors, about 24 KiB; a firmware keeps it in a static.
-#[derive(Clone, Debug, Default)]
+/// The scratch of an array window: the lead channel's spectrum, one channel's blocks in time
+/// order and the demodulator's phasors, about 12 KiB; a firmware keeps it in a static.
+#[derive(Clone, Debug)]
 pub struct ArrayScratch {
-    pub(super) spectrum: Spectrum,
+    pub(super) spectrum: BlockSpectrum,
+    pub(super) series: [f32; ARRAY_BLOCKS],
     pub(super) demod: Demodulator,
+}
+
+impl Default for ArrayScratch {
+    fn default() -> Self {
+        Self::new()
+    }
 }
 
 impl ArrayScratch {
     /// Zeroed scratch.
     pub const fn new() -> Self {
         ArrayScratch {
-            spectrum: Spectrum::new(),
+            spectrum: BlockSpectrum::new(),
+            series: [0.0; ARRAY_BLOCKS],
             demod: Demodulator::new(),
         }
     }
@@ -80,10 +91,10 @@ pub enum ArrayFeatureError {
         /// The window's.
         got: usize,
     },
+    /// The window does not hold a full window of frames yet.
+    NotFull,
     /// Every channel is faulty.
     NoHealthyChannel,
-    /// The lead channel has no field features.
-    Lead(FeatureError),
 }
 
 impl core::fmt::Display for ArrayFeatureError {
@@ -92,25 +103,21 @@ impl core::fmt::Display for ArrayFeatureError {
             ArrayFeatureError::ChannelCount { expected, got } => {
                 write!(f, "window has {got} channels, the array library {expected}")
             }
+            ArrayFeatureError::NotFull => f.write_str("array window is not full yet"),
             ArrayFeatureError::NoHealthyChannel => f.write_str("every channel is faulty"),
-            ArrayFeatureError::Lead(_) => f.write_str("no features on the lead channel"),
         }
     }
 }
 
-impl core::error::Error for ArrayFeatureError {
-    fn source(&self) -> Option<&(dyn core::error::Error + 'static)> {
-        match self {
-            ArrayFeatureError::Lead(e) => Some(e),
-            _ => None,
-        }
-    }
-}
+impl core::error::Error for ArrayFeatureError {}
 
-/// The features of `windows` (one per channel of `channels`, same order).
+/// The features of `windows` (one full-rate window per channel of `channels`, same order),
+/// fed through an [`ArrayWindow`] (on the heap): the host's form of [`window_features`],
+/// with the same bits.
+#[cfg(any(test, feature = "std"))]
 pub fn array_features(
     channels: &[ArrayChannel],
-    windows: &[[f32; WINDOW_LEN]],
+    windows: &[[f32; crate::config::WINDOW_LEN]],
     scratch: &mut ArrayScratch,
 ) -> Result<ArrayFeatures, ArrayFeatureError> {
     let c = channels.len();
@@ -120,11 +127,41 @@ pub fn array_features(
             got: windows.len(),
         });
     }
+    let mut window = Box::new(ArrayWindow::new());
+    let fed = window
+        .reset(c)
+        .and_then(|()| window.extend_channels(windows));
+    if fed.is_err() {
+        return Err(ArrayFeatureError::ChannelCount {
+            expected: c,
+            got: windows.len(),
+        });
+    }
+    window_features(channels, &window, scratch)
+}
+
+/// The features of a full [`ArrayWindow`] whose channels are `channels`, in order.
+pub fn window_features(
+    channels: &[ArrayChannel],
+    window: &ArrayWindow,
+    scratch: &mut ArrayScratch,
+) -> Result<ArrayFeatures, ArrayFeatureError> {
+    let c = channels.len();
+    if window.channels() != c || c == 0 || c > ARRAY_MAX_CHANNELS {
+        return Err(ArrayFeatureError::ChannelCount {
+            expected: c,
+            got: window.channels(),
+        });
+    }
+    if !window.is_full() {
+        return Err(ArrayFeatureError::NotFull);
+    }
     let mut means = [0.0f32; ARRAY_MAX_CHANNELS];
     let mut faults = [None; ARRAY_MAX_CHANNELS];
     let mut lead: Option<(usize, bool, f32)> = None;
-    for (i, (ch, w)) in channels.iter().zip(windows).enumerate() {
-        let stats = inspect(w, ch.scale);
+    for (i, ch) in channels.iter().enumerate() {
+        let (flat, stuck) = window.channel(i, &mut scratch.series);
+        let stats = inspect(&scratch.series, &flat, &stuck, ch.scale);
         means[i] = stats.mean;
         faults[i] = stats.fault;
         if stats.fault.is_some() {
@@ -144,12 +181,9 @@ pub fn array_features(
     let (lead, _, _) = lead.ok_or(ArrayFeatureError::NoHealthyChannel)?;
     // A far wake under the noise floor can fail the lead's Gaussian fit; its spectrum still
     // gives the passing frequency, and the cross-channel features are still there.
-    let extraction = match extract_with(&windows[lead], &mut scratch.spectrum, FeatureSet::Field) {
-        Ok(e) => Some(e),
-        Err(FeatureError::Fit(_)) => None,
-        Err(e) => return Err(ArrayFeatureError::Lead(e)),
-    };
-    let f0 = extraction.map_or_else(|| fundamental(&scratch.spectrum), |e| e.fundamental);
+    let _ = window.channel(lead, &mut scratch.series);
+    let regime = lead_features(&scratch.series, &mut scratch.spectrum);
+    let f0 = regime.fundamental;
     let mut out = ArrayFeatures {
         values: [0.0; ARRAY_MAX_FEATURES],
         valid: [false; ARRAY_MAX_FEATURES],
@@ -159,19 +193,20 @@ pub fn array_features(
         channels: c,
         fundamental: f0,
     };
-    if let Some(e) = extraction {
-        for (j, &x) in e.features.as_slice().iter().enumerate().take(FIELD_DIM) {
+    if let Some(e) = regime.features {
+        for (j, &x) in e.iter().enumerate().take(FIELD_DIM) {
             out.values[j] = x;
             out.valid[j] = true;
         }
     }
     scratch.demod.tune(f0);
     let mut one = [[0.0f32; 2]; ARRAY_MAX_CHANNELS];
-    for (i, (ch, w)) in channels.iter().zip(windows).enumerate() {
+    for (i, ch) in channels.iter().enumerate() {
         if faults[i].is_some() {
             continue;
         }
-        let (a, b) = scratch.demod.amplitudes(w, means[i]);
+        let _ = window.channel(i, &mut scratch.series);
+        let (a, b) = scratch.demod.amplitudes(&scratch.series, means[i]);
         one[i] = a;
         out.values[FIELD_DIM + i] = log_ratio(modulus(a), ch.scale);
         out.values[FIELD_DIM + c + i] = log_ratio(modulus(b), ch.scale);

@@ -3,8 +3,12 @@
 //! with the wake's side, distance h, yaw and strength, each with a nominal 90% interval.
 //!
 //! One concept per file, each importing only those before it:
+//! - [`window`]: the channels decimated on ingest (block averages), sliding, with what the
+//!   health checks need gathered per block;
 //! - [`health`]: dead, stuck (non-finite) and saturated channels, named and left out;
 //! - [`demod`]: every channel's fundamental and second harmonic on decimated blocks;
+//! - [`spectrum`]: the 512-point spectrum of a decimated channel;
+//! - [`lead`]: the lead channel's regime (field) features from its decimated series;
 //! - [`header`]: the channels a library was built for, its rules, and an entry's truth;
 //! - [`table`]: the library file (format version [`ARRAY_FORMAT_VERSION`], the single-sensor
 //!   frame), validated once and read in place;
@@ -26,16 +30,24 @@ pub mod features;
 pub mod header;
 pub mod health;
 pub mod knn;
+pub mod lead;
+pub mod spectrum;
 pub mod table;
+pub mod window;
 
-pub use classify::{ArrayClassification, classify_array, decide};
+#[cfg(any(test, feature = "std"))]
+pub use classify::classify_array;
+pub use classify::{ArrayClassification, classify_array_window, decide};
 pub use estimate::Estimate;
-pub use features::{ArrayFeatureError, ArrayFeatures, ArrayScratch, array_features};
+#[cfg(any(test, feature = "std"))]
+pub use features::array_features;
+pub use features::{ArrayFeatureError, ArrayFeatures, ArrayScratch, window_features};
 pub use header::{ArrayChannel, ArrayHeader, ArrayTarget, TARGET_BYTES, WakeSide, array_dim};
 pub use health::Fault;
 #[cfg(any(test, feature = "std"))]
 pub use table::encode_array;
 pub use table::{ARRAY_FORMAT_VERSION, ArrayTable};
+pub use window::{ArrayWindow, ArrayWindowError};
 
 #[cfg(test)]
 mod tests;

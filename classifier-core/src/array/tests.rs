@@ -141,3 +141,242 @@ fn refuses_other_files_and_windows() {
         ArrayFeatureError::NoHealthyChannel
     );
 }
+
+/// Interleaves channel-major windows into frames.
+fn interleave(w: &[[f32; WINDOW_LEN]], frames: core::ops::Range<usize>) -> Vec<f32> {
+    frames.flat_map(|n| w.iter().map(move |c| c[n])).collect()
+}
+
+/// A longer multi-channel record: `windows` extended in time by the same formula.
+fn record(len: usize, channels: usize, seed: u64) -> Vec<Vec<f32>> {
+    use rand::{Rng, SeedableRng};
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
+    let tau = 2.0 * core::f32::consts::PI;
+    (0..channels)
+        .map(|c| {
+            (0..len)
+                .map(|n| {
+                    let t = n as f32 * DT;
+                    let ph = tau * 0.93 * t - 0.4 * c as f32;
+                    (1.0 + 0.2 * libm::sinf(0.17 * t))
+                        * (libm::cosf(ph) + 0.2 * libm::cosf(2.0 * ph))
+                        + 0.05 * (rng.random::<f32>() - 0.5)
+                })
+                .collect()
+        })
+        .collect()
+}
+
+fn window_of(rec: &[Vec<f32>], start: usize) -> Vec<[f32; WINDOW_LEN]> {
+    rec.iter()
+        .map(|c| core::array::from_fn(|n| c[start + n]))
+        .collect()
+}
+
+/// The host form (channel-major windows) and interleaved frames in uneven chunks through an
+/// `ArrayWindow` give the same bits.
+#[test]
+fn array_window_gives_the_host_forms_bits() {
+    let (bytes, all) = library(3);
+    let table = ArrayTable::decode(&bytes).unwrap();
+    let mut scratch = ArrayScratch::new();
+    for w in &all {
+        let host = classify_array(&table, w, &mut scratch).unwrap();
+        let frames = interleave(w, 0..WINDOW_LEN);
+        let mut win = Box::new(ArrayWindow::new());
+        win.reset(4).unwrap();
+        let mut rest = &frames[..];
+        for size in [4usize, 36, 4000, 12, 8192].into_iter().cycle() {
+            if rest.is_empty() {
+                break;
+            }
+            let (a, b) = rest.split_at(size.min(rest.len()));
+            win.extend(a).unwrap();
+            rest = b;
+        }
+        assert!(win.is_full());
+        let r = classify_array_window(&table, &win, &mut scratch).unwrap();
+        assert_eq!(r, host);
+        let bits = |f: &ArrayFeatures| f.values.map(f32::to_bits);
+        assert_eq!(bits(&r.features), bits(&host.features));
+    }
+}
+
+/// After a hop of any multiple of `ARRAY_DECIMATION` frames, a sliding window's features are
+/// bit for bit those of a fresh window of the last `WINDOW_LEN` frames.
+#[test]
+fn a_sliding_window_equals_a_fresh_one_after_every_hop() {
+    let (bytes, _) = library(3);
+    let table = ArrayTable::decode(&bytes).unwrap();
+    let rec = record(WINDOW_LEN + 3000, 4, 7);
+    let mut scratch = ArrayScratch::new();
+    let mut sliding = Box::new(ArrayWindow::new());
+    sliding.reset(4).unwrap();
+    let all: Vec<[f32; WINDOW_LEN]> = rec
+        .iter()
+        .map(|c| {
+            let mut w = [0.0; WINDOW_LEN];
+            w.copy_from_slice(&c[..WINDOW_LEN]);
+            w
+        })
+        .collect();
+    sliding.extend(&interleave(&all, 0..WINDOW_LEN)).unwrap();
+    let mut end = WINDOW_LEN;
+    for hop in [8usize, 256, 1000, 8 * 77, 8] {
+        let chunk: Vec<f32> = (end..end + hop)
+            .flat_map(|n| rec.iter().map(move |c| c[n]))
+            .collect();
+        sliding.extend(&chunk).unwrap();
+        end += hop;
+        let fresh = classify_array(&table, &window_of(&rec, end - WINDOW_LEN), &mut scratch);
+        let slid = classify_array_window(&table, &sliding, &mut scratch);
+        assert_eq!(slid, fresh, "hop {hop}, window ending at {end}");
+    }
+    // A hop that is not whole blocks leaves the last complete blocks in place.
+    let before = classify_array_window(&table, &sliding, &mut scratch).unwrap();
+    let chunk: Vec<f32> = (end..end + 5)
+        .flat_map(|n| rec.iter().map(move |c| c[n]))
+        .collect();
+    sliding.extend(&chunk).unwrap();
+    assert_eq!(
+        classify_array_window(&table, &sliding, &mut scratch).unwrap(),
+        before
+    );
+}
+
+/// A NaN on one channel marks it stuck on ingest (not stored: the window stays finite), the
+/// others keep their features; once the NaN has slid out, the channel is healthy again.
+#[test]
+fn health_faults_are_found_on_ingest_and_slide_out() {
+    let (bytes, _) = library(1);
+    let table = ArrayTable::decode(&bytes).unwrap();
+    let rec = record(2 * WINDOW_LEN, 4, 11);
+    let mut scratch = ArrayScratch::new();
+    let mut win = Box::new(ArrayWindow::new());
+    win.reset(4).unwrap();
+    let mut frames: Vec<f32> = (0..WINDOW_LEN)
+        .flat_map(|n| rec.iter().map(move |c| c[n]))
+        .collect();
+    frames[4 * 100 + 2] = f32::NAN;
+    frames[4 * 2000 + 3] = 3.0; // saturated: 32 samples at the rail of channel 3
+    for n in 3000..3032 {
+        frames[4 * n + 3] = 9.0;
+    }
+    win.extend(&frames).unwrap();
+    let r = classify_array_window(&table, &win, &mut scratch).unwrap();
+    assert_eq!(r.features.faults[2], Some(Fault::Stuck));
+    assert_eq!(r.features.faults[3], Some(Fault::Saturated));
+    assert_eq!(r.features.faults[..2], [None, None]);
+    assert!(r.features.values.iter().all(|x| x.is_finite()));
+    let mut series = [0.0; crate::config::ARRAY_BLOCKS];
+    let _ = win.channel(2, &mut series);
+    assert!(series.iter().all(|x| x.is_finite()), "no NaN is stored");
+    let rest: Vec<f32> = (WINDOW_LEN..2 * WINDOW_LEN)
+        .flat_map(|n| rec.iter().map(move |c| c[n]))
+        .collect();
+    win.extend(&rest).unwrap();
+    let r = classify_array_window(&table, &win, &mut scratch).unwrap();
+    assert_eq!(r.features.faults[..4], [None; 4]);
+}
+
+#[test]
+fn array_window_refuses_what_it_cannot_take() {
+    let mut win = Box::new(ArrayWindow::new());
+    assert_eq!(win.extend(&[0.0; 4]), Err(ArrayWindowError::NotReset));
+    assert_eq!(win.reset(0), Err(ArrayWindowError::ChannelCount { got: 0 }));
+    assert_eq!(
+        win.reset(ARRAY_MAX_CHANNELS + 1),
+        Err(ArrayWindowError::ChannelCount {
+            got: ARRAY_MAX_CHANNELS + 1
+        })
+    );
+    win.reset(4).unwrap();
+    assert_eq!(win.channels(), 4);
+    assert_eq!(
+        win.extend(&[0.0; 6]),
+        Err(ArrayWindowError::PartialFrame {
+            len: 6,
+            channels: 4
+        })
+    );
+    win.extend(&[0.5; 4 * (WINDOW_LEN - 1)]).unwrap();
+    assert!(!win.is_full());
+    let (bytes, _) = library(1);
+    let table = ArrayTable::decode(&bytes).unwrap();
+    let mut scratch = ArrayScratch::new();
+    assert_eq!(
+        classify_array_window(&table, &win, &mut scratch).unwrap_err(),
+        ArrayFeatureError::NotFull
+    );
+    win.reset(3).unwrap();
+    win.extend(&[0.5; 3 * WINDOW_LEN]).unwrap();
+    assert_eq!(
+        classify_array_window(&table, &win, &mut scratch).unwrap_err(),
+        ArrayFeatureError::ChannelCount {
+            expected: 4,
+            got: 3
+        }
+    );
+}
+
+/// Oracle: the masked kNN against a brute-force f64 scan of the same scaled distances.
+#[test]
+fn masked_knn_matches_brute_force() {
+    use super::knn::{ArrayNeighbour, nearest_masked};
+    use crate::config::K_MAX;
+    use rand::{Rng, SeedableRng};
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(5);
+    let mut header = ArrayHeader::new(channels(4), 7);
+    let dim = header.dim();
+    for s in header.scale.iter_mut() {
+        *s = rng.random_range(0.2..3.0);
+    }
+    let n = 300;
+    let feats: Vec<f32> = (0..n * dim).map(|_| rng.random_range(-2.0..2.0)).collect();
+    let targets: Vec<ArrayTarget> = (0..n)
+        .map(|i| target(WakeLabel::ALL[i % 5], 0.1 + 0.001 * i as f32))
+        .collect();
+    let bytes = encode_array(&header, &feats, &targets).unwrap();
+    let table = ArrayTable::decode(&bytes).unwrap();
+    for q in 0..40 {
+        let mut query = ArrayFeatures {
+            values: [0.0; crate::config::ARRAY_MAX_FEATURES],
+            valid: [false; crate::config::ARRAY_MAX_FEATURES],
+            dim,
+            lead: 0,
+            faults: [None; ARRAY_MAX_CHANNELS],
+            channels: 4,
+            fundamental: 1.0,
+        };
+        for j in 0..dim {
+            query.values[j] = rng.random_range(-2.0..2.0);
+            query.valid[j] = q % 3 != 0 || rng.random::<f32>() < 0.7;
+        }
+        let k = 1 + q % 9;
+        let mut out = [ArrayNeighbour {
+            index: 0,
+            distance: 0.0,
+        }; K_MAX];
+        let found = nearest_masked(&table, &query, k, &mut out);
+        let used = query.valid[..dim].iter().filter(|v| **v).count().max(1);
+        let mut brute: Vec<(f64, usize)> = (0..n)
+            .map(|i| {
+                let d2: f64 = (0..dim)
+                    .filter(|&j| query.valid[j])
+                    .map(|j| {
+                        let s = header.scale[j] as f64;
+                        let d = s * (query.values[j] as f64 - feats[i * dim + j] as f64);
+                        d * d
+                    })
+                    .sum();
+                ((d2 * dim as f64 / used as f64).sqrt(), i)
+            })
+            .collect();
+        brute.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+        assert_eq!(found, k);
+        for (got, want) in out[..k].iter().zip(&brute) {
+            assert_eq!(got.index, want.1, "query {q}");
+            assert!((got.distance as f64 - want.0).abs() < 1e-4 * want.0.max(1.0));
+        }
+    }
+}

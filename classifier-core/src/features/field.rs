@@ -147,7 +147,11 @@ pub fn field_features(
     noise: f32,
     envelope: Envelope,
 ) -> [f32; FIELD_DIM] {
-    let c = candidates(m, spectrum, fit, noise);
+    stored(candidates(m, spectrum, fit, noise), envelope)
+}
+
+/// The stored features from the candidates and the envelope of a window of any length.
+pub fn stored(c: [f32; CANDIDATES], envelope: Envelope) -> [f32; FIELD_DIM] {
     let ln = |v: f32| {
         let l = libm::logf(v.max(ENVELOPE_FLOOR));
         if l.is_finite() { l } else { 0.0 }
@@ -169,9 +173,17 @@ pub fn noise_estimate(m: &Moments, spectrum: &Spectrum) -> f32 {
 /// Variance of white noise from the spectrum above [`F_NOISE`]: with single-sided amplitudes
 /// `A_k = 2 |X_k| / N`, white noise of variance `v` has `E[A_k^2] = 4 v / N`.
 pub fn noise_variance(spectrum: &Spectrum) -> f32 {
-    let amp = spectrum.amplitudes();
-    let first = band_end(F_NOISE).saturating_add(1);
-    let last = WINDOW_LEN / 2 - 1; // the Nyquist bin has half the weight: left out
+    noise_variance_in(
+        spectrum.amplitudes(),
+        WINDOW_LEN,
+        band_end(F_NOISE).saturating_add(1),
+    )
+}
+
+/// [`noise_variance`] of a window of `n` samples whose amplitude spectrum is `amp`, from bins
+/// `first..n / 2` (the Nyquist bin has half the weight: left out).
+pub fn noise_variance_in(amp: &[f32], n: usize, first: usize) -> f32 {
+    let last = (n / 2).saturating_sub(1);
     let band = amp.get(first..=last).unwrap_or(&[]);
     if band.is_empty() {
         return 0.0;
@@ -180,7 +192,7 @@ pub fn noise_variance(spectrum: &Spectrum) -> f32 {
     for &a in band {
         sum += a * a;
     }
-    sum / band.len() as f32 * (WINDOW_LEN as f32 / 4.0)
+    sum / band.len() as f32 * (n as f32 / 4.0)
 }
 
 /// Equal segments of the window whose amplitudes [`envelope_variation`] compares (256 samples,
@@ -218,8 +230,19 @@ pub struct Envelope {
 /// [`FINE_SEGMENTS`] segments (each coarse segment's sum of squares is the sum of its fine
 /// segments', so the pass is shared).
 pub fn envelope(window: &[f32; WINDOW_LEN], mean: f32, noise: f32) -> Envelope {
+    envelope_of(window, mean, noise)
+}
+
+/// [`envelope`] of a window of any length that is a multiple of [`FINE_SEGMENTS`] (others:
+/// no variation), e.g. a decimated one: the segments are the same fractions of the window.
+pub fn envelope_of(window: &[f32], mean: f32, noise: f32) -> Envelope {
+    let fine_len = window.len() / FINE_SEGMENTS;
+    if fine_len < 2 || fine_len * FINE_SEGMENTS != window.len() {
+        return Envelope::default();
+    }
+    let segment_len = fine_len * FINE_PER_SEGMENT;
     let mut fine = [0.0f32; FINE_SEGMENTS];
-    for (s, segment) in fine.iter_mut().zip(window.chunks_exact(FINE_LEN)) {
+    for (s, segment) in fine.iter_mut().zip(window.chunks_exact(fine_len)) {
         let mut sum = 0.0f32;
         for &x in segment {
             let d = x - mean;
@@ -230,10 +253,10 @@ pub fn envelope(window: &[f32; WINDOW_LEN], mean: f32, noise: f32) -> Envelope {
     let mut coarse = [0.0f32; ENVELOPE_SEGMENTS];
     for (c, group) in coarse.iter_mut().zip(fine.chunks_exact(FINE_PER_SEGMENT)) {
         let sum: f32 = group.iter().sum();
-        *c = libm::sqrtf((sum / SEGMENT_LEN as f32 - noise).max(0.0));
+        *c = libm::sqrtf((sum / segment_len as f32 - noise).max(0.0));
     }
     for s in fine.iter_mut() {
-        *s = libm::sqrtf((*s / FINE_LEN as f32 - noise).max(0.0));
+        *s = libm::sqrtf((*s / fine_len as f32 - noise).max(0.0));
     }
     Envelope {
         variation: coefficient_of_variation(&coarse),
@@ -287,8 +310,21 @@ pub fn candidates(
     noise: f32,
 ) -> [f32; CANDIDATES] {
     let amp = spectrum.amplitudes();
-    let df = spectrum.df();
     let last = band_end(F_MAX).min(amp.len().saturating_sub(1)).max(1);
+    candidates_in(m, amp, spectrum.df(), last, WINDOW_LEN, fit, noise)
+}
+
+/// [`candidates`] of a window of `n` samples whose amplitude spectrum is `amp` (bin spacing
+/// `df`), over the fit band `1..=last`.
+pub fn candidates_in(
+    m: &Moments,
+    amp: &[f32],
+    df: f32,
+    last: usize,
+    n: usize,
+    fit: &GaussianFit,
+    noise: f32,
+) -> [f32; CANDIDATES] {
     let band = amp.get(1..=last).unwrap_or(&[]);
 
     // Noise-corrected moments.
@@ -306,7 +342,7 @@ pub fn candidates(
     let a3 = peak_near(amp, 3.0 * f1, df).max(TINY);
 
     // Band powers above the noise floor, so the spectral shape does not flatten with noise.
-    let floor = 4.0 * noise / WINDOW_LEN as f32;
+    let floor = 4.0 * noise / n as f32;
     let (mut power, mut first, mut near, mut below) = (0.0f32, 0.0f32, 0.0f32, 0.0f32);
     for (i, &a) in band.iter().enumerate() {
         let p = (a * a - floor).max(0.0);

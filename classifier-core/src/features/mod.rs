@@ -284,20 +284,24 @@ fn from_parts(
 /// with h = 0.1 L peaks at the third harmonic) and the Gaussian fit locks onto the tallest line;
 /// the passing frequency is still the lowest strong line. 0 for an empty band.
 pub fn fundamental(spectrum: &Spectrum) -> f32 {
-    let band = spectrum.band(F_MAX);
+    fundamental_in(spectrum.band(F_MAX), spectrum.df())
+}
+
+/// [`fundamental`] of the fit band `band` (bins `1..`, spacing `df`) of any spectrum.
+pub fn fundamental_in(band: &[f32], df: f32) -> f32 {
     let top = band.iter().fold(0.0f32, |m, &a| if a > m { a } else { m });
     let mut prev = 0.0f32;
     for (i, w) in band.windows(2).enumerate() {
         let &[a, next] = w else { break };
         if a >= 0.5 * top && a >= prev && a >= next && a > 0.0 {
-            return (i + 1) as f32 * spectrum.df();
+            return (i + 1) as f32 * df;
         }
         prev = a;
     }
     // The largest line is the last bin of the band (or the band has one bin).
     band.iter()
         .rposition(|&a| a == top && a > 0.0)
-        .map_or(0.0, |i| (i + 1) as f32 * spectrum.df())
+        .map_or(0.0, |i| (i + 1) as f32 * df)
 }
 
 #[cfg(test)]

@@ -1,0 +1,279 @@
+//! The array's sample window: C channels *decimated on ingest*, so that a microcontroller
+//! never holds full-rate channels (ten full-rate windows of f32 are 160 KiB; this is 20 KiB).
+//!
+//! Every [`ARRAY_DECIMATION`] samples of a channel become one block average. The wake band
+//! ends at `F_MAX` = 5, below the block rate's Nyquist frequency of 6.25, and everything the
+//! array features read (the lead channel's 512-point spectrum, whose bins have the full
+//! window's spacing `1 / 40.96`, the fundamentals and second harmonics, the envelopes) lies
+//! in that band. The block average's response (`sinc(f D dt) / sinc(f dt)`: 0.4% down at
+//! f = 1, 24% at f = 5) is the same for the library's entries and for every query.
+//!
+//! What the health checks ([`super::health`]) need is gathered on ingest, per block, as two
+//! bits: *stuck* (a non-finite sample; it is not stored, the block reads 0) and *flat* (all
+//! its samples bitwise equal: a dead or clipped sensor). Once full, the window slides: each
+//! complete block pushes the oldest out, so after any hop that is a multiple of
+//! [`ARRAY_DECIMATION`] frames the window holds exactly the blocks of the last
+//! [`WINDOW_LEN`] frames; samples of a block not yet complete wait in a per-channel
+//! accumulator.
+
+use crate::config::{ARRAY_BLOCKS, ARRAY_DECIMATION, ARRAY_MAX_CHANNELS, WINDOW_LEN};
+
+/// Words of one channel's per-block bit set.
+pub(super) const FLAG_WORDS: usize = ARRAY_BLOCKS.div_ceil(32);
+
+/// One bit per block, in ring order or (as handed out) in time order.
+pub type BlockBits = [u32; FLAG_WORDS];
+
+/// Why frames were not taken.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum ArrayWindowError {
+    /// [`ArrayWindow::reset`] with no channels or more than
+    /// [`ARRAY_MAX_CHANNELS`](crate::config::ARRAY_MAX_CHANNELS).
+    ChannelCount {
+        /// The count asked for.
+        got: usize,
+    },
+    /// Frames before [`ArrayWindow::reset`] chose the channel count.
+    NotReset,
+    /// A slice of interleaved frames whose length is not a multiple of the channel count.
+    PartialFrame {
+        /// Samples given.
+        len: usize,
+        /// Channels of a frame.
+        channels: usize,
+    },
+}
+
+impl core::fmt::Display for ArrayWindowError {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        match self {
+            ArrayWindowError::ChannelCount { got } => write!(
+                f,
+                "{got} channels: an array window holds 1 to {ARRAY_MAX_CHANNELS}"
+            ),
+            ArrayWindowError::NotReset => f.write_str("array window has no channel count yet"),
+            ArrayWindowError::PartialFrame { len, channels } => write!(
+                f,
+                "{len} samples are not whole frames of {channels} channels"
+            ),
+        }
+    }
+}
+
+impl core::error::Error for ArrayWindowError {}
+
+/// A block being summed.
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct Partial {
+    sum: f32,
+    first: f32,
+    flat: bool,
+    stuck: bool,
+}
+
+impl Partial {
+    const EMPTY: Partial = Partial {
+        sum: 0.0,
+        first: 0.0,
+        flat: true,
+        stuck: false,
+    };
+}
+
+/// A ring of the last [`ARRAY_BLOCKS`] block averages of up to
+/// [`ARRAY_MAX_CHANNELS`](crate::config::ARRAY_MAX_CHANNELS) channels, with their stuck and
+/// flat bits. About 21 KiB; a firmware keeps it in a static.
+#[derive(Clone, Debug)]
+pub struct ArrayWindow {
+    blocks: [[f32; ARRAY_BLOCKS]; ARRAY_MAX_CHANNELS],
+    flat: [BlockBits; ARRAY_MAX_CHANNELS],
+    stuck: [BlockBits; ARRAY_MAX_CHANNELS],
+    partial: [Partial; ARRAY_MAX_CHANNELS],
+    channels: usize,
+    /// Ring slot of the next block (when full: of the oldest).
+    head: usize,
+    /// Complete blocks held, at most [`ARRAY_BLOCKS`].
+    filled: usize,
+    /// Samples of the current block each channel has summed.
+    phase: usize,
+}
+
+impl Default for ArrayWindow {
+    fn default() -> Self {
+        Self::new()
+    }
+}
+
+impl ArrayWindow {
+    /// An empty window without channels: [`ArrayWindow::reset`] before use.
+    pub const fn new() -> Self {
+        ArrayWindow {
+            blocks: [[0.0; ARRAY_BLOCKS]; ARRAY_MAX_CHANNELS],
+            flat: [[0; FLAG_WORDS]; ARRAY_MAX_CHANNELS],
+            stuck: [[0; FLAG_WORDS]; ARRAY_MAX_CHANNELS],
+            partial: [Partial::EMPTY; ARRAY_MAX_CHANNELS],
+            channels: 0,
+            head: 0,
+            filled: 0,
+            phase: 0,
+        }
+    }
+
+    /// Empties the window for frames of `channels` channels.
+    pub fn reset(&mut self, channels: usize) -> Result<(), ArrayWindowError> {
+        if channels == 0 || channels > ARRAY_MAX_CHANNELS {
+            return Err(ArrayWindowError::ChannelCount { got: channels });
+        }
+        self.channels = channels;
+        self.head = 0;
+        self.filled = 0;
+        self.phase = 0;
+        self.partial = [Partial::EMPTY; ARRAY_MAX_CHANNELS];
+        self.flat = [[0; FLAG_WORDS]; ARRAY_MAX_CHANNELS];
+        self.stuck = [[0; FLAG_WORDS]; ARRAY_MAX_CHANNELS];
+        Ok(())
+    }
+
+    /// Takes interleaved frames (frame 0's channels `0..C`, then frame 1's, ...). Nothing is
+    /// taken from a slice that is not whole frames.
+    pub fn extend(&mut self, frames: &[f32]) -> Result<(), ArrayWindowError> {
+        let c = self.channels;
+        if c == 0 {
+            return Err(ArrayWindowError::NotReset);
+        }
+        if !frames.len().is_multiple_of(c) {
+            return Err(ArrayWindowError::PartialFrame {
+                len: frames.len(),
+                channels: c,
+            });
+        }
+        for frame in frames.chunks_exact(c) {
+            self.push_frame(|i| frame.get(i).copied().unwrap_or(0.0));
+        }
+        Ok(())
+    }
+
+    /// Takes [`WINDOW_LEN`] frames given channel by channel (`windows[c]`: channel c), the
+    /// same way [`ArrayWindow::extend`] takes them interleaved: the host's form.
+    pub fn extend_channels(
+        &mut self,
+        windows: &[[f32; WINDOW_LEN]],
+    ) -> Result<(), ArrayWindowError> {
+        let c = self.channels;
+        if c == 0 {
+            return Err(ArrayWindowError::NotReset);
+        }
+        if windows.len() != c {
+            return Err(ArrayWindowError::PartialFrame {
+                len: windows.len() * WINDOW_LEN,
+                channels: c,
+            });
+        }
+        for n in 0..WINDOW_LEN {
+            self.push_frame(|i| windows.get(i).map_or(0.0, |w| w[n]));
+        }
+        Ok(())
+    }
+
+    /// Whether the window holds [`ARRAY_BLOCKS`] blocks (a full window of frames).
+    pub fn is_full(&self) -> bool {
+        self.filled == ARRAY_BLOCKS
+    }
+
+    /// Channels of a frame (0 before [`ArrayWindow::reset`]).
+    pub fn channels(&self) -> usize {
+        self.channels
+    }
+
+    fn push_frame(&mut self, sample: impl Fn(usize) -> f32) {
+        let c = self.channels.min(ARRAY_MAX_CHANNELS);
+        let first = self.phase == 0;
+        for (i, p) in self.partial.iter_mut().enumerate().take(c) {
+            let x = sample(i);
+            if first {
+                *p = Partial::EMPTY;
+                p.first = x;
+            }
+            if x.is_finite() {
+                p.sum += x;
+                // Bitwise equal: NaN never is, and -0 differs from +0 for a clipped rail only
+                // in a way no sensor produces.
+                p.flat &= x.to_bits() == p.first.to_bits();
+            } else {
+                p.stuck = true;
+                p.flat = false;
+            }
+        }
+        self.phase += 1;
+        if self.phase == ARRAY_DECIMATION {
+            self.phase = 0;
+            self.commit();
+        }
+    }
+
+    /// Stores every channel's completed block at the head and moves it on.
+    fn commit(&mut self) {
+        let slot = self.head % ARRAY_BLOCKS;
+        let (word, bit) = (slot / 32, 1u32 << (slot % 32));
+        let c = self.channels.min(ARRAY_MAX_CHANNELS);
+        for i in 0..c {
+            let p = self.partial[i];
+            self.blocks[i][slot] = if p.stuck {
+                0.0
+            } else {
+                p.sum * (1.0 / ARRAY_DECIMATION as f32)
+            };
+            set_bit(&mut self.flat[i][word], bit, p.flat && !p.stuck);
+            set_bit(&mut self.stuck[i][word], bit, p.stuck);
+        }
+        self.head = (slot + 1) % ARRAY_BLOCKS;
+        self.filled = (self.filled + 1).min(ARRAY_BLOCKS);
+    }
+
+    /// Channel `c`'s blocks in time order (oldest first) into `out`, with its flat and stuck
+    /// bits in the same order. Blocks not yet filled read 0 with no bits.
+    pub fn channel(&self, c: usize, out: &mut [f32; ARRAY_BLOCKS]) -> (BlockBits, BlockBits) {
+        let mut flat = [0u32; FLAG_WORDS];
+        let mut stuck = [0u32; FLAG_WORDS];
+        let (Some(ring), Some(ring_flat), Some(ring_stuck)) =
+            (self.blocks.get(c), self.flat.get(c), self.stuck.get(c))
+        else {
+            *out = [0.0; ARRAY_BLOCKS];
+            return (flat, stuck);
+        };
+        // Oldest block: the head once full, slot 0 before.
+        let start = if self.is_full() { self.head } else { 0 };
+        let missing = ARRAY_BLOCKS - self.filled;
+        for (t, o) in out.iter_mut().enumerate() {
+            if t < missing {
+                *o = 0.0;
+                continue;
+            }
+            let slot = (start + t - missing) % ARRAY_BLOCKS;
+            *o = ring[slot];
+            let (w, b) = (slot / 32, 1u32 << (slot % 32));
+            let (tw, tb) = (t / 32, 1u32 << (t % 32));
+            if ring_flat[w] & b != 0 {
+                flat[tw] |= tb;
+            }
+            if ring_stuck[w] & b != 0 {
+                stuck[tw] |= tb;
+            }
+        }
+        (flat, stuck)
+    }
+}
+
+fn set_bit(word: &mut u32, bit: u32, on: bool) {
+    if on {
+        *word |= bit;
+    } else {
+        *word &= !bit;
+    }
+}
+
+/// Whether block `t` is set in `bits`.
+pub fn bit(bits: &BlockBits, t: usize) -> bool {
+    bits.get(t / 32)
+        .is_some_and(|w| w & (1u32 << (t % 32)) != 0)
+}
