@@ -4,10 +4,18 @@
 //!
 //! Non-finite samples are not a window flag here: the array classifier names the channel that
 //! holds them (`stuck`) and leaves it out, which is what a lateral line is for.
+//!
+//! The frames go, in the library's channel order, into classifier-core's [`ArrayWindow`] (what
+//! the firmware holds: the channels decimated on ingest), restarted at a stream's first frame
+//! and after every gap. A due window whose frames are exactly that window's blocks (always for
+//! aligned windows and hops that are multiples of `ARRAY_DECIMATION`) is classified from it; any
+//! other (an odd `--hop`) from the full-rate frames kept beside it, through the host form
+//! `classify_array`, which feeds the same frames through an `ArrayWindow` of its own.
 
 use std::collections::VecDeque;
 
-use classifier_core::config::{ARRAY_MAX_CHANNELS, WINDOW_LEN};
+use classifier_core::array::ArrayWindow;
+use classifier_core::config::{ARRAY_DECIMATION, ARRAY_MAX_CHANNELS, WINDOW_LEN};
 use pipeline::{ArrayBatch, status};
 
 /// Per-batch facts needed later for a window's wake, truth and timestamps.
@@ -34,6 +42,8 @@ pub(crate) struct ArrayDue<'a> {
     pub(crate) status: u32,
     /// The frames, when the window is whole.
     pub(crate) frames: Option<Frames<'a>>,
+    /// The decimated window, when whole and holding exactly this window's blocks.
+    pub(crate) decimated: Option<&'a ArrayWindow>,
     pub(crate) last: ArrayMeta,
     /// Frames lost so far (all streams).
     pub(crate) lost_samples: u64,
@@ -77,6 +87,10 @@ pub(crate) struct ArrayAssembler {
     restarts: u64,
     cut_by_restart: u64,
     metas: VecDeque<ArrayMeta>,
+    /// The decimated window, in the library's channel order.
+    window: Box<ArrayWindow>,
+    /// First frame fed to `window` since its last reset.
+    window_origin: u64,
 }
 
 impl ArrayAssembler {
@@ -94,6 +108,8 @@ impl ArrayAssembler {
             restarts: 0,
             cut_by_restart: 0,
             metas: VecDeque::new(),
+            window: Box::new(ArrayWindow::new()),
+            window_origin: 0,
         }
     }
 
@@ -113,34 +129,47 @@ impl ArrayAssembler {
     }
 
     /// Feeds one batch; calls `on_window` for every window that became due inside it.
+    /// `order[c]` is the stream channel of the library's channel `c` (every index below the
+    /// batch's channel count: the caller matched the layout).
     pub(crate) fn push(
         &mut self,
         batch: &ArrayBatch,
         received_ns: u64,
+        order: &[usize],
         mut on_window: impl FnMut(ArrayDue),
     ) {
         let c = batch.channel_count();
         let frames = batch.frames();
-        if c == 0 || frames.is_empty() {
+        if c == 0 || frames.is_empty() || order.iter().any(|&o| o >= c) {
             return;
         }
         let goes_back = self.next_seq.is_some_and(|next| batch.first_seq < next);
         if self.stream_id != Some(batch.stream_id) || c != self.channels || goes_back {
             self.start_stream(batch.stream_id, batch.first_seq, c);
         }
+        if self.window.channels() != order.len() {
+            self.restart_window(order.len(), batch.first_seq);
+        }
         if let Some(next) = self.next_seq
             && batch.first_seq > next
         {
             self.lost = self.lost.saturating_add(batch.first_seq - next);
             self.last_gap_at = Some(batch.first_seq);
+            self.restart_window(order.len(), batch.first_seq);
         }
         let meta = self.remember(batch, received_ns);
+        let mut in_order = [0.0f32; ARRAY_MAX_CHANNELS];
         for (i, frame) in frames.chunks_exact(c).enumerate() {
             let Some(seq) = batch.first_seq.checked_add(i as u64) else {
                 break;
             };
             let slot = (seq % WINDOW_LEN as u64) as usize;
             self.ring[slot * c..(slot + 1) * c].copy_from_slice(frame);
+            for (dst, &from) in in_order.iter_mut().zip(order) {
+                *dst = frame[from];
+            }
+            // Whole frames of the window's channel count: cannot fail.
+            let _ = self.window.extend(&in_order[..order.len()]);
             self.next_seq = seq.checked_add(1);
             if let Some(window) = self.due_window(seq, meta) {
                 on_window(window);
@@ -196,17 +225,23 @@ impl ArrayAssembler {
         if first_wake != meta.wake_id {
             flags |= status::MIXED_WAKES;
         }
-        let frames = (flags & status::NO_LABEL_MASK == 0).then_some(Frames {
+        let whole = flags & status::NO_LABEL_MASK == 0;
+        let frames = whole.then_some(Frames {
             ring: &self.ring,
             channels: self.channels,
             first_seq,
         });
+        let exact = self.window.is_full()
+            && first_seq >= self.window_origin
+            && (first_seq - self.window_origin).is_multiple_of(ARRAY_DECIMATION as u64);
+        let decimated = (whole && exact).then_some(&*self.window);
         Some(ArrayDue {
             first_seq,
             last_seq: seq,
             index: end / self.hop - 1,
             status: flags,
             frames,
+            decimated,
             last: meta,
             lost_samples: self.lost,
         })
@@ -233,6 +268,14 @@ impl ArrayAssembler {
         self.last_gap_at = None;
         self.restarted = restarted;
         self.metas.clear();
+        self.window_origin = first_seq;
+        let _ = self.window.reset(self.window.channels().max(1));
+    }
+
+    /// Empties the decimated window; its blocks start again at frame `first_seq`.
+    fn restart_window(&mut self, channels: usize, first_seq: u64) {
+        let _ = self.window.reset(channels);
+        self.window_origin = first_seq;
     }
 }
 
@@ -273,7 +316,7 @@ mod tests {
         let mut seq = from;
         while seq < to {
             if !skip(seq) {
-                a.push(&batch(stream, seq), 0, |w| {
+                a.push(&batch(stream, seq), 0, &[0, 1, 2], |w| {
                     out.push((w.first_seq, w.last_seq, w.status, w.frames.is_some()))
                 });
             }
@@ -289,7 +332,7 @@ mod tests {
         let mut seq = 0;
         let mut due = Vec::new();
         while seq < 2 * N {
-            a.push(&batch(1, seq), 0, |w| {
+            a.push(&batch(1, seq), 0, &[0, 1, 2], |w| {
                 due.push((w.first_seq, w.status));
                 if w.first_seq == N {
                     w.frames.unwrap().copy_into(&[2, 0], &mut copied);
@@ -338,5 +381,68 @@ mod tests {
         // Those straddle wakes 0 and 1, except the aligned one.
         assert!(due[..3].iter().all(|d| d.2 == status::MIXED_WAKES));
         assert_eq!(due[3].2, 0);
+    }
+
+    #[test]
+    fn the_decimated_window_is_used_only_when_it_holds_exactly_the_due_window() {
+        for hop in [1024, 4100] {
+            let mut a = ArrayAssembler::new(Some(hop));
+            let mut seen = Vec::new();
+            let mut seq = 0;
+            while seq < 3 * N {
+                a.push(&batch(1, seq), 0, &[2, 0, 1], |w| {
+                    seen.push((w.first_seq, w.frames.is_some(), w.decimated.is_some()))
+                });
+                seq += ARRAY_BATCH_FRAMES as u64;
+            }
+            // Exact when the window starts on a block boundary of the frames fed since frame 0.
+            assert!(
+                seen.iter()
+                    .all(|&(first, f, d)| f && d == first.is_multiple_of(8)),
+                "{hop}: {seen:?}"
+            );
+            assert_eq!(seen.iter().any(|s| !s.2), hop == 4100, "{seen:?}");
+        }
+    }
+
+    #[test]
+    fn the_decimated_window_classifies_as_the_full_rate_frames_in_library_order() {
+        use classifier_core::array::{ArrayScratch, classify_array, classify_array_window};
+        let table = classifier_core::array::default::lateral_line().unwrap();
+        let lib = table.header().channels.len();
+        // The stream sends the library's channels in reverse order.
+        let order: Vec<usize> = (0..lib).rev().collect();
+        let frame_of = |s: u64, stream_c: usize| {
+            let t = s as f32 * 0.01;
+            let c = stream_c as f32;
+            0.05 * (2.0 * std::f32::consts::PI * 0.9 * t + 0.3 * c).sin()
+                + 0.01 * (2.0 * std::f32::consts::PI * 1.8 * t).cos() * (1.0 + c)
+        };
+        let mut a = ArrayAssembler::new(Some(2048));
+        let (mut s1, mut s2) = (Box::new(ArrayScratch::new()), Box::new(ArrayScratch::new()));
+        let mut copied = vec![[0.0f32; WINDOW_LEN]; lib];
+        let mut compared = 0;
+        let mut seq = 0;
+        while seq < 3 * N {
+            let mut b = ArrayBatch::empty();
+            b.stream_id = 1;
+            b.first_seq = seq;
+            b.channels = lib as u32;
+            b.count = ARRAY_BATCH_FRAMES as u32;
+            for i in 0..ARRAY_BATCH_FRAMES {
+                for c in 0..lib {
+                    b.samples[i * lib + c] = frame_of(seq + i as u64, c);
+                }
+            }
+            a.push(&b, 0, &order, |w| {
+                let decimated = classify_array_window(&table, w.decimated.unwrap(), &mut s1);
+                w.frames.unwrap().copy_into(&order, &mut copied);
+                let full_rate = classify_array(&table, &copied, &mut s2);
+                assert_eq!(decimated, full_rate, "window {}", w.first_seq);
+                compared += 1;
+            });
+            seq += ARRAY_BATCH_FRAMES as u64;
+        }
+        assert_eq!(compared, 5);
     }
 }

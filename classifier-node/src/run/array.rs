@@ -15,7 +15,7 @@ use std::path::Path;
 
 use anyhow::Context;
 use classifier_core::array::{
-    ArrayClassification, ArrayScratch, ArrayTable, Fault, classify_array,
+    ArrayClassification, ArrayScratch, ArrayTable, Fault, classify_array, classify_array_window,
 };
 use classifier_core::config::{MAX_FEATURES, WINDOW_LEN};
 use pipeline::array::{FAULT_DEAD, FAULT_NONE, FAULT_SATURATED, FAULT_STUCK};
@@ -236,7 +236,7 @@ impl ArrayPath {
             windows_published,
             ..
         } = self;
-        assembler.push(batch, received_ns, |due| {
+        assembler.push(batch, received_ns, &order, |due| {
             let mut path = WindowJob {
                 table,
                 scratch,
@@ -269,10 +269,21 @@ impl WindowJob<'_> {
         fill_common(due, &mut result);
         let mut estimate = ArrayEstimate::empty();
         fill_truth(due, &mut estimate);
-        if let Some(frames) = &due.frames {
-            frames.copy_into(self.order, self.windows);
-            result.window_ready_ns = pipeline::monotonic_ns();
-            let classified = classify_array(self.table, self.windows, self.scratch);
+        // The firmware's path: the window decimated on ingest. An odd hop's window is not
+        // its blocks; the host form classifies those frames with the same arithmetic.
+        let classified = match (due.decimated, &due.frames) {
+            (Some(window), _) => {
+                result.window_ready_ns = pipeline::monotonic_ns();
+                Some(classify_array_window(self.table, window, self.scratch))
+            }
+            (None, Some(frames)) => {
+                frames.copy_into(self.order, self.windows);
+                result.window_ready_ns = pipeline::monotonic_ns();
+                Some(classify_array(self.table, self.windows, self.scratch))
+            }
+            (None, None) => None,
+        };
+        if let Some(classified) = classified {
             result.classified_ns = pipeline::monotonic_ns();
             match classified {
                 Ok(c) => fill_answer(&c, self.order, &mut result, &mut estimate),
