@@ -2,6 +2,7 @@
 //! `README.md` that embeds them.
 
 pub mod array;
+pub mod array_estimates;
 pub mod contour;
 pub mod error;
 pub mod palette;
@@ -140,6 +141,8 @@ fn write_all(dir: &Path, options: &ReportOptions) -> Result<Vec<Figure>, ReportE
     for (file, title, caption) in array::figures(dir)? {
         figures.add(&file, &title, caption);
     }
+    let (file, title, caption) = array_estimates::figure(dir)?;
+    figures.add(&file, &title, caption);
     stages.inc(1);
     let studies = run_studies(&model, options, &stages)?;
     if studies.field.is_none() {
