@@ -298,6 +298,19 @@ impl<T: Channel> Sender<T> {
         self.deliver(sample.write_payload(*message))
     }
 
+    /// Publishes one message without waking the receivers: for a channel whose receivers read it
+    /// with [`Receiver::take`] when the message it precedes on another channel arrives (that
+    /// one's notification wakes them; a second would cost the sender a system call).
+    pub fn send_unnotified(&mut self, message: &T) -> Result<usize, IpcError> {
+        let sample = self
+            .publisher
+            .loan_uninit()
+            .map_err(|e| IpcError::Transfer(iox_words(&e)))?;
+        let receivers = sample.write_payload(*message).send();
+        self.settle(*receivers.as_ref().unwrap_or(&0));
+        receivers.map_err(|e| IpcError::Transfer(iox_words(&e)))
+    }
+
     /// Publishes a message built in place (saves a copy of large payloads), then notifies.
     pub fn send_with(&mut self, fill: impl FnOnce(&mut T)) -> Result<usize, IpcError>
     where

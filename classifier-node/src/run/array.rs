@@ -300,7 +300,8 @@ impl WindowJob<'_> {
         estimate.node_id = out.node_id;
         estimate.stream_id = stream_id;
         estimate.window_last_seq = due.last_seq;
-        if let Err(e) = self.estimates.send(&estimate) {
+        // Read by the result's receivers when the result wakes them: no notification of its own.
+        if let Err(e) = self.estimates.send_unnotified(&estimate) {
             out.failure.get_or_insert(e.into());
         }
         out.send_result(result, due.first_seq);
