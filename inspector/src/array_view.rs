@@ -51,24 +51,28 @@ pub fn render_heat(frame: &mut Frame, area: Rect, stats: &Stats) {
     let n = array.frames.len();
     let mut lines = Vec::new();
     for c in 0..channels.min(ARRAY_MAX_CHANNELS) {
-        let peak = array
-            .frames
+        // Column means (a bin averages the noise down), scaled to the row's largest.
+        let bins: Vec<f32> = (0..columns)
+            .map(|col| {
+                let (a, b) = (
+                    col * n / columns.max(1),
+                    ((col + 1) * n / columns.max(1)).max(1),
+                );
+                let bin = array.frames.range(a.min(n)..b.min(n));
+                let (sum, count) = bin.fold((0.0f32, 0u32), |(s, k), f| (s + f[c], k + 1));
+                if count > 0 { sum / count as f32 } else { 0.0 }
+            })
+            .collect();
+        let peak = bins
             .iter()
-            .map(|f| f[c].abs())
+            .map(|x| x.abs())
             .filter(|x| x.is_finite())
             .fold(1e-12f32, f32::max);
         let name = names
             .and_then(|n| n.get(c).cloned())
             .unwrap_or_else(|| format!("channel {c}"));
         let mut spans = vec![Span::raw(format!("{name:<label_width$.label_width$} "))];
-        for col in 0..columns {
-            let (a, b) = (
-                col * n / columns.max(1),
-                ((col + 1) * n / columns.max(1)).max(1),
-            );
-            let bin = array.frames.range(a.min(n)..b.min(n));
-            let (sum, count) = bin.fold((0.0f32, 0u32), |(s, k), f| (s + f[c], k + 1));
-            let value = if count > 0 { sum / count as f32 } else { 0.0 };
+        for value in bins {
             spans.push(Span::styled(
                 " ",
                 Style::default().bg(diverging(value / peak)),
@@ -183,7 +187,13 @@ fn title(e: &ArrayEstimate, stats: &Stats) -> Line<'static> {
     let answer = stats
         .last
         .as_ref()
-        .map_or("-", |r| label_name(r.label))
+        .map_or("-", |r| {
+            if r.status & pipeline::status::UNKNOWN != 0 {
+                "unknown"
+            } else {
+                label_name(r.label)
+            }
+        })
         .to_string();
     let estimate = if e.is_estimated() {
         format!(
