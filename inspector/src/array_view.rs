@@ -159,7 +159,10 @@ pub fn render_body(frame: &mut Frame, area: Rect, stats: &Stats) {
     let truth_known = e.truth_h.is_finite() && e.truth_yaw.is_finite();
     let truth_above = e.truth_side == classifier_core::array::WakeSide::Above as u8;
     let canvas = Canvas::default()
-        .block(Block::bordered().title(title(e, stats)))
+        .block({
+            let (estimate, truth) = titles(e, stats);
+            Block::bordered().title(estimate).title_bottom(truth)
+        })
         .marker(Marker::Braille)
         .x_bounds([-0.6, 1.6])
         .y_bounds([-1.2, 1.2])
@@ -182,8 +185,8 @@ pub fn render_body(frame: &mut Frame, area: Rect, stats: &Stats) {
     frame.render_widget(canvas, area);
 }
 
-/// `estimate O1? above h=.. yaw=.. | true ..`: the estimate's words for the drawing's title.
-fn title(e: &ArrayEstimate, stats: &Stats) -> Line<'static> {
+/// The drawing's titles: the answer and estimates on top (yellow), the truth below (green).
+fn titles(e: &ArrayEstimate, stats: &Stats) -> (Line<'static>, Line<'static>) {
     let answer = stats
         .last
         .as_ref()
@@ -197,7 +200,7 @@ fn title(e: &ArrayEstimate, stats: &Stats) -> Line<'static> {
         .to_string();
     let estimate = if e.is_estimated() {
         format!(
-            " estimate (yellow): {answer} (voted {}), {} h={:.2} [{:.2},{:.2}] yaw={:.0} [{:.0},{:.0}] ",
+            " {answer} (voted {}) {} h={:.2} [{:.2},{:.2}] yaw={:.0} [{:.0},{:.0}] ",
             label_name(e.voted),
             side_name(e.side),
             e.h.value,
@@ -212,7 +215,7 @@ fn title(e: &ArrayEstimate, stats: &Stats) -> Line<'static> {
     };
     let truth = if e.truth_h.is_finite() {
         format!(
-            " true (green): {} h={:.2} yaw={:.0} ",
+            " true: {} h={:.2} yaw={:.0} ",
             side_name(e.truth_side),
             e.truth_h,
             e.truth_yaw
@@ -220,10 +223,10 @@ fn title(e: &ArrayEstimate, stats: &Stats) -> Line<'static> {
     } else {
         String::new()
     };
-    Line::from(vec![
-        Span::styled(estimate, Style::default().fg(Color::Yellow)),
-        Span::styled(truth, Style::default().fg(Color::Green)),
-    ])
+    (
+        Line::from(Span::styled(estimate, Style::default().fg(Color::Yellow))),
+        Line::from(Span::styled(truth, Style::default().fg(Color::Green))),
+    )
 }
 
 #[cfg(test)]

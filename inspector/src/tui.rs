@@ -444,4 +444,73 @@ mod tests {
             assert!(screen.contains(needle), "{needle:?} missing from\n{screen}");
         }
     }
+
+    #[test]
+    fn a_lateral_line_shows_its_channels_and_the_wake_next_to_the_truth() {
+        let mut stats = crate::stats::tests::stats_for_tests();
+        let names = ["u:0.2:lower", "p:0.2:0.5:upper"];
+        stats
+            .array
+            .record_layout(&pipeline::ArrayLayout::new(9, &names).unwrap());
+        let mut batch = pipeline::ArrayBatch::empty();
+        batch.stream_id = 9;
+        batch.channels = 2;
+        batch.count = 64;
+        for (i, x) in batch.samples.iter_mut().enumerate().take(128) {
+            *x = (i as f32 * 0.3).sin();
+        }
+        stats.record_array_batch(&batch, 0);
+        let mut e = pipeline::ArrayEstimate::empty();
+        e.node_id = 5;
+        e.stream_id = 9;
+        e.channels = 2;
+        e.voted = WakeLabel::O1.to_u8();
+        e.votes = 8;
+        e.k = 11;
+        e.side = 1;
+        e.h = pipeline::Interval {
+            value: 0.46,
+            lo: 0.40,
+            hi: 0.54,
+        };
+        e.yaw = pipeline::Interval {
+            value: 16.7,
+            lo: 13.8,
+            hi: 19.2,
+        };
+        e.truth_side = 1;
+        e.truth_h = 0.5;
+        e.truth_yaw = 17.0;
+        e.faults[1] = pipeline::array::FAULT_DEAD;
+        stats.array.record_estimate(&e);
+        let mut r = ClassificationResult::empty();
+        r.node_id = 5;
+        r.status = status::UNKNOWN;
+        stats.record_result(&r, 0);
+        let mut terminal = Terminal::new(TestBackend::new(160, 46)).expect("terminal");
+        let timeline = crate::timeline::Timeline::default();
+        terminal
+            .draw(|f| render(f, &stats, &ServiceNames::new("ll"), &timeline))
+            .expect("draw");
+        let screen: String = terminal
+            .backend()
+            .buffer()
+            .content()
+            .chunks(160)
+            .map(|row| row.iter().map(|c| c.symbol()).collect::<String>() + "\n")
+            .collect();
+        for needle in [
+            "u:0.2:lower",
+            "p:0.2:0.5:upper",
+            "channels, last 64 frames",
+            "unknown (voted O1) above h=0.46 [0.40,0.54] yaw=17 [14,19]",
+            "true: above h=0.50 yaw=17",
+        ] {
+            assert!(
+                screen.contains(needle),
+                "{needle:?} not on screen:\n{screen}"
+            );
+        }
+        assert_eq!(stats.array.fault_names(&e), ["p:0.2:0.5:upper:dead"]);
+    }
 }
