@@ -10,11 +10,14 @@
 //!   stream mid-stream; a new one is not refused, the node restarts its alignment (the first
 //!   window flagged `stream-restarted`) and loses nothing.
 //! - `a_second_array_publisher_is_refused_and_sighup_stops_everything_cleanly`.
+//! - `a_stopped_classifier_stalls_an_array_stream_once_and_every_window_is_accounted_for`:
+//!   SIGSTOP of the classifier until its array buffer is full, then SIGCONT; the publisher gives
+//!   it up once (not per batch), and results plus lost windows are the windows sent.
 
 use std::path::Path;
 
 use lateral_line_tests::{
-    Namespace, Proc, assert_clean, json, json_results, start_classifier, start_inspector,
+    Namespace, Proc, assert_clean, field, json, json_results, start_classifier, start_inspector,
     summary_line,
 };
 use rustix::process::Signal;
@@ -192,6 +195,49 @@ fn a_second_array_publisher_is_refused_and_sighup_stops_everything_cleanly() {
     assert!(summary_line(&first, "sent").ends_with("stopped by signal"));
     let summary = summary_line(&classifier, "published");
     assert!(summary.contains("0 restarts"), "{summary}");
+    assert_clean(&ns);
+}
+
+#[test]
+fn a_stopped_classifier_stalls_an_array_stream_once_and_every_window_is_accounted_for() {
+    // 6.1 s of stream: the stop (3 s from the first window) ends well before it does, so the
+    // last windows come after the resumption and the inspector can count the lost ones.
+    const WAKES: u64 = 60;
+    let ns = Namespace::new("array-sigstop");
+    let mut inspector = start_inspector(&ns, &["--json"]);
+    let mut classifier = start_classifier(&ns, &["--quiet"]);
+    // Rate 400: 40 000 frames/s, the classifier's 1024-batch buffer full after 1.6 s.
+    let mut publisher = array_stream(&ns, &["--rate", "400", "--wakes", "60", "--seed", "28"]);
+    inspector.wait_line(|l| l.contains("\"window_index\":0,"));
+    classifier.signal(Signal::STOP);
+    std::thread::sleep(std::time::Duration::from_secs(3));
+    classifier.signal(Signal::CONT);
+    publisher.wait_ok();
+    let sent = summary_line(&publisher, "sent");
+    let stalled = field(&sent, "stalled subscriber ");
+    assert!(stalled > 0, "{sent}");
+    let stalls = field(&sent[sent.find("stalled subscriber").unwrap_or(0)..], "(");
+    // One stop, one stall (a second only if the resumed classifier stalled again under load).
+    assert!((1..=2).contains(&stalls), "{sent}");
+    inspector.wait_line(|l| l.contains(&format!("\"window_index\":{},", WAKES - 1)));
+    inspector.terminate_ok();
+    let text = inspector.stderr_text();
+    let summary = text
+        .lines()
+        .find(|l| l.starts_with("summary "))
+        .unwrap_or_else(|| panic!("no summary in {text}"))
+        .to_string();
+    let (results, lost_windows) = (
+        field(&summary, "results="),
+        field(&summary, "lost_windows="),
+    );
+    assert!(lost_windows > 0, "the stop lost windows: {summary}");
+    assert_eq!(results + lost_windows, WAKES, "{summary}");
+    classifier.terminate_ok();
+    let node = summary_line(&classifier, "published");
+    let array = &node[node.find("array: ").expect("array counts")..];
+    // What the publisher could not deliver is what the classifier lost.
+    assert_eq!(count_before(array, " frames,"), stalled, "{node}\n{sent}");
     assert_clean(&ns);
 }
 
