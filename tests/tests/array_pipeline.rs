@@ -10,6 +10,7 @@
 //!   stream mid-stream; a new one is not refused, the node restarts its alignment (the first
 //!   window flagged `stream-restarted`) and loses nothing.
 //! - `a_second_array_publisher_is_refused_and_sighup_stops_everything_cleanly`.
+//! - `an_array_library_that_cannot_be_used_is_a_bad_argument`: exit 2, one line.
 //! - `a_stopped_classifier_stalls_an_array_stream_once_and_every_window_is_accounted_for`:
 //!   SIGSTOP of the classifier until its array buffer is full, then SIGCONT; the publisher gives
 //!   it up once (not per batch), and results plus lost windows are the windows sent.
@@ -238,6 +239,32 @@ fn a_stopped_classifier_stalls_an_array_stream_once_and_every_window_is_accounte
     let array = &node[node.find("array: ").expect("array counts")..];
     // What the publisher could not deliver is what the classifier lost.
     assert_eq!(count_before(array, " frames,"), stalled, "{node}\n{sent}");
+    assert_clean(&ns);
+}
+
+#[test]
+fn an_array_library_that_cannot_be_used_is_a_bad_argument() {
+    let ns = Namespace::new("array-bad-library");
+    let single = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../classifier-core/data/field.lib"
+    );
+    for (path, says) in [
+        ("/nonexistent/array.lib", "cannot read"),
+        (single, "library format version"),
+    ] {
+        let out = ns
+            .command("classifier", &["run", "--array-library", path])
+            .output()
+            .unwrap();
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{path}: {err}");
+        assert_eq!(err.trim_end().lines().count(), 1, "{path}: {err}");
+        assert!(
+            err.contains("--array-library") && err.contains(says),
+            "{err}"
+        );
+    }
     assert_clean(&ns);
 }
 

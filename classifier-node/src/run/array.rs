@@ -55,10 +55,23 @@ pub(super) struct ArrayPath {
 }
 
 /// `--array-library L`, else the embedded lateral-line library, and a name for it.
+/// A file that cannot be read or is no array library is a bad argument: one line, exit 2.
 fn load(path: Option<&Path>) -> anyhow::Result<(ArrayTable<'static>, String)> {
+    let bad = |path: &Path, e: &dyn std::error::Error| {
+        let mut text = format!("--array-library {}: {e}", path.display());
+        let mut cause = e.source();
+        while let Some(c) = cause {
+            text.push_str(&format!(": {c}"));
+            cause = c.source();
+        }
+        pipeline::cli::BadArgument(text)
+    };
     let (bytes, origin): (&'static [u8], String) = match path {
         Some(path) => {
-            let bytes = pipeline::input::read_bounded(path, 8 << 20, "array library")?;
+            let bytes = pipeline::input::read_bounded(path, 8 << 20, "array library")
+                .map_err(|e| bad(path, &e))?;
+            let table = ArrayTable::decode(&bytes).map_err(|e| bad(path, &e))?;
+            drop(table);
             (
                 Box::leak(bytes.into_boxed_slice()),
                 path.display().to_string(),
