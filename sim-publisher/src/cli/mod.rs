@@ -11,3 +11,4 @@ pub mod report;
 pub mod sensors;
 pub mod signal;
 pub mod stream;
+pub mod stream_array;
