@@ -1,4 +1,5 @@
-//! The square root every module uses: the FPU's `vsqrt.f32` on the Cortex-M4F, libm elsewhere.
+//! The square root every module uses (the FPU's `vsqrt.f32` on the Cortex-M4F, libm elsewhere) and
+//! the comparisons that replace out-of-line libm calls there.
 //!
 //! IEEE 754 requires the square root to be correctly rounded, and both the instruction and
 //! libm's `sqrtf` are, so the two give the same bits for every non-negative input (the host/MCU
@@ -103,4 +104,12 @@ pub fn min(a: f32, b: f32) -> f32 {
 #[inline(always)]
 pub fn max(a: f32, b: f32) -> f32 {
     if b > a { b } else { a }
+}
+
+/// `x.max(0.0)`, value for value on the Cortex-M4F (libm's `fmaxf`: NaN gives 0, -0 stays -0)
+/// and on the host for every input but -0 (which may become +0 there), without the out-of-line
+/// `fmaxf` call that `f32::max` is on the Cortex-M4F.
+#[inline(always)]
+pub fn non_negative(x: f32) -> f32 {
+    if x >= 0.0 { x } else { 0.0 }
 }

@@ -22,6 +22,7 @@
 use super::Moments;
 use crate::config::{F_MAX, WINDOW_LEN};
 use crate::fit::GaussianFit;
+use crate::math::{non_negative, sqrtf};
 use crate::spectrum::{Spectrum, Taper, band_end};
 
 /// Number of candidate descriptors.
@@ -201,7 +202,7 @@ const FINE_PER_SEGMENT: usize = FINE_SEGMENTS / ENVELOPE_SEGMENTS;
 const FINE_LEN: usize = WINDOW_LEN / FINE_SEGMENTS;
 
 const _: () = assert!(SEGMENT_LEN * ENVELOPE_SEGMENTS == WINDOW_LEN && SEGMENT_LEN > 1);
-const _: () = assert!(FINE_LEN * FINE_SEGMENTS == WINDOW_LEN && FINE_LEN > 1);
+const _: () = assert!(FINE_LEN * FINE_SEGMENTS == WINDOW_LEN && FINE_LEN.is_multiple_of(8));
 const _: () = assert!(FINE_PER_SEGMENT * ENVELOPE_SEGMENTS == FINE_SEGMENTS);
 
 /// How much a window's amplitude changes, at two time scales (see [`envelope`]).
@@ -219,21 +220,16 @@ pub struct Envelope {
 /// segments', so the pass is shared).
 pub fn envelope(window: &[f32; WINDOW_LEN], mean: f32, noise: f32) -> Envelope {
     let mut fine = [0.0f32; FINE_SEGMENTS];
-    for (s, segment) in fine.iter_mut().zip(window.chunks_exact(FINE_LEN)) {
-        let mut sum = 0.0f32;
-        for &x in segment {
-            let d = x - mean;
-            sum += d * d;
-        }
-        *s = sum;
+    for (s, segment) in fine.iter_mut().zip(window.as_chunks::<FINE_LEN>().0) {
+        *s = squared_deviations(segment, mean);
     }
     let mut coarse = [0.0f32; ENVELOPE_SEGMENTS];
     for (c, group) in coarse.iter_mut().zip(fine.chunks_exact(FINE_PER_SEGMENT)) {
         let sum: f32 = group.iter().sum();
-        *c = libm::sqrtf((sum / SEGMENT_LEN as f32 - noise).max(0.0));
+        *c = sqrtf(non_negative(sum / SEGMENT_LEN as f32 - noise));
     }
     for s in fine.iter_mut() {
-        *s = libm::sqrtf((*s / FINE_LEN as f32 - noise).max(0.0));
+        *s = sqrtf(non_negative(*s / FINE_LEN as f32 - noise));
     }
     Envelope {
         variation: coefficient_of_variation(&coarse),
@@ -241,12 +237,28 @@ pub fn envelope(window: &[f32; WINDOW_LEN], mean: f32, noise: f32) -> Envelope {
     }
 }
 
+/// `sum (x - mean)^2` over `segment`, added in sample order. Eight samples a step (`FINE_LEN` is a
+/// multiple of 8): on the
+/// Cortex-M4F the loop's own instructions (pointer, counter, branch) then cost 3/8 of an
+/// instruction a sample instead of 3, a third of the envelope's cost; the additions are the
+/// same, in the same order, so are the bits.
+fn squared_deviations(segment: &[f32; FINE_LEN], mean: f32) -> f32 {
+    let mut sum = 0.0f32;
+    for step in segment.as_chunks::<8>().0 {
+        for &x in step {
+            let d = x - mean;
+            sum += d * d;
+        }
+    }
+    sum
+}
+
 /// Standard deviation over mean of `sd`; 0 when not finite (no power above the noise).
 fn coefficient_of_variation(sd: &[f32]) -> f32 {
     let n = sd.len().max(1) as f32;
     let avg = sd.iter().sum::<f32>() / n;
     let var = sd.iter().map(|&s| (s - avg) * (s - avg)).sum::<f32>() / n;
-    let cv = libm::sqrtf(var) / avg;
+    let cv = sqrtf(var) / avg;
     if cv.is_finite() { cv } else { 0.0 }
 }
 
@@ -294,7 +306,7 @@ pub fn candidates(
     // Noise-corrected moments.
     let var = m.std * m.std;
     let s2 = (var - noise).max(TINY);
-    let s = libm::sqrtf(s2);
+    let s = sqrtf(s2);
     let m3 = m.skewness * var * m.std;
     let m4 = m.kurtosis * var * var;
     let skew = m3 / (s2 * s);
@@ -309,7 +321,7 @@ pub fn candidates(
     let floor = 4.0 * noise / WINDOW_LEN as f32;
     let (mut power, mut first, mut near, mut below) = (0.0f32, 0.0f32, 0.0f32, 0.0f32);
     for (i, &a) in band.iter().enumerate() {
-        let p = (a * a - floor).max(0.0);
+        let p = non_negative(a * a - floor);
         let f = (i + 1) as f32 * df;
         power += p;
         first += p * f;
@@ -324,7 +336,7 @@ pub fn candidates(
     let centroid = first / power_safe;
     let (mut second, mut entropy) = (0.0f32, 0.0f32);
     for (i, &a) in band.iter().enumerate() {
-        let p = (a * a - floor).max(0.0) / power_safe;
+        let p = non_negative(a * a - floor) / power_safe;
         let d = (i + 1) as f32 * df - centroid;
         second += p * d * d;
         if p > 0.0 {
@@ -346,7 +358,7 @@ pub fn candidates(
         libm::logf(a2 / a1),
         libm::logf(a3 / a2),
         entropy,
-        libm::sqrtf(second) / f1,
+        sqrtf(second) / f1,
         libm::logf(a3 / a2) - libm::logf(a2 / a1),
         near / power_safe,
         below / power_safe,

@@ -22,6 +22,7 @@
 //! firmware's flash), finite outputs.
 
 use crate::config::{DT, WINDOW_LEN};
+use crate::math::sqrtf;
 use crate::spectrum::Spectrum;
 
 /// Samples summed into one block before the harmonics are measured.
@@ -73,10 +74,10 @@ pub fn harmonics(
         return Harmonics::default();
     };
     let c = amplitudes(window, spectrum.mean(), f1);
-    let mag = c.map(|(re, im)| libm::sqrtf(re * re + im * im));
+    let mag = c.map(|(re, im)| sqrtf(re * re + im * im));
     // Noise: each block sums BLOCK samples of variance `noise`; the real part of a Hann-weighted
     // sum of them has half the weighted variance.
-    let noise_level = libm::sqrtf(0.5 * HANN_SQUARES * BLOCK as f32 * noise);
+    let noise_level = sqrtf(0.5 * HANN_SQUARES * BLOCK as f32 * noise);
     let snr = |m: f32| finite(m / noise_level);
     // A line of amplitude A reads |C_n| = A D(n f1) BLOCK HANN_SUM / 2 (D: the block sum's
     // droop); its power is A^2 / 2.
