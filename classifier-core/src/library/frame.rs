@@ -11,7 +11,11 @@ pub const MAGIC: [u8; 4] = *b"LLWK";
 pub const FORMAT_VERSION: u8 = 3;
 /// Bytes before the postcard payload: magic, version, payload length.
 pub const PREAMBLE_LEN: usize = 9;
-pub(crate) const CRC: crc::Crc<u32> = crc::Crc::<u32>::new(&crc::CRC_32_ISO_HDLC);
+/// Bit by bit, without crc's 1 KiB lookup table: a library is checked once, when it is loaded,
+/// so eight shift-and-xor steps a byte instead of one lookup cost only start-up time, while the
+/// table would hold 1.5% of a 64 KiB flash for good. Same checksum.
+pub(crate) const CRC: crc::Crc<u32, crc::NoTable> =
+    crc::Crc::<u32, crc::NoTable>::new(&crc::CRC_32_ISO_HDLC);
 
 /// The payload of a library file whose magic, version, length and CRC are right.
 pub(super) fn checked_frame(bytes: &[u8]) -> Result<&[u8], LibraryError> {
