@@ -346,6 +346,32 @@ fn cost_only(band: &[f32], df: f32, p: [f32; 3]) -> f32 {
     cost
 }
 
+/// `a x = b` for a symmetric positive definite `a` (its lower triangle is read) by Cholesky:
+/// nalgebra's `a.cholesky()?.solve(b)` operation for operation (the same products, sums and
+/// quotients in the same order, so the same bits; the oracle test below checks it), with the
+/// crate's square root, the FPU's instruction on the Cortex-M4F, where nalgebra's would link
+/// libm's software square root and its table (0.5 KiB of flash). `None` where nalgebra's
+/// decomposition fails: a pivot that is zero, negative or NaN.
+fn solve_positive_definite(a: &Matrix3<f32>, b: &Vector3<f32>) -> Option<Vector3<f32>> {
+    // nalgebra refuses a zero pivot, then one its `try_sqrt` refuses (negative or NaN).
+    let pivot = |v: f32| (v > 0.0).then(|| crate::math::sqrtf(v));
+    // Column by column: the pivot, then the column below it divided by it.
+    let l00 = pivot(a[(0, 0)])?;
+    let (l10, l20) = (a[(1, 0)] / l00, a[(2, 0)] / l00);
+    let l11 = pivot(-l10 * l10 + a[(1, 1)])?;
+    let l21 = (-l10 * l20 + a[(2, 1)]) / l11;
+    let l22 = pivot(-l21 * l21 + (-l20 * l20 + a[(2, 2)]))?;
+    // L y = b, forward.
+    let y0 = b[0] / l00;
+    let y1 = (-y0 * l10 + b[1]) / l11;
+    let y2 = (-y1 * l21 + (-y0 * l20 + b[2])) / l22;
+    // L^T x = y, backward; nalgebra's dot products start from zero.
+    let x2 = (y2 - 0.0) / l22;
+    let x1 = (y1 - (0.0 + l21 * x2)) / l11;
+    let x0 = (y0 - (0.0 + l10 * x1 + l20 * x2)) / l00;
+    Some(Vector3::new(x0, x1, x2))
+}
+
 fn levenberg_marquardt(
     band: &[f32],
     df: f32,
@@ -365,11 +391,10 @@ fn levenberg_marquardt(
                 // Marquardt scaling, with a floor so a parameter with no gradient stays put.
                 a[(i, i)] += lambda * jtj[(i, i)].max(1e-30);
             }
-            let Some(chol) = a.cholesky() else {
+            let Some(step) = solve_positive_definite(&a, &jtr) else {
                 lambda *= 4.0;
                 continue;
             };
-            let step = chol.solve(&jtr);
             let trial = bounds.clamp([p[0] + step[0], p[1] + step[1], p[2] + step[2]]);
             let small_step = (0..3).all(|i| (trial[i] - p[i]).abs() <= 1e-6 * p[i].abs());
             if small_step {
@@ -430,6 +455,49 @@ mod tests {
 
     fn rel(got: f32, want: f32) -> f32 {
         (got - want).abs() / want.abs()
+    }
+
+    /// The oracle is nalgebra's Cholesky solve itself: the same bits, or both fail, on seeded
+    /// normal-equation matrices `J^T J + lambda diag` over twelve decades of scale, on singular
+    /// and indefinite ones, and on NaN.
+    #[test]
+    fn the_cholesky_solve_is_nalgebras_bit_for_bit() {
+        let mut rng = ChaCha8Rng::seed_from_u64(23);
+        let nalgebra = |a: &Matrix3<f32>, b: &Vector3<f32>| a.cholesky().map(|c| c.solve(b));
+        let mut cases: Vec<(Matrix3<f32>, Vector3<f32>)> = Vec::new();
+        for _ in 0..20_000 {
+            let scale = 10f32.powf(rng.random_range(-6.0f32..6.0));
+            let mut a = Matrix3::zeros();
+            for _ in 0..rng.random_range(1..6) {
+                let j = Vector3::from_fn(|_, _| scale * rng.random_range(-1.0f32..1.0));
+                a += j * j.transpose();
+            }
+            for i in 0..3 {
+                a[(i, i)] += rng.random_range(0.0f32..1e-2) * a[(i, i)];
+            }
+            let b = Vector3::from_fn(|_, _| rng.random_range(-1.0f32..1.0));
+            cases.push((a, b));
+        }
+        let b = Vector3::new(1.0, -2.0, 0.5);
+        let singular = Matrix3::new(1.0, 2.0, 0.0, 2.0, 4.0, 0.0, 0.0, 0.0, 1.0);
+        let indefinite = Matrix3::new(1.0, 0.0, 0.0, 0.0, -1.0, 0.0, 0.0, 0.0, 1.0);
+        let nan = Matrix3::new(f32::NAN, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0);
+        cases.extend([
+            (singular, b),
+            (indefinite, b),
+            (nan, b),
+            (Matrix3::zeros(), b),
+        ]);
+        let mut solved = 0;
+        for (a, b) in &cases {
+            let (ours, theirs) = (solve_positive_definite(a, b), nalgebra(a, b));
+            let bits = |x: Option<Vector3<f32>>| x.map(|v| v.map(f32::to_bits));
+            assert_eq!(bits(ours), bits(theirs), "{a} {b}");
+            solved += usize::from(ours.is_some());
+        }
+        assert!(solved > 19_000, "{solved} of {} solved", cases.len());
+        assert!(solve_positive_definite(&singular, &b).is_none());
+        assert!(solve_positive_definite(&indefinite, &b).is_none());
     }
 
     #[test]
