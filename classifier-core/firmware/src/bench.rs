@@ -119,13 +119,22 @@ pub fn run(table: &Table<'_>, buffers: &mut Buffers) -> usize {
     let t = clock.now();
     known_work();
     let known_ticks = clock.since(t).saturating_sub(overhead).max(1);
-    let known = 2 * LOOPS as u64 + 1;
-    // `checked_div` throughout: a division the compiler cannot prove nonzero links a panic path.
-    let div = |a: u64, b: u64| a.checked_div(b).unwrap_or(0);
-    let to_insns = |ticks: u32| div(ticks as u64 * known, known_ticks as u64);
+    let known = 2 * LOOPS + 1;
+    // 32-bit arithmetic throughout: 64-bit division and printing would add 1.1 KiB of library
+    // code to the image whose flash this measures. `checked_div` throughout: a division the
+    // compiler cannot prove nonzero links a panic path.
+    let div = |a: u32, b: u32| a.checked_div(b).unwrap_or(0);
+    // ticks * known / known_ticks without a 64-bit product: the quotient's part is exact, the
+    // remainder's product fits (ticks < 2^24 of a span < 2^19, remainder < 2^13).
+    let (per_tick, extra) = (div(known, known_ticks), known % known_ticks.max(1));
+    let to_insns = |ticks: u32| {
+        ticks
+            .saturating_mul(per_tick)
+            .saturating_add(div(ticks.saturating_mul(extra), known_ticks))
+    };
 
     let (mut push_total, mut classify_total, mut max_window, mut n, mut failed) =
-        (0u64, 0u64, 0u64, 0u64, 0usize);
+        (0u32, 0u32, 0u32, 0u32, 0usize);
     for input in INPUTS {
         let Ok(index) = input.window else {
             failed += 1;
@@ -141,14 +150,14 @@ pub fn run(table: &Table<'_>, buffers: &mut Buffers) -> usize {
             failed += 1;
             continue;
         }
-        push_total += push;
-        classify_total += classify;
-        max_window = max_window.max(push + classify);
+        push_total = push_total.saturating_add(push);
+        classify_total = classify_total.saturating_add(classify);
+        max_window = max_window.max(push.saturating_add(classify));
         n += 1;
     }
     let phases = phases(table, buffers, &clock, overhead, &to_insns);
     let n_div = n.max(1);
-    let samples = n_div * WINDOW_LEN as u64;
+    let samples = n_div.saturating_mul(WINDOW_LEN as u32);
     // Addresses of linker symbols, never dereferenced.
     // The embedded windows stand in for the ADC: they are not part of the firmware's size.
     let flash = addr(addr_of!(__sidata)) + addr(addr_of!(__edata))
@@ -157,21 +166,21 @@ pub fn run(table: &Table<'_>, buffers: &mut Buffers) -> usize {
         - crate::SAMPLES.len();
     let static_ram = addr(addr_of!(_stack_end)) - addr(addr_of!(_ram_start));
     let stack = peak_stack();
-    let _ = writeln!(
-        Line::stdout(),
+    let mut line = Line::stdout();
+    let _ = write!(
+        line,
         "{{\"instructions_per_window\":{},\"instructions_per_window_max\":{},\
          \"push_instructions_per_sample\":{}.{:02},\"classify_instructions_per_window\":{},\
          \"phases_first_window\":{{\"spectrum\":{},\"moments\":{},\"fit\":{},\"knn\":{}}},\
          \"windows\":{n},\"peak_stack_bytes\":{stack},\"flash_bytes\":{flash},\
-         \"static_ram_bytes\":{static_ram},\"ram_bytes\":{},\"library\":\"{LIBRARY_NAME}\",\
-         \"library_bytes\":{},\"method\":\"QEMU mps2-an386 -icount shift=0 (1 ns of virtual \
+         \"static_ram_bytes\":{static_ram},\"ram_bytes\":{},\"library_bytes\":{},\"method\":\"QEMU mps2-an386 -icount shift=0 (1 ns of virtual \
          time per instruction), SysTick at 25 MHz calibrated on a {known}-instruction loop \
          ({known_ticks} ticks); push: Window::extend on 32-sample blocks in place (DMA stand-in, \
-         no copy); stack by painting; sizes from linker symbols\"}}",
-        div(push_total + classify_total, n_div),
+         no copy); stack by painting; sizes from linker symbols\"",
+        div(push_total.saturating_add(classify_total), n_div),
         max_window,
         div(push_total, samples),
-        div(push_total * 100, samples) % 100,
+        div((push_total % samples.max(1)) * 100, samples),
         div(classify_total, n_div),
         phases[0],
         phases[1],
@@ -180,6 +189,10 @@ pub fn run(table: &Table<'_>, buffers: &mut Buffers) -> usize {
         static_ram + stack,
         crate::LIBRARY.len(),
     );
+    // The name by `write_str`: `{}` of a `str` links core's padding code (0.6 KiB) for nothing.
+    let _ = line.write_str(",\"library\":\"");
+    let _ = line.write_str(LIBRARY_NAME);
+    let _ = line.write_str("\"}\n");
     failed
 }
 
@@ -191,8 +204,8 @@ fn phases(
     buffers: &mut Buffers,
     clock: &Clock,
     overhead: u32,
-    to_insns: &dyn Fn(u32) -> u64,
-) -> [u64; 4] {
+    to_insns: &dyn Fn(u32) -> u32,
+) -> [u32; 4] {
     use classifier_core::config::F_MAX;
     let Some(index) = INPUTS.iter().find_map(|i| i.window.ok()) else {
         return [0; 4];
