@@ -12,7 +12,8 @@
 //! The main entry point is [`classify::classify_window_with`], which takes the spectrum scratch
 //! from the caller (a firmware static); [`classify_window`] and [`extract`] are host
 //! conveniences that put that 16 KiB buffer on the stack. The firmware and `classifier file`
-//! print through [`summary`], so equal bits give equal text.
+//! print through [`summary`] (array windows too, their
+//! fixed decimals by [`fixed`]), so equal bits give equal text.
 //!
 //! ## Architecture
 //!
@@ -72,6 +73,7 @@ pub mod default_library;
 pub mod features;
 pub mod fft;
 pub mod fit;
+pub mod fixed;
 pub mod knn;
 pub mod label;
 pub mod library;

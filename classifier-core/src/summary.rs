@@ -16,10 +16,21 @@
 //!
 //! [`write_bits`] is the machine-readable twin: every value as the hex of its `f32` bits, for
 //! comparisons that must be exact.
+//!
+//! [`write_array_line`] is the line of an array window, printed by `classifier file --array`
+//! and the array firmware alike:
+//!
+//! `FILE label=L votes=V/K dist=D side=S h=H [LO,HI] yaw=Y [LO,HI] strength=G [LO,HI]`
+//!
+//! then ` faults=NAME:KIND,...` when channels were left out; `dist` with 4 decimals, `h` and
+//! `strength` with 3, `yaw` (degrees) with 1 ([`Fixed`]: the text of `{:.N}`);
+//! [`write_array_bits`] is its exact twin.
 
 use core::fmt::{Display, Write};
 
+use crate::array::{ArrayChannel, ArrayClassification, Estimate};
 use crate::classify::Classification;
+use crate::fixed::Fixed;
 use crate::shortest::Shortest;
 
 /// Writes the text summary of `c` for the window named `name` (no newline).
@@ -80,6 +91,98 @@ pub fn write_bits<W: Write + ?Sized>(
             w.write_char(',')?;
         }
         write!(w, "{:08x}", x.to_bits())?;
+    }
+    Ok(())
+}
+
+/// Writes the line of the array window `c` named `name` (no newline); `channels` are the
+/// library's, in its order (they name the faulty ones).
+pub fn write_array_line<W: Write + ?Sized>(
+    w: &mut W,
+    name: &dyn Display,
+    channels: &[ArrayChannel],
+    c: &ArrayClassification,
+) -> core::fmt::Result {
+    let estimate = |w: &mut W, key: &str, e: Estimate, decimals: usize| {
+        write!(
+            w,
+            " {key}={} [{},{}]",
+            Fixed(e.value, decimals),
+            Fixed(e.lo, decimals),
+            Fixed(e.hi, decimals)
+        )
+    };
+    write!(w, "{name} label=")?;
+    w.write_str(c.answer_name())?;
+    write!(
+        w,
+        " votes={}/{} dist={} side=",
+        c.votes,
+        c.k,
+        Fixed(c.distance, 4)
+    )?;
+    w.write_str(c.side.name())?;
+    estimate(w, "h", c.h, 3)?;
+    estimate(w, "yaw", c.yaw, 1)?;
+    estimate(w, "strength", c.strength, 3)?;
+    let mut first = true;
+    for (ch, fault) in channels.iter().zip(&c.features.faults) {
+        let Some(fault) = fault else { continue };
+        w.write_str(if first { " faults=" } else { "," })?;
+        first = false;
+        w.write_str(&ch.name)?;
+        w.write_char(':')?;
+        w.write_str(fault.name())?;
+    }
+    Ok(())
+}
+
+/// Writes the array window `c` as `name label=L voted=V votes=N k=K dist=.. side=S h=..,..,..
+/// yaw=..,..,.. strength=..,..,.. lead=I fundamental=.. features=..,.. valid=0110..` with every
+/// `f32` as 8 hex digits of its bits (estimates as value, lo, hi; the features `..dim`) (no
+/// newline): [`write_array_line`]'s exact twin.
+pub fn write_array_bits<W: Write + ?Sized>(
+    w: &mut W,
+    name: &dyn Display,
+    c: &ArrayClassification,
+) -> core::fmt::Result {
+    write!(w, "{name} label=")?;
+    w.write_str(c.answer_name())?;
+    w.write_str(" voted=")?;
+    w.write_str(c.voted.name())?;
+    write!(
+        w,
+        " votes={} k={} dist={:08x} side=",
+        c.votes,
+        c.k,
+        c.distance.to_bits()
+    )?;
+    w.write_str(c.side.name())?;
+    for (key, e) in [("h", c.h), ("yaw", c.yaw), ("strength", c.strength)] {
+        write!(
+            w,
+            " {key}={:08x},{:08x},{:08x}",
+            e.value.to_bits(),
+            e.lo.to_bits(),
+            e.hi.to_bits()
+        )?;
+    }
+    let f = &c.features;
+    write!(
+        w,
+        " lead={} fundamental={:08x} features=",
+        f.lead,
+        f.fundamental.to_bits()
+    )?;
+    for (i, x) in f.as_slice().iter().enumerate() {
+        if i > 0 {
+            w.write_char(',')?;
+        }
+        write!(w, "{:08x}", x.to_bits())?;
+    }
+    w.write_str(" valid=")?;
+    for &v in f.valid.iter().take(f.dim) {
+        w.write_char(if v { '1' } else { '0' })?;
     }
     Ok(())
 }

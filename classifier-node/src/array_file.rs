@@ -6,7 +6,8 @@
 //! library's channels by name (any order); a file with other channels is refused in one line.
 //! One line per file on stdout:
 //! `FILE label=L votes=V/K dist=D side=S h=H [LO,HI] yaw=Y [LO,HI] strength=G [LO,HI]`,
-//! followed by ` faults=NAME:KIND,...` when channels were left out (dead, stuck, saturated);
+//! followed by ` faults=NAME:KIND,...` when channels were left out (dead, stuck, saturated),
+//! written by `classifier_core::summary::write_array_line` (the array firmware's printer too);
 //! `--json` gives the same fields. Failures and exit codes are those of the single-sensor
 //! `classifier file`.
 
@@ -154,30 +155,16 @@ fn faults(table: &ArrayTable<'_>, c: &ArrayClassification) -> Vec<String> {
         .collect()
 }
 
+/// The line `classifier_core::summary::write_array_line` writes, as the array firmware does.
 fn text_line(table: &ArrayTable<'_>, file: &Path, c: &ArrayClassification) -> String {
-    let mut line = format!(
-        "{} label={} votes={}/{} dist={:.4} side={} h={:.3} [{:.3},{:.3}] yaw={:.1} [{:.1},{:.1}] strength={:.3} [{:.3},{:.3}]",
-        file.display(),
-        c.answer_name(),
-        c.votes,
-        c.k,
-        c.distance,
-        c.side.name(),
-        c.h.value,
-        c.h.lo,
-        c.h.hi,
-        c.yaw.value,
-        c.yaw.lo,
-        c.yaw.hi,
-        c.strength.value,
-        c.strength.lo,
-        c.strength.hi
+    let mut line = String::new();
+    // Writing to a String cannot fail.
+    let _ = classifier_core::summary::write_array_line(
+        &mut line,
+        &file.display(),
+        &table.header().channels,
+        c,
     );
-    let faults = faults(table, c);
-    if !faults.is_empty() {
-        line.push_str(" faults=");
-        line.push_str(&faults.join(","));
-    }
     line
 }
 
