@@ -13,12 +13,20 @@
 //!   error message. Default: none.
 //! - `FIRMWARE_MODE`: `text` (default: the lines of `classifier file`), `bits` (each text line
 //!   followed by the exact bits, for the host comparison) or `bench` (one JSON line of costs).
+//! - `FIRMWARE_ARRAY`: `1` for the array classifier (the lines of `classifier file --array`):
+//!   `FIRMWARE_LIBRARY` is then an array library file (default: the embedded lateral line,
+//!   `classifier_core::array::default::LATERAL_LINE`), and each window a multi-column CSV
+//!   (`t,<channel>...`, as `sim-publisher signal --channels` writes it), read as `classifier
+//!   file --array` reads it (columns matched to the library's channels by name, every value
+//!   through `str::parse::<f32>`) and embedded as interleaved frames in the library's channel
+//!   order.
 
 use std::error::Error;
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
-use classifier_core::config::WINDOW_LEN;
+use classifier_core::array::ArrayTable;
+use classifier_core::config::{DT, DT_TOLERANCE, WINDOW_LEN};
 use classifier_core::csv::parse_window;
 use classifier_core::default_library;
 use classifier_core::library::Table;
@@ -31,6 +39,7 @@ fn main() {
         "FIRMWARE_LIBRARY",
         "FIRMWARE_WINDOWS",
         "FIRMWARE_MODE",
+        "FIRMWARE_ARRAY",
     ] {
         println!("cargo:rerun-if-env-changed={var}");
     }
@@ -42,7 +51,16 @@ fn main() {
 
 fn build(manifest: &Path, out: &Path) -> Result<(), String> {
     memory_layout(manifest, out)?;
-    let library = library(manifest, out)?;
+    let array = match std::env::var("FIRMWARE_ARRAY").as_deref() {
+        Ok("1") => true,
+        Ok("0") | Ok("") | Err(_) => false,
+        Ok(other) => return Err(format!("FIRMWARE_ARRAY={other:?}: expected 1 or 0")),
+    };
+    let (library, channels) = if array {
+        array_library(out)?
+    } else {
+        (library(manifest, out)?, Vec::new())
+    };
     let mode = std::env::var("FIRMWARE_MODE").unwrap_or_else(|_| "text".into());
     let mode = match mode.as_str() {
         "text" => "Mode::Text",
@@ -54,9 +72,16 @@ fn build(manifest: &Path, out: &Path) -> Result<(), String> {
             ));
         }
     };
-    let mut rs =
-        format!("pub const MODE: Mode = {mode};\npub const LIBRARY_NAME: &str = {library:?};\n");
-    windows(out, &mut rs)?;
+    let mut rs = format!(
+        "pub const MODE: Mode = {mode};\npub const LIBRARY_NAME: &str = {library:?};\n\
+         pub const ARRAY: bool = {array};\npub const ARRAY_CHANNELS: usize = {};\n",
+        channels.len()
+    );
+    if array {
+        array_windows(out, &channels, &mut rs)?;
+    } else {
+        windows(out, &mut rs)?;
+    }
     write(&out.join("embedded.rs"), rs.as_bytes())
 }
 
@@ -136,4 +161,125 @@ fn windows(out: &Path, rs: &mut String) -> Result<(), String> {
     }
     rs.push_str("];\n");
     write(&out.join("windows.bin"), &samples)
+}
+
+/// Copies the array library to `OUT_DIR/library.lib`; returns the name it goes by and its
+/// channels' names, in its order.
+fn array_library(out: &Path) -> Result<(String, Vec<String>), String> {
+    let (name, bytes) = match std::env::var("FIRMWARE_LIBRARY") {
+        Ok(file) => (file.clone(), read(Path::new(&file))?),
+        Err(_) => (
+            "lateral-line".to_string(),
+            classifier_core::array::default::LATERAL_LINE.to_vec(),
+        ),
+    };
+    let table = ArrayTable::decode(&bytes).map_err(|e| format!("{name}: {}", chain(&e)))?;
+    let channels = table
+        .header()
+        .channels
+        .iter()
+        .map(|c| c.name.to_string())
+        .collect();
+    write(&out.join("library.lib"), &bytes)?;
+    Ok((name, channels))
+}
+
+/// Like [`windows`] for array CSVs: `OUT_DIR/windows.bin` holds each parsed window's frames
+/// (`WINDOW_LEN` rows of one `f32` per library channel, in the library's order).
+fn array_windows(out: &Path, channels: &[String], rs: &mut String) -> Result<(), String> {
+    let mut samples = Vec::new();
+    rs.push_str("pub static INPUTS: &[Input] = &[\n");
+    if let Ok(list) = std::env::var("FIRMWARE_WINDOWS") {
+        let list =
+            String::from_utf8(read(Path::new(&list))?).map_err(|_| format!("{list}: not UTF-8"))?;
+        let mut index = 0usize;
+        for line in list.lines().filter(|l| !l.is_empty()) {
+            let (path, name) = line.split_once('\t').unwrap_or((line, line));
+            println!("cargo:rerun-if-changed={path}");
+            let parsed = match std::fs::read(path) {
+                Err(e) => Err(format!("cannot read: {e}")),
+                Ok(bytes) => match String::from_utf8(bytes) {
+                    Err(e) => Err(format!("cannot read: {e}")),
+                    Ok(text) => parse_array_frames(&text, channels),
+                },
+            };
+            match parsed {
+                Ok(frames) => {
+                    samples.extend(frames.iter().flat_map(|x| x.to_le_bytes()));
+                    let _ = writeln!(rs, "    Input {{ name: {name:?}, window: Ok({index}) }},");
+                    index += 1;
+                }
+                Err(e) => {
+                    let _ = writeln!(rs, "    Input {{ name: {name:?}, window: Err({e:?}) }},");
+                }
+            }
+        }
+    }
+    rs.push_str("];\n");
+    write(&out.join("windows.bin"), &samples)
+}
+
+/// The frames of an array CSV (header `t,<names>`, the library's channels in any order),
+/// refused where `classifier file --array` refuses it (classifier-node's `parse_array_csv`:
+/// the same header, field-count, `t` step and row-count checks, every value through
+/// `str::parse::<f32>` after `trim`, so the same `f32` bits).
+fn parse_array_frames(text: &str, channels: &[String]) -> Result<Vec<f32>, String> {
+    let mut lines = text.lines().filter(|l| !l.trim().is_empty());
+    let header = lines.next().ok_or("empty file")?;
+    let names: Vec<&str> = header.split(',').map(str::trim).collect();
+    let mut have: Vec<&str> = names.iter().skip(1).copied().collect();
+    let mut want: Vec<&str> = channels.iter().map(String::as_str).collect();
+    have.sort_unstable();
+    want.sort_unstable();
+    if names.first() != Some(&"t") || have != want {
+        return Err(format!(
+            "header {header:?}: the library's channels are t,{}",
+            channels.join(",")
+        ));
+    }
+    let column: Vec<usize> = channels
+        .iter()
+        .map(|w| names.iter().position(|n| n == w).unwrap_or(0))
+        .collect();
+    let mut frames = Vec::with_capacity(WINDOW_LEN * channels.len());
+    let mut t_prev: Option<f64> = None;
+    let mut rows = 0usize;
+    for (i, line) in lines.enumerate() {
+        let lineno = i + 2;
+        if rows == WINDOW_LEN {
+            return Err(format!("line {lineno}: more than {WINDOW_LEN} rows"));
+        }
+        let values: Vec<&str> = line.split(',').map(str::trim).collect();
+        if values.len() != names.len() {
+            return Err(format!(
+                "line {lineno}: {} fields, the header has {}",
+                values.len(),
+                names.len()
+            ));
+        }
+        let t: f64 = values[0]
+            .parse()
+            .map_err(|e| format!("line {lineno}: bad t: {e}"))?;
+        if let Some(prev) = t_prev {
+            let step = t - prev;
+            let off = (step - DT as f64).abs();
+            if off.is_nan() || off > 10.0 * DT_TOLERANCE as f64 * DT as f64 {
+                return Err(format!(
+                    "line {lineno}: t steps by {step}, the library's dt is {DT}"
+                ));
+            }
+        }
+        t_prev = Some(t);
+        for &col in &column {
+            let x: f32 = values[col]
+                .parse()
+                .map_err(|e| format!("line {lineno}: bad {}: {e}", names[col]))?;
+            frames.push(x);
+        }
+        rows += 1;
+    }
+    if rows != WINDOW_LEN {
+        return Err(format!("{rows} rows, a window has {WINDOW_LEN}"));
+    }
+    Ok(frames)
 }

@@ -5,11 +5,18 @@
 #   qemu.sh --bits [--library L] FILE.csv...    each line followed by `bits NAME ...` (exact f32 bits)
 #   qemu.sh --bench [--library L] [FILE.csv...] one JSON line of costs on the streaming path
 #                                               (default windows: windows/*.csv)
+#   qemu.sh --array [--bits|--bench] [--library FILE] FILE.csv...
+#                                               the same for the array classifier: the lines of
+#                                               `classifier file --array` (default library: the
+#                                               embedded lateral line; bench windows:
+#                                               windows/array/*.csv)
 #
 # Builds the firmware of this directory with the library and the windows embedded (build.rs),
 # then runs it under `qemu-system-arm -M mps2-an386` with semihosting. Without --library both
-# this and `classifier file` use classifier-core's `default_library::DEFAULT`. Exit status: 0 if
-# every window was classified, 1 if one was not (its error is on stderr), 2 for bad arguments.
+# this and `classifier file` use classifier-core's `default_library::DEFAULT` (with --array, the
+# array library `classifier file --array` embeds). FIRMWARE_MEMORY picks the memory layout
+# (memory/*.x; default mps2-an386). Exit status: 0 if every window was classified, 1 if one was
+# not (its error is on stderr), 2 for bad arguments.
 set -euo pipefail
 here=$(cd "$(dirname "$0")" && pwd)
 
@@ -17,6 +24,7 @@ die() { echo "qemu.sh: $*" >&2; exit 2; }
 abs() { case "$1" in /*) printf '%s' "$1" ;; *) printf '%s/%s' "$PWD" "$1" ;; esac; }
 
 mode=text
+array=0
 library=
 files=()
 relative_to=
@@ -27,7 +35,8 @@ while [ $# -gt 0 ]; do
     --library=*) library=${1#--library=}; shift ;;
     --bits) mode=bits; shift ;;
     --bench) mode=bench; shift ;;
-    -h|--help) sed -n '2,12p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
+    --array) array=1; shift ;;
+    -h|--help) sed -n '2,20p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
     --) shift; files+=("$@"); break ;;
     -*) die "unknown option $1 (see --help)" ;;
     *) files+=("$1"); shift ;;
@@ -36,11 +45,15 @@ done
 if [ "$mode" = bench ]; then
   # Relative to this directory, so the window names the image embeds (and so its flash figure)
   # do not depend on where the repository is checked out.
-  [ ${#files[@]} -gt 0 ] || { files=("$here"/windows/*.csv); relative_to="$here/"; }
+  if [ ${#files[@]} -eq 0 ]; then
+    if [ "$array" = 1 ]; then files=("$here"/windows/array/*.csv); else files=("$here"/windows/*.csv); fi
+    relative_to="$here/"
+  fi
 fi
 [ ${#files[@]} -gt 0 ] || die "no CSV files given (see --help)"
-case "$library" in
-  ''|paper|enhanced|field) ;;
+case "$array:$library" in
+  *:|0:paper|0:enhanced|0:field) ;;
+  1:paper|1:enhanced|1:field) die "--array needs an array library file, not $library" ;;
   *) [ -f "$library" ] || die "library file $library does not exist"; library=$(abs "$library") ;;
 esac
 command -v qemu-system-arm >/dev/null || die "qemu-system-arm not found (apt-get install qemu-system-arm)"
@@ -57,8 +70,8 @@ for f in "${files[@]}"; do
 done
 
 cd "$here"
-env FIRMWARE_WINDOWS="$list" FIRMWARE_MODE="$mode" ${library:+FIRMWARE_LIBRARY="$library"} \
-  cargo build --release --quiet
+env FIRMWARE_WINDOWS="$list" FIRMWARE_MODE="$mode" FIRMWARE_ARRAY="$array" \
+  ${library:+FIRMWARE_LIBRARY="$library"} cargo build --release --quiet
 elf="$target/thumbv7em-none-eabihf/release/classifier-firmware"
 icount=()
 [ "$mode" = bench ] && icount=(-icount shift=0,align=off,sleep=off)

@@ -23,6 +23,9 @@ use classifier_core::library::Table;
 use cortex_m::peripheral::SYST;
 use cortex_m::peripheral::syst::SystClkSource;
 
+use classifier_core::array::ArrayTable;
+
+use crate::array::{self, ArrayBuffers};
 use crate::output::Line;
 use crate::{Buffers, INPUTS, LIBRARY_NAME, classify_streamed, stream};
 
@@ -110,78 +113,146 @@ fn known_work() {
     };
 }
 
-/// Runs the streaming path on every embedded window; prints the JSON line. Returns the number of
-/// windows that failed.
-pub fn run(table: &Table<'_>, buffers: &mut Buffers) -> usize {
-    let clock = Clock::start();
-    let t = clock.now();
-    let overhead = clock.since(t);
-    let t = clock.now();
-    known_work();
-    let known_ticks = clock.since(t).saturating_sub(overhead).max(1);
-    let known = 2 * LOOPS + 1;
-    // 32-bit arithmetic throughout: 64-bit division and printing would add 1.1 KiB of library
-    // code to the image whose flash this measures. `checked_div` throughout: a division the
-    // compiler cannot prove nonzero links a panic path.
-    let div = |a: u32, b: u32| a.checked_div(b).unwrap_or(0);
-    // ticks * known / known_ticks without a 64-bit product: the quotient's part is exact, the
-    // remainder's product fits (ticks < 2^24 of a span < 2^19, remainder < 2^13).
-    let (per_tick, extra) = (div(known, known_ticks), known % known_ticks.max(1));
-    let to_insns = |ticks: u32| {
-        ticks
-            .saturating_mul(per_tick)
-            .saturating_add(div(ticks.saturating_mul(extra), known_ticks))
-    };
+/// 32-bit arithmetic throughout: 64-bit division and printing would add 1.1 KiB of library
+/// code to the image whose flash this measures. `checked_div` throughout: a division the
+/// compiler cannot prove nonzero links a panic path.
+fn div(a: u32, b: u32) -> u32 {
+    a.checked_div(b).unwrap_or(0)
+}
 
-    let (mut push_total, mut classify_total, mut max_window, mut n, mut failed) =
-        (0u32, 0u32, 0u32, 0u32, 0usize);
-    for input in INPUTS {
-        let Ok(index) = input.window else {
-            failed += 1;
-            continue;
-        };
+/// SysTick ticks to instructions, calibrated on [`known_work`].
+struct Calibration {
+    /// Ticks of reading the clock twice.
+    overhead: u32,
+    known_ticks: u32,
+    per_tick: u32,
+    extra: u32,
+}
+
+impl Calibration {
+    fn measure(clock: &Clock) -> Self {
         let t = clock.now();
-        let streamed = stream(buffers, index);
-        let push = to_insns(clock.since(t).saturating_sub(overhead));
+        let overhead = clock.since(t);
         let t = clock.now();
-        let result = streamed.and_then(|()| classify_streamed(table, buffers));
-        let classify = to_insns(clock.since(t).saturating_sub(overhead));
-        if result.is_err() {
-            failed += 1;
-            continue;
+        known_work();
+        let known_ticks = clock.since(t).saturating_sub(overhead).max(1);
+        let known = KNOWN;
+        Calibration {
+            overhead,
+            known_ticks,
+            per_tick: div(known, known_ticks),
+            extra: known % known_ticks,
         }
-        push_total = push_total.saturating_add(push);
-        classify_total = classify_total.saturating_add(classify);
-        max_window = max_window.max(push.saturating_add(classify));
-        n += 1;
     }
-    let phases = phases(table, buffers, &clock, overhead, &to_insns);
-    let n_div = n.max(1);
-    let samples = n_div.saturating_mul(WINDOW_LEN as u32);
-    // Addresses of linker symbols, never dereferenced.
-    // The embedded windows stand in for the ADC: they are not part of the firmware's size.
+
+    /// Instructions since `t`: ticks * known / known_ticks without a 64-bit product (the
+    /// quotient's part is exact, the remainder's product fits: a span under 2^19 ticks times a
+    /// remainder under 2^13).
+    fn since(&self, clock: &Clock, t: u32) -> u32 {
+        let ticks = clock.since(t).saturating_sub(self.overhead);
+        ticks
+            .saturating_mul(self.per_tick)
+            .saturating_add(div(ticks.saturating_mul(self.extra), self.known_ticks))
+    }
+}
+
+/// Instructions of the calibration loop.
+const KNOWN: u32 = 2 * LOOPS + 1;
+
+/// Push and classify instructions over the windows that were classified.
+#[derive(Default)]
+struct Totals {
+    push: u32,
+    classify: u32,
+    max_window: u32,
+    windows: u32,
+    failed: usize,
+}
+
+impl Totals {
+    fn add(&mut self, push: u32, classify: u32, ok: bool) {
+        if !ok {
+            self.failed += 1;
+            return;
+        }
+        self.push = self.push.saturating_add(push);
+        self.classify = self.classify.saturating_add(classify);
+        self.max_window = self.max_window.max(push.saturating_add(classify));
+        self.windows += 1;
+    }
+
+    fn mean(&self) -> u32 {
+        div(self.push.saturating_add(self.classify), self.windows.max(1))
+    }
+
+    /// Push instructions per unit (sample or frame) as whole and hundredths.
+    fn push_per(&self, units_per_window: u32) -> (u32, u32) {
+        let units = self.windows.max(1).saturating_mul(units_per_window);
+        (
+            div(self.push, units),
+            div((self.push % units.max(1)) * 100, units),
+        )
+    }
+}
+
+/// Flash (without the embedded windows, which stand in for the ADC), static RAM and peak
+/// stack, from the linker's symbols (addresses, never dereferenced) and the painted stack.
+fn sizes() -> (usize, usize, usize) {
     let flash = addr(addr_of!(__sidata)) + addr(addr_of!(__edata))
         - addr(addr_of!(__sdata))
         - addr(addr_of!(__vector_table))
         - crate::SAMPLES.len();
     let static_ram = addr(addr_of!(_stack_end)) - addr(addr_of!(_ram_start));
-    let stack = peak_stack();
+    (flash, static_ram, peak_stack())
+}
+
+/// The JSON's last keys: the library's name by `write_str` (`{}` of a `str` links core's
+/// padding code, 0.6 KiB, for nothing).
+fn finish(line: &mut Line) {
+    let _ = line.write_str(",\"library\":\"");
+    let _ = line.write_str(LIBRARY_NAME);
+    let _ = line.write_str("\"}\n");
+}
+
+/// Runs the streaming path on every embedded window; prints the JSON line. Returns the number of
+/// windows that failed.
+pub fn run(table: &Table<'_>, buffers: &mut Buffers) -> usize {
+    let clock = Clock::start();
+    let cal = Calibration::measure(&clock);
+    let mut totals = Totals::default();
+    for input in INPUTS {
+        let Ok(index) = input.window else {
+            totals.failed += 1;
+            continue;
+        };
+        let t = clock.now();
+        let streamed = stream(buffers, index);
+        let push = cal.since(&clock, t);
+        let t = clock.now();
+        let result = streamed.and_then(|()| classify_streamed(table, buffers));
+        let classify = cal.since(&clock, t);
+        totals.add(push, classify, result.is_ok());
+    }
+    let phases = phases(table, buffers, &clock, &cal);
+    let (flash, static_ram, stack) = sizes();
+    let (push_whole, push_hundredths) = totals.push_per(WINDOW_LEN as u32);
+    let n = totals.windows;
+    let (known, known_ticks) = (KNOWN, cal.known_ticks);
     let mut line = Line::stdout();
     let _ = write!(
         line,
         "{{\"instructions_per_window\":{},\"instructions_per_window_max\":{},\
-         \"push_instructions_per_sample\":{}.{:02},\"classify_instructions_per_window\":{},\
+         \"push_instructions_per_sample\":{push_whole}.{push_hundredths:02},\
+         \"classify_instructions_per_window\":{},\
          \"phases_first_window\":{{\"spectrum\":{},\"moments\":{},\"fit\":{},\"knn\":{}}},\
          \"windows\":{n},\"peak_stack_bytes\":{stack},\"flash_bytes\":{flash},\
          \"static_ram_bytes\":{static_ram},\"ram_bytes\":{},\"library_bytes\":{},\"method\":\"QEMU mps2-an386 -icount shift=0 (1 ns of virtual \
          time per instruction), SysTick at 25 MHz calibrated on a {known}-instruction loop \
          ({known_ticks} ticks); push: Window::extend on 32-sample blocks in place (DMA stand-in, \
          no copy); stack by painting; sizes from linker symbols\"",
-        div(push_total.saturating_add(classify_total), n_div),
-        max_window,
-        div(push_total, samples),
-        div((push_total % samples.max(1)) * 100, samples),
-        div(classify_total, n_div),
+        totals.mean(),
+        totals.max_window,
+        div(totals.classify, n.max(1)),
         phases[0],
         phases[1],
         phases[2],
@@ -189,23 +260,59 @@ pub fn run(table: &Table<'_>, buffers: &mut Buffers) -> usize {
         static_ram + stack,
         crate::LIBRARY.len(),
     );
-    // The name by `write_str`: `{}` of a `str` links core's padding code (0.6 KiB) for nothing.
-    let _ = line.write_str(",\"library\":\"");
-    let _ = line.write_str(LIBRARY_NAME);
-    let _ = line.write_str("\"}\n");
-    failed
+    finish(&mut line);
+    totals.failed
+}
+
+/// [`run`] for the array path: frames into the channel buffers in blocks, then classify.
+pub fn run_array(table: &ArrayTable<'_>, buffers: &mut ArrayBuffers) -> usize {
+    let clock = Clock::start();
+    let cal = Calibration::measure(&clock);
+    let mut totals = Totals::default();
+    for input in INPUTS {
+        let Ok(index) = input.window else {
+            totals.failed += 1;
+            continue;
+        };
+        let t = clock.now();
+        let streamed = array::stream(buffers, index);
+        let push = cal.since(&clock, t);
+        let t = clock.now();
+        let result = streamed.and_then(|()| array::classify_streamed(table, buffers));
+        let classify = cal.since(&clock, t);
+        totals.add(push, classify, result.is_ok());
+    }
+    let (flash, static_ram, stack) = sizes();
+    let (push_whole, push_hundredths) = totals.push_per(WINDOW_LEN as u32);
+    let n = totals.windows;
+    let (known, known_ticks) = (KNOWN, cal.known_ticks);
+    let mut line = Line::stdout();
+    let _ = write!(
+        line,
+        "{{\"instructions_per_window\":{},\"instructions_per_window_max\":{},\
+         \"push_instructions_per_frame\":{push_whole}.{push_hundredths:02},\
+         \"classify_instructions_per_window\":{},\"channels\":{},\
+         \"windows\":{n},\"peak_stack_bytes\":{stack},\"flash_bytes\":{flash},\
+         \"static_ram_bytes\":{static_ram},\"ram_bytes\":{},\"library_bytes\":{},\"method\":\"QEMU mps2-an386 -icount shift=0 (1 ns of virtual \
+         time per instruction), SysTick at 25 MHz calibrated on a {known}-instruction loop \
+         ({known_ticks} ticks); push: frames of every channel in {}-frame blocks from where the DMA \
+         stand-in left them into the channel buffers; stack by painting; sizes from linker symbols\"",
+        totals.mean(),
+        totals.max_window,
+        div(totals.classify, n.max(1)),
+        crate::ARRAY_CHANNELS,
+        static_ram + stack,
+        crate::LIBRARY.len(),
+        array::BLOCK,
+    );
+    finish(&mut line);
+    totals.failed
 }
 
 /// Instructions of the classification's stages on the first embedded window, each run alone:
 /// spectrum (copy, mean, FFT, amplitudes), moments (a second pass for the sign rule and the
 /// enhanced set), the Gaussian fit, the kNN query. Where the time goes, for the README.
-fn phases(
-    table: &Table<'_>,
-    buffers: &mut Buffers,
-    clock: &Clock,
-    overhead: u32,
-    to_insns: &dyn Fn(u32) -> u32,
-) -> [u32; 4] {
+fn phases(table: &Table<'_>, buffers: &mut Buffers, clock: &Clock, cal: &Calibration) -> [u32; 4] {
     use classifier_core::config::F_MAX;
     let Some(index) = INPUTS.iter().find_map(|i| i.window.ok()) else {
         return [0; 4];
@@ -219,7 +326,7 @@ fn phases(
     let time = |f: &mut dyn FnMut()| {
         let t = clock.now();
         f();
-        to_insns(clock.since(t).saturating_sub(overhead))
+        cal.since(clock, t)
     };
     let set = table.feature_set();
     let spectrum = &mut *buffers.spectrum;

@@ -10,12 +10,14 @@
 #![no_std]
 #![no_main]
 
+mod array;
 mod bench;
 mod output;
 
 use core::fmt::Write as _;
 use core::ptr::addr_of_mut;
 
+use classifier_core::array::ArrayTable;
 use classifier_core::classify::{Classification, classify_window_with};
 use classifier_core::config::WINDOW_LEN;
 use classifier_core::library::Table;
@@ -81,7 +83,7 @@ impl Buffers {
 /// The embedded samples as the `f32`s they are: the stand-in for the RAM an ADC's DMA fills.
 /// The CPU copies nothing for a DMA transfer, so neither does the stand-in: the blocks are
 /// handed to `Window::extend` where they lie.
-fn dma_memory() -> &'static [f32] {
+pub(crate) fn dma_memory() -> &'static [f32] {
     // SAFETY: `SAMPLES` is 4-aligned (`Aligned`), immutable for the whole program and holds
     // little-endian `f32`s (the target's byte order); every bit pattern is a valid `f32`.
     unsafe { core::slice::from_raw_parts(SAMPLES.as_ptr().cast::<f32>(), SAMPLES.len() / 4) }
@@ -194,23 +196,7 @@ fn main() -> ! {
     if MODE == Mode::Bench {
         bench::paint_stack();
     }
-    let mut buffers = Buffers::take();
-    let table = match Table::decode(LIBRARY) {
-        Ok(t) => t,
-        Err(_) => {
-            // build.rs decoded the same bytes, so this is unreachable in a finished build; the
-            // error's Display is not used because its dt/f_max variants would link core's float
-            // formatting (and its panic paths).
-            let _ = writeln!(Line::stderr(), "embedded library does not decode");
-            debug::exit(EXIT_FAILURE);
-            halt()
-        }
-    };
-    let failed = if MODE == Mode::Bench {
-        bench::run(&table, &mut buffers)
-    } else {
-        classify_all(&table, &mut buffers)
-    };
+    let failed = if ARRAY { run_array() } else { run_single() };
     if failed > 0 {
         let _ = writeln!(
             Line::stderr(),
@@ -224,6 +210,43 @@ fn main() -> ! {
         EXIT_SUCCESS
     });
     halt()
+}
+
+/// The array classifier on every embedded window; returns the failures.
+fn run_array() -> usize {
+    let mut buffers = array::ArrayBuffers::take();
+    let Ok(table) = ArrayTable::decode(LIBRARY) else {
+        // As for the single-sensor library: build.rs decoded the same bytes.
+        let _ = writeln!(Line::stderr(), "embedded array library does not decode");
+        debug::exit(EXIT_FAILURE);
+        halt()
+    };
+    if MODE == Mode::Bench {
+        bench::run_array(&table, &mut buffers)
+    } else {
+        array::classify_all(&table, &mut buffers)
+    }
+}
+
+/// The single-sensor classifier on every embedded window; returns the failures.
+fn run_single() -> usize {
+    let mut buffers = Buffers::take();
+    let table = match Table::decode(LIBRARY) {
+        Ok(t) => t,
+        Err(_) => {
+            // build.rs decoded the same bytes, so this is unreachable in a finished build; the
+            // error's Display is not used because its dt/f_max variants would link core's float
+            // formatting (and its panic paths).
+            let _ = writeln!(Line::stderr(), "embedded library does not decode");
+            debug::exit(EXIT_FAILURE);
+            halt()
+        }
+    };
+    if MODE == Mode::Bench {
+        bench::run(&table, &mut buffers)
+    } else {
+        classify_all(&table, &mut buffers)
+    }
 }
 
 fn halt() -> ! {

@@ -78,3 +78,13 @@ impl Drop for Line {
         self.flush();
     }
 }
+
+/// A name written as it is: `Display` of a `str` goes through `Formatter::pad` (width and
+/// precision), 0.6 KiB of core linked for nothing.
+pub struct Name(pub &'static str);
+
+impl fmt::Display for Name {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(self.0)
+    }
+}
