@@ -70,6 +70,11 @@ for f in "${files[@]}"; do
 done
 
 cd "$here"
+# Array windows are 160 KiB each: with the library they overflow the STM32F4's 1 MiB of flash, so
+# the array image runs on the board's full 4 MiB (the bench's figures, without the windows, are
+# what must fit the part; `FIRMWARE_ARRAY=1 FIRMWARE_MEMORY=stm32f4 cargo build --release` links
+# it for the part without windows).
+if [ "$array" = 1 ]; then export FIRMWARE_MEMORY=${FIRMWARE_MEMORY:-mps2-an386-full}; fi
 env FIRMWARE_WINDOWS="$list" FIRMWARE_MODE="$mode" FIRMWARE_ARRAY="$array" \
   ${library:+FIRMWARE_LIBRARY="$library"} cargo build --release --quiet
 elf="$target/thumbv7em-none-eabihf/release/classifier-firmware"

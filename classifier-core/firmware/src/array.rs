@@ -1,14 +1,16 @@
 //! The array classifier (`qemu.sh --array`): each embedded window of the lateral line takes the
 //! path a sensor node would take: its frames (one sample per channel, in the library's channel
-//! order) arrive in DMA-sized blocks and go into static channel buffers, which are classified
-//! with a static [`ArrayScratch`]. Output: the lines of `classifier file --array`, through
-//! `classifier_core::summary::write_array_line`.
+//! order) arrive in DMA-sized blocks, each handed to a static [`ArrayWindow`] where it lies
+//! (`extend`, which decimates them on ingest), and the full window is classified with a static
+//! [`ArrayScratch`] (`classify_array_window`). Those two statics are the path's RAM. Output: the
+//! lines of `classifier file --array`, through `classifier_core::summary::write_array_line`.
 
 use core::fmt::Write as _;
 use core::ptr::addr_of_mut;
 
 use classifier_core::array::{
-    ArrayClassification, ArrayFeatureError, ArrayScratch, ArrayTable, classify_array,
+    ArrayClassification, ArrayFeatureError, ArrayScratch, ArrayTable, ArrayWindow,
+    ArrayWindowError, classify_array_window,
 };
 use classifier_core::config::WINDOW_LEN;
 use classifier_core::summary::{write_array_bits, write_array_line};
@@ -20,13 +22,12 @@ use crate::{ARRAY_CHANNELS, INPUTS, MODE, Mode, dma_memory};
 pub const BLOCK: usize = 32;
 const _: () = assert!(WINDOW_LEN.is_multiple_of(BLOCK));
 
-/// One window of every channel, channel-major, as `classify_array` takes it.
-static mut WINDOWS: [[f32; WINDOW_LEN]; ARRAY_CHANNELS] = [[0.0; WINDOW_LEN]; ARRAY_CHANNELS];
+static mut WINDOW: ArrayWindow = ArrayWindow::new();
 static mut SCRATCH: ArrayScratch = ArrayScratch::new();
 
 /// The statics of the array path.
 pub struct ArrayBuffers {
-    windows: &'static mut [[f32; WINDOW_LEN]; ARRAY_CHANNELS],
+    window: &'static mut ArrayWindow,
     scratch: &'static mut ArrayScratch,
 }
 
@@ -36,10 +37,17 @@ impl ArrayBuffers {
         // SAFETY: called once from `main`; no interrupt handler touches these statics.
         unsafe {
             ArrayBuffers {
-                windows: &mut *addr_of_mut!(WINDOWS),
+                window: &mut *addr_of_mut!(WINDOW),
                 scratch: &mut *addr_of_mut!(SCRATCH),
             }
         }
+    }
+}
+
+impl ArrayBuffers {
+    /// The window and the scratch, for the bench's stages.
+    pub fn parts(&mut self) -> (&ArrayWindow, &mut ArrayScratch) {
+        (self.window, self.scratch)
     }
 }
 
@@ -47,6 +55,10 @@ impl ArrayBuffers {
 pub enum ArrayFailure {
     /// The embedded data ends early (cannot happen for an index build.rs wrote).
     Missing,
+    /// The window refused the frames.
+    Window(ArrayWindowError),
+    /// The window is not full after a window's frames (cannot happen either).
+    NotFull,
     /// The classifier's reason.
     Classify(ArrayFeatureError),
 }
@@ -55,15 +67,21 @@ impl core::fmt::Display for ArrayFailure {
     fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
         match self {
             ArrayFailure::Missing => f.write_str("embedded window missing"),
+            ArrayFailure::Window(e) => write!(f, "{e}"),
+            ArrayFailure::NotFull => f.write_str("array window not full"),
             ArrayFailure::Classify(e) => write!(f, "{e}"),
         }
     }
 }
 
-/// Feeds the frames of window `index` block by block into the channel buffers (the
-/// de-interleaving copy a DMA transfer of interleaved ADC channels leaves to the CPU).
+/// Feeds the frames of window `index` into the (reset) window, `BLOCK` frames a transfer, each
+/// where the stand-in DMA left it.
 #[inline(never)]
 pub fn stream(buffers: &mut ArrayBuffers, index: usize) -> Result<(), ArrayFailure> {
+    buffers
+        .window
+        .reset(ARRAY_CHANNELS)
+        .map_err(ArrayFailure::Window)?;
     let memory = dma_memory();
     let per_window = WINDOW_LEN * ARRAY_CHANNELS;
     for start in (0..WINDOW_LEN).step_by(BLOCK) {
@@ -71,13 +89,7 @@ pub fn stream(buffers: &mut ArrayBuffers, index: usize) -> Result<(), ArrayFailu
         let block = memory
             .get(at..at + BLOCK * ARRAY_CHANNELS)
             .ok_or(ArrayFailure::Missing)?;
-        for (i, frame) in block.chunks_exact(ARRAY_CHANNELS).enumerate() {
-            for (window, &x) in buffers.windows.iter_mut().zip(frame) {
-                if let Some(slot) = window.get_mut(start + i) {
-                    *slot = x;
-                }
-            }
-        }
+        buffers.window.extend(block).map_err(ArrayFailure::Window)?;
     }
     Ok(())
 }
@@ -88,7 +100,10 @@ pub fn classify_streamed(
     table: &ArrayTable<'_>,
     buffers: &mut ArrayBuffers,
 ) -> Result<ArrayClassification, ArrayFailure> {
-    classify_array(table, &buffers.windows[..], buffers.scratch).map_err(ArrayFailure::Classify)
+    if !buffers.window.is_full() {
+        return Err(ArrayFailure::NotFull);
+    }
+    classify_array_window(table, buffers.window, buffers.scratch).map_err(ArrayFailure::Classify)
 }
 
 /// Streams and classifies every embedded window, printing a line each; returns the failures.

@@ -23,7 +23,7 @@ use classifier_core::library::Table;
 use cortex_m::peripheral::SYST;
 use cortex_m::peripheral::syst::SystClkSource;
 
-use classifier_core::array::ArrayTable;
+use classifier_core::array::{ArrayTable, decide, window_features};
 
 use crate::array::{self, ArrayBuffers};
 use crate::output::Line;
@@ -282,6 +282,7 @@ pub fn run_array(table: &ArrayTable<'_>, buffers: &mut ArrayBuffers) -> usize {
         let classify = cal.since(&clock, t);
         totals.add(push, classify, result.is_ok());
     }
+    let [features, decide] = array_phases(table, buffers, &clock, &cal);
     let (flash, static_ram, stack) = sizes();
     let (push_whole, push_hundredths) = totals.push_per(WINDOW_LEN as u32);
     let n = totals.windows;
@@ -291,12 +292,13 @@ pub fn run_array(table: &ArrayTable<'_>, buffers: &mut ArrayBuffers) -> usize {
         line,
         "{{\"instructions_per_window\":{},\"instructions_per_window_max\":{},\
          \"push_instructions_per_frame\":{push_whole}.{push_hundredths:02},\
-         \"classify_instructions_per_window\":{},\"channels\":{},\
+         \"classify_instructions_per_window\":{},\
+         \"phases_first_window\":{{\"features\":{features},\"decide\":{decide}}},\"channels\":{},\
          \"windows\":{n},\"peak_stack_bytes\":{stack},\"flash_bytes\":{flash},\
          \"static_ram_bytes\":{static_ram},\"ram_bytes\":{},\"library_bytes\":{},\"method\":\"QEMU mps2-an386 -icount shift=0 (1 ns of virtual \
          time per instruction), SysTick at 25 MHz calibrated on a {known}-instruction loop \
-         ({known_ticks} ticks); push: frames of every channel in {}-frame blocks from where the DMA \
-         stand-in left them into the channel buffers; stack by painting; sizes from linker symbols\"",
+         ({known_ticks} ticks); push: ArrayWindow::extend on {}-frame blocks in place (DMA stand-in, \
+         no copy); stack by painting; sizes from linker symbols\"",
         totals.mean(),
         totals.max_window,
         div(totals.classify, n.max(1)),
@@ -307,6 +309,33 @@ pub fn run_array(table: &ArrayTable<'_>, buffers: &mut ArrayBuffers) -> usize {
     );
     finish(&mut line);
     totals.failed
+}
+
+/// Instructions of the array classification's two stages on the first embedded window, each
+/// run alone: the features (health, the lead's field features, demodulation of every channel)
+/// and the decision (kNN over the library, vote, estimates).
+fn array_phases(
+    table: &ArrayTable<'_>,
+    buffers: &mut ArrayBuffers,
+    clock: &Clock,
+    cal: &Calibration,
+) -> [u32; 2] {
+    let Some(index) = INPUTS.iter().find_map(|i| i.window.ok()) else {
+        return [0; 2];
+    };
+    if array::stream(buffers, index).is_err() {
+        return [0; 2];
+    }
+    let (window, scratch) = buffers.parts();
+    let t = clock.now();
+    let features = window_features(&table.header().channels, window, scratch);
+    let t_features = cal.since(clock, t);
+    let Ok(features) = features else {
+        return [t_features, 0];
+    };
+    let t = clock.now();
+    core::hint::black_box(decide(table, features));
+    [t_features, cal.since(clock, t)]
 }
 
 /// Instructions of the classification's stages on the first embedded window, each run alone:
