@@ -10,17 +10,22 @@
 //! the same code: any divergence of the MCU build (codegen, libm, FPU flags) shows as the first
 //! differing field.
 //!
+//! The array firmware (`qemu.sh --array`) is held to the host the same way on the committed
+//! lateral-line windows (`classifier-core/firmware/windows/array/`): its `--bits` lines to
+//! `classify_array`'s, its text lines to `classifier file --array`'s (one firmware build).
+//!
 //! Needs `qemu-system-arm` and the `thumbv7em-none-eabihf` target (`.ci/run` installs both).
 //! Without qemu the test says so and passes, unless `CI` is set.
 
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
+use classifier_core::array::{ArrayScratch, ArrayTable, classify_array};
 use classifier_core::classify::classify_window;
 use classifier_core::config::WINDOW_LEN;
 use classifier_core::csv::parse_window;
 use classifier_core::library::Table;
-use classifier_core::summary::write_bits;
+use classifier_core::summary::{write_array_bits, write_bits};
 
 fn firmware_dir() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("../classifier-core/firmware")
@@ -208,4 +213,96 @@ fn default_text_output_and_bad_files_match_classifier_file() {
     );
     assert!(stderr.contains("short.csv: 1999 samples"), "{stderr}");
     std::fs::remove_dir_all(&dir).ok();
+}
+
+/// The committed array windows, as names relative to the firmware directory.
+fn array_windows() -> Vec<String> {
+    let mut names: Vec<String> = std::fs::read_dir(firmware_dir().join("windows/array"))
+        .expect("shipped array windows")
+        .map(|e| {
+            e.expect("dir entry")
+                .file_name()
+                .to_string_lossy()
+                .into_owned()
+        })
+        .filter(|n| n.ends_with(".csv"))
+        .map(|n| format!("windows/array/{n}"))
+        .collect();
+    names.sort();
+    names
+}
+
+/// The host's `bits` lines for array `files` against the embedded lateral-line library: the
+/// columns put in the library's channel order, every value through `str::parse::<f32>`, as
+/// `classifier file --array` reads them.
+fn host_array_bits(files: &[String]) -> Vec<String> {
+    let table = classifier_core::array::default::lateral_line().unwrap();
+    let mut scratch = Box::new(ArrayScratch::new());
+    files
+        .iter()
+        .map(|f| {
+            let windows = read_array_csv(&table, &firmware_dir().join(f));
+            let c = classify_array(&table, &windows, &mut scratch).unwrap();
+            let mut line = String::from("bits ");
+            write_array_bits(&mut line, f, &c).unwrap();
+            line
+        })
+        .collect()
+}
+
+fn read_array_csv(table: &ArrayTable<'_>, path: &Path) -> Vec<[f32; WINDOW_LEN]> {
+    let text = std::fs::read_to_string(path).unwrap();
+    let mut lines = text.lines().filter(|l| !l.trim().is_empty());
+    let names: Vec<&str> = lines.next().unwrap().split(',').map(str::trim).collect();
+    let column: Vec<usize> = table
+        .header()
+        .channels
+        .iter()
+        .map(|ch| names.iter().position(|n| *n == ch.name.as_str()).unwrap())
+        .collect();
+    let mut windows = vec![[0.0f32; WINDOW_LEN]; column.len()];
+    let mut rows = 0;
+    for (row, line) in lines.enumerate() {
+        let values: Vec<&str> = line.split(',').map(str::trim).collect();
+        for (c, &col) in column.iter().enumerate() {
+            windows[c][row] = values[col].parse().unwrap();
+        }
+        rows += 1;
+    }
+    assert_eq!(rows, WINDOW_LEN, "{}", path.display());
+    windows
+}
+
+#[test]
+fn the_array_firmware_classifies_to_the_same_bits_and_lines_as_the_host() {
+    if !qemu_available() {
+        return;
+    }
+    let files = array_windows();
+    assert!(files.len() >= 3, "a few array windows: {files:?}");
+    let out = qemu(&["--array", "--bits"], &files);
+    let text = stdout(&out);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let (text_lines, bits_lines): (Vec<&str>, Vec<&str>) =
+        text.lines().partition(|l| !l.starts_with("bits "));
+    let want_bits = host_array_bits(&files);
+    assert_eq!(bits_lines.len(), files.len(), "{text}");
+    for (q, h) in bits_lines.iter().zip(&want_bits) {
+        assert_same_fields("array", q, h);
+    }
+    let host = host_text(&["--array"], &files);
+    assert!(
+        host.status.success(),
+        "{}",
+        String::from_utf8_lossy(&host.stderr)
+    );
+    let host = stdout(&host);
+    assert_eq!(text_lines.len(), files.len(), "{text}");
+    for (q, h) in text_lines.iter().zip(host.lines()) {
+        assert_same_fields("array, text", q, h);
+    }
 }
