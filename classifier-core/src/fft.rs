@@ -535,6 +535,10 @@ mod tests {
         let mut seen = 0;
         for entry in std::fs::read_dir(dir).unwrap() {
             let path = entry.unwrap().path();
+            // The single-sensor windows only (`array/` holds the lateral line's).
+            if path.extension().is_none_or(|e| e != "csv") {
+                continue;
+            }
             let text = std::fs::read_to_string(&path).unwrap();
             let mut w = [0.0f32; WINDOW_LEN];
             crate::csv::parse_window(&text, &mut w).unwrap();
