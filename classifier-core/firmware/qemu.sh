@@ -36,7 +36,7 @@ while [ $# -gt 0 ]; do
     --bits) mode=bits; shift ;;
     --bench) mode=bench; shift ;;
     --array) array=1; shift ;;
-    -h|--help) sed -n '2,20p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
+    -h|--help) sed -n '2,19p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
     --) shift; files+=("$@"); break ;;
     -*) die "unknown option $1 (see --help)" ;;
     *) files+=("$1"); shift ;;
