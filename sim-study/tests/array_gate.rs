@@ -22,18 +22,19 @@ fn committed_array_library_on_test_wakes() {
     let s = summarize(&outcomes);
     eprintln!("{s:?}");
     assert_eq!(s.wakes, 200);
-    // Of the answered, right: measured 100% of 82 on 1000 wakes. A Wilson upper bound below
-    // 90% here would mean the rule answers wrongly far more often than it did.
-    assert!(s.answered >= 4, "{s:?}");
+    // Answered: measured 25.3% of 1000 (about 50 of 200 expected). Of the answered, right:
+    // measured 100% of 253. A Wilson upper bound below 90% here would mean the rule answers
+    // wrongly far more often than it did.
+    assert!(s.answered >= 30, "{s:?}");
     assert!(wilson_interval(s.right, s.answered).hi >= 0.9, "{s:?}");
-    // Side right on the answered: measured 98.8%.
-    assert!(s.side_right as f64 >= 0.85 * s.right as f64, "{s:?}");
-    // h: measured median 0.034 L.
+    // Side right on the answered: measured 100% (the lead channel's flank).
+    assert!(s.side_right as f64 >= 0.97 * s.right as f64, "{s:?}");
+    // h: measured median 0.040 L.
     assert!(s.h_error.0 <= 0.07, "{s:?}");
     // One channel dead (channel id mod 10 zeroed): every window still classified, answered
-    // and right about as often as intact (measured 9.6% vs 8.2% right of all).
+    // and right about as often as intact (measured 26.1% vs 25.3% right of all).
     assert_eq!(s.dead.0, 200);
     assert!(s.dead.1 + 10 >= s.right / 2, "{s:?}");
-    // The baseline runs on the same wakes (measured 34.6% right of all).
+    // The baseline runs on the same wakes (measured 28.7% right of all).
     assert!(s.baseline_right >= 40, "{s:?}");
 }

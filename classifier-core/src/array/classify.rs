@@ -98,28 +98,46 @@ pub fn decide(table: &ArrayTable<'_>, features: ArrayFeatures) -> ArrayClassific
     let mut h = [0.0f32; K_MAX];
     let mut yaw = [0.0f32; K_MAX];
     let mut strength = [0.0f32; K_MAX];
+    // With a mirror-symmetric list the features are the wake's as seen from below: an entry
+    // above is the mirror of one below whose yaw has the other sign, and the answer's yaw
+    // takes the sign of the side the flanks tell.
+    let canonical = features.side.is_some();
+    let flip = |side: WakeSide| if side == WakeSide::Above { -1.0 } else { 1.0 };
     let (mut m, mut above) = (0usize, 0usize);
     for t in targets.iter().flatten().filter(|t| t.label == voted) {
         h[m] = t.h;
-        yaw[m] = t.yaw_deg;
+        yaw[m] = if canonical {
+            flip(t.side) * t.yaw_deg
+        } else {
+            t.yaw_deg
+        };
         strength[m] = t.strength;
         above += usize::from(t.side == WakeSide::Above);
         m += 1;
     }
+    let side = features.side.unwrap_or(if 2 * above > m {
+        WakeSide::Above
+    } else {
+        WakeSide::Below
+    });
     let [wh, wy, ws] = header.widen;
+    let mut yaw = estimate(&yaw[..m], wy);
+    if canonical && side == WakeSide::Above {
+        yaw = Estimate {
+            value: -yaw.value,
+            lo: -yaw.hi,
+            hi: -yaw.lo,
+        };
+    }
     ArrayClassification {
         label: answered.then_some(voted),
         voted,
         votes,
         k: found as u8,
         distance,
-        side: if 2 * above > m {
-            WakeSide::Above
-        } else {
-            WakeSide::Below
-        },
+        side,
         h: estimate(&h[..m], wh),
-        yaw: estimate(&yaw[..m], wy),
+        yaw,
         strength: estimate(&strength[..m], ws),
         features,
     }

@@ -17,7 +17,7 @@
 //! Everything is read from an [`ArrayWindow`]: decimated channels, never full-rate ones.
 
 use super::demod::{Demodulator, Phasor, modulus};
-use super::header::{ArrayChannel, array_dim};
+use super::header::{ArrayChannel, WakeSide, array_dim, mirror_map};
 use super::health::{Fault, inspect};
 use super::lead::lead_features;
 use super::spectrum::BlockSpectrum;
@@ -72,6 +72,10 @@ pub struct ArrayFeatures {
     pub channels: usize,
     /// The lead's passing frequency, at which the channels were demodulated.
     pub fundamental: f32,
+    /// The side the flanks tell (the one that hears the fundamental louder), when every
+    /// channel has its mirror image in the list; the per-channel features are then those of
+    /// the wake's mirror image below (`None`: as read, the list has no mirror symmetry).
+    pub side: Option<WakeSide>,
 }
 
 impl ArrayFeatures {
@@ -192,6 +196,7 @@ pub fn window_features(
         faults,
         channels: c,
         fundamental: f0,
+        side: None,
     };
     if let Some(e) = regime.features {
         for (j, &x) in e.iter().enumerate().take(FIELD_DIM) {
@@ -201,6 +206,7 @@ pub fn window_features(
     }
     scratch.demod.tune(f0);
     let mut one = [[0.0f32; 2]; ARRAY_MAX_CHANNELS];
+    let mut level = [[0.0f32; 2]; ARRAY_MAX_CHANNELS];
     for (i, ch) in channels.iter().enumerate() {
         if faults[i].is_some() {
             continue;
@@ -208,17 +214,37 @@ pub fn window_features(
         let _ = window.channel(i, &mut scratch.series);
         let (a, b) = scratch.demod.amplitudes(&scratch.series, means[i]);
         one[i] = a;
-        out.values[FIELD_DIM + i] = log_ratio(modulus(a), ch.scale);
-        out.values[FIELD_DIM + c + i] = log_ratio(modulus(b), ch.scale);
-        out.valid[FIELD_DIM + i] = true;
-        out.valid[FIELD_DIM + c + i] = true;
+        level[i] = [
+            log_ratio(modulus(a), ch.scale),
+            log_ratio(modulus(b), ch.scale),
+        ];
     }
-    for i in 0..c.saturating_sub(1) {
-        if faults[i].is_some() || faults[i + 1].is_some() {
+    // Slot s of the per-channel features holds channel order[s]: the channel itself, or for
+    // a wake above its mirror's, so the library holds every wake as seen from below.
+    let mirror = mirror_map(channels);
+    // The lead is the loudest velocity channel: on the wake's flank (on validation wakes of
+    // 30 dB or more always; a sum of every mirror pair's levels was wrong for 4%).
+    out.side = mirror.and_then(|_| channels.get(lead)?.flank().map(|(side, _)| side));
+    let mut order: [usize; ARRAY_MAX_CHANNELS] = core::array::from_fn(|i| i);
+    if let (Some(m), Some(WakeSide::Above)) = (mirror, out.side) {
+        order = m;
+    }
+    for (s, &i) in order.iter().enumerate().take(c) {
+        if faults[i].is_some() {
             continue;
         }
-        let [re, im] = unit_cross(one[i], one[i + 1]);
-        let j = FIELD_DIM + 2 * c + 2 * i;
+        out.values[FIELD_DIM + s] = level[i][0];
+        out.values[FIELD_DIM + c + s] = level[i][1];
+        out.valid[FIELD_DIM + s] = true;
+        out.valid[FIELD_DIM + c + s] = true;
+    }
+    for s in 0..c.saturating_sub(1) {
+        let (i, k) = (order[s], order[s + 1]);
+        if faults[i].is_some() || faults[k].is_some() {
+            continue;
+        }
+        let [re, im] = unit_cross(one[i], one[k]);
+        let j = FIELD_DIM + 2 * c + 2 * s;
         out.values[j] = re;
         out.values[j + 1] = im;
         out.valid[j] = true;

@@ -25,6 +25,38 @@ pub struct ArrayChannel {
     pub scale: f32,
 }
 
+impl ArrayChannel {
+    /// The flank the channel's name ends with (`:lower` below, `:upper` above), and the rest
+    /// of the name: the channel's place on that flank.
+    pub fn flank(&self) -> Option<(WakeSide, &str)> {
+        let n = self.name.as_str();
+        if let Some(place) = n.strip_suffix(":lower") {
+            Some((WakeSide::Below, place))
+        } else {
+            n.strip_suffix(":upper")
+                .map(|place| (WakeSide::Above, place))
+        }
+    }
+}
+
+/// The mirror image in the chord line of every channel of `channels` (the channel at the same
+/// place on the other flank), when every channel has one in the list: then a wake above reads
+/// on the channels as its mirror image below reads on their mirrors.
+pub fn mirror_map(channels: &[ArrayChannel]) -> Option<[usize; ARRAY_MAX_CHANNELS]> {
+    let mut map = [0usize; ARRAY_MAX_CHANNELS];
+    if channels.is_empty() || channels.len() > ARRAY_MAX_CHANNELS {
+        return None;
+    }
+    for (i, ch) in channels.iter().enumerate() {
+        let (side, place) = ch.flank()?;
+        map[i] = channels.iter().position(|o| {
+            o.flank()
+                .is_some_and(|(s, p)| s != side && p == place && o.velocity == ch.velocity)
+        })?;
+    }
+    Some(map)
+}
+
 /// Which side of the body a wake passes.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 #[repr(u8)]

@@ -42,7 +42,9 @@ pub use estimate::Estimate;
 #[cfg(any(test, feature = "std"))]
 pub use features::array_features;
 pub use features::{ArrayFeatureError, ArrayFeatures, ArrayScratch, window_features};
-pub use header::{ArrayChannel, ArrayHeader, ArrayTarget, TARGET_BYTES, WakeSide, array_dim};
+pub use header::{
+    ArrayChannel, ArrayHeader, ArrayTarget, TARGET_BYTES, WakeSide, array_dim, mirror_map,
+};
 pub use health::Fault;
 #[cfg(any(test, feature = "std"))]
 pub use table::encode_array;

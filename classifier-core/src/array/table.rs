@@ -14,7 +14,7 @@ use crate::library::{LibraryError, checked_frame_of};
 
 /// The format version of array libraries (single-sensor libraries are
 /// [`crate::library::FORMAT_VERSION`]).
-pub const ARRAY_FORMAT_VERSION: u8 = 5;
+pub const ARRAY_FORMAT_VERSION: u8 = 6;
 
 #[derive(Deserialize)]
 struct PayloadRef<'a> {

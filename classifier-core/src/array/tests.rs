@@ -347,6 +347,7 @@ fn masked_knn_matches_brute_force() {
             faults: [None; ARRAY_MAX_CHANNELS],
             channels: 4,
             fundamental: 1.0,
+            side: None,
         };
         for j in 0..dim {
             query.values[j] = rng.random_range(-2.0..2.0);
@@ -379,4 +380,44 @@ fn masked_knn_matches_brute_force() {
             assert!((got.distance as f64 - want.0).abs() < 1e-4 * want.0.max(1.0));
         }
     }
+}
+
+/// A wake above reads on a mirror-symmetric list as its mirror image below reads on the
+/// mirrors: the same features, bit for bit, with the side told by the louder flank.
+#[test]
+fn a_wake_above_gets_the_features_of_its_mirror_below() {
+    let list: heapless::Vec<ArrayChannel, ARRAY_MAX_CHANNELS> =
+        ["u:0.5:lower", "u:0.2:lower", "u:0.5:upper", "u:0.2:upper"]
+            .iter()
+            .map(|n| ArrayChannel {
+                name: heapless::String::try_from(*n).unwrap(),
+                velocity: true,
+                scale: 1.0,
+            })
+            .collect();
+    assert_eq!(mirror_map(&list).unwrap()[..4], [2, 3, 0, 1]);
+    assert!(mirror_map(&list[..3]).is_none());
+    let near = windows(1.1, 0.3, &[1.0, 0.7], 0.4);
+    let far = windows(1.1, 0.1, &[0.3, 0.2], 0.9);
+    let below: Vec<_> = near.iter().chain(&far).copied().collect();
+    let above: Vec<_> = far.iter().chain(&near).copied().collect();
+    let mut scratch = ArrayScratch::new();
+    let fb = array_features(&list, &below, &mut scratch).unwrap();
+    let fa = array_features(&list, &above, &mut scratch).unwrap();
+    assert_eq!(fb.side, Some(WakeSide::Below));
+    assert_eq!(fa.side, Some(WakeSide::Above));
+    assert_eq!((fb.lead, fa.lead), (0, 2));
+    assert_eq!(fa.values.map(f32::to_bits), fb.values.map(f32::to_bits));
+    // An entry above is stored with its own yaw; the answer for the mirrored query takes
+    // the other sign and the side the flanks tell.
+    let mut t = target(WakeLabel::Vk, 0.3);
+    t.side = WakeSide::Above;
+    t.yaw_deg = 7.0;
+    let header = ArrayHeader::new(list.clone(), 1);
+    let bytes = encode_array(&header, fa.as_slice(), &[t]).unwrap();
+    let table = ArrayTable::decode(&bytes).unwrap();
+    let rb = classify_array(&table, &below, &mut scratch).unwrap();
+    assert_eq!((rb.side, rb.yaw.value), (WakeSide::Below, -7.0));
+    let ra = classify_array(&table, &above, &mut scratch).unwrap();
+    assert_eq!((ra.side, ra.yaw.value), (WakeSide::Above, 7.0));
 }

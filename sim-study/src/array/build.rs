@@ -44,7 +44,9 @@ impl Default for ArrayLibraryConfig {
             seed: super::seeds::LIBRARY,
             validation_seed: super::seeds::VALIDATION,
             k: 11,
-            weights: [3.0, 1.0, 0.5],
+            // Chosen on validation wakes (studies/array_probe.rs): the kNN's accuracy
+            // before `unknown` is 75.4% with these, 72.4% with [3, 1, 0.5].
+            weights: [3.0, 0.5, 0.25],
             answered_accuracy: 0.98,
             coverage: 0.90,
         }
