@@ -78,6 +78,19 @@ impl Partial {
         flat: true,
         stuck: false,
     };
+
+    #[inline(always)]
+    fn add(&mut self, x: f32) {
+        if x.is_finite() {
+            self.sum += x;
+            // Bitwise equal: NaN never is, and -0 differs from +0 for a clipped rail only in
+            // a way no sensor produces.
+            self.flat &= x.to_bits() == self.first.to_bits();
+        } else {
+            self.stuck = true;
+            self.flat = false;
+        }
+    }
 }
 
 /// A ring of the last [`ARRAY_BLOCKS`] block averages of up to
@@ -169,9 +182,27 @@ impl ArrayWindow {
                 channels: c,
             });
         }
-        for n in 0..WINDOW_LEN {
-            self.push_frame(|i| windows.get(i).map_or(0.0, |w| w[n]));
+        if self.phase != 0 {
+            for n in 0..WINDOW_LEN {
+                self.push_frame(|i| windows.get(i).map_or(0.0, |w| w[n]));
+            }
+            return Ok(());
         }
+        // On a block boundary every channel's blocks are whole runs of its own samples: summed
+        // channel by channel (the same operations in the same order as frame by frame, so the
+        // same bits; a tight loop instead of a stride over the channels).
+        for (i, w) in windows.iter().enumerate().take(ARRAY_MAX_CHANNELS) {
+            for (b, block) in w.chunks_exact(ARRAY_DECIMATION).enumerate() {
+                let mut p = Partial::EMPTY;
+                p.first = block[0];
+                for &x in block {
+                    p.add(x);
+                }
+                self.store(i, (self.head + b) % ARRAY_BLOCKS, p);
+            }
+        }
+        self.head = (self.head + ARRAY_BLOCKS) % ARRAY_BLOCKS;
+        self.filled = ARRAY_BLOCKS;
         Ok(())
     }
 
@@ -194,15 +225,7 @@ impl ArrayWindow {
                 *p = Partial::EMPTY;
                 p.first = x;
             }
-            if x.is_finite() {
-                p.sum += x;
-                // Bitwise equal: NaN never is, and -0 differs from +0 for a clipped rail only
-                // in a way no sensor produces.
-                p.flat &= x.to_bits() == p.first.to_bits();
-            } else {
-                p.stuck = true;
-                p.flat = false;
-            }
+            p.add(x);
         }
         self.phase += 1;
         if self.phase == ARRAY_DECIMATION {
@@ -214,20 +237,31 @@ impl ArrayWindow {
     /// Stores every channel's completed block at the head and moves it on.
     fn commit(&mut self) {
         let slot = self.head % ARRAY_BLOCKS;
-        let (word, bit) = (slot / 32, 1u32 << (slot % 32));
         let c = self.channels.min(ARRAY_MAX_CHANNELS);
         for i in 0..c {
-            let p = self.partial[i];
-            self.blocks[i][slot] = if p.stuck {
-                0.0
-            } else {
-                p.sum * (1.0 / ARRAY_DECIMATION as f32)
-            };
-            set_bit(&mut self.flat[i][word], bit, p.flat && !p.stuck);
-            set_bit(&mut self.stuck[i][word], bit, p.stuck);
+            self.store(i, slot, self.partial[i]);
         }
         self.head = (slot + 1) % ARRAY_BLOCKS;
         self.filled = (self.filled + 1).min(ARRAY_BLOCKS);
+    }
+
+    /// Stores channel `i`'s completed block `p` in ring slot `slot`.
+    fn store(&mut self, i: usize, slot: usize, p: Partial) {
+        let (word, bit) = (slot / 32 % FLAG_WORDS, 1u32 << (slot % 32));
+        let (Some(blocks), Some(flat), Some(stuck)) = (
+            self.blocks.get_mut(i),
+            self.flat.get_mut(i),
+            self.stuck.get_mut(i),
+        ) else {
+            return;
+        };
+        blocks[slot % ARRAY_BLOCKS] = if p.stuck {
+            0.0
+        } else {
+            p.sum * (1.0 / ARRAY_DECIMATION as f32)
+        };
+        set_bit(&mut flat[word], bit, p.flat && !p.stuck);
+        set_bit(&mut stuck[word], bit, p.stuck);
     }
 
     /// Channel `c`'s blocks in time order (oldest first) into `out`, with its flat and stuck
