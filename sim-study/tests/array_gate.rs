@@ -31,6 +31,8 @@ fn committed_array_library_on_test_wakes() {
     assert!(s.side_right as f64 >= 0.97 * s.right as f64, "{s:?}");
     // h: measured median 0.040 L.
     assert!(s.h_error.0 <= 0.07, "{s:?}");
+    // Yaw (the library's linear estimate): measured median 0.98 degrees.
+    assert!(s.yaw_error <= 2.5, "{s:?}");
     // One channel dead (channel id mod 10 zeroed): every window still classified, answered
     // and right about as often as intact (measured 26.1% vs 25.3% right of all).
     assert_eq!(s.dead.0, 200);

@@ -121,7 +121,16 @@ pub fn decide(table: &ArrayTable<'_>, features: ArrayFeatures) -> ArrayClassific
         WakeSide::Below
     });
     let [wh, wy, ws] = header.widen;
-    let mut yaw = estimate(&yaw[..m], wy);
+    let values = features.as_slice();
+    let valid = &features.valid[..];
+    let linear = |e: usize| {
+        header.linear(e, values, valid).map(|v| Estimate {
+            value: v,
+            lo: v - header.half_width[e],
+            hi: v + header.half_width[e],
+        })
+    };
+    let mut yaw = linear(1).unwrap_or_else(|| estimate(&yaw[..m], wy));
     if canonical && side == WakeSide::Above {
         yaw = Estimate {
             value: -yaw.value,
@@ -129,6 +138,8 @@ pub fn decide(table: &ArrayTable<'_>, features: ArrayFeatures) -> ArrayClassific
             hi: -yaw.lo,
         };
     }
+    let h = linear(0).unwrap_or_else(|| estimate(&h[..m], wh));
+    let strength = linear(2).unwrap_or_else(|| estimate(&strength[..m], ws));
     ArrayClassification {
         label: answered.then_some(voted),
         voted,
@@ -136,9 +147,9 @@ pub fn decide(table: &ArrayTable<'_>, features: ArrayFeatures) -> ArrayClassific
         k: found as u8,
         distance,
         side,
-        h: estimate(&h[..m], wh),
+        h,
         yaw,
-        strength: estimate(&strength[..m], ws),
+        strength,
         features,
     }
 }

@@ -4,8 +4,8 @@
 use serde::{Deserialize, Serialize};
 
 use crate::config::{
-    ARRAY_CHANNEL_NAME_LEN, ARRAY_DECIMATION, ARRAY_MAX_CHANNELS, ARRAY_MAX_FEATURES, DT,
-    DT_TOLERANCE, K_MAX, WINDOW_LEN,
+    ARRAY_CHANNEL_NAME_LEN, ARRAY_DECIMATION, ARRAY_MAX_CHANNELS, ARRAY_MAX_FEATURES,
+    ARRAY_MODEL_LEN, DT, DT_TOLERANCE, K_MAX, WINDOW_LEN,
 };
 use crate::features::field::FIELD_DIM;
 use crate::label::WakeLabel;
@@ -165,6 +165,12 @@ pub struct ArrayHeader {
     /// Interval widening of h, yaw and strength: the interval is the neighbours' range about
     /// their median scaled by this (calibrated on validation wakes for 90% coverage).
     pub widen: [f32; 3],
+    /// Linear estimates of h, yaw and strength, each empty (the neighbours' median) or
+    /// `dim + 1` coefficients: `sum_j c_j x_j + c_dim` over the raw features, the yaw in the
+    /// mirror frame (kept where validation wakes measured it better than the median).
+    pub models: [heapless::Vec<f32, ARRAY_MODEL_LEN>; 3],
+    /// Half width of a linear estimate's nominal 90% interval (calibrated on validation).
+    pub half_width: [f32; 3],
 }
 
 impl ArrayHeader {
@@ -189,6 +195,8 @@ impl ArrayHeader {
             min_votes: 1,
             reject_distance: f32::INFINITY,
             widen: [1.0; 3],
+            models: Default::default(),
+            half_width: [0.0; 3],
         }
     }
 
@@ -225,7 +233,12 @@ impl ArrayHeader {
             && (1..=K_MAX).contains(&(self.k as usize))
             && (1..=self.k).contains(&self.min_votes)
             && self.reject_distance > 0.0
-            && self.widen.iter().all(|w| w.is_finite() && *w >= 0.0);
+            && self.widen.iter().all(|w| w.is_finite() && *w >= 0.0)
+            && self.half_width.iter().all(|w| w.is_finite() && *w >= 0.0)
+            && self
+                .models
+                .iter()
+                .all(|m| (m.is_empty() || m.len() == dim + 1) && m.iter().all(|c| c.is_finite()));
         if !channels_ok {
             return Err(LibraryError::Inconsistent(
                 "array channels missing or unscaled",
@@ -238,10 +251,25 @@ impl ArrayHeader {
         }
         if !rules_ok {
             return Err(LibraryError::Inconsistent(
-                "array k, votes, rejection or widening out of range",
+                "array k, votes, rejection, widening or estimates out of range",
             ));
         }
         Ok(())
+    }
+
+    /// Estimate `e` (0 h, 1 yaw, 2 strength) of `values` by its linear model, when it has one
+    /// and every feature is usable.
+    pub fn linear(&self, e: usize, values: &[f32], valid: &[bool]) -> Option<f32> {
+        let model = self.models.get(e)?;
+        let dim = self.dim();
+        if model.len() != dim + 1 || values.len() < dim || !valid.iter().take(dim).all(|v| *v) {
+            return None;
+        }
+        let mut sum = model[dim];
+        for (c, x) in model.iter().zip(values).take(dim) {
+            sum += c * x;
+        }
+        sum.is_finite().then_some(sum)
     }
 
     /// The index of the channel named `name`.

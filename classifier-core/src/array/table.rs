@@ -14,7 +14,7 @@ use crate::library::{LibraryError, checked_frame_of};
 
 /// The format version of array libraries (single-sensor libraries are
 /// [`crate::library::FORMAT_VERSION`]).
-pub const ARRAY_FORMAT_VERSION: u8 = 6;
+pub const ARRAY_FORMAT_VERSION: u8 = 7;
 
 #[derive(Deserialize)]
 struct PayloadRef<'a> {
@@ -165,7 +165,7 @@ pub fn encode_array(
         features: serde_bytes_like::Bytes(&feature_bytes),
         targets: serde_bytes_like::Bytes(&target_bytes),
     };
-    // Header (< 1 KiB: 10 names, 2 x 48 floats), 4 varints and the two byte arrays.
+    // Header (< 2 KiB: 10 names, 5 x 49 floats), 4 varints and the two byte arrays.
     let mut buf = vec![0u8; feature_bytes.len() + target_bytes.len() + 4096];
     let body = postcard::to_slice(&payload, &mut buf).map_err(|_| LibraryError::Malformed)?;
     let len = u32::try_from(body.len()).map_err(|_| LibraryError::Malformed)?;

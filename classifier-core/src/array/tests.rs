@@ -421,3 +421,52 @@ fn a_wake_above_gets_the_features_of_its_mirror_below() {
     let ra = classify_array(&table, &above, &mut scratch).unwrap();
     assert_eq!((ra.side, ra.yaw.value), (WakeSide::Above, 7.0));
 }
+
+/// A library's linear estimate replaces the neighbours' median when every feature is usable:
+/// the yaw in the mirror frame, its sign then the side's, its interval the half width about it.
+#[test]
+fn linear_estimates_take_the_sides_sign_and_their_half_width() {
+    let list: heapless::Vec<ArrayChannel, ARRAY_MAX_CHANNELS> = ["u:0.5:lower", "u:0.5:upper"]
+        .iter()
+        .map(|n| ArrayChannel {
+            name: heapless::String::try_from(*n).unwrap(),
+            velocity: true,
+            scale: 1.0,
+        })
+        .collect();
+    let near = windows(1.1, 0.3, &[1.0], 0.4);
+    let far = windows(1.1, 0.1, &[0.3], 0.9);
+    let below: Vec<_> = near.iter().chain(&far).copied().collect();
+    let above: Vec<_> = far.iter().chain(&near).copied().collect();
+    let mut scratch = ArrayScratch::new();
+    let f = array_features(&list, &below, &mut scratch).unwrap();
+    let mut header = ArrayHeader::new(list.clone(), 1);
+    let dim = header.dim();
+    // yaw = 2 x_0 + 3: the first feature (the lead's fine envelope) weighted, an intercept.
+    let mut model: heapless::Vec<f32, { crate::config::ARRAY_MODEL_LEN }> =
+        (0..=dim).map(|_| 0.0).collect();
+    model[0] = 2.0;
+    model[dim] = 3.0;
+    header.models[1] = model;
+    header.half_width[1] = 0.5;
+    let bytes = encode_array(&header, f.as_slice(), &[target(WakeLabel::O1, 0.4)]).unwrap();
+    let table = ArrayTable::decode(&bytes).unwrap();
+    let want = 2.0 * f.values[0] + 3.0;
+    let rb = classify_array(&table, &below, &mut scratch).unwrap();
+    assert_eq!(
+        (rb.yaw.value, rb.yaw.lo, rb.yaw.hi),
+        (want, want - 0.5, want + 0.5)
+    );
+    let ra = classify_array(&table, &above, &mut scratch).unwrap();
+    assert_eq!(ra.side, WakeSide::Above);
+    assert_eq!(
+        (ra.yaw.value, ra.yaw.lo, ra.yaw.hi),
+        (-want, -want - 0.5, -want + 0.5)
+    );
+    // h has no model: the neighbour's value.
+    assert_eq!(rb.h.value, 0.4);
+    // A model of the wrong length is refused.
+    let mut bad = header.clone();
+    bad.models[0] = (0..dim).map(|_| 0.0).collect();
+    assert!(encode_array(&bad, f.as_slice(), &[target(WakeLabel::O1, 0.4)]).is_err());
+}

@@ -4,9 +4,10 @@
 //! validation wakes, so the test wakes of [`super::evaluate`] judge choices made elsewhere.
 
 use classifier_core::array::{
-    ArrayChannel, ArrayFeatures, ArrayHeader, ArrayTable, ArrayTarget, decide, encode_array,
+    ArrayChannel, ArrayFeatures, ArrayHeader, ArrayTable, ArrayTarget, WakeSide, decide,
+    encode_array, mirror_map,
 };
-use classifier_core::config::{ARRAY_MAX_CHANNELS, K_MAX};
+use classifier_core::config::{ARRAY_MAX_CHANNELS, ARRAY_MODEL_LEN, K_MAX};
 use classifier_core::features::field::FIELD_DIM;
 use classifier_core::library::LibraryError;
 use sim_physics::array::ChannelList;
@@ -80,6 +81,7 @@ pub fn build_array_library(
     let (feats, targets) = entries(&channels, &wakes);
     let mut header = ArrayHeader::new(channels.clone(), cfg.k.clamp(1, K_MAX as u8));
     standardize(&mut header, &feats, cfg.weights);
+    let models = fit_models(&header, &feats, &targets);
     let library = |h: &ArrayHeader| {
         encode_array(h, &feats, &targets).map_err(|e| ArrayStudyError::Channels(library_error(e)))
     };
@@ -99,6 +101,7 @@ pub fn build_array_library(
     let table =
         ArrayTable::decode(&draft).map_err(|e| ArrayStudyError::Channels(library_error(e)))?;
     calibrate(&mut header, &table, &vfeats, cfg);
+    choose_models(&mut header, &table, &vfeats, models, cfg.coverage);
     let table =
         ArrayTable::decode(&draft).map_err(|e| ArrayStudyError::Channels(library_error(e)))?;
     let (answered, right) = score_rule(&header, &table, &vfeats);
@@ -268,5 +271,127 @@ fn calibrate(
         } else {
             100.0
         };
+    }
+}
+
+/// A linear model's coefficients.
+type Model = heapless::Vec<f32, ARRAY_MODEL_LEN>;
+
+/// What an entry's estimate `e` (0 h, 1 yaw, 2 strength) is in the features' frame: the yaw
+/// of a wake above is its mirror's, `-yaw`, when the list is mirror-symmetric.
+fn frame_truth(e: usize, t: &ArrayTarget, mirrored: bool) -> f64 {
+    match e {
+        0 => f64::from(t.h),
+        1 if mirrored && t.side == WakeSide::Above => -f64::from(t.yaw_deg),
+        1 => f64::from(t.yaw_deg),
+        _ => f64::from(t.strength),
+    }
+}
+
+/// Least squares (ridge 1e-2, in f64) of h, the yaw and the strength on every feature and an
+/// intercept, over the library's entries.
+fn fit_models(header: &ArrayHeader, feats: &[f32], targets: &[ArrayTarget]) -> [Model; 3] {
+    let dim = header.dim();
+    let mirrored = mirror_map(&header.channels).is_some();
+    let p = dim + 1;
+    let mut gram = vec![vec![0.0f64; p]; p];
+    let mut rhs = [vec![0.0f64; p], vec![0.0f64; p], vec![0.0f64; p]];
+    for (row, t) in feats.chunks_exact(dim.max(1)).zip(targets) {
+        let x: Vec<f64> = row.iter().map(|&v| f64::from(v)).chain([1.0]).collect();
+        for i in 0..p {
+            for j in 0..p {
+                gram[i][j] += x[i] * x[j];
+            }
+            for (e, r) in rhs.iter_mut().enumerate() {
+                r[i] += x[i] * frame_truth(e, t, mirrored);
+            }
+        }
+    }
+    for (i, row) in gram.iter_mut().enumerate() {
+        row[i] += 1e-2;
+    }
+    rhs.map(|r| {
+        let c = solve(gram.clone(), r);
+        if c.iter().all(|v| v.is_finite()) {
+            c.iter().map(|&v| v as f32).collect()
+        } else {
+            Model::new()
+        }
+    })
+}
+
+/// `a x = b` by Gauss-Jordan elimination with partial pivoting (NaN when singular).
+fn solve(mut a: Vec<Vec<f64>>, mut b: Vec<f64>) -> Vec<f64> {
+    let p = b.len();
+    for c in 0..p {
+        let piv = (c..p)
+            .max_by(|&x, &y| a[x][c].abs().total_cmp(&a[y][c].abs()))
+            .unwrap_or(c);
+        a.swap(c, piv);
+        b.swap(c, piv);
+        let d = a[c][c];
+        if d.abs() < 1e-300 {
+            return vec![f64::NAN; p];
+        }
+        for v in &mut a[c][c..p] {
+            *v /= d;
+        }
+        b[c] /= d;
+        let pivot = a[c].clone();
+        for r in 0..p {
+            if r != c {
+                let f = a[r][c];
+                if f != 0.0 {
+                    for (x, y) in a[r][c..p].iter_mut().zip(&pivot[c..p]) {
+                        *x -= f * y;
+                    }
+                    b[r] -= f * b[c];
+                }
+            }
+        }
+    }
+    b
+}
+
+/// Keeps each linear model whose median error on the answered, right validation wakes is below
+/// the neighbours' median's, with the `coverage` quantile of its errors as the half width of
+/// its interval.
+fn choose_models(
+    header: &mut ArrayHeader,
+    table: &ArrayTable<'_>,
+    wakes: &[(ArrayFeatures, ArrayTarget)],
+    models: [Model; 3],
+    coverage: f64,
+) {
+    let mirrored = mirror_map(&header.channels).is_some();
+    for (e, model) in models.into_iter().enumerate() {
+        let mut trial = header.clone();
+        trial.models[e] = model.clone();
+        let (mut with, mut without) = (Vec::new(), Vec::new());
+        for (f, t) in wakes {
+            let r = decide(table, *f);
+            let answered = r.votes >= header.min_votes && r.distance <= header.reject_distance;
+            if !answered || r.voted != t.label {
+                continue;
+            }
+            let Some(v) = trial.linear(e, f.as_slice(), &f.valid) else {
+                continue;
+            };
+            let truth = frame_truth(e, t, mirrored);
+            with.push((f64::from(v) - truth).abs());
+            let knn = [r.h, r.yaw, r.strength][e].value;
+            let knn_truth = [t.h, t.yaw_deg, t.strength][e];
+            without.push((f64::from(knn) - f64::from(knn_truth)).abs());
+        }
+        let q = |v: &mut Vec<f64>, p: f64| {
+            v.sort_by(f64::total_cmp);
+            let i = ((v.len() as f64 - 1.0) * p).ceil() as usize;
+            v.get(i).copied().unwrap_or(f64::INFINITY)
+        };
+        let (mw, mo) = (q(&mut with, 0.5), q(&mut without, 0.5));
+        if !with.is_empty() && mw < mo {
+            header.models[e] = model;
+            header.half_width[e] = q(&mut with, coverage).min(1e6) as f32;
+        }
     }
 }
