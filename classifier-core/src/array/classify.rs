@@ -75,24 +75,28 @@ pub fn decide(table: &ArrayTable<'_>, features: ArrayFeatures) -> ArrayClassific
         distance: 0.0,
     }; K_MAX];
     let found = nearest_masked(table, &features, header.k as usize, &mut neighbours);
-    let neighbours = &neighbours[..found];
+    let neighbours = neighbours.get(..found).unwrap_or(&[]);
     let mut counts = [0u8; WakeLabel::ALL.len()];
     let mut targets = [None; K_MAX];
     for (slot, n) in targets.iter_mut().zip(neighbours) {
         *slot = table.target(n.index);
-        if let Some(t) = slot {
-            counts[t.label as usize] += 1;
+        if let Some(count) = slot.and_then(|t| counts.get_mut(t.label as usize)) {
+            *count += 1;
         }
     }
-    let nearest_label = targets[0].map_or(WakeLabel::Vk, |t| t.label);
+    let count_of = |label: WakeLabel| counts.get(label as usize).copied().unwrap_or(0);
+    let nearest_label = targets
+        .first()
+        .copied()
+        .flatten()
+        .map_or(WakeLabel::Vk, |t| t.label);
     let mut voted = nearest_label;
     for label in WakeLabel::ALL {
-        let (c, best) = (counts[label as usize], counts[voted as usize]);
-        if c > best {
+        if count_of(label) > count_of(voted) {
             voted = label;
         }
     }
-    let votes = counts[voted as usize];
+    let votes = count_of(voted);
     let distance = neighbours.first().map_or(f32::INFINITY, |n| n.distance);
     let answered = votes >= header.min_votes && distance <= header.reject_distance;
     let mut h = [0.0f32; K_MAX];
@@ -104,14 +108,15 @@ pub fn decide(table: &ArrayTable<'_>, features: ArrayFeatures) -> ArrayClassific
     let canonical = features.side.is_some();
     let flip = |side: WakeSide| if side == WakeSide::Above { -1.0 } else { 1.0 };
     let (mut m, mut above) = (0usize, 0usize);
-    for t in targets.iter().flatten().filter(|t| t.label == voted) {
-        h[m] = t.h;
-        yaw[m] = if canonical {
+    let voters = targets.iter().flatten().filter(|t| t.label == voted);
+    for (((t, h), yaw), strength) in voters.zip(&mut h).zip(&mut yaw).zip(&mut strength) {
+        *h = t.h;
+        *yaw = if canonical {
             flip(t.side) * t.yaw_deg
         } else {
             t.yaw_deg
         };
-        strength[m] = t.strength;
+        *strength = t.strength;
         above += usize::from(t.side == WakeSide::Above);
         m += 1;
     }
@@ -124,13 +129,14 @@ pub fn decide(table: &ArrayTable<'_>, features: ArrayFeatures) -> ArrayClassific
     let values = features.as_slice();
     let valid = &features.valid[..];
     let linear = |e: usize| {
+        let half = header.half_width.get(e).copied()?;
         header.linear(e, values, valid).map(|v| Estimate {
             value: v,
-            lo: v - header.half_width[e],
-            hi: v + header.half_width[e],
+            lo: v - half,
+            hi: v + half,
         })
     };
-    let mut yaw = linear(1).unwrap_or_else(|| estimate(&yaw[..m], wy));
+    let mut yaw = linear(1).unwrap_or_else(|| estimate(yaw.get(..m).unwrap_or(&[]), wy));
     if canonical && side == WakeSide::Above {
         yaw = Estimate {
             value: -yaw.value,
@@ -138,8 +144,8 @@ pub fn decide(table: &ArrayTable<'_>, features: ArrayFeatures) -> ArrayClassific
             hi: -yaw.lo,
         };
     }
-    let h = linear(0).unwrap_or_else(|| estimate(&h[..m], wh));
-    let strength = linear(2).unwrap_or_else(|| estimate(&strength[..m], ws));
+    let h = linear(0).unwrap_or_else(|| estimate(h.get(..m).unwrap_or(&[]), wh));
+    let strength = linear(2).unwrap_or_else(|| estimate(strength.get(..m).unwrap_or(&[]), ws));
     ArrayClassification {
         label: answered.then_some(voted),
         voted,

@@ -27,13 +27,21 @@ impl Estimate {
 pub fn estimate(values: &[f32], widen: f32) -> Estimate {
     let mut sorted = [0.0f32; K_MAX];
     let n = values.len().min(K_MAX);
+    // Insertion sort through `get`, so that no index can panic.
     for (i, &v) in values.iter().take(n).enumerate() {
         let mut p = i;
-        while p > 0 && sorted[p - 1] > v {
-            sorted[p] = sorted[p - 1];
+        while let Some(&prev) = p.checked_sub(1).and_then(|q| sorted.get(q)) {
+            if prev.partial_cmp(&v) != Some(core::cmp::Ordering::Greater) {
+                break;
+            }
+            if let Some(slot) = sorted.get_mut(p) {
+                *slot = prev;
+            }
             p -= 1;
         }
-        sorted[p] = v;
+        if let Some(slot) = sorted.get_mut(p) {
+            *slot = v;
+        }
     }
     if n == 0 {
         return Estimate {

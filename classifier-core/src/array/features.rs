@@ -83,6 +83,14 @@ impl ArrayFeatures {
     pub fn as_slice(&self) -> &[f32] {
         &self.values[..self.dim.min(ARRAY_MAX_FEATURES)]
     }
+
+    /// Sets feature `j` and marks it usable (nothing beyond the capacity).
+    fn set(&mut self, j: usize, x: f32) {
+        if let (Some(value), Some(valid)) = (self.values.get_mut(j), self.valid.get_mut(j)) {
+            *value = x;
+            *valid = true;
+        }
+    }
 }
 
 /// Why a window has no array features.
@@ -163,11 +171,12 @@ pub fn window_features(
     let mut means = [0.0f32; ARRAY_MAX_CHANNELS];
     let mut faults = [None; ARRAY_MAX_CHANNELS];
     let mut lead: Option<(usize, bool, f32)> = None;
-    for (i, ch) in channels.iter().enumerate() {
+    let slots = means.iter_mut().zip(faults.iter_mut());
+    for (i, (ch, (mean, fault))) in channels.iter().zip(slots).enumerate() {
         let (flat, stuck) = window.channel(i, &mut scratch.series);
         let stats = inspect(&scratch.series, &flat, &stuck, ch.scale);
-        means[i] = stats.mean;
-        faults[i] = stats.fault;
+        *mean = stats.mean;
+        *fault = stats.fault;
         if stats.fault.is_some() {
             continue;
         }
@@ -200,21 +209,23 @@ pub fn window_features(
     };
     if let Some(e) = regime.features {
         for (j, &x) in e.iter().enumerate().take(FIELD_DIM) {
-            out.values[j] = x;
-            out.valid[j] = true;
+            out.set(j, x);
         }
     }
+    // Indices come from the mirror map, so every read goes through `get`: no panic path.
+    let faulty = |i: usize| faults.get(i).is_none_or(|f| f.is_some());
     scratch.demod.tune(f0);
     let mut one = [[0.0f32; 2]; ARRAY_MAX_CHANNELS];
     let mut level = [[0.0f32; 2]; ARRAY_MAX_CHANNELS];
-    for (i, ch) in channels.iter().enumerate() {
-        if faults[i].is_some() {
+    let slots = one.iter_mut().zip(level.iter_mut()).zip(&means);
+    for (i, (ch, ((one, level), &mean))) in channels.iter().zip(slots).enumerate() {
+        if faulty(i) {
             continue;
         }
         let _ = window.channel(i, &mut scratch.series);
-        let (a, b) = scratch.demod.amplitudes(&scratch.series, means[i]);
-        one[i] = a;
-        level[i] = [
+        let (a, b) = scratch.demod.amplitudes(&scratch.series, mean);
+        *one = a;
+        *level = [
             log_ratio(modulus(a), ch.scale),
             log_ratio(modulus(b), ch.scale),
         ];
@@ -230,25 +241,24 @@ pub fn window_features(
         order = m;
     }
     for (s, &i) in order.iter().enumerate().take(c) {
-        if faults[i].is_some() {
+        let Some(&[one_level, two_level]) = level.get(i).filter(|_| !faulty(i)) else {
             continue;
-        }
-        out.values[FIELD_DIM + s] = level[i][0];
-        out.values[FIELD_DIM + c + s] = level[i][1];
-        out.valid[FIELD_DIM + s] = true;
-        out.valid[FIELD_DIM + c + s] = true;
+        };
+        out.set(FIELD_DIM + s, one_level);
+        out.set(FIELD_DIM + c + s, two_level);
     }
-    for s in 0..c.saturating_sub(1) {
-        let (i, k) = (order[s], order[s + 1]);
-        if faults[i].is_some() || faults[k].is_some() {
+    for (s, pair) in order.windows(2).enumerate().take(c.saturating_sub(1)) {
+        let &[i, k] = pair else { continue };
+        let (Some(&a), Some(&b)) = (one.get(i), one.get(k)) else {
+            continue;
+        };
+        if faulty(i) || faulty(k) {
             continue;
         }
-        let [re, im] = unit_cross(one[i], one[k]);
+        let [re, im] = unit_cross(a, b);
         let j = FIELD_DIM + 2 * c + 2 * s;
-        out.values[j] = re;
-        out.values[j + 1] = im;
-        out.valid[j] = true;
-        out.valid[j + 1] = true;
+        out.set(j, re);
+        out.set(j + 1, im);
     }
     Ok(out)
 }

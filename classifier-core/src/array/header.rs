@@ -265,7 +265,7 @@ impl ArrayHeader {
         if model.len() != dim + 1 || values.len() < dim || !valid.iter().take(dim).all(|v| *v) {
             return None;
         }
-        let mut sum = model[dim];
+        let mut sum = *model.get(dim)?;
         for (c, x) in model.iter().zip(values).take(dim) {
             sum += c * x;
         }

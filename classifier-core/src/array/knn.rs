@@ -30,11 +30,16 @@ pub fn nearest_masked(
     let mut q = [0.0f32; ARRAY_MAX_FEATURES];
     let mut s = [0.0f32; ARRAY_MAX_FEATURES];
     let mut used = 0usize;
-    for j in 0..dim {
-        if query.valid[j] {
+    let wanted = q
+        .iter_mut()
+        .zip(&mut s)
+        .zip(&query.values)
+        .zip(&query.valid);
+    for (j, (((q, s), &value), &valid)) in wanted.enumerate().take(dim) {
+        if valid {
             let scale = header.scale.get(j).copied().unwrap_or(1.0);
-            s[j] = scale;
-            q[j] = query.values[j] * scale;
+            *s = scale;
+            *q = value * scale;
             used += 1;
         }
     }
@@ -45,18 +50,17 @@ pub fn nearest_masked(
     };
     let mut found = 0usize;
     for i in 0..table.len() {
-        let worst = if found == k {
-            out[k - 1].distance
-        } else {
-            f32::INFINITY
+        let worst = match out.get(k - 1) {
+            Some(n) if found == k => n.distance,
+            _ => f32::INFINITY,
         };
         // Squared distances, compared before the rescaling and square root.
         let limit = worst * worst / stretch;
         let row = table.row_bytes(i);
         let mut d2 = 0.0f32;
-        for (j, b) in row.chunks_exact(4).take(dim).enumerate() {
+        for ((b, q), s) in row.chunks_exact(4).take(dim).zip(&q).zip(&s) {
             let x = f32::from_le_bytes([b[0], b[1], b[2], b[3]]);
-            let d = q[j] - s[j] * x;
+            let d = q - s * x;
             d2 += d * d;
             if d2 > limit {
                 break;
@@ -69,12 +73,20 @@ pub fn nearest_masked(
         if found == k && distance >= worst {
             continue;
         }
+        // Insertion into the sorted list, through `get` so that no index can panic.
         let mut pos = if found < k { found } else { k - 1 };
-        while pos > 0 && out[pos - 1].distance > distance {
-            out[pos] = out[pos - 1];
+        while let Some(prev) = pos.checked_sub(1).and_then(|p| out.get(p).copied()) {
+            if prev.distance <= distance {
+                break;
+            }
+            if let Some(slot) = out.get_mut(pos) {
+                *slot = prev;
+            }
             pos -= 1;
         }
-        out[pos] = ArrayNeighbour { index: i, distance };
+        if let Some(slot) = out.get_mut(pos) {
+            *slot = ArrayNeighbour { index: i, distance };
+        }
         if found < k {
             found += 1;
         }

@@ -71,7 +71,7 @@ impl<'a> ArrayTable<'a> {
         {
             return Err(LibraryError::InvalidLabel {
                 index,
-                byte: p.targets[index * TARGET_BYTES],
+                byte: p.targets.get(index * TARGET_BYTES).copied().unwrap_or(0),
             });
         }
         Ok(ArrayTable {
