@@ -141,8 +141,9 @@ pub fn entries(
     (feats, targets)
 }
 
-/// Centre = mean, scale = group weight / std per feature.
-fn standardize(header: &mut ArrayHeader, feats: &[f32], weights: [f32; 3]) {
+/// Centre = mean, scale = group weight / std per feature (the lead's field features, the
+/// per-channel amplitudes, the phase lags); the sensor study standardizes its subsets with it.
+pub fn standardize(header: &mut ArrayHeader, feats: &[f32], weights: [f32; 3]) {
     let dim = header.dim();
     let c = header.channels.len();
     let n = (feats.len() / dim.max(1)).max(1);

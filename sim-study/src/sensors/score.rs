@@ -10,15 +10,14 @@
 //! is about it.
 
 use classifier_core::array::{
-    ArrayChannel, ArrayFeatures, ArrayHeader, ArrayScratch, ArrayTable, ArrayTarget, array_dim,
+    ArrayChannel, ArrayFeatures, ArrayHeader, ArrayScratch, ArrayTable, ArrayTarget,
     array_features, decide, encode_array,
 };
 use classifier_core::config::{ARRAY_MAX_CHANNELS, K_MAX};
-use classifier_core::features::field::FIELD_DIM;
 use rayon::prelude::*;
 
 use super::pool::{Floor, Pool, PoolWake, noisy_windows};
-use crate::array::build::ArrayLibraryConfig;
+use crate::array::build::{ArrayLibraryConfig, standardize};
 use crate::array::wakes::ArrayStudyError;
 use crate::statistics::{Interval, ratio, wilson_interval};
 
@@ -120,33 +119,6 @@ pub fn library(
     standardize(&mut header, &rows, cfg.weights);
     encode_array(&header, &rows, &targets)
         .map_err(|e| ArrayStudyError::Channels(format!("array library not encodable: {e}")))
-}
-
-/// Centre = mean, scale = group weight / std per feature: the standardization of
-/// `crate::array::build` (the lead's field features, the per-channel amplitudes, the phase
-/// lags), repeated here because that module builds only from wakes it simulates itself.
-fn standardize(header: &mut ArrayHeader, rows: &[f32], weights: [f32; 3]) {
-    let c = header.channels.len();
-    let dim = array_dim(c);
-    let n = (rows.len() / dim.max(1)).max(1);
-    for j in 0..dim {
-        let col = rows.chunks_exact(dim).map(|r| r[j] as f64);
-        let mean = col.clone().sum::<f64>() / n as f64;
-        let std = (col.map(|x| (x - mean) * (x - mean)).sum::<f64>() / n as f64).sqrt();
-        let w = if j < FIELD_DIM {
-            weights[0]
-        } else if j < FIELD_DIM + 2 * c {
-            weights[1]
-        } else {
-            weights[2]
-        };
-        header.center[j] = mean as f32;
-        header.scale[j] = if std > 1e-12 && std.is_finite() {
-            (w as f64 / std) as f32
-        } else {
-            1.0
-        };
-    }
 }
 
 /// How `table` does on `feats`.
