@@ -18,6 +18,8 @@ use classifier_core::array::ArrayWindow;
 use classifier_core::config::{ARRAY_DECIMATION, ARRAY_MAX_CHANNELS, WINDOW_LEN};
 use pipeline::{ArrayBatch, status};
 
+use crate::assembler::keep_one_window;
+
 /// Per-batch facts needed later for a window's wake, truth and timestamps.
 #[derive(Debug, Clone, Copy)]
 pub(crate) struct ArrayMeta {
@@ -190,14 +192,7 @@ impl ArrayAssembler {
             sent_ns: batch.sent_ns,
             received_ns,
         };
-        self.metas.push_back(meta);
-        while self
-            .metas
-            .front()
-            .is_some_and(|m| m.end_seq.saturating_add(WINDOW_LEN as u64) < meta.end_seq)
-        {
-            self.metas.pop_front();
-        }
+        keep_one_window(&mut self.metas, meta, |m| m.end_seq);
         meta
     }
 

@@ -133,14 +133,7 @@ impl Assembler {
             sent_ns: batch.sent_ns,
             received_ns,
         };
-        self.metas.push_back(meta);
-        while self
-            .metas
-            .front()
-            .is_some_and(|m| m.end_seq.saturating_add(WINDOW_LEN as u64) < meta.end_seq)
-        {
-            self.metas.pop_front();
-        }
+        keep_one_window(&mut self.metas, meta, |m| m.end_seq);
         meta
     }
 
@@ -255,6 +248,19 @@ pub(crate) fn windows_in_progress(last: u64, joined_at: u64, hop: u64) -> u64 {
     let low = last.saturating_add(1).max(joined_at.saturating_add(n - 1));
     let high = last.saturating_add(n);
     (high / hop).saturating_sub(low / hop)
+}
+
+/// Appends a batch's facts and drops those of batches that ended more than one window before
+/// it: what covers one window is all a window's bookkeeping needs.
+pub(crate) fn keep_one_window<M: Copy>(metas: &mut VecDeque<M>, meta: M, end_seq: fn(&M) -> u64) {
+    let end = end_seq(&meta);
+    metas.push_back(meta);
+    while metas
+        .front()
+        .is_some_and(|m| end_seq(m).saturating_add(WINDOW_LEN as u64) < end)
+    {
+        metas.pop_front();
+    }
 }
 
 #[cfg(test)]
