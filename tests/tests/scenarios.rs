@@ -6,8 +6,13 @@
 //! - `a_replayed_signal_classifies_as_classifier_file`: `sim-publisher signal` output replayed
 //!   through `classifier run` gives the label and the bit-identical features of `classifier
 //!   file` on the same CSV.
+//! - `a_replayed_lateral_line_classifies_as_classifier_file_array`: `sim-publisher signal
+//!   --channels lateral-line` output replayed with `--channels lateral-line` (an array stream)
+//!   through `classifier run` gives the label, votes, estimates and intervals of `classifier file
+//!   --array` on the same CSV.
 //! - `bad_recordings_are_refused_in_one_line_and_publish_nothing`: malformed CSV, a foreign
-//!   sample interval (without `--resample`), an unknown channel, an unknown format, `/dev/zero`.
+//!   sample interval (without `--resample`), an unknown channel (alone or in a list, or a
+//!   lateral line the file does not hold), an unknown format, `/dev/zero`.
 //! - `a_scenario_s_changes_are_tracked_and_printed_once_each`: `scenarios/gait-change.toml`
 //!   (vK, O1, no wake) through `classifier run --hop 64`: the node's and `inspector --plain`'s
 //!   change lines agree, the true changes are detected within the measured delays
@@ -118,6 +123,55 @@ fn a_replayed_signal_classifies_as_classifier_file() {
 }
 
 #[test]
+fn a_replayed_lateral_line_classifies_as_classifier_file_array() {
+    let dir = tempfile::tempdir().expect("tempdir");
+    let csv = dir.path().join("lateral.csv");
+    let signal = std::process::Command::new(bin("sim-publisher"))
+        .args(["signal", "--wake", "vk", "--gamma", "0.6", "--h", "0.2"])
+        .args(["--yaw", "5", "--channels", "lateral-line"])
+        .args(["--noise-snr", "20", "--noise-seed", "5"])
+        .output()
+        .expect("sim-publisher signal");
+    assert!(signal.status.success());
+    std::fs::write(&csv, &signal.stdout).expect("write csv");
+    let csv = csv.display().to_string();
+
+    let ns = Namespace::new("replay-array");
+    let mut classifier = start_classifier(&ns, &["--quiet"]);
+    let mut inspector = start_inspector(&ns, &["--json", "--results", "1"]);
+    Proc::spawn(
+        "sim-publisher",
+        ns.command(
+            "sim-publisher",
+            &["replay", &csv, "--max-rate", "--channels", "lateral-line"],
+        ),
+    )
+    .wait_ok();
+    inspector.wait_ok();
+    classifier.terminate_ok();
+    let live = json_results(&inspector);
+    assert_eq!(live.len(), 1, "{live:?}");
+
+    let offline = std::process::Command::new(bin("classifier"))
+        .args(["file", "--array", "--json", &csv])
+        .output()
+        .expect("classifier file --array");
+    assert!(offline.status.success());
+    let offline = json(String::from_utf8_lossy(&offline.stdout).trim());
+    let (r, a) = (&live[0], &live[0]["array"]);
+    assert!(r["label"].is_string(), "{r}");
+    assert_eq!(r["label"], offline["label"], "{r} vs {offline}");
+    for key in ["votes", "k", "side", "h", "yaw", "strength", "faults"] {
+        assert_eq!(a[key], offline[key], "{key}: {r} vs {offline}");
+    }
+    for key in ["h_interval", "yaw_interval", "strength_interval"] {
+        assert_eq!(a[key], offline[key], "{key}: {r} vs {offline}");
+    }
+    assert_eq!(r["lost_samples"], 0, "{r}");
+    assert_clean(&ns);
+}
+
+#[test]
 fn bad_recordings_are_refused_in_one_line_and_publish_nothing() {
     let dir = tempfile::tempdir().expect("tempdir");
     let cases = [
@@ -129,7 +183,11 @@ fn bad_recordings_are_refused_in_one_line_and_publish_nothing() {
         ),
         (
             write(dir.path(), "two2.csv", "t,a,b\n0,1,2\n0.01,2,3\n"),
-            vec!["--channels", "a,b"],
+            vec!["--channels", "a,c"],
+        ),
+        (
+            write(dir.path(), "two3.csv", "t,a,b\n0,1,2\n0.01,2,3\n"),
+            vec!["--channels", "lateral-line"],
         ),
         (write(dir.path(), "x.mp3", "ID3"), vec![]),
         (write(dir.path(), "bad.npy", "NUMPY"), vec![]),
