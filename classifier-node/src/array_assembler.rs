@@ -6,11 +6,10 @@
 //! holds them (`stuck`) and leaves it out, which is what a lateral line is for.
 //!
 //! The frames go, in the library's channel order, into classifier-core's [`ArrayWindow`] (what
-//! the firmware holds: the channels decimated on ingest), restarted at a stream's first frame
-//! and after every gap. A due window whose frames are exactly that window's blocks (always for
-//! aligned windows and hops that are multiples of `ARRAY_DECIMATION`) is classified from it; any
-//! other (an odd `--hop`) from the full-rate frames kept beside it, through the host form
-//! `classify_array`, which feeds the same frames through an `ArrayWindow` of its own.
+//! the firmware holds: the channels decimated on ingest, no full-rate frame kept), restarted
+//! after every gap and at a stream's first frame. Its blocks start on sequence numbers that
+//! are multiples of `ARRAY_DECIMATION` and windows end every hop, a multiple of it too
+//! ([`array_hop`]), so every whole due window is exactly the window's newest blocks.
 
 use std::collections::VecDeque;
 
@@ -19,6 +18,13 @@ use classifier_core::config::{ARRAY_DECIMATION, ARRAY_MAX_CHANNELS, WINDOW_LEN};
 use pipeline::{ArrayBatch, status};
 
 use crate::assembler::keep_one_window;
+
+/// The hop of array windows for `--hop H`: H rounded up to a multiple of `ARRAY_DECIMATION`
+/// (a window then starts on a block boundary), the whole window without `--hop`.
+pub(crate) fn array_hop(hop: Option<u64>) -> u64 {
+    let block = ARRAY_DECIMATION as u64;
+    hop.map_or(WINDOW_LEN as u64, |h| h.max(1).div_ceil(block) * block)
+}
 
 /// Per-batch facts needed later for a window's wake, truth and timestamps.
 #[derive(Debug, Clone, Copy)]
@@ -42,34 +48,11 @@ pub(crate) struct ArrayDue<'a> {
     /// Index of the window in its stream.
     pub(crate) index: u64,
     pub(crate) status: u32,
-    /// The frames, when the window is whole.
-    pub(crate) frames: Option<Frames<'a>>,
-    /// The decimated window, when whole and holding exactly this window's blocks.
+    /// The decimated window, when whole (it then holds exactly this window's blocks).
     pub(crate) decimated: Option<&'a ArrayWindow>,
     pub(crate) last: ArrayMeta,
     /// Frames lost so far (all streams).
     pub(crate) lost_samples: u64,
-}
-
-/// The last `WINDOW_LEN` frames of the stream, in a ring.
-pub(crate) struct Frames<'a> {
-    ring: &'a [f32],
-    channels: usize,
-    first_seq: u64,
-}
-
-impl Frames<'_> {
-    /// Copies stream channel `order[c]` into `windows[c]`, oldest frame first.
-    pub(crate) fn copy_into(&self, order: &[usize], windows: &mut [[f32; WINDOW_LEN]]) {
-        let n = WINDOW_LEN as u64;
-        let start = (self.first_seq % n) as usize;
-        for (window, &from) in windows.iter_mut().zip(order) {
-            for (i, x) in window.iter_mut().enumerate() {
-                let slot = (start + i) % WINDOW_LEN;
-                *x = self.ring[slot * self.channels + from];
-            }
-        }
-    }
 }
 
 /// Turns the array batch stream into due windows.
@@ -77,8 +60,6 @@ pub(crate) struct ArrayAssembler {
     hop: u64,
     stream_id: Option<u64>,
     channels: usize,
-    /// Frame `s` of the stream at slot `s % WINDOW_LEN`.
-    ring: Vec<f32>,
     /// Sequence number the next frame should have.
     next_seq: Option<u64>,
     joined_at: u64,
@@ -91,17 +72,16 @@ pub(crate) struct ArrayAssembler {
     metas: VecDeque<ArrayMeta>,
     /// The decimated window, in the library's channel order.
     window: Box<ArrayWindow>,
-    /// First frame fed to `window` since its last reset.
+    /// First frame fed to `window` since its last reset (a multiple of `ARRAY_DECIMATION`).
     window_origin: u64,
 }
 
 impl ArrayAssembler {
     pub(crate) fn new(hop: Option<u64>) -> Self {
         Self {
-            hop: hop.unwrap_or(WINDOW_LEN as u64).max(1),
+            hop: array_hop(hop),
             stream_id: None,
             channels: 0,
-            ring: Vec::new(),
             next_seq: None,
             joined_at: 0,
             last_gap_at: None,
@@ -113,6 +93,11 @@ impl ArrayAssembler {
             window: Box::new(ArrayWindow::new()),
             window_origin: 0,
         }
+    }
+
+    /// Frames between two due windows.
+    pub(crate) fn hop(&self) -> u64 {
+        self.hop
     }
 
     /// Frames known to be lost (all streams).
@@ -165,13 +150,13 @@ impl ArrayAssembler {
             let Some(seq) = batch.first_seq.checked_add(i as u64) else {
                 break;
             };
-            let slot = (seq % WINDOW_LEN as u64) as usize;
-            self.ring[slot * c..(slot + 1) * c].copy_from_slice(frame);
-            for (dst, &from) in in_order.iter_mut().zip(order) {
-                *dst = frame[from];
+            if seq >= self.window_origin {
+                for (dst, &from) in in_order.iter_mut().zip(order) {
+                    *dst = frame[from];
+                }
+                // Whole frames of the window's channel count: cannot fail.
+                let _ = self.window.extend(&in_order[..order.len()]);
             }
-            // Whole frames of the window's channel count: cannot fail.
-            let _ = self.window.extend(&in_order[..order.len()]);
             self.next_seq = seq.checked_add(1);
             if let Some(window) = self.due_window(seq, meta) {
                 on_window(window);
@@ -221,11 +206,7 @@ impl ArrayAssembler {
             flags |= status::MIXED_WAKES;
         }
         let whole = flags & status::NO_LABEL_MASK == 0;
-        let frames = whole.then_some(Frames {
-            ring: &self.ring,
-            channels: self.channels,
-            first_seq,
-        });
+        // Always true of a whole window (block-aligned origin and hop); checked, not assumed.
         let exact = self.window.is_full()
             && first_seq >= self.window_origin
             && (first_seq - self.window_origin).is_multiple_of(ARRAY_DECIMATION as u64);
@@ -235,7 +216,6 @@ impl ArrayAssembler {
             last_seq: seq,
             index: end / self.hop - 1,
             status: flags,
-            frames,
             decimated,
             last: meta,
             lost_samples: self.lost,
@@ -257,26 +237,27 @@ impl ArrayAssembler {
         }
         self.stream_id = Some(stream_id);
         self.channels = channels.min(ARRAY_MAX_CHANNELS);
-        self.ring = vec![0.0; WINDOW_LEN * self.channels];
         self.next_seq = None;
         self.joined_at = first_seq;
         self.last_gap_at = None;
         self.restarted = restarted;
         self.metas.clear();
-        self.window_origin = first_seq;
-        let _ = self.window.reset(self.window.channels().max(1));
+        self.restart_window(self.window.channels().max(1), first_seq);
     }
 
-    /// Empties the decimated window; its blocks start again at frame `first_seq`.
+    /// Empties the decimated window; its blocks start again at the first block boundary at or
+    /// after frame `first_seq`.
     fn restart_window(&mut self, channels: usize, first_seq: u64) {
         let _ = self.window.reset(channels);
-        self.window_origin = first_seq;
+        let block = ARRAY_DECIMATION as u64;
+        self.window_origin = first_seq.div_ceil(block).saturating_mul(block);
     }
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+    use classifier_core::config::ARRAY_BLOCKS;
     use pipeline::ARRAY_BATCH_FRAMES;
 
     const N: u64 = WINDOW_LEN as u64;
@@ -312,7 +293,7 @@ mod tests {
         while seq < to {
             if !skip(seq) {
                 a.push(&batch(stream, seq), 0, &[0, 1, 2], |w| {
-                    out.push((w.first_seq, w.last_seq, w.status, w.frames.is_some()))
+                    out.push((w.first_seq, w.last_seq, w.status, w.decimated.is_some()))
                 });
             }
             seq += ARRAY_BATCH_FRAMES as u64;
@@ -323,23 +304,31 @@ mod tests {
     #[test]
     fn aligned_windows_come_whole_with_every_channel_in_the_asked_order() {
         let mut a = ArrayAssembler::new(None);
-        let mut copied = vec![[0.0f32; WINDOW_LEN]; 2];
+        let mut blocks = [[0.0f32; ARRAY_BLOCKS]; 2];
         let mut seq = 0;
         let mut due = Vec::new();
         while seq < 2 * N {
-            a.push(&batch(1, seq), 0, &[0, 1, 2], |w| {
+            a.push(&batch(1, seq), 0, &[2, 0], |w| {
                 due.push((w.first_seq, w.status));
                 if w.first_seq == N {
-                    w.frames.unwrap().copy_into(&[2, 0], &mut copied);
+                    let window = w.decimated.unwrap();
+                    for (c, out) in blocks.iter_mut().enumerate() {
+                        window.channel(c, out);
+                    }
                 }
             });
             seq += ARRAY_BATCH_FRAMES as u64;
         }
         assert_eq!(due, [(0, 0), (N, 0)]);
-        // Channel 2 then channel 0 of frames N..2N.
-        assert_eq!(copied[0][0], (N * 10 + 2) as f32);
-        assert_eq!(copied[0][WINDOW_LEN - 1], ((2 * N - 1) * 10 + 2) as f32);
-        assert_eq!(copied[1][5], ((N + 5) * 10) as f32);
+        // Block k of frames N..2N is the mean of frames N + 8k .. N + 8k + 7: (N + 8k + 3.5) *
+        // 10 + the stream channel, 2 then 0.
+        let mean = |k: u64, c: u64| ((N + 8 * k) as f32 + 3.5) * 10.0 + c as f32;
+        assert_eq!(blocks[0][0], mean(0, 2));
+        assert_eq!(
+            blocks[0][ARRAY_BLOCKS - 1],
+            mean(ARRAY_BLOCKS as u64 - 1, 2)
+        );
+        assert_eq!(blocks[1][5], mean(5, 0));
     }
 
     #[test]
@@ -379,24 +368,35 @@ mod tests {
     }
 
     #[test]
-    fn the_decimated_window_is_used_only_when_it_holds_exactly_the_due_window() {
-        for hop in [1024, 4100] {
+    fn a_hop_off_the_blocks_is_rounded_up_to_them() {
+        assert_eq!(array_hop(None), N);
+        for (asked, used) in [(1, 8), (8, 8), (64, 64), (100, 104), (4100, 4104)] {
+            assert_eq!(array_hop(Some(asked)), used);
+            assert_eq!(ArrayAssembler::new(Some(asked)).hop(), used);
+        }
+    }
+
+    #[test]
+    fn every_whole_window_is_its_blocks_after_an_odd_join_and_a_gap() {
+        for hop in [64, 100, 4100] {
             let mut a = ArrayAssembler::new(Some(hop));
-            let mut seen = Vec::new();
-            let mut seq = 0;
-            while seq < 3 * N {
-                a.push(&batch(1, seq), 0, &[2, 0, 1], |w| {
-                    seen.push((w.first_seq, w.frames.is_some(), w.decimated.is_some()))
-                });
-                seq += ARRAY_BATCH_FRAMES as u64;
+            // Joins at frame 3 (off the blocks); loses the batch at 2 N + 67 (off them too).
+            let lost = 2 * N + 3 + 64;
+            let due = feed(&mut a, 1, 3, 5 * N, |s| s == lost);
+            let step = array_hop(Some(hop));
+            // Every window that began at or after frame 3 and whose last frame arrived.
+            let fed_to = 3 + (5 * N - 3).div_ceil(64) * 64;
+            let ends: Vec<u64> = (1..=fed_to / step)
+                .map(|k| k * step)
+                .filter(|&e| e >= N + 3 && !(lost..lost + 64).contains(&(e - 1)))
+                .collect();
+            let got: Vec<u64> = due.iter().map(|d| d.1 + 1).collect();
+            assert_eq!(got, ends, "{hop}");
+            for &(first, last, flags, whole) in &due {
+                assert_eq!((last + 1) % step, 0, "{hop}");
+                assert_eq!(whole, flags & status::GAP == 0, "{hop}: {first}");
+                assert_eq!(flags & status::GAP != 0, first < lost + 64 && lost <= last);
             }
-            // Exact when the window starts on a block boundary of the frames fed since frame 0.
-            assert!(
-                seen.iter()
-                    .all(|&(first, f, d)| f && d == first.is_multiple_of(8)),
-                "{hop}: {seen:?}"
-            );
-            assert_eq!(seen.iter().any(|s| !s.2), hop == 4100, "{seen:?}");
         }
     }
 
@@ -415,7 +415,7 @@ mod tests {
         };
         let mut a = ArrayAssembler::new(Some(2048));
         let (mut s1, mut s2) = (Box::new(ArrayScratch::new()), Box::new(ArrayScratch::new()));
-        let mut copied = vec![[0.0f32; WINDOW_LEN]; lib];
+        let mut full_rate = vec![[0.0f32; WINDOW_LEN]; lib];
         let mut compared = 0;
         let mut seq = 0;
         while seq < 3 * N {
@@ -431,9 +431,14 @@ mod tests {
             }
             a.push(&b, 0, &order, |w| {
                 let decimated = classify_array_window(&table, w.decimated.unwrap(), &mut s1);
-                w.frames.unwrap().copy_into(&order, &mut copied);
-                let full_rate = classify_array(&table, &copied, &mut s2);
-                assert_eq!(decimated, full_rate, "window {}", w.first_seq);
+                // The oracle: the window's frames at full rate, in the library's order.
+                for (window, &from) in full_rate.iter_mut().zip(&order) {
+                    for (i, x) in window.iter_mut().enumerate() {
+                        *x = frame_of(w.first_seq + i as u64, from);
+                    }
+                }
+                let host = classify_array(&table, &full_rate, &mut s2);
+                assert_eq!(decimated, host, "window {}", w.first_seq);
                 compared += 1;
             });
             seq += ARRAY_BATCH_FRAMES as u64;

@@ -34,7 +34,7 @@ use std::path::PathBuf;
 use std::time::{Duration, Instant};
 
 use anyhow::Context;
-use classifier_core::config::{F_MAX, WINDOW_LEN};
+use classifier_core::config::F_MAX;
 use classifier_core::spectrum::Spectrum;
 use pipeline::wait::{Ended, Flow, Wake};
 use pipeline::{
@@ -53,7 +53,8 @@ pub struct Args {
     /// Library file, at most 8 MiB (default: the library embedded in the binary).
     #[arg(long)]
     library: Option<PathBuf>,
-    /// Also classify the sliding window every H samples, 1..=65536.
+    /// Also classify the sliding window every H samples, 1..=65536 (for a lateral line H
+    /// rounded up to a multiple of 8, the decimation: said on the start line).
     #[arg(long, value_parser = pipeline::cli::range::int_in(1, pipeline::cli::limits::MAX_HOP))]
     hop: Option<u64>,
     /// Array library for a lateral-line stream (`NS/array`), at most 8 MiB (default: the
@@ -139,12 +140,13 @@ impl TrackPublisher {
         }
     }
 
-    /// Feeds one published window to the tracker and publishes the state; a change line unless
+    /// Feeds one published window to the tracker (`newest_quiet`: the quiet test of its
+    /// newest samples, when it had whole ones) and publishes the state; a change line unless
     /// `quiet`.
     fn follow(
         &mut self,
         result: &ClassificationResult,
-        samples: Option<&[f32; WINDOW_LEN]>,
+        newest_quiet: Option<bool>,
         node_id: u64,
         quiet: bool,
     ) -> Result<(), pipeline::IpcError> {
@@ -164,7 +166,7 @@ impl TrackPublisher {
         let features = &result.features[..count];
         let step = self.tracker.push(Seen {
             answer,
-            quiet: samples.filter(|_| whole).map(crate::quiet::is_quiet),
+            quiet: newest_quiet.filter(|_| whole),
             features: (count > 0).then_some(features),
             last_seq: result.window_last_seq,
         });
@@ -225,10 +227,8 @@ impl ResultPublisher {
             self.failure.get_or_insert(e.into());
         }
         // After the result: tracking adds nothing to the window's latency.
-        if let Err(e) = self
-            .track
-            .follow(&copy, window.samples, node_id, self.quiet)
-        {
+        let newest_quiet = window.samples.map(crate::quiet::is_quiet);
+        if let Err(e) = self.track.follow(&copy, newest_quiet, node_id, self.quiet) {
             self.failure.get_or_insert(e.into());
         }
         self.count(status);
@@ -434,7 +434,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         names.wake(),
         names.track(),
         engine.describe(),
-        array.describe(),
+        array.describe(args.hop),
         match args.hop {
             Some(h) => format!("hop {h}"),
             None => "aligned windows".to_string(),

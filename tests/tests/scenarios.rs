@@ -20,6 +20,10 @@
 //! - `a_wake_that_turns_away_is_unknown_from_the_newest_samples`: `scenarios/turn-away.toml`
 //!   (O2, no wake, vK): unknown within a quarter window of the wake's end (the quiet test of the
 //!   newest 512 samples, not the windows), held through the quiet whatever the windows answer.
+//! - `a_lateral_line_that_turns_away_is_unknown_from_its_newest_blocks`: a `signal --channels
+//!   lateral-line` street then noise alone, replayed at `--hop 64`: rvK, then unknown within a
+//!   quarter window of the street's end (the quiet test of the lead channel's block averages),
+//!   held through the noise (without the quiet test windows of noise alone were voted E1).
 //! - `the_track_benchmark_prints_one_json_object`: `inspector track` on the same scenario.
 
 use lateral_line_tests::{
@@ -127,7 +131,7 @@ fn a_replayed_lateral_line_classifies_as_classifier_file_array() {
     let dir = tempfile::tempdir().expect("tempdir");
     let csv = dir.path().join("lateral.csv");
     let signal = std::process::Command::new(bin("sim-publisher"))
-        .args(["signal", "--wake", "vk", "--gamma", "0.6", "--h", "0.2"])
+        .args(["signal", "--wake", "rvk", "--gamma", "0.6", "--h", "0.3"])
         .args(["--yaw", "5", "--channels", "lateral-line"])
         .args(["--noise-snr", "20", "--noise-seed", "5"])
         .output()
@@ -159,7 +163,8 @@ fn a_replayed_lateral_line_classifies_as_classifier_file_array() {
     assert!(offline.status.success());
     let offline = json(String::from_utf8_lossy(&offline.stdout).trim());
     let (r, a) = (&live[0], &live[0]["array"]);
-    assert!(r["label"].is_string(), "{r}");
+    // A label, not `unknown`: the answer carries the wake.
+    assert_eq!(r["label"], "rvK", "{r}");
     assert_eq!(r["label"], offline["label"], "{r} vs {offline}");
     for key in ["votes", "k", "side", "h", "yaw", "strength", "faults"] {
         assert_eq!(a[key], offline[key], "{key}: {r} vs {offline}");
@@ -362,5 +367,102 @@ fn the_track_benchmark_prints_one_json_object() {
     ] {
         assert!(report[key].is_number(), "{key}: {report}");
     }
+    assert_clean(&ns);
+}
+
+/// `rows` rows of `t,<channels>` after `from` (the CSV's rows so far): seeded noise on every
+/// channel, at a tenth of each channel's deviation in `csv` (20 dB below the wake).
+fn noise_rows(csv: &str, from: usize, rows: usize) -> String {
+    let data: Vec<Vec<f64>> = csv
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').skip(1).map(|v| v.parse().unwrap()).collect())
+        .collect();
+    let channels = data[0].len();
+    let std: Vec<f64> = (0..channels)
+        .map(|c| {
+            let mean = data.iter().map(|r| r[c]).sum::<f64>() / data.len() as f64;
+            let var = data.iter().map(|r| (r[c] - mean).powi(2)).sum::<f64>() / data.len() as f64;
+            var.sqrt()
+        })
+        .collect();
+    let mut state = 0x5eed_u64;
+    let mut uniform = move || {
+        state = state
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        (state >> 11) as f64 / (1u64 << 53) as f64 - 0.5
+    };
+    let mut out = String::new();
+    for i in from..from + rows {
+        out.push_str(&format!("{:.2}", i as f64 * 0.01));
+        for s in &std {
+            // Uniform of unit variance: independent samples are what the quiet test needs.
+            out.push_str(&format!(",{}", 0.1 * s * 12f64.sqrt() * uniform()));
+        }
+        out.push('\n');
+    }
+    out
+}
+
+#[test]
+fn a_lateral_line_that_turns_away_is_unknown_from_its_newest_blocks() {
+    let dir = tempfile::tempdir().expect("tempdir");
+    let signal = std::process::Command::new(bin("sim-publisher"))
+        .args(["signal", "--wake", "rvk", "--gamma", "0.6", "--h", "0.3"])
+        .args(["--samples", "8192", "--channels", "lateral-line"])
+        .args(["--noise-snr", "20", "--noise-seed", "3"])
+        .output()
+        .expect("sim-publisher signal");
+    assert!(signal.status.success());
+    let mut csv = String::from_utf8(signal.stdout).expect("utf-8");
+    // Two windows of the street, then one and a half of noise alone.
+    let (wake_end, noise) = (8192, 6144);
+    let tail = noise_rows(&csv, wake_end as usize, noise);
+    csv.push_str(&tail);
+    let file = dir.path().join("turn-away.csv");
+    std::fs::write(&file, csv).expect("write csv");
+
+    let ns = Namespace::new("array-quiet");
+    let mut classifier = start_classifier(&ns, &["--hop", "64"]);
+    Proc::spawn(
+        "sim-publisher",
+        ns.command(
+            "sim-publisher",
+            &[
+                "replay",
+                &file.display().to_string(),
+                "--max-rate",
+                "--quiet",
+                "--channels",
+                "lateral-line",
+            ],
+        ),
+    )
+    .wait_ok();
+    let last = wake_end + noise as u64 - 1;
+    classifier.wait_line(|l| l.starts_with(&format!("window seq={}..={last} ", last + 1 - WINDOW)));
+    classifier.terminate_ok();
+    let node: Vec<(u64, String)> = classifier
+        .out_lines
+        .iter()
+        .filter(|l| l.starts_with("change "))
+        .map(|l| change(l))
+        .collect();
+    let before: Vec<&str> = node
+        .iter()
+        .filter(|(seq, _)| *seq < wake_end)
+        .map(|(_, to)| to.as_str())
+        .collect();
+    assert_eq!(before.last(), Some(&"rvK"), "{node:?}");
+    let after: Vec<&(u64, String)> = node.iter().filter(|(seq, _)| *seq >= wake_end).collect();
+    assert_eq!(after.len(), 1, "{node:?}");
+    assert_eq!(after[0].1, "unknown", "{node:?}");
+    // The windows answer the end only once about half of them is noise; the lead channel's
+    // newest blocks do within their own span (1/8 window).
+    assert!(
+        (after[0].0 + 1 - wake_end) as f64 / WINDOW as f64 <= 0.25,
+        "{node:?}"
+    );
     assert_clean(&ns);
 }

@@ -15,9 +15,9 @@ use std::path::Path;
 
 use anyhow::Context;
 use classifier_core::array::{
-    ArrayClassification, ArrayScratch, ArrayTable, Fault, classify_array, classify_array_window,
+    ArrayClassification, ArrayScratch, ArrayTable, ArrayWindow, Fault, classify_array_window,
 };
-use classifier_core::config::{MAX_FEATURES, WINDOW_LEN};
+use classifier_core::config::{ARRAY_BLOCKS, MAX_FEATURES};
 use pipeline::array::{FAULT_DEAD, FAULT_NONE, FAULT_SATURATED, FAULT_STUCK};
 use pipeline::{
     ArrayBatch, ArrayEstimate, ArrayLayout, ClassificationResult, Interval, NO_LABEL, Receiver,
@@ -47,7 +47,8 @@ pub(super) struct ArrayPath {
     verdicts: HashMap<u64, Accepted>,
     assembler: ArrayAssembler,
     scratch: Box<ArrayScratch>,
-    windows: Vec<[f32; WINDOW_LEN]>,
+    /// The lead channel's blocks, for the quiet test.
+    lead_blocks: Box<[f32; ARRAY_BLOCKS]>,
     /// Frames dropped: refused streams, or no layout announced for them.
     pub(super) dropped_frames: u64,
     pub(super) refused_streams: u64,
@@ -95,7 +96,6 @@ impl ArrayPath {
         hop: Option<u64>,
     ) -> anyhow::Result<Self> {
         let (table, origin) = load(library)?;
-        let channels = table.header().channels.len();
         Ok(Self {
             layouts: Receiver::open(node, names)?,
             estimates: Sender::open(node, names)?,
@@ -105,17 +105,26 @@ impl ArrayPath {
             verdicts: HashMap::new(),
             assembler: ArrayAssembler::new(hop),
             scratch: Box::new(ArrayScratch::new()),
-            windows: vec![[0.0; WINDOW_LEN]; channels],
+            lead_blocks: Box::new([0.0; ARRAY_BLOCKS]),
             dropped_frames: 0,
             refused_streams: 0,
             windows_published: 0,
         })
     }
 
-    /// For the start line.
-    pub(super) fn describe(&self) -> String {
+    /// For the start line; says the array hop when it is not `asked` (`--hop`).
+    pub(super) fn describe(&self, asked: Option<u64>) -> String {
+        let hop = self.assembler.hop();
+        let rounded = match asked {
+            Some(h) if h != hop => format!(
+                ", array windows every {hop} frames (--hop {h} rounded up to a multiple of the \
+                 decimation {})",
+                classifier_core::config::ARRAY_DECIMATION
+            ),
+            _ => String::new(),
+        };
         format!(
-            "array library {}, {} entries, {} channels",
+            "array library {}, {} entries, {} channels{rounded}",
             self.origin,
             self.table.len(),
             self.table.header().channels.len()
@@ -244,7 +253,7 @@ impl ArrayPath {
             assembler,
             table,
             scratch,
-            windows,
+            lead_blocks,
             estimates,
             windows_published,
             ..
@@ -253,7 +262,7 @@ impl ArrayPath {
             let mut path = WindowJob {
                 table,
                 scratch,
-                windows,
+                lead_blocks,
                 estimates,
                 order: &order,
             };
@@ -270,7 +279,7 @@ impl ArrayPath {
 struct WindowJob<'a> {
     table: &'a ArrayTable<'static>,
     scratch: &'a mut ArrayScratch,
-    windows: &'a mut [[f32; WINDOW_LEN]],
+    lead_blocks: &'a mut [f32; ARRAY_BLOCKS],
     estimates: &'a mut Sender<ArrayEstimate>,
     order: &'a [usize],
 }
@@ -282,24 +291,17 @@ impl WindowJob<'_> {
         fill_common(due, &mut result);
         let mut estimate = ArrayEstimate::empty();
         fill_truth(due, &mut estimate);
-        // The firmware's path: the window decimated on ingest. An odd hop's window is not
-        // its blocks; the host form classifies those frames with the same arithmetic.
-        let classified = match (due.decimated, &due.frames) {
-            (Some(window), _) => {
-                result.window_ready_ns = pipeline::monotonic_ns();
-                Some(classify_array_window(self.table, window, self.scratch))
-            }
-            (None, Some(frames)) => {
-                frames.copy_into(self.order, self.windows);
-                result.window_ready_ns = pipeline::monotonic_ns();
-                Some(classify_array(self.table, self.windows, self.scratch))
-            }
-            (None, None) => None,
-        };
-        if let Some(classified) = classified {
+        // The firmware's path: the window decimated on ingest.
+        let mut quiet = None;
+        if let Some(window) = due.decimated {
+            result.window_ready_ns = pipeline::monotonic_ns();
+            let classified = classify_array_window(self.table, window, self.scratch);
             result.classified_ns = pipeline::monotonic_ns();
             match classified {
-                Ok(c) => fill_answer(&c, self.order, &mut result, &mut estimate),
+                Ok(c) => {
+                    fill_answer(&c, self.order, &mut result, &mut estimate);
+                    quiet = Some(self.lead_is_quiet(window, c.features.lead));
+                }
                 Err(_) => result.status |= status::CLASSIFY_FAILED,
             }
         }
@@ -317,7 +319,14 @@ impl WindowJob<'_> {
         if let Err(e) = self.estimates.send_unnotified(&estimate) {
             out.failure.get_or_insert(e.into());
         }
-        out.send_result(result, due.first_seq);
+        out.send_result(result, due.first_seq, quiet);
+    }
+
+    /// The quiet test on the lead channel's block averages: the channel where the wake was
+    /// loudest over the window is the last to fall to the noise.
+    fn lead_is_quiet(&mut self, window: &ArrayWindow, lead: usize) -> bool {
+        let _ = window.channel(lead, self.lead_blocks);
+        crate::quiet::is_quiet_blocks(self.lead_blocks)
     }
 }
 
@@ -391,16 +400,19 @@ fn fill_answer(
 }
 
 impl ResultPublisher {
-    /// Publishes a result built by the array path, then its track state; counts and logs it as
-    /// [`ResultPublisher::publish`] does.
-    fn send_result(&mut self, mut result: ClassificationResult, first_seq: u64) {
+    /// Publishes a result built by the array path, then its track state (`quiet`: the quiet
+    /// test of its lead channel); counts and logs it as [`ResultPublisher::publish`] does.
+    fn send_result(
+        &mut self,
+        mut result: ClassificationResult,
+        first_seq: u64,
+        quiet: Option<bool>,
+    ) {
         result.result_sent_ns = pipeline::monotonic_ns();
         if let Err(e) = self.results.send(&result) {
             self.failure.get_or_insert(e.into());
         }
-        // No quiet test: it reads full-rate samples, and an array window keeps only decimated
-        // ones (the tracker then follows the answers alone).
-        if let Err(e) = self.track.follow(&result, None, self.node_id, self.quiet) {
+        if let Err(e) = self.track.follow(&result, quiet, self.node_id, self.quiet) {
             self.failure.get_or_insert(e.into());
         }
         self.count(result.status);
