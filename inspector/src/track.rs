@@ -13,7 +13,11 @@
 //!   one window after its start on, whose regime is the truth (unknown for no wake);
 //! - false changes: change events other than the first detection of a true change, per 1000
 //!   windows of steady stretches;
-//! - the delay to `unknown` when a wake ends.
+//! - the delay to `unknown` when a wake ends;
+//! - the event delay of a true change: to the end of the first window whose state changes at
+//!   all (to any regime, right or not) or the detection, whichever is sooner: when the tracker
+//!   first said that something changed;
+//! - both delays again for the changes between two wakes alone (not from or to no wake).
 //!
 //! The default scenario is `scenarios/field-random.toml` (random field-envelope wakes of three
 //! windows and no-wake gaps), seeds 9001 to 9010 (the tracker's numbers were chosen on seeds
@@ -65,6 +69,12 @@ const N: f64 = WINDOW_LEN as f64;
 pub struct Score {
     /// Delays of the true changes, windows (`f64::INFINITY`: missed).
     pub delays: Vec<f64>,
+    /// Delays of the true changes to the first change event of any regime (or the detection,
+    /// when sooner), windows: when the tracker first said that the wake changed.
+    pub event_delays: Vec<f64>,
+    /// The same two of the changes from one wake to another.
+    pub wake_delays: Vec<f64>,
+    pub wake_event_delays: Vec<f64>,
     /// Delays of the changes to no wake, windows.
     pub unknown_delays: Vec<f64>,
     /// Steady windows and those right.
@@ -114,7 +124,7 @@ pub fn score(states: &[TrackState]) -> Score {
         windows: states.len() as u64,
         ..Score::default()
     };
-    for t in truth.iter().skip(1) {
+    for (t, before) in truth.iter().skip(1).zip(&truth) {
         let inside = || {
             states
                 .iter()
@@ -131,6 +141,16 @@ pub fn score(states: &[TrackState]) -> Score {
             .or(already.then_some(0.0));
         let delay = delay.unwrap_or(f64::INFINITY);
         score.delays.push(delay);
+        let event = inside()
+            .find(|s| s.changed == 1)
+            .map_or(f64::INFINITY, |s| {
+                (s.window_last_seq + 1 - t.start) as f64 / N
+            });
+        score.event_delays.push(event.min(delay));
+        if t.label != NO_LABEL && before.label != NO_LABEL {
+            score.wake_delays.push(delay);
+            score.wake_event_delays.push(event.min(delay));
+        }
         if t.label == NO_LABEL {
             score.unknown_delays.push(delay);
         }
@@ -172,6 +192,9 @@ pub fn score(states: &[TrackState]) -> Score {
 impl Score {
     fn add(&mut self, other: Score) {
         self.delays.extend(other.delays);
+        self.event_delays.extend(other.event_delays);
+        self.wake_delays.extend(other.wake_delays);
+        self.wake_event_delays.extend(other.wake_event_delays);
         self.unknown_delays.extend(other.unknown_delays);
         self.steady += other.steady;
         self.steady_right += other.steady_right;
@@ -209,6 +232,13 @@ pub fn report(score: &Score, hop: u64, streams: u64) -> serde_json::Value {
         "missed_changes": missed,
         "delay_median_windows": finite_or_null(quantile(&score.delays, 0.5)),
         "delay_p95_windows": finite_or_null(quantile(&score.delays, 0.95)),
+        "event_delay_median_windows": finite_or_null(quantile(&score.event_delays, 0.5)),
+        "event_delay_p95_windows": finite_or_null(quantile(&score.event_delays, 0.95)),
+        "between_wakes_changes": score.wake_delays.len(),
+        "between_wakes_delay_median_windows": finite_or_null(quantile(&score.wake_delays, 0.5)),
+        "between_wakes_delay_p95_windows": finite_or_null(quantile(&score.wake_delays, 0.95)),
+        "between_wakes_event_delay_median_windows": finite_or_null(quantile(&score.wake_event_delays, 0.5)),
+        "between_wakes_event_delay_p95_windows": finite_or_null(quantile(&score.wake_event_delays, 0.95)),
         "to_unknown_changes": score.unknown_delays.len(),
         "to_unknown_delay_median_windows": finite_or_null(quantile(&score.unknown_delays, 0.5)),
         "to_unknown_delay_max_windows": finite_or_null(quantile(&score.unknown_delays, 1.0)),
@@ -440,6 +470,28 @@ mod tests {
         // segment from its start), 16 states a window: vK last_seq W-1..=4W-1: 49 states; O1
         // 6W-1..=8W-1: 33; no wake 10W-1: 1.
         assert_eq!(s.steady, 49 + 33 + 1);
+    }
+
+    #[test]
+    fn a_change_first_to_a_wrong_regime_has_an_earlier_event_than_detection() {
+        // vK, O1 from 4 windows, no wake from 8: the tracker says E1 a quarter window after the
+        // change to O1 and O1 three quarters after; it follows the end half a window late.
+        let truth = [(0, 0u8), (4 * W, 3u8), (8 * W, NO_LABEL)];
+        let regime = |last: u64| match last + 1 {
+            e if e < 4 * W + W / 4 => 0,
+            e if e < 4 * W + 3 * W / 4 => 2,
+            e if e < 8 * W + W / 2 => 3,
+            _ => NO_LABEL,
+        };
+        let s = score(&states(&truth, 10 * W, 256, regime));
+        assert_eq!(s.delays, [0.75, 0.5]);
+        assert_eq!(s.event_delays, [0.25, 0.5]);
+        assert_eq!(
+            (s.wake_delays, s.wake_event_delays),
+            (vec![0.75], vec![0.25])
+        );
+        // The E1 state is a false change, outside the steady stretch.
+        assert_eq!((s.false_changes, s.steady_false_changes), (1, 0));
     }
 
     #[test]
