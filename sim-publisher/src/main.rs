@@ -6,6 +6,7 @@
 use clap::{Parser, Subcommand};
 
 mod cli;
+mod pacer;
 mod publish;
 mod publish_array;
 mod replay;
