@@ -5,7 +5,7 @@
 use classifier_core::array::{ArrayHeader, ArrayTable, decide, encode_array};
 use sim_physics::array::ChannelList;
 use sim_physics::signal::SensorConfig;
-use sim_study::array::build::entries;
+use sim_study::array::build::{ArrayLibraryConfig, entries, standardize};
 use sim_study::array::wakes::{features, library_channels, simulate};
 use sim_study::progress::Progress;
 
@@ -47,6 +47,42 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     );
     let dim = classifier_core::array::array_dim(channels.len());
     let n = targets.len();
+    let shipped = ArrayLibraryConfig::default();
+    let mut header = ArrayHeader::new(channels.clone(), shipped.k);
+    standardize(&mut header, &feats, &shipped.weights);
+    for k in [7u8, 9, 11, 13, 15] {
+        header.k = k;
+        header.min_votes = 1;
+        let table_bytes = encode_array(&header, &feats, &targets)?;
+        let table = ArrayTable::decode(&table_bytes)?;
+        let decided: Vec<_> = vf
+            .iter()
+            .filter_map(|(f, w)| {
+                f.as_ref()
+                    .ok()
+                    .map(|f| (decide(&table, *f), w.target.label))
+            })
+            .collect();
+        let right = decided.iter().filter(|(r, l)| r.voted == *l).count();
+        // The most answers at >= 98% right over the vote thresholds alone (no distance).
+        let answered = (k.div_ceil(2)..=k)
+            .filter_map(|v| {
+                let (a, r) = decided
+                    .iter()
+                    .filter(|(d, _)| d.votes >= v)
+                    .fold((0usize, 0usize), |(a, r), (d, l)| {
+                        (a + 1, r + usize::from(d.voted == *l))
+                    });
+                (a > 0 && r as f64 >= 0.98 * a as f64).then_some(a)
+            })
+            .max()
+            .unwrap_or(0);
+        println!(
+            "shipped weights, k {k}: right {:.1}%, answered at 98% by votes {:.1}%",
+            100.0 * right as f64 / vf.len() as f64,
+            100.0 * answered as f64 / vf.len() as f64
+        );
+    }
     for weights in [
         [1.0f32, 1.0, 1.0],
         [2.0, 1.0, 1.0],

@@ -1,5 +1,5 @@
 //! The array library: entries are the array envelope's draws as drawn (their features and
-//! truth), standardized per feature with a weight per feature group; then the `unknown`
+//! truth), standardized per feature with a weight per feature kind; then k, the `unknown`
 //! rule (fewest votes, largest nearest distance) and the interval widths are calibrated on
 //! validation wakes, so the test wakes of [`super::evaluate`] judge choices made elsewhere.
 
@@ -16,6 +16,17 @@ use sim_physics::signal::SensorConfig;
 use super::wakes::{ArrayStudyError, ArrayWake, features, library_channels, simulate};
 use crate::progress::Progress;
 
+/// The distance weights chosen on validation wakes by coordinate descent from 3 : 0.5 : 0.25
+/// (field features : levels : lags), `studies/array_select.rs`: the kNN's right rate before
+/// `unknown` on 1000 validation wakes is 80.3% with these, 77.9% with the former groups.
+pub const SELECTED_WEIGHTS: FeatureWeights = {
+    let mut w = FeatureWeights::groups(3.0, 0.5, 0.25);
+    w.field[9] = 0.25;
+    w.level[0][1] = 0.25;
+    w.lag[2] = 0.1;
+    w
+};
+
 /// What to build.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct ArrayLibraryConfig {
@@ -27,10 +38,13 @@ pub struct ArrayLibraryConfig {
     pub seed: u64,
     /// Seed of the validation draws.
     pub validation_seed: u64,
-    /// Neighbours.
+    /// Neighbours (of a library with no `unknown` rule: the sensor study's).
     pub k: u8,
-    /// Distance weights of the regime (field), amplitude and phase feature groups.
-    pub weights: [f32; 3],
+    /// The k the builder tries: it keeps the one whose calibrated `unknown` rule answers the
+    /// most validation wakes.
+    pub k_candidates: &'static [u8],
+    /// Distance weights per feature kind.
+    pub weights: FeatureWeights,
     /// Accuracy of answered validation wakes the `unknown` rule must reach.
     pub answered_accuracy: f64,
     /// Coverage the intervals are widened to on validation wakes.
@@ -45,9 +59,8 @@ impl Default for ArrayLibraryConfig {
             seed: super::seeds::LIBRARY,
             validation_seed: super::seeds::VALIDATION,
             k: 11,
-            // Chosen on validation wakes (studies/array_probe.rs): the kNN's accuracy
-            // before `unknown` is 75.4% with these, 72.4% with [3, 1, 0.5].
-            weights: [3.0, 0.5, 0.25],
+            k_candidates: &[11, 13, 15],
+            weights: SELECTED_WEIGHTS,
             answered_accuracy: 0.98,
             coverage: 0.90,
         }
@@ -80,12 +93,11 @@ pub fn build_array_library(
     let wakes = simulate(config, list, cfg.per_regime, cfg.seed, progress)?;
     let (feats, targets) = entries(&channels, &wakes);
     let mut header = ArrayHeader::new(channels.clone(), cfg.k.clamp(1, K_MAX as u8));
-    standardize(&mut header, &feats, cfg.weights);
+    standardize(&mut header, &feats, &cfg.weights);
     let models = fit_models(&header, &feats, &targets);
     let library = |h: &ArrayHeader| {
         encode_array(h, &feats, &targets).map_err(|e| ArrayStudyError::Channels(library_error(e)))
     };
-    let draft = library(&header)?;
     let validation = simulate(
         config,
         list,
@@ -98,9 +110,28 @@ pub fn build_array_library(
         .zip(&validation)
         .filter_map(|(f, w)| f.ok().map(|f| (f, w.target)))
         .collect();
+    let mut best: Option<(usize, ArrayHeader)> = None;
+    for &k in cfg.k_candidates.iter().chain([cfg.k].iter()) {
+        let mut trial = header.clone();
+        trial.k = k.clamp(1, K_MAX as u8);
+        trial.min_votes = trial.min_votes.min(trial.k);
+        let draft = library(&trial)?;
+        let table =
+            ArrayTable::decode(&draft).map_err(|e| ArrayStudyError::Channels(library_error(e)))?;
+        calibrate(&mut trial, &table, &vfeats, cfg);
+        let (answered, right) = score_rule(&trial, &table, &vfeats);
+        let ok = crate::statistics::ratio(right, answered) >= cfg.answered_accuracy;
+        let score = if ok { answered } else { 0 };
+        if best.as_ref().is_none_or(|(b, _)| score > *b) {
+            best = Some((score, trial));
+        }
+    }
+    if let Some((_, chosen)) = best {
+        header = chosen;
+    }
+    let draft = library(&header)?;
     let table =
         ArrayTable::decode(&draft).map_err(|e| ArrayStudyError::Channels(library_error(e)))?;
-    calibrate(&mut header, &table, &vfeats, cfg);
     choose_models(&mut header, &table, &vfeats, models, cfg.coverage);
     let table =
         ArrayTable::decode(&draft).map_err(|e| ArrayStudyError::Channels(library_error(e)))?;
@@ -141,27 +172,109 @@ pub fn entries(
     (feats, targets)
 }
 
-/// Centre = mean, scale = group weight / std per feature (the lead's field features, the
-/// per-channel amplitudes, the phase lags); the sensor study standardizes its subsets with it.
-pub fn standardize(header: &mut ArrayHeader, feats: &[f32], weights: [f32; 3]) {
+/// What kind of feature an array feature is: the distance weights are one per kind.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum FeatureKind {
+    /// The lead's field feature of this index.
+    Field(usize),
+    /// `ln` of a harmonic's level (0 the fundamental, 1 the second) on a slot of the lower
+    /// flank (`near`: in the mirror frame, the wake's own flank) or not.
+    Level { harmonic: usize, near: bool },
+    /// The phase lag of a consecutive slot pair: both on the lower flank (0), across the
+    /// flanks (1), both on the upper flank (2).
+    Lag(usize),
+}
+
+/// The distance weight of each [`FeatureKind`].
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct FeatureWeights {
+    /// Per field feature.
+    pub field: [f32; FIELD_DIM],
+    /// `[harmonic][near as usize]`: far, then near.
+    pub level: [[f32; 2]; 2],
+    /// Lower-flank, across-flank and upper-flank lags.
+    pub lag: [f32; 3],
+}
+
+impl FeatureWeights {
+    /// One weight for every field feature, level and lag.
+    pub const fn groups(field: f32, level: f32, lag: f32) -> Self {
+        FeatureWeights {
+            field: [field; FIELD_DIM],
+            level: [[level; 2]; 2],
+            lag: [lag; 3],
+        }
+    }
+
+    /// The weight of `kind`.
+    pub fn of(&self, kind: FeatureKind) -> f32 {
+        let w = match kind {
+            FeatureKind::Field(j) => self.field.get(j),
+            FeatureKind::Level { harmonic, near } => self
+                .level
+                .get(harmonic)
+                .and_then(|l| l.get(usize::from(near))),
+            FeatureKind::Lag(k) => self.lag.get(k),
+        };
+        w.copied().unwrap_or(1.0)
+    }
+
+    /// The weight of `kind`, mutable (for a search over weights).
+    pub fn get_mut(&mut self, kind: FeatureKind) -> Option<&mut f32> {
+        match kind {
+            FeatureKind::Field(j) => self.field.get_mut(j),
+            FeatureKind::Level { harmonic, near } => self
+                .level
+                .get_mut(harmonic)
+                .and_then(|l| l.get_mut(usize::from(near))),
+            FeatureKind::Lag(k) => self.lag.get_mut(k),
+        }
+    }
+}
+
+/// The kind of feature `j` for `channels` (layout of conventions §11: field features, the
+/// fundamental's levels, the second harmonic's, the lags).
+pub fn feature_kind(j: usize, channels: &[ArrayChannel]) -> FeatureKind {
+    let c = channels.len();
+    let lower = |slot: usize| {
+        channels
+            .get(slot)
+            .and_then(ArrayChannel::flank)
+            .is_none_or(|(side, _)| side == WakeSide::Below)
+    };
+    if j < FIELD_DIM {
+        FeatureKind::Field(j)
+    } else if j < FIELD_DIM + 2 * c {
+        let j = j - FIELD_DIM;
+        FeatureKind::Level {
+            harmonic: j / c.max(1),
+            near: lower(j % c.max(1)),
+        }
+    } else {
+        let pair = (j - FIELD_DIM - 2 * c) / 2;
+        FeatureKind::Lag(match (lower(pair), lower(pair + 1)) {
+            (true, true) => 0,
+            (false, false) => 2,
+            _ => 1,
+        })
+    }
+}
+
+/// Centre = mean, scale = the kind's weight / std per feature ([`feature_kind`]); the sensor
+/// study standardizes its subsets with it.
+pub fn standardize(header: &mut ArrayHeader, feats: &[f32], weights: &FeatureWeights) {
     let dim = header.dim();
-    let c = header.channels.len();
     let n = (feats.len() / dim.max(1)).max(1);
     for j in 0..dim {
         let col = feats.chunks_exact(dim).map(|r| r[j] as f64);
         let mean = col.clone().sum::<f64>() / n as f64;
         let var = col.map(|x| (x - mean) * (x - mean)).sum::<f64>() / n as f64;
         let std = var.sqrt();
-        let w = if j < FIELD_DIM {
-            weights[0]
-        } else if j < FIELD_DIM + 2 * c {
-            weights[1]
-        } else {
-            weights[2]
-        };
+        let w = weights.of(feature_kind(j, &header.channels));
         header.center[j] = mean as f32;
+        // A weight of 0 leaves a feature out of the distance (the header wants scales > 0).
         header.scale[j] = if std > 1e-12 && std.is_finite() {
-            (w as f64 / std) as f32
+            (f64::from(w).max(1e-9) / std) as f32
         } else {
             1.0
         };

@@ -116,7 +116,7 @@ pub fn library(
         }
     }
     let mut header = ArrayHeader::new(channels, cfg.k.clamp(1, K_MAX as u8));
-    standardize(&mut header, &rows, cfg.weights);
+    standardize(&mut header, &rows, &cfg.weights);
     encode_array(&header, &rows, &targets)
         .map_err(|e| ArrayStudyError::Channels(format!("array library not encodable: {e}")))
 }
