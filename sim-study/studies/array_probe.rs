@@ -70,6 +70,8 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
                 } else {
                     weights[2]
                 };
+                // The centre moves no f32 distance, but the i8 codes are about it.
+                header.center[j] = mean as f32;
                 header.scale[j] = if sd > 1e-12 {
                     ((w as f64).max(1e-6) / sd) as f32
                 } else {

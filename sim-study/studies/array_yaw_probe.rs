@@ -102,6 +102,8 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         } else {
             0.25
         };
+        // The i8 codes are about the centre.
+        header.center[j] = mean as f32;
         header.scale[j] = if sd > 1e-12 { (w / sd) as f32 } else { 1.0 };
     }
     let table_bytes = encode_array(&header, &feats, &targets)?;

@@ -156,6 +156,10 @@ pub struct ArrayHeader {
     pub center: heapless::Vec<f32, ARRAY_MAX_FEATURES>,
     /// Per-feature distance weight (1/std times the feature group's weight).
     pub scale: heapless::Vec<f32, ARRAY_MAX_FEATURES>,
+    /// The step of the stored i8 codes in standardized units: entry value
+    /// `x_j = center_j + e_j * code_step / scale_j`, so that a code difference weighs the same
+    /// in the distance whatever the feature, and distances are integer sums of squares.
+    pub code_step: f32,
     /// Neighbours consulted.
     pub k: u8,
     /// Fewest votes of the winning label for an answer; fewer: `unknown`.
@@ -191,6 +195,7 @@ impl ArrayHeader {
             channels,
             center,
             scale,
+            code_step: 1.0,
             k,
             min_votes: 1,
             reject_distance: f32::INFINITY,
@@ -200,9 +205,11 @@ impl ArrayHeader {
         }
     }
 
-    /// Feature-vector length.
+    /// Feature-vector length: the header's own count (its centres), which
+    /// [`ArrayTable::decode`](super::ArrayTable::decode) checks against this build's
+    /// [`array_dim`] of the channels.
     pub fn dim(&self) -> usize {
-        array_dim(self.channels.len())
+        self.center.len()
     }
 
     /// Whether this header can be used by this build.
@@ -220,6 +227,11 @@ impl ArrayHeader {
             });
         }
         let dim = self.dim();
+        if dim != array_dim(self.channels.len()) {
+            return Err(LibraryError::Inconsistent(
+                "array feature count differs from this build's for its channels",
+            ));
+        }
         let channels_ok = !self.channels.is_empty()
             && self
                 .channels
@@ -228,7 +240,9 @@ impl ArrayHeader {
         let scaling_ok = self.center.len() == dim
             && self.scale.len() == dim
             && self.center.iter().all(|c| c.is_finite())
-            && self.scale.iter().all(|s| s.is_finite() && *s > 0.0);
+            && self.scale.iter().all(|s| s.is_finite() && *s > 0.0)
+            && self.code_step.is_finite()
+            && self.code_step > 0.0;
         let rules_ok = self.decimation as usize == ARRAY_DECIMATION
             && (1..=K_MAX).contains(&(self.k as usize))
             && (1..=self.k).contains(&self.min_votes)

@@ -1,9 +1,15 @@
 //! The array library file: the single-sensor frame (magic, version, length, CRC-32; see
 //! [`crate::library`]) with format version [`ARRAY_FORMAT_VERSION`] around
 //! `postcard(ArrayPayload { header: ArrayHeader, entries: u32,
-//!                          features: bytes (entry-major f32 LE, dim per entry),
+//!                          codes: bytes (entry-major i8, `header.dim()` per entry),
 //!                          targets: bytes (TARGET_BYTES per entry) })`.
 //! Decoding validates everything once and borrows the bytes (read in place from flash).
+//!
+//! The rows are i8 codes of the standardized features, `e_j = round((x_j - center_j) scale_j
+//! / code_step)`, one step for every feature: a quarter of the f32 rows' flash, and the kNN's
+//! distances are integer sums of squares (see [`super::knn`]). The step is chosen at encoding
+//! so that at most [`SATURATED_FRACTION`] of the stored values saturate at +-127 (a few far
+//! outliers would otherwise coarsen every feature's step).
 
 use serde::Deserialize;
 #[cfg(any(test, feature = "std"))]
@@ -13,15 +19,19 @@ use super::header::{ArrayHeader, ArrayTarget, TARGET_BYTES};
 use crate::library::{LibraryError, checked_frame_of};
 
 /// The format version of array libraries (single-sensor libraries are
-/// [`crate::library::FORMAT_VERSION`]).
-pub const ARRAY_FORMAT_VERSION: u8 = 7;
+/// [`crate::library::FORMAT_VERSION`]; 8: i8 rows and the feature count in the header, where 7
+/// stored f32 rows).
+pub const ARRAY_FORMAT_VERSION: u8 = 8;
+
+/// Largest fraction of the stored values whose code saturates at +-127.
+pub const SATURATED_FRACTION: f64 = 1e-4;
 
 #[derive(Deserialize)]
 struct PayloadRef<'a> {
     header: ArrayHeader,
     entries: u32,
     #[serde(borrow)]
-    features: &'a [u8],
+    codes: &'a [u8],
     #[serde(borrow)]
     targets: &'a [u8],
 }
@@ -31,7 +41,7 @@ struct PayloadRef<'a> {
 pub struct ArrayTable<'a> {
     header: ArrayHeader,
     len: usize,
-    features: &'a [u8],
+    codes: &'a [u8],
     targets: &'a [u8],
 }
 
@@ -47,7 +57,7 @@ impl<'a> ArrayTable<'a> {
         if len == 0 {
             return Err(LibraryError::Inconsistent("array library has no entries"));
         }
-        if len.checked_mul(dim * 4) != Some(p.features.len()) {
+        if len.checked_mul(dim) != Some(p.codes.len()) {
             return Err(LibraryError::Inconsistent(
                 "feature array length differs from entries x dim",
             ));
@@ -56,13 +66,6 @@ impl<'a> ArrayTable<'a> {
             return Err(LibraryError::Inconsistent(
                 "target array length differs from entries",
             ));
-        }
-        if let Some(index) = p
-            .features
-            .chunks_exact(4)
-            .position(|b| !f32::from_le_bytes([b[0], b[1], b[2], b[3]]).is_finite())
-        {
-            return Err(LibraryError::NonFiniteFeature { index });
         }
         if let Some(index) = p
             .targets
@@ -77,7 +80,7 @@ impl<'a> ArrayTable<'a> {
         Ok(ArrayTable {
             header: p.header,
             len,
-            features: p.features,
+            codes: p.codes,
             targets: p.targets,
         })
     }
@@ -97,18 +100,19 @@ impl<'a> ArrayTable<'a> {
         self.len == 0
     }
 
-    /// The stored features of entry `i`, as little-endian bytes (`4 * dim`).
-    pub(super) fn row_bytes(&self, i: usize) -> &'a [u8] {
-        let n = self.header.dim() * 4;
-        self.features.get(i * n..(i + 1) * n).unwrap_or(&[])
+    /// The stored codes of entry `i` (`dim` bytes, each an i8).
+    pub(super) fn row_codes(&self, i: usize) -> &'a [u8] {
+        let n = self.header.dim();
+        self.codes.get(i * n..(i + 1) * n).unwrap_or(&[])
     }
 
-    /// Feature `j` of entry `i` (0 outside the table).
+    /// Feature `j` of entry `i` as stored, `center_j + e_ij code_step / scale_j` (0 outside
+    /// the table).
     pub fn feature(&self, i: usize, j: usize) -> f32 {
-        let row = self.row_bytes(i);
-        match row.get(4 * j..4 * j + 4) {
-            Some(b) => f32::from_le_bytes([b[0], b[1], b[2], b[3]]),
-            None => 0.0,
+        let h = &self.header;
+        match (self.row_codes(i).get(j), h.center.get(j), h.scale.get(j)) {
+            (Some(&e), Some(&c), Some(&s)) => c + f32::from(e as i8) * (h.code_step / s),
+            _ => 0.0,
         }
     }
 
@@ -125,7 +129,7 @@ impl<'a> ArrayTable<'a> {
 struct PayloadOut<'a> {
     header: &'a ArrayHeader,
     entries: u32,
-    features: serde_bytes_like::Bytes<'a>,
+    codes: serde_bytes_like::Bytes<'a>,
     targets: serde_bytes_like::Bytes<'a>,
 }
 
@@ -148,25 +152,72 @@ mod serde_bytes_like {
     }
 }
 
+/// The code step of `features` (entry-major, `header.dim()` per entry) standardized by
+/// `header`: the [`SATURATED_FRACTION`] upper quantile of `|x_j - center_j| scale_j` over
+/// every stored value, over 127 (1 for an empty or constant table).
+#[cfg(any(test, feature = "std"))]
+pub fn code_step(header: &ArrayHeader, features: &[f32]) -> f32 {
+    let dim = header.dim().max(1);
+    let mut z: Vec<f32> = features
+        .chunks_exact(dim)
+        .flat_map(|row| {
+            row.iter()
+                .zip(header.center.iter().zip(&header.scale))
+                .map(|(&x, (&c, &s))| ((x - c) * s).abs())
+        })
+        .collect();
+    z.sort_by(f32::total_cmp);
+    let at = ((z.len().saturating_sub(1)) as f64 * (1.0 - SATURATED_FRACTION)).ceil() as usize;
+    let step = z.get(at).copied().unwrap_or(0.0) / 127.0;
+    if step.is_finite() && step > 0.0 {
+        step
+    } else {
+        1.0
+    }
+}
+
 /// Encodes an array library: `features` entry-major (`header.dim()` per entry), one target
-/// per entry. The result is checked by decoding it, so what is written is what is read.
+/// per entry, as i8 codes with the step [`code_step`] chooses (`header.code_step` is not
+/// read: the file's is). The result is checked by decoding it, so what is written is what
+/// is read.
 #[cfg(any(test, feature = "std"))]
 pub fn encode_array(
     header: &ArrayHeader,
     features: &[f32],
     targets: &[ArrayTarget],
 ) -> Result<Vec<u8>, LibraryError> {
-    let feature_bytes: Vec<u8> = features.iter().flat_map(|x| x.to_le_bytes()).collect();
+    if let Some(index) = features.iter().position(|x| !x.is_finite()) {
+        return Err(LibraryError::NonFiniteFeature { index });
+    }
+    let mut header = header.clone();
+    header.code_step = code_step(&header, features);
+    let dim = header.dim().max(1);
+    let codes: Vec<u8> = features
+        .chunks_exact(dim)
+        .flat_map(|row| {
+            row.iter()
+                .zip(header.center.iter().zip(&header.scale))
+                .map(|(&x, (&c, &s))| {
+                    crate::library::quantize((x - c) * s, 0.0, header.code_step) as u8
+                })
+                .collect::<Vec<u8>>()
+        })
+        .collect();
+    if codes.len() != features.len() {
+        return Err(LibraryError::Inconsistent(
+            "feature array length differs from entries x dim",
+        ));
+    }
     let target_bytes: Vec<u8> = targets.iter().flat_map(|t| t.to_bytes()).collect();
     let payload = PayloadOut {
-        header,
+        header: &header,
         entries: u32::try_from(targets.len())
             .map_err(|_| LibraryError::Inconsistent("too many entries"))?,
-        features: serde_bytes_like::Bytes(&feature_bytes),
+        codes: serde_bytes_like::Bytes(&codes),
         targets: serde_bytes_like::Bytes(&target_bytes),
     };
     // Header (< 2 KiB: 10 names, 5 x 49 floats), 4 varints and the two byte arrays.
-    let mut buf = vec![0u8; feature_bytes.len() + target_bytes.len() + 4096];
+    let mut buf = vec![0u8; codes.len() + target_bytes.len() + 4096];
     let body = postcard::to_slice(&payload, &mut buf).map_err(|_| LibraryError::Malformed)?;
     let len = u32::try_from(body.len()).map_err(|_| LibraryError::Malformed)?;
     let mut out = Vec::with_capacity(body.len() + 13);

@@ -75,10 +75,14 @@ fn a_library_window_finds_itself_even_with_a_dead_channel() {
     let table = ArrayTable::decode(&bytes).unwrap();
     assert_eq!(table.len(), 4);
     let mut scratch = ArrayScratch::new();
+    // Its own entry is as far as the codes' rounding: half a step per feature, and the
+    // query's 32nd.
+    let dim = table.header().dim() as f32;
+    let rounding = dim.sqrt() * (0.5 + 1.0 / 32.0) * table.header().code_step;
     for (i, w) in all.iter().enumerate() {
         let r = classify_array(&table, w, &mut scratch).unwrap();
         assert_eq!(r.label, Some(WakeLabel::ALL[i]));
-        assert_eq!(r.distance, 0.0);
+        assert!(r.distance <= rounding, "{} > {rounding}", r.distance);
         assert_eq!(r.h.value, 0.1 * (i + 1) as f32);
         let mut dead = w.clone();
         // A pressure channel: never the lead, so the rest of the features are unchanged.
@@ -90,7 +94,8 @@ fn a_library_window_finds_itself_even_with_a_dead_channel() {
             Some(WakeLabel::ALL[i]),
             "case {i} with channel 1 dead"
         );
-        assert_eq!(r.distance, 0.0, "the dead channel's features are left out");
+        // The dead channel's features are left out, the rest rescaled to the full dimension.
+        assert!(r.distance <= rounding, "{} > {rounding}", r.distance);
     }
 }
 
@@ -116,6 +121,29 @@ fn refuses_other_files_and_windows() {
         }
     );
     assert!(crate::library::Table::decode(&bytes).is_err());
+    // A library of the f32-row format (7) is refused by its version, in one line.
+    let mut old = bytes.clone();
+    old[4] = 7;
+    let err = ArrayTable::decode(&old).unwrap_err();
+    assert_eq!(
+        err,
+        LibraryError::UnsupportedVersion {
+            found: 7,
+            supported: ARRAY_FORMAT_VERSION
+        }
+    );
+    assert!(!err.to_string().contains('\n'), "{err}");
+    // The feature count is the header's, and must be this build's for the channels.
+    let mut header = ArrayHeader::new(channels(4), 1);
+    let _ = header.center.pop();
+    let _ = header.scale.pop();
+    let dim = header.dim();
+    assert_eq!(dim, array_dim(4) - 1);
+    let f = vec![0.5f32; dim];
+    assert!(matches!(
+        encode_array(&header, &f, &[target(WakeLabel::Vk, 0.2)]),
+        Err(LibraryError::Inconsistent(_))
+    ));
     let mut flipped = bytes.clone();
     flipped[40] ^= 1;
     assert!(matches!(
@@ -319,7 +347,9 @@ fn array_window_refuses_what_it_cannot_take() {
     );
 }
 
-/// Oracle: the masked kNN against a brute-force f64 scan of the same scaled distances.
+/// Oracle: the masked kNN against a brute-force f64 scan of the scaled distances to the
+/// stored entries. The query's own rounding (a 32nd of a step per feature) bounds how far
+/// each distance may be off, so the ranks agree wherever brute force's gaps exceed that.
 #[test]
 fn masked_knn_matches_brute_force() {
     use super::knn::{ArrayNeighbour, nearest_masked};
@@ -328,8 +358,9 @@ fn masked_knn_matches_brute_force() {
     let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(5);
     let mut header = ArrayHeader::new(channels(4), 7);
     let dim = header.dim();
-    for s in header.scale.iter_mut() {
+    for (s, c) in header.scale.iter_mut().zip(header.center.iter_mut()) {
         *s = rng.random_range(0.2..3.0);
+        *c = rng.random_range(-0.5..0.5);
     }
     let n = 300;
     let feats: Vec<f32> = (0..n * dim).map(|_| rng.random_range(-2.0..2.0)).collect();
@@ -338,6 +369,26 @@ fn masked_knn_matches_brute_force() {
         .collect();
     let bytes = encode_array(&header, &feats, &targets).unwrap();
     let table = ArrayTable::decode(&bytes).unwrap();
+    let step = table.header().code_step as f64;
+    let mut saturated = 0;
+    for i in 0..n {
+        for j in 0..dim {
+            // Stored within half a step (in standardized units) of the value, or saturated.
+            let s = header.scale[j] as f64;
+            let err = s * (table.feature(i, j) as f64 - feats[i * dim + j] as f64).abs();
+            if err > 0.5001 * step {
+                let z = s * (feats[i * dim + j] as f64 - header.center[j] as f64);
+                assert!(z.abs() > 127.0 * step, "entry {i} feature {j}: {err}");
+                saturated += 1;
+            }
+        }
+    }
+    assert!(
+        saturated as f64 <= 1e-4 * (n * dim) as f64 + 1.0,
+        "{saturated}"
+    );
+    let tol = (dim as f64).sqrt() * step / 32.0 * 1.001;
+    let mut ranks_checked = 0;
     for q in 0..40 {
         let mut query = ArrayFeatures {
             values: [0.0; crate::config::ARRAY_MAX_FEATURES],
@@ -366,7 +417,7 @@ fn masked_knn_matches_brute_force() {
                     .filter(|&j| query.valid[j])
                     .map(|j| {
                         let s = header.scale[j] as f64;
-                        let d = s * (query.values[j] as f64 - feats[i * dim + j] as f64);
+                        let d = s * (query.values[j] as f64 - table.feature(i, j) as f64);
                         d * d
                     })
                     .sum();
@@ -375,11 +426,23 @@ fn masked_knn_matches_brute_force() {
             .collect();
         brute.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
         assert_eq!(found, k);
-        for (got, want) in out[..k].iter().zip(&brute) {
-            assert_eq!(got.index, want.1, "query {q}");
-            assert!((got.distance as f64 - want.0).abs() < 1e-4 * want.0.max(1.0));
+        for (r, (got, want)) in out[..k].iter().zip(&brute).enumerate() {
+            assert!(
+                (got.distance as f64 - want.0).abs() <= tol,
+                "query {q} rank {r}: {} vs {}",
+                got.distance,
+                want.0
+            );
+            let isolated = (r == 0 || brute[r - 1].0 < want.0 - 2.0 * tol)
+                && brute[r + 1].0 > want.0 + 2.0 * tol;
+            if isolated {
+                assert_eq!(got.index, want.1, "query {q} rank {r}");
+                ranks_checked += 1;
+            }
         }
     }
+    // The index check is not vacuous: most ranks are that well separated.
+    assert!(ranks_checked > 100, "{ranks_checked}");
 }
 
 /// A wake above reads on a mirror-symmetric list as its mirror image below reads on the
