@@ -22,19 +22,19 @@ fn committed_array_library_on_test_wakes() {
     let s = summarize(&outcomes);
     eprintln!("{s:?}");
     assert_eq!(s.wakes, 200);
-    // Answered: measured 25.3% of 1000 (about 50 of 200 expected). Of the answered, right:
-    // measured 100% of 253. A Wilson upper bound below 90% here would mean the rule answers
+    // Answered: measured 31.1% of 1000 (about 62 of 200 expected). Of the answered, right:
+    // measured 98.4% of 311. A Wilson upper bound below 90% here would mean the rule answers
     // wrongly far more often than it did.
-    assert!(s.answered >= 30, "{s:?}");
+    assert!(s.answered >= 40, "{s:?}");
     assert!(wilson_interval(s.right, s.answered).hi >= 0.9, "{s:?}");
     // Side right on the answered: measured 100% (the lead channel's flank).
     assert!(s.side_right as f64 >= 0.97 * s.right as f64, "{s:?}");
-    // h: measured median 0.040 L.
-    assert!(s.h_error.0 <= 0.07, "{s:?}");
-    // Yaw (the library's linear estimate): measured median 0.98 degrees.
+    // h: measured median 0.028 L.
+    assert!(s.h_error.0 <= 0.05, "{s:?}");
+    // Yaw (the library's linear estimate): measured median 0.86 degrees.
     assert!(s.yaw_error <= 2.5, "{s:?}");
     // One channel dead (channel id mod 10 zeroed): every window still classified, answered
-    // and right about as often as intact (measured 26.1% vs 25.3% right of all).
+    // and right about as often as intact (measured 30.1% vs 30.6% right of all).
     assert_eq!(s.dead.0, 200);
     assert!(s.dead.1 + 10 >= s.right / 2, "{s:?}");
     // The baseline runs on the same wakes (measured 28.7% right of all).
