@@ -62,12 +62,14 @@ impl core::fmt::Display for ArrayWindowError {
 
 impl core::error::Error for ArrayWindowError {}
 
-/// A block being summed.
+/// A block being summed. All zero is the empty block (so an [`ArrayWindow::new`] is all zero
+/// bytes and a firmware's static of it lies in `.bss`, not in flash's `.data` image).
 #[derive(Clone, Copy, Debug, PartialEq)]
 struct Partial {
     sum: f32,
     first: f32,
-    flat: bool,
+    /// A sample differed (bitwise) from the block's first: the block is not flat.
+    varied: bool,
     stuck: bool,
 }
 
@@ -75,7 +77,7 @@ impl Partial {
     const EMPTY: Partial = Partial {
         sum: 0.0,
         first: 0.0,
-        flat: true,
+        varied: false,
         stuck: false,
     };
 
@@ -85,10 +87,10 @@ impl Partial {
             self.sum += x;
             // Bitwise equal: NaN never is, and -0 differs from +0 for a clipped rail only in
             // a way no sensor produces.
-            self.flat &= x.to_bits() == self.first.to_bits();
+            self.varied |= x.to_bits() != self.first.to_bits();
         } else {
             self.stuck = true;
-            self.flat = false;
+            self.varied = true;
         }
     }
 }
@@ -260,7 +262,7 @@ impl ArrayWindow {
         } else {
             p.sum * (1.0 / ARRAY_DECIMATION as f32)
         };
-        set_bit(&mut flat[word], bit, p.flat && !p.stuck);
+        set_bit(&mut flat[word], bit, !p.varied);
         set_bit(&mut stuck[word], bit, p.stuck);
     }
 
