@@ -196,13 +196,18 @@ fn main() -> ! {
     if MODE == Mode::Bench {
         bench::paint_stack();
     }
-    let failed = if ARRAY { run_array() } else { run_single() };
+    let failed = if ARRAY {
+        // The library decoded in a frame of its own, then classified: postcard's temporaries
+        // and the classification's frames are never on the stack together.
+        match load_array_table() {
+            Some(table) => run_array(table),
+            None => refuse_library("embedded array library does not decode"),
+        }
+    } else {
+        run_single()
+    };
     if failed > 0 {
-        let _ = writeln!(
-            Line::stderr(),
-            "Error: {failed} of {} files could not be classified",
-            INPUTS.len()
-        );
+        report_failures(failed);
     }
     debug::exit(if failed > 0 {
         EXIT_FAILURE
@@ -212,19 +217,40 @@ fn main() -> ! {
     halt()
 }
 
+/// The closing line on stderr, in a frame of its own: its line buffer is not under every frame
+/// of the classification in `main`'s.
+#[inline(never)]
+fn report_failures(failed: usize) {
+    let _ = writeln!(
+        Line::stderr(),
+        "Error: {failed} of {} files could not be classified",
+        INPUTS.len()
+    );
+}
+
+/// The decoded array library: its header (channels, scales, linear models) is 1.5 KiB, which
+/// would otherwise sit in `main`'s frame, under every frame of the classification.
+static mut ARRAY_TABLE: Option<ArrayTable<'static>> = None;
+
+/// Decodes the embedded array library into [`ARRAY_TABLE`], in a frame of its own (postcard's
+/// temporaries are gone before the classification starts).
+#[inline(never)]
+fn load_array_table() -> Option<&'static ArrayTable<'static>> {
+    // SAFETY: written once here, before anything reads it (`main` calls this once); no
+    // interrupt handler touches it.
+    let slot = unsafe { &mut *addr_of_mut!(ARRAY_TABLE) };
+    *slot = ArrayTable::decode(LIBRARY).ok();
+    slot.as_ref()
+}
+
 /// The array classifier on every embedded window; returns the failures.
-fn run_array() -> usize {
+#[inline(never)]
+fn run_array(table: &ArrayTable<'_>) -> usize {
     let mut buffers = array::ArrayBuffers::take();
-    let Ok(table) = ArrayTable::decode(LIBRARY) else {
-        // As for the single-sensor library: build.rs decoded the same bytes.
-        let _ = writeln!(Line::stderr(), "embedded array library does not decode");
-        debug::exit(EXIT_FAILURE);
-        halt()
-    };
     if MODE == Mode::Bench {
-        bench::run_array(&table, &mut buffers)
+        bench::run_array(table, &mut buffers)
     } else {
-        array::classify_all(&table, &mut buffers)
+        array::classify_all(table, &mut buffers)
     }
 }
 
@@ -247,6 +273,15 @@ fn run_single() -> usize {
     } else {
         classify_all(&table, &mut buffers)
     }
+}
+
+/// Says why the embedded library cannot be used and stops (build.rs decoded the same bytes, so
+/// a finished build never gets here), in a frame of its own.
+#[inline(never)]
+fn refuse_library(why: &str) -> ! {
+    let _ = writeln!(Line::stderr(), "{why}");
+    debug::exit(EXIT_FAILURE);
+    halt()
 }
 
 fn halt() -> ! {
