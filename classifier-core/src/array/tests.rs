@@ -533,3 +533,59 @@ fn linear_estimates_take_the_sides_sign_and_their_half_width() {
     bad.models[0] = (0..dim).map(|_| 0.0).collect();
     assert!(encode_array(&bad, f.as_slice(), &[target(WakeLabel::O1, 0.4)]).is_err());
 }
+
+/// Oracle: one frame at a time (the sample-by-sample path) for the whole-block paths of
+/// `extend` (ten channels: the full array's, read at constant offsets; three: any count),
+/// over blocks that are flat, stuck, overflowing, of mixed zeros, or ordinary; and a window
+/// that slid (its ring turned) against a fresh one of the same frames. Every block's value
+/// and both bits agree.
+#[test]
+fn whole_blocks_and_a_turned_ring_read_as_frame_by_frame() {
+    use crate::config::ARRAY_BLOCKS;
+    for c in [ARRAY_MAX_CHANNELS, 3] {
+        let n = WINDOW_LEN + 8 * 37;
+        let mut frames: Vec<f32> = (0..n * c)
+            .map(|k| libm::sinf(0.37 * k as f32) * (1.0 + (k % 7) as f32))
+            .collect();
+        let mut set = |frame: usize, ch: usize, x: f32| frames[frame * c + ch] = x;
+        for f in 800..816 {
+            set(f, 1, 2.5); // two flat blocks
+        }
+        set(1203, 2, f32::NAN);
+        set(2047, 0, f32::INFINITY);
+        for f in 3000..3008 {
+            set(f, 2, f32::MAX); // finite samples whose sum overflows
+            set(f + 8, 0, if f % 2 == 0 { 0.0 } else { -0.0 }); // not bitwise flat
+        }
+        let read = |w: &ArrayWindow| {
+            (0..c)
+                .map(|ch| {
+                    let mut s = [0.0; ARRAY_BLOCKS];
+                    let (flat, stuck) = w.channel(ch, &mut s);
+                    (s.map(f32::to_bits).to_vec(), flat, stuck)
+                })
+                .collect::<Vec<_>>()
+        };
+        let mut blocks = Box::new(ArrayWindow::new());
+        let mut single = Box::new(ArrayWindow::new());
+        blocks.reset(c).unwrap();
+        single.reset(c).unwrap();
+        blocks.extend(&frames).unwrap();
+        for frame in frames.chunks_exact(c) {
+            single.extend(frame).unwrap();
+        }
+        let slid = read(&blocks);
+        assert_eq!(slid, read(&single), "{c} channels");
+        let mut fresh = Box::new(ArrayWindow::new());
+        fresh.reset(c).unwrap();
+        fresh.extend(&frames[(n - WINDOW_LEN) * c..]).unwrap();
+        assert_eq!(slid, read(&fresh), "{c} channels, turned ring");
+        // The faults were seen: a flat pair, a stuck block, an overflow stored as is.
+        let bit = |bits: &[u32; 16], t: usize| bits[t / 32] & (1 << (t % 32)) != 0;
+        let t = |frame: usize| (frame - (n - WINDOW_LEN)) / 8;
+        assert!(bit(&slid[1].1, t(800)) && bit(&slid[1].1, t(808)));
+        assert!(bit(&slid[2].2, t(1203)) && bit(&slid[0].2, t(2047)));
+        assert!(f32::from_bits(slid[2].0[t(3000)]).is_infinite());
+        assert!(!bit(&slid[0].1, t(3008)));
+    }
+}

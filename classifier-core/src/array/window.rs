@@ -93,6 +93,32 @@ impl Partial {
             self.varied = true;
         }
     }
+
+    /// The block of `x`, with the same operations in the same order as `add` on each (so
+    /// the same bits), sample by sample only when the block may be flat or stuck: a finite
+    /// sum means every sample is finite (a non-finite one, or a sum that overflows, takes the
+    /// sample-by-sample path), and a block whose last sample differs from its first varied.
+    #[inline(always)]
+    fn of_block(x: &[f32; ARRAY_DECIMATION]) -> Partial {
+        let mut sum = 0.0f32;
+        for &v in x {
+            sum += v;
+        }
+        if sum.is_finite() && x[ARRAY_DECIMATION - 1] != x[0] {
+            return Partial {
+                sum,
+                first: x[0],
+                varied: true,
+                stuck: false,
+            };
+        }
+        let mut p = Partial::EMPTY;
+        p.first = x[0];
+        for &v in x {
+            p.add(v);
+        }
+        p
+    }
 }
 
 /// A ring of the last [`ARRAY_BLOCKS`] block averages of up to
@@ -162,10 +188,74 @@ impl ArrayWindow {
                 channels: c,
             });
         }
+        let mut frames = frames;
+        // Whole blocks on a block boundary: each channel's block at once (its samples are
+        // every c-th value), its flat and stuck bits once a block.
+        let block_len = ARRAY_DECIMATION * c;
+        while self.phase == 0 && frames.len() >= block_len {
+            let (block, rest) = frames.split_at(block_len);
+            if c == ARRAY_MAX_CHANNELS {
+                self.push_block_of::<ARRAY_MAX_CHANNELS>(block);
+            } else {
+                self.push_block(block, c);
+            }
+            frames = rest;
+        }
         for frame in frames.chunks_exact(c) {
             self.push_frame(|i| frame.get(i).copied().unwrap_or(0.0));
         }
         Ok(())
+    }
+
+    /// [`ArrayWindow::push_block`] for a channel count known at compile time (the full
+    /// array's): every sample's place in the block is a constant offset, as the eight frames of
+    /// a DMA buffer are. The same operations, so the same bits.
+    fn push_block_of<const C: usize>(&mut self, block: &[f32]) {
+        let (frames, _) = block.as_chunks::<C>();
+        let Some(frames) = frames.first_chunk::<ARRAY_DECIMATION>() else {
+            return;
+        };
+        let slot = self.head % ARRAY_BLOCKS;
+        // An index loop: the compiler unrolls it into loads at constant offsets (an iterator
+        // over the channels, or `for_each`, costs 17 instructions a frame more on the M4).
+        #[allow(clippy::needless_range_loop)]
+        for i in 0..C.min(ARRAY_MAX_CHANNELS) {
+            let x: [f32; ARRAY_DECIMATION] = core::array::from_fn(|k| frames[k][i]);
+            self.store(i, slot, Partial::of_block(&x));
+        }
+        self.head = (slot + 1) % ARRAY_BLOCKS;
+        self.filled = (self.filled + 1).min(ARRAY_BLOCKS);
+    }
+
+    /// Takes one block of [`ARRAY_DECIMATION`] interleaved frames of `c` channels, on a block
+    /// boundary: the eight frames side by side, so every channel's samples are read in step
+    /// without an index to check.
+    fn push_block(&mut self, block: &[f32], c: usize) {
+        const _: () = assert!(ARRAY_DECIMATION == 8, "push_block reads eight frames");
+        let slot = self.head % ARRAY_BLOCKS;
+        let (f0, rest) = block.split_at(c.min(block.len()));
+        let (f1, rest) = rest.split_at(c.min(rest.len()));
+        let (f2, rest) = rest.split_at(c.min(rest.len()));
+        let (f3, rest) = rest.split_at(c.min(rest.len()));
+        let (f4, rest) = rest.split_at(c.min(rest.len()));
+        let (f5, rest) = rest.split_at(c.min(rest.len()));
+        let (f6, f7) = rest.split_at(c.min(rest.len()));
+        let frames = f0
+            .iter()
+            .zip(f1)
+            .zip(f2)
+            .zip(f3)
+            .zip(f4)
+            .zip(f5)
+            .zip(f6)
+            .zip(f7);
+        for (i, (((((((&a, &b), &c2), &d), &e), &f), &g), &h)) in
+            frames.enumerate().take(ARRAY_MAX_CHANNELS)
+        {
+            self.store(i, slot, Partial::of_block(&[a, b, c2, d, e, f, g, h]));
+        }
+        self.head = (slot + 1) % ARRAY_BLOCKS;
+        self.filled = (self.filled + 1).min(ARRAY_BLOCKS);
     }
 
     /// Takes [`WINDOW_LEN`] frames given channel by channel (`windows[c]`: channel c), the
@@ -194,13 +284,8 @@ impl ArrayWindow {
         // channel by channel (the same operations in the same order as frame by frame, so the
         // same bits; a tight loop instead of a stride over the channels).
         for (i, w) in windows.iter().enumerate().take(ARRAY_MAX_CHANNELS) {
-            for (b, block) in w.chunks_exact(ARRAY_DECIMATION).enumerate() {
-                let mut p = Partial::EMPTY;
-                p.first = block[0];
-                for &x in block {
-                    p.add(x);
-                }
-                self.store(i, (self.head + b) % ARRAY_BLOCKS, p);
+            for (b, block) in w.as_chunks::<ARRAY_DECIMATION>().0.iter().enumerate() {
+                self.store(i, (self.head + b) % ARRAY_BLOCKS, Partial::of_block(block));
             }
         }
         self.head = (self.head + ARRAY_BLOCKS) % ARRAY_BLOCKS;
@@ -277,15 +362,23 @@ impl ArrayWindow {
             *out = [0.0; ARRAY_BLOCKS];
             return (flat, stuck);
         };
-        // Oldest block: the head once full, slot 0 before.
-        let start = if self.is_full() { self.head } else { 0 };
+        if self.is_full() {
+            // The ring from the head on, then up to it; the bits turned the same way.
+            let head = self.head % ARRAY_BLOCKS;
+            let (older, newer) = ring.split_at(head);
+            let (out_old, out_new) = out.split_at_mut(ARRAY_BLOCKS - head);
+            out_old.copy_from_slice(newer);
+            out_new.copy_from_slice(older);
+            return (rotated(ring_flat, head), rotated(ring_stuck, head));
+        }
+        // Oldest block: slot 0 before the window is full.
         let missing = ARRAY_BLOCKS - self.filled;
         for (t, o) in out.iter_mut().enumerate() {
             if t < missing {
                 *o = 0.0;
                 continue;
             }
-            let slot = (start + t - missing) % ARRAY_BLOCKS;
+            let slot = (t - missing) % ARRAY_BLOCKS;
             *o = ring[slot];
             let (w, b) = (slot / 32, 1u32 << (slot % 32));
             let (tw, tb) = (t / 32, 1u32 << (t % 32));
@@ -298,6 +391,22 @@ impl ArrayWindow {
         }
         (flat, stuck)
     }
+}
+
+/// `bits` in time order when ring slot `start` holds the oldest block: bit `t` of the result
+/// is bit `(start + t) % ARRAY_BLOCKS` of `bits`.
+fn rotated(bits: &BlockBits, start: usize) -> BlockBits {
+    const _: () = assert!(ARRAY_BLOCKS.is_multiple_of(32));
+    let (word, shift) = (start / 32, (start % 32) as u32);
+    core::array::from_fn(|w| {
+        let lo = bits.get((word + w) % FLAG_WORDS).copied().unwrap_or(0);
+        let hi = bits.get((word + w + 1) % FLAG_WORDS).copied().unwrap_or(0);
+        if shift == 0 {
+            lo
+        } else {
+            (lo >> shift) | (hi << (32 - shift))
+        }
+    })
 }
 
 fn set_bit(word: &mut u32, bit: u32, on: bool) {
