@@ -75,25 +75,39 @@ pub fn inspect(
         std: 0.0,
         fault: Some(Fault::Stuck),
     };
-    if stuck.iter().any(|w| *w != 0) || series.iter().any(|x| !x.is_finite()) {
+    // A non-finite block (a sum that overflowed) makes the mean, and so the deviation, not
+    // finite: caught below without a pass of its own.
+    if stuck.iter().any(|w| *w != 0) {
         return stuck_stats;
     }
     let mean = crate::spectrum::mean(series);
-    let (mut lo, mut hi) = (f32::INFINITY, f32::NEG_INFINITY);
     let mut var = 0.0f32;
     for &x in series {
         let d = x - mean;
         var += d * d;
-        lo = lo.min(x);
-        hi = hi.max(x);
     }
     let std = crate::math::sqrtf(var / ARRAY_BLOCKS as f32);
     if !std.is_finite() {
         return stuck_stats;
     }
-    let fault = if hi <= lo || std <= DEAD_FRACTION * scale {
+    let first = series[0];
+    let fault = if series.iter().all(|&x| x == first) || std <= DEAD_FRACTION * scale {
         Some(Fault::Dead)
+    } else if flat.iter().map(|w| w.count_ones()).sum::<u32>() < SATURATION_BLOCKS as u32 {
+        // Too few flat blocks to be at a rail, wherever they are.
+        None
     } else {
+        // The window's extremes by comparisons (no `fminf` call per block on the MCU; the
+        // blocks are finite here).
+        let (mut lo, mut hi) = (first, first);
+        for &x in series {
+            if x < lo {
+                lo = x;
+            }
+            if x > hi {
+                hi = x;
+            }
+        }
         // Flat blocks at a rail average to the rail up to rounding of their sum.
         let near = 1e-6 * (hi - lo);
         let at_rail = (0..ARRAY_BLOCKS)
