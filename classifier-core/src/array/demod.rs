@@ -6,6 +6,14 @@
 //! correlated with Hann-weighted phasors of the block centres. The phasors are computed once
 //! per window ([`Demodulator::tune`]) and shared by every channel, so a channel costs
 //! `4 * ARRAY_BLOCKS` multiply-adds.
+//!
+//! The phasors turn by the same angle from block to block, so they are a rotation recurrence
+//! (four multiplies and two adds a block), re-anchored at an exact `sincos` of the block's
+//! angle every [`ANCHOR_BLOCKS`] blocks, which keeps the rounding a recurrence accumulates
+//! within a few parts in a million. (On the Cortex-M4F, whose FPU has no double precision,
+//! libm's `sincosf` and `cosf` cost about a thousand instructions each: a call per block made
+//! `tune` 1.9M instructions.) The Hann weights do not depend on the frequency: a table
+//! computed at compile time ([`HANN`]).
 
 use crate::config::{ARRAY_BLOCKS, ARRAY_DECIMATION, DT};
 
@@ -14,13 +22,53 @@ use crate::config::{ARRAY_BLOCKS, ARRAY_DECIMATION, DT};
 /// every channel).
 pub type Phasor = [f32; 2];
 
+/// Blocks between two exact phasors of the recurrence.
+pub const ANCHOR_BLOCKS: usize = 64;
+
+const _: () = assert!(ARRAY_BLOCKS.is_multiple_of(ANCHOR_BLOCKS));
+
+/// `cos(x)` for `0 <= x <= 2 pi`, in f64 at compile time: reduced to `|x| <= pi / 2` about the
+/// nearest of 0, pi, 2 pi, then 14 terms of its Taylor series (error below 1e-16, so the f32
+/// rounding of the result is libm's but for ties).
+const fn cos_const(x: f64) -> f64 {
+    let pi = core::f64::consts::PI;
+    let (y, sign) = if x < 0.5 * pi {
+        (x, 1.0)
+    } else if x < 1.5 * pi {
+        (x - pi, -1.0)
+    } else {
+        (x - 2.0 * pi, 1.0)
+    };
+    let (mut sum, mut term, mut n) = (1.0f64, 1.0f64, 1u32);
+    while n <= 14 {
+        term = -term * y * y / ((2 * n - 1) as f64 * (2 * n) as f64);
+        sum += term;
+        n += 1;
+    }
+    sign * sum
+}
+
+/// The Hann weight of every block centre, `0.5 - 0.5 cos(2 pi (b + 0.5) / ARRAY_BLOCKS)`.
+pub const HANN: [f32; ARRAY_BLOCKS] = {
+    let mut w = [0.0f32; ARRAY_BLOCKS];
+    let mut b = 0;
+    while b < ARRAY_BLOCKS {
+        let x = 2.0 * core::f64::consts::PI * (b as f64 + 0.5) / ARRAY_BLOCKS as f64;
+        w[b] = (0.5 - 0.5 * cos_const(x)) as f32;
+        b += 1;
+    }
+    w
+};
+
+/// `2 / (sum of the Hann weights)`: the weights sum to `ARRAY_BLOCKS / 2` (the cosines cancel
+/// over a period).
+const HANN_NORM: f32 = 4.0 / ARRAY_BLOCKS as f32;
+
 /// Phasors of the block centres at `f0` and `2 f0`, Hann-weighted.
 #[derive(Clone, Debug)]
 pub struct Demodulator {
     one: [Phasor; ARRAY_BLOCKS],
     two: [Phasor; ARRAY_BLOCKS],
-    /// `2 / (sum of the Hann weights)`.
-    norm: f32,
 }
 
 impl Default for Demodulator {
@@ -35,30 +83,30 @@ impl Demodulator {
         Demodulator {
             one: [[0.0; 2]; ARRAY_BLOCKS],
             two: [[0.0; 2]; ARRAY_BLOCKS],
-            norm: 0.0,
         }
     }
 
     /// Prepares the phasors for fundamental `f0` (convective units).
     pub fn tune(&mut self, f0: f32) {
-        let mut weight_sum = 0.0f32;
         let tau = 2.0 * core::f32::consts::PI;
-        for b in 0..ARRAY_BLOCKS {
-            let w = 0.5 - 0.5 * libm::cosf(tau * (b as f32 + 0.5) / ARRAY_BLOCKS as f32);
-            weight_sum += w;
-            let t = ((b * ARRAY_DECIMATION) as f32 + 0.5 * (ARRAY_DECIMATION - 1) as f32) * DT;
-            // The fraction of a cycle keeps the angle small, so f32 keeps its precision.
+        // The fraction of a cycle keeps each angle small, so f32 keeps its precision.
+        let angle_at = |t: f32| {
             let cycles = f0 * t;
-            let angle = -tau * (cycles - libm::floorf(cycles));
-            let (s, c) = libm::sincosf(angle);
-            self.one[b] = [w * c, w * s];
-            self.two[b] = [w * (c * c - s * s), w * 2.0 * s * c];
-        }
-        self.norm = if weight_sum > 0.0 {
-            2.0 / weight_sum
-        } else {
-            0.0
+            -tau * (cycles - libm::floorf(cycles))
         };
+        let (rs, rc) = libm::sincosf(angle_at(ARRAY_DECIMATION as f32 * DT));
+        let (mut c, mut s) = (1.0f32, 0.0f32);
+        let blocks = self.one.iter_mut().zip(&mut self.two).zip(&HANN);
+        for (b, ((one, two), &w)) in blocks.enumerate() {
+            if b % ANCHOR_BLOCKS == 0 {
+                let t = ((b * ARRAY_DECIMATION) as f32 + 0.5 * (ARRAY_DECIMATION - 1) as f32) * DT;
+                (s, c) = libm::sincosf(angle_at(t));
+            } else {
+                (c, s) = (c * rc - s * rs, s * rc + c * rs);
+            }
+            *one = [w * c, w * s];
+            *two = [w * (c * c - s * s), w * 2.0 * s * c];
+        }
     }
 
     /// The complex amplitudes of the block averages `blocks` (mean `mean` removed) at `f0`
@@ -72,7 +120,7 @@ impl Demodulator {
             b[0] += x * two[0];
             b[1] += x * two[1];
         }
-        let n = self.norm;
+        let n = HANN_NORM;
         ([a[0] * n, a[1] * n], [b[0] * n, b[1] * n])
     }
 }
@@ -86,6 +134,44 @@ pub fn modulus(z: Phasor) -> f32 {
 mod tests {
     use super::*;
     use crate::config::WINDOW_LEN;
+
+    /// Oracle: the compile-time Hann table against f64 `cos` at run time, and its sum.
+    #[test]
+    fn hann_table_is_the_hann_window() {
+        let mut sum = 0.0f64;
+        for (b, &w) in HANN.iter().enumerate() {
+            let x = 2.0 * core::f64::consts::PI * (b as f64 + 0.5) / ARRAY_BLOCKS as f64;
+            let want = 0.5 - 0.5 * x.cos();
+            assert!((w as f64 - want).abs() <= 6e-8, "block {b}: {w} vs {want}");
+            sum += w as f64;
+        }
+        assert!((2.0 / sum - HANN_NORM as f64).abs() < 1e-9, "{sum}");
+    }
+
+    /// The recurrence stays on the exact phasors: within 3e-5 of f64 ones at every block (an
+    /// f32 angle of ~20 cycles alone is good to ~1e-5 rad).
+    #[test]
+    fn recurrence_follows_the_exact_phasors() {
+        let f0 = 1.2345f32;
+        let mut d = Demodulator::new();
+        d.tune(f0);
+        for (b, &w) in HANN.iter().enumerate() {
+            let t =
+                ((b * ARRAY_DECIMATION) as f64 + 0.5 * (ARRAY_DECIMATION - 1) as f64) * DT as f64;
+            let a = -2.0 * core::f64::consts::PI * f0 as f64 * t;
+            let w = w as f64;
+            assert!((d.one[b][0] as f64 - w * a.cos()).abs() < 3e-5, "block {b}");
+            assert!((d.one[b][1] as f64 - w * a.sin()).abs() < 3e-5, "block {b}");
+            assert!(
+                (d.two[b][0] as f64 - w * (2.0 * a).cos()).abs() < 3e-5,
+                "block {b}"
+            );
+            assert!(
+                (d.two[b][1] as f64 - w * (2.0 * a).sin()).abs() < 3e-5,
+                "block {b}"
+            );
+        }
+    }
 
     /// Oracle: a sum of two cosines with known amplitudes and phases. The block average
     /// attenuates a line at f by sinc(f D dt) / sinc(f dt) (D = 8: 0.4% at f = 1).
