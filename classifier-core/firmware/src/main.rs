@@ -239,7 +239,7 @@ fn load_array_table() -> Option<&'static ArrayTable<'static>> {
     // SAFETY: written once here, before anything reads it (`main` calls this once); no
     // interrupt handler touches it.
     let slot = unsafe { &mut *addr_of_mut!(ARRAY_TABLE) };
-    *slot = ArrayTable::decode(LIBRARY).ok();
+    ArrayTable::decode_into(LIBRARY, slot).ok()?;
     slot.as_ref()
 }
 

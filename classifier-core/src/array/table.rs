@@ -48,6 +48,15 @@ pub struct ArrayTable<'a> {
 impl<'a> ArrayTable<'a> {
     /// Checks and reads an array library file.
     pub fn decode(bytes: &'a [u8]) -> Result<Self, LibraryError> {
+        let mut out = None;
+        Self::decode_into(bytes, &mut out)?;
+        out.ok_or(LibraryError::Malformed)
+    }
+
+    /// [`ArrayTable::decode`] into `out` (left as it was on an error): the table (1.4 KiB) is
+    /// written where it will live, not returned through the stack, which a microcontroller
+    /// keeps small.
+    pub fn decode_into(bytes: &'a [u8], out: &mut Option<Self>) -> Result<(), LibraryError> {
         let payload = checked_frame_of(bytes, ARRAY_FORMAT_VERSION)?;
         let p: PayloadRef<'a> =
             postcard::from_bytes(payload).map_err(|_| LibraryError::Malformed)?;
@@ -77,12 +86,13 @@ impl<'a> ArrayTable<'a> {
                 byte: p.targets.get(index * TARGET_BYTES).copied().unwrap_or(0),
             });
         }
-        Ok(ArrayTable {
+        *out = Some(ArrayTable {
             header: p.header,
             len,
             codes: p.codes,
             targets: p.targets,
-        })
+        });
+        Ok(())
     }
 
     /// The header.
