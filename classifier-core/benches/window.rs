@@ -138,7 +138,7 @@ fn bench(c: &mut Criterion) {
             core::array::from_fn(|i| gain * w[(i + shift) % WINDOW_LEN])
         })
         .collect();
-    let mut scratch = Box::new(classifier_core::array::ArrayScratch::new());
+    let mut scratch = classifier_core::array::HostArrayScratch::new();
     g.bench_function("lateral line (10 channels, shipped array library)", |b| {
         b.iter(|| {
             classifier_core::array::classify_array(&array, black_box(&channels), &mut scratch)

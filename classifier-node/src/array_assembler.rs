@@ -402,7 +402,9 @@ mod tests {
 
     #[test]
     fn the_decimated_window_classifies_as_the_full_rate_frames_in_library_order() {
-        use classifier_core::array::{ArrayScratch, classify_array, classify_array_window};
+        use classifier_core::array::{
+            ArrayScratch, HostArrayScratch, classify_array, classify_array_window,
+        };
         let table = classifier_core::array::default::lateral_line().unwrap();
         let lib = table.header().channels.len();
         // The stream sends the library's channels in reverse order.
@@ -414,7 +416,7 @@ mod tests {
                 + 0.01 * (2.0 * std::f32::consts::PI * 1.8 * t).cos() * (1.0 + c)
         };
         let mut a = ArrayAssembler::new(Some(2048));
-        let (mut s1, mut s2) = (Box::new(ArrayScratch::new()), Box::new(ArrayScratch::new()));
+        let (mut s1, mut s2) = (Box::new(ArrayScratch::new()), HostArrayScratch::new());
         let mut copied = vec![[0.0f32; WINDOW_LEN]; lib];
         let mut compared = 0;
         let mut seq = 0;

@@ -14,7 +14,7 @@
 use std::path::{Path, PathBuf};
 
 use anyhow::{Context, bail};
-use classifier_core::array::{ArrayClassification, ArrayScratch, ArrayTable, classify_array};
+use classifier_core::array::{ArrayClassification, ArrayTable, HostArrayScratch, classify_array};
 use classifier_core::config::{DT, DT_TOLERANCE, WINDOW_LEN};
 use pipeline::cli::BadArgument;
 
@@ -46,7 +46,7 @@ pub fn run(library: Option<&Path>, json: bool, files: &[PathBuf]) -> anyhow::Res
             library.map_or("embedded array library".into(), |p| p.display().to_string())
         ))
     })?;
-    let mut scratch = Box::new(ArrayScratch::new());
+    let mut scratch = HostArrayScratch::new();
     let mut failed = 0usize;
     for file in files {
         match classify_file(&table, file, &mut scratch) {
@@ -73,7 +73,7 @@ pub fn run(library: Option<&Path>, json: bool, files: &[PathBuf]) -> anyhow::Res
 fn classify_file(
     table: &ArrayTable<'_>,
     path: &Path,
-    scratch: &mut ArrayScratch,
+    scratch: &mut HostArrayScratch,
 ) -> anyhow::Result<ArrayClassification> {
     let text = pipeline::input::read_bounded_text(path, MAX_ARRAY_CSV_BYTES, "array CSV window")?;
     let windows = parse_array_csv(table, &text)?;

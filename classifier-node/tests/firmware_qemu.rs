@@ -20,7 +20,7 @@
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
-use classifier_core::array::{ArrayScratch, ArrayTable, classify_array};
+use classifier_core::array::{ArrayTable, HostArrayScratch, classify_array};
 use classifier_core::classify::classify_window;
 use classifier_core::config::WINDOW_LEN;
 use classifier_core::csv::parse_window;
@@ -237,7 +237,7 @@ fn array_windows() -> Vec<String> {
 /// `classifier file --array` reads them.
 fn host_array_bits(files: &[String]) -> Vec<String> {
     let table = classifier_core::array::default::lateral_line().unwrap();
-    let mut scratch = Box::new(ArrayScratch::new());
+    let mut scratch = HostArrayScratch::new();
     files
         .iter()
         .map(|f| {

@@ -12,7 +12,7 @@
 use std::sync::Arc;
 
 use classifier_core::array::{
-    ArrayClassification, ArrayFeatureError, ArrayScratch, ArrayTable, Estimate,
+    ArrayClassification, ArrayFeatureError, ArrayTable, Estimate, HostArrayScratch,
 };
 use classifier_core::config::{ARRAY_MAX_CHANNELS, WINDOW_LEN};
 use numpy::ndarray::{ArrayViewD, Axis};
@@ -350,12 +350,9 @@ fn columns(names: &[String], given: Option<&[String]>, have: usize) -> PyResult<
 fn run(table: &ArrayTable<'_>, batch: &[Vec<[f32; WINDOW_LEN]>]) -> Vec<Outcome> {
     batch
         .par_iter()
-        .map_init(
-            || Box::new(ArrayScratch::new()),
-            |scratch, windows| {
-                classifier_core::array::classify_array(table, windows, scratch)
-                    .map_err(|e: ArrayFeatureError| chain(&e))
-            },
-        )
+        .map_init(HostArrayScratch::new, |scratch, windows| {
+            classifier_core::array::classify_array(table, windows, scratch)
+                .map_err(|e: ArrayFeatureError| chain(&e))
+        })
         .collect()
 }

@@ -54,19 +54,6 @@ pub fn classify_array_window(
     Ok(decide(table, features))
 }
 
-/// Classifies one window given as full-rate channels (`windows[c]`: channel c of the
-/// table's list), fed through an [`ArrayWindow`] on the heap: the host's form of
-/// [`classify_array_window`], with the same bits.
-#[cfg(any(test, feature = "std"))]
-pub fn classify_array(
-    table: &ArrayTable<'_>,
-    windows: &[[f32; crate::config::WINDOW_LEN]],
-    scratch: &mut ArrayScratch,
-) -> Result<ArrayClassification, ArrayFeatureError> {
-    let features = super::features::array_features(&table.header().channels, windows, scratch)?;
-    Ok(decide(table, features))
-}
-
 /// The decision for features already extracted (the evaluation reuses them).
 pub fn decide(table: &ArrayTable<'_>, features: ArrayFeatures) -> ArrayClassification {
     let header = table.header();

@@ -123,35 +123,6 @@ impl core::fmt::Display for ArrayFeatureError {
 
 impl core::error::Error for ArrayFeatureError {}
 
-/// The features of `windows` (one full-rate window per channel of `channels`, same order),
-/// fed through an [`ArrayWindow`] (on the heap): the host's form of [`window_features`],
-/// with the same bits.
-#[cfg(any(test, feature = "std"))]
-pub fn array_features(
-    channels: &[ArrayChannel],
-    windows: &[[f32; crate::config::WINDOW_LEN]],
-    scratch: &mut ArrayScratch,
-) -> Result<ArrayFeatures, ArrayFeatureError> {
-    let c = channels.len();
-    if windows.len() != c || c == 0 || c > ARRAY_MAX_CHANNELS {
-        return Err(ArrayFeatureError::ChannelCount {
-            expected: c,
-            got: windows.len(),
-        });
-    }
-    let mut window = Box::new(ArrayWindow::new());
-    let fed = window
-        .reset(c)
-        .and_then(|()| window.extend_channels(windows));
-    if fed.is_err() {
-        return Err(ArrayFeatureError::ChannelCount {
-            expected: c,
-            got: windows.len(),
-        });
-    }
-    window_features(channels, &window, scratch)
-}
-
 /// The features of a full [`ArrayWindow`] whose channels are `channels`, in order.
 pub fn window_features(
     channels: &[ArrayChannel],

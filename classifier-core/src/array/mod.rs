@@ -17,6 +17,7 @@
 //! - [`knn`]: the nearest entries over the features the window has;
 //! - [`estimate`]: median and widened range of the neighbours' values;
 //! - [`classify`](mod@classify): the vote, `unknown`, and the estimates;
+//! - `host` (with `std`): full-rate channels fed through a reused window, the host's form;
 //! - [`default`]: the committed library of the default lateral line.
 //!
 //! The single-sensor path ([`crate::classify`]) is unchanged: an array library is a different
@@ -29,23 +30,23 @@ pub mod estimate;
 pub mod features;
 pub mod header;
 pub mod health;
+#[cfg(any(test, feature = "std"))]
+pub mod host;
 pub mod knn;
 pub mod lead;
 pub mod spectrum;
 pub mod table;
 pub mod window;
 
-#[cfg(any(test, feature = "std"))]
-pub use classify::classify_array;
 pub use classify::{ArrayClassification, classify_array_window, decide};
 pub use estimate::Estimate;
-#[cfg(any(test, feature = "std"))]
-pub use features::array_features;
 pub use features::{ArrayFeatureError, ArrayFeatures, ArrayScratch, window_features};
 pub use header::{
     ArrayChannel, ArrayHeader, ArrayTarget, TARGET_BYTES, WakeSide, array_dim, mirror_map,
 };
 pub use health::Fault;
+#[cfg(any(test, feature = "std"))]
+pub use host::{HostArrayScratch, array_features, classify_array};
 #[cfg(any(test, feature = "std"))]
 pub use table::encode_array;
 pub use table::{ARRAY_FORMAT_VERSION, ArrayTable};

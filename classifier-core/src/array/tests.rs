@@ -54,7 +54,7 @@ fn library(k: u8) -> (Vec<u8>, Vec<Vec<[f32; WINDOW_LEN]>>) {
         (1.1, 0.05, [0.5, 0.2, 0.5, 0.2], 0.0),
     ];
     let header0 = ArrayHeader::new(channels(4), k);
-    let mut scratch = ArrayScratch::new();
+    let mut scratch = HostArrayScratch::new();
     let mut feats = Vec::new();
     let mut targets = Vec::new();
     let mut all = Vec::new();
@@ -74,7 +74,7 @@ fn a_library_window_finds_itself_even_with_a_dead_channel() {
     let (bytes, all) = library(1);
     let table = ArrayTable::decode(&bytes).unwrap();
     assert_eq!(table.len(), 4);
-    let mut scratch = ArrayScratch::new();
+    let mut scratch = HostArrayScratch::new();
     for (i, w) in all.iter().enumerate() {
         let r = classify_array(&table, w, &mut scratch).unwrap();
         assert_eq!(r.label, Some(WakeLabel::ALL[i]));
@@ -98,7 +98,7 @@ fn a_library_window_finds_itself_even_with_a_dead_channel() {
 fn estimates_are_medians_of_the_voters() {
     let (bytes, all) = library(3);
     let table = ArrayTable::decode(&bytes).unwrap();
-    let r = classify_array(&table, &all[0], &mut ArrayScratch::new()).unwrap();
+    let r = classify_array(&table, &all[0], &mut HostArrayScratch::new()).unwrap();
     // k = 3, four distinct labels: one vote each; the tie goes to the nearest (itself).
     assert_eq!((r.voted, r.votes, r.k), (WakeLabel::Vk, 1, 3));
     assert_eq!((r.h.value, r.h.lo, r.h.hi), (0.1, 0.1, 0.1));
@@ -127,7 +127,7 @@ fn refuses_other_files_and_windows() {
         Err(LibraryError::Truncated { .. })
     ));
     let table = ArrayTable::decode(&bytes).unwrap();
-    let mut scratch = ArrayScratch::new();
+    let mut scratch = HostArrayScratch::new();
     assert_eq!(
         classify_array(&table, &all[0][..3], &mut scratch).unwrap_err(),
         ArrayFeatureError::ChannelCount {
@@ -140,6 +140,43 @@ fn refuses_other_files_and_windows() {
         classify_array(&table, &nan, &mut scratch).unwrap_err(),
         ArrayFeatureError::NoHealthyChannel
     );
+}
+
+/// One host scratch reused across windows (a faulty one among them, a refused one, another
+/// channel count) answers each as a fresh scratch does, bit for bit: nothing of one window's
+/// blocks, fault bits or partial sums reaches the next.
+#[test]
+fn a_reused_host_scratch_answers_as_a_fresh_one() {
+    let (bytes, all) = library(3);
+    let table = ArrayTable::decode(&bytes).unwrap();
+    let mut stuck = all[2].clone();
+    stuck[0][100..900].fill(f32::NAN);
+    let mut dead = all[1].clone();
+    dead[3] = [0.5; WINDOW_LEN];
+    let sequence = [
+        &all[0],
+        &stuck,
+        &all[3],
+        &dead,
+        &all[0][..2],
+        &all[2],
+        &all[1],
+    ];
+    let mut reused = HostArrayScratch::new();
+    let bits = |f: &ArrayFeatures| f.values.map(f32::to_bits);
+    for (i, w) in sequence.into_iter().enumerate() {
+        let again = classify_array(&table, w, &mut reused);
+        let fresh = classify_array(&table, w, &mut HostArrayScratch::new());
+        assert_eq!(again, fresh, "window {i}");
+        if let (Ok(a), Ok(f)) = (again, fresh) {
+            assert_eq!(bits(&a.features), bits(&f.features), "window {i}");
+        }
+    }
+    let two = channels(2);
+    let short = &all[1][..2];
+    let reused_features = array_features(&two, short, &mut reused).unwrap();
+    let fresh_features = array_features(&two, short, &mut HostArrayScratch::new()).unwrap();
+    assert_eq!(bits(&reused_features), bits(&fresh_features));
 }
 
 /// Interleaves channel-major windows into frames.
@@ -180,8 +217,9 @@ fn array_window_gives_the_host_forms_bits() {
     let (bytes, all) = library(3);
     let table = ArrayTable::decode(&bytes).unwrap();
     let mut scratch = ArrayScratch::new();
+    let mut host_scratch = HostArrayScratch::new();
     for w in &all {
-        let host = classify_array(&table, w, &mut scratch).unwrap();
+        let host = classify_array(&table, w, &mut host_scratch).unwrap();
         let frames = interleave(w, 0..WINDOW_LEN);
         let mut win = Box::new(ArrayWindow::new());
         win.reset(4).unwrap();
@@ -210,6 +248,7 @@ fn a_sliding_window_equals_a_fresh_one_after_every_hop() {
     let table = ArrayTable::decode(&bytes).unwrap();
     let rec = record(WINDOW_LEN + 3000, 4, 7);
     let mut scratch = ArrayScratch::new();
+    let mut host_scratch = HostArrayScratch::new();
     let mut sliding = Box::new(ArrayWindow::new());
     sliding.reset(4).unwrap();
     let all: Vec<[f32; WINDOW_LEN]> = rec
@@ -228,7 +267,11 @@ fn a_sliding_window_equals_a_fresh_one_after_every_hop() {
             .collect();
         sliding.extend(&chunk).unwrap();
         end += hop;
-        let fresh = classify_array(&table, &window_of(&rec, end - WINDOW_LEN), &mut scratch);
+        let fresh = classify_array(
+            &table,
+            &window_of(&rec, end - WINDOW_LEN),
+            &mut host_scratch,
+        );
         let slid = classify_array_window(&table, &sliding, &mut scratch);
         assert_eq!(slid, fresh, "hop {hop}, window ending at {end}");
     }
@@ -401,7 +444,7 @@ fn a_wake_above_gets_the_features_of_its_mirror_below() {
     let far = windows(1.1, 0.1, &[0.3, 0.2], 0.9);
     let below: Vec<_> = near.iter().chain(&far).copied().collect();
     let above: Vec<_> = far.iter().chain(&near).copied().collect();
-    let mut scratch = ArrayScratch::new();
+    let mut scratch = HostArrayScratch::new();
     let fb = array_features(&list, &below, &mut scratch).unwrap();
     let fa = array_features(&list, &above, &mut scratch).unwrap();
     assert_eq!(fb.side, Some(WakeSide::Below));
@@ -438,7 +481,7 @@ fn linear_estimates_take_the_sides_sign_and_their_half_width() {
     let far = windows(1.1, 0.1, &[0.3], 0.9);
     let below: Vec<_> = near.iter().chain(&far).copied().collect();
     let above: Vec<_> = far.iter().chain(&near).copied().collect();
-    let mut scratch = ArrayScratch::new();
+    let mut scratch = HostArrayScratch::new();
     let f = array_features(&list, &below, &mut scratch).unwrap();
     let mut header = ArrayHeader::new(list.clone(), 1);
     let dim = header.dim();

@@ -15,7 +15,7 @@ use std::path::Path;
 
 use anyhow::Context;
 use classifier_core::array::{
-    ArrayClassification, ArrayScratch, ArrayTable, Fault, classify_array, classify_array_window,
+    ArrayClassification, ArrayTable, Fault, HostArrayScratch, classify_array, classify_array_window,
 };
 use classifier_core::config::{MAX_FEATURES, WINDOW_LEN};
 use pipeline::array::{FAULT_DEAD, FAULT_NONE, FAULT_SATURATED, FAULT_STUCK};
@@ -46,7 +46,7 @@ pub(super) struct ArrayPath {
     /// Verdict on each stream seen.
     verdicts: HashMap<u64, Accepted>,
     assembler: ArrayAssembler,
-    scratch: Box<ArrayScratch>,
+    scratch: Box<HostArrayScratch>,
     windows: Vec<[f32; WINDOW_LEN]>,
     /// Frames dropped: refused streams, or no layout announced for them.
     pub(super) dropped_frames: u64,
@@ -104,7 +104,7 @@ impl ArrayPath {
             known: HashMap::new(),
             verdicts: HashMap::new(),
             assembler: ArrayAssembler::new(hop),
-            scratch: Box::new(ArrayScratch::new()),
+            scratch: HostArrayScratch::new(),
             windows: vec![[0.0; WINDOW_LEN]; channels],
             dropped_frames: 0,
             refused_streams: 0,
@@ -269,7 +269,7 @@ impl ArrayPath {
 /// What one due window needs.
 struct WindowJob<'a> {
     table: &'a ArrayTable<'static>,
-    scratch: &'a mut ArrayScratch,
+    scratch: &'a mut HostArrayScratch,
     windows: &'a mut [[f32; WINDOW_LEN]],
     estimates: &'a mut Sender<ArrayEstimate>,
     order: &'a [usize],
@@ -287,7 +287,11 @@ impl WindowJob<'_> {
         let classified = match (due.decimated, &due.frames) {
             (Some(window), _) => {
                 result.window_ready_ns = pipeline::monotonic_ns();
-                Some(classify_array_window(self.table, window, self.scratch))
+                Some(classify_array_window(
+                    self.table,
+                    window,
+                    self.scratch.features_scratch(),
+                ))
             }
             (None, Some(frames)) => {
                 frames.copy_into(self.order, self.windows);

@@ -8,7 +8,7 @@ use std::fmt::Write as _;
 
 use classifier_core::WakeLabel;
 use classifier_core::array::{
-    ArrayClassification, ArrayScratch, ArrayTable, ArrayTarget, classify_array, decide,
+    ArrayClassification, ArrayTable, ArrayTarget, HostArrayScratch, classify_array, decide,
 };
 use classifier_core::classify::classify_window;
 use classifier_core::config::WINDOW_LEN;
@@ -58,31 +58,28 @@ pub fn evaluate(
     wakes
         .par_iter()
         .zip(feats)
-        .map_init(
-            || Box::new(ArrayScratch::new()),
-            |scratch, (w, f)| {
-                let array = f.ok().map(|f| decide(table, f));
-                let dead = dead.then(|| {
-                    let mut windows = w.windows.clone();
-                    let c = w.draw.draw.id as usize % windows.len().max(1);
-                    windows[c] = [0.0; WINDOW_LEN];
-                    classify_array(table, &windows, scratch)
-                        .ok()
-                        .and_then(|r| r.label)
-                });
-                let baseline = baseline.and_then(|(t, c)| {
-                    let window = w.windows.get(c)?;
-                    classify_window(t, window, 0).ok()?.answer()
-                });
-                WakeOutcome {
-                    target: w.target,
-                    snr_db: w.snr_db,
-                    array,
-                    dead,
-                    baseline,
-                }
-            },
-        )
+        .map_init(HostArrayScratch::new, |scratch, (w, f)| {
+            let array = f.ok().map(|f| decide(table, f));
+            let dead = dead.then(|| {
+                let mut windows = w.windows.clone();
+                let c = w.draw.draw.id as usize % windows.len().max(1);
+                windows[c] = [0.0; WINDOW_LEN];
+                classify_array(table, &windows, scratch)
+                    .ok()
+                    .and_then(|r| r.label)
+            });
+            let baseline = baseline.and_then(|(t, c)| {
+                let window = w.windows.get(c)?;
+                classify_window(t, window, 0).ok()?.answer()
+            });
+            WakeOutcome {
+                target: w.target,
+                snr_db: w.snr_db,
+                array,
+                dead,
+                baseline,
+            }
+        })
         .collect()
 }
 

@@ -4,7 +4,7 @@
 
 use classifier_core::WakeLabel;
 use classifier_core::array::{
-    ArrayChannel, ArrayFeatureError, ArrayFeatures, ArrayScratch, ArrayTarget, WakeSide,
+    ArrayChannel, ArrayFeatureError, ArrayFeatures, ArrayTarget, HostArrayScratch, WakeSide,
     array_features,
 };
 use classifier_core::config::{ARRAY_CHANNEL_NAME_LEN, ARRAY_MAX_CHANNELS, WINDOW_LEN};
@@ -170,10 +170,9 @@ pub fn features(
 ) -> Vec<Result<ArrayFeatures, ArrayFeatureError>> {
     wakes
         .par_iter()
-        .map_init(
-            || Box::new(ArrayScratch::new()),
-            |scratch, w| array_features(channels, &w.windows, scratch),
-        )
+        .map_init(HostArrayScratch::new, |scratch, w| {
+            array_features(channels, &w.windows, scratch)
+        })
         .collect()
 }
 

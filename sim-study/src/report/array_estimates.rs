@@ -8,7 +8,7 @@
 
 use std::path::Path;
 
-use classifier_core::array::{ArrayScratch, WakeSide, classify_array};
+use classifier_core::array::{HostArrayScratch, WakeSide, classify_array};
 use plotters::prelude::{RGBColor, SeriesLabelPosition};
 
 use super::array::ArrayFigure;
@@ -67,7 +67,7 @@ pub fn figure(dir: &Path) -> Result<ArrayFigure, ReportError> {
     )
     .map_err(pipe("the test wakes of the estimate figure"))?;
     wakes.sort_by(|a, b| a.target.h.total_cmp(&b.target.h));
-    let mut scratch = Box::new(ArrayScratch::new());
+    let mut scratch = HostArrayScratch::new();
     let mut panels = Vec::new();
     for w in wakes.iter().take(4) {
         let t = w.target;

@@ -10,7 +10,7 @@
 //! is about it.
 
 use classifier_core::array::{
-    ArrayChannel, ArrayFeatures, ArrayHeader, ArrayScratch, ArrayTable, ArrayTarget,
+    ArrayChannel, ArrayFeatures, ArrayHeader, ArrayTable, ArrayTarget, HostArrayScratch,
     array_features, decide, encode_array,
 };
 use classifier_core::config::{ARRAY_MAX_CHANNELS, K_MAX};
@@ -71,14 +71,11 @@ pub fn split_features(
     let channels = subset_channels(pool, subset);
     split
         .par_iter()
-        .map_init(
-            || Box::new(ArrayScratch::new()),
-            |scratch, w| {
-                let windows = noisy_windows(pool, w, subset, floor);
-                let f = array_features(&channels, &windows, scratch).ok();
-                (f, w.target)
-            },
-        )
+        .map_init(HostArrayScratch::new, |scratch, w| {
+            let windows = noisy_windows(pool, w, subset, floor);
+            let f = array_features(&channels, &windows, scratch).ok();
+            (f, w.target)
+        })
         .collect()
 }
 
