@@ -38,13 +38,33 @@ use classifier_core::config::{F_MAX, WINDOW_LEN};
 use classifier_core::spectrum::Spectrum;
 use pipeline::wait::{Ended, Flow, Wake};
 use pipeline::{
-    ClassificationResult, DEFAULT_NAMESPACE, DeadNodeSweep, NO_LABEL, RECEIVE_DEADLINE, Receiver,
+    ClassificationResult, DEFAULT_NAMESPACE, DeadNodeSweep, RECEIVE_DEADLINE, Receiver,
     SampleBatch, Sender, ServiceNames, TrackState, status,
 };
 
 use crate::assembler::{Assembler, DueWindow};
 use crate::engine::{Engine, parse_set};
 use crate::track::{Answer, Seen, TrackModel, Tracker};
+
+/// Writes a due window's identity into its result, with no label yet: its place in the
+/// stream, its last batch's wake, truth and times, its status flags and the samples lost so
+/// far. A macro, not a function, because the two assemblers' due windows ([`DueWindow`] and the
+/// array's) are different types whose fields share these names.
+macro_rules! fill_identity {
+    ($due:expr, $result:expr) => {{
+        let (due, result) = ($due, $result);
+        result.window_first_seq = due.first_seq;
+        result.window_last_seq = due.last_seq;
+        result.wake_id = due.last.wake_id;
+        result.truth = due.last.truth;
+        result.last_sample_sent_ns = due.last.sent_ns;
+        result.received_ns = due.last.received_ns;
+        result.status = due.status;
+        result.label = pipeline::NO_LABEL;
+        result.dt = classifier_core::config::DT;
+        result.lost_samples = due.lost_samples;
+    }};
+}
 
 mod array;
 
@@ -260,16 +280,7 @@ fn classify_into(
     window: &DueWindow,
     result: &mut ClassificationResult,
 ) {
-    result.window_first_seq = window.first_seq;
-    result.window_last_seq = window.last_seq;
-    result.wake_id = window.last.wake_id;
-    result.truth = window.last.truth;
-    result.last_sample_sent_ns = window.last.sent_ns;
-    result.received_ns = window.last.received_ns;
-    result.status = window.status;
-    result.label = NO_LABEL;
-    result.dt = classifier_core::config::DT;
-    result.lost_samples = window.lost_samples;
+    fill_identity!(window, &mut *result);
     let Some(samples) = window.samples else {
         return;
     };

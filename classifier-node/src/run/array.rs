@@ -20,8 +20,8 @@ use classifier_core::array::{
 use classifier_core::config::{MAX_FEATURES, WINDOW_LEN};
 use pipeline::array::{FAULT_DEAD, FAULT_NONE, FAULT_SATURATED, FAULT_STUCK};
 use pipeline::{
-    ArrayBatch, ArrayEstimate, ArrayLayout, ClassificationResult, Interval, NO_LABEL, Receiver,
-    Sender, status,
+    ArrayBatch, ArrayEstimate, ArrayLayout, ClassificationResult, Interval, Receiver, Sender,
+    status,
 };
 
 use super::ResultPublisher;
@@ -279,7 +279,7 @@ impl WindowJob<'_> {
     /// Classifies the window (when whole) and publishes its estimate, then its result.
     fn publish(&mut self, due: &ArrayDue, stream_id: u64, out: &mut ResultPublisher) {
         let mut result = ClassificationResult::empty();
-        fill_common(due, &mut result);
+        fill_identity!(due, &mut result);
         let mut estimate = ArrayEstimate::empty();
         fill_truth(due, &mut estimate);
         // The firmware's path: the window decimated on ingest. An odd hop's window is not
@@ -325,20 +325,7 @@ impl WindowJob<'_> {
     }
 }
 
-/// The window's identity, timing and flags.
-fn fill_common(due: &ArrayDue, result: &mut ClassificationResult) {
-    result.window_first_seq = due.first_seq;
-    result.window_last_seq = due.last_seq;
-    result.wake_id = due.last.wake_id;
-    result.truth = due.last.truth;
-    result.last_sample_sent_ns = due.last.sent_ns;
-    result.received_ns = due.last.received_ns;
-    result.status = due.status;
-    result.label = NO_LABEL;
-    result.dt = classifier_core::config::DT;
-    result.lost_samples = due.lost_samples;
-}
-
+/// The wake's true side, h, yaw and strength, from its last batch.
 fn fill_truth(due: &ArrayDue, estimate: &mut ArrayEstimate) {
     estimate.truth_side = due.last.truth_side;
     estimate.truth_h = due.last.truth_h;
