@@ -27,6 +27,8 @@ use std::sync::mpsc::{Receiver, RecvTimeoutError, channel};
 use std::sync::{Arc, Mutex, OnceLock};
 use std::time::Duration;
 
+pub mod checks;
+
 /// Upper bound for anything a test waits for (only hit when something hangs).
 pub const PATIENCE: Duration = Duration::from_secs(240);
 

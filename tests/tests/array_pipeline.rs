@@ -17,8 +17,11 @@
 
 use std::path::Path;
 
+use lateral_line_tests::checks::{
+    assert_refused_as_second, hang_up_cleanly, inspector_accounting, stalled_once, wait_for_window,
+};
 use lateral_line_tests::{
-    Namespace, Proc, assert_clean, field, json, json_results, start_classifier, start_inspector,
+    Namespace, Proc, assert_clean, json, json_results, start_classifier, start_inspector,
     summary_line,
 };
 use rustix::process::Signal;
@@ -180,19 +183,8 @@ fn a_second_array_publisher_is_refused_and_sighup_stops_everything_cleanly() {
     let mut first = array_stream(&ns, &["--rate", "100", "--seed", "26"]);
     inspector.wait_line(|l| l.starts_with("seq=") && l.contains(" side="));
     let mut second = array_stream(&ns, &["--rate", "100", "--seed", "27"]);
-    let status = second.wait();
-    assert_eq!(status.code(), Some(2), "{}", second.stderr_text());
-    let err = second.stderr_text();
-    assert_eq!(err.lines().count(), 1, "{err}");
-    assert!(
-        err.contains("another publisher is already streaming"),
-        "{err}"
-    );
-    for proc in [&mut first, &mut classifier, &mut inspector] {
-        proc.signal(Signal::HUP);
-        let status = proc.wait();
-        assert!(status.success(), "{status}: {}", proc.stderr_text());
-    }
+    assert_refused_as_second(&mut second);
+    hang_up_cleanly(&mut [&mut first, &mut classifier, &mut inspector]);
     assert!(summary_line(&first, "sent").ends_with("stopped by signal"));
     let summary = summary_line(&classifier, "published");
     assert!(summary.contains("0 restarts"), "{summary}");
@@ -209,31 +201,16 @@ fn a_stopped_classifier_stalls_an_array_stream_once_and_every_window_is_accounte
     let mut classifier = start_classifier(&ns, &["--quiet"]);
     // Rate 400: 40 000 frames/s, the classifier's 1024-batch buffer full after 1.6 s.
     let mut publisher = array_stream(&ns, &["--rate", "400", "--wakes", "60", "--seed", "28"]);
-    inspector.wait_line(|l| l.contains("\"window_index\":0,"));
+    wait_for_window(&mut inspector, 0);
     classifier.signal(Signal::STOP);
     std::thread::sleep(std::time::Duration::from_secs(3));
     classifier.signal(Signal::CONT);
     publisher.wait_ok();
-    let sent = summary_line(&publisher, "sent");
-    let stalled = field(&sent, "stalled subscriber ");
-    assert!(stalled > 0, "{sent}");
-    let stalls = field(&sent[sent.find("stalled subscriber").unwrap_or(0)..], "(");
-    // One stop, one stall (a second only if the resumed classifier stalled again under load).
-    assert!((1..=2).contains(&stalls), "{sent}");
-    inspector.wait_line(|l| l.contains(&format!("\"window_index\":{},", WAKES - 1)));
-    inspector.terminate_ok();
-    let text = inspector.stderr_text();
-    let summary = text
-        .lines()
-        .find(|l| l.starts_with("summary "))
-        .unwrap_or_else(|| panic!("no summary in {text}"))
-        .to_string();
-    let (results, lost_windows) = (
-        field(&summary, "results="),
-        field(&summary, "lost_windows="),
-    );
-    assert!(lost_windows > 0, "the stop lost windows: {summary}");
-    assert_eq!(results + lost_windows, WAKES, "{summary}");
+    let (sent, stalled) = stalled_once(&publisher);
+    wait_for_window(&mut inspector, WAKES - 1);
+    let (results, lost_windows) = inspector_accounting(&mut inspector);
+    assert!(lost_windows > 0, "the stop lost windows");
+    assert_eq!(results + lost_windows, WAKES);
     classifier.terminate_ok();
     let node = summary_line(&classifier, "published");
     let array = &node[node.find("array: ").expect("array counts")..];

@@ -29,6 +29,9 @@
 
 use std::time::{Duration, Instant};
 
+use lateral_line_tests::checks::{
+    assert_refused_as_second, hang_up_cleanly, inspector_accounting, stalled_once, wait_for_window,
+};
 use lateral_line_tests::{
     Namespace, Proc, assert_clean, bin, field, start_classifier, start_inspector, summary_line,
 };
@@ -46,26 +49,6 @@ fn paced_stream(ns: &Namespace, seed: &str) -> Proc {
         "stream", "--rate", "100", "--wakes", &wakes, "--seed", seed, "--quiet",
     ];
     Proc::spawn("sim-publisher", ns.command("sim-publisher", &args))
-}
-
-/// Reads `--json` results until the one of window `index`.
-fn wait_for_window(inspector: &mut Proc, index: u64) {
-    inspector.wait_line(|l| l.contains(&format!("\"window_index\":{index},")));
-}
-
-/// Stops the inspector and returns its (results, lost_windows) from the summary line.
-fn inspector_accounting(inspector: &mut Proc) -> (u64, u64) {
-    inspector.terminate_ok();
-    let text = inspector.stderr_text();
-    let summary = text
-        .lines()
-        .find(|l| l.starts_with("summary "))
-        .unwrap_or_else(|| panic!("no summary in {text}"))
-        .to_string();
-    (
-        field(&summary, "results="),
-        field(&summary, "lost_windows="),
-    )
 }
 
 #[test]
@@ -88,13 +71,8 @@ fn a_stopped_classifier_costs_one_bounded_wait_and_every_window_is_accounted_for
         elapsed < nominal + 15.0,
         "the publisher took {elapsed:.1} s for a {nominal:.1} s stream"
     );
-    let sent = summary_line(&publisher, "sent");
-    let stalled = field(&sent, "stalled subscriber ");
-    assert!(stalled > 0, "{sent}");
+    let (sent, stalled) = stalled_once(&publisher);
     assert_eq!(field(&sent, "sent "), WAKES, "{sent}");
-    let stalls = field(&sent[sent.find("stalled subscriber").unwrap_or(0)..], "(");
-    // One stop, one stall (a second only if the resumed classifier stalled again under load).
-    assert!((1..=2).contains(&stalls), "{sent}");
 
     wait_for_window(&mut inspector, WAKES - 1);
     let (results, lost_windows) = inspector_accounting(&mut inspector);
@@ -189,14 +167,7 @@ fn a_second_publisher_is_refused_and_the_first_carries_on() {
     let mut first = Proc::spawn("sim-publisher", ns.command("sim-publisher", &args));
     classifier.wait_line(|l| l.starts_with("window"));
     let mut second = Proc::spawn("sim-publisher", ns.command("sim-publisher", &args));
-    let status = second.wait();
-    assert_eq!(status.code(), Some(2), "{}", second.stderr_text());
-    let err = second.stderr_text();
-    assert_eq!(err.lines().count(), 1, "{err}");
-    assert!(
-        err.contains("another publisher is already streaming"),
-        "{err}"
-    );
+    assert_refused_as_second(&mut second);
     first.wait_ok();
     classifier.wait_line(|l| l.starts_with("window seq=8192..=12287"));
     classifier.terminate_ok();
@@ -218,11 +189,7 @@ fn sighup_is_a_clean_stop_for_every_binary() {
     let args = ["stream", "--rate", "100", "--seed", "16", "--quiet"];
     let mut publisher = Proc::spawn("sim-publisher", ns.command("sim-publisher", &args));
     inspector.wait_line(|l| l.starts_with("seq="));
-    for proc in [&mut publisher, &mut classifier, &mut inspector] {
-        proc.signal(Signal::HUP);
-        let status = proc.wait();
-        assert!(status.success(), "{status}: {}", proc.stderr_text());
-    }
+    hang_up_cleanly(&mut [&mut publisher, &mut classifier, &mut inspector]);
     assert!(summary_line(&publisher, "sent").ends_with("stopped by signal"));
     assert_clean(&ns);
 }

@@ -16,6 +16,7 @@
 use std::process::{Child, Stdio};
 use std::time::Duration;
 
+use lateral_line_tests::checks::assert_refused_as_second;
 use lateral_line_tests::{
     Namespace, Proc, assert_clean, exit_within_patience, field, start_classifier, start_inspector,
     summary_line, wait_until_catching_stops,
@@ -151,10 +152,7 @@ fn a_second_classifier_is_refused_and_the_first_carries_on() {
     let ns = Namespace::new("second-classifier");
     let mut first = start_classifier(&ns, &[]);
     let mut second = Proc::spawn("classifier", ns.command("classifier", &["run"]));
-    let status = second.wait();
-    assert_eq!(status.code(), Some(2), "{}", second.stderr_text());
-    let err = second.stderr_text();
-    assert_eq!(err.lines().count(), 1, "{err}");
+    let err = assert_refused_as_second(&mut second);
     assert!(
         err.starts_with("classifier: another publisher is already streaming on ")
             && err.ends_with("/results"),
