@@ -2,51 +2,25 @@
 //! accuracy without rejection for a few k and feature-group weights.
 //! `cargo run --release -p sim-study --example array_probe -- PER_REGIME VALIDATION_PER_REGIME`
 
-use classifier_core::array::{ArrayHeader, ArrayTable, decide, encode_array};
-use sim_physics::array::ChannelList;
-use sim_physics::signal::SensorConfig;
-use sim_study::array::build::entries;
-use sim_study::array::wakes::{features, library_channels, simulate};
-use sim_study::progress::Progress;
+use classifier_core::array::{ArrayTable, decide};
+use sim_study::array::probe::{ProbeWakes, sizes_from_args};
+use sim_study::array::wakes::features;
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
-    let args: Vec<usize> = std::env::args()
-        .skip(1)
-        .filter_map(|a| a.parse().ok())
+    let (per, vper) = sizes_from_args((200, 60));
+    let probe = ProbeWakes::simulate(per, vper)?;
+    let val = &probe.validation;
+    let vf: Vec<_> = features(&probe.channels, val)
+        .into_iter()
+        .zip(val)
         .collect();
-    let (per, vper) = (
-        args.first().copied().unwrap_or(200),
-        args.get(1).copied().unwrap_or(60),
-    );
-    let config = SensorConfig::default();
-    let list = ChannelList::lateral_line();
-    let channels = library_channels(&config, &list)?;
-    let progress = Progress::shown(false);
-    let lib = simulate(
-        &config,
-        &list,
-        per,
-        sim_study::array::seeds::LIBRARY,
-        &progress,
-    )?;
-    let val = simulate(
-        &config,
-        &list,
-        vper,
-        sim_study::array::seeds::VALIDATION,
-        &progress,
-    )?;
-    let (feats, targets) = entries(&channels, &lib);
-    let vf: Vec<_> = features(&channels, &val).into_iter().zip(&val).collect();
     let failed = vf.iter().filter(|(f, _)| f.is_err()).count();
     println!(
         "library {} of {}, validation failures {failed} of {}",
-        targets.len(),
-        lib.len(),
+        probe.targets.len(),
+        probe.drawn,
         val.len()
     );
-    let dim = classifier_core::array::array_dim(channels.len());
-    let n = targets.len();
     for weights in [
         [1.0f32, 1.0, 1.0],
         [2.0, 1.0, 1.0],
@@ -58,25 +32,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         [0.0, 0.0, 1.0],
     ] {
         for k in [11u8, 15] {
-            let mut header = ArrayHeader::new(channels.clone(), k);
-            for j in 0..dim {
-                let col: Vec<f64> = feats.chunks_exact(dim).map(|r| r[j] as f64).collect();
-                let mean = col.iter().sum::<f64>() / n as f64;
-                let sd = (col.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / n as f64).sqrt();
-                let w = if j < 10 {
-                    weights[0]
-                } else if j < 30 {
-                    weights[1]
-                } else {
-                    weights[2]
-                };
-                header.scale[j] = if sd > 1e-12 {
-                    ((w as f64).max(1e-6) / sd) as f32
-                } else {
-                    1.0
-                };
-            }
-            let bytes = encode_array(&header, &feats, &targets)?;
+            let bytes = probe.library(k, weights)?;
             let table = ArrayTable::decode(&bytes)?;
             let (mut right, mut tot, mut side, mut herr) = (0, 0, 0, Vec::new());
             let mut conf = [[0usize; 5]; 5];

@@ -5,12 +5,9 @@
 //! The kNN's yaw here comes from the header without models, so it is the neighbours' median.
 //! `cargo run --release -p sim-study --example array_yaw_probe -- PER_REGIME VALIDATION_PER_REGIME`
 
-use classifier_core::array::{ArrayHeader, ArrayTable, WakeSide, decide, encode_array};
-use sim_physics::array::ChannelList;
-use sim_physics::signal::SensorConfig;
-use sim_study::array::build::entries;
-use sim_study::array::wakes::{features, library_channels, simulate};
-use sim_study::progress::Progress;
+use classifier_core::array::{ArrayTable, WakeSide, decide};
+use sim_study::array::probe::{ProbeWakes, sizes_from_args};
+use sim_study::array::wakes::features;
 
 /// Solves the normal equations `(X'X + ridge I) b = X'y` by Gaussian elimination.
 fn least_squares(rows: &[Vec<f64>], y: &[f64], ridge: f64) -> Vec<f64> {
@@ -58,26 +55,11 @@ fn median(mut v: Vec<f64>) -> f64 {
 }
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
-    let args: Vec<usize> = std::env::args()
-        .skip(1)
-        .filter_map(|a| a.parse().ok())
-        .collect();
-    let (per, vper) = (
-        args.first().copied().unwrap_or(400),
-        args.get(1).copied().unwrap_or(100),
-    );
-    let config = SensorConfig::default();
-    let list = ChannelList::lateral_line();
-    let channels = library_channels(&config, &list)?;
-    let progress = Progress::shown(false);
-    let seeds = (
-        sim_study::array::seeds::LIBRARY,
-        sim_study::array::seeds::VALIDATION,
-    );
-    let lib = simulate(&config, &list, per, seeds.0, &progress)?;
-    let val = simulate(&config, &list, vper, seeds.1, &progress)?;
-    let (feats, targets) = entries(&channels, &lib);
-    let dim = classifier_core::array::array_dim(channels.len());
+    let (per, vper) = sizes_from_args((400, 100));
+    let probe = ProbeWakes::simulate(per, vper)?;
+    let (channels, val) = (&probe.channels, &probe.validation);
+    let (feats, targets) = (&probe.feats, &probe.targets);
+    let dim = probe.dim();
     let canonical =
         |side: WakeSide, yaw: f32| f64::from(if side == WakeSide::Above { -yaw } else { yaw });
     let row = |f: &[f32]| {
@@ -90,26 +72,12 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         .iter()
         .map(|t| canonical(t.side, t.yaw_deg))
         .collect();
-    let mut header = ArrayHeader::new(channels.clone(), 11);
-    for j in 0..dim {
-        let col: Vec<f64> = feats.chunks_exact(dim).map(|r| f64::from(r[j])).collect();
-        let mean = col.iter().sum::<f64>() / col.len() as f64;
-        let sd = (col.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / col.len() as f64).sqrt();
-        let w = if j < 10 {
-            3.0
-        } else if j < 30 {
-            0.5
-        } else {
-            0.25
-        };
-        header.scale[j] = if sd > 1e-12 { (w / sd) as f32 } else { 1.0 };
-    }
-    let table_bytes = encode_array(&header, &feats, &targets)?;
+    let table_bytes = probe.library(11, [3.0, 0.5, 0.25])?;
     let table = ArrayTable::decode(&table_bytes)?;
     let yh: Vec<f64> = targets.iter().map(|t| f64::from(t.h)).collect();
     let bh = least_squares(&rows, &yh, 1e-2);
     let (mut lin, mut knn) = (Vec::new(), Vec::new());
-    for (f, w) in features(&channels, &val).into_iter().zip(&val) {
+    for (f, w) in features(channels, val).into_iter().zip(val) {
         let Ok(f) = f else { continue };
         if w.snr_db < 30.0 || !f.valid[..dim].iter().all(|v| *v) {
             continue;
@@ -129,7 +97,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     );
     let b = least_squares(&rows, &y, 1e-2);
     let (mut lin, mut knn) = (Vec::new(), Vec::new());
-    for (f, w) in features(&channels, &val).into_iter().zip(&val) {
+    for (f, w) in features(channels, val).into_iter().zip(val) {
         let Ok(f) = f else { continue };
         if w.snr_db < 30.0 || !f.valid[..dim].iter().all(|v| *v) {
             continue;

@@ -6,10 +6,11 @@
 //! with their matched-filter SNR and array features), [`build`] (the library: standardized
 //! features, then `unknown` rules and interval widths calibrated on validation wakes) and
 //! [`evaluate`] (accuracy, localization and coverage with Wilson intervals and bins, and its
-//! text table).
+//! text table); [`probe`] is what the array studies start from.
 
 pub mod build;
 pub mod evaluate;
+pub mod probe;
 pub mod seeds;
 pub mod wakes;
 
