@@ -435,7 +435,13 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     let results: Sender<ClassificationResult> = Sender::open(&node, &names)?;
     let track: Sender<TrackState> = Sender::open(&node, &names)?;
     let array_batches: Receiver<pipeline::ArrayBatch> = Receiver::open(&node, &names)?;
-    let array = array::ArrayPath::open(&node, &names, args.array_library.as_deref(), args.hop)?;
+    let array = array::ArrayPath::open(
+        &node,
+        &names,
+        args.array_library.as_deref(),
+        args.hop,
+        args.warm_bench > 0,
+    )?;
     let node_id = pipeline::run_id();
     println!(
         "classifying {} and {} -> {}, {}, {} (node {node_id:016x}, library {}, {}, {})",
@@ -497,10 +503,9 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         return Err(e);
     }
     if args.warm_bench > 0 {
-        println!(
-            "{}",
-            crate::warm::json_line(state.warm_bench(args.warm_bench))
-        );
+        let single = state.warm_bench(args.warm_bench);
+        let array = state.array.warm_bench(args.warm_bench);
+        println!("{}", crate::warm::json_line(single, array));
     }
     println!("{}", state.summary(outcome));
     Ok(())

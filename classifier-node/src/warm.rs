@@ -8,8 +8,12 @@
 //! binary and its library under the load of this run (criterion's `classify_window` figure is of
 //! a 130-entry paper library and another process, so it is no peer of the field library's node).
 //!
-//! The result is one JSON line on stdout, `{"warm_classification": {...}}` (times in ns), for
-//! `inspector latency` to read.
+//! A lateral line's windows get the same peer: the node times `classify_array_window` on the
+//! latest array window it classified, with the array library and the node's scratch.
+//!
+//! The result is one JSON line on stdout, `{"warm_classification": {...},
+//! "warm_classification_array": {...}}` (times in ns; null for a path that saw no whole
+//! window), for `inspector latency` to read.
 
 use classifier_core::config::WINDOW_LEN;
 use classifier_core::spectrum::Spectrum;
@@ -21,16 +25,20 @@ use crate::engine::Engine;
 /// Calls before timing starts: caches, branch predictors and the CPU's clock settle.
 const WARM_UP_RUNS: usize = 20;
 
-/// The line `inspector latency` reads: the timing of the back-to-back classifications (ns),
-/// or null when none ran.
-pub fn json_line(timing: Option<Percentiles>) -> String {
-    let value =
-        timing.map(|t| json!({"runs": t.count, "p50_ns": t.p50, "p99_ns": t.p99, "min_ns": t.min}));
-    json!({ "warm_classification": value }).to_string()
+/// The line `inspector latency` reads: the timing of the back-to-back classifications (ns) of
+/// the single-sensor and of the array path, each null when none ran.
+pub fn json_line(single: Option<Percentiles>, array: Option<Percentiles>) -> String {
+    let value = |timing: Option<Percentiles>| {
+        timing.map(|t| json!({"runs": t.count, "p50_ns": t.p50, "p99_ns": t.p99, "min_ns": t.min}))
+    };
+    json!({
+        "warm_classification": value(single),
+        "warm_classification_array": value(array),
+    })
+    .to_string()
 }
 
-/// Classifies `window` `runs` times back to back (after [`WARM_UP_RUNS`] untimed calls), as the
-/// node does for a live window; `None` when `runs` is 0.
+/// Classifies `window` `runs` times back to back, as the node does for a live window.
 pub fn measure(
     engine: &Engine,
     window: &[f32; WINDOW_LEN],
@@ -38,13 +46,19 @@ pub fn measure(
     k: usize,
     runs: usize,
 ) -> Option<Percentiles> {
+    time_runs(runs, || engine.classify(window, scratch, k))
+}
+
+/// Times `runs` calls of `classify` back to back, after [`WARM_UP_RUNS`] untimed ones; `None`
+/// when `runs` is 0.
+pub fn time_runs<R>(runs: usize, mut classify: impl FnMut() -> R) -> Option<Percentiles> {
     for _ in 0..WARM_UP_RUNS.min(runs) {
-        let _ = std::hint::black_box(engine.classify(window, scratch, k));
+        let _ = std::hint::black_box(classify());
     }
     let times: Vec<u64> = (0..runs)
         .map(|_| {
             let start = pipeline::monotonic_ns();
-            let _ = std::hint::black_box(engine.classify(window, scratch, k));
+            let _ = std::hint::black_box(classify());
             pipeline::monotonic_ns().saturating_sub(start)
         })
         .collect();
@@ -58,14 +72,21 @@ mod tests {
     #[test]
     fn the_line_is_json_with_the_timing_or_null() {
         let t = Percentiles::of(&[30, 10, 20]);
-        let v: serde_json::Value = serde_json::from_str(&json_line(Some(t))).unwrap();
+        let line = json_line(Some(t), None);
+        // `inspector latency` picks the line out by its start.
+        assert!(line.starts_with("{\"warm_classification\":{"), "{line}");
+        let v: serde_json::Value = serde_json::from_str(&line).unwrap();
         let w = &v["warm_classification"];
         assert_eq!(
             (&w["runs"], &w["min_ns"], &w["p50_ns"], &w["p99_ns"]),
             (&3.into(), &10.into(), &20.into(), &30.into())
         );
-        let v: serde_json::Value = serde_json::from_str(&json_line(None)).unwrap();
+        assert!(v["warm_classification_array"].is_null());
+        let line = json_line(None, Some(t));
+        assert!(line.starts_with("{\"warm_classification\":null"), "{line}");
+        let v: serde_json::Value = serde_json::from_str(&line).unwrap();
         assert!(v["warm_classification"].is_null());
+        assert_eq!(v["warm_classification_array"]["p50_ns"], 20);
     }
 
     #[test]

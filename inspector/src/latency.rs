@@ -318,7 +318,7 @@ fn measure(
     let warm = warm_rx
         .recv_timeout(Duration::from_secs(2))
         .ok()
-        .and_then(|line| WarmPeer::parse(&line));
+        .and_then(|line| WarmPeer::parse(&line, args.channels.is_some()));
     if let Some(why) = &run.failure {
         anyhow::bail!("{why}{}{}", classifier.tail_text(), stream.tail_text());
     }

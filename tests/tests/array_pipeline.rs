@@ -4,7 +4,8 @@
 //!
 //! - `an_array_stream_is_classified_live_as_classifier_file_does`: every window's answer and
 //!   estimates (with their intervals) equal `classifier file --array --json` on the very frames
-//!   the stream sent (`--dump-dir`), the truth travels with them, nothing is lost.
+//!   the stream sent (`--dump-dir`), the truth travels with them, nothing is lost; `--warm-bench`
+//!   times the array path's latest window (and no single-sensor one).
 //! - `a_stream_of_other_channels_is_refused_in_one_line_and_the_node_carries_on`.
 //! - `a_killed_array_publisher_is_replaced_and_every_window_is_accounted_for`: kill -9 of the
 //!   stream mid-stream; a new one is not refused, the node restarts its alignment (the first
@@ -61,7 +62,7 @@ fn an_array_stream_is_classified_live_as_classifier_file_does() {
     let ns = Namespace::new("array-live");
     let dump = tempfile::tempdir().unwrap();
     let mut inspector = start_inspector(&ns, &["--json", "--results", "4"]);
-    let mut classifier = start_classifier(&ns, &["--quiet"]);
+    let mut classifier = start_classifier(&ns, &["--quiet", "--warm-bench", "20"]);
     let dir = dump.path().to_str().unwrap();
     array_stream(
         &ns,
@@ -106,6 +107,16 @@ fn an_array_stream_is_classified_live_as_classifier_file_does() {
     assert!(
         summary.contains("array: 4 windows, lost 0 frames, 0 restarts"),
         "{summary}"
+    );
+    // The warm peer times the array path's latest window; the single sensor saw none.
+    let warm = json(&summary_line(&classifier, "{\"warm_classification\""));
+    assert!(warm["warm_classification"].is_null(), "{warm}");
+    let array = &warm["warm_classification_array"];
+    assert_eq!(array["runs"], 20, "{warm}");
+    let ns_of = |k: &str| array[k].as_u64().unwrap_or_else(|| panic!("{k} in {warm}"));
+    assert!(
+        0 < ns_of("min_ns") && ns_of("min_ns") <= ns_of("p50_ns"),
+        "{warm}"
     );
     assert_clean(&ns);
 }

@@ -358,6 +358,8 @@ fn the_warm_bench_times_the_last_window_after_the_stop_and_only_with_a_window() 
     let ns_of = |k: &str| t[k].as_u64().unwrap_or_else(|| panic!("{k} in {line}"));
     assert!(ns_of("min_ns") > 0, "{line}");
     assert!(ns_of("min_ns") <= ns_of("p50_ns") && ns_of("p50_ns") <= ns_of("p99_ns"));
+    // No lateral line was seen: its path has nothing to time.
+    assert!(json(&line)["warm_classification_array"].is_null(), "{line}");
     // The summary still comes last, and the run lost nothing.
     assert!(
         classifier

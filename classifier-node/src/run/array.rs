@@ -15,7 +15,8 @@ use std::path::Path;
 
 use anyhow::Context;
 use classifier_core::array::{
-    ArrayClassification, ArrayTable, Fault, HostArrayScratch, classify_array, classify_array_window,
+    ArrayClassification, ArrayTable, ArrayWindow, Fault, HostArrayScratch, classify_array,
+    classify_array_window,
 };
 use classifier_core::config::{MAX_FEATURES, WINDOW_LEN};
 use pipeline::array::{FAULT_DEAD, FAULT_NONE, FAULT_SATURATED, FAULT_STUCK};
@@ -48,6 +49,11 @@ pub(super) struct ArrayPath {
     assembler: ArrayAssembler,
     scratch: Box<HostArrayScratch>,
     windows: Vec<[f32; WINDOW_LEN]>,
+    /// Whether to keep `latest` (`--warm-bench`).
+    keep_latest: bool,
+    /// A copy of the latest decimated window classified, for `--warm-bench` only (copied after
+    /// its result went out, outside every timed stage).
+    latest: Option<Box<ArrayWindow>>,
     /// Frames dropped: refused streams, or no layout announced for them.
     pub(super) dropped_frames: u64,
     pub(super) refused_streams: u64,
@@ -93,6 +99,7 @@ impl ArrayPath {
         names: &pipeline::ServiceNames,
         library: Option<&Path>,
         hop: Option<u64>,
+        keep_latest: bool,
     ) -> anyhow::Result<Self> {
         let (table, origin) = load(library)?;
         let channels = table.header().channels.len();
@@ -106,6 +113,8 @@ impl ArrayPath {
             assembler: ArrayAssembler::new(hop),
             scratch: HostArrayScratch::new(),
             windows: vec![[0.0; WINDOW_LEN]; channels],
+            keep_latest,
+            latest: None,
             dropped_frames: 0,
             refused_streams: 0,
             windows_published: 0,
@@ -120,6 +129,14 @@ impl ArrayPath {
             self.table.len(),
             self.table.header().channels.len()
         )
+    }
+
+    /// Times `runs` classifications of the latest array window classified, as the node
+    /// classifies a live one (see [`crate::warm`]); `None` without one.
+    pub(super) fn warm_bench(&mut self, runs: usize) -> Option<pipeline::Percentiles> {
+        let window = self.latest.as_deref()?;
+        let (table, scratch) = (&self.table, self.scratch.features_scratch());
+        crate::warm::time_runs(runs, || classify_array_window(table, window, scratch))
     }
 
     /// Frames lost in the array streams.
@@ -247,6 +264,8 @@ impl ArrayPath {
             windows,
             estimates,
             windows_published,
+            keep_latest,
+            latest,
             ..
         } = self;
         assembler.push(batch, received_ns, &order, |due| {
@@ -259,6 +278,12 @@ impl ArrayPath {
             };
             path.publish(&due, batch.stream_id, out);
             *windows_published += 1;
+            if let (true, Some(window)) = (*keep_latest, due.decimated) {
+                match latest {
+                    Some(kept) => kept.as_mut().clone_from(window),
+                    None => *latest = Some(Box::new(window.clone())),
+                }
+            }
         });
         if out.published == published_before && batch.sent_ns <= woken_ns {
             out.batch_hop_ns = woken_ns - batch.sent_ns;

@@ -203,9 +203,12 @@ pub fn print(reports: &[RunReport], as_json: bool) -> anyhow::Result<()> {
                     .iter()
                     .map(|(wait, array, single)| json!({
                         "wait": wait,
-                        "array_classification_p50_us": us(*array),
-                        "single_classification_p50_us": us(*single),
-                        "ratio": *array as f64 / (*single).max(1) as f64,
+                        "array_classification_p50_us": us(array.stage_p50(CLASSIFICATION)),
+                        "single_classification_p50_us": us(single.stage_p50(CLASSIFICATION)),
+                        "ratio": stage_ratio(array, single),
+                        "array_warm_p50_us": array.warm.map(|w| us(w.p50_ns)),
+                        "single_warm_p50_us": single.warm.map(|w| us(w.p50_ns)),
+                        "warm_ratio": warm_ratio(array, single),
                     }))
                     .collect::<Vec<_>>(),
             }),
@@ -223,17 +226,27 @@ pub fn print(reports: &[RunReport], as_json: bool) -> anyhow::Result<()> {
         println!(
             "classification stage p50, wait {wait}: array {:.1} us, single sensor {:.1} us \
              ({:.2} times)",
-            us(array),
-            us(single),
-            array as f64 / single.max(1) as f64
+            us(array.stage_p50(CLASSIFICATION)),
+            us(single.stage_p50(CLASSIFICATION)),
+            stage_ratio(array, single)
         );
+        if let (Some(a), Some(s), Some(ratio)) =
+            (array.warm, single.warm, warm_ratio(array, single))
+        {
+            println!(
+                "warm classification p50, wait {wait}: array {:.1} us, single sensor {:.1} us \
+                 ({ratio:.2} times)",
+                us(a.p50_ns),
+                us(s.p50_ns)
+            );
+        }
     }
     Ok(())
 }
 
-/// Per wait strategy with both runs: the array run's classification stage p50 and the single
-/// sensor's (ns), measured back to back in this run.
-fn array_vs_single(reports: &[RunReport]) -> Vec<(String, u64, u64)> {
+/// Per wait strategy with both runs: the array run and the single sensor's, measured back to
+/// back in this run.
+fn array_vs_single(reports: &[RunReport]) -> Vec<(String, &RunReport, &RunReport)> {
     reports
         .iter()
         .filter(|r| r.channels.is_some())
@@ -241,13 +254,20 @@ fn array_vs_single(reports: &[RunReport]) -> Vec<(String, u64, u64)> {
             let single = reports
                 .iter()
                 .find(|s| s.channels.is_none() && s.wait.describe() == a.wait.describe())?;
-            Some((
-                a.wait.describe(),
-                a.stage_p50(CLASSIFICATION),
-                single.stage_p50(CLASSIFICATION),
-            ))
+            Some((a.wait.describe(), a, single))
         })
         .collect()
+}
+
+/// The array's classification stage p50 over the single sensor's.
+fn stage_ratio(array: &RunReport, single: &RunReport) -> f64 {
+    array.stage_p50(CLASSIFICATION) as f64 / single.stage_p50(CLASSIFICATION).max(1) as f64
+}
+
+/// The array's warm classification p50 over the single sensor's (`None` if either is missing).
+fn warm_ratio(array: &RunReport, single: &RunReport) -> Option<f64> {
+    let (a, s) = (array.warm?, single.warm.filter(|w| w.p50_ns > 0)?);
+    Some(a.p50_ns as f64 / s.p50_ns as f64)
 }
 
 fn print_run(r: &RunReport) {
