@@ -38,13 +38,33 @@ use classifier_core::config::F_MAX;
 use classifier_core::spectrum::Spectrum;
 use pipeline::wait::{Ended, Flow, Wake};
 use pipeline::{
-    ClassificationResult, DEFAULT_NAMESPACE, DeadNodeSweep, NO_LABEL, RECEIVE_DEADLINE, Receiver,
+    ClassificationResult, DEFAULT_NAMESPACE, DeadNodeSweep, RECEIVE_DEADLINE, Receiver,
     SampleBatch, Sender, ServiceNames, TrackState, status,
 };
 
 use crate::assembler::{Assembler, DueWindow};
 use crate::engine::{Engine, parse_set};
 use crate::track::{Answer, Seen, TrackModel, Tracker};
+
+/// Writes a due window's identity into its result, with no label yet: its place in the
+/// stream, its last batch's wake, truth and times, its status flags and the samples lost so
+/// far. A macro, not a function, because the two assemblers' due windows ([`DueWindow`] and the
+/// array's) are different types whose fields share these names.
+macro_rules! fill_identity {
+    ($due:expr, $result:expr) => {{
+        let (due, result) = ($due, $result);
+        result.window_first_seq = due.first_seq;
+        result.window_last_seq = due.last_seq;
+        result.wake_id = due.last.wake_id;
+        result.truth = due.last.truth;
+        result.last_sample_sent_ns = due.last.sent_ns;
+        result.received_ns = due.last.received_ns;
+        result.status = due.status;
+        result.label = pipeline::NO_LABEL;
+        result.dt = classifier_core::config::DT;
+        result.lost_samples = due.lost_samples;
+    }};
+}
 
 mod array;
 
@@ -260,16 +280,7 @@ fn classify_into(
     window: &DueWindow,
     result: &mut ClassificationResult,
 ) {
-    result.window_first_seq = window.first_seq;
-    result.window_last_seq = window.last_seq;
-    result.wake_id = window.last.wake_id;
-    result.truth = window.last.truth;
-    result.last_sample_sent_ns = window.last.sent_ns;
-    result.received_ns = window.last.received_ns;
-    result.status = window.status;
-    result.label = NO_LABEL;
-    result.dt = classifier_core::config::DT;
-    result.lost_samples = window.lost_samples;
+    fill_identity!(window, &mut *result);
     let Some(samples) = window.samples else {
         return;
     };
@@ -424,7 +435,13 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     let results: Sender<ClassificationResult> = Sender::open(&node, &names)?;
     let track: Sender<TrackState> = Sender::open(&node, &names)?;
     let array_batches: Receiver<pipeline::ArrayBatch> = Receiver::open(&node, &names)?;
-    let array = array::ArrayPath::open(&node, &names, args.array_library.as_deref(), args.hop)?;
+    let array = array::ArrayPath::open(
+        &node,
+        &names,
+        args.array_library.as_deref(),
+        args.hop,
+        args.warm_bench > 0,
+    )?;
     let node_id = pipeline::run_id();
     println!(
         "classifying {} and {} -> {}, {}, {} (node {node_id:016x}, library {}, {}, {})",
@@ -486,10 +503,9 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         return Err(e);
     }
     if args.warm_bench > 0 {
-        println!(
-            "{}",
-            crate::warm::json_line(state.warm_bench(args.warm_bench))
-        );
+        let single = state.warm_bench(args.warm_bench);
+        let array = state.array.warm_bench(args.warm_bench);
+        println!("{}", crate::warm::json_line(single, array));
     }
     println!("{}", state.summary(outcome));
     Ok(())

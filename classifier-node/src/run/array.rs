@@ -20,8 +20,8 @@ use classifier_core::array::{
 use classifier_core::config::{ARRAY_BLOCKS, MAX_FEATURES};
 use pipeline::array::{FAULT_DEAD, FAULT_NONE, FAULT_SATURATED, FAULT_STUCK};
 use pipeline::{
-    ArrayBatch, ArrayEstimate, ArrayLayout, ClassificationResult, Interval, NO_LABEL, Receiver,
-    Sender, status,
+    ArrayBatch, ArrayEstimate, ArrayLayout, ClassificationResult, Interval, Receiver, Sender,
+    status,
 };
 
 use super::ResultPublisher;
@@ -49,6 +49,11 @@ pub(super) struct ArrayPath {
     scratch: Box<ArrayScratch>,
     /// The lead channel's blocks, for the quiet test.
     lead_blocks: Box<[f32; ARRAY_BLOCKS]>,
+    /// Whether to keep `latest` (`--warm-bench`).
+    keep_latest: bool,
+    /// A copy of the latest decimated window classified, for `--warm-bench` only (copied after
+    /// its result went out, outside every timed stage).
+    latest: Option<Box<ArrayWindow>>,
     /// Frames dropped: refused streams, or no layout announced for them.
     pub(super) dropped_frames: u64,
     pub(super) refused_streams: u64,
@@ -94,6 +99,7 @@ impl ArrayPath {
         names: &pipeline::ServiceNames,
         library: Option<&Path>,
         hop: Option<u64>,
+        keep_latest: bool,
     ) -> anyhow::Result<Self> {
         let (table, origin) = load(library)?;
         Ok(Self {
@@ -106,6 +112,8 @@ impl ArrayPath {
             assembler: ArrayAssembler::new(hop),
             scratch: Box::new(ArrayScratch::new()),
             lead_blocks: Box::new([0.0; ARRAY_BLOCKS]),
+            keep_latest,
+            latest: None,
             dropped_frames: 0,
             refused_streams: 0,
             windows_published: 0,
@@ -129,6 +137,14 @@ impl ArrayPath {
             self.table.len(),
             self.table.header().channels.len()
         )
+    }
+
+    /// Times `runs` classifications of the latest array window classified, as the node
+    /// classifies a live one (see [`crate::warm`]); `None` without one.
+    pub(super) fn warm_bench(&mut self, runs: usize) -> Option<pipeline::Percentiles> {
+        let window = self.latest.as_deref()?;
+        let (table, scratch) = (&self.table, &mut *self.scratch);
+        crate::warm::time_runs(runs, || classify_array_window(table, window, scratch))
     }
 
     /// Frames lost in the array streams.
@@ -256,6 +272,8 @@ impl ArrayPath {
             lead_blocks,
             estimates,
             windows_published,
+            keep_latest,
+            latest,
             ..
         } = self;
         assembler.push(batch, received_ns, &order, |due| {
@@ -268,6 +286,12 @@ impl ArrayPath {
             };
             path.publish(&due, batch.stream_id, out);
             *windows_published += 1;
+            if let (true, Some(window)) = (*keep_latest, due.decimated) {
+                match latest {
+                    Some(kept) => kept.as_mut().clone_from(window),
+                    None => *latest = Some(Box::new(window.clone())),
+                }
+            }
         });
         if out.published == published_before && batch.sent_ns <= woken_ns {
             out.batch_hop_ns = woken_ns - batch.sent_ns;
@@ -288,7 +312,7 @@ impl WindowJob<'_> {
     /// Classifies the window (when whole) and publishes its estimate, then its result.
     fn publish(&mut self, due: &ArrayDue, stream_id: u64, out: &mut ResultPublisher) {
         let mut result = ClassificationResult::empty();
-        fill_common(due, &mut result);
+        fill_identity!(due, &mut result);
         let mut estimate = ArrayEstimate::empty();
         fill_truth(due, &mut estimate);
         // The firmware's path: the window decimated on ingest.
@@ -330,20 +354,7 @@ impl WindowJob<'_> {
     }
 }
 
-/// The window's identity, timing and flags.
-fn fill_common(due: &ArrayDue, result: &mut ClassificationResult) {
-    result.window_first_seq = due.first_seq;
-    result.window_last_seq = due.last_seq;
-    result.wake_id = due.last.wake_id;
-    result.truth = due.last.truth;
-    result.last_sample_sent_ns = due.last.sent_ns;
-    result.received_ns = due.last.received_ns;
-    result.status = due.status;
-    result.label = NO_LABEL;
-    result.dt = classifier_core::config::DT;
-    result.lost_samples = due.lost_samples;
-}
-
+/// The wake's true side, h, yaw and strength, from its last batch.
 fn fill_truth(due: &ArrayDue, estimate: &mut ArrayEstimate) {
     estimate.truth_side = due.last.truth_side;
     estimate.truth_h = due.last.truth_h;
