@@ -39,4 +39,27 @@ fn committed_array_library_on_test_wakes() {
     assert!(s.dead.1 + 10 >= s.right / 2, "{s:?}");
     // The baseline runs on the same wakes (measured 28.7% right of all).
     assert!(s.baseline_right >= 40, "{s:?}");
+    // The no-wake rule makes few wakes the library answers `unknown` (measured 0.9% of 1000).
+    assert!(s.newly_unknown <= 6, "{s:?}");
+}
+
+/// The no-wake rule on array non-wake inputs of the study's test seed (never the validation
+/// seed its thresholds were chosen on), 60 of each kind: the goal is `unknown` for
+/// >= 97% of them. Measured on validation: 498 of 500 by the rule alone.
+#[test]
+fn array_no_wake_inputs_are_unknown() {
+    let table = lateral_line().unwrap();
+    let r = sim_study::array::nonwake::rejection(&table, 60, seeds::NON_WAKE_TEST);
+    eprint!("{}", sim_study::array::nonwake::render_rejection(&r));
+    let (n, unknown, by_rule) = r.iter().fold((0, 0, 0), |(n, u, b), k| {
+        (n + k.inputs, u + k.unknown, b + k.by_rule)
+    });
+    assert_eq!(n, 300);
+    // The rule alone, every kind: a Wilson upper bound below 97% would mean it rejects
+    // clearly less than it did on validation.
+    assert!(wilson_interval(by_rule, n).hi >= 0.97, "{r:?}");
+    assert!(unknown >= by_rule);
+    for k in &r {
+        assert!(k.by_rule as f64 >= 0.9 * k.inputs as f64, "{k:?}");
+    }
 }

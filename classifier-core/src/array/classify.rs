@@ -1,12 +1,13 @@
 //! One array window to an answer: features, the k nearest entries, a majority vote over the
-//! five labels (ties to the nearest neighbour's label), `unknown` when the vote is split or
-//! the window is far from every entry, and side, h, yaw and strength from the neighbours that
+//! five labels (ties to the nearest neighbour's label), `unknown` when the vote is split, the
+//! window is far from every entry or its signal does not travel as a wake's, and side, h, yaw and strength from the neighbours that
 //! voted the answer.
 
 use super::estimate::{Estimate, estimate};
 use super::features::{ArrayFeatureError, ArrayFeatures, ArrayScratch, window_features};
 use super::header::WakeSide;
 use super::knn::{ArrayNeighbour, nearest_masked};
+use super::reject::is_no_wake;
 use super::table::ArrayTable;
 use super::window::ArrayWindow;
 use crate::config::K_MAX;
@@ -35,6 +36,9 @@ pub struct ArrayClassification {
     pub strength: Estimate,
     /// The window's features (lead channel, faults).
     pub features: ArrayFeatures,
+    /// The no-wake rule ([`super::reject`]) answered `unknown`: the signal does not travel
+    /// along the body as a wake's does.
+    pub no_wake: bool,
 }
 
 impl ArrayClassification {
@@ -98,7 +102,8 @@ pub fn decide(table: &ArrayTable<'_>, features: ArrayFeatures) -> ArrayClassific
     }
     let votes = count_of(voted);
     let distance = neighbours.first().map_or(f32::INFINITY, |n| n.distance);
-    let answered = votes >= header.min_votes && distance <= header.reject_distance;
+    let no_wake = is_no_wake(&header.channels, &features);
+    let answered = votes >= header.min_votes && distance <= header.reject_distance && !no_wake;
     let mut h = [0.0f32; K_MAX];
     let mut yaw = [0.0f32; K_MAX];
     let mut strength = [0.0f32; K_MAX];
@@ -157,5 +162,6 @@ pub fn decide(table: &ArrayTable<'_>, features: ArrayFeatures) -> ArrayClassific
         yaw,
         strength,
         features,
+        no_wake,
     }
 }

@@ -76,6 +76,13 @@ pub struct ArrayFeatures {
     /// channel has its mirror image in the list; the per-channel features are then those of
     /// the wake's mirror image below (`None`: as read, the list has no mirror symmetry).
     pub side: Option<WakeSide>,
+    /// Per channel (`..channels`, the list's order, not mirrored), the complex amplitudes of
+    /// the fundamental and of the second harmonic; zero for a faulty channel. The no-wake
+    /// rule ([`super::reject`]) reads how they travel along the body.
+    pub phasors: [[Phasor; 2]; ARRAY_MAX_CHANNELS],
+    /// Per channel (the list's order), the standard deviation of its block averages: how much
+    /// of a channel the fundamental is.
+    pub stds: [f32; ARRAY_MAX_CHANNELS],
 }
 
 impl ArrayFeatures {
@@ -169,13 +176,15 @@ pub fn window_features(
         return Err(ArrayFeatureError::NotFull);
     }
     let mut means = [0.0f32; ARRAY_MAX_CHANNELS];
+    let mut stds = [0.0f32; ARRAY_MAX_CHANNELS];
     let mut faults = [None; ARRAY_MAX_CHANNELS];
     let mut lead: Option<(usize, bool, f32)> = None;
-    let slots = means.iter_mut().zip(faults.iter_mut());
-    for (i, (ch, (mean, fault))) in channels.iter().zip(slots).enumerate() {
+    let slots = means.iter_mut().zip(faults.iter_mut()).zip(stds.iter_mut());
+    for (i, (ch, ((mean, fault), std))) in channels.iter().zip(slots).enumerate() {
         let (flat, stuck) = window.channel(i, &mut scratch.series);
         let stats = inspect(&scratch.series, &flat, &stuck, ch.scale);
         *mean = stats.mean;
+        *std = stats.std;
         *fault = stats.fault;
         if stats.fault.is_some() {
             continue;
@@ -206,6 +215,8 @@ pub fn window_features(
         channels: c,
         fundamental: f0,
         side: None,
+        phasors: [[[0.0; 2]; 2]; ARRAY_MAX_CHANNELS],
+        stds,
     };
     if let Some(e) = regime.features {
         for (j, &x) in e.iter().enumerate().take(FIELD_DIM) {
@@ -218,13 +229,15 @@ pub fn window_features(
     let mut one = [[0.0f32; 2]; ARRAY_MAX_CHANNELS];
     let mut level = [[0.0f32; 2]; ARRAY_MAX_CHANNELS];
     let slots = one.iter_mut().zip(level.iter_mut()).zip(&means);
-    for (i, (ch, ((one, level), &mean))) in channels.iter().zip(slots).enumerate() {
+    let slots = slots.zip(out.phasors.iter_mut());
+    for (i, (ch, (((one, level), &mean), phasors))) in channels.iter().zip(slots).enumerate() {
         if faulty(i) {
             continue;
         }
         let _ = window.channel(i, &mut scratch.series);
         let (a, b) = scratch.demod.amplitudes(&scratch.series, mean);
         *one = a;
+        *phasors = [a, b];
         *level = [
             log_ratio(modulus(a), ch.scale),
             log_ratio(modulus(b), ch.scale),

@@ -16,6 +16,7 @@
 //!   amplitudes, cross-channel phase lags);
 //! - [`knn`]: the nearest entries over the features the window has;
 //! - [`estimate`]: median and widened range of the neighbours' values;
+//! - [`reject`]: the no-wake rule (does the signal travel along the body as a wake's?);
 //! - [`classify`](mod@classify): the vote, `unknown`, and the estimates;
 //! - [`default`]: the committed library of the default lateral line.
 //!
@@ -31,6 +32,7 @@ pub mod header;
 pub mod health;
 pub mod knn;
 pub mod lead;
+pub mod reject;
 pub mod spectrum;
 pub mod table;
 pub mod window;

@@ -348,6 +348,8 @@ fn masked_knn_matches_brute_force() {
             channels: 4,
             fundamental: 1.0,
             side: None,
+            phasors: [[[0.0; 2]; 2]; ARRAY_MAX_CHANNELS],
+            stds: [0.0; ARRAY_MAX_CHANNELS],
         };
         for j in 0..dim {
             query.values[j] = rng.random_range(-2.0..2.0);

@@ -204,13 +204,21 @@ pub fn evaluate(args: &EvaluateArgs<'_>) -> anyhow::Result<()> {
     })?;
     let table = ArrayTable::decode(&bytes).map_err(|e| BadArgument(format!("--library: {e}")))?;
     let outcomes = sim_study::array::evaluate::on_test_wakes(&table, per_regime, seed, &progress)?;
+    let rejection = sim_study::array::nonwake::rejection(
+        &table,
+        NON_WAKES_PER_KIND,
+        sim_study::array::nonwake::non_wake_seed(args.test_seed),
+    );
     if args.json {
-        println!(
-            "{}",
-            serde_json::to_string_pretty(&summary_json(&summarize(&outcomes)))?
-        );
+        let mut json = summary_json(&summarize(&outcomes));
+        json["no_wake"] = rejection_json(&rejection);
+        println!("{}", serde_json::to_string_pretty(&json)?);
     } else {
         print!("{}", render(&outcomes, "field u:0.5:lower %"));
+        print!(
+            "{}",
+            sim_study::array::nonwake::render_rejection(&rejection)
+        );
     }
     Ok(())
 }
@@ -238,6 +246,7 @@ fn evaluate_single(
                 array: None,
                 dead: None,
                 baseline: answer,
+                newly_unknown: false,
             }
         })
         .collect();
@@ -248,6 +257,22 @@ fn evaluate_single(
         print!("{}", render(&outcomes, &format!("{} %", list.names[0])));
     }
     Ok(())
+}
+
+/// Array non-wake inputs of each kind that `evaluate --envelope array` classifies.
+const NON_WAKES_PER_KIND: usize = 200;
+
+fn rejection_json(r: &[sim_study::array::nonwake::KindRejection]) -> serde_json::Value {
+    r.iter()
+        .map(|k| {
+            serde_json::json!({
+                "kind": k.kind.name(),
+                "inputs": k.inputs,
+                "unknown": k.unknown,
+                "by_no_wake_rule": k.by_rule,
+            })
+        })
+        .collect()
 }
 
 fn summary_json(s: &sim_study::array::evaluate::ArraySummary) -> serde_json::Value {
@@ -270,5 +295,6 @@ fn summary_json(s: &sim_study::array::evaluate::ArraySummary) -> serde_json::Val
         "dead_wakes": s.dead.0,
         "dead_right": s.dead.1,
         "baseline_right": s.baseline_right,
+        "newly_unknown": s.newly_unknown,
     })
 }

@@ -31,6 +31,8 @@ pub struct WakeOutcome {
     pub dead: Option<Option<WakeLabel>>,
     /// The single-sensor baseline's answer (`None`: unknown or no features).
     pub baseline: Option<WakeLabel>,
+    /// The library's own rule (votes, distance) answered, the no-wake rule made it `unknown`.
+    pub newly_unknown: bool,
 }
 
 impl WakeOutcome {
@@ -62,6 +64,10 @@ pub fn evaluate(
             || Box::new(ArrayScratch::new()),
             |scratch, (w, f)| {
                 let array = f.ok().map(|f| decide(table, f));
+                let h = table.header();
+                let newly_unknown = array.is_some_and(|a| {
+                    a.no_wake && a.votes >= h.min_votes && a.distance <= h.reject_distance
+                });
                 let dead = dead.then(|| {
                     let mut windows = w.windows.clone();
                     let c = w.draw.draw.id as usize % windows.len().max(1);
@@ -80,6 +86,7 @@ pub fn evaluate(
                     array,
                     dead,
                     baseline,
+                    newly_unknown,
                 }
             },
         )
@@ -113,6 +120,8 @@ pub struct ArraySummary {
     pub dead: (usize, usize),
     /// Baseline right of all.
     pub baseline_right: usize,
+    /// Made `unknown` by the no-wake rule alone.
+    pub newly_unknown: usize,
 }
 
 fn median(v: &mut [f64]) -> f64 {
@@ -153,6 +162,7 @@ pub fn summarize(outcomes: &[WakeOutcome]) -> ArraySummary {
             s.dead.1 += usize::from(d == Some(t.label));
         }
         s.baseline_right += usize::from(o.baseline == Some(t.label));
+        s.newly_unknown += usize::from(o.newly_unknown);
         let Some(a) = o.array.filter(|_| o.right()) else {
             continue;
         };
@@ -175,7 +185,8 @@ pub fn summarize(outcomes: &[WakeOutcome]) -> ArraySummary {
     s
 }
 
-fn pct(num: usize, den: usize) -> String {
+/// `num / den` in percent with its Wilson 95% interval (`-` for none).
+pub fn pct(num: usize, den: usize) -> String {
     if den == 0 {
         return "-".into();
     }
@@ -260,6 +271,11 @@ pub fn render(outcomes: &[WakeOutcome], baseline_name: &str) -> String {
     if s.dead.0 > 0 {
         let _ = writeln!(out, "right, one channel dead: {}", pct(s.dead.1, s.dead.0));
     }
+    let _ = writeln!(
+        out,
+        "newly unknown (no-wake rule): {}",
+        pct(s.newly_unknown, s.wakes)
+    );
     let _ = writeln!(out);
     let _ = writeln!(
         out,

@@ -10,6 +10,7 @@
 
 pub mod build;
 pub mod evaluate;
+pub mod nonwake;
 pub mod seeds;
 pub mod wakes;
 
@@ -34,10 +35,19 @@ mod tests {
             g.field,
             g.non_wakes,
         ];
-        let mine = [seeds::LIBRARY, seeds::VALIDATION, seeds::TEST];
+        let mine = [
+            seeds::LIBRARY,
+            seeds::VALIDATION,
+            seeds::TEST,
+            seeds::NON_WAKE_VALIDATION,
+            seeds::NON_WAKE_TEST,
+        ];
         for s in mine {
             assert!(!others.contains(&s), "array seed {s} is used elsewhere");
         }
-        assert!(mine[0] != mine[1] && mine[1] != mine[2] && mine[0] != mine[2]);
+        let mut sorted = mine.to_vec();
+        sorted.sort_unstable();
+        sorted.dedup();
+        assert_eq!(sorted.len(), mine.len());
     }
 }

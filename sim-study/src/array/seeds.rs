@@ -6,3 +6,7 @@ pub const LIBRARY: u64 = 3_017;
 pub const VALIDATION: u64 = 3_555;
 /// The test wakes of `evaluate --envelope array` and of the gate test.
 pub const TEST: u64 = 3_901;
+/// The array non-wake inputs the no-wake rule's thresholds are chosen on.
+pub const NON_WAKE_VALIDATION: u64 = 3_556;
+/// The array non-wake inputs of `evaluate --envelope array` and of the gate test.
+pub const NON_WAKE_TEST: u64 = 3_902;
