@@ -29,8 +29,13 @@ fn committed_array_library_on_test_wakes() {
     assert!(wilson_interval(s.right, s.answered).hi >= 0.9, "{s:?}");
     // Side right on the answered: measured 100% (the lead channel's flank).
     assert!(s.side_right as f64 >= 0.97 * s.right as f64, "{s:?}");
-    // h: measured median 0.040 L.
-    assert!(s.h_error.0 <= 0.07, "{s:?}");
+    // h and strength (per-label models blended with the neighbours' median): measured median
+    // 0.018 L and 8.4% on 1000 (0.016 L and 8.4% on these 200); the neighbours' median alone
+    // was 0.040 L and 15%.
+    assert!(s.h_error.0 <= 0.03, "{s:?}");
+    assert!(s.strength_error <= 0.12, "{s:?}");
+    // Nominal 90% intervals: measured 92.2% (h) and 88.5% (strength) of 1000.
+    assert!(s.coverage[0] >= 0.8 && s.coverage[2] >= 0.8, "{s:?}");
     // Yaw (the library's linear estimate): measured median 0.98 degrees.
     assert!(s.yaw_error <= 2.5, "{s:?}");
     // One channel dead (channel id mod 10 zeroed): every window still classified, answered

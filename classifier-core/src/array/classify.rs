@@ -13,6 +13,11 @@ use super::window::ArrayWindow;
 use crate::config::K_MAX;
 use crate::label::WakeLabel;
 
+/// The per-label model's share in a blended h or strength, the neighbours' median the rest:
+/// on validation wakes (`studies/array_estimate_probe.rs`, answered and right) 0.6 / 0.8 / 1
+/// gave h errors of 0.0214 / 0.0189 / 0.0194 L and strength errors of 10.2 / 9.3 / 9.9%.
+pub const LABEL_MODEL_WEIGHT: f32 = 0.8;
+
 /// What an array window is, where, and how sure.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct ArrayClassification {
@@ -149,8 +154,25 @@ pub fn decide(table: &ArrayTable<'_>, features: ArrayFeatures) -> ArrayClassific
             hi: -yaw.lo,
         };
     }
-    let h = linear(0).unwrap_or_else(|| estimate(h.get(..m).unwrap_or(&[]), wh));
-    let strength = linear(2).unwrap_or_else(|| estimate(strength.get(..m).unwrap_or(&[]), ws));
+    let h = estimate(h.get(..m).unwrap_or(&[]), wh);
+    let strength = estimate(strength.get(..m).unwrap_or(&[]), ws);
+    // The per-label model of the voted label and the neighbours' median, blended: their
+    // errors are only partly shared, so the blend is closer than either.
+    let blended = |e: usize, median: Estimate| {
+        let w = header.log_half_width.get(e).copied()?;
+        let model = table.label_estimate(e, voted, values, valid)?;
+        let v = LABEL_MODEL_WEIGHT * model + (1.0 - LABEL_MODEL_WEIGHT) * median.value;
+        let spread = libm::expf(w.min(20.0));
+        Some(Estimate {
+            value: v,
+            lo: v / spread,
+            hi: v * spread,
+        })
+    };
+    let h = blended(0, h).or_else(|| linear(0)).unwrap_or(h);
+    let strength = blended(1, strength)
+        .or_else(|| linear(2))
+        .unwrap_or(strength);
     ArrayClassification {
         label: answered.then_some(voted),
         voted,

@@ -141,6 +141,44 @@ pub const fn array_dim(channels: usize) -> usize {
 
 const _: () = assert!(array_dim(ARRAY_MAX_CHANNELS) <= ARRAY_MAX_FEATURES);
 
+/// How many of the first features (the regime and amplitude features, not the phases) the
+/// per-label estimate models also take squared: `h` and the strength are curved in them.
+pub const fn squared_features(channels: usize) -> usize {
+    FIELD_DIM + 2 * channels
+}
+
+/// Coefficients of one label's estimate model: the features, the squared ones, an intercept.
+pub const fn label_model_len(channels: usize) -> usize {
+    array_dim(channels) + squared_features(channels) + 1
+}
+
+/// One label's estimate model `exp(sum_j c_j x_j + sum_k c_(dim+k) x_k^2 + c_last)` over
+/// `values` (`dim` features, all usable), its coefficients read by `coef(i)`
+/// ([`label_model_len`] of them): the library reads them in place from its file, the builder
+/// from its fit. `None` when a coefficient or a feature is missing.
+pub fn label_model_value(
+    coef: impl Fn(usize) -> Option<f32>,
+    channels: usize,
+    values: &[f32],
+    valid: &[bool],
+) -> Option<f32> {
+    let dim = array_dim(channels);
+    let len = label_model_len(channels);
+    if values.len() < dim || !valid.iter().take(dim).all(|v| *v) {
+        return None;
+    }
+    let mut sum = coef(len - 1)?;
+    for (j, x) in values.iter().take(dim).enumerate() {
+        sum += coef(j)? * x;
+    }
+    for (k, x) in values.iter().take(squared_features(channels)).enumerate() {
+        sum += coef(dim + k)? * x * x;
+    }
+    // ln h and ln strength of the envelope lie within a few units of 0.
+    let v = libm::expf(sum.clamp(-20.0, 20.0));
+    v.is_finite().then_some(v)
+}
+
 /// An array library's header.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct ArrayHeader {
@@ -171,6 +209,10 @@ pub struct ArrayHeader {
     pub models: [heapless::Vec<f32, ARRAY_MODEL_LEN>; 3],
     /// Half width of a linear estimate's nominal 90% interval (calibrated on validation).
     pub half_width: [f32; 3],
+    /// The nominal 90% interval of a per-label estimate of h and of the strength
+    /// ([`super::table::ArrayTable::label_estimate`]) `v`: `[v / e^w, v e^w]`, `w` the 90%
+    /// quantile of `|ln(v / truth)|` on validation wakes.
+    pub log_half_width: [f32; 2],
 }
 
 impl ArrayHeader {
@@ -197,6 +239,7 @@ impl ArrayHeader {
             widen: [1.0; 3],
             models: Default::default(),
             half_width: [0.0; 3],
+            log_half_width: [0.0; 2],
         }
     }
 
@@ -238,7 +281,11 @@ impl ArrayHeader {
             && self
                 .models
                 .iter()
-                .all(|m| (m.is_empty() || m.len() == dim + 1) && m.iter().all(|c| c.is_finite()));
+                .all(|m| (m.is_empty() || m.len() == dim + 1) && m.iter().all(|c| c.is_finite()))
+            && self
+                .log_half_width
+                .iter()
+                .all(|w| w.is_finite() && *w >= 0.0);
         if !channels_ok {
             return Err(LibraryError::Inconsistent(
                 "array channels missing or unscaled",

@@ -48,9 +48,9 @@ pub use header::{
     ArrayChannel, ArrayHeader, ArrayTarget, TARGET_BYTES, WakeSide, array_dim, mirror_map,
 };
 pub use health::Fault;
-#[cfg(any(test, feature = "std"))]
-pub use table::encode_array;
 pub use table::{ARRAY_FORMAT_VERSION, ArrayTable};
+#[cfg(any(test, feature = "std"))]
+pub use table::{encode_array, encode_array_with_models};
 pub use window::{ArrayWindow, ArrayWindowError};
 
 #[cfg(test)]

@@ -2,19 +2,24 @@
 //! [`crate::library`]) with format version [`ARRAY_FORMAT_VERSION`] around
 //! `postcard(ArrayPayload { header: ArrayHeader, entries: u32,
 //!                          features: bytes (entry-major f32 LE, dim per entry),
-//!                          targets: bytes (TARGET_BYTES per entry) })`.
+//!                          targets: bytes (TARGET_BYTES per entry),
+//!                          label_models: 2 x bytes (h, strength: empty or, label by label,
+//!                                        label_model_len f32 LE) })`.
+//! The per-label models are byte sections rather than header fields so that they are read
+//! in place too: a header is deserialized onto the stack.
 //! Decoding validates everything once and borrows the bytes (read in place from flash).
 
 use serde::Deserialize;
 #[cfg(any(test, feature = "std"))]
 use serde::Serialize;
 
-use super::header::{ArrayHeader, ArrayTarget, TARGET_BYTES};
+use super::header::{ArrayHeader, ArrayTarget, TARGET_BYTES, label_model_len, label_model_value};
+use crate::label::WakeLabel;
 use crate::library::{LibraryError, checked_frame_of};
 
 /// The format version of array libraries (single-sensor libraries are
 /// [`crate::library::FORMAT_VERSION`]).
-pub const ARRAY_FORMAT_VERSION: u8 = 7;
+pub const ARRAY_FORMAT_VERSION: u8 = 8;
 
 #[derive(Deserialize)]
 struct PayloadRef<'a> {
@@ -24,6 +29,8 @@ struct PayloadRef<'a> {
     features: &'a [u8],
     #[serde(borrow)]
     targets: &'a [u8],
+    #[serde(borrow)]
+    label_models: [&'a [u8]; 2],
 }
 
 /// A validated array library, borrowing its file's bytes.
@@ -33,6 +40,12 @@ pub struct ArrayTable<'a> {
     len: usize,
     features: &'a [u8],
     targets: &'a [u8],
+    label_models: [&'a [u8]; 2],
+}
+
+fn f32_at(bytes: &[u8], i: usize) -> Option<f32> {
+    let b = bytes.get(4 * i..4 * i + 4)?;
+    Some(f32::from_le_bytes([b[0], b[1], b[2], b[3]]))
 }
 
 impl<'a> ArrayTable<'a> {
@@ -74,12 +87,40 @@ impl<'a> ArrayTable<'a> {
                 byte: p.targets.get(index * TARGET_BYTES).copied().unwrap_or(0),
             });
         }
+        let model_bytes = WakeLabel::ALL.len() * label_model_len(p.header.channels.len()) * 4;
+        for m in p.label_models {
+            let finite = m
+                .chunks_exact(4)
+                .all(|b| f32::from_le_bytes([b[0], b[1], b[2], b[3]]).is_finite());
+            if !(m.is_empty() || m.len() == model_bytes) || !finite {
+                return Err(LibraryError::Inconsistent(
+                    "array estimate models of the wrong length or not finite",
+                ));
+            }
+        }
         Ok(ArrayTable {
             header: p.header,
             len,
             features: p.features,
             targets: p.targets,
+            label_models: p.label_models,
         })
+    }
+
+    /// Estimate `e` (0 h, 1 strength) of `values` by the library's per-label model of
+    /// `label` ([`label_model_value`]), read in place; `None` without one or with a feature
+    /// missing.
+    pub fn label_estimate(
+        &self,
+        e: usize,
+        label: WakeLabel,
+        values: &[f32],
+        valid: &[bool],
+    ) -> Option<f32> {
+        let models = *self.label_models.get(e)?;
+        let c = self.header.channels.len();
+        let start = label as usize * label_model_len(c);
+        label_model_value(|i| f32_at(models, start + i), c, values, valid)
     }
 
     /// The header.
@@ -127,6 +168,7 @@ struct PayloadOut<'a> {
     entries: u32,
     features: serde_bytes_like::Bytes<'a>,
     targets: serde_bytes_like::Bytes<'a>,
+    label_models: [serde_bytes_like::Bytes<'a>; 2],
 }
 
 #[cfg(any(test, feature = "std"))]
@@ -156,6 +198,20 @@ pub fn encode_array(
     features: &[f32],
     targets: &[ArrayTarget],
 ) -> Result<Vec<u8>, LibraryError> {
+    encode_array_with_models(header, features, targets, [&[], &[]])
+}
+
+/// [`encode_array`] with per-label models of h and of the strength (each empty, or label by
+/// label [`label_model_len`] coefficients).
+#[cfg(any(test, feature = "std"))]
+pub fn encode_array_with_models(
+    header: &ArrayHeader,
+    features: &[f32],
+    targets: &[ArrayTarget],
+    label_models: [&[f32]; 2],
+) -> Result<Vec<u8>, LibraryError> {
+    let model_bytes: [Vec<u8>; 2] =
+        label_models.map(|m| m.iter().flat_map(|x| x.to_le_bytes()).collect());
     let feature_bytes: Vec<u8> = features.iter().flat_map(|x| x.to_le_bytes()).collect();
     let target_bytes: Vec<u8> = targets.iter().flat_map(|t| t.to_bytes()).collect();
     let payload = PayloadOut {
@@ -164,9 +220,15 @@ pub fn encode_array(
             .map_err(|_| LibraryError::Inconsistent("too many entries"))?,
         features: serde_bytes_like::Bytes(&feature_bytes),
         targets: serde_bytes_like::Bytes(&target_bytes),
+        label_models: [
+            serde_bytes_like::Bytes(&model_bytes[0]),
+            serde_bytes_like::Bytes(&model_bytes[1]),
+        ],
     };
-    // Header (< 2 KiB: 10 names, 5 x 49 floats), 4 varints and the two byte arrays.
-    let mut buf = vec![0u8; feature_bytes.len() + target_bytes.len() + 4096];
+    // Header (< 2 KiB: 10 names, 5 x 49 floats), varints and the byte arrays.
+    let arrays =
+        feature_bytes.len() + target_bytes.len() + model_bytes.iter().map(Vec::len).sum::<usize>();
+    let mut buf = vec![0u8; arrays + 4096];
     let body = postcard::to_slice(&payload, &mut buf).map_err(|_| LibraryError::Malformed)?;
     let len = u32::try_from(body.len()).map_err(|_| LibraryError::Malformed)?;
     let mut out = Vec::with_capacity(body.len() + 13);

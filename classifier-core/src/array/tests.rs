@@ -472,3 +472,65 @@ fn linear_estimates_take_the_sides_sign_and_their_half_width() {
     bad.models[0] = (0..dim).map(|_| 0.0).collect();
     assert!(encode_array(&bad, f.as_slice(), &[target(WakeLabel::O1, 0.4)]).is_err());
 }
+
+/// A per-label model blends with the neighbours' median for the voted label only, with the
+/// squares of the regime and amplitude features, and a multiplicative interval.
+#[test]
+fn per_label_models_blend_with_the_median() {
+    use crate::array::classify::LABEL_MODEL_WEIGHT;
+    use crate::array::header::{label_model_len, squared_features};
+    let list: heapless::Vec<ArrayChannel, ARRAY_MAX_CHANNELS> = ["u:0.5:lower", "u:0.5:upper"]
+        .iter()
+        .map(|n| ArrayChannel {
+            name: heapless::String::try_from(*n).unwrap(),
+            velocity: true,
+            scale: 1.0,
+        })
+        .collect();
+    let near = windows(1.1, 0.3, &[1.0], 0.4);
+    let far = windows(1.1, 0.1, &[0.3], 0.9);
+    let below: Vec<_> = near.iter().chain(&far).copied().collect();
+    let mut scratch = ArrayScratch::new();
+    let f = array_features(&list, &below, &mut scratch).unwrap();
+    let mut header = ArrayHeader::new(list.clone(), 1);
+    let dim = header.dim();
+    let len = label_model_len(2);
+    assert_eq!(len, dim + squared_features(2) + 1);
+    // ln h = 0.1 x_1 + 0.2 x_1^2 - 1 for O1; zero (h = 1) for every other label.
+    let mut model = vec![0.0f32; 5 * len];
+    let o1 = WakeLabel::O1 as usize * len;
+    model[o1 + 1] = 0.1;
+    model[o1 + dim + 1] = 0.2;
+    model[o1 + len - 1] = -1.0;
+    header.log_half_width[0] = 0.25;
+    let models: [&[f32]; 2] = [&model, &[]];
+    let o1_entry = [target(WakeLabel::O1, 0.4)];
+    let bytes = encode_array_with_models(&header, f.as_slice(), &o1_entry, models).unwrap();
+    let table = ArrayTable::decode(&bytes).unwrap();
+    let x = f.values[1];
+    let fitted = libm::expf(0.1 * x + 0.2 * x * x - 1.0);
+    let want = LABEL_MODEL_WEIGHT * fitted + (1.0 - LABEL_MODEL_WEIGHT) * 0.4;
+    let r = classify_array(&table, &below, &mut scratch).unwrap();
+    assert!(
+        (r.h.value - want).abs() <= 1e-6 * want,
+        "{} vs {want}",
+        r.h.value
+    );
+    assert!((r.h.lo - want / libm::expf(0.25)).abs() <= 1e-6);
+    assert!((r.h.hi - want * libm::expf(0.25)).abs() <= 1e-6);
+    // The strength has no model: the neighbour's value.
+    assert_eq!(r.strength.value, 0.5);
+    // Another label's model is not read: an entry voted vK gets h = 1 blended.
+    let vk_entry = [target(WakeLabel::Vk, 0.4)];
+    let bytes = encode_array_with_models(&header, f.as_slice(), &vk_entry, models).unwrap();
+    let table = ArrayTable::decode(&bytes).unwrap();
+    let r = classify_array(&table, &below, &mut scratch).unwrap();
+    let want = LABEL_MODEL_WEIGHT + (1.0 - LABEL_MODEL_WEIGHT) * 0.4;
+    assert!((r.h.value - want).abs() <= 1e-6, "{}", r.h.value);
+    // Models of the wrong length, or not finite, are refused.
+    let short = vec![0.0f32; len];
+    assert!(encode_array_with_models(&header, f.as_slice(), &o1_entry, [&model, &short]).is_err());
+    let mut nan = model.clone();
+    nan[3] = f32::NAN;
+    assert!(encode_array_with_models(&header, f.as_slice(), &o1_entry, [&nan, &[]]).is_err());
+}

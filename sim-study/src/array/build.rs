@@ -3,9 +3,12 @@
 //! rule (fewest votes, largest nearest distance) and the interval widths are calibrated on
 //! validation wakes, so the test wakes of [`super::evaluate`] judge choices made elsewhere.
 
+use classifier_core::WakeLabel;
+use classifier_core::array::classify::LABEL_MODEL_WEIGHT;
+use classifier_core::array::header::{label_model_len, label_model_value, squared_features};
 use classifier_core::array::{
     ArrayChannel, ArrayFeatures, ArrayHeader, ArrayTable, ArrayTarget, WakeSide, decide,
-    encode_array, mirror_map,
+    encode_array_with_models, mirror_map,
 };
 use classifier_core::config::{ARRAY_MAX_CHANNELS, ARRAY_MODEL_LEN, K_MAX};
 use classifier_core::features::field::FIELD_DIM;
@@ -82,10 +85,11 @@ pub fn build_array_library(
     let mut header = ArrayHeader::new(channels.clone(), cfg.k.clamp(1, K_MAX as u8));
     standardize(&mut header, &feats, cfg.weights);
     let models = fit_models(&header, &feats, &targets);
-    let library = |h: &ArrayHeader| {
-        encode_array(h, &feats, &targets).map_err(|e| ArrayStudyError::Channels(library_error(e)))
+    let library = |h: &ArrayHeader, m: &[LabelModels; 2]| {
+        encode_array_with_models(h, &feats, &targets, [&m[0], &m[1]])
+            .map_err(|e| ArrayStudyError::Channels(library_error(e)))
     };
-    let draft = library(&header)?;
+    let draft = library(&header, &Default::default())?;
     let validation = simulate(
         config,
         list,
@@ -102,11 +106,14 @@ pub fn build_array_library(
         ArrayTable::decode(&draft).map_err(|e| ArrayStudyError::Channels(library_error(e)))?;
     calibrate(&mut header, &table, &vfeats, cfg);
     choose_models(&mut header, &table, &vfeats, models, cfg.coverage);
+    let label_models = fit_label_models(&header, &feats, &targets);
+    let label_models =
+        choose_label_models(&mut header, &table, &vfeats, label_models, cfg.coverage);
     let table =
         ArrayTable::decode(&draft).map_err(|e| ArrayStudyError::Channels(library_error(e)))?;
     let (answered, right) = score_rule(&header, &table, &vfeats);
     Ok(BuiltArray {
-        bytes: library(&header)?,
+        bytes: library(&header, &label_models)?,
         entries: targets.len(),
         validation: vfeats.len(),
         answered,
@@ -395,4 +402,147 @@ fn choose_models(
             header.half_width[e] = q(&mut with, coverage).min(1e6) as f32;
         }
     }
+}
+
+/// Per-label models' coefficients (label-major).
+type LabelModels = Vec<f32>;
+
+/// Ridge of the per-label models, on features standardized over the label's entries: on
+/// validation wakes (`studies/array_estimate_probe.rs`, answered and right, blended 0.8 with
+/// the median) 0.1 / 0.3 / 1 / 3 gave h errors of 0.0189 / 0.0189 / 0.0183 / 0.0196 L and
+/// strength errors of 9.3 / 9.3 / 10.2 / 11.6%.
+const LABEL_RIDGE: f64 = 0.3;
+
+/// Least squares of `ln h` and `ln strength` on every feature and the squares of the regime
+/// and amplitude features, per label, over the library's entries of the label (ridge
+/// [`LABEL_RIDGE`] on standardized terms, then turned back into coefficients of the raw
+/// features). Empty when a label has too few entries.
+fn fit_label_models(
+    header: &ArrayHeader,
+    feats: &[f32],
+    targets: &[ArrayTarget],
+) -> [LabelModels; 2] {
+    let dim = header.dim();
+    let squared = squared_features(header.channels.len());
+    let terms = dim + squared;
+    let p = terms + 1;
+    let term = |r: &[f32], j: usize| {
+        let x = f64::from(if j < dim { r[j] } else { r[j - dim] });
+        if j < dim { x } else { x * x }
+    };
+    let mut out: [LabelModels; 2] = Default::default();
+    for label in WakeLabel::ALL {
+        let rows: Vec<(&[f32], &ArrayTarget)> = feats
+            .chunks_exact(dim.max(1))
+            .zip(targets)
+            .filter(|(_, t)| t.label == label)
+            .collect();
+        if rows.len() < 2 * p {
+            return Default::default();
+        }
+        let n = rows.len() as f64;
+        let mean: Vec<f64> = (0..terms)
+            .map(|j| rows.iter().map(|(r, _)| term(r, j)).sum::<f64>() / n)
+            .collect();
+        let sd: Vec<f64> = (0..terms)
+            .map(|j| {
+                let v = rows
+                    .iter()
+                    .map(|(r, _)| (term(r, j) - mean[j]).powi(2))
+                    .sum::<f64>()
+                    / n;
+                if v.sqrt() > 1e-9 { v.sqrt() } else { 1.0 }
+            })
+            .collect();
+        let mut gram = vec![vec![0.0f64; p]; p];
+        let mut rhs = [vec![0.0f64; p], vec![0.0f64; p]];
+        for (r, t) in &rows {
+            let x: Vec<f64> = (0..terms)
+                .map(|j| (term(r, j) - mean[j]) / sd[j])
+                .chain([1.0])
+                .collect();
+            let y = [f64::from(t.h).ln(), f64::from(t.strength).ln()];
+            for i in 0..p {
+                for j in 0..p {
+                    gram[i][j] += x[i] * x[j];
+                }
+                for (e, r) in rhs.iter_mut().enumerate() {
+                    r[i] += x[i] * y[e];
+                }
+            }
+        }
+        for (i, row) in gram.iter_mut().enumerate().take(terms) {
+            row[i] += LABEL_RIDGE;
+        }
+        for (e, r) in rhs.into_iter().enumerate() {
+            let c = solve(gram.clone(), r);
+            if !c.iter().all(|v| v.is_finite()) {
+                return Default::default();
+            }
+            let mut intercept = c[terms];
+            for j in 0..terms {
+                out[e].push((c[j] / sd[j]) as f32);
+                intercept -= c[j] * mean[j] / sd[j];
+            }
+            out[e].push(intercept as f32);
+        }
+    }
+    out
+}
+
+/// Keeps each per-label model whose blend with the neighbours' median is closer than the
+/// library's estimate so far (median |error| for h, median relative error for the strength)
+/// on the answered, right validation wakes, with the `coverage` quantile of `|ln(v / truth)|`
+/// as the interval's log half width. Returns the models kept (the others empty).
+fn choose_label_models(
+    header: &mut ArrayHeader,
+    table: &ArrayTable<'_>,
+    wakes: &[(ArrayFeatures, ArrayTarget)],
+    models: [LabelModels; 2],
+    coverage: f64,
+) -> [LabelModels; 2] {
+    let c = header.channels.len();
+    let mut kept: [LabelModels; 2] = Default::default();
+    for (e, model) in models.into_iter().enumerate() {
+        let model_value = |label: classifier_core::WakeLabel, f: &ArrayFeatures| {
+            let start = label as usize * label_model_len(c);
+            label_model_value(|i| model.get(start + i).copied(), c, f.as_slice(), &f.valid)
+        };
+        let (mut with, mut without, mut logs) = (Vec::new(), Vec::new(), Vec::new());
+        for (f, t) in wakes {
+            let r = decide(table, *f);
+            let answered = r.votes >= header.min_votes && r.distance <= header.reject_distance;
+            if !answered || r.voted != t.label {
+                continue;
+            }
+            let Some(v) = model_value(r.voted, f) else {
+                continue;
+            };
+            let (median, truth) = if e == 0 {
+                (r.h, t.h)
+            } else {
+                (r.strength, t.strength)
+            };
+            let before = header
+                .linear(2 * e, f.as_slice(), &f.valid)
+                .unwrap_or(median.value);
+            let w = f64::from(LABEL_MODEL_WEIGHT);
+            let v = w * f64::from(v) + (1.0 - w) * f64::from(median.value);
+            let truth = f64::from(truth);
+            let scale = if e == 0 { 1.0 } else { truth.abs().max(1e-9) };
+            with.push((v - truth).abs() / scale);
+            without.push((f64::from(before) - truth).abs() / scale);
+            logs.push((v / truth).ln().abs());
+        }
+        let q = |v: &mut Vec<f64>, p: f64| {
+            v.sort_by(f64::total_cmp);
+            let i = ((v.len() as f64 - 1.0) * p).ceil() as usize;
+            v.get(i).copied().unwrap_or(f64::INFINITY)
+        };
+        if !with.is_empty() && q(&mut with, 0.5) < q(&mut without, 0.5) {
+            header.log_half_width[e] = q(&mut logs, coverage).min(20.0) as f32;
+            kept[e] = model;
+        }
+    }
+    kept
 }
