@@ -20,6 +20,10 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let table = lateral_line()?;
     let h = table.header();
     let channels = h.channels.to_vec();
+    eprintln!(
+        "committed library: log half widths (h, strength) {:?}",
+        h.log_half_width
+    );
     let config = SensorConfig::default();
     let list = ChannelList::lateral_line();
     let wakes = simulate(
