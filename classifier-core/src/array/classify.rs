@@ -1,16 +1,22 @@
 //! One array window to an answer: features, the k nearest entries, a majority vote over the
-//! five labels (ties to the nearest neighbour's label), `unknown` when the vote is split or
-//! the window is far from every entry, and side, h, yaw and strength from the neighbours that
+//! five labels (ties to the nearest neighbour's label), `unknown` when the vote is split, the
+//! window is far from every entry or its signal does not travel as a wake's, and side, h, yaw and strength from the neighbours that
 //! voted the answer.
 
 use super::estimate::{Estimate, estimate};
 use super::features::{ArrayFeatureError, ArrayFeatures, ArrayScratch, window_features};
 use super::header::WakeSide;
 use super::knn::{ArrayNeighbour, nearest_masked};
+use super::reject::is_no_wake;
 use super::table::ArrayTable;
 use super::window::ArrayWindow;
 use crate::config::K_MAX;
 use crate::label::WakeLabel;
+
+/// The per-label model's share in a blended h or strength, the neighbours' median the rest:
+/// on validation wakes (`studies/array_estimate_probe.rs`, answered and right) 0.6 / 0.8 / 1
+/// gave h errors of 0.0214 / 0.0189 / 0.0194 L and strength errors of 10.2 / 9.3 / 9.9%.
+pub const LABEL_MODEL_WEIGHT: f32 = 0.8;
 
 /// What an array window is, where, and how sure.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -35,6 +41,9 @@ pub struct ArrayClassification {
     pub strength: Estimate,
     /// The window's features (lead channel, faults).
     pub features: ArrayFeatures,
+    /// The no-wake rule ([`super::reject`]) answered `unknown`: the signal does not travel
+    /// along the body as a wake's does.
+    pub no_wake: bool,
 }
 
 impl ArrayClassification {
@@ -85,7 +94,8 @@ pub fn decide(table: &ArrayTable<'_>, features: ArrayFeatures) -> ArrayClassific
     }
     let votes = count_of(voted);
     let distance = neighbours.first().map_or(f32::INFINITY, |n| n.distance);
-    let answered = votes >= header.min_votes && distance <= header.reject_distance;
+    let no_wake = is_no_wake(&header.channels, &features);
+    let answered = votes >= header.min_votes && distance <= header.reject_distance && !no_wake;
     let mut h = [0.0f32; K_MAX];
     let mut yaw = [0.0f32; K_MAX];
     let mut strength = [0.0f32; K_MAX];
@@ -131,8 +141,25 @@ pub fn decide(table: &ArrayTable<'_>, features: ArrayFeatures) -> ArrayClassific
             hi: -yaw.lo,
         };
     }
-    let h = linear(0).unwrap_or_else(|| estimate(h.get(..m).unwrap_or(&[]), wh));
-    let strength = linear(2).unwrap_or_else(|| estimate(strength.get(..m).unwrap_or(&[]), ws));
+    let h = estimate(h.get(..m).unwrap_or(&[]), wh);
+    let strength = estimate(strength.get(..m).unwrap_or(&[]), ws);
+    // The per-label model of the voted label and the neighbours' median, blended: their
+    // errors are only partly shared, so the blend is closer than either.
+    let blended = |e: usize, median: Estimate| {
+        let w = header.log_half_width.get(e).copied()?;
+        let model = table.label_estimate(e, voted, values, valid)?;
+        let v = LABEL_MODEL_WEIGHT * model + (1.0 - LABEL_MODEL_WEIGHT) * median.value;
+        let spread = libm::expf(w.min(20.0));
+        Some(Estimate {
+            value: v,
+            lo: v / spread,
+            hi: v * spread,
+        })
+    };
+    let h = blended(0, h).or_else(|| linear(0)).unwrap_or(h);
+    let strength = blended(1, strength)
+        .or_else(|| linear(2))
+        .unwrap_or(strength);
     ArrayClassification {
         label: answered.then_some(voted),
         voted,
@@ -144,5 +171,6 @@ pub fn decide(table: &ArrayTable<'_>, features: ArrayFeatures) -> ArrayClassific
         yaw,
         strength,
         features,
+        no_wake,
     }
 }

@@ -16,6 +16,7 @@
 //!   amplitudes, cross-channel phase lags);
 //! - [`knn`]: the nearest entries over the features the window has;
 //! - [`estimate`]: median and widened range of the neighbours' values;
+//! - [`reject`]: the no-wake rule (does the signal travel along the body as a wake's?);
 //! - [`classify`](mod@classify): the vote, `unknown`, and the estimates;
 //! - `host` (with `std`): full-rate channels fed through a reused window, the host's form;
 //! - [`default`]: the committed library of the default lateral line.
@@ -34,6 +35,7 @@ pub mod health;
 pub mod host;
 pub mod knn;
 pub mod lead;
+pub mod reject;
 pub mod spectrum;
 pub mod table;
 pub mod window;
@@ -47,9 +49,9 @@ pub use header::{
 pub use health::Fault;
 #[cfg(any(test, feature = "std"))]
 pub use host::{HostArrayScratch, array_features, classify_array};
-#[cfg(any(test, feature = "std"))]
-pub use table::encode_array;
 pub use table::{ARRAY_FORMAT_VERSION, ArrayTable};
+#[cfg(any(test, feature = "std"))]
+pub use table::{encode_array, encode_array_with_models};
 pub use window::{ArrayWindow, ArrayWindowError};
 
 #[cfg(test)]

@@ -2,7 +2,11 @@
 //! [`crate::library`]) with format version [`ARRAY_FORMAT_VERSION`] around
 //! `postcard(ArrayPayload { header: ArrayHeader, entries: u32,
 //!                          codes: bytes (entry-major i8, `header.dim()` per entry),
-//!                          targets: bytes (TARGET_BYTES per entry) })`.
+//!                          targets: bytes (TARGET_BYTES per entry),
+//!                          label_models: 2 x bytes (h, strength: empty or, label by label,
+//!                                        label_model_len f32 LE) })`.
+//! The per-label models are byte sections rather than header fields so that they are read
+//! in place too: a header is deserialized onto the stack.
 //! Decoding validates everything once and borrows the bytes (read in place from flash).
 //!
 //! The rows are i8 codes of the standardized features, `e_j = round((x_j - center_j) scale_j
@@ -15,13 +19,14 @@ use serde::Deserialize;
 #[cfg(any(test, feature = "std"))]
 use serde::Serialize;
 
-use super::header::{ArrayHeader, ArrayTarget, TARGET_BYTES};
+use super::header::{ArrayHeader, ArrayTarget, TARGET_BYTES, label_model_len, label_model_value};
+use crate::label::WakeLabel;
 use crate::library::{LibraryError, checked_frame_of};
 
 /// The format version of array libraries (single-sensor libraries are
-/// [`crate::library::FORMAT_VERSION`]; 8: i8 rows and the feature count in the header, where 7
-/// stored f32 rows).
-pub const ARRAY_FORMAT_VERSION: u8 = 8;
+/// [`crate::library::FORMAT_VERSION`]; 9: per-label estimate models and interval widths
+/// on a log scale beside the i8 rows of 8, which had neither; 7 stored f32 rows).
+pub const ARRAY_FORMAT_VERSION: u8 = 9;
 
 /// Largest fraction of the stored values whose code saturates at +-127.
 pub const SATURATED_FRACTION: f64 = 1e-4;
@@ -34,6 +39,8 @@ struct PayloadRef<'a> {
     codes: &'a [u8],
     #[serde(borrow)]
     targets: &'a [u8],
+    #[serde(borrow)]
+    label_models: [&'a [u8]; 2],
 }
 
 /// A validated array library, borrowing its file's bytes.
@@ -43,6 +50,12 @@ pub struct ArrayTable<'a> {
     len: usize,
     codes: &'a [u8],
     targets: &'a [u8],
+    label_models: [&'a [u8]; 2],
+}
+
+fn f32_at(bytes: &[u8], i: usize) -> Option<f32> {
+    let b = bytes.get(4 * i..4 * i + 4)?;
+    Some(f32::from_le_bytes([b[0], b[1], b[2], b[3]]))
 }
 
 impl<'a> ArrayTable<'a> {
@@ -86,13 +99,41 @@ impl<'a> ArrayTable<'a> {
                 byte: p.targets.get(index * TARGET_BYTES).copied().unwrap_or(0),
             });
         }
+        let model_bytes = WakeLabel::ALL.len() * label_model_len(p.header.channels.len()) * 4;
+        for m in p.label_models {
+            let finite = m
+                .chunks_exact(4)
+                .all(|b| f32::from_le_bytes([b[0], b[1], b[2], b[3]]).is_finite());
+            if !(m.is_empty() || m.len() == model_bytes) || !finite {
+                return Err(LibraryError::Inconsistent(
+                    "array estimate models of the wrong length or not finite",
+                ));
+            }
+        }
         *out = Some(ArrayTable {
             header: p.header,
             len,
             codes: p.codes,
             targets: p.targets,
+            label_models: p.label_models,
         });
         Ok(())
+    }
+
+    /// Estimate `e` (0 h, 1 strength) of `values` by the library's per-label model of
+    /// `label` ([`label_model_value`]), read in place; `None` without one or with a feature
+    /// missing.
+    pub fn label_estimate(
+        &self,
+        e: usize,
+        label: WakeLabel,
+        values: &[f32],
+        valid: &[bool],
+    ) -> Option<f32> {
+        let models = *self.label_models.get(e)?;
+        let c = self.header.channels.len();
+        let start = label as usize * label_model_len(c);
+        label_model_value(|i| f32_at(models, start + i), c, values, valid)
     }
 
     /// The header.
@@ -141,6 +182,7 @@ struct PayloadOut<'a> {
     entries: u32,
     codes: serde_bytes_like::Bytes<'a>,
     targets: serde_bytes_like::Bytes<'a>,
+    label_models: [serde_bytes_like::Bytes<'a>; 2],
 }
 
 #[cfg(any(test, feature = "std"))]
@@ -196,6 +238,18 @@ pub fn encode_array(
     features: &[f32],
     targets: &[ArrayTarget],
 ) -> Result<Vec<u8>, LibraryError> {
+    encode_array_with_models(header, features, targets, [&[], &[]])
+}
+
+/// [`encode_array`] with per-label models of h and of the strength (each empty, or label by
+/// label [`label_model_len`] coefficients).
+#[cfg(any(test, feature = "std"))]
+pub fn encode_array_with_models(
+    header: &ArrayHeader,
+    features: &[f32],
+    targets: &[ArrayTarget],
+    label_models: [&[f32]; 2],
+) -> Result<Vec<u8>, LibraryError> {
     if let Some(index) = features.iter().position(|x| !x.is_finite()) {
         return Err(LibraryError::NonFiniteFeature { index });
     }
@@ -218,6 +272,8 @@ pub fn encode_array(
             "feature array length differs from entries x dim",
         ));
     }
+    let model_bytes: [Vec<u8>; 2] =
+        label_models.map(|m| m.iter().flat_map(|x| x.to_le_bytes()).collect());
     let target_bytes: Vec<u8> = targets.iter().flat_map(|t| t.to_bytes()).collect();
     let payload = PayloadOut {
         header: &header,
@@ -225,9 +281,14 @@ pub fn encode_array(
             .map_err(|_| LibraryError::Inconsistent("too many entries"))?,
         codes: serde_bytes_like::Bytes(&codes),
         targets: serde_bytes_like::Bytes(&target_bytes),
+        label_models: [
+            serde_bytes_like::Bytes(&model_bytes[0]),
+            serde_bytes_like::Bytes(&model_bytes[1]),
+        ],
     };
-    // Header (< 2 KiB: 10 names, 5 x 49 floats), 4 varints and the two byte arrays.
-    let mut buf = vec![0u8; codes.len() + target_bytes.len() + 4096];
+    // Header (< 2 KiB: 10 names, 5 x 49 floats), varints and the byte arrays.
+    let arrays = codes.len() + target_bytes.len() + model_bytes.iter().map(Vec::len).sum::<usize>();
+    let mut buf = vec![0u8; arrays + 4096];
     let body = postcard::to_slice(&payload, &mut buf).map_err(|_| LibraryError::Malformed)?;
     let len = u32::try_from(body.len()).map_err(|_| LibraryError::Malformed)?;
     let mut out = Vec::with_capacity(body.len() + 13);
