@@ -228,7 +228,7 @@ fn report_failures(failed: usize) {
     );
 }
 
-/// The decoded array library: its header (channels, scales, linear models) is 1.5 KiB, which
+/// The decoded array library: its header (channels, scales, rules) is 0.9 KiB, which
 /// would otherwise sit in `main`'s frame, under every frame of the classification.
 static mut ARRAY_TABLE: Option<ArrayTable<'static>> = None;
 

@@ -127,7 +127,7 @@ pub fn decide(table: &ArrayTable<'_>, features: ArrayFeatures) -> ArrayClassific
     let valid = &features.valid[..];
     let linear = |e: usize| {
         let half = header.half_width.get(e).copied()?;
-        header.linear(e, values, valid).map(|v| Estimate {
+        table.linear(e, values, valid).map(|v| Estimate {
             value: v,
             lo: v - half,
             hi: v + half,

@@ -4,8 +4,8 @@
 use serde::{Deserialize, Serialize};
 
 use crate::config::{
-    ARRAY_CHANNEL_NAME_LEN, ARRAY_DECIMATION, ARRAY_MAX_CHANNELS, ARRAY_MAX_FEATURES,
-    ARRAY_MODEL_LEN, DT, DT_TOLERANCE, K_MAX, WINDOW_LEN,
+    ARRAY_CHANNEL_NAME_LEN, ARRAY_DECIMATION, ARRAY_MAX_CHANNELS, ARRAY_MAX_FEATURES, DT,
+    DT_TOLERANCE, K_MAX, WINDOW_LEN,
 };
 use crate::features::field::FIELD_DIM;
 use crate::label::WakeLabel;
@@ -179,6 +179,25 @@ pub fn label_model_value(
     v.is_finite().then_some(v)
 }
 
+/// A linear estimate `sum_j c_j x_j + c_dim` over `values` (`dim` raw features, all usable),
+/// its `dim + 1` coefficients read by `coef(i)`: the library reads them in place from its
+/// file, the builder from its fit. `None` when a coefficient or a feature is missing.
+pub fn linear_model_value(
+    coef: impl Fn(usize) -> Option<f32>,
+    dim: usize,
+    values: &[f32],
+    valid: &[bool],
+) -> Option<f32> {
+    if values.len() < dim || !valid.iter().take(dim).all(|v| *v) {
+        return None;
+    }
+    let mut sum = coef(dim)?;
+    for (j, x) in values.iter().take(dim).enumerate() {
+        sum += coef(j)? * x;
+    }
+    sum.is_finite().then_some(sum)
+}
+
 /// An array library's header.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct ArrayHeader {
@@ -207,11 +226,8 @@ pub struct ArrayHeader {
     /// Interval widening of h, yaw and strength: the interval is the neighbours' range about
     /// their median scaled by this (calibrated on validation wakes for 90% coverage).
     pub widen: [f32; 3],
-    /// Linear estimates of h, yaw and strength, each empty (the neighbours' median) or
-    /// `dim + 1` coefficients: `sum_j c_j x_j + c_dim` over the raw features, the yaw in the
-    /// mirror frame (kept where validation wakes measured it better than the median).
-    pub models: [heapless::Vec<f32, ARRAY_MODEL_LEN>; 3],
-    /// Half width of a linear estimate's nominal 90% interval (calibrated on validation).
+    /// Half width of the nominal 90% interval of a linear estimate
+    /// ([`super::table::ArrayTable::linear`]; calibrated on validation).
     pub half_width: [f32; 3],
     /// The nominal 90% interval of a per-label estimate of h and of the strength
     /// ([`super::table::ArrayTable::label_estimate`]) `v`: `[v / e^w, v e^w]`, `w` the 90%
@@ -242,7 +258,6 @@ impl ArrayHeader {
             min_votes: 1,
             reject_distance: f32::INFINITY,
             widen: [1.0; 3],
-            models: Default::default(),
             half_width: [0.0; 3],
             log_half_width: [0.0; 2],
         }
@@ -293,10 +308,6 @@ impl ArrayHeader {
             && self.widen.iter().all(|w| w.is_finite() && *w >= 0.0)
             && self.half_width.iter().all(|w| w.is_finite() && *w >= 0.0)
             && self
-                .models
-                .iter()
-                .all(|m| (m.is_empty() || m.len() == dim + 1) && m.iter().all(|c| c.is_finite()))
-            && self
                 .log_half_width
                 .iter()
                 .all(|w| w.is_finite() && *w >= 0.0);
@@ -316,21 +327,6 @@ impl ArrayHeader {
             ));
         }
         Ok(())
-    }
-
-    /// Estimate `e` (0 h, 1 yaw, 2 strength) of `values` by its linear model, when it has one
-    /// and every feature is usable.
-    pub fn linear(&self, e: usize, values: &[f32], valid: &[bool]) -> Option<f32> {
-        let model = self.models.get(e)?;
-        let dim = self.dim();
-        if model.len() != dim + 1 || values.len() < dim || !valid.iter().take(dim).all(|v| *v) {
-            return None;
-        }
-        let mut sum = *model.get(dim)?;
-        for (c, x) in model.iter().zip(values).take(dim) {
-            sum += c * x;
-        }
-        sum.is_finite().then_some(sum)
     }
 
     /// The index of the channel named `name`.

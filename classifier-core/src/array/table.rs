@@ -3,10 +3,11 @@
 //! `postcard(ArrayPayload { header: ArrayHeader, entries: u32,
 //!                          codes: bytes (entry-major i8, `header.dim()` per entry),
 //!                          targets: bytes (TARGET_BYTES per entry),
+//!                          models: 3 x bytes (h, yaw, strength: empty or dim + 1 f32 LE),
 //!                          label_models: 2 x bytes (h, strength: empty or, label by label,
 //!                                        label_model_len f32 LE) })`.
-//! The per-label models are byte sections rather than header fields so that they are read
-//! in place too: a header is deserialized onto the stack.
+//! The linear and per-label models are byte sections rather than header fields so that they
+//! are read in place too: a header is deserialized onto the stack (and postcard copies it).
 //! Decoding validates everything once and borrows the bytes (read in place from flash).
 //!
 //! The rows are i8 codes of the standardized features, `e_j = round((x_j - center_j) scale_j
@@ -19,7 +20,9 @@ use serde::Deserialize;
 #[cfg(any(test, feature = "std"))]
 use serde::Serialize;
 
-use super::header::{ArrayHeader, ArrayTarget, TARGET_BYTES, label_model_len, label_model_value};
+use super::header::{
+    ArrayHeader, ArrayTarget, TARGET_BYTES, label_model_len, label_model_value, linear_model_value,
+};
 use crate::label::WakeLabel;
 use crate::library::{LibraryError, checked_frame_of};
 
@@ -40,6 +43,8 @@ struct PayloadRef<'a> {
     #[serde(borrow)]
     targets: &'a [u8],
     #[serde(borrow)]
+    models: [&'a [u8]; 3],
+    #[serde(borrow)]
     label_models: [&'a [u8]; 2],
 }
 
@@ -50,7 +55,15 @@ pub struct ArrayTable<'a> {
     len: usize,
     codes: &'a [u8],
     targets: &'a [u8],
+    models: [&'a [u8]; 3],
     label_models: [&'a [u8]; 2],
+}
+
+/// Whether `m` is empty or `len` finite f32 LE.
+fn finite_f32s(m: &[u8], len: usize) -> bool {
+    (m.is_empty() || m.len() == 4 * len)
+        && m.chunks_exact(4)
+            .all(|b| f32::from_le_bytes([b[0], b[1], b[2], b[3]]).is_finite())
 }
 
 fn f32_at(bytes: &[u8], i: usize) -> Option<f32> {
@@ -99,25 +112,31 @@ impl<'a> ArrayTable<'a> {
                 byte: p.targets.get(index * TARGET_BYTES).copied().unwrap_or(0),
             });
         }
-        let model_bytes = WakeLabel::ALL.len() * label_model_len(p.header.channels.len()) * 4;
-        for m in p.label_models {
-            let finite = m
-                .chunks_exact(4)
-                .all(|b| f32::from_le_bytes([b[0], b[1], b[2], b[3]]).is_finite());
-            if !(m.is_empty() || m.len() == model_bytes) || !finite {
-                return Err(LibraryError::Inconsistent(
-                    "array estimate models of the wrong length or not finite",
-                ));
-            }
+        let label_len = WakeLabel::ALL.len() * label_model_len(p.header.channels.len());
+        let models_ok = p.models.iter().all(|m| finite_f32s(m, dim + 1))
+            && p.label_models.iter().all(|m| finite_f32s(m, label_len));
+        if !models_ok {
+            return Err(LibraryError::Inconsistent(
+                "array estimate models of the wrong length or not finite",
+            ));
         }
         *out = Some(ArrayTable {
             header: p.header,
             len,
             codes: p.codes,
             targets: p.targets,
+            models: p.models,
             label_models: p.label_models,
         });
         Ok(())
+    }
+
+    /// Estimate `e` (0 h, 1 yaw, 2 strength) of `values` by the library's linear model
+    /// ([`linear_model_value`]; the yaw in the mirror frame), read in place; `None` without
+    /// one (then the neighbours' median stands) or with a feature missing.
+    pub fn linear(&self, e: usize, values: &[f32], valid: &[bool]) -> Option<f32> {
+        let model = *self.models.get(e)?;
+        linear_model_value(|i| f32_at(model, i), self.header.dim(), values, valid)
     }
 
     /// Estimate `e` (0 h, 1 strength) of `values` by the library's per-label model of
@@ -182,6 +201,7 @@ struct PayloadOut<'a> {
     entries: u32,
     codes: serde_bytes_like::Bytes<'a>,
     targets: serde_bytes_like::Bytes<'a>,
+    models: [serde_bytes_like::Bytes<'a>; 3],
     label_models: [serde_bytes_like::Bytes<'a>; 2],
 }
 
@@ -238,16 +258,18 @@ pub fn encode_array(
     features: &[f32],
     targets: &[ArrayTarget],
 ) -> Result<Vec<u8>, LibraryError> {
-    encode_array_with_models(header, features, targets, [&[], &[]])
+    encode_array_with_models(header, features, targets, [&[]; 3], [&[]; 2])
 }
 
-/// [`encode_array`] with per-label models of h and of the strength (each empty, or label by
-/// label [`label_model_len`] coefficients).
+/// [`encode_array`] with linear models of h, yaw and strength (each empty, or `dim + 1`
+/// coefficients, [`linear_model_value`]) and per-label models of h and of the strength (each
+/// empty, or label by label [`label_model_len`] coefficients).
 #[cfg(any(test, feature = "std"))]
 pub fn encode_array_with_models(
     header: &ArrayHeader,
     features: &[f32],
     targets: &[ArrayTarget],
+    models: [&[f32]; 3],
     label_models: [&[f32]; 2],
 ) -> Result<Vec<u8>, LibraryError> {
     if let Some(index) = features.iter().position(|x| !x.is_finite()) {
@@ -272,8 +294,9 @@ pub fn encode_array_with_models(
             "feature array length differs from entries x dim",
         ));
     }
-    let model_bytes: [Vec<u8>; 2] =
-        label_models.map(|m| m.iter().flat_map(|x| x.to_le_bytes()).collect());
+    let le = |m: &[f32]| -> Vec<u8> { m.iter().flat_map(|x| x.to_le_bytes()).collect() };
+    let linear_bytes: [Vec<u8>; 3] = models.map(le);
+    let model_bytes: [Vec<u8>; 2] = label_models.map(le);
     let target_bytes: Vec<u8> = targets.iter().flat_map(|t| t.to_bytes()).collect();
     let payload = PayloadOut {
         header: &header,
@@ -281,13 +304,24 @@ pub fn encode_array_with_models(
             .map_err(|_| LibraryError::Inconsistent("too many entries"))?,
         codes: serde_bytes_like::Bytes(&codes),
         targets: serde_bytes_like::Bytes(&target_bytes),
+        models: [
+            serde_bytes_like::Bytes(&linear_bytes[0]),
+            serde_bytes_like::Bytes(&linear_bytes[1]),
+            serde_bytes_like::Bytes(&linear_bytes[2]),
+        ],
         label_models: [
             serde_bytes_like::Bytes(&model_bytes[0]),
             serde_bytes_like::Bytes(&model_bytes[1]),
         ],
     };
-    // Header (< 2 KiB: 10 names, 5 x 49 floats), varints and the byte arrays.
-    let arrays = codes.len() + target_bytes.len() + model_bytes.iter().map(Vec::len).sum::<usize>();
+    // Header (< 2 KiB: 10 names, 2 x 49 floats), varints and the byte arrays.
+    let arrays = codes.len()
+        + target_bytes.len()
+        + linear_bytes
+            .iter()
+            .chain(&model_bytes)
+            .map(Vec::len)
+            .sum::<usize>();
     let mut buf = vec![0u8; arrays + 4096];
     let body = postcard::to_slice(&payload, &mut buf).map_err(|_| LibraryError::Malformed)?;
     let len = u32::try_from(body.len()).map_err(|_| LibraryError::Malformed)?;

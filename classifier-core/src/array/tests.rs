@@ -551,13 +551,15 @@ fn linear_estimates_take_the_sides_sign_and_their_half_width() {
     let mut header = ArrayHeader::new(list.clone(), 1);
     let dim = header.dim();
     // yaw = 2 x_0 + 3: the first feature (the lead's fine envelope) weighted, an intercept.
-    let mut model: heapless::Vec<f32, { crate::config::ARRAY_MODEL_LEN }> =
-        (0..=dim).map(|_| 0.0).collect();
+    let mut model = vec![0.0f32; dim + 1];
     model[0] = 2.0;
     model[dim] = 3.0;
-    header.models[1] = model;
     header.half_width[1] = 0.5;
-    let bytes = encode_array(&header, f.as_slice(), &[target(WakeLabel::O1, 0.4)]).unwrap();
+    let entry = [target(WakeLabel::O1, 0.4)];
+    let encode = |models: [&[f32]; 3]| {
+        encode_array_with_models(&header, f.as_slice(), &entry, models, [&[]; 2])
+    };
+    let bytes = encode([&[], &model, &[]]).unwrap();
     let table = ArrayTable::decode(&bytes).unwrap();
     let want = 2.0 * f.values[0] + 3.0;
     let rb = classify_array(&table, &below, &mut scratch).unwrap();
@@ -573,10 +575,11 @@ fn linear_estimates_take_the_sides_sign_and_their_half_width() {
     );
     // h has no model: the neighbour's value.
     assert_eq!(rb.h.value, 0.4);
-    // A model of the wrong length is refused.
-    let mut bad = header.clone();
-    bad.models[0] = (0..dim).map(|_| 0.0).collect();
-    assert!(encode_array(&bad, f.as_slice(), &[target(WakeLabel::O1, 0.4)]).is_err());
+    // A model of the wrong length, or not finite, is refused.
+    assert!(encode([&model[..dim], &[], &[]]).is_err());
+    let mut nan = model.clone();
+    nan[1] = f32::NAN;
+    assert!(encode([&[], &[], &nan]).is_err());
 }
 
 /// Oracle: one frame at a time (the sample-by-sample path) for the whole-block paths of
@@ -666,8 +669,9 @@ fn per_label_models_blend_with_the_median() {
     model[o1 + len - 1] = -1.0;
     header.log_half_width[0] = 0.25;
     let models: [&[f32]; 2] = [&model, &[]];
+    let none: [&[f32]; 3] = [&[]; 3];
     let o1_entry = [target(WakeLabel::O1, 0.4)];
-    let bytes = encode_array_with_models(&header, f.as_slice(), &o1_entry, models).unwrap();
+    let bytes = encode_array_with_models(&header, f.as_slice(), &o1_entry, none, models).unwrap();
     let table = ArrayTable::decode(&bytes).unwrap();
     let x = f.values[1];
     let fitted = libm::expf(0.1 * x + 0.2 * x * x - 1.0);
@@ -684,15 +688,18 @@ fn per_label_models_blend_with_the_median() {
     assert_eq!(r.strength.value, 0.5);
     // Another label's model is not read: an entry voted vK gets h = 1 blended.
     let vk_entry = [target(WakeLabel::Vk, 0.4)];
-    let bytes = encode_array_with_models(&header, f.as_slice(), &vk_entry, models).unwrap();
+    let bytes = encode_array_with_models(&header, f.as_slice(), &vk_entry, none, models).unwrap();
     let table = ArrayTable::decode(&bytes).unwrap();
     let r = classify_array(&table, &below, &mut scratch).unwrap();
     let want = LABEL_MODEL_WEIGHT + (1.0 - LABEL_MODEL_WEIGHT) * 0.4;
     assert!((r.h.value - want).abs() <= 1e-6, "{}", r.h.value);
     // Models of the wrong length, or not finite, are refused.
     let short = vec![0.0f32; len];
-    assert!(encode_array_with_models(&header, f.as_slice(), &o1_entry, [&model, &short]).is_err());
+    let refused = |m: [&[f32]; 2]| {
+        encode_array_with_models(&header, f.as_slice(), &o1_entry, none, m).is_err()
+    };
+    assert!(refused([&model, &short]));
     let mut nan = model.clone();
     nan[3] = f32::NAN;
-    assert!(encode_array_with_models(&header, f.as_slice(), &o1_entry, [&nan, &[]]).is_err());
+    assert!(refused([&nan, &[]]));
 }

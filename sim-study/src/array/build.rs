@@ -5,7 +5,9 @@
 
 use classifier_core::WakeLabel;
 use classifier_core::array::classify::LABEL_MODEL_WEIGHT;
-use classifier_core::array::header::{label_model_len, label_model_value, squared_features};
+use classifier_core::array::header::{
+    label_model_len, label_model_value, linear_model_value, squared_features,
+};
 use classifier_core::array::{
     ArrayChannel, ArrayFeatures, ArrayHeader, ArrayTable, ArrayTarget, WakeSide, decide,
     encode_array_with_models, mirror_map,
@@ -98,8 +100,9 @@ pub fn build_array_library(
     let mut header = ArrayHeader::new(channels.clone(), cfg.k.clamp(1, K_MAX as u8));
     standardize(&mut header, &feats, &cfg.weights);
     let models = fit_models(&header, &feats, &targets);
-    let library = |h: &ArrayHeader, m: &[LabelModels; 2]| {
-        encode_array_with_models(h, &feats, &targets, [&m[0], &m[1]])
+    let library = |h: &ArrayHeader, lin: &[Model; 3], m: &[LabelModels; 2]| {
+        let lin = [&lin[0][..], &lin[1][..], &lin[2][..]];
+        encode_array_with_models(h, &feats, &targets, lin, [&m[0], &m[1]])
             .map_err(|e| ArrayStudyError::Channels(library_error(e)))
     };
     let validation = simulate(
@@ -119,7 +122,7 @@ pub fn build_array_library(
         let mut trial = header.clone();
         trial.k = k.clamp(1, K_MAX as u8);
         trial.min_votes = trial.min_votes.min(trial.k);
-        let draft = library(&trial, &Default::default())?;
+        let draft = library(&trial, &Default::default(), &Default::default())?;
         let table =
             ArrayTable::decode(&draft).map_err(|e| ArrayStudyError::Channels(library_error(e)))?;
         calibrate(&mut trial, &table, &vfeats, cfg);
@@ -133,18 +136,24 @@ pub fn build_array_library(
     if let Some((_, chosen)) = best {
         header = chosen;
     }
-    let draft = library(&header, &Default::default())?;
+    let draft = library(&header, &Default::default(), &Default::default())?;
     let table =
         ArrayTable::decode(&draft).map_err(|e| ArrayStudyError::Channels(library_error(e)))?;
-    choose_models(&mut header, &table, &vfeats, models, cfg.coverage);
+    let linear = choose_models(&mut header, &table, &vfeats, models, cfg.coverage);
     let label_models = fit_label_models(&header, &feats, &targets);
-    let label_models =
-        choose_label_models(&mut header, &table, &vfeats, label_models, cfg.coverage);
+    let label_models = choose_label_models(
+        &mut header,
+        &table,
+        &vfeats,
+        &linear,
+        label_models,
+        cfg.coverage,
+    );
     let table =
         ArrayTable::decode(&draft).map_err(|e| ArrayStudyError::Channels(library_error(e)))?;
     let (answered, right) = score_rule(&header, &table, &vfeats);
     Ok(BuiltArray {
-        bytes: library(&header, &label_models)?,
+        bytes: library(&header, &linear, &label_models)?,
         entries: targets.len(),
         validation: vfeats.len(),
         answered,
@@ -476,18 +485,18 @@ fn solve(mut a: Vec<Vec<f64>>, mut b: Vec<f64>) -> Vec<f64> {
 
 /// Keeps each linear model whose median error on the answered, right validation wakes is below
 /// the neighbours' median's, with the `coverage` quantile of its errors as the half width of
-/// its interval.
+/// its interval. Returns the models kept (the others empty).
 fn choose_models(
     header: &mut ArrayHeader,
     table: &ArrayTable<'_>,
     wakes: &[(ArrayFeatures, ArrayTarget)],
     models: [Model; 3],
     coverage: f64,
-) {
+) -> [Model; 3] {
     let mirrored = mirror_map(&header.channels).is_some();
+    let dim = header.dim();
+    let mut kept: [Model; 3] = Default::default();
     for (e, model) in models.into_iter().enumerate() {
-        let mut trial = header.clone();
-        trial.models[e] = model.clone();
         let (mut with, mut without) = (Vec::new(), Vec::new());
         for (f, t) in wakes {
             let r = decide(table, *f);
@@ -495,7 +504,8 @@ fn choose_models(
             if !answered || r.voted != t.label {
                 continue;
             }
-            let Some(v) = trial.linear(e, f.as_slice(), &f.valid) else {
+            let coef = |i: usize| model.get(i).copied();
+            let Some(v) = linear_model_value(coef, dim, f.as_slice(), &f.valid) else {
                 continue;
             };
             let truth = frame_truth(e, t, mirrored);
@@ -511,10 +521,11 @@ fn choose_models(
         };
         let (mw, mo) = (q(&mut with, 0.5), q(&mut without, 0.5));
         if !with.is_empty() && mw < mo {
-            header.models[e] = model;
             header.half_width[e] = q(&mut with, coverage).min(1e6) as f32;
+            kept[e] = model;
         }
     }
+    kept
 }
 
 /// Per-label models' coefficients (label-major).
@@ -611,10 +622,12 @@ fn choose_label_models(
     header: &mut ArrayHeader,
     table: &ArrayTable<'_>,
     wakes: &[(ArrayFeatures, ArrayTarget)],
+    linear: &[Model; 3],
     models: [LabelModels; 2],
     coverage: f64,
 ) -> [LabelModels; 2] {
     let c = header.channels.len();
+    let dim = header.dim();
     let mut kept: [LabelModels; 2] = Default::default();
     for (e, model) in models.into_iter().enumerate() {
         let model_value = |label: classifier_core::WakeLabel, f: &ArrayFeatures| {
@@ -636,9 +649,9 @@ fn choose_label_models(
             } else {
                 (r.strength, t.strength)
             };
-            let before = header
-                .linear(2 * e, f.as_slice(), &f.valid)
-                .unwrap_or(median.value);
+            let coef = |i: usize| linear.get(2 * e)?.get(i).copied();
+            let before =
+                linear_model_value(coef, dim, f.as_slice(), &f.valid).unwrap_or(median.value);
             let w = f64::from(LABEL_MODEL_WEIGHT);
             let v = w * f64::from(v) + (1.0 - w) * f64::from(median.value);
             let truth = f64::from(truth);
