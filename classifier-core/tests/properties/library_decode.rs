@@ -164,10 +164,12 @@ fn check_table(table: &Table<'_>) {
             }
             if qi == 0 {
                 // An i8 row read back through `feature` (dequantized) and standardized again by
-                // the query path is exact only to rounding; an f32 row is exact.
+                // the query path is exact only to rounding: a few ulps of `(x - c) s` per
+                // feature, which a header with a large centre or scale makes large; an f32 row
+                // is exact.
                 let tolerance = match table.header().storage {
                     Storage::F32 => 0.0,
-                    Storage::I8 { .. } => 1e-5,
+                    Storage::I8 { .. } => i8_readback_tolerance(table, q),
                 };
                 assert_eq!(ns[0].index, 0, "{:?}", ns[0]);
                 assert!(ns[0].distance <= tolerance, "{:?}", ns[0]);
@@ -231,4 +233,19 @@ fn check_table(table: &Table<'_>) {
             }
         }
     }
+}
+
+/// How far an i8 row read back as a query may sit from its own entry: 4 ulps of `|x| + |c|`
+/// per feature in standardized units (`s` the factor), over the dimension, and at least 1e-5.
+fn i8_readback_tolerance(table: &Table<'_>, q: &[f32]) -> f32 {
+    let scaling = &table.header().scaling;
+    let sum: f64 = q
+        .iter()
+        .zip(scaling.center.iter().zip(&scaling.scale))
+        .map(|(&x, (&c, &s))| {
+            let e = 4.0 * f64::from(f32::EPSILON) * (f64::from(x).abs() + f64::from(c).abs());
+            (e * f64::from(s).abs()).powi(2)
+        })
+        .sum();
+    (sum.sqrt() as f32).max(1e-5)
 }
