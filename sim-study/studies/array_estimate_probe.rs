@@ -6,11 +6,8 @@
 
 use classifier_core::array::default::lateral_line;
 use classifier_core::array::{WakeSide, decide};
-use sim_physics::array::ChannelList;
-use sim_physics::signal::SensorConfig;
-use sim_study::array::seeds;
-use sim_study::array::wakes::{features, simulate};
-use sim_study::progress::Progress;
+use sim_study::array::probe::validation_wakes;
+use sim_study::array::wakes::features;
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let per = std::env::args()
@@ -24,15 +21,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         "committed library: log half widths (h, strength) {:?}",
         h.log_half_width
     );
-    let config = SensorConfig::default();
-    let list = ChannelList::lateral_line();
-    let wakes = simulate(
-        &config,
-        &list,
-        per,
-        seeds::VALIDATION,
-        &Progress::shown(false),
-    )?;
+    let wakes = validation_wakes(per)?;
     let side = |s: WakeSide| u8::from(s == WakeSide::Above);
     for (w, f) in wakes.iter().zip(features(&channels, &wakes)) {
         let Ok(f) = f else { continue };

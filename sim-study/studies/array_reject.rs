@@ -7,12 +7,11 @@
 use classifier_core::array::default::lateral_line;
 use classifier_core::array::reject::{SHIPPED, travel};
 use classifier_core::array::{ArrayFeatures, HostArrayScratch, array_features, decide};
-use sim_physics::array::ChannelList;
 use sim_physics::signal::SensorConfig;
 use sim_study::array::nonwake::array_non_wakes;
+use sim_study::array::probe::{sizes_from_args, validation_wakes};
 use sim_study::array::seeds;
-use sim_study::array::wakes::{features, simulate};
-use sim_study::progress::Progress;
+use sim_study::array::wakes::features;
 
 fn line(tag: &str, f: &ArrayFeatures, answered: bool, extra: &str) -> String {
     let channels = lateral_line_channels();
@@ -56,25 +55,10 @@ fn lateral_line_channels() -> Vec<classifier_core::array::ArrayChannel> {
 }
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
-    let args: Vec<usize> = std::env::args()
-        .skip(1)
-        .filter_map(|a| a.parse().ok())
-        .collect();
-    let (per, nper) = (
-        args.first().copied().unwrap_or(100),
-        args.get(1).copied().unwrap_or(100),
-    );
+    let (per, nper) = sizes_from_args((100, 100));
     let table = lateral_line()?;
     let channels = table.header().channels.to_vec();
-    let config = SensorConfig::default();
-    let list = ChannelList::lateral_line();
-    let wakes = simulate(
-        &config,
-        &list,
-        per,
-        seeds::VALIDATION,
-        &Progress::shown(false),
-    )?;
+    let wakes = validation_wakes(per)?;
     println!(
         "kind,label,snr,h,yaw,answered,rejected,f0,pairs,flank,lc,sc,dx0,lag0,l0,c0,dx1,lag1,l1,c1"
     );
@@ -91,7 +75,12 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         println!("{}", line("wake", &f, a, &extra));
     }
     let mut scratch = HostArrayScratch::new();
-    for n in array_non_wakes(&channels, nper, seeds::NON_WAKE_VALIDATION, config.dt) {
+    for n in array_non_wakes(
+        &channels,
+        nper,
+        seeds::NON_WAKE_VALIDATION,
+        SensorConfig::default().dt,
+    ) {
         let Ok(f) = array_features(&channels, &n.windows, &mut scratch) else {
             println!("{},-,0,0,0,false,true,0,0,0,0,0", n.kind.name());
             continue;

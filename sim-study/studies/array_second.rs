@@ -16,6 +16,7 @@ use rayon::prelude::*;
 use sim_physics::array::ChannelList;
 use sim_physics::signal::SensorConfig;
 use sim_study::array::build::{SELECTED_WEIGHTS, standardize};
+use sim_study::array::probe::{sizes_from_args, validation_wakes};
 use sim_study::array::wakes::{ArrayWake, features, library_channels, simulate};
 use sim_study::progress::Progress;
 
@@ -73,14 +74,7 @@ fn rows(channels: &[ArrayChannel], wakes: &[ArrayWake]) -> Vec<(Vec<f32>, usize)
 }
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
-    let args: Vec<usize> = std::env::args()
-        .skip(1)
-        .filter_map(|a| a.parse().ok())
-        .collect();
-    let (per, vper) = (
-        args.first().copied().unwrap_or(400),
-        args.get(1).copied().unwrap_or(200),
-    );
+    let (per, vper) = sizes_from_args((400, 200));
     let config = SensorConfig::default();
     let list = ChannelList::lateral_line();
     let channels = library_channels(&config, &list)?;
@@ -92,13 +86,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         sim_study::array::seeds::LIBRARY,
         &progress,
     )?;
-    let val = simulate(
-        &config,
-        &list,
-        vper,
-        sim_study::array::seeds::VALIDATION,
-        &progress,
-    )?;
+    let val = validation_wakes(vper)?;
     let lib = rows(&channels, &lib);
     let val = rows(&channels, &val);
     let dim = classifier_core::array::array_dim(channels.len());

@@ -36,6 +36,45 @@ fn write(dir: &std::path::Path, name: &str, text: &str) -> String {
     path.display().to_string()
 }
 
+/// What `sim-publisher signal ARGS` prints, as text.
+fn signal(args: &[&str]) -> String {
+    let out = std::process::Command::new(bin("sim-publisher"))
+        .arg("signal")
+        .args(args)
+        .output()
+        .expect("sim-publisher signal");
+    assert!(out.status.success(), "signal {args:?}");
+    String::from_utf8(out.stdout).expect("utf-8")
+}
+
+/// `csv` replayed at `--max-rate` (with `replay_args`) through `classifier run` into an
+/// inspector of namespace `name`: its one result. The namespace is left clean.
+fn replay_one(name: &str, csv: &str, replay_args: &[&str]) -> serde_json::Value {
+    let ns = Namespace::new(name);
+    let mut classifier = start_classifier(&ns, &["--quiet"]);
+    let mut inspector = start_inspector(&ns, &["--json", "--results", "1"]);
+    let mut args = vec!["replay", csv, "--max-rate"];
+    args.extend_from_slice(replay_args);
+    Proc::spawn("sim-publisher", ns.command("sim-publisher", &args)).wait_ok();
+    inspector.wait_ok();
+    classifier.terminate_ok();
+    let mut live = json_results(&inspector);
+    assert_eq!(live.len(), 1, "{live:?}");
+    assert_clean(&ns);
+    live.remove(0)
+}
+
+/// What `classifier file --json ARGS` prints for one file.
+fn classify_file(args: &[&str]) -> serde_json::Value {
+    let out = std::process::Command::new(bin("classifier"))
+        .arg("file")
+        .args(args)
+        .output()
+        .expect("classifier file");
+    assert!(out.status.success(), "classifier file {args:?}");
+    json(String::from_utf8_lossy(&out.stdout).trim())
+}
+
 #[test]
 fn bad_scenario_files_are_refused_in_one_line_and_publish_nothing() {
     let dir = tempfile::tempdir().expect("tempdir");
@@ -81,88 +120,53 @@ fn bad_scenario_files_are_refused_in_one_line_and_publish_nothing() {
 #[test]
 fn a_replayed_signal_classifies_as_classifier_file() {
     let dir = tempfile::tempdir().expect("tempdir");
-    let csv = dir.path().join("o2.csv");
-    let signal = std::process::Command::new(bin("sim-publisher"))
-        .args([
-            "signal", "--wake", "2p", "--p", "-0.803", "--x0", "0.3", "--y0", "0.3",
-        ])
-        .args(["--s", "0.8", "--noise-snr", "20", "--noise-seed", "5"])
-        .output()
-        .expect("sim-publisher signal");
-    assert!(signal.status.success());
-    std::fs::write(&csv, &signal.stdout).expect("write csv");
-    let csv = csv.display().to_string();
-
-    let ns = Namespace::new("replay");
-    let mut classifier = start_classifier(&ns, &["--quiet"]);
-    let mut inspector = start_inspector(&ns, &["--json", "--results", "1"]);
-    Proc::spawn(
-        "sim-publisher",
-        ns.command("sim-publisher", &["replay", &csv, "--max-rate"]),
-    )
-    .wait_ok();
-    inspector.wait_ok();
-    classifier.terminate_ok();
-    let live = json_results(&inspector);
-    assert_eq!(live.len(), 1, "{live:?}");
-
-    let offline = std::process::Command::new(bin("classifier"))
-        .args(["file", "--json", &csv])
-        .output()
-        .expect("classifier file");
-    assert!(offline.status.success());
-    let offline = json(String::from_utf8_lossy(&offline.stdout).trim());
-    assert!(live[0]["label"].is_string(), "{}", live[0]);
-    assert_eq!(
-        live[0]["label"], offline["label"],
-        "{} vs {offline}",
-        live[0]
-    );
-    assert_eq!(
-        live[0]["features"], offline["features"],
-        "{} vs {offline}",
-        live[0]
-    );
-    assert_clean(&ns);
+    let text = signal(&[
+        "--wake",
+        "2p",
+        "--p",
+        "-0.803",
+        "--x0",
+        "0.3",
+        "--y0",
+        "0.3",
+        "--s",
+        "0.8",
+        "--noise-snr",
+        "20",
+        "--noise-seed",
+        "5",
+    ]);
+    let csv = write(dir.path(), "2p.csv", &text);
+    let live = replay_one("replay", &csv, &[]);
+    let offline = classify_file(&["--json", &csv]);
+    assert!(live["label"].is_string(), "{live}");
+    assert_eq!(live["label"], offline["label"], "{live} vs {offline}");
+    assert_eq!(live["features"], offline["features"], "{live} vs {offline}");
 }
 
 #[test]
 fn a_replayed_lateral_line_classifies_as_classifier_file_array() {
     let dir = tempfile::tempdir().expect("tempdir");
-    let csv = dir.path().join("lateral.csv");
-    let signal = std::process::Command::new(bin("sim-publisher"))
-        .args(["signal", "--wake", "rvk", "--gamma", "0.6", "--h", "0.3"])
-        .args(["--yaw", "5", "--channels", "lateral-line"])
-        .args(["--noise-snr", "20", "--noise-seed", "5"])
-        .output()
-        .expect("sim-publisher signal");
-    assert!(signal.status.success());
-    std::fs::write(&csv, &signal.stdout).expect("write csv");
-    let csv = csv.display().to_string();
-
-    let ns = Namespace::new("replay-array");
-    let mut classifier = start_classifier(&ns, &["--quiet"]);
-    let mut inspector = start_inspector(&ns, &["--json", "--results", "1"]);
-    Proc::spawn(
-        "sim-publisher",
-        ns.command(
-            "sim-publisher",
-            &["replay", &csv, "--max-rate", "--channels", "lateral-line"],
-        ),
-    )
-    .wait_ok();
-    inspector.wait_ok();
-    classifier.terminate_ok();
-    let live = json_results(&inspector);
-    assert_eq!(live.len(), 1, "{live:?}");
-
-    let offline = std::process::Command::new(bin("classifier"))
-        .args(["file", "--array", "--json", &csv])
-        .output()
-        .expect("classifier file --array");
-    assert!(offline.status.success());
-    let offline = json(String::from_utf8_lossy(&offline.stdout).trim());
-    let (r, a) = (&live[0], &live[0]["array"]);
+    let text = signal(&[
+        "--wake",
+        "rvk",
+        "--gamma",
+        "0.6",
+        "--h",
+        "0.3",
+        "--yaw",
+        "5",
+        "--channels",
+        "lateral-line",
+        "--noise-snr",
+        "20",
+        "--noise-seed",
+        "5",
+    ]);
+    let csv = write(dir.path(), "lateral.csv", &text);
+    let r = replay_one("replay-array", &csv, &["--channels", "lateral-line"]);
+    let offline = classify_file(&["--array", "--json", &csv]);
+    let a = &r["array"];
     // A label, not `unknown`: the answer carries the wake.
     assert_eq!(r["label"], "rvK", "{r}");
     assert_eq!(r["label"], offline["label"], "{r} vs {offline}");
@@ -173,7 +177,6 @@ fn a_replayed_lateral_line_classifies_as_classifier_file_array() {
         assert_eq!(a[key], offline[key], "{key}: {r} vs {offline}");
     }
     assert_eq!(r["lost_samples"], 0, "{r}");
-    assert_clean(&ns);
 }
 
 #[test]
@@ -408,14 +411,22 @@ fn noise_rows(csv: &str, from: usize, rows: usize) -> String {
 #[test]
 fn a_lateral_line_that_turns_away_is_unknown_from_its_newest_blocks() {
     let dir = tempfile::tempdir().expect("tempdir");
-    let signal = std::process::Command::new(bin("sim-publisher"))
-        .args(["signal", "--wake", "rvk", "--gamma", "0.6", "--h", "0.3"])
-        .args(["--samples", "8192", "--channels", "lateral-line"])
-        .args(["--noise-snr", "20", "--noise-seed", "3"])
-        .output()
-        .expect("sim-publisher signal");
-    assert!(signal.status.success());
-    let mut csv = String::from_utf8(signal.stdout).expect("utf-8");
+    let mut csv = signal(&[
+        "--wake",
+        "rvk",
+        "--gamma",
+        "0.6",
+        "--h",
+        "0.3",
+        "--samples",
+        "8192",
+        "--channels",
+        "lateral-line",
+        "--noise-snr",
+        "20",
+        "--noise-seed",
+        "3",
+    ]);
     // Two windows of the street, then one and a half of noise alone.
     let (wake_end, noise) = (8192, 6144);
     let tail = noise_rows(&csv, wake_end as usize, noise);

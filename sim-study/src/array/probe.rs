@@ -5,7 +5,7 @@
 use classifier_core::array::{ArrayChannel, ArrayHeader, ArrayTarget, encode_array};
 use classifier_core::config::ARRAY_MAX_CHANNELS;
 use classifier_core::library::LibraryError;
-use sim_physics::array::ChannelList;
+use sim_physics::array::{ArrayError, ChannelList};
 use sim_physics::signal::SensorConfig;
 
 use super::build::{FeatureWeights, entries, standardize};
@@ -22,6 +22,17 @@ pub fn sizes_from_args(defaults: (usize, usize)) -> (usize, usize) {
     (
         args.first().copied().unwrap_or(defaults.0),
         args.get(1).copied().unwrap_or(defaults.1),
+    )
+}
+
+/// `per_regime` validation wakes of every label on the default lateral line (quietly).
+pub fn validation_wakes(per_regime: usize) -> Result<Vec<ArrayWake>, ArrayError> {
+    simulate(
+        &SensorConfig::default(),
+        &ChannelList::lateral_line(),
+        per_regime,
+        seeds::VALIDATION,
+        &Progress::shown(false),
     )
 }
 
@@ -50,13 +61,7 @@ impl ProbeWakes {
         let channels = library_channels(&config, &list)?;
         let progress = Progress::shown(false);
         let library = simulate(&config, &list, per_regime, seeds::LIBRARY, &progress)?;
-        let validation = simulate(
-            &config,
-            &list,
-            validation_per_regime,
-            seeds::VALIDATION,
-            &progress,
-        )?;
+        let validation = validation_wakes(validation_per_regime)?;
         let (feats, targets) = entries(&channels, &library);
         Ok(Self {
             channels,
