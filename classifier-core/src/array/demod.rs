@@ -130,6 +130,17 @@ pub fn modulus(z: Phasor) -> f32 {
     crate::math::sqrtf(z[0] * z[0] + z[1] * z[1])
 }
 
+/// `a conj(b) / |a conj(b)|` (the unit phase lag of `b` behind `a`), or 0 when either is 0.
+pub fn unit_cross(a: Phasor, b: Phasor) -> Phasor {
+    let z = [a[0] * b[0] + a[1] * b[1], a[1] * b[0] - a[0] * b[1]];
+    let m = modulus(z);
+    if m > 0.0 && m.is_finite() {
+        [z[0] / m, z[1] / m]
+    } else {
+        [0.0, 0.0]
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

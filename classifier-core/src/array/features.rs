@@ -16,7 +16,7 @@
 //! A faulty channel ([`super::health`]) marks its features invalid; the kNN leaves them out.
 //! Everything is read from an [`ArrayWindow`]: decimated channels, never full-rate ones.
 
-use super::demod::{Demodulator, Phasor, modulus};
+use super::demod::{Demodulator, Phasor, modulus, unit_cross};
 use super::header::{ArrayChannel, WakeSide, array_dim, mirror_map};
 use super::health::{Fault, inspect};
 use super::lead::lead_features;
@@ -254,15 +254,4 @@ fn log_ratio(amplitude: f32, scale: f32) -> f32 {
     } else {
         AMPLITUDE_FLOOR
     })
-}
-
-/// `a conj(b) / |a conj(b)|`, or 0 when either is 0.
-fn unit_cross(a: Phasor, b: Phasor) -> Phasor {
-    let z = [a[0] * b[0] + a[1] * b[1], a[1] * b[0] - a[0] * b[1]];
-    let m = modulus(z);
-    if m > 0.0 && m.is_finite() {
-        [z[0] / m, z[1] / m]
-    } else {
-        [0.0, 0.0]
-    }
 }

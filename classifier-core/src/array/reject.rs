@@ -16,7 +16,7 @@
 //! allocated and no trigonometry beyond one sine and cosine per pair is needed: lags are
 //! compared as unit complex numbers.
 
-use super::demod::{Phasor, modulus};
+use super::demod::{Phasor, modulus, unit_cross};
 use super::features::ArrayFeatures;
 use super::header::{ArrayChannel, WakeSide};
 use crate::config::ARRAY_MAX_CHANNELS;
@@ -96,16 +96,6 @@ fn parse_unsigned(text: &str) -> Option<f32> {
 
 fn digit(b: u8) -> Option<u8> {
     b.is_ascii_digit().then(|| b - b'0')
-}
-
-fn unit_cross(a: Phasor, b: Phasor) -> Phasor {
-    let z = [a[0] * b[0] + a[1] * b[1], a[1] * b[0] - a[0] * b[1]];
-    let m = modulus(z);
-    if m > 0.0 && m.is_finite() {
-        [z[0] / m, z[1] / m]
-    } else {
-        [0.0, 0.0]
-    }
 }
 
 /// The pairs of consecutive healthy velocity channels on the lead's flank of `features`
