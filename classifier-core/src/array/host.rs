@@ -25,11 +25,6 @@ impl HostArrayScratch {
         Box::default()
     }
 
-    /// The features' scratch alone, for windows fed elsewhere (a stream's).
-    pub fn features_scratch(&mut self) -> &mut ArrayScratch {
-        &mut self.scratch
-    }
-
     /// Feeds `windows` (channel by channel, `channels`' order) into the window, emptied first.
     fn feed(
         &mut self,
