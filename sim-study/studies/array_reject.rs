@@ -2,16 +2,19 @@
 //! array-envelope wakes of the validation seed and array non-wakes of their own validation
 //! seed. Prints, per input, what the rule reads (one CSV line each) so its thresholds can be
 //! chosen, then what the shipped rule rejects.
-//! `cargo run --release -p sim-study --example array_reject -- WAKES_PER_REGIME NON_WAKES_PER_KIND`
+//! `cargo run --release -p sim-study --example array_reject -- WAKES_PER_REGIME NON_WAKES_PER_KIND [second]`
+//! (`second`: the second validation set, which confirms thresholds chosen on the first).
 
 use classifier_core::array::default::lateral_line;
 use classifier_core::array::reject::{SHIPPED, travel};
 use classifier_core::array::{ArrayFeatures, HostArrayScratch, array_features, decide};
+use sim_physics::array::ChannelList;
 use sim_physics::signal::SensorConfig;
 use sim_study::array::nonwake::array_non_wakes;
-use sim_study::array::probe::{sizes_from_args, validation_wakes};
+use sim_study::array::probe::sizes_from_args;
 use sim_study::array::seeds;
-use sim_study::array::wakes::features;
+use sim_study::array::wakes::{features, simulate};
+use sim_study::progress::Progress;
 
 fn line(tag: &str, f: &ArrayFeatures, answered: bool, extra: &str) -> String {
     let channels = lateral_line_channels();
@@ -58,7 +61,19 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let (per, nper) = sizes_from_args((100, 100));
     let table = lateral_line()?;
     let channels = table.header().channels.to_vec();
-    let wakes = validation_wakes(per)?;
+    let second = std::env::args().any(|a| a == "second");
+    let (wake_seed, non_wake_seed) = if second {
+        (seeds::VALIDATION_SECOND, seeds::NON_WAKE_VALIDATION_SECOND)
+    } else {
+        (seeds::VALIDATION, seeds::NON_WAKE_VALIDATION)
+    };
+    let wakes = simulate(
+        &SensorConfig::default(),
+        &ChannelList::lateral_line(),
+        per,
+        wake_seed,
+        &Progress::shown(false),
+    )?;
     println!(
         "kind,label,snr,h,yaw,answered,rejected,f0,pairs,flank,lc,sc,dx0,lag0,l0,c0,dx1,lag1,l1,c1"
     );
@@ -75,12 +90,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         println!("{}", line("wake", &f, a, &extra));
     }
     let mut scratch = HostArrayScratch::new();
-    for n in array_non_wakes(
-        &channels,
-        nper,
-        seeds::NON_WAKE_VALIDATION,
-        SensorConfig::default().dt,
-    ) {
+    for n in array_non_wakes(&channels, nper, non_wake_seed, SensorConfig::default().dt) {
         let Ok(f) = array_features(&channels, &n.windows, &mut scratch) else {
             println!("{},-,0,0,0,false,true,0,0,0,0,0", n.kind.name());
             continue;

@@ -44,13 +44,14 @@ fn committed_array_library_on_test_wakes() {
     assert!(s.dead.1 + 10 >= s.right / 2, "{s:?}");
     // The baseline runs on the same wakes (measured 28.7% right of all).
     assert!(s.baseline_right >= 40, "{s:?}");
-    // The no-wake rule makes few wakes the library answers `unknown` (measured 0.9% of 1000).
+    // The no-wake rule makes few wakes the library answers `unknown` (measured 0.5% of 1000;
+    // 1 of these 200).
     assert!(s.newly_unknown <= 6, "{s:?}");
 }
 
 /// The no-wake rule on array non-wake inputs of the study's test seed (never the validation
 /// seed its thresholds were chosen on), 60 of each kind: the goal is `unknown` for
-/// >= 97% of them. Measured on validation: 498 of 500 by the rule alone.
+/// >= 97% of them. Measured on validation: 1488 of 1500 by the rule alone, on each of two sets.
 #[test]
 fn array_no_wake_inputs_are_unknown() {
     let table = lateral_line().unwrap();

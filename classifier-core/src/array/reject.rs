@@ -186,6 +186,15 @@ pub fn travel(channels: &[ArrayChannel], features: &ArrayFeatures) -> Travel {
 pub struct TravelRule {
     /// The band of passing frequencies (U/c) a wake's fundamental lies in.
     pub fundamental: [f32; 2],
+    /// The lowest fundamental (U/c) taken below the band, and only when the lead channel
+    /// holds at least [`Self::low_coherence`] of its variance in it: an orbiting 2P wake's
+    /// slow modulation can be the lead's lowest strong line, and it travels along the body
+    /// as the street does; noise puts its lowest line anywhere below the band but holds
+    /// little of the variance in it, and a drift's line lies below this edge.
+    pub low_fundamental: f32,
+    /// Least [`Travel::lead_coherence`] of a fundamental between [`Self::low_fundamental`]
+    /// and the band.
+    pub low_coherence: f32,
     /// Below this lag (rad) on every pair the flank moves in phase: common mode.
     pub common_lag: f32,
     /// The lag per unit of chord (rad per c) of a wake's fundamental, `2 pi / lambda`.
@@ -202,9 +211,11 @@ pub struct TravelRule {
 /// "No-wake inputs").
 pub const SHIPPED: TravelRule = TravelRule {
     fundamental: [0.4, 2.0],
+    low_fundamental: 0.04,
+    low_coherence: 0.05,
     common_lag: 0.4,
     wavenumber: 2.0 * core::f32::consts::PI,
-    travel: 0.0,
+    travel: -0.5,
     coherence_ratio: 0.1,
 };
 
@@ -216,7 +227,9 @@ fn cos_off(z: Phasor, theta: f32) -> f32 {
 }
 
 impl TravelRule {
-    /// `true` for a window that is no wake: its fundamental outside the band; the lead's flank
+    /// `true` for a window that is no wake: its fundamental outside the band (below it, unless
+    /// it is above [`Self::low_fundamental`] and the lead holds [`Self::low_coherence`] of its
+    /// variance in it); the lead's flank
     /// has two velocity channels in the list but not two healthy ones (nothing to check the
     /// travel on); the flank moves in phase; its lags are not a wave of the street's length;
     /// or no second channel hears the lead's line. A list without two velocity channels on
@@ -224,10 +237,15 @@ impl TravelRule {
     pub fn rejects(&self, channels: &[ArrayChannel], features: &ArrayFeatures) -> bool {
         let f0 = features.fundamental;
         let [lo, hi] = self.fundamental;
-        if !(f0.is_finite() && lo <= f0 && f0 <= hi) {
+        if !(f0.is_finite() && self.low_fundamental.min(lo) <= f0 && f0 <= hi) {
             return true;
         }
         let t = travel(channels, features);
+        // NaN-safe: a comparison that is not true rejects.
+        let loud_line = t.lead_coherence >= self.low_coherence;
+        if f0 < lo && !loud_line {
+            return true;
+        }
         if t.pairs == 0 {
             return t.flank_channels >= 2;
         }
@@ -325,8 +343,13 @@ mod tests {
         // Travelling forward.
         assert!(SHIPPED.rejects(&ch, &window(1.0, -tau, [1.0; 3]).1));
         // Out of the band: a drift's line, a tone too high.
-        assert!(SHIPPED.rejects(&ch, &window(0.05, tau, [1.0; 3]).1));
+        assert!(SHIPPED.rejects(&ch, &window(0.03, tau, [1.0; 3]).1));
         assert!(SHIPPED.rejects(&ch, &window(2.5, tau, [1.0; 3]).1));
+        // Below the band but above the drift's edge: a wake's slow line when the lead holds
+        // a twentieth of its variance in it (here 0.72), noise's lowest line when it does not.
+        assert!(!SHIPPED.rejects(&ch, &window(0.2, tau, [1.0, 1.2, 0.8]).1));
+        assert!(SHIPPED.rejects(&ch, &window(0.2, tau, [0.2, 0.3, 0.2]).1));
+        assert!(!SHIPPED.rejects(&ch, &window(0.4, tau, [0.2, 0.3, 0.2]).1));
         // One live: the others hear a hundredth of the line's share.
         assert!(SHIPPED.rejects(&ch, &window(1.0, tau, [0.08, 1.0, 0.08]).1));
         // The other two lower pores dead: nothing to check the travel on.

@@ -10,3 +10,9 @@ pub const TEST: u64 = 3_901;
 pub const NON_WAKE_VALIDATION: u64 = 3_556;
 /// The array non-wake inputs of `evaluate --envelope array` and of the gate test.
 pub const NON_WAKE_TEST: u64 = 3_902;
+/// A second set of validation wakes and array non-wakes, drawn after the no-wake rule's
+/// thresholds were re-chosen on [`VALIDATION`] and [`NON_WAKE_VALIDATION`], to confirm them on
+/// inputs that chose nothing (never a figure of `evaluate` or a gate).
+pub const VALIDATION_SECOND: u64 = 3_557;
+/// The array non-wake inputs of that second validation set.
+pub const NON_WAKE_VALIDATION_SECOND: u64 = 3_558;
