@@ -147,16 +147,22 @@ struct TrackPublisher {
     tracker: Tracker,
     stream_id: Option<u64>,
     published: u64,
-    /// Truth of the latest batch and the sequence number where it began.
-    truth: Option<(u64, u8, u64)>,
+    /// Stream, truth and wake of the latest batch, and the sequence number where that wake
+    /// began.
+    truth: Option<(u64, u8, u64, u64)>,
 }
 
 impl TrackPublisher {
-    /// Remembers where the truth changed (segments are whole batches, so this is exact).
+    /// Remembers where the truth's wake began (segments are whole batches, so this is
+    /// exact). A new wake of the same label begins a segment too: windows across two streets
+    /// of one label are a mix of two wakes, not a steady stretch of one.
     fn note_truth(&mut self, batch: &SampleBatch) {
         match self.truth {
-            Some((stream, truth, _)) if stream == batch.stream_id && truth == batch.truth => {}
-            _ => self.truth = Some((batch.stream_id, batch.truth, batch.first_seq)),
+            Some((stream, truth, wake, _))
+                if stream == batch.stream_id && truth == batch.truth && wake == batch.wake_id => {}
+            _ => {
+                self.truth = Some((batch.stream_id, batch.truth, batch.wake_id, batch.first_seq));
+            }
         }
     }
 
@@ -193,8 +199,8 @@ impl TrackPublisher {
         let (tracker, track_seq) = (&self.tracker, self.published);
         let truth_since = self
             .truth
-            .filter(|(stream, _, _)| *stream == result.stream_id)
-            .map_or(u64::MAX, |(_, _, since)| since);
+            .filter(|(stream, _, _, _)| *stream == result.stream_id)
+            .map_or(u64::MAX, |(_, _, _, since)| since);
         let mut state = TrackState::empty();
         tracker.fill(&step, &mut state);
         state.track_seq = track_seq;

@@ -9,8 +9,10 @@
 //!   a change never detected before the next one counts as missed (and as an infinite delay in
 //!   the percentiles); a tracker that already shows the new regime when it begins (it never
 //!   took up the one before) scores 0;
-//! - steady accuracy: states of windows wholly inside a segment of at least two windows, from
-//!   one window after its start on, whose regime is the truth (unknown for no wake);
+//! - steady accuracy: states of windows wholly inside one wake (a segment; two wakes of one
+//!   label in a row are two segments, as the node's `truth_since_seq` marks) of at least two
+//!   windows, from one window after its start on, whose regime is the truth (unknown for no
+//!   wake);
 //! - false changes: change events other than the first detection of a true change, per 1000
 //!   windows of steady stretches;
 //! - the delay to `unknown` when a wake ends;
@@ -95,6 +97,7 @@ struct Truth {
     label: u8,
 }
 
+/// The wakes of the truth, in order: a segment begins wherever `truth_since_seq` moves.
 fn segments(states: &[TrackState]) -> Vec<Truth> {
     let mut out: Vec<Truth> = Vec::new();
     for s in states {
@@ -117,9 +120,22 @@ fn segments(states: &[TrackState]) -> Vec<Truth> {
     out
 }
 
+/// The runs of one label: consecutive wakes of the same label are one, with no change between.
+fn label_runs(wakes: &[Truth]) -> Vec<Truth> {
+    let mut out: Vec<Truth> = Vec::new();
+    for w in wakes {
+        match out.last_mut() {
+            Some(r) if r.label == w.label => r.end = w.end,
+            _ => out.push(*w),
+        }
+    }
+    out
+}
+
 /// Scores one stream's states (in window order).
 pub fn score(states: &[TrackState]) -> Score {
-    let truth = segments(states);
+    let wakes = segments(states);
+    let truth = label_runs(&wakes);
     let mut score = Score {
         windows: states.len() as u64,
         ..Score::default()
@@ -157,22 +173,22 @@ pub fn score(states: &[TrackState]) -> Score {
     }
     for s in states {
         let first = (s.window_last_seq + 1).saturating_sub(WINDOW_LEN as u64);
-        let Some((i, t)) = truth
-            .iter()
-            .enumerate()
-            .find(|(_, t)| t.start <= s.window_last_seq && s.window_last_seq < t.end)
-        else {
+        let inside = |t: &&Truth| t.start <= s.window_last_seq && s.window_last_seq < t.end;
+        let (Some((i, w)), Some(t)) = (
+            wakes.iter().enumerate().find(|(_, w)| inside(w)),
+            truth.iter().find(inside),
+        ) else {
             continue;
         };
-        let steady = t.end - t.start >= 2 * WINDOW_LEN as u64
-            && first >= t.start + if i == 0 { 0 } else { WINDOW_LEN as u64 };
+        let steady = w.end - w.start >= 2 * WINDOW_LEN as u64
+            && first >= w.start + if i == 0 { 0 } else { WINDOW_LEN as u64 };
         if steady {
             score.steady += 1;
             score.steady_right += u64::from(s.regime == t.label);
         }
         if s.changed == 1 {
             let detection = s.regime == t.label && {
-                // The first change to the true regime in this segment.
+                // The first change to the true regime in this run of its label.
                 !states.iter().any(|o| {
                     o.window_last_seq >= t.start
                         && o.window_last_seq < s.window_last_seq
@@ -470,6 +486,25 @@ mod tests {
         // segment from its start), 16 states a window: vK last_seq W-1..=4W-1: 49 states; O1
         // 6W-1..=8W-1: 33; no wake 10W-1: 1.
         assert_eq!(s.steady, 49 + 33 + 1);
+    }
+
+    #[test]
+    fn a_new_wake_of_the_same_label_is_no_change_and_ends_a_steady_stretch() {
+        // Two vK wakes of four windows each (the second begins at 4W), then O1 for four; the
+        // tracker follows the labels half a window late.
+        let truth = [(0, 0u8), (4 * W, 0u8), (8 * W, 3u8)];
+        let follow = |last: u64| {
+            let lagged = (last + 1).saturating_sub(W / 2);
+            truth.iter().rev().find(|(s, _)| *s <= lagged).unwrap().1
+        };
+        let s = score(&states(&truth, 12 * W, 256, follow));
+        // One change (vK -> O1), none at the second vK wake.
+        assert_eq!(s.delays, [0.5]);
+        assert_eq!(s.false_changes, 0);
+        // Steady, per wake: the first vK wake's last_seq W-1..=4W-1 (49 states), the second's
+        // 6W-1..=8W-1 (33, none across the two streets), O1's 10W-1..=12W-1 (33).
+        assert_eq!(s.steady, 49 + 33 + 33);
+        assert_eq!(s.steady_right, s.steady);
     }
 
     #[test]

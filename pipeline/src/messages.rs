@@ -251,7 +251,8 @@ pub struct TrackState {
     pub since_seq: u64,
     /// Change events so far in this stream.
     pub changes: u64,
-    /// Sequence number where the truth last changed ([`u64::MAX`]: not since the stream began).
+    /// Sequence number where the truth's wake began: where the truth last changed, or a new
+    /// wake of the same label began ([`u64::MAX`]: not since the stream began).
     pub truth_since_seq: u64,
     /// Posterior probability of each regime ([`WakeLabel`] byte order, then unknown).
     pub posterior: [f32; TRACK_STATES],
