@@ -74,6 +74,7 @@ pub mod features;
 pub mod fft;
 pub mod fit;
 pub mod fixed;
+pub mod half_window;
 pub mod knn;
 pub mod label;
 pub mod library;
