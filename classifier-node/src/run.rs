@@ -44,7 +44,7 @@ use pipeline::{
 
 use crate::assembler::{Assembler, DueWindow};
 use crate::engine::{Engine, parse_set};
-use crate::track::{Answer, Seen, TrackModel, Tracker};
+use crate::track::{Answer, HalfSeen, Seen, TrackModel, Tracker};
 
 /// Writes a due window's identity into its result, with no label yet: its place in the
 /// stream, its last batch's wake, truth and times, its status flags and the samples lost so
@@ -124,6 +124,8 @@ struct ResultPublisher {
     k: usize,
     /// Where classifier-core computes the spectrum; the result's spectrum is read from it.
     scratch: Box<Spectrum>,
+    /// The newest half of the latest window, mirrored (the tracker's second classification).
+    half_window: Box<[f32; classifier_core::config::WINDOW_LEN]>,
     results: Sender<ClassificationResult>,
     node_id: u64,
     quiet: bool,
@@ -167,6 +169,7 @@ impl TrackPublisher {
         &mut self,
         result: &ClassificationResult,
         newest_quiet: Option<bool>,
+        half: Option<HalfSeen<'_>>,
         node_id: u64,
         quiet: bool,
     ) -> Result<(), pipeline::IpcError> {
@@ -189,6 +192,7 @@ impl TrackPublisher {
             quiet: newest_quiet.filter(|_| whole),
             features: (count > 0).then_some(features),
             last_seq: result.window_last_seq,
+            half: half.filter(|_| whole),
         });
         let (tracker, track_seq) = (&self.tracker, self.published);
         let truth_since = self
@@ -248,7 +252,17 @@ impl ResultPublisher {
         }
         // After the result: tracking adds nothing to the window's latency.
         let newest_quiet = window.samples.map(crate::quiet::is_quiet);
-        if let Err(e) = self.track.follow(&copy, newest_quiet, node_id, self.quiet) {
+        let half = window.samples.map(|samples| self.classify_half(samples));
+        let half_seen = half.as_ref().map(|h| HalfSeen {
+            answer: h
+                .as_ref()
+                .map_or(Answer::Regime(None), |c| Answer::Regime(c.answer())),
+            features: h.as_ref().ok().map(|c| c.extraction.features.as_slice()),
+        });
+        if let Err(e) = self
+            .track
+            .follow(&copy, newest_quiet, half_seen, node_id, self.quiet)
+        {
             self.failure.get_or_insert(e.into());
         }
         self.count(status);
@@ -263,6 +277,17 @@ impl ResultPublisher {
 }
 
 impl ResultPublisher {
+    /// Classifies the newest half of `samples` ([`classifier_core::half_window`]) with the
+    /// same library, for the tracker.
+    fn classify_half(
+        &mut self,
+        samples: &[f32; classifier_core::config::WINDOW_LEN],
+    ) -> Result<classifier_core::Classification, classifier_core::ClassifyError> {
+        classifier_core::half_window::mirror_newest_half(samples, &mut self.half_window);
+        self.engine
+            .classify(&self.half_window, &mut self.scratch, self.k)
+    }
+
     fn count(&mut self, flags: u32) {
         let u = &mut self.unclassified;
         u.gap += u64::from(flags & status::GAP != 0);
@@ -468,6 +493,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             engine,
             k: args.k,
             scratch: Box::new(Spectrum::new()),
+            half_window: Box::new([0.0; classifier_core::config::WINDOW_LEN]),
             results,
             node_id,
             quiet: args.quiet,

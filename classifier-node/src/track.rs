@@ -31,12 +31,28 @@
 //! same samples, while a wrong run of one wake does not. So a change from one wake to another
 //! waits until the window's features are at least [`CHANGE_DISTANCE`] (in the library's kNN
 //! metric) from those of the latest window that ended a window length or more before.
+//!
+//! A window that straddles a change names the new wake only once most of it holds the new wake;
+//! its newest half ([`classifier_core::half_window`]) holds only the new wake half a window
+//! sooner. So a second filter, of the same model but [`HALF_STAY`], follows the newest halves'
+//! answers (the same library's, a second classification per window), and carries a change on
+//! its own when it names a wake other than the current regime, the half's features moved at
+//! least [`HALF_CHANGE_DISTANCE`] from those of the half a half window before, and the window
+//! itself did not answer the current regime. The windows' filter then starts from the halves'
+//! posterior, and windows that still hold samples from before the change carry no evidence
+//! until they have passed: they are the mix of two wakes that named third regimes. Halves are
+//! less often right than windows (87% against 96% on validation wakes), so they never make a
+//! change the windows would not: steady O1 and O2 halves answer E1 in runs (a pair that
+//! separates for half a window), so halves never change an O1 or O2 regime to E1; the windows
+//! still do.
 
 use std::collections::VecDeque;
 
 use classifier_core::WakeLabel;
 use classifier_core::config::{MAX_FEATURES, WINDOW_LEN};
 use pipeline::{NO_LABEL, TRACK_STATES, TRACK_UNKNOWN, TrackState};
+
+use classifier_core::half_window::HALF_LEN;
 
 use crate::quiet::QUIET_SPAN;
 
@@ -45,6 +61,16 @@ use crate::quiet::QUIET_SPAN;
 /// library, whose nearest-entry distances are mostly 0.3-1.1 and whose rejection distance is
 /// 3.3).
 pub const CHANGE_DISTANCE: f32 = 2.0;
+
+/// Smallest kNN distance between a newest half's features and those of the half a half window
+/// before it (which shares none of its samples) for a change the halves carry (2.0-3.0 measured
+/// the same on validation seeds).
+pub const HALF_CHANGE_DISTANCE: f32 = 2.0;
+
+/// The halves' filter's probability that the regime stays from one window to the next: three
+/// agreeing halves after a confident regime (chosen on validation seeds against the windows'
+/// `stay`, five: 0.05 window sooner, about one more false change per 10,000 windows).
+pub const HALF_STAY: f64 = 0.999;
 
 /// Quiet samples after which a 2S street or an O2 wake has ended: the first quiet span.
 pub const QUIET_HOLD: u64 = QUIET_SPAN as u64;
@@ -84,6 +110,18 @@ pub struct Seen<'a> {
     pub features: Option<&'a [f32]>,
     /// Its last sample.
     pub last_seq: u64,
+    /// The answer and features of its newest half ([`classifier_core::half_window`]), when it
+    /// was classified.
+    pub half: Option<HalfSeen<'a>>,
+}
+
+/// The newest half of a window as the tracker sees it.
+#[derive(Debug, Clone, Copy)]
+pub struct HalfSeen<'a> {
+    /// Its answer.
+    pub answer: Answer,
+    /// Its feature vector, when it has one.
+    pub features: Option<&'a [f32]>,
 }
 
 /// One window's answer as the tracker sees it.
@@ -136,6 +174,34 @@ pub struct Tracker {
     /// Recent windows' last samples and features, oldest first: the first one ended a window
     /// length or more before the newest (once the stream is that long).
     recent: VecDeque<(u64, [f32; MAX_FEATURES])>,
+    /// The filter of the newest halves' answers, which name a new wake half a window sooner.
+    half: HalfFilter,
+    /// Windows with a sample before this one hold the wake before a change the newest halves
+    /// made: their answers are no evidence.
+    mixed_before: u64,
+}
+
+/// The forward filter of the newest halves' answers, beside the windows'.
+#[derive(Debug, Clone)]
+struct HalfFilter {
+    posterior: [f64; TRACK_STATES],
+    /// The latest answer and the last sample of the first window of its current run.
+    run: Option<(usize, u64)>,
+    /// Recent halves' last samples and features, oldest first: the first one ended a half
+    /// window or more before the newest.
+    recent: VecDeque<(u64, [f32; MAX_FEATURES])>,
+}
+
+impl HalfFilter {
+    fn new() -> Self {
+        let mut posterior = [0.0; TRACK_STATES];
+        posterior[TRACK_UNKNOWN] = 1.0;
+        Self {
+            posterior,
+            run: None,
+            recent: VecDeque::new(),
+        }
+    }
 }
 
 impl Tracker {
@@ -155,6 +221,8 @@ impl Tracker {
             quiet_since: None,
             scale: scale.to_vec(),
             recent: VecDeque::new(),
+            half: HalfFilter::new(),
+            mixed_before: 0,
         }
     }
 
@@ -171,8 +239,18 @@ impl Tracker {
             quiet,
             features,
             last_seq,
+            half,
         } = seen;
-        let same_wake = features.is_some_and(|f| self.like_a_window_before(f, last_seq));
+        let len = WINDOW_LEN as u64;
+        let full_distance = features.map_or(f32::INFINITY, |f| {
+            like_before(&mut self.recent, &self.scale, f, last_seq, len)
+        });
+        let same_wake = full_distance < CHANGE_DISTANCE;
+        let half_moved = half.and_then(|h| h.features).is_some_and(|f| {
+            let lag = HALF_LEN as u64;
+            like_before(&mut self.half.recent, &self.scale, f, last_seq, lag)
+                >= HALF_CHANGE_DISTANCE
+        });
         match quiet {
             Some(true) => {
                 let end = last_seq.saturating_add(1);
@@ -183,52 +261,83 @@ impl Tracker {
                     return self.went_quiet(since);
                 }
                 if self.regime == TRACK_UNKNOWN {
-                    self.update(TRACK_UNKNOWN);
+                    let model = self.model;
+                    update(&mut self.posterior, model, TRACK_UNKNOWN);
                     return self.step(None);
                 }
             }
             Some(false) => self.quiet_since = None,
             None => {}
         }
-        if let Answer::Regime(regime) = answer {
+        let wake_in_sight = quiet == Some(false) && self.regime != TRACK_UNKNOWN;
+        let mixed = (last_seq + 1).saturating_sub(len) < self.mixed_before;
+        let mut window_answer = None;
+        if let (Answer::Regime(regime), false) = (answer, mixed) {
             let seen = state_of(regime);
-            let wake_in_sight = quiet == Some(false) && self.regime != TRACK_UNKNOWN;
+            window_answer = Some(seen);
             if !(seen == TRACK_UNKNOWN && wake_in_sight) {
-                self.run = match self.run {
-                    Some((s, start)) if s == seen => Some((s, start)),
-                    _ => Some((seen, last_seq)),
-                };
-                self.update(seen);
+                self.run = next_run(self.run, seen, last_seq);
+                let model = self.model;
+                update(&mut self.posterior, model, seen);
             }
         }
-        let change = self.decide(last_seq, same_wake);
+        if let Some(HalfSeen {
+            answer: Answer::Regime(regime),
+            ..
+        }) = half
+        {
+            let seen = state_of(regime);
+            if !(seen == TRACK_UNKNOWN && wake_in_sight) {
+                self.half.run = next_run(self.half.run, seen, last_seq);
+                let half_model = TrackModel {
+                    stay: HALF_STAY,
+                    ..self.model
+                };
+                update(&mut self.half.posterior, half_model, seen);
+            }
+        }
+        let change = self
+            .decide(last_seq, same_wake)
+            .or_else(|| self.decide_half(last_seq, half_moved, window_answer));
         self.step(change)
     }
 
-    /// Whether `features` are within [`CHANGE_DISTANCE`] of the window a window length before;
-    /// remembers them.
-    fn like_a_window_before(&mut self, features: &[f32], last_seq: u64) -> bool {
-        let n = features.len().min(MAX_FEATURES);
-        if !features.iter().all(|x| x.is_finite()) {
-            return false;
+    /// A change the newest halves carry: their filter names another wake than the current
+    /// regime, their features moved from those of the half a half window before, and the window
+    /// did not answer the current regime. Windows that still hold the wake before are then no
+    /// evidence until they have passed.
+    fn decide_half(
+        &mut self,
+        last_seq: u64,
+        moved: bool,
+        window_answer: Option<usize>,
+    ) -> Option<u64> {
+        let (best, p) = most_likely(&self.half.posterior, self.regime);
+        if best == self.regime || best == TRACK_UNKNOWN || p <= 0.5 || !moved {
+            return None;
         }
-        let mut stored = [f32::NAN; MAX_FEATURES];
-        stored[..n].copy_from_slice(&features[..n]);
-        let len = WINDOW_LEN as u64;
-        while self
-            .recent
-            .get(1)
-            .is_some_and(|(s, _)| s.saturating_add(len) <= last_seq)
-        {
-            self.recent.pop_front();
+        let orbiting = [WakeLabel::O1, WakeLabel::O2].map(|l| state_of(Some(l)));
+        if best == state_of(Some(WakeLabel::E1)) && orbiting.contains(&self.regime) {
+            return None;
         }
-        let before = self
-            .recent
-            .front()
-            .filter(|(s, _)| s.saturating_add(len) <= last_seq)
-            .map(|(_, f)| distance(&self.scale, &f[..n], features));
-        self.recent.push_back((last_seq, stored));
-        before.is_some_and(|d| d < CHANGE_DISTANCE)
+        if window_answer == Some(self.regime) {
+            return None;
+        }
+        let run_start = match self.half.run {
+            Some((s, start)) if s == best => start,
+            _ => last_seq,
+        };
+        let since = (run_start + 1)
+            .saturating_sub((HALF_LEN / 2) as u64)
+            .max(self.since_seq);
+        self.posterior = self.half.posterior;
+        self.run = Some((best, last_seq));
+        self.mixed_before = since;
+        self.previous = self.regime;
+        self.regime = best;
+        self.since_seq = since;
+        self.changes += 1;
+        Some(since)
     }
 
     fn step(&self, change: Option<u64>) -> Step {
@@ -255,6 +364,7 @@ impl Tracker {
         self.posterior = [0.0; TRACK_STATES];
         self.posterior[TRACK_UNKNOWN] = 1.0;
         self.run = None;
+        self.half = HalfFilter::new();
         self.previous = self.regime;
         self.regime = TRACK_UNKNOWN;
         self.since_seq = since;
@@ -262,38 +372,8 @@ impl Tracker {
         self.step(Some(since))
     }
 
-    fn update(&mut self, seen: usize) {
-        let TrackModel { stay, hit } = self.model;
-        let others = (TRACK_STATES - 1) as f64;
-        let jump = (1.0 - stay) / others;
-        let miss = (1.0 - hit) / others;
-        let mut next = [0.0; TRACK_STATES];
-        let mut total = 0.0;
-        for (j, p) in next.iter_mut().enumerate() {
-            let prior: f64 = self
-                .posterior
-                .iter()
-                .enumerate()
-                .map(|(i, q)| q * if i == j { stay } else { jump })
-                .sum();
-            *p = prior * if j == seen { hit } else { miss };
-            total += *p;
-        }
-        if total > 0.0 && total.is_finite() {
-            self.posterior = next.map(|p| p / total);
-        }
-    }
-
     fn decide(&mut self, last_seq: u64, same_wake: bool) -> Option<u64> {
-        let (best, p) =
-            self.posterior
-                .iter()
-                .copied()
-                .enumerate()
-                .fold(
-                    (self.regime, 0.0),
-                    |acc, (i, p)| if p > acc.1 { (i, p) } else { acc },
-                );
+        let (best, p) = most_likely(&self.posterior, self.regime);
         if best == self.regime || p <= 0.5 {
             return None;
         }
@@ -323,6 +403,74 @@ impl Tracker {
         state.since_seq = self.since_seq;
         state.changes = self.changes;
     }
+}
+
+/// The run of answers after `seen` at `last_seq`: the same run when it answers the same.
+fn next_run(run: Option<(usize, u64)>, seen: usize, last_seq: u64) -> Option<(usize, u64)> {
+    match run {
+        Some((s, start)) if s == seen => Some((s, start)),
+        _ => Some((seen, last_seq)),
+    }
+}
+
+/// The state of largest posterior (the first of equals, from `current`'s zero).
+fn most_likely(posterior: &[f64; TRACK_STATES], current: usize) -> (usize, f64) {
+    posterior.iter().copied().enumerate().fold(
+        (current, 0.0),
+        |acc, (i, p)| if p > acc.1 { (i, p) } else { acc },
+    )
+}
+
+/// One forward step of the filter: the transition, then the emission of `seen`.
+fn update(posterior: &mut [f64; TRACK_STATES], model: TrackModel, seen: usize) {
+    let TrackModel { stay, hit } = model;
+    let others = (TRACK_STATES - 1) as f64;
+    let jump = (1.0 - stay) / others;
+    let miss = (1.0 - hit) / others;
+    let mut next = [0.0; TRACK_STATES];
+    let mut total = 0.0;
+    for (j, p) in next.iter_mut().enumerate() {
+        let prior: f64 = posterior
+            .iter()
+            .enumerate()
+            .map(|(i, q)| q * if i == j { stay } else { jump })
+            .sum();
+        *p = prior * if j == seen { hit } else { miss };
+        total += *p;
+    }
+    if total > 0.0 && total.is_finite() {
+        *posterior = next.map(|p| p / total);
+    }
+}
+
+/// The distance from `features` to those of the latest window of `recent` that ended `lag`
+/// samples or more before `last_seq` (infinite without one, or for non-finite features);
+/// remembers them.
+fn like_before(
+    recent: &mut VecDeque<(u64, [f32; MAX_FEATURES])>,
+    scale: &[f32],
+    features: &[f32],
+    last_seq: u64,
+    lag: u64,
+) -> f32 {
+    let n = features.len().min(MAX_FEATURES);
+    if !features.iter().all(|x| x.is_finite()) {
+        return f32::INFINITY;
+    }
+    let mut stored = [f32::NAN; MAX_FEATURES];
+    stored[..n].copy_from_slice(&features[..n]);
+    while recent
+        .get(1)
+        .is_some_and(|(s, _)| s.saturating_add(lag) <= last_seq)
+    {
+        recent.pop_front();
+    }
+    let before = recent
+        .front()
+        .filter(|(s, _)| s.saturating_add(lag) <= last_seq)
+        .map(|(_, f)| distance(scale, &f[..n], features));
+    recent.push_back((last_seq, stored));
+    before.unwrap_or(f32::INFINITY)
 }
 
 /// The kNN distance between two feature vectors (`scale` as the library's); infinite when their
@@ -358,6 +506,7 @@ mod tests {
             quiet,
             features: None,
             last_seq,
+            half: None,
         }
     }
 
@@ -495,6 +644,111 @@ mod tests {
         assert!(t.posterior()[TRACK_UNKNOWN] > before[TRACK_UNKNOWN]);
     }
 
+    /// A window and its newest half, a wake in sight.
+    fn both<'a>(
+        window: Option<WakeLabel>,
+        half: Option<WakeLabel>,
+        half_features: &'a [f32; 10],
+        last_seq: u64,
+    ) -> Seen<'a> {
+        Seen {
+            answer: Answer::Regime(window),
+            quiet: Some(false),
+            features: None,
+            last_seq,
+            half: Some(HalfSeen {
+                answer: Answer::Regime(half),
+                features: Some(half_features),
+            }),
+        }
+    }
+
+    #[test]
+    fn halves_that_name_a_new_wake_change_the_regime_and_mixed_windows_are_no_evidence() {
+        let hop = 64;
+        let mut t = tracker();
+        let o1 = [0.0f32; 10];
+        let mut last = N - 1;
+        for _ in 0..3 * N / hop {
+            t.push(both(Some(WakeLabel::O1), Some(WakeLabel::O1), &o1, last));
+            last += hop;
+        }
+        assert_eq!((t.regime, t.changes), (3, 1));
+        // The halves name vK, their features 2.1 from the O1 halves; the windows, mixed, O2.
+        let vk = o1.map(|x| x + 2.1 / 10f32.sqrt());
+        let first = last;
+        let steps: Vec<Step> = (0..8)
+            .map(|i| {
+                t.push(both(
+                    Some(WakeLabel::O2),
+                    Some(WakeLabel::Vk),
+                    &vk,
+                    first + i * hop,
+                ))
+            })
+            .collect();
+        // Odds of vK against O1 from (1 - HALF_STAY) / 5 / HALF_STAY = 2e-4, times 20 per
+        // half: 2e-4 * 20^2 = 0.08, 2e-4 * 20^3 = 1.6: the third half changes.
+        let at = steps.iter().position(|s| s.change.is_some()).unwrap();
+        assert_eq!(at, 2);
+        let since = first + 1 - HALF_LEN as u64 / 2;
+        assert_eq!(steps[at].change, Some(since));
+        assert_eq!(steps[at].regime, 0);
+        assert!(steps[at + 1..].iter().all(|s| s.change.is_none()));
+        // The windows holding samples from before `since` answer O2 and change nothing, though
+        // the windows' filter would change after five of them.
+        last = first + 8 * hop;
+        while last + 1 - N < since {
+            let step = t.push(both(Some(WakeLabel::O2), Some(WakeLabel::Vk), &vk, last));
+            assert!(step.change.is_none() && step.regime == 0);
+            last += hop;
+        }
+        assert_eq!(t.changes, 2);
+    }
+
+    #[test]
+    fn halves_change_nothing_the_window_still_answers_nor_an_orbiting_pair_to_e1() {
+        let hop = 64;
+        let far = [3.0f32; 10];
+        let near = [0.0f32; 10];
+        for (current, window, half) in [
+            (WakeLabel::O1, Some(WakeLabel::O1), WakeLabel::Vk),
+            (WakeLabel::O2, None, WakeLabel::E1),
+            (WakeLabel::O1, None, WakeLabel::E1),
+        ] {
+            let mut t = tracker();
+            let mut last = N - 1;
+            for _ in 0..3 * N / hop {
+                t.push(both(Some(current), Some(current), &near, last));
+                last += hop;
+            }
+            for i in 0..N / hop / 2 {
+                let halves = if i % 2 == 0 { &far } else { &near };
+                let step = t.push(both(window, Some(half), halves, last));
+                assert!(step.change.is_none(), "{current} {window:?} {half}");
+                last += hop;
+            }
+        }
+        // From a street, halves that name E1 do change it.
+        let mut t = tracker();
+        let mut last = N - 1;
+        for _ in 0..3 * N / hop {
+            t.push(both(
+                Some(WakeLabel::Rvk),
+                Some(WakeLabel::Rvk),
+                &near,
+                last,
+            ));
+            last += hop;
+        }
+        let changed = (0..8).any(|i| {
+            t.push(both(None, Some(WakeLabel::E1), &far, last + i * hop))
+                .change
+                .is_some()
+        });
+        assert!(changed && t.regime == 2);
+    }
+
     #[test]
     fn a_wrong_run_of_one_wake_changes_nothing_until_the_features_move() {
         let hop = 64;
@@ -506,6 +760,7 @@ mod tests {
                 quiet: Some(false),
                 features: Some(features),
                 last_seq: last,
+                half: None,
             })
         };
         let mut last = N - 1;

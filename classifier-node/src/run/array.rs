@@ -423,7 +423,10 @@ impl ResultPublisher {
         if let Err(e) = self.results.send(&result) {
             self.failure.get_or_insert(e.into());
         }
-        if let Err(e) = self.track.follow(&result, quiet, self.node_id, self.quiet) {
+        if let Err(e) = self
+            .track
+            .follow(&result, quiet, None, self.node_id, self.quiet)
+        {
             self.failure.get_or_insert(e.into());
         }
         self.count(result.status);
