@@ -16,7 +16,8 @@
 //! - `a_scenario_s_changes_are_tracked_and_printed_once_each`: `scenarios/gait-change.toml`
 //!   (vK, O1, no wake) through `classifier run --hop 64`: the node's and `inspector --plain`'s
 //!   change lines agree, the true changes are detected within the measured delays
-//!   (docs/results.md, "Tracking"), the wake's end as unknown within one window.
+//!   (docs/results.md, "Tracking": the change to O1 within 0.75 window, by the newest halves),
+//!   the wake's end as unknown within one window.
 //! - `a_wake_that_turns_away_is_unknown_from_the_newest_samples`: `scenarios/turn-away.toml`
 //!   (O2, no wake, vK): unknown within a quarter window of the wake's end (the quiet test of the
 //!   newest 512 samples, not the windows), held through the quiet whatever the windows answer.
@@ -276,7 +277,9 @@ fn a_scenario_s_changes_are_tracked_and_printed_once_each() {
             .unwrap_or_else(|| panic!("no change to {to} after {from}: {node:?}"))
     };
     assert!(detected(0, "vK") <= 1.25, "{node:?}");
-    assert!(detected(12288, "O1") <= 1.25, "{node:?}");
+    // The newest halves name the O1 wake about half a window after the change (0.53 on this
+    // scenario); whole windows alone took about 0.8.
+    assert!(detected(12288, "O1") <= 0.75, "{node:?}");
     assert!(detected(24576, "unknown") <= 1.0, "{node:?}");
     assert_eq!(
         node.last().map(|c| c.1.as_str()),
