@@ -42,6 +42,8 @@ mod tests {
             seeds::TEST,
             seeds::NON_WAKE_VALIDATION,
             seeds::NON_WAKE_TEST,
+            seeds::DUMP_TRAIN,
+            seeds::DUMP_VALIDATION,
         ];
         for s in mine {
             assert!(!others.contains(&s), "array seed {s} is used elsewhere");

@@ -10,3 +10,7 @@ pub const TEST: u64 = 3_901;
 pub const NON_WAKE_VALIDATION: u64 = 3_556;
 /// The array non-wake inputs of `evaluate --envelope array` and of the gate test.
 pub const NON_WAKE_TEST: u64 = 3_902;
+/// The training wakes of `studies/array_dump.rs` (the model probe of `studies/array_models.py`).
+pub const DUMP_TRAIN: u64 = 4_101;
+/// The validation wakes of `studies/array_dump.rs`: the probe's models are scored on them.
+pub const DUMP_VALIDATION: u64 = 4_102;

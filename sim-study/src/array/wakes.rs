@@ -136,14 +136,27 @@ fn one(
     d: &ArrayDraw,
     reference: &[f64],
 ) -> Result<ArrayWake, ArrayError> {
+    simulate_one(config, list, d, reference).map(|(w, _)| w)
+}
+
+/// One wake of draw `d` for `list`, with its noise-free channels (full rate, f64) beside it:
+/// a study that asks how far a harmonic stands above the floor needs both. `reference` is
+/// the list's [`ArrayModel::reference_std`].
+pub fn simulate_one(
+    config: &SensorConfig,
+    list: &ChannelList,
+    d: &ArrayDraw,
+    reference: &[f64],
+) -> Result<(ArrayWake, Vec<Vec<f64>>), ArrayError> {
     // The clean channels first: the matched-filter SNR is measured on them.
-    let mut channels = clean_channels(config, list, d)?;
+    let clean = clean_channels(config, list, d)?;
+    let mut channels = clean.clone();
     let (snr_db, seed) = d
         .draw
         .noise
         .map_or((f64::INFINITY, 0), |n| (n.snr_db, n.seed));
     let sigma = floor_sigma(reference, snr_db);
-    let mf = matched_filter_snr_db(&channels, &sigma);
+    let mf = matched_filter_snr_db(&clean, &sigma);
     add_floor_noise(&mut channels, &sigma, seed);
     let windows = channels
         .iter()
@@ -155,12 +168,13 @@ fn one(
             w
         })
         .collect();
-    Ok(ArrayWake {
+    let wake = ArrayWake {
         draw: *d,
         target: target(d),
         snr_db: mf,
         windows,
-    })
+    };
+    Ok((wake, clean))
 }
 
 /// The array features of every wake, in parallel (one scratch per thread).
