@@ -5,7 +5,8 @@
 //! Array classifier, "What the features know".
 //!
 //! `cargo run --release -p sim-study --example array_dump -- TRAIN_PER_LABEL VALIDATION_PER_LABEL [DIR]`
-//! writes `DIR/train.csv` and `DIR/validation.csv` (default DIR `target/array_dump`).
+//! writes `DIR/train.csv` and `DIR/validation.csv` (default DIR `target/array_dump`; a count of
+//! 0 writes no file).
 //!
 //! A row: the truth (label, h, yaw, side, strength), the matched-filter and floor SNRs, the
 //! lead's slot, the passing frequency, the 48 shipped features and their valid flags, then
@@ -13,10 +14,14 @@
 //! n = 1..3, the complex amplitude `A_n / scale` of the block averages at `n f0` with its phase
 //! referred to the lead's fundamental, `A_n conj(A1_lead)^n / |A1_lead|^n` (so a shift in time
 //! changes nothing). Last, the lead's noise-free amplitudes `|A_n| / scale` and those of the
-//! floor noise alone, which say how far each harmonic stands above the floor.
+//! floor noise alone, which say how far each harmonic stands above the floor; and two views of
+//! the lead's whole signal: `ln` of its amplitude at `m f0 / 4` (m = 1..16) relative to its
+//! fundamental's, and `ln` of its block spectrum (the core's, bins of the fit band) over its
+//! scale.
 
 use std::io::Write;
 
+use classifier_core::array::spectrum::{BlockSpectrum, fit_band_end};
 use classifier_core::array::{
     ArrayChannel, ArrayFeatures, HostArrayScratch, WakeSide, array_features, mirror_map,
 };
@@ -33,6 +38,8 @@ use sim_study::progress::Progress;
 
 /// Harmonics of the candidate inputs.
 const HARMONICS: usize = 3;
+/// Lines of the lead's grid `m f0 / 4`, m = 1..GRID (sub-harmonics, harmonics and between).
+const GRID: usize = 16;
 /// Wakes simulated and written at a time (bounds the memory: ~0.5 MiB a wake).
 const CHUNK: usize = 400;
 
@@ -44,8 +51,8 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         args.get(i).map_or(Ok(default), |a| {
             a.parse()
                 .ok()
-                .filter(|&n| n > 0 && n <= 100_000)
-                .ok_or_else(|| format!("per-label count {a} is not in 1..=100000"))
+                .filter(|&n| n <= 100_000)
+                .ok_or_else(|| format!("per-label count {a} is not in 0..=100000"))
         })
     };
     let (train, validation) = match (count(0, 2000), count(1, 500)) {
@@ -62,13 +69,21 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let channels = library_channels(&config, &list)?;
     let progress = Progress::shown(true);
     write_weights(&dir.join("weights.csv"), &channels)?;
+    // Validation first: it is the smaller, and a partial training file is already of use.
     for (name, per, seed) in [
-        ("train.csv", train, seeds::DUMP_TRAIN),
         ("validation.csv", validation, seeds::DUMP_VALIDATION),
+        ("train.csv", train, seeds::DUMP_TRAIN),
     ] {
+        if per == 0 {
+            continue;
+        }
         let path = dir.join(name);
-        dump(&config, &list, &channels, per, seed, &path, &progress)?;
-        println!("{}: {} wakes per label, seed {seed}", path.display(), per);
+        let (written, refused) = dump(&config, &list, &channels, per, seed, &path, &progress)?;
+        println!(
+            "{}: {written} rows of {per} draws per label, seed {seed}; {refused} draws the \
+             simulator refused",
+            path.display()
+        );
     }
     Ok(())
 }
@@ -140,6 +155,12 @@ fn header(channels: &[ArrayChannel]) -> String {
     for n in 1..=HARMONICS {
         cols.push(format!("lead_noise_a{n}"));
     }
+    for m in 1..=GRID {
+        cols.push(format!("grid_{m}"));
+    }
+    for k in 1..=fit_band_end() {
+        cols.push(format!("spec_{k}"));
+    }
     cols.join(",")
 }
 
@@ -151,29 +172,43 @@ fn dump(
     seed: u64,
     path: &std::path::Path,
     progress: &Progress,
-) -> Result<(), Box<dyn std::error::Error>> {
+) -> Result<(usize, usize), Box<dyn std::error::Error>> {
     let reference = ArrayModel::new(config, Geometry::paper(), list)?.reference_std()?;
-    let draws = array_draws(per_label, seed, config.strip_period);
+    // Labels interleaved (the i-th draw of every label, then the (i+1)-th): any prefix of the
+    // file is balanced and is the first draws of each label, so a partial file, or its first
+    // N rows per label, is of use.
+    let by_label = array_draws(per_label, seed, config.strip_period);
+    let draws: Vec<ArrayDraw> = (0..per_label)
+        .flat_map(|i| by_label.iter().skip(i).step_by(per_label).copied())
+        .collect();
     let mut out = std::io::BufWriter::new(std::fs::File::create(path)?);
     writeln!(out, "{}", header(channels))?;
     let bar = progress.bar(draws.len(), "simulating array wakes");
+    let (mut written, mut refused) = (0, 0);
     for chunk in draws.chunks(CHUNK) {
-        let rows = chunk
+        let rows: Vec<_> = chunk
             .par_iter()
             .map_init(HostArrayScratch::new, |scratch, d| {
                 let row = row(config, list, channels, d, &reference, scratch);
                 bar.inc(1);
                 row
             })
-            .collect::<Result<Vec<_>, Box<dyn std::error::Error + Send + Sync>>>()
-            .map_err(|e| e as Box<dyn std::error::Error>)?;
-        for r in rows.into_iter().flatten() {
-            writeln!(out, "{r}")?;
+            .collect();
+        for r in rows {
+            // A draw the simulator refuses (its step budget) is left out and counted.
+            match r {
+                Ok(Some(r)) => {
+                    writeln!(out, "{r}")?;
+                    written += 1;
+                }
+                Ok(None) => {}
+                Err(_) => refused += 1,
+            }
         }
     }
     bar.finish_and_clear();
     out.flush()?;
-    Ok(())
+    Ok((written, refused))
 }
 
 /// One wake's row, or `None` when it has no features at all (no healthy channel).
@@ -184,7 +219,7 @@ fn row(
     d: &ArrayDraw,
     reference: &[f64],
     scratch: &mut HostArrayScratch,
-) -> Result<Option<String>, Box<dyn std::error::Error + Send + Sync>> {
+) -> Result<Option<String>, sim_physics::array::ArrayError> {
     let (wake, clean) = simulate_one(config, list, d, reference)?;
     let Ok(f) = array_features(channels, &wake.windows, scratch) else {
         return Ok(None);
@@ -247,6 +282,20 @@ fn row(
             .iter()
             .map(|a| format!("{:.6e}", modulus(*a) / scale)),
     );
+    let lead_blocks = blocks_f32(&wake.windows[f.lead]);
+    let reference = modulus(lead).max(1e-30);
+    for m in 1..=GRID {
+        let a = demodulate(&lead_blocks, f0 * m as f64 / 4.0);
+        cols.push(format!("{:.5}", (modulus(a) / reference).max(1e-9).ln()));
+    }
+    let mut spectrum = BlockSpectrum::new();
+    let blocks: [f32; ARRAY_BLOCKS] = core::array::from_fn(|b| lead_blocks[b] as f32);
+    spectrum.recompute(&blocks);
+    let amp = spectrum.amplitudes();
+    for k in 1..=fit_band_end() {
+        let a = f64::from(amp.get(k).copied().unwrap_or(0.0)) / scale;
+        cols.push(format!("{:.5}", a.max(1e-9).ln()));
+    }
     Ok(Some(cols.join(",")))
 }
 
@@ -271,24 +320,27 @@ fn blocks_f64(w: &[f64]) -> Vec<f64> {
         .collect()
 }
 
-/// Hann-weighted complex amplitudes of `blocks` (mean removed) at `n f0`, n = 1..3, with the
-/// block centres' times and the normalization of the core's demodulator.
+/// Hann-weighted complex amplitudes of `blocks` (mean removed) at `n f0`, n = 1..3.
 fn harmonics(blocks: &[f64], f0: f64) -> [Complex; HARMONICS] {
+    core::array::from_fn(|n| demodulate(blocks, (n + 1) as f64 * f0))
+}
+
+/// The Hann-weighted complex amplitude of `blocks` (mean removed) at `f`, with the block
+/// centres' times and the normalization of the core's demodulator.
+fn demodulate(blocks: &[f64], f: f64) -> Complex {
     let nb = blocks.len().max(1) as f64;
     let mean = blocks.iter().sum::<f64>() / nb;
-    let mut out = [[0.0; 2]; HARMONICS];
     let tau = std::f64::consts::TAU;
+    let mut a = [0.0; 2];
     for (b, &x) in blocks.iter().enumerate() {
         let w = 0.5 - 0.5 * (tau * (b as f64 + 0.5) / nb).cos();
         let t =
             ((b * ARRAY_DECIMATION) as f64 + 0.5 * (ARRAY_DECIMATION - 1) as f64) * f64::from(DT);
-        for (n, a) in out.iter_mut().enumerate() {
-            let angle = -tau * (n + 1) as f64 * f0 * t;
-            a[0] += (x - mean) * w * angle.cos();
-            a[1] += (x - mean) * w * angle.sin();
-        }
+        let angle = -tau * f * t;
+        a[0] += (x - mean) * w * angle.cos();
+        a[1] += (x - mean) * w * angle.sin();
     }
-    out.map(|[re, im]| [4.0 * re / nb, 4.0 * im / nb])
+    [4.0 * a[0] / nb, 4.0 * a[1] / nb]
 }
 
 fn mul(a: Complex, b: Complex) -> Complex {
