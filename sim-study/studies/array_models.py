@@ -15,12 +15,12 @@ matrix and learning curve, and how far each harmonic of the lead stands above th
 Result: docs/results.md, Array classifier, "What the features know".
 
     pip install scikit-learn numpy pandas
-    python3 sim-study/studies/array_models.py [DIR [TRAIN_PER_LABEL]] [--quick] [--focus]
+    python3 sim-study/studies/array_models.py [DIR [TRAIN_PER_LABEL]] [--quick] [--focus] [--trees]
 
 (d) and (e), when the dump has them: the lead's amplitudes at `m f0 / 4` and its block
 spectrum. The table's models learn from the first TRAIN_PER_LABEL (2000) rows per label; the
 learning curve goes on to all the dump has (at most 4000). `--focus`: only the MLP and boosting,
-on (a), (d) and (e).
+on (a), (d) and (e). `--trees`: only boosting on (a), a few settings against their size.
 """
 
 import sys
@@ -259,6 +259,38 @@ def harmonic_levels(va):
         print(f"h {lo}-{hi}: {100 * (snr[m] >= 30).mean():.1f}% of {m.sum()} wakes at mf SNR >= 30 dB")
 
 
+TREE_SETTINGS = {
+    "lr 0.1, 31 leaves (default)": {},
+    "lr 0.05, 31 leaves, patience 30": {"learning_rate": 0.05, "n_iter_no_change": 30},
+    "lr 0.1, 15 leaves": {"max_leaf_nodes": 15},
+    "lr 0.1, depth 4 (16 leaves), l2 1": {"max_depth": 4, "l2_regularization": 1.0},
+    "lr 0.1, 63 leaves": {"max_leaf_nodes": 63},
+}
+
+
+def tree_sizes(train, va, features):
+    """Boosting's accuracy and coverage against its size, on the 48 features (`--trees`)."""
+    y = va["label"].to_numpy()
+    xtr, xva = impute(inputs(train, features)["a: 48 shipped"], inputs(va, features)["a: 48 shipped"])
+    print("\n| boosting setting | right % | answered at 98% | held-out: answered (right) | size |")
+    print("|---|---|---|---|---|")
+    for name, extra in TREE_SETTINGS.items():
+        make = lambda: HistGradientBoostingClassifier(
+            max_iter=600, early_stopping=True, random_state=0, **extra
+        )
+        scaler = StandardScaler().fit(xtr)
+        m = make().fit(scaler.transform(xtr), train["label"].to_numpy())
+        p = m.predict_proba(scaler.transform(xva))
+        right = (m.classes_[p.argmax(1)] == y).astype(float)
+        cov, _ = coverage_at(p.max(1), right)
+        fair, fair_right = held_out_coverage(p.max(1), right)
+        print(
+            f"| {name} | {100 * right.mean():.1f} | {100 * cov:.1f} | "
+            f"{100 * fair:.1f} ({100 * fair_right:.1f}) | {size(m)} |",
+            flush=True,
+        )
+
+
 def main():
     args = [a for a in sys.argv[1:] if not a.startswith("--")]
     quick = "--quick" in sys.argv
@@ -268,6 +300,9 @@ def main():
     # The table's models learn from 2000 per label (the learning curve from more, if dumped).
     per_label = int(args[1]) if len(args) > 1 else 2000
     train = per_label_prefix(train_all, per_label)
+    if "--trees" in sys.argv:
+        tree_sizes(train, va, list(weights["feature"]))
+        return
     features = list(weights["feature"])
     w = weights["weight"].to_numpy(float)
     y = va["label"].to_numpy()
