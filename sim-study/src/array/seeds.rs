@@ -16,3 +16,7 @@ pub const NON_WAKE_TEST: u64 = 3_902;
 pub const VALIDATION_SECOND: u64 = 3_557;
 /// The array non-wake inputs of that second validation set.
 pub const NON_WAKE_VALIDATION_SECOND: u64 = 3_558;
+/// The training wakes of `studies/array_dump.rs` (the model probe of `studies/array_models.py`).
+pub const DUMP_TRAIN: u64 = 4_101;
+/// The validation wakes of `studies/array_dump.rs`: the probe's models are scored on them.
+pub const DUMP_VALIDATION: u64 = 4_102;
