@@ -28,6 +28,9 @@ const _: () = assert!(
 /// Features between two checks of the partial distance against the k-th nearest.
 const CHECK_EVERY: usize = 8;
 
+/// [`partial_distance_kept`] has no tail: a full row is whole checks.
+const _: () = assert!(ARRAY_MAX_FEATURES.is_multiple_of(CHECK_EVERY));
+
 /// One neighbour.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct ArrayNeighbour {
@@ -46,12 +49,16 @@ pub fn nearest_masked(
     out: &mut [ArrayNeighbour; K_MAX],
 ) -> usize {
     let header = table.header();
-    let dim = header.dim().min(query.dim).min(ARRAY_MAX_FEATURES);
-    let k = k.clamp(1, K_MAX);
+    let row_len = header.dim();
+    let dim = row_len.min(query.dim).min(ARRAY_MAX_FEATURES);
     // The usable features' indices and the query's fine codes, packed.
     let fine = (1u32 << QUERY_FINE_BITS) as f32 / header.code_step;
     let mut which = [0u8; ARRAY_MAX_FEATURES];
     let mut q = [0i32; ARRAY_MAX_FEATURES];
+    // The same codes in the features' own places, and `keep[j]` all ones where feature j is
+    // used, zero where not.
+    let mut q_at = [0i32; ARRAY_MAX_FEATURES];
+    let mut keep = [0i32; ARRAY_MAX_FEATURES];
     let mut used = 0usize;
     for (j, (&value, &valid)) in query.values.iter().zip(&query.valid).enumerate().take(dim) {
         let (Some(&center), Some(&scale)) = (header.center.get(j), header.scale.get(j)) else {
@@ -63,60 +70,116 @@ pub fn nearest_masked(
             *c = z.clamp(-QUERY_LIMIT, QUERY_LIMIT) as i32;
             *w = j as u8;
             used += 1;
+            if let (Some(at), Some(m)) = (q_at.get_mut(j), keep.get_mut(j)) {
+                (*at, *m) = (*c, -1);
+            }
         }
     }
-    let which = which.get(..used).unwrap_or(&[]);
-    let q = q.get(..used).unwrap_or(&[]);
-    // (squared fine distance, entry), nearest first.
-    let mut best = [(0i64, 0usize); K_MAX];
-    let mut found = 0usize;
-    for i in 0..table.len() {
-        let limit = match best.get(k - 1) {
-            Some(&(d, _)) if found == k => d,
-            _ => i64::MAX,
-        };
-        let row = table.row_codes(i);
-        let d2 = if used == dim {
-            partial_distance_all(row, q, limit)
-        } else {
-            partial_distance(row, which, q, limit)
-        };
-        if found == k && d2 >= limit {
-            continue;
-        }
-        // Insertion into the sorted list, through `get` so that no index can panic; an equal
-        // distance stays after the earlier entry.
-        let mut pos = if found < k { found } else { k - 1 };
-        while let Some(prev) = pos.checked_sub(1).and_then(|p| best.get(p).copied()) {
-            if prev.0 <= d2 {
-                break;
-            }
-            if let Some(slot) = best.get_mut(pos) {
-                *slot = prev;
-            }
-            pos -= 1;
-        }
-        if let Some(slot) = best.get_mut(pos) {
-            *slot = (d2, i);
-        }
-        if found < k {
-            found += 1;
-        }
+    let mut nearest = Nearest::new(k);
+    let rows = table.codes().chunks_exact(row_len.max(1));
+    let full = table.codes().as_chunks::<ARRAY_MAX_FEATURES>().0;
+    if used == ARRAY_MAX_FEATURES && row_len == ARRAY_MAX_FEATURES {
+        // The full array with every feature: rows of a size known here, so the scan has no
+        // per-row bounds or chunk arithmetic left (the firmware's budget is spent here).
+        nearest.scan(full.iter(), |row, limit| {
+            partial_distance_all(row, &q, limit)
+        });
+    } else if row_len == ARRAY_MAX_FEATURES {
+        // The full array with features missing (a faulty channel's): the same unrolled rows,
+        // the missing features' differences masked to zero rather than the rest gathered.
+        nearest.scan(full.iter(), |row, limit| {
+            partial_distance_kept(row, &q_at, &keep, limit)
+        });
+    } else if used == dim {
+        // A query of fewer features than the rows compares their first `used` only.
+        let q = q.get(..used).unwrap_or(&[]);
+        nearest.scan(rows, |row, limit| {
+            partial_distance_all(row.get(..used).unwrap_or(row), q, limit)
+        });
+    } else {
+        let which = which.get(..used).unwrap_or(&[]);
+        let q = q.get(..used).unwrap_or(&[]);
+        nearest.scan(rows, |row, limit| partial_distance(row, which, q, limit));
     }
     // Distances in standardized units, rescaled from the used features to the full dimension.
     let stretch = if used > 0 {
-        header.dim() as f32 / used as f32
+        row_len as f32 / used as f32
     } else {
         1.0
     };
     let unit = header.code_step / (1u32 << QUERY_FINE_BITS) as f32;
-    for (n, &(d2, index)) in out.iter_mut().zip(&best).take(found) {
+    for (n, &(d2, index)) in out.iter_mut().zip(&nearest.best).take(nearest.found) {
         *n = ArrayNeighbour {
             index,
             distance: unit * crate::math::sqrtf(d2 as f32 * stretch),
         };
     }
-    found
+    nearest.found
+}
+
+/// The nearest entries so far: (squared fine distance, entry), nearest first.
+struct Nearest {
+    best: [(i64, usize); K_MAX],
+    k: usize,
+    found: usize,
+}
+
+impl Nearest {
+    fn new(k: usize) -> Self {
+        Nearest {
+            best: [(0, 0); K_MAX],
+            k: k.clamp(1, K_MAX),
+            found: 0,
+        }
+    }
+
+    /// Offers every row in index order. `distance(row, limit)` is the row's squared
+    /// distance, or any partial sum above `limit` (the k-th nearest's, kept in a local
+    /// so the loop does not reload it).
+    #[inline(always)]
+    fn scan<'r, R: ?Sized + 'r>(
+        &mut self,
+        rows: impl Iterator<Item = &'r R>,
+        distance: impl Fn(&R, i64) -> i64,
+    ) {
+        let mut limit = i64::MAX;
+        for (i, row) in rows.enumerate() {
+            let d2 = distance(row, limit);
+            // Until k are found nothing is at `i64::MAX`; after, an equal distance loses to
+            // the earlier entry.
+            if d2 < limit {
+                limit = self.insert(d2, i);
+            }
+        }
+    }
+
+    /// Inserts entry `i` at `d2` after every entry not farther (they have lower indices),
+    /// through `get` so that no index can panic; returns the new limit: the k-th nearest's
+    /// distance once k are found, `i64::MAX` before.
+    #[inline(never)]
+    fn insert(&mut self, d2: i64, i: usize) -> i64 {
+        let k = self.k;
+        let mut pos = self.found.min(k - 1);
+        while let Some(prev) = pos.checked_sub(1).and_then(|p| self.best.get(p).copied()) {
+            if prev.0 <= d2 {
+                break;
+            }
+            if let Some(slot) = self.best.get_mut(pos) {
+                *slot = prev;
+            }
+            pos -= 1;
+        }
+        if let Some(slot) = self.best.get_mut(pos) {
+            *slot = (d2, i);
+        }
+        if self.found < k {
+            self.found += 1;
+        }
+        match self.best.get(k - 1) {
+            Some(&(d, _)) if self.found == k => d,
+            _ => i64::MAX,
+        }
+    }
 }
 
 /// `sum_j (q_j - 2^QUERY_FINE_BITS e_j)^2` over the used features `which` of a row of codes,
@@ -164,4 +227,31 @@ fn partial_distance_all(row: &[u8], q: &[i32], limit: i64) -> i64 {
         chunk += d * d;
     }
     d2 + i64::from(chunk)
+}
+
+/// [`partial_distance_all`] over a full row with each difference ANDed with `keep` (all ones
+/// or zero): the features with `keep` zero add nothing.
+#[inline(always)]
+fn partial_distance_kept(
+    row: &[u8; ARRAY_MAX_FEATURES],
+    q: &[i32; ARRAY_MAX_FEATURES],
+    keep: &[i32; ARRAY_MAX_FEATURES],
+    limit: i64,
+) -> i64 {
+    let mut d2 = 0i64;
+    let rows = row.as_chunks::<CHECK_EVERY>().0;
+    let qs = q.as_chunks::<CHECK_EVERY>().0;
+    let keeps = keep.as_chunks::<CHECK_EVERY>().0;
+    for ((r, q), m) in rows.iter().zip(qs).zip(keeps) {
+        let mut chunk = 0i32;
+        for ((&b, &qj), &mj) in r.iter().zip(q).zip(m) {
+            let d = (qj - (i32::from(b as i8) << QUERY_FINE_BITS)) & mj;
+            chunk += d * d;
+        }
+        d2 += i64::from(chunk);
+        if d2 > limit {
+            return d2;
+        }
+    }
+    d2
 }

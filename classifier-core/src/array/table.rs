@@ -170,6 +170,11 @@ impl<'a> ArrayTable<'a> {
         self.len == 0
     }
 
+    /// Every entry's codes, entry-major (`dim` bytes each, each an i8).
+    pub(super) fn codes(&self) -> &'a [u8] {
+        self.codes
+    }
+
     /// The stored codes of entry `i` (`dim` bytes, each an i8).
     pub(super) fn row_codes(&self, i: usize) -> &'a [u8] {
         let n = self.header.dim();

@@ -490,6 +490,112 @@ fn masked_knn_matches_brute_force() {
     assert!(ranks_checked > 100, "{ranks_checked}");
 }
 
+/// Oracle: the kNN's scan (early abandoning; the full array's unrolled rows, whole or with
+/// features masked; the gathered and the generic paths) against a brute-force scan of the
+/// same integer distances: every distance computed whole, a stable sort. Indices and distance
+/// bits must be equal, ties included (half the rows are copies of the other half, and some
+/// queries sit on entries).
+#[test]
+fn knn_is_exactly_the_integer_brute_force() {
+    use super::knn::{ArrayNeighbour, QUERY_FINE_BITS, nearest_masked};
+    use crate::config::{ARRAY_MAX_FEATURES, K_MAX};
+    use rand::{Rng, SeedableRng};
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(23);
+    let mut paths = [0usize; 4];
+    // (channels, entries): the full array (48 features), a small one, one smaller than k.
+    for (c, n) in [(10usize, 400usize), (4, 300), (3, 5)] {
+        let mut header = ArrayHeader::new(channels(c), 7);
+        let dim = header.dim();
+        for (s, m) in header.scale.iter_mut().zip(header.center.iter_mut()) {
+            *s = rng.random_range(0.2..3.0);
+            *m = rng.random_range(-0.5..0.5);
+        }
+        let half = n.div_ceil(2);
+        let mut feats: Vec<f32> = (0..half * dim)
+            .map(|_| rng.random_range(-2.0..2.0))
+            .collect();
+        feats.extend_from_within(..(n - half) * dim);
+        let targets: Vec<ArrayTarget> = (0..n)
+            .map(|i| target(WakeLabel::ALL[i % 5], 0.1 + 0.001 * i as f32))
+            .collect();
+        let bytes = encode_array(&header, &feats, &targets).unwrap();
+        let table = ArrayTable::decode(&bytes).unwrap();
+        let h = table.header();
+        let fine = (1u32 << QUERY_FINE_BITS) as f32 / h.code_step;
+        for q in 0..60 {
+            let mut query = ArrayFeatures {
+                values: [0.0; ARRAY_MAX_FEATURES],
+                valid: [false; ARRAY_MAX_FEATURES],
+                dim: if q % 7 == 6 { dim - 2 } else { dim },
+                lead: 0,
+                faults: [None; ARRAY_MAX_CHANNELS],
+                channels: c,
+                fundamental: 1.0,
+                side: None,
+                phasors: [[[0.0; 2]; 2]; ARRAY_MAX_CHANNELS],
+                stds: [0.0; ARRAY_MAX_CHANNELS],
+            };
+            let on = rng.random_range(0..n);
+            for j in 0..dim {
+                query.values[j] = match q % 5 {
+                    // On a stored entry (a distance-0 tie with its copy).
+                    0 => table.feature(on, j),
+                    // Far out (clamped codes), and a NaN feature.
+                    1 if j == 0 => f32::NAN,
+                    1 => rng.random_range(-1e4..1e4),
+                    _ => rng.random_range(-2.0..2.0),
+                };
+                query.valid[j] = q % 3 != 0 || rng.random::<f32>() < 0.7;
+            }
+            let k = 1 + q % K_MAX;
+            let mut out = [ArrayNeighbour {
+                index: 0,
+                distance: 0.0,
+            }; K_MAX];
+            let found = nearest_masked(&table, &query, k, &mut out);
+            let used: Vec<usize> = (0..query.dim).filter(|&j| query.valid[j]).collect();
+            let code = |j: usize| {
+                let z = libm::roundf((query.values[j] - h.center[j]) * h.scale[j] * fine);
+                i64::from(z.clamp(-8192.0, 8192.0) as i32)
+            };
+            let mut brute: Vec<(i64, usize)> = (0..n)
+                .map(|i| {
+                    let d2 = used
+                        .iter()
+                        .map(|&j| {
+                            let e = i64::from(table.codes()[i * dim + j] as i8);
+                            (code(j) - (e << QUERY_FINE_BITS)).pow(2)
+                        })
+                        .sum();
+                    (d2, i)
+                })
+                .collect();
+            brute.sort_by_key(|&(d2, _)| d2);
+            let stretch = dim as f32 / used.len().max(1) as f32;
+            let unit = h.code_step / (1u32 << QUERY_FINE_BITS) as f32;
+            assert_eq!(found, k.min(n), "{c} channels, query {q}");
+            for (r, (got, &(d2, i))) in out[..found].iter().zip(&brute).enumerate() {
+                let want = unit * crate::math::sqrtf(d2 as f32 * stretch);
+                assert_eq!(
+                    (got.index, got.distance.to_bits()),
+                    (i, want.to_bits()),
+                    "{c} channels, query {q}, rank {r}"
+                );
+            }
+            // 0 gathered, 1 every feature, 2 the full array's rows with some masked, 3 whole.
+            let path = match (used.len() == query.dim, dim == ARRAY_MAX_FEATURES) {
+                (false, false) => 0,
+                (true, false) => 1,
+                (false, true) => 2,
+                (true, true) => 2 + usize::from(query.dim == dim),
+            };
+            paths[path] += 1;
+        }
+    }
+    // Every path was taken.
+    assert!(paths.iter().all(|&p| p > 10), "{paths:?}");
+}
+
 /// A wake above reads on a mirror-symmetric list as its mirror image below reads on the
 /// mirrors: the same features, bit for bit, with the side told by the louder flank.
 #[test]
