@@ -3,11 +3,15 @@
 //! Starts `classifier run` (aligned windows, i.e. hop 4096) and `sim-publisher stream --max-rate
 //! --precompute` (every wake simulated before the first sample, so the simulation is not the
 //! limit), pinned like `inspector latency`, and measures at the consumer's end: windows per
-//! second between the first and the last result, and so samples per second end to end. The
-//! publisher's own send rate comes from its summary line. Nothing may be lost (checked).
+//! second between the first and the last result, and so frames (one sample of every channel)
+//! and samples per second end to end. The publisher's own send rate comes from its summary
+//! line. Nothing may be lost (checked).
 //!
 //! `--channels LIST|lateral-line`: a lateral line (array envelope, array classifier) first,
 //! then the single sensor with as many wakes, and the array's rate against the single sensor's.
+//! A lateral line's samples are its frames times its channels (as many as its windows'
+//! estimates name): the 5 M samples/s goal counts every channel's samples, as a single
+//! sensor's counts its one.
 
 use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant};
@@ -38,6 +42,8 @@ struct Pass {
     channels: Option<String>,
     windows: u64,
     windows_per_s: f64,
+    /// Samples per frame: 1 for one sensor, the lateral line's channel count.
+    channels_per_frame: u64,
     lost_samples: u64,
     lost_results: u64,
     publisher: String,
@@ -56,6 +62,22 @@ pub fn run(args: Args, names: &ServiceNames, as_json: bool) -> anyhow::Result<()
         passes.push(measure(&args, wakes, channels, &binaries, names)?);
     }
     print_report(&args, &passes, as_json)
+}
+
+impl Pass {
+    fn frames_per_s(&self) -> f64 {
+        self.windows_per_s * WINDOW_LEN as f64
+    }
+
+    /// Every channel's samples: frames times channels.
+    fn samples_per_s(&self) -> f64 {
+        self.frames_per_s() * self.channels_per_frame as f64
+    }
+
+    /// The goal: at least 5 M samples/s end to end, nothing lost.
+    fn goal_met(&self) -> bool {
+        self.samples_per_s() >= 5e6 && self.lost_samples + self.lost_results == 0
+    }
 }
 
 fn measure(
@@ -94,7 +116,10 @@ fn measure(
     )?;
     let mut timing = Timing::new();
     monitor.run(Duration::from_millis(200), |stats, event| match event {
-        Event::Result(..) => timing.on_result(stats.results, wakes),
+        Event::Result(..) => {
+            timing.on_estimate(stats.array.last.as_ref());
+            timing.on_result(stats.results, wakes)
+        }
         Event::Tick => timing.on_tick(stats.results, &mut classifier),
     })?;
     wait_for_exit(&mut stream, Duration::from_secs(10));
@@ -105,8 +130,17 @@ fn measure(
     }
     let publisher = summary.lock().map(|s| s.clone()).unwrap_or_default();
     let stats = &monitor.stats;
+    let channels_per_frame = match channels {
+        None => 1,
+        Some(_) if timing.channels > 0 => timing.channels,
+        Some(_) => anyhow::bail!(
+            "no array estimate came with the {} results, so the samples per frame are unknown",
+            stats.results
+        ),
+    };
     Ok(Pass {
         channels,
+        channels_per_frame,
         windows: stats.results,
         windows_per_s: (stats.results.saturating_sub(1)) as f64 / timing.seconds().max(1e-9),
         lost_samples: stats.classifier_lost,
@@ -170,6 +204,8 @@ struct Timing {
     last: Instant,
     last_progress: Instant,
     failure: Option<String>,
+    /// The most channels an array window's estimate named (0: none seen).
+    channels: u64,
 }
 
 impl Timing {
@@ -179,6 +215,14 @@ impl Timing {
             last: Instant::now(),
             last_progress: Instant::now(),
             failure: None,
+            channels: 0,
+        }
+    }
+
+    /// Counts the channels of the estimate that came with a result.
+    fn on_estimate(&mut self, estimate: Option<&pipeline::ArrayEstimate>) {
+        if let Some(e) = estimate {
+            self.channels = self.channels.max(u64::from(e.channels));
         }
     }
 
@@ -217,19 +261,19 @@ impl Timing {
 /// the single sensor's).
 fn print_report(args: &Args, passes: &[Pass], as_json: bool) -> anyhow::Result<()> {
     let json_of = |p: &Pass| {
-        let samples_per_s = p.windows_per_s * WINDOW_LEN as f64;
         json!({
             "channels": p.channels,
+            "channels_per_frame": p.channels_per_frame,
             "wait": args.wait.kind.name(),
             "windows": p.windows,
             "hop": WINDOW_LEN,
             "end_to_end_windows_per_s": p.windows_per_s,
-            "end_to_end_samples_per_s": samples_per_s,
+            "end_to_end_frames_per_s": p.frames_per_s(),
+            "end_to_end_samples_per_s": p.samples_per_s(),
             "publisher": p.publisher,
             "lost_samples": p.lost_samples,
             "lost_results": p.lost_results,
-            "goal_5m_samples_per_s_met": samples_per_s >= 5e6
-                && p.lost_samples + p.lost_results == 0,
+            "goal_5m_samples_per_s_met": p.goal_met(),
         })
     };
     let ratio = match passes {
@@ -253,15 +297,27 @@ fn print_report(args: &Args, passes: &[Pass], as_json: bool) -> anyhow::Result<(
             .as_deref()
             .map_or("one sensor".to_string(), |c| format!("channels {c}"));
         println!(
-            "{what}: {} windows end to end: {:.0} windows/s, {:.0} frames/s; lost samples {}, \
-             lost results {}",
+            "{what}: {} windows end to end: {:.0} windows/s, {:.0} frames/s x {} channel(s) = \
+             {:.0} samples/s (goal >= 5 M samples/s: {}); lost samples {}, lost results {}",
             p.windows,
             p.windows_per_s,
-            p.windows_per_s * WINDOW_LEN as f64,
+            p.frames_per_s(),
+            p.channels_per_frame,
+            p.samples_per_s(),
+            if p.goal_met() { "met" } else { "not met" },
             p.lost_samples,
             p.lost_results
         );
-        println!("sim-publisher: {}", p.publisher);
+        // The publisher counts a lateral line's frames as its samples.
+        let frames = if p.channels_per_frame > 1 {
+            format!(
+                " (its samples: frames of {} channels)",
+                p.channels_per_frame
+            )
+        } else {
+            String::new()
+        };
+        println!("sim-publisher: {}{frames}", p.publisher);
     }
     if let Some(ratio) = ratio {
         println!("array windows/s over single-sensor windows/s: {ratio:.3}");
