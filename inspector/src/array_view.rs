@@ -144,7 +144,27 @@ fn draw_track(ctx: &mut Context, h: f64, yaw: f64, above: bool, color: Color, ma
     }
 }
 
-/// The body with the estimated wake (yellow; its h interval dim) and the true one (green).
+/// Whether the latest result was answered `unknown`.
+fn unknown(stats: &Stats) -> bool {
+    stats
+        .last
+        .as_ref()
+        .is_some_and(|r| r.status & pipeline::status::UNKNOWN != 0)
+}
+
+/// The estimated track's colour: yellow for a classified window; grey for one answered
+/// `unknown`, whose estimates are still drawn (where the wake is may hold when its regime is
+/// undecided) but not vouched for (their 90% coverage is measured on answered windows).
+fn estimate_color(stats: &Stats) -> Color {
+    if unknown(stats) {
+        Color::Gray
+    } else {
+        Color::Yellow
+    }
+}
+
+/// The body with the estimated wake (yellow, grey when not classified; its h interval dim)
+/// and the true one (green).
 pub fn render_body(frame: &mut Frame, area: Rect, stats: &Stats) {
     let Some(e) = stats.array.last.as_ref() else {
         frame.render_widget(
@@ -158,6 +178,7 @@ pub fn render_body(frame: &mut Frame, area: Rect, stats: &Stats) {
     let above = e.side == classifier_core::array::WakeSide::Above as u8;
     let truth_known = e.truth_h.is_finite() && e.truth_yaw.is_finite();
     let truth_above = e.truth_side == classifier_core::array::WakeSide::Above as u8;
+    let color = estimate_color(stats);
     let canvas = Canvas::default()
         .block({
             let (estimate, truth) = titles(e, stats);
@@ -179,52 +200,61 @@ pub fn render_body(frame: &mut Frame, area: Rect, stats: &Stats) {
                         draw_track(ctx, f64::from(h), yaw, above, Color::DarkGray, false);
                     }
                 }
-                draw_track(ctx, f64::from(e.h.value), yaw, above, Color::Yellow, true);
+                draw_track(ctx, f64::from(e.h.value), yaw, above, color, true);
             }
         });
     frame.render_widget(canvas, area);
 }
 
-/// The drawing's titles: the answer and estimates on top (yellow), the truth below (green).
+/// The drawing's titles: the answer and estimates on top (the estimate's colour), the truth
+/// below (green), after a note when the window was not classified.
 fn titles(e: &ArrayEstimate, stats: &Stats) -> (Line<'static>, Line<'static>) {
-    let answer = stats
-        .last
-        .as_ref()
-        .map_or("-", |r| {
-            if r.status & pipeline::status::UNKNOWN != 0 {
-                "unknown"
-            } else {
-                label_name(r.label)
-            }
-        })
-        .to_string();
+    let answer = match stats.last.as_ref() {
+        None => "-".to_string(),
+        Some(_) if unknown(stats) => "unknown".to_string(),
+        Some(r) => label_name(r.label).to_string(),
+    };
+    // `-` for a bound that is not a number: a title never shows NaN.
+    let num = |x: f32, digits: usize| {
+        if x.is_finite() {
+            format!("{x:.digits$}")
+        } else {
+            "-".to_string()
+        }
+    };
     let estimate = if e.is_estimated() {
         format!(
-            " {answer} (voted {}) {} h={:.2} [{:.2},{:.2}] yaw={:.0} [{:.0},{:.0}] ",
+            " {answer} (voted {}) {} h={} [{},{}] yaw={} [{},{}] ",
             label_name(e.voted),
             side_name(e.side),
-            e.h.value,
-            e.h.lo,
-            e.h.hi,
-            e.yaw.value,
-            e.yaw.lo,
-            e.yaw.hi
+            num(e.h.value, 2),
+            num(e.h.lo, 2),
+            num(e.h.hi, 2),
+            num(e.yaw.value, 0),
+            num(e.yaw.lo, 0),
+            num(e.yaw.hi, 0)
         )
     } else {
         " no estimate ".to_string()
     };
-    let truth = if e.truth_h.is_finite() {
+    let mut truth = if e.truth_h.is_finite() {
         format!(
-            " true: {} h={:.2} yaw={:.0} ",
+            " true: {} h={} yaw={} ",
             side_name(e.truth_side),
-            e.truth_h,
-            e.truth_yaw
+            num(e.truth_h, 2),
+            num(e.truth_yaw, 0)
         )
     } else {
         String::new()
     };
+    if e.is_estimated() && unknown(stats) {
+        truth.insert_str(0, " not classified (estimate grey) ");
+    }
     (
-        Line::from(Span::styled(estimate, Style::default().fg(Color::Yellow))),
+        Line::from(Span::styled(
+            estimate,
+            Style::default().fg(estimate_color(stats)),
+        )),
         Line::from(Span::styled(truth, Style::default().fg(Color::Green))),
     )
 }

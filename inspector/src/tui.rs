@@ -504,6 +504,7 @@ mod tests {
             "p:0.2:0.5:upper",
             "channels, last 64 frames",
             "unknown (voted O1) above h=0.46 [0.40,0.54] yaw=17 [14,19]",
+            "not classified (estimate grey)  true: above h=0.50 yaw=17",
             "true: above h=0.50 yaw=17",
         ] {
             assert!(
