@@ -28,8 +28,8 @@ const _: () = assert!(
 /// Features between two checks of the partial distance against the k-th nearest.
 const CHECK_EVERY: usize = 8;
 
-/// [`partial_distance_kept`] has no tail: a full row is whole checks.
-const _: () = assert!(ARRAY_MAX_FEATURES.is_multiple_of(CHECK_EVERY));
+/// [`partial_distance_kept`] writes out a full row's six checks.
+const _: () = assert!(ARRAY_MAX_FEATURES == 6 * CHECK_EVERY);
 
 /// One neighbour.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -230,7 +230,9 @@ fn partial_distance_all(row: &[u8], q: &[i32], limit: i64) -> i64 {
 }
 
 /// [`partial_distance_all`] over a full row with each difference ANDed with `keep` (all ones
-/// or zero): the features with `keep` zero add nothing.
+/// or zero): the features with `keep` zero add nothing. The six checks are written out: as a
+/// loop the compiler keeps it rolled, with the k-th distance spilled, about half again as
+/// many instructions a row on the Cortex-M4.
 #[inline(always)]
 fn partial_distance_kept(
     row: &[u8; ARRAY_MAX_FEATURES],
@@ -238,20 +240,29 @@ fn partial_distance_kept(
     keep: &[i32; ARRAY_MAX_FEATURES],
     limit: i64,
 ) -> i64 {
-    let mut d2 = 0i64;
     let rows = row.as_chunks::<CHECK_EVERY>().0;
     let qs = q.as_chunks::<CHECK_EVERY>().0;
     let keeps = keep.as_chunks::<CHECK_EVERY>().0;
-    for ((r, q), m) in rows.iter().zip(qs).zip(keeps) {
-        let mut chunk = 0i32;
+    let chunk = |c: usize| -> i64 {
+        let (Some(r), Some(q), Some(m)) = (rows.get(c), qs.get(c), keeps.get(c)) else {
+            return 0;
+        };
+        let mut sum = 0i32;
         for ((&b, &qj), &mj) in r.iter().zip(q).zip(m) {
             let d = (qj - (i32::from(b as i8) << QUERY_FINE_BITS)) & mj;
-            chunk += d * d;
+            sum += d * d;
         }
-        d2 += i64::from(chunk);
-        if d2 > limit {
-            return d2;
-        }
+        i64::from(sum)
+    };
+    let mut d2 = chunk(0);
+    macro_rules! then_chunk {
+        ($($c:literal)*) => {$(
+            if d2 > limit {
+                return d2;
+            }
+            d2 += chunk($c);
+        )*};
     }
+    then_chunk!(1 2 3 4 5);
     d2
 }
