@@ -10,6 +10,7 @@
 
 pub mod build;
 pub mod evaluate;
+pub mod model;
 pub mod nonwake;
 pub mod probe;
 pub mod seeds;
@@ -42,6 +43,7 @@ mod tests {
             seeds::TEST,
             seeds::NON_WAKE_VALIDATION,
             seeds::NON_WAKE_TEST,
+            seeds::MODEL_TRAINING,
         ];
         for s in mine {
             assert!(!others.contains(&s), "array seed {s} is used elsewhere");

@@ -10,3 +10,6 @@ pub const TEST: u64 = 3_901;
 pub const NON_WAKE_VALIDATION: u64 = 3_556;
 /// The array non-wake inputs of `evaluate --envelope array` and of the gate test.
 pub const NON_WAKE_TEST: u64 = 3_902;
+/// The training draws of the array's trained regime model (never a library's, validation's
+/// or test's draws).
+pub const MODEL_TRAINING: u64 = 4_201;

@@ -180,3 +180,54 @@ pub fn features(
 pub fn is_street(label: WakeLabel) -> bool {
     matches!(label, WakeLabel::Vk | WakeLabel::Rvk)
 }
+
+/// The features of one draw, as read and with one channel dead, and its truth: what a
+/// trained model learns from, without keeping the windows.
+#[derive(Clone, Debug)]
+pub struct DrawFeatures {
+    /// The truth.
+    pub target: ArrayTarget,
+    /// Matched-filter SNR of the window, dB.
+    pub snr_db: f64,
+    /// The features of the window as drawn.
+    pub features: Result<ArrayFeatures, ArrayFeatureError>,
+    /// The features with channel `id mod C` of a scrambled id set to zero (a dead channel).
+    pub dead: Result<ArrayFeatures, ArrayFeatureError>,
+}
+
+/// `per_regime` draws of every label from `seed`, simulated for `list` and reduced to their
+/// features in parallel: memory for the features only, however many draws.
+pub fn simulate_features(
+    config: &SensorConfig,
+    list: &ChannelList,
+    channels: &[ArrayChannel],
+    per_regime: usize,
+    seed: u64,
+    progress: &Progress,
+) -> Result<Vec<DrawFeatures>, ArrayError> {
+    let reference = ArrayModel::new(config, Geometry::paper(), list)?.reference_std()?;
+    let draws = array_draws(per_regime, seed, config.strip_period);
+    let bar = progress.bar(draws.len(), "simulating array wakes");
+    let out = draws
+        .par_iter()
+        .map_init(HostArrayScratch::new, |scratch, d| {
+            let mut w = one(config, list, d, &reference)?;
+            let features = array_features(channels, &w.windows, scratch);
+            // A multiplicative hash of the id: the dead channel does not follow the label order.
+            let c = (d.draw.id.wrapping_mul(2_654_435_761) >> 7) as usize % w.windows.len().max(1);
+            if let Some(dead) = w.windows.get_mut(c) {
+                *dead = [0.0; WINDOW_LEN];
+            }
+            let dead = array_features(channels, &w.windows, scratch);
+            bar.inc(1);
+            Ok(DrawFeatures {
+                target: w.target,
+                snr_db: w.snr_db,
+                features,
+                dead,
+            })
+        })
+        .collect::<Result<Vec<_>, ArrayError>>();
+    bar.finish_and_clear();
+    out
+}
