@@ -42,6 +42,9 @@ pub const ARRAY_BLOCKS: usize = WINDOW_LEN / ARRAY_DECIMATION;
 pub const ARRAY_MAX_FEATURES: usize = 10 + 4 * ARRAY_MAX_CHANNELS - 2;
 /// Coefficients of an array library's linear estimate: one per feature and an intercept.
 pub const ARRAY_MODEL_LEN: usize = ARRAY_MAX_FEATURES + 1;
+/// Most hidden units of an array library's trained regime model ([`crate::array::model`]):
+/// sizes its activations buffer.
+pub const ARRAY_MODEL_MAX_HIDDEN: usize = 64;
 /// Longest channel name an array library stores (`p:0.25:0.75:lower` is 17 bytes).
 pub const ARRAY_CHANNEL_NAME_LEN: usize = 24;
 

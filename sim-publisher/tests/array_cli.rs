@@ -187,7 +187,7 @@ fn array_libraries_take_one_velocity_channel_evaluated_on_that_channel() {
     );
 }
 
-/// `build-library --mode array` writes an array library (format version 9) that
+/// `build-library --mode array` writes an array library (format version 10) that
 /// `evaluate --envelope array --library` reads; a single-sensor reader refuses it.
 #[test]
 fn array_mode_libraries_build_and_evaluate() {
@@ -205,7 +205,7 @@ fn array_mode_libraries_build_and_evaluate() {
         "--quiet",
     ]);
     let bytes = std::fs::read(&lib).unwrap();
-    assert_eq!(&bytes[..5], b"LLWK\x09");
+    assert_eq!(&bytes[..5], b"LLWK\x0a");
     let table = classifier_core::array::ArrayTable::decode(&bytes).unwrap();
     assert_eq!(table.header().channels.len(), 10);
     assert!(classifier_core::library::Table::decode(&bytes).is_err());

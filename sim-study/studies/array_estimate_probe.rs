@@ -6,6 +6,7 @@
 
 use classifier_core::array::default::lateral_line;
 use classifier_core::array::{WakeSide, decide};
+use sim_study::array::build::sure;
 use sim_study::array::probe::validation_wakes;
 use sim_study::array::wakes::features;
 
@@ -26,7 +27,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     for (w, f) in wakes.iter().zip(features(&channels, &wakes)) {
         let Ok(f) = f else { continue };
         let r = decide(&table, f);
-        let answered = r.votes >= h.min_votes && r.distance <= h.reject_distance;
+        let answered = sure(h, &table, &r);
         let t = w.target;
         let mut line = format!(
             "q,{},{},{},{},{},{},{:.2},{},{},{},{},{},{},{},{}",

@@ -8,6 +8,7 @@ use classifier_core::array::default::lateral_line;
 use classifier_core::array::reject::{SHIPPED, travel};
 use classifier_core::array::{ArrayFeatures, HostArrayScratch, array_features, decide};
 use sim_physics::signal::SensorConfig;
+use sim_study::array::build::sure;
 use sim_study::array::nonwake::array_non_wakes;
 use sim_study::array::probe::{sizes_from_args, validation_wakes};
 use sim_study::array::seeds;
@@ -41,11 +42,9 @@ fn line(tag: &str, f: &ArrayFeatures, answered: bool, extra: &str) -> String {
     s
 }
 
-/// Whether the library's own rule (votes, distance) answers: what the no-wake rule adds to.
+/// Whether the library's own rule (confidence or votes, distance) answers: what the no-wake rule adds to.
 fn library_answers(table: &classifier_core::array::ArrayTable<'_>, f: ArrayFeatures) -> bool {
-    let h = table.header();
-    let r = decide(table, f);
-    r.votes >= h.min_votes && r.distance <= h.reject_distance
+    sure(table.header(), table, &decide(table, f))
 }
 
 fn lateral_line_channels() -> Vec<classifier_core::array::ArrayChannel> {

@@ -1,7 +1,8 @@
-//! One array window to an answer: features, the k nearest entries, a majority vote over the
-//! five labels (ties to the nearest neighbour's label), `unknown` when the vote is split, the
-//! window is far from every entry or its signal does not travel as a wake's, and side, h, yaw and strength from the neighbours that
-//! voted the answer.
+//! One array window to an answer: features, the k nearest entries, the label (the trained
+//! regime model's when the library has one, else a majority vote over the five labels, ties
+//! to the nearest neighbour's label), `unknown` when the model is not confident enough (or
+//! the vote is split), the window is far from every entry or its signal does not travel as a
+//! wake's, and side, h, yaw and strength from the neighbours of the answer's label.
 
 use super::estimate::{Estimate, estimate};
 use super::features::{ArrayFeatureError, ArrayFeatures, ArrayScratch, window_features};
@@ -23,9 +24,12 @@ pub const LABEL_MODEL_WEIGHT: f32 = 0.8;
 pub struct ArrayClassification {
     /// The answer; `None`: unknown.
     pub label: Option<WakeLabel>,
-    /// The label the vote chose (answered or not).
+    /// The label the model or the vote chose (answered or not).
     pub voted: WakeLabel,
-    /// Neighbours that voted it.
+    /// How sure: the model's probability of `voted`, or without a model the share of the
+    /// neighbours that voted it.
+    pub confidence: f32,
+    /// Neighbours of the label `voted`.
     pub votes: u8,
     /// Neighbours consulted.
     pub k: u8,
@@ -92,10 +96,23 @@ pub fn decide(table: &ArrayTable<'_>, features: ArrayFeatures) -> ArrayClassific
             voted = label;
         }
     }
+    let usable = features.valid.get(..features.dim).unwrap_or(&[]);
+    let belief = table
+        .regime_model()
+        .map(|m| m.belief(features.as_slice(), usable));
+    if let Some(b) = belief {
+        voted = b.label;
+    }
     let votes = count_of(voted);
+    let confidence = belief.map_or(f32::from(votes) / found.max(1) as f32, |b| b.confidence);
     let distance = neighbours.first().map_or(f32::INFINITY, |n| n.distance);
     let no_wake = is_no_wake(&header.channels, &features);
-    let answered = votes >= header.min_votes && distance <= header.reject_distance && !no_wake;
+    let sure = if belief.is_some() {
+        confidence >= header.model_confidence
+    } else {
+        votes >= header.min_votes
+    };
+    let answered = sure && distance <= header.reject_distance && !no_wake;
     let mut h = [0.0f32; K_MAX];
     let mut yaw = [0.0f32; K_MAX];
     let mut strength = [0.0f32; K_MAX];
@@ -105,7 +122,12 @@ pub fn decide(table: &ArrayTable<'_>, features: ArrayFeatures) -> ArrayClassific
     let canonical = features.side.is_some();
     let flip = |side: WakeSide| if side == WakeSide::Above { -1.0 } else { 1.0 };
     let (mut m, mut above) = (0usize, 0usize);
-    let voters = targets.iter().flatten().filter(|t| t.label == voted);
+    // The model's label may have no neighbour: then every neighbour places the wake.
+    let any = votes > 0;
+    let voters = targets
+        .iter()
+        .flatten()
+        .filter(|t| !any || t.label == voted);
     for (((t, h), yaw), strength) in voters.zip(&mut h).zip(&mut yaw).zip(&mut strength) {
         *h = t.h;
         *yaw = if canonical {
@@ -163,6 +185,7 @@ pub fn decide(table: &ArrayTable<'_>, features: ArrayFeatures) -> ArrayClassific
     ArrayClassification {
         label: answered.then_some(voted),
         voted,
+        confidence,
         votes,
         k: found as u8,
         distance,

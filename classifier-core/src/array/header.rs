@@ -4,8 +4,8 @@
 use serde::{Deserialize, Serialize};
 
 use crate::config::{
-    ARRAY_CHANNEL_NAME_LEN, ARRAY_DECIMATION, ARRAY_MAX_CHANNELS, ARRAY_MAX_FEATURES, DT,
-    DT_TOLERANCE, K_MAX, WINDOW_LEN,
+    ARRAY_CHANNEL_NAME_LEN, ARRAY_DECIMATION, ARRAY_MAX_CHANNELS, ARRAY_MAX_FEATURES,
+    ARRAY_MODEL_MAX_HIDDEN, DT, DT_TOLERANCE, K_MAX, WINDOW_LEN,
 };
 use crate::features::field::FIELD_DIM;
 use crate::label::WakeLabel;
@@ -233,6 +233,12 @@ pub struct ArrayHeader {
     /// ([`super::table::ArrayTable::label_estimate`]) `v`: `[v / e^w, v e^w]`, `w` the 90%
     /// quantile of `|ln(v / truth)|` on validation wakes.
     pub log_half_width: [f32; 2],
+    /// Hidden units of the trained regime model ([`super::model`]; 0: softmax regression),
+    /// when the library has one.
+    pub model_hidden: u8,
+    /// With a regime model, the least confidence (top probability) answered: below it,
+    /// `unknown` (calibrated on validation wakes).
+    pub model_confidence: f32,
 }
 
 impl ArrayHeader {
@@ -260,6 +266,8 @@ impl ArrayHeader {
             widen: [1.0; 3],
             half_width: [0.0; 3],
             log_half_width: [0.0; 2],
+            model_hidden: 0,
+            model_confidence: 0.0,
         }
     }
 
@@ -310,7 +318,9 @@ impl ArrayHeader {
             && self
                 .log_half_width
                 .iter()
-                .all(|w| w.is_finite() && *w >= 0.0);
+                .all(|w| w.is_finite() && *w >= 0.0)
+            && usize::from(self.model_hidden) <= ARRAY_MODEL_MAX_HIDDEN
+            && (0.0..=1.0).contains(&self.model_confidence);
         if !channels_ok {
             return Err(LibraryError::Inconsistent(
                 "array channels missing or unscaled",
@@ -323,7 +333,7 @@ impl ArrayHeader {
         }
         if !rules_ok {
             return Err(LibraryError::Inconsistent(
-                "array k, votes, rejection, widening or estimates out of range",
+                "array k, votes, rejection, widening, estimates or model out of range",
             ));
         }
         Ok(())

@@ -15,6 +15,7 @@
 //! - [`features`]: the array feature vector (the lead channel's field features, per-channel
 //!   amplitudes, cross-channel phase lags);
 //! - [`knn`]: the nearest entries over the features the window has;
+//! - [`model`]: the trained regime model (label and confidence), read in place;
 //! - [`estimate`]: median and widened range of the neighbours' values;
 //! - [`reject`]: the no-wake rule (does the signal travel along the body as a wake's?);
 //! - [`classify`](mod@classify): the vote, `unknown`, and the estimates;
@@ -35,6 +36,7 @@ pub mod health;
 pub mod host;
 pub mod knn;
 pub mod lead;
+pub mod model;
 pub mod reject;
 pub mod spectrum;
 pub mod table;
@@ -51,7 +53,7 @@ pub use health::Fault;
 pub use host::{HostArrayScratch, array_features, classify_array};
 pub use table::{ARRAY_FORMAT_VERSION, ArrayTable};
 #[cfg(any(test, feature = "std"))]
-pub use table::{encode_array, encode_array_with_models};
+pub use table::{encode_array, encode_array_full, encode_array_with_models};
 pub use window::{ArrayWindow, ArrayWindowError};
 
 #[cfg(test)]

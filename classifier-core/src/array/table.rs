@@ -5,7 +5,11 @@
 //!                          targets: bytes (TARGET_BYTES per entry),
 //!                          models: 3 x bytes (h, yaw, strength: empty or dim + 1 f32 LE),
 //!                          label_models: 2 x bytes (h, strength: empty or, label by label,
-//!                                        label_model_len f32 LE) })`.
+//!                                        label_model_len f32 LE),
+//!                          regime_model: bytes (empty or the trained regime model,
+//!                                        [`super::model`], f32 LE) })`.
+//! With a regime model the label and its confidence are the model's; the entries serve the
+//! estimates.
 //! The linear and per-label models are byte sections rather than header fields so that they
 //! are read in place too: a header is deserialized onto the stack (and postcard copies it).
 //! Decoding validates everything once and borrows the bytes (read in place from flash).
@@ -23,13 +27,15 @@ use serde::Serialize;
 use super::header::{
     ArrayHeader, ArrayTarget, TARGET_BYTES, label_model_len, label_model_value, linear_model_value,
 };
+use super::model::RegimeModel;
 use crate::label::WakeLabel;
 use crate::library::{LibraryError, checked_frame_of};
 
 /// The format version of array libraries (single-sensor libraries are
-/// [`crate::library::FORMAT_VERSION`]; 9: per-label estimate models and interval widths
-/// on a log scale beside the i8 rows of 8, which had neither; 7 stored f32 rows).
-pub const ARRAY_FORMAT_VERSION: u8 = 9;
+/// [`crate::library::FORMAT_VERSION`]; 10: a trained regime model beside the entries of 9,
+/// which had per-label estimate models and log-scale interval widths beside the i8 rows of
+/// 8; 7 stored f32 rows).
+pub const ARRAY_FORMAT_VERSION: u8 = 10;
 
 /// Largest fraction of the stored values whose code saturates at +-127.
 pub const SATURATED_FRACTION: f64 = 1e-4;
@@ -46,6 +52,8 @@ struct PayloadRef<'a> {
     models: [&'a [u8]; 3],
     #[serde(borrow)]
     label_models: [&'a [u8]; 2],
+    #[serde(borrow)]
+    regime_model: &'a [u8],
 }
 
 /// A validated array library, borrowing its file's bytes.
@@ -57,6 +65,7 @@ pub struct ArrayTable<'a> {
     targets: &'a [u8],
     models: [&'a [u8]; 3],
     label_models: [&'a [u8]; 2],
+    regime_model: Option<RegimeModel<'a>>,
 }
 
 /// Whether `m` is empty or `len` finite f32 LE.
@@ -120,6 +129,13 @@ impl<'a> ArrayTable<'a> {
                 "array estimate models of the wrong length or not finite",
             ));
         }
+        let dim_hidden = (dim, usize::from(p.header.model_hidden));
+        let regime_model = RegimeModel::new(p.regime_model, dim_hidden.0, dim_hidden.1);
+        if !p.regime_model.is_empty() && regime_model.is_none() {
+            return Err(LibraryError::Inconsistent(
+                "array regime model of the wrong length or not finite",
+            ));
+        }
         *out = Some(ArrayTable {
             header: p.header,
             len,
@@ -127,6 +143,7 @@ impl<'a> ArrayTable<'a> {
             targets: p.targets,
             models: p.models,
             label_models: p.label_models,
+            regime_model,
         });
         Ok(())
     }
@@ -153,6 +170,11 @@ impl<'a> ArrayTable<'a> {
         let c = self.header.channels.len();
         let start = label as usize * label_model_len(c);
         label_model_value(|i| f32_at(models, start + i), c, values, valid)
+    }
+
+    /// The trained regime model, when the library has one.
+    pub fn regime_model(&self) -> Option<RegimeModel<'a>> {
+        self.regime_model
     }
 
     /// The header.
@@ -203,6 +225,7 @@ struct PayloadOut<'a> {
     targets: serde_bytes_like::Bytes<'a>,
     models: [serde_bytes_like::Bytes<'a>; 3],
     label_models: [serde_bytes_like::Bytes<'a>; 2],
+    regime_model: serde_bytes_like::Bytes<'a>,
 }
 
 #[cfg(any(test, feature = "std"))]
@@ -272,6 +295,20 @@ pub fn encode_array_with_models(
     models: [&[f32]; 3],
     label_models: [&[f32]; 2],
 ) -> Result<Vec<u8>, LibraryError> {
+    encode_array_full(header, features, targets, models, label_models, &[])
+}
+
+/// [`encode_array_with_models`] with a trained regime model (empty, or
+/// [`super::model::model_len`] f32s for `header.dim()` and `header.model_hidden`).
+#[cfg(any(test, feature = "std"))]
+pub fn encode_array_full(
+    header: &ArrayHeader,
+    features: &[f32],
+    targets: &[ArrayTarget],
+    models: [&[f32]; 3],
+    label_models: [&[f32]; 2],
+    regime_model: &[f32],
+) -> Result<Vec<u8>, LibraryError> {
     if let Some(index) = features.iter().position(|x| !x.is_finite()) {
         return Err(LibraryError::NonFiniteFeature { index });
     }
@@ -297,6 +334,7 @@ pub fn encode_array_with_models(
     let le = |m: &[f32]| -> Vec<u8> { m.iter().flat_map(|x| x.to_le_bytes()).collect() };
     let linear_bytes: [Vec<u8>; 3] = models.map(le);
     let model_bytes: [Vec<u8>; 2] = label_models.map(le);
+    let regime_bytes = le(regime_model);
     let target_bytes: Vec<u8> = targets.iter().flat_map(|t| t.to_bytes()).collect();
     let payload = PayloadOut {
         header: &header,
@@ -313,6 +351,7 @@ pub fn encode_array_with_models(
             serde_bytes_like::Bytes(&model_bytes[0]),
             serde_bytes_like::Bytes(&model_bytes[1]),
         ],
+        regime_model: serde_bytes_like::Bytes(&regime_bytes),
     };
     // Header (< 2 KiB: 10 names, 2 x 49 floats), varints and the byte arrays.
     let arrays = codes.len()
@@ -320,6 +359,7 @@ pub fn encode_array_with_models(
         + linear_bytes
             .iter()
             .chain(&model_bytes)
+            .chain([&regime_bytes])
             .map(Vec::len)
             .sum::<usize>();
     let mut buf = vec![0u8; arrays + 4096];

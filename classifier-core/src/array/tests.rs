@@ -47,6 +47,20 @@ fn target(label: WakeLabel, h: f32) -> ArrayTarget {
 
 /// A small library of four synthetic wakes, as the builder makes one.
 fn library(k: u8) -> (Vec<u8>, Vec<Vec<[f32; WINDOW_LEN]>>) {
+    let (header0, feats, targets, all) = library_parts(k);
+    (encode_array(&header0, &feats, &targets).unwrap(), all)
+}
+
+/// The header, entry-major features, truths and windows of [`library`].
+#[allow(clippy::type_complexity)]
+fn library_parts(
+    k: u8,
+) -> (
+    ArrayHeader,
+    Vec<f32>,
+    Vec<ArrayTarget>,
+    Vec<Vec<[f32; WINDOW_LEN]>>,
+) {
     let cases = [
         (0.8, 0.1, [1.0, 0.5, 0.25, 0.1], 0.3),
         (1.3, 0.5, [0.2, 0.4, 0.8, 1.6], -0.5),
@@ -66,7 +80,7 @@ fn library(k: u8) -> (Vec<u8>, Vec<Vec<[f32; WINDOW_LEN]>>) {
         targets.push(target(WakeLabel::ALL[i], 0.1 * (i + 1) as f32));
         all.push(w);
     }
-    (encode_array(&header0, &feats, &targets).unwrap(), all)
+    (header0, feats, targets, all)
 }
 
 #[test]
@@ -702,4 +716,92 @@ fn per_label_models_blend_with_the_median() {
     let mut nan = model.clone();
     nan[3] = f32::NAN;
     assert!(refused([&nan, &[]]));
+}
+
+/// A softmax-regression section for `dim` features whose output biases are `bias` (unit
+/// scales, zero weights): the same belief for every window.
+fn constant_model(dim: usize, bias: [f32; 5]) -> Vec<f32> {
+    let mut m = vec![0.0f32; model::model_len(dim, 0)];
+    for s in &mut m[dim..2 * dim] {
+        *s = 1.0;
+    }
+    let n = m.len();
+    m[n - 5..].copy_from_slice(&bias);
+    m
+}
+
+/// With a regime model the label and its confidence are the model's, its threshold the
+/// `unknown` rule, and a label no neighbour has is placed by every neighbour.
+#[test]
+fn a_regime_model_decides_the_label() {
+    let (mut header, feats, targets, all) = library_parts(1);
+    let dim = header.dim();
+    // O2 (no entry has it) at e^2 / (e^2 + 4) = 0.649 against 0.088 for each other label.
+    let section = constant_model(dim, [0.0, 0.0, 0.0, 0.0, 2.0]);
+    let p = libm::expf(2.0) / (libm::expf(2.0) + 4.0);
+    let mut scratch = HostArrayScratch::new();
+    for (threshold, answered) in [(0.6, true), (0.7, false)] {
+        header.model_confidence = threshold;
+        let bytes =
+            encode_array_full(&header, &feats, &targets, [&[]; 3], [&[]; 2], &section).unwrap();
+        let table = ArrayTable::decode(&bytes).unwrap();
+        assert!(table.regime_model().is_some());
+        for (i, w) in all.iter().enumerate() {
+            let r = classify_array(&table, w, &mut scratch).unwrap();
+            assert_eq!(r.voted, WakeLabel::O2);
+            assert!((r.confidence - p).abs() < 1e-6, "{}", r.confidence);
+            assert_eq!(r.label.is_some(), answered, "threshold {threshold}");
+            // No neighbour is O2: the nearest (itself) places the wake.
+            assert_eq!((r.votes, r.h.value), (0, 0.1 * (i + 1) as f32));
+        }
+    }
+    // Without a model: the vote, its share as the confidence.
+    let (bytes, _) = library(1);
+    let table = ArrayTable::decode(&bytes).unwrap();
+    assert!(table.regime_model().is_none());
+    let r = classify_array(&table, &all[2], &mut scratch).unwrap();
+    assert_eq!((r.voted, r.confidence), (WakeLabel::ALL[2], 1.0));
+}
+
+#[test]
+fn corrupt_regime_models_are_refused() {
+    let (mut header, feats, targets, _) = library_parts(1);
+    let dim = header.dim();
+    let section = constant_model(dim, [0.0; 5]);
+    let encode =
+        |h: &ArrayHeader, m: &[f32]| encode_array_full(h, &feats, &targets, [&[]; 3], [&[]; 2], m);
+    let good = encode(&header, &section).unwrap();
+    // Short, or sized for a hidden layer the header does not have.
+    assert!(encode(&header, &section[..section.len() - 1]).is_err());
+    header.model_hidden = 3;
+    assert!(encode(&header, &section).is_err());
+    header.model_hidden = (crate::config::ARRAY_MODEL_MAX_HIDDEN + 1) as u8;
+    let big = vec![0.5f32; model::model_len(dim, usize::from(header.model_hidden))];
+    assert!(encode(&header, &big).is_err());
+    header.model_hidden = 0;
+    let mut nan = section.clone();
+    nan[2 * dim + 1] = f32::NAN;
+    assert!(encode(&header, &nan).is_err());
+    header.model_confidence = 1.5;
+    assert!(encode(&header, &section).is_err());
+    // A byte flipped in the stored section fails the CRC; version 9 is refused in one line.
+    let mut flipped = good.clone();
+    let at = good.len() - 40;
+    flipped[at] ^= 0x10;
+    assert!(ArrayTable::decode(&flipped).is_err());
+    let mut old = good.clone();
+    old[4] = 9;
+    let err = ArrayTable::decode(&old).unwrap_err();
+    assert_eq!(
+        err,
+        LibraryError::UnsupportedVersion {
+            found: 9,
+            supported: ARRAY_FORMAT_VERSION
+        }
+    );
+    assert!(!err.to_string().contains('\n'));
+    // Every truncation of the file is refused, none panics.
+    for len in (0..good.len()).step_by(97) {
+        assert!(ArrayTable::decode(&good[..len]).is_err());
+    }
 }

@@ -20,8 +20,9 @@ use sim_study::samples::sample::{Failure, Sample, to_window};
 use classifier_core::array::ArrayTable;
 use classifier_core::features::{FeatureSet, extract};
 use rayon::prelude::*;
-use sim_study::array::build::{ArrayLibraryConfig, build_array_library};
+use sim_study::array::build::{ArrayLibraryConfig, DEFAULT_MODEL, build_array_library};
 use sim_study::array::evaluate::{render, summarize};
+use sim_study::array::model::ModelConfig;
 use sim_study::array::wakes::simulate;
 use sim_study::progress::Progress;
 
@@ -123,8 +124,16 @@ pub fn build_array(
     let list = array_channels(channels)?;
     let cfg = ArrayLibraryConfig {
         per_regime,
-        validation_per_regime: (per_regime / 4).max(20),
+        // 300 per label for the committed 400: the regime model's 98% threshold is a tail
+        // quantile, which 100 per label would leave noisy.
+        validation_per_regime: (3 * per_regime / 4).max(20),
         seed,
+        // The regime model learns from 10 draws per library draw (4000 per label for the
+        // committed library's 400: on validation 4000 answered 58% at 98% right, 2000 50%).
+        model: Some(ModelConfig {
+            per_regime: 10 * per_regime,
+            ..DEFAULT_MODEL
+        }),
         ..ArrayLibraryConfig::default()
     };
     let built = build_array_library(

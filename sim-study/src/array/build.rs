@@ -9,8 +9,8 @@ use classifier_core::array::header::{
     label_model_len, label_model_value, linear_model_value, squared_features,
 };
 use classifier_core::array::{
-    ArrayChannel, ArrayFeatures, ArrayHeader, ArrayTable, ArrayTarget, WakeSide, decide,
-    encode_array_with_models, mirror_map,
+    ArrayChannel, ArrayClassification, ArrayFeatures, ArrayHeader, ArrayTable, ArrayTarget,
+    WakeSide, decide, encode_array_full, mirror_map,
 };
 use classifier_core::config::{ARRAY_MAX_CHANNELS, ARRAY_MODEL_LEN, K_MAX};
 use classifier_core::features::field::FIELD_DIM;
@@ -18,7 +18,10 @@ use classifier_core::library::LibraryError;
 use sim_physics::array::ChannelList;
 use sim_physics::signal::SensorConfig;
 
-use super::wakes::{ArrayStudyError, ArrayWake, features, library_channels, simulate};
+use super::model::{ModelConfig, TrainConfig, calibrate_threshold, train, training_set};
+use super::wakes::{
+    ArrayStudyError, ArrayWake, features, library_channels, simulate, simulate_features,
+};
 use crate::progress::Progress;
 
 /// The distance weights chosen on validation wakes by coordinate descent from 3 : 0.5 : 0.25
@@ -54,7 +57,25 @@ pub struct ArrayLibraryConfig {
     pub answered_accuracy: f64,
     /// Coverage the intervals are widened to on validation wakes.
     pub coverage: f64,
+    /// The trained regime model (its label and confidence replace the vote's), or none.
+    pub model: Option<ModelConfig>,
 }
+
+/// The regime model the builder trains by default: a 48-unit tanh layer on 4000 draws per
+/// label (`studies/array_model.rs`: on validation the answers at 98% right grow with the
+/// draws, 50% of the wakes with 2000 per label, 58% with 4000; 32 and 64 units answer alike).
+pub const DEFAULT_MODEL: ModelConfig = ModelConfig {
+    per_regime: 4_000,
+    seed: super::seeds::MODEL_TRAINING,
+    train: TrainConfig {
+        hidden: 48,
+        epochs: 60,
+        batch: 256,
+        learning_rate: 3e-3,
+        weight_decay: 1e-4,
+        seed: super::seeds::MODEL_TRAINING,
+    },
+};
 
 impl Default for ArrayLibraryConfig {
     fn default() -> Self {
@@ -68,6 +89,7 @@ impl Default for ArrayLibraryConfig {
             weights: SELECTED_WEIGHTS,
             answered_accuracy: 0.98,
             coverage: 0.90,
+            model: Some(DEFAULT_MODEL),
         }
     }
 }
@@ -100,9 +122,10 @@ pub fn build_array_library(
     let mut header = ArrayHeader::new(channels.clone(), cfg.k.clamp(1, K_MAX as u8));
     standardize(&mut header, &feats, &cfg.weights);
     let models = fit_models(&header, &feats, &targets);
-    let library = |h: &ArrayHeader, lin: &[Model; 3], m: &[LabelModels; 2]| {
+    let mut regime: Vec<f32> = Vec::new();
+    let library = |h: &ArrayHeader, lin: &[Model; 3], m: &[LabelModels; 2], r: &[f32]| {
         let lin = [&lin[0][..], &lin[1][..], &lin[2][..]];
-        encode_array_with_models(h, &feats, &targets, lin, [&m[0], &m[1]])
+        encode_array_full(h, &feats, &targets, lin, [&m[0], &m[1]], r)
             .map_err(|e| ArrayStudyError::Channels(library_error(e)))
     };
     let validation = simulate(
@@ -122,7 +145,7 @@ pub fn build_array_library(
         let mut trial = header.clone();
         trial.k = k.clamp(1, K_MAX as u8);
         trial.min_votes = trial.min_votes.min(trial.k);
-        let draft = library(&trial, &Default::default(), &Default::default())?;
+        let draft = library(&trial, &Default::default(), &Default::default(), &[])?;
         let table =
             ArrayTable::decode(&draft).map_err(|e| ArrayStudyError::Channels(library_error(e)))?;
         calibrate(&mut trial, &table, &vfeats, cfg);
@@ -136,7 +159,17 @@ pub fn build_array_library(
     if let Some((_, chosen)) = best {
         header = chosen;
     }
-    let draft = library(&header, &Default::default(), &Default::default())?;
+    if let Some(m) = &cfg.model {
+        regime = train_model(config, list, &channels, m, progress)?;
+        header.model_hidden = m.train.hidden as u8;
+        // The widening is recalibrated on the ranges as the neighbours give them.
+        header.widen = [1.0; 3];
+        let draft = library(&header, &Default::default(), &Default::default(), &regime)?;
+        let table =
+            ArrayTable::decode(&draft).map_err(|e| ArrayStudyError::Channels(library_error(e)))?;
+        calibrate_model(&mut header, &table, &vfeats, cfg);
+    }
+    let draft = library(&header, &Default::default(), &Default::default(), &regime)?;
     let table =
         ArrayTable::decode(&draft).map_err(|e| ArrayStudyError::Channels(library_error(e)))?;
     let linear = choose_models(&mut header, &table, &vfeats, models, cfg.coverage);
@@ -153,12 +186,80 @@ pub fn build_array_library(
         ArrayTable::decode(&draft).map_err(|e| ArrayStudyError::Channels(library_error(e)))?;
     let (answered, right) = score_rule(&header, &table, &vfeats);
     Ok(BuiltArray {
-        bytes: library(&header, &linear, &label_models)?,
+        bytes: library(&header, &linear, &label_models, &regime)?,
         entries: targets.len(),
         validation: vfeats.len(),
         answered,
         right,
     })
+}
+
+/// Whether `header`'s rule answers `r`, the no-wake rule aside: with a regime model in
+/// `table`, confident enough; without, voted by enough neighbours; and near enough an entry.
+pub fn sure(header: &ArrayHeader, table: &ArrayTable<'_>, r: &ArrayClassification) -> bool {
+    let confident = if table.regime_model().is_some() {
+        r.confidence >= header.model_confidence
+    } else {
+        r.votes >= header.min_votes
+    };
+    confident && r.distance <= header.reject_distance
+}
+
+/// Simulates the model's training draws and trains it; returns its library section.
+fn train_model(
+    config: &SensorConfig,
+    list: &ChannelList,
+    channels: &[ArrayChannel],
+    m: &ModelConfig,
+    progress: &Progress,
+) -> Result<Vec<f32>, ArrayStudyError> {
+    let drawn = simulate_features(config, list, channels, m.per_regime, m.seed, progress)?;
+    let dim = classifier_core::array::array_dim(channels.len());
+    let (standardizer, z, y) = training_set(&drawn, dim);
+    let bar = progress.bar(m.train.epochs, "training the regime model");
+    let net = train(&z, &y, dim, &m.train, |_, _| bar.inc(1));
+    bar.finish_and_clear();
+    Ok(net.section(&standardizer))
+}
+
+/// The regime model's `unknown` rule: for each nearest-distance radius (quantiles of the
+/// validation wakes' distances, or none), the lowest confidence whose answers are at least
+/// `cfg.answered_accuracy` right on the validation wakes the no-wake rule lets through;
+/// keeps the pair that answers the most (ties: the larger radius). The widening of the
+/// intervals is recalibrated for the answers of that rule.
+fn calibrate_model(
+    header: &mut ArrayHeader,
+    table: &ArrayTable<'_>,
+    wakes: &[(ArrayFeatures, ArrayTarget)],
+    cfg: &ArrayLibraryConfig,
+) {
+    let decided: Vec<_> = wakes.iter().map(|(f, t)| (decide(table, *f), *t)).collect();
+    let mut distances: Vec<f32> = decided.iter().map(|(r, _)| r.distance).collect();
+    distances.sort_by(f32::total_cmp);
+    let quantile = |q: f64| {
+        let i = ((distances.len() as f64 - 1.0) * q).round() as usize;
+        distances.get(i).copied().unwrap_or(f32::INFINITY)
+    };
+    let radii = [0.95, 0.98, 0.99, 0.995, 1.0].map(quantile);
+    let mut best: Option<(usize, f32, f32)> = None;
+    for &radius in [f32::INFINITY].iter().chain(radii.iter().rev()) {
+        let scored: Vec<(f64, bool)> = decided
+            .iter()
+            .filter(|(r, _)| !r.no_wake && r.distance <= radius)
+            .map(|(r, t)| (f64::from(r.confidence), r.voted == t.label))
+            .collect();
+        let Some((threshold, answered)) = calibrate_threshold(&scored, cfg.answered_accuracy)
+        else {
+            continue;
+        };
+        if best.is_none_or(|(b, _, _)| answered > b) {
+            best = Some((answered, threshold as f32, radius));
+        }
+    }
+    let (_, threshold, radius) = best.unwrap_or((0, 1.0, f32::INFINITY));
+    header.model_confidence = threshold.clamp(0.0, 1.0);
+    header.reject_distance = radius;
+    widen(header, table, &decided, cfg.coverage);
 }
 
 fn library_error(e: LibraryError) -> String {
@@ -307,7 +408,7 @@ fn score_rule(
     let mut right = 0;
     for (f, t) in wakes {
         let r = decide(table, *f);
-        if r.votes >= header.min_votes && r.distance <= header.reject_distance {
+        if sure(header, table, &r) {
             answered += 1;
             right += usize::from(r.voted == t.label);
         }
@@ -361,12 +462,21 @@ fn calibrate(
         header.min_votes = votes;
         header.reject_distance = radius;
     }
-    // Widening: the factor that makes [med - w (med - min), med + w (max - med)] reach the
-    // truth, per right answer; its coverage quantile.
+    widen(header, table, &decided, cfg.coverage);
+}
+
+/// The widening of each interval: the factor that makes `[med - w (med - min), med + w (max -
+/// med)]` reach the truth, per right answer of `header`'s rule, its `coverage` quantile
+/// (`table`'s widening must be 1: the ranges as the neighbours give them).
+fn widen(
+    header: &mut ArrayHeader,
+    table: &ArrayTable<'_>,
+    decided: &[(ArrayClassification, ArrayTarget)],
+    coverage: f64,
+) {
     let mut needs: [Vec<f64>; 3] = [Vec::new(), Vec::new(), Vec::new()];
-    for (r, t) in &decided {
-        let answered = r.votes >= header.min_votes && r.distance <= header.reject_distance;
-        if !answered || r.voted != t.label {
+    for (r, t) in decided {
+        if !sure(header, table, r) || r.voted != t.label {
             continue;
         }
         for (need, (e, truth)) in
@@ -394,7 +504,7 @@ fn calibrate(
     }
     for (slot, mut need) in header.widen.iter_mut().zip(needs) {
         need.sort_by(f64::total_cmp);
-        let i = ((need.len() as f64 - 1.0) * cfg.coverage).ceil() as usize;
+        let i = ((need.len() as f64 - 1.0) * coverage).ceil() as usize;
         let w = need.get(i).copied().unwrap_or(1.0);
         *slot = if w.is_finite() {
             w.min(100.0) as f32
@@ -500,7 +610,7 @@ fn choose_models(
         let (mut with, mut without) = (Vec::new(), Vec::new());
         for (f, t) in wakes {
             let r = decide(table, *f);
-            let answered = r.votes >= header.min_votes && r.distance <= header.reject_distance;
+            let answered = sure(header, table, &r);
             if !answered || r.voted != t.label {
                 continue;
             }
@@ -637,7 +747,7 @@ fn choose_label_models(
         let (mut with, mut without, mut logs) = (Vec::new(), Vec::new(), Vec::new());
         for (f, t) in wakes {
             let r = decide(table, *f);
-            let answered = r.votes >= header.min_votes && r.distance <= header.reject_distance;
+            let answered = sure(header, table, &r);
             if !answered || r.voted != t.label {
                 continue;
             }

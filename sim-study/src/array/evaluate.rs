@@ -15,6 +15,7 @@ use classifier_core::config::WINDOW_LEN;
 use classifier_core::library::Table;
 use rayon::prelude::*;
 
+use super::build::sure;
 use super::wakes::{ArrayWake, features, is_street};
 use crate::statistics::{ratio, wilson_interval};
 
@@ -63,9 +64,7 @@ pub fn evaluate(
         .map_init(HostArrayScratch::new, |scratch, (w, f)| {
             let array = f.ok().map(|f| decide(table, f));
             let h = table.header();
-            let newly_unknown = array.is_some_and(|a| {
-                a.no_wake && a.votes >= h.min_votes && a.distance <= h.reject_distance
-            });
+            let newly_unknown = array.is_some_and(|a| a.no_wake && sure(h, table, &a));
             let dead = dead.then(|| {
                 let mut windows = w.windows.clone();
                 let c = w.draw.draw.id as usize % windows.len().max(1);
