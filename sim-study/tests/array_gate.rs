@@ -45,7 +45,7 @@ fn committed_array_library_on_test_wakes() {
     assert!(s.dead.1 + 10 >= 3 * s.right / 4, "{s:?}");
     // The baseline runs on the same wakes (measured 28.7% right of all).
     assert!(s.baseline_right >= 40, "{s:?}");
-    // The no-wake rule makes few wakes the library answers `unknown` (measured 1.2% of 1000).
+    // The no-wake rule makes few wakes the library answers `unknown` (measured 2.0% of 1000).
     assert!(s.newly_unknown <= 6, "{s:?}");
 }
 
