@@ -10,6 +10,7 @@
 
 pub mod build;
 pub mod evaluate;
+pub mod model;
 pub mod nonwake;
 pub mod probe;
 pub mod seeds;
@@ -46,6 +47,7 @@ mod tests {
             seeds::NON_WAKE_VALIDATION_SECOND,
             seeds::DUMP_TRAIN,
             seeds::DUMP_VALIDATION,
+            seeds::MODEL_TRAINING,
         ];
         for s in mine {
             assert!(!others.contains(&s), "array seed {s} is used elsewhere");

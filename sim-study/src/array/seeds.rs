@@ -20,3 +20,6 @@ pub const NON_WAKE_VALIDATION_SECOND: u64 = 3_558;
 pub const DUMP_TRAIN: u64 = 4_101;
 /// The validation wakes of `studies/array_dump.rs`: the probe's models are scored on them.
 pub const DUMP_VALIDATION: u64 = 4_102;
+/// The training draws of the array's trained regime model (never a library's, validation's
+/// or test's draws).
+pub const MODEL_TRAINING: u64 = 4_201;
