@@ -87,9 +87,17 @@ pub fn nearest_masked(
     } else if row_len == ARRAY_MAX_FEATURES {
         // The full array with features missing (a faulty channel's): the same unrolled rows,
         // the missing features' differences masked to zero rather than the rest gathered.
-        nearest.scan(full.iter(), |row, limit| {
-            partial_distance_kept(row, &q_at, &keep, limit)
-        });
+        // The first check's features are the lead's own (never a faulty channel's): when all
+        // of them are used, most rows are abandoned before any difference is masked.
+        if keep.iter().take(CHECK_EVERY).all(|&m| m == -1) {
+            nearest.scan(full.iter(), |row, limit| {
+                partial_distance_kept::<true>(row, &q_at, &keep, limit)
+            });
+        } else {
+            nearest.scan(full.iter(), |row, limit| {
+                partial_distance_kept::<false>(row, &q_at, &keep, limit)
+            });
+        }
     } else if used == dim {
         // A query of fewer features than the rows compares their first `used` only.
         let q = q.get(..used).unwrap_or(&[]);
@@ -232,9 +240,10 @@ fn partial_distance_all(row: &[u8], q: &[i32], limit: i64) -> i64 {
 /// [`partial_distance_all`] over a full row with each difference ANDed with `keep` (all ones
 /// or zero): the features with `keep` zero add nothing. The six checks are written out: as a
 /// loop the compiler keeps it rolled, with the k-th distance spilled, about half again as
-/// many instructions a row on the Cortex-M4.
+/// many instructions a row on the Cortex-M4. `FIRST_KEPT`: the first check's `keep` is all
+/// ones, so its differences need no mask (the same sum, fewer instructions a row).
 #[inline(always)]
-fn partial_distance_kept(
+fn partial_distance_kept<const FIRST_KEPT: bool>(
     row: &[u8; ARRAY_MAX_FEATURES],
     q: &[i32; ARRAY_MAX_FEATURES],
     keep: &[i32; ARRAY_MAX_FEATURES],
@@ -254,7 +263,17 @@ fn partial_distance_kept(
         }
         i64::from(sum)
     };
-    let mut d2 = chunk(0);
+    let mut d2 = match (FIRST_KEPT, rows.first(), qs.first()) {
+        (true, Some(r), Some(q)) => {
+            let mut sum = 0i32;
+            for (&b, &qj) in r.iter().zip(q) {
+                let d = qj - (i32::from(b as i8) << QUERY_FINE_BITS);
+                sum += d * d;
+            }
+            i64::from(sum)
+        }
+        _ => chunk(0),
+    };
     macro_rules! then_chunk {
         ($($c:literal)*) => {$(
             if d2 > limit {
