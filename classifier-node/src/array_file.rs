@@ -175,6 +175,7 @@ fn json_line(table: &ArrayTable<'_>, file: &Path, c: &ArrayClassification) -> St
         "label": c.answer_name(),
         "votes": c.votes,
         "k": c.k,
+        "confidence": c.confidence,
         "dist": c.distance,
         "side": c.side.name(),
         "h": c.h.value,

@@ -58,6 +58,7 @@ pub fn array_json(e: &ArrayEstimate, array: &ArrayStats) -> serde_json::Value {
         "voted": classifier_core::WakeLabel::from_u8(e.voted).map(|l| l.name()),
         "votes": e.votes,
         "k": e.k,
+        "confidence": finite(e.confidence),
         "dist": finite(e.distance),
         "side": WakeSide::from_u8(e.side).map(WakeSide::name),
         "h": finite(e.h.value),

@@ -271,6 +271,9 @@ pub struct ArrayEstimate {
     pub window_last_seq: u64,
     /// Distance to the nearest library entry (NaN: not classified).
     pub distance: f32,
+    /// How sure the classifier is of `voted`: the regime model's probability (a library
+    /// without a model: the share of the neighbours that voted it); NaN: not classified.
+    pub confidence: f32,
     /// Closest-vortex distance h / L.
     pub h: Interval,
     /// Yaw, degrees.
@@ -287,7 +290,7 @@ pub struct ArrayEstimate {
     pub side: u8,
     /// True side ([`NO_SIDE`]: not known).
     pub truth_side: u8,
-    /// The label the vote chose, answered or not ([`NO_LABEL`]: not classified).
+    /// The label the model (or the vote) chose, answered or not ([`NO_LABEL`]: not classified).
     pub voted: u8,
     /// Neighbours that voted it.
     pub votes: u8,
@@ -314,6 +317,7 @@ impl ArrayEstimate {
             stream_id: 0,
             window_last_seq: 0,
             distance: f32::NAN,
+            confidence: f32::NAN,
             h: Interval::NONE,
             yaw: Interval::NONE,
             strength: Interval::NONE,

@@ -279,7 +279,10 @@ class ArrayRecord:
         """"vK", "rvK", "E1", "O1", "O2" or "unknown"."""
     @property
     def voted(self) -> Optional[str]:
-        """The label the vote chose, answered or not (None without features)."""
+        """The label the regime model (or the vote) chose, answered or not (None without features)."""
+    @property
+    def confidence(self) -> Optional[float]:
+        """How sure the classifier is of `voted`: the regime model's probability (None without features)."""
     @property
     def fitted(self) -> bool:
         """Whether the window had features."""

@@ -56,7 +56,7 @@ impl ArrayRecord {
             .map_or("unknown", ArrayClassification::answer_name)
     }
 
-    /// The label the vote chose, answered or not (None without features).
+    /// The label the regime model (or the vote) chose, answered or not (None without features).
     #[getter]
     fn voted(&self) -> Option<&'static str> {
         self.answer().map(|c| c.voted.name())
@@ -72,6 +72,13 @@ impl ArrayRecord {
     #[getter]
     fn error(&self) -> Option<String> {
         self.outcome.as_ref().err().cloned()
+    }
+
+    /// How sure the classifier is of `voted`: the regime model's probability, or without a
+    /// model the share of the neighbours that voted it (None without features).
+    #[getter]
+    fn confidence(&self) -> Option<f32> {
+        self.answer().map(|c| c.confidence)
     }
 
     /// Neighbours that voted the label (0 without features).

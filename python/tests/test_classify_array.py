@@ -90,6 +90,7 @@ def bits(x) -> int:
 
 def same_as_json(r, j):
     assert r.label == j["label"] and (r.votes, r.k) == (j["votes"], j["k"])
+    assert r.confidence == pytest.approx(j["confidence"], rel=1e-6) and 0 < r.confidence <= 1
     assert bits(r.dist) == bits(j["dist"]) and r.side == j["side"]
     for key in ("h", "yaw", "strength"):
         assert bits(getattr(r, key)) == bits(j[key]), key

@@ -119,6 +119,9 @@ fn lateral_line_csv_gets_one_line_with_estimates_and_faults() {
         v["votes"].as_u64().unwrap(),
         votes.split_once('/').unwrap().0.parse::<u64>().unwrap()
     );
+    // How sure: a probability of the label chosen, answered or not.
+    let confidence = v["confidence"].as_f64().unwrap();
+    assert!(confidence > 0.0 && confidence <= 1.0, "{v}");
 
     // u:0.8:lower (column 3) dead, p:0.5:0.8:upper (column 10) stuck: both named.
     let dead = dir.path().join("dead.csv");

@@ -89,7 +89,16 @@ fn an_array_stream_is_classified_live_as_classifier_file_does() {
         assert_eq!(r["lost_samples"], 0, "{r}");
         // `classifier file` says `unknown` where the live result does too.
         assert_eq!(r["label"], f["label"], "{r}\n{f}");
-        for key in ["votes", "k", "side", "h", "yaw", "strength", "faults"] {
+        for key in [
+            "votes",
+            "k",
+            "confidence",
+            "side",
+            "h",
+            "yaw",
+            "strength",
+            "faults",
+        ] {
             assert_eq!(a[key], f[key], "{key}: {r}\n{f}");
         }
         for key in ["h_interval", "yaw_interval", "strength_interval"] {

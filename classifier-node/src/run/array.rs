@@ -388,6 +388,7 @@ fn fill_answer(
     result.features[..n].copy_from_slice(&values[..n]);
     result.feature_count = n as u8;
     estimate.distance = c.distance;
+    estimate.confidence = c.confidence;
     estimate.h = interval(c.h);
     estimate.yaw = interval(c.yaw);
     estimate.strength = interval(c.strength);
