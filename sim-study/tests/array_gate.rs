@@ -22,8 +22,8 @@ fn committed_array_library_on_test_wakes() {
     let s = summarize(&outcomes);
     eprintln!("{s:?}");
     assert_eq!(s.wakes, 200);
-    // Answered (the regime model's confidence rule): measured 50.1% of 1000 (about 100 of 200
-    // expected; the kNN's vote answered 32.5%). Of the answered, right: measured 98.2% of 501.
+    // Answered (the regime model's confidence rule): measured 55.0% of 1000 (about 110 of 200
+    // expected; the kNN's vote answered 33.2%). Of the answered, right: measured 98.4% of 550.
     // A Wilson upper bound below 90% here would mean the rule answers wrongly far more often
     // than it did.
     assert!(s.answered >= 80, "{s:?}");
@@ -31,21 +31,21 @@ fn committed_array_library_on_test_wakes() {
     // Side right on the answered: measured 100% (the lead channel's flank).
     assert!(s.side_right as f64 >= 0.97 * s.right as f64, "{s:?}");
     // h and strength (per-label models blended with the neighbours' median): measured median
-    // 0.017 L and 9.4% on 1000; the neighbours' median alone was 0.040 L and 15%.
+    // 0.018 L and 10.0% on 1000; the neighbours' median alone was 0.040 L and 15%.
     assert!(s.h_error.0 <= 0.03, "{s:?}");
     assert!(s.strength_error <= 0.12, "{s:?}");
-    // Nominal 90% intervals: measured 88.4% (h) and 87.4% (strength) of 1000.
+    // Nominal 90% intervals: measured 88.5% (h) and 87.4% (strength) of 1000.
     assert!(s.coverage[0] >= 0.8 && s.coverage[2] >= 0.8, "{s:?}");
-    // Yaw (the library's linear estimate): measured median 0.92 degrees.
+    // Yaw (the library's linear estimate): measured median 0.93 degrees.
     assert!(s.yaw_error <= 2.5, "{s:?}");
     // One channel dead (channel id mod 10 zeroed): every window still classified, answered
-    // and right about as often as intact (measured 46.7% vs 49.2% right of all: the model
+    // and right about as often as intact (measured 52.6% vs 54.1% right of all: the model
     // was trained with dead channels).
     assert_eq!(s.dead.0, 200);
     assert!(s.dead.1 + 10 >= 3 * s.right / 4, "{s:?}");
     // The baseline runs on the same wakes (measured 28.7% right of all).
     assert!(s.baseline_right >= 40, "{s:?}");
-    // The no-wake rule makes few wakes the library answers `unknown` (measured 2.0% of 1000).
+    // The no-wake rule makes few wakes the library answers `unknown` (measured 1.0% of 1000).
     assert!(s.newly_unknown <= 6, "{s:?}");
 }
 

@@ -222,9 +222,16 @@ fn train_model(
     Ok(net.section(&standardizer))
 }
 
+/// How much more right than `cfg.answered_accuracy` the regime model's answers must be on the
+/// validation wakes: the threshold that answers the most at exactly the goal is chosen for
+/// its luck on those wakes, so on new wakes it falls short about half the time (a model and
+/// no-wake rule chosen at 0.98 answered test wakes 97.5% right).
+const MODEL_SELECTION_MARGIN: f64 = 0.005;
+
 /// The regime model's `unknown` rule: for each nearest-distance radius (quantiles of the
 /// validation wakes' distances, or none), the lowest confidence whose answers are at least
-/// `cfg.answered_accuracy` right on the validation wakes the no-wake rule lets through;
+/// `cfg.answered_accuracy` + [`MODEL_SELECTION_MARGIN`] right on the validation wakes the
+/// no-wake rule lets through;
 /// keeps the pair that answers the most (ties: the larger radius). The widening of the
 /// intervals is recalibrated for the answers of that rule.
 fn calibrate_model(
@@ -248,8 +255,8 @@ fn calibrate_model(
             .filter(|(r, _)| !r.no_wake && r.distance <= radius)
             .map(|(r, t)| (f64::from(r.confidence), r.voted == t.label))
             .collect();
-        let Some((threshold, answered)) = calibrate_threshold(&scored, cfg.answered_accuracy)
-        else {
+        let target = (cfg.answered_accuracy + MODEL_SELECTION_MARGIN).min(1.0);
+        let Some((threshold, answered)) = calibrate_threshold(&scored, target) else {
             continue;
         };
         if best.is_none_or(|(b, _, _)| answered > b) {
