@@ -108,3 +108,14 @@ fn framed_inputs_reach_past_the_version_and_the_header() {
     assert_eq!(stopped_at_version, 0);
     assert!(past_header > 0, "no framed case got past the header");
 }
+
+/// A mutated scale of about 1e7 (payload byte 20 of the field library set to 75) rounds entry
+/// 0's read-back to its centre, so another entry is nearer than its own row: the decode check
+/// must accept that within the read-back's rounding (found by the property above on CI).
+#[test]
+fn a_huge_mutated_scale_is_checked_within_its_rounding() {
+    let bytes = default_library::FIELD;
+    let mut payload = bytes[PREAMBLE_LEN..bytes.len() - 4].to_vec();
+    payload[20] = 75;
+    library_decode::check(&framed(&payload));
+}

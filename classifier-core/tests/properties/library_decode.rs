@@ -166,12 +166,17 @@ fn check_table(table: &Table<'_>) {
                 // An i8 row read back through `feature` (dequantized) and standardized again by
                 // the query path is exact only to rounding: a few ulps of `(x - c) s` per
                 // feature, which a header with a large centre or scale makes large; an f32 row
-                // is exact.
+                // is exact. Within that rounding another entry may be nearer than entry 0's
+                // read-back (a mutated scale of 1e7 on a centre near 1 rounds the read-back to
+                // the centre), so only an exact row must find itself; either way the nearest is
+                // no farther than entry 0's bound.
                 let tolerance = match table.header().storage {
                     Storage::F32 => 0.0,
                     Storage::I8 { .. } => i8_readback_tolerance(table, q),
                 };
-                assert_eq!(ns[0].index, 0, "{:?}", ns[0]);
+                if tolerance == 0.0 {
+                    assert_eq!(ns[0].index, 0, "{:?}", ns[0]);
+                }
                 assert!(ns[0].distance <= tolerance, "{:?}", ns[0]);
             }
             let v = vote(&ns).expect("vote over a non-empty list");
