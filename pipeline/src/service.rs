@@ -133,14 +133,38 @@ pub fn create_node(name: &str) -> Result<Node<ipc::Service>, IpcError> {
     let node_name = NodeName::new(name).map_err(|e| IpcError::Node(iox_words(&e)))?;
     let config = iox2_config();
     let lock = crate::heal::DomainLock::acquire(&config);
-    let node = NodeBuilder::new()
-        .name(&node_name)
-        .config(&config)
-        .signal_handling_mode(SignalHandlingMode::Disabled)
-        .create::<ipc::Service>()
-        .map_err(|e| IpcError::Node(iox_words(&e)))?;
+    let node = build_node(&node_name, &config)?;
     crate::heal::sweep_dead_nodes(&node, lock.held());
     Ok(node)
+}
+
+/// Attempts of [`build_node`] before its error is the answer, and the pause between them.
+const NODE_ATTEMPTS: u32 = 10;
+const NODE_RETRY_PAUSE: Duration = Duration::from_millis(20);
+
+/// The node, retried for a while when iceoryx2 cannot make its id: the id comes from a
+/// system-wide management segment that the first process creates on first use, and a process
+/// that opens it while another one is still initializing it (two binaries started at the same
+/// moment, or one killed in the middle; the kill-sweep test hit it) is refused until that
+/// segment is ready or has been cleaned up, which takes milliseconds.
+fn build_node(name: &NodeName, config: &Config) -> Result<Node<ipc::Service>, IpcError> {
+    let mut attempt = 1;
+    loop {
+        let built = NodeBuilder::new()
+            .name(name)
+            .config(config)
+            .signal_handling_mode(SignalHandlingMode::Disabled)
+            .create::<ipc::Service>();
+        match built {
+            Err(iceoryx2::node::NodeCreationFailure::UnableToGenerateUniqueNodeId)
+                if attempt < NODE_ATTEMPTS =>
+            {
+                attempt += 1;
+                std::thread::sleep(NODE_RETRY_PAUSE);
+            }
+            other => return other.map_err(|e| IpcError::Node(iox_words(&e))),
+        }
+    }
 }
 
 /// True once SIGTERM, SIGINT, SIGHUP or SIGQUIT arrived ([`crate::stop::requested`]).
