@@ -147,7 +147,7 @@ const NODE_RETRY_PAUSE: Duration = Duration::from_millis(20);
 /// that opens it while another one is still initializing it (two binaries started at the same
 /// moment, or one killed in the middle; the kill-sweep test hit it) is refused until that
 /// segment is ready or has been cleaned up, which takes milliseconds.
-fn build_node(name: &NodeName, config: &Config) -> Result<Node<ipc::Service>, IpcError> {
+pub fn build_node(name: &NodeName, config: &Config) -> Result<Node<ipc::Service>, IpcError> {
     let mut attempt = 1;
     loop {
         let built = NodeBuilder::new()

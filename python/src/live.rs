@@ -182,12 +182,7 @@ fn node(prefix: Option<&str>) -> Result<Node<IoxService>, String> {
             .map_err(|e| format!("prefix {prefix:?} is no iceoryx2 file prefix: {e:?}"))?;
     }
     let name = NodeName::new("ll-python").map_err(|e| format!("{e:?}"))?;
-    let node = NodeBuilder::new()
-        .name(&name)
-        .config(&config)
-        .signal_handling_mode(SignalHandlingMode::Disabled)
-        .create::<IoxService>()
-        .map_err(|e| format!("cannot create iceoryx2 node: {e}"))?;
+    let node = pipeline::service::build_node(&name, &config).map_err(|e| e.to_string())?;
     let _ = node.try_cleanup_dead_nodes();
     Ok(node)
 }
