@@ -37,15 +37,20 @@ fn write(dir: &std::path::Path, name: &str, text: &str) -> String {
     path.display().to_string()
 }
 
-/// What `sim-publisher signal ARGS` prints, as text.
-fn signal(args: &[&str]) -> String {
-    let out = std::process::Command::new(bin("sim-publisher"))
-        .arg("signal")
+/// What `BINARY COMMAND ARGS` prints, as text; it must succeed.
+fn stdout_of(binary: &str, command: &str, args: &[&str]) -> String {
+    let out = std::process::Command::new(bin(binary))
+        .arg(command)
         .args(args)
         .output()
-        .expect("sim-publisher signal");
-    assert!(out.status.success(), "signal {args:?}");
+        .unwrap_or_else(|e| panic!("{binary} {command}: {e}"));
+    assert!(out.status.success(), "{binary} {command} {args:?}");
     String::from_utf8(out.stdout).expect("utf-8")
+}
+
+/// What `sim-publisher signal ARGS` prints, as text.
+fn signal(args: &[&str]) -> String {
+    stdout_of("sim-publisher", "signal", args)
 }
 
 /// `csv` replayed at `--max-rate` (with `replay_args`) through `classifier run` into an
@@ -67,13 +72,7 @@ fn replay_one(name: &str, csv: &str, replay_args: &[&str]) -> serde_json::Value 
 
 /// What `classifier file --json ARGS` prints for one file.
 fn classify_file(args: &[&str]) -> serde_json::Value {
-    let out = std::process::Command::new(bin("classifier"))
-        .arg("file")
-        .args(args)
-        .output()
-        .expect("classifier file");
-    assert!(out.status.success(), "classifier file {args:?}");
-    json(String::from_utf8_lossy(&out.stdout).trim())
+    json(stdout_of("classifier", "file", args).trim())
 }
 
 #[test]
