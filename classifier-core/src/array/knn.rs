@@ -219,12 +219,7 @@ fn partial_distance_all(row: &[u8], q: &[i32], limit: i64) -> i64 {
     let (rows, row_tail) = row.as_chunks::<CHECK_EVERY>();
     let (qs, q_tail) = q.as_chunks::<CHECK_EVERY>();
     for (r, q) in rows.iter().zip(qs) {
-        let mut chunk = 0i32;
-        for (&b, &qj) in r.iter().zip(q) {
-            let d = qj - (i32::from(b as i8) << QUERY_FINE_BITS);
-            chunk += d * d;
-        }
-        d2 += i64::from(chunk);
+        d2 += i64::from(chunk_distance(r, q));
         if d2 > limit {
             return d2;
         }
@@ -235,6 +230,17 @@ fn partial_distance_all(row: &[u8], q: &[i32], limit: i64) -> i64 {
         chunk += d * d;
     }
     d2 + i64::from(chunk)
+}
+
+/// The squared fine distance of one check's features: the query's codes against a row's.
+#[inline(always)]
+fn chunk_distance(row: &[u8; CHECK_EVERY], q: &[i32; CHECK_EVERY]) -> i32 {
+    let mut sum = 0i32;
+    for (&b, &qj) in row.iter().zip(q) {
+        let d = qj - (i32::from(b as i8) << QUERY_FINE_BITS);
+        sum += d * d;
+    }
+    sum
 }
 
 /// [`partial_distance_all`] over a full row with each difference ANDed with `keep` (all ones
@@ -264,14 +270,7 @@ fn partial_distance_kept<const FIRST_KEPT: bool>(
         i64::from(sum)
     };
     let mut d2 = match (FIRST_KEPT, rows.first(), qs.first()) {
-        (true, Some(r), Some(q)) => {
-            let mut sum = 0i32;
-            for (&b, &qj) in r.iter().zip(q) {
-                let d = qj - (i32::from(b as i8) << QUERY_FINE_BITS);
-                sum += d * d;
-            }
-            i64::from(sum)
-        }
+        (true, Some(r), Some(q)) => i64::from(chunk_distance(r, q)),
         _ => chunk(0),
     };
     macro_rules! then_chunk {
